@@ -1,0 +1,98 @@
+//! `gearscope bench`: integrator throughput and the reference ω sweep, side by side in one run.
+
+use anyhow::Result;
+use clap::Args;
+use gearscope::model::LateralTorsionalModel;
+use gearscope::params::Params;
+use gearscope::solver::{integrate, IntegratorSettings, Method, State};
+use gearscope::sweep::{run_sweep, SweepSpec};
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Args)]
+pub struct BenchArgs {
+    /// Sweep points (the reference is 200 over 200–6000 rad/s).
+    #[arg(long, default_value_t = 200)]
+    points: usize,
+    /// Skip the sweep (integrator throughput only).
+    #[arg(long)]
+    no_sweep: bool,
+    /// Simulated time per integrator measurement [s].
+    #[arg(long, default_value_t = 0.02)]
+    t_sim: f64,
+}
+
+pub fn run(a: BenchArgs) -> Result<ExitCode> {
+    let p = Params::default_set();
+    let omega = 3000.0;
+    let model = LateralTorsionalModel::new(&p, omega);
+    println!(
+        "gearscope bench: default parameters, omega = {omega} rad/s, {} threads ({})",
+        rayon::current_num_threads(),
+        if cfg!(debug_assertions) {
+            "DEBUG build: numbers are not meaningful"
+        } else {
+            "release build"
+        }
+    );
+    println!(
+        "{:<10} {:>10} {:>14} {:>14} {:>16}",
+        "method", "dt [s]", "steps/s", "evals/step", "sim s / wall s"
+    );
+    for (method, dt) in [
+        (Method::Newmark, 2.5e-7),
+        (Method::Rk4, 2.5e-7),
+        (Method::Adaptive, 2.5e-7),
+    ] {
+        let settings = IntegratorSettings {
+            method,
+            dt,
+            rtol: 1e-9,
+        };
+        let mut s = State::rest();
+        let t0 = Instant::now();
+        let stats = integrate(
+            &model,
+            &settings,
+            &p,
+            &mut s,
+            a.t_sim,
+            1_000_000_000,
+            &mut |_| {},
+        );
+        let wall = t0.elapsed().as_secs_f64();
+        match stats {
+            Ok(st) => println!(
+                "{:<10} {:>10.2e} {:>14.3e} {:>14.2} {:>16.4}",
+                method.to_string(),
+                dt,
+                st.steps as f64 / wall,
+                st.evaluations as f64 / st.steps.max(1) as f64,
+                a.t_sim / wall
+            ),
+            Err(e) => println!("{method}: {e}"),
+        }
+    }
+    if !a.no_sweep {
+        let spec = SweepSpec::omega_default(200.0, 6000.0, a.points);
+        let t0 = Instant::now();
+        let pts = run_sweep(&p, &spec, None, &|| {})?;
+        let wall = t0.elapsed().as_secs_f64();
+        let steps: f64 = pts
+            .iter()
+            .map(|pt| {
+                let tc = 2.0 * std::f64::consts::PI / pt.omega * 3.0;
+                (0.1f64).max(10.0 * tc) / pt.dt
+            })
+            .sum();
+        println!(
+            "sweep: {} points, omega 200..6000 rad/s, Newmark dt = 2.5e-7 s, t_end = max(0.1 s, 10 Tc): {:.2} s wall, {:.3e} steps ({:.3e} steps/s on {} threads)",
+            pts.len(),
+            wall,
+            steps,
+            steps / wall,
+            rayon::current_num_threads()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

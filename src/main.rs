@@ -1,0 +1,516 @@
+//! The `gearscope` command line.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use gearscope::model::ModelKind;
+use gearscope::output::{num, write_atomic};
+use gearscope::params::{Params, DEFAULT_PARAMS_TOML};
+use gearscope::sim::{run_case, CaseSpec, Signal};
+use gearscope::solver::{IntegratorSettings, Method, State};
+use gearscope::sweep::{run_sweep, SweepSpec, OMEGA};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+mod bench;
+
+#[derive(Parser)]
+#[command(
+    name = "gearscope",
+    version,
+    about = "Nonlinear dynamics of a 4-DOF lateral-torsional spur-gear pair"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Args, Clone)]
+struct ParamArgs {
+    /// Parameter file (TOML, the sections and keys of `gearscope params`); default: built-in set.
+    #[arg(long)]
+    params: Option<PathBuf>,
+    /// Override one key, e.g. --set mesh.b=3e-5 (repeatable, applied in order).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    set: Vec<String>,
+}
+
+impl ParamArgs {
+    fn load(&self) -> Result<Params> {
+        let mut p = match &self.params {
+            Some(path) => Params::from_file(path)?,
+            None => Params::default_set(),
+        };
+        p.apply_overrides(&self.set)?;
+        Ok(p)
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate one case and write the trajectory CSV and a summary JSON.
+    Simulate(SimulateArgs),
+    /// Sweep ω or any parameter: bifurcation, waterfall and impact-regime data.
+    Sweep(SweepArgs),
+    /// Print the parameter file (the built-in default, or the one given, validated).
+    Params(ParamArgs),
+    /// Derived quantities: speeds, frequencies, common period, static mesh force, linear modes.
+    Modes(ModesArgs),
+    /// Benchmark the integrators and the 200-point ω sweep.
+    Bench(bench::BenchArgs),
+}
+
+#[derive(Args)]
+struct SimulateArgs {
+    #[command(flatten)]
+    params: ParamArgs,
+    /// Driving-gear speed ω1 [rad/s].
+    #[arg(long)]
+    omega: f64,
+    /// Run length [s].
+    #[arg(long)]
+    t_end: f64,
+    /// Step [s] (Newmark, RK4), or output sampling interval (adaptive). Shortened slightly so
+    /// that a revolution is a whole number of steps.
+    #[arg(long, default_value_t = 2.5e-7)]
+    dt: f64,
+    #[arg(long, value_enum, default_value_t = Method::Newmark)]
+    method: Method,
+    /// Relative tolerance of the adaptive method.
+    #[arg(long, default_value_t = 1e-9)]
+    rtol: f64,
+    #[arg(long, value_enum, default_value_t = ModelKind::LateralTorsional)]
+    model: ModelKind,
+    /// Initial state, e.g. y1=1e-6,theta1=0,dy1=0 (keys y1 theta1 y2 theta2 dy1 dtheta1 dy2 dtheta2); default rest.
+    #[arg(long)]
+    initial: Option<String>,
+    /// Share of the run discarded as transient.
+    #[arg(long, default_value_t = 0.6)]
+    transient: f64,
+    /// Trajectory CSV.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write every N-th step to the trajectory CSV.
+    #[arg(long, default_value_t = 1)]
+    every: u64,
+    /// Summary JSON (steady-window statistics, impact classes, spectral peaks).
+    #[arg(long)]
+    summary: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    #[command(flatten)]
+    params: ParamArgs,
+    /// `omega` or a parameter key (mesh.b, mesh.er, …).
+    #[arg(long, default_value = OMEGA)]
+    param: String,
+    #[arg(long)]
+    from: f64,
+    #[arg(long)]
+    to: f64,
+    #[arg(long, default_value_t = 100)]
+    points: usize,
+    /// Run from `to` down to `from`.
+    #[arg(long)]
+    down: bool,
+    /// Start each point from the previous point's final state (sequential).
+    #[arg(long)]
+    continue_state: bool,
+    /// Speed [rad/s] when the swept parameter is not ω.
+    #[arg(long, default_value_t = 1000.0)]
+    omega: f64,
+    #[arg(long, value_enum, default_value_t = Method::Newmark)]
+    method: Method,
+    #[arg(long, default_value_t = 2.5e-7)]
+    dt: f64,
+    #[arg(long, default_value_t = 1e-9)]
+    rtol: f64,
+    #[arg(long, value_enum, default_value_t = ModelKind::LateralTorsional)]
+    model: ModelKind,
+    /// Minimum run length per point [s].
+    #[arg(long, default_value_t = 0.1)]
+    t_min: f64,
+    /// Minimum run length per point in common periods Tc.
+    #[arg(long, default_value_t = 10.0)]
+    periods: f64,
+    #[arg(long, default_value_t = 0.6)]
+    transient: f64,
+    /// Highest waterfall frequency in mesh orders f/f_m.
+    #[arg(long, default_value_t = 4.0)]
+    max_mesh_order: f64,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(Args)]
+struct ModesArgs {
+    #[command(flatten)]
+    params: ParamArgs,
+    /// Driving-gear speed [rad/s] for the speed-dependent quantities.
+    #[arg(long, default_value_t = 1000.0)]
+    omega: f64,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    let result = match cli.command {
+        Command::Simulate(a) => simulate(a),
+        Command::Sweep(a) => sweep(a),
+        Command::Params(a) => print_params(a),
+        Command::Modes(a) => modes(a),
+        Command::Bench(a) => bench::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn parse_initial(text: &str) -> Result<State> {
+    let mut s = State::rest();
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (k, v) = part
+            .split_once('=')
+            .with_context(|| format!("--initial: `{part}` is not key=value"))?;
+        let x: f64 = v
+            .trim()
+            .parse()
+            .with_context(|| format!("--initial: `{}` = `{v}` is not a number", k.trim()))?;
+        if !x.is_finite() {
+            bail!(
+                "--initial: `{}` = {x} is out of range: allowed a finite number",
+                k.trim()
+            );
+        }
+        let slot = match k.trim() {
+            "y1" => &mut s.q[0],
+            "theta1" => &mut s.q[1],
+            "y2" => &mut s.q[2],
+            "theta2" => &mut s.q[3],
+            "dy1" => &mut s.v[0],
+            "dtheta1" => &mut s.v[1],
+            "dy2" => &mut s.v[2],
+            "dtheta2" => &mut s.v[3],
+            other => bail!("--initial: unknown key `{other}`; allowed y1, theta1, y2, theta2, dy1, dtheta1, dy2, dtheta2"),
+        };
+        *slot = x;
+    }
+    Ok(s)
+}
+
+const TRAJECTORY_HEADER: &str = "t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta,Fm";
+
+fn simulate(a: SimulateArgs) -> Result<ExitCode> {
+    let p = a.params.load()?;
+    if a.every == 0 {
+        bail!("--every = 0 is out of range: allowed an integer >= 1");
+    }
+    let spec = CaseSpec {
+        model: a.model,
+        omega: a.omega,
+        t_end: a.t_end,
+        integrator: IntegratorSettings {
+            method: a.method,
+            dt: a.dt,
+            rtol: a.rtol,
+        },
+        transient_fraction: a.transient,
+        initial: match &a.initial {
+            Some(t) => parse_initial(t)?,
+            None => State::rest(),
+        },
+        sample_every_step: true,
+    };
+    spec.validate()?;
+    // Rows are kept in memory only as text of the decimated trajectory, then written atomically.
+    let mut rows: Vec<u8> = Vec::new();
+    let want_csv = a.out.is_some();
+    let every = a.every;
+    let result = run_case(&p, &spec, &mut |k, s| {
+        if want_csv && k % every == 0 {
+            let _ = writeln!(
+                rows,
+                "{},{},{},{},{},{},{},{},{},{},{}",
+                num(s.t),
+                num(s.q[0]),
+                num(s.q[1]),
+                num(s.q[2]),
+                num(s.q[3]),
+                num(s.v[0]),
+                num(s.v[1]),
+                num(s.v[2]),
+                num(s.v[3]),
+                num(s.delta),
+                num(s.mesh_force)
+            );
+        }
+    })?;
+    if let Some(out) = &a.out {
+        write_atomic(out, |w| {
+            writeln!(w, "{TRAJECTORY_HEADER}")?;
+            w.write_all(&rows)
+        })
+        .with_context(|| format!("writing {}", out.display()))?;
+    }
+    let summary = result.summary(8);
+    if let Some(path) = &a.summary {
+        let json = serde_json::to_string_pretty(&summary)?;
+        write_atomic(path, |w| w.write_all(json.as_bytes()))
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    eprintln!(
+        "omega = {} rad/s, dt = {:e} s, {} steps; steady window {:.4}..{:.4} s ({} Tc): delta {:e}..{:e} m, impact {} (paper's definition: {}), {}",
+        a.omega,
+        summary.dt,
+        result.stats.steps,
+        summary.window_start,
+        summary.t_end,
+        summary.window_common_periods,
+        summary.delta_min,
+        summary.delta_max,
+        summary.impact.as_str(),
+        summary.impact_paper.as_str(),
+        summary.motion
+    );
+    if let Some(d) = &result.diverged {
+        eprintln!("error: run {d}");
+        return Ok(ExitCode::from(3));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn sweep(a: SweepArgs) -> Result<ExitCode> {
+    let p = a.params.load()?;
+    let spec = SweepSpec {
+        param: a.param.clone(),
+        from: a.from,
+        to: a.to,
+        points: a.points,
+        down: a.down,
+        continue_state: a.continue_state,
+        omega: a.omega,
+        model: a.model,
+        integrator: IntegratorSettings {
+            method: a.method,
+            dt: a.dt,
+            rtol: a.rtol,
+        },
+        t_min: a.t_min,
+        periods: a.periods,
+        transient_fraction: a.transient,
+        waterfall_signals: vec![Signal::Y1, Signal::Theta1, Signal::Delta],
+        waterfall_max_mesh_order: a.max_mesh_order,
+    };
+    if spec.param != OMEGA && gearscope::params::field_spec(&spec.param).is_none() {
+        bail!(
+            "--param `{}` is not sweepable: allowed `omega` or a numeric key such as mesh.b, mesh.er (see `gearscope params`)",
+            spec.param
+        );
+    }
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let bar = indicatif::ProgressBar::new(spec.points as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} points ({eta} left)",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let start = std::time::Instant::now();
+    let points = run_sweep(&p, &spec, None, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    write_sweep(&a.out, &spec, &points)?;
+    let diverged = points.iter().filter(|x| x.diverged.is_some()).count();
+    eprintln!(
+        "{} points of {} in {:.2} s -> {}{}",
+        points.len(),
+        spec.param,
+        start.elapsed().as_secs_f64(),
+        a.out.display(),
+        if diverged > 0 {
+            format!(" ({diverged} diverged)")
+        } else {
+            String::new()
+        }
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Writes points.csv, bifurcation.csv, waterfall_<signal>.csv and sweep.json.
+fn write_sweep(
+    dir: &Path,
+    spec: &SweepSpec,
+    points: &[gearscope::sweep::SweepPoint],
+) -> Result<()> {
+    let name = &spec.param;
+    write_atomic(&dir.join("points.csv"), |w| {
+        writeln!(
+            w,
+            "{name},omega,f_r,f_m,b,dt,delta_max,delta_min,delta_mean,delta_rms,separated_fraction,back_contact_fraction,impact,impact_paper,motion,diverged"
+        )?;
+        for pt in points {
+            let s = &pt.stats;
+            writeln!(
+                w,
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                num(pt.value),
+                num(pt.omega),
+                num(pt.f_r),
+                num(pt.f_m),
+                num(pt.b),
+                num(pt.dt),
+                num(s.delta_max),
+                num(s.delta_min),
+                num(s.delta_mean),
+                num(s.delta_rms),
+                s.separated_fraction,
+                s.back_contact_fraction,
+                pt.impact.as_str(),
+                pt.impact_paper.as_str(),
+                pt.motion.describe(),
+                pt.diverged.is_some()
+            )?;
+        }
+        Ok(())
+    })?;
+    write_atomic(&dir.join("bifurcation.csv"), |w| {
+        writeln!(
+            w,
+            "{name},revolution,t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta"
+        )?;
+        for pt in points.iter().filter(|p| p.diverged.is_none()) {
+            for (i, s) in pt.poincare.iter().enumerate() {
+                writeln!(
+                    w,
+                    "{},{i},{},{},{},{},{},{},{},{},{},{}",
+                    num(pt.value),
+                    num(s.t),
+                    num(s.q[0]),
+                    num(s.q[1]),
+                    num(s.q[2]),
+                    num(s.q[3]),
+                    num(s.v[0]),
+                    num(s.v[1]),
+                    num(s.v[2]),
+                    num(s.v[3]),
+                    num(s.delta)
+                )?;
+            }
+        }
+        Ok(())
+    })?;
+    for sig in &spec.waterfall_signals {
+        let file = dir.join(format!("waterfall_{}.csv", sig.name()));
+        write_atomic(&file, |w| {
+            writeln!(w, "{name},frequency_hz,order_fr,amplitude_{}", sig.unit())?;
+            for pt in points.iter().filter(|p| p.diverged.is_none()) {
+                if let Some((_, sp)) = pt.spectra.iter().find(|(s, _)| s == sig) {
+                    for (k, amp) in sp.amplitude.iter().enumerate().skip(1) {
+                        let f = sp.frequency(k);
+                        writeln!(
+                            w,
+                            "{},{},{},{}",
+                            num(pt.value),
+                            num(f),
+                            num(f / pt.f_r),
+                            num(*amp)
+                        )?;
+                    }
+                }
+            }
+            Ok(())
+        })?;
+    }
+    let meta = serde_json::json!({
+        "spec": spec,
+        "impact_definition": gearscope::analysis::IMPACT_DEFINITION_NOTE,
+        "poincare_section": "once per driving-gear revolution 2*pi/omega1",
+        "version": env!("CARGO_PKG_VERSION"),
+    });
+    let text = serde_json::to_string_pretty(&meta)?;
+    write_atomic(&dir.join("sweep.json"), |w| w.write_all(text.as_bytes()))?;
+    Ok(())
+}
+
+fn print_params(a: ParamArgs) -> Result<ExitCode> {
+    if a.params.is_none() && a.set.is_empty() {
+        print!("{DEFAULT_PARAMS_TOML}");
+    } else {
+        print!("{}", a.load()?.to_toml_string());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn modes(a: ModesArgs) -> Result<ExitCode> {
+    let p = a.params.load()?;
+    if !(a.omega.is_finite() && a.omega > 0.0) {
+        bail!(
+            "--omega = {} is out of range: allowed a finite speed > 0 rad/s",
+            a.omega
+        );
+    }
+    let f = gearscope::model::Forcing::new(&p, a.omega);
+    let tau = 2.0 * std::f64::consts::PI;
+    let revs = p.gear.z2 / gearscope::analysis::gcd(p.gear.z1, p.gear.z2);
+    let tc = tau / a.omega * revs as f64;
+    let st = gearscope::linear::static_equilibrium(&p);
+    let modes = gearscope::linear::natural_modes(&p);
+    if a.json {
+        let j = serde_json::json!({
+            "omega1": a.omega, "omega2": f.omega2, "f_r": a.omega / tau, "f_m": f.omega_mesh / tau,
+            "common_period": tc, "revolutions_per_common_period": revs,
+            "static": st, "modes": modes,
+        });
+        println!("{}", serde_json::to_string_pretty(&j)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "omega1 = {:.6} rad/s   omega2 = {:.6} rad/s",
+        a.omega, f.omega2
+    );
+    println!(
+        "f_r = {:.6} Hz   f_m = z1 f_r = {:.6} Hz",
+        a.omega / tau,
+        f.omega_mesh / tau
+    );
+    println!("common period Tc = {tc:.6e} s ({revs} driving-gear revolutions)");
+    println!(
+        "static equilibrium (drive-flank contact, rho = 0): mesh force {:.3} N, delta = {:.4e} m, y1 = {:.4e} m, theta1 = {:.4e} rad, y2 = {:.4e} m, theta2 = {:.4e} rad",
+        st.mesh_force, st.delta, st.q[0], st.q[1], st.q[2], st.q[3]
+    );
+    println!("linearised natural modes (rho = 0, teeth in contact):");
+    println!(
+        "  {:>12} {:>12} {:>14}   shape [y1, rb1*theta1, y2, rb2*theta2]",
+        "rad/s", "Hz", "z1*omega1 at"
+    );
+    for m in &modes {
+        println!(
+            "  {:>12.2} {:>12.2} {:>11.1} rad/s   [{:+.3}, {:+.3}, {:+.3}, {:+.3}]",
+            m.omega,
+            m.hz,
+            m.mesh_resonance_speed,
+            m.shape[0],
+            m.shape[1] * p.gear.rb1,
+            m.shape[2],
+            m.shape[3] * p.gear.rb2
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
