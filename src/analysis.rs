@@ -58,7 +58,10 @@ impl TimeGrid {
             // The step itself is coarser than the analysis rate: sample every step.
             samples_per_rev = steps_needed;
         }
-        let stride = steps_needed.div_ceil(samples_per_rev);
+        // The largest stride that keeps at least the minimum sampling rate, then the fewest
+        // samples per revolution that keep dt <= dt_requested: dt is shortened by < 1/samples.
+        let stride = (steps_needed / samples_per_rev).max(1);
+        let samples_per_rev = steps_needed.div_ceil(stride);
         let steps_per_rev = samples_per_rev * stride;
         TimeGrid {
             omega1,
