@@ -185,7 +185,12 @@ pub fn run_sweep(
             .iter()
             .map(|s| {
                 let mut sp = r.spectrum(*s);
-                let keep = ((f_max / sp.df).floor() as usize + 1).min(sp.amplitude.len());
+                let keep = if sp.df > 0.0 {
+                    ((f_max / sp.df).floor().min(sp.amplitude.len() as f64) as usize + 1)
+                        .min(sp.amplitude.len())
+                } else {
+                    0
+                };
                 sp.amplitude.truncate(keep);
                 (*s, sp)
             })

@@ -1,5 +1,7 @@
 //! Spectra, impact classes and period detection on synthetic data with known answers.
-use gearscope::analysis::{detect_period, order_label, Impact, Motion, Spectrum, SteadyWindow, TimeGrid};
+use gearscope::analysis::{
+    detect_period, order_label, Impact, Motion, Spectrum, SteadyWindow, TimeGrid,
+};
 
 #[test]
 fn fft_amplitude_and_frequency_of_sinusoids() {
@@ -9,7 +11,8 @@ fn fft_amplitude_and_frequency_of_sinusoids() {
     let x: Vec<f64> = (0..n)
         .map(|i| {
             let t = i as f64 * dt;
-            1.5 + 2.0 * (2.0 * std::f64::consts::PI * 50.0 * t + 0.3).sin() + 0.25 * (2.0 * std::f64::consts::PI * 120.0 * t).cos()
+            1.5 + 2.0 * (2.0 * std::f64::consts::PI * 50.0 * t + 0.3).sin()
+                + 0.25 * (2.0 * std::f64::consts::PI * 120.0 * t).cos()
         })
         .collect();
     let s = Spectrum::of(&x, dt);
@@ -19,14 +22,18 @@ fn fft_amplitude_and_frequency_of_sinusoids() {
     assert!((s.at(120.0) - 0.25).abs() < 1e-12);
     assert!(s.at(70.0).abs() < 1e-12);
     let peaks = s.peaks(2, 10.0, 50.0);
-    assert!((peaks[0].frequency_hz - 50.0).abs() < 1e-9 && (peaks[1].frequency_hz - 120.0).abs() < 1e-9);
+    assert!(
+        (peaks[0].frequency_hz - 50.0).abs() < 1e-9 && (peaks[1].frequency_hz - 120.0).abs() < 1e-9
+    );
 }
 
 #[test]
 fn odd_length_spectrum_keeps_amplitudes() {
     let n = 999;
     let dt = 1.0 / 999.0;
-    let x: Vec<f64> = (0..n).map(|i| 0.7 * (2.0 * std::f64::consts::PI * 7.0 * i as f64 * dt).sin()).collect();
+    let x: Vec<f64> = (0..n)
+        .map(|i| 0.7 * (2.0 * std::f64::consts::PI * 7.0 * i as f64 * dt).sin())
+        .collect();
     let s = Spectrum::of(&x, dt);
     assert!((s.at(7.0) - 0.7).abs() < 1e-12);
 }
@@ -63,18 +70,38 @@ fn impact_classes_at_their_boundaries() {
 fn period_detection() {
     let scale = [1.0];
     let pts = |seq: &[f64]| seq.iter().map(|&x| vec![x]).collect::<Vec<_>>();
-    assert_eq!(detect_period(&pts(&[1.0; 12]), &scale, 1e-3, 6), Motion::Periodic(1));
+    assert_eq!(
+        detect_period(&pts(&[1.0; 12]), &scale, 1e-3, 6),
+        Motion::Periodic(1)
+    );
     let p3: Vec<f64> = (0..12).map(|i| [0.1, 0.5, 0.9][i % 3]).collect();
-    assert_eq!(detect_period(&pts(&p3), &scale, 1e-3, 6), Motion::Periodic(3));
+    assert_eq!(
+        detect_period(&pts(&p3), &scale, 1e-3, 6),
+        Motion::Periodic(3)
+    );
     let irrational: Vec<f64> = (0..40).map(|i| (i as f64 * 2f64.sqrt()).fract()).collect();
-    assert_eq!(detect_period(&pts(&irrational), &scale, 1e-3, 16), Motion::Aperiodic);
+    assert_eq!(
+        detect_period(&pts(&irrational), &scale, 1e-3, 16),
+        Motion::Aperiodic
+    );
 }
 
 #[test]
 fn time_grid_puts_revolutions_and_common_periods_on_steps() {
     for omega in [200.0, 850.0, 3850.0, 6000.0] {
-        let g = TimeGrid::new(omega, 2.5e-7, 50, 75, 2.0 * std::f64::consts::PI * 31535.0, false);
-        assert!(g.dt <= 2.5e-7 && g.dt > 2.5e-7 * (1.0 - 1.0 / 800.0), "dt {}", g.dt);
+        let g = TimeGrid::new(
+            omega,
+            2.5e-7,
+            50,
+            75,
+            2.0 * std::f64::consts::PI * 31535.0,
+            false,
+        );
+        assert!(
+            g.dt <= 2.5e-7 && g.dt > 2.5e-7 * (1.0 - 1.0 / 800.0),
+            "dt {}",
+            g.dt
+        );
         let rev = g.steps_per_rev() as f64 * g.dt;
         assert!((rev - 2.0 * std::f64::consts::PI / omega).abs() < 1e-15);
         assert_eq!(g.revs_per_common_period, 3);

@@ -12,14 +12,21 @@ fn final_delta(method: Method, dt: f64) -> f64 {
     let omega = 3000.0;
     let model = LateralTorsionalModel::new(&p, omega);
     let mut s = State::rest();
-    let settings = IntegratorSettings { method, dt, rtol: 1e-13 };
+    let settings = IntegratorSettings {
+        method,
+        dt,
+        rtol: 1e-13,
+    };
     integrate(&model, &settings, &p, &mut s, 2e-3, u64::MAX, &mut |_| {}).expect("smooth run");
     model.delta_at(s.t, &s.q)
 }
 
 fn observed_orders(method: Method, dts: &[f64]) -> Vec<f64> {
     let reference = final_delta(Method::Adaptive, 1e-6);
-    let errs: Vec<f64> = dts.iter().map(|&dt| (final_delta(method, dt) - reference).abs()).collect();
+    let errs: Vec<f64> = dts
+        .iter()
+        .map(|&dt| (final_delta(method, dt) - reference).abs())
+        .collect();
     eprintln!("{method}: errors {errs:?}");
     errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
 }
@@ -44,7 +51,11 @@ fn adaptive_error_follows_tolerance() {
     let model = LateralTorsionalModel::new(&p, 3000.0);
     let run = |rtol: f64| {
         let mut s = State::rest();
-        let settings = IntegratorSettings { method: Method::Adaptive, dt: 1e-6, rtol };
+        let settings = IntegratorSettings {
+            method: Method::Adaptive,
+            dt: 1e-6,
+            rtol,
+        };
         integrate(&model, &settings, &p, &mut s, 2e-3, u64::MAX, &mut |_| {}).expect("run");
         model.delta_at(s.t, &s.q)
     };
@@ -52,7 +63,10 @@ fn adaptive_error_follows_tolerance() {
     let e6 = (run(1e-6) - reference).abs();
     let e9 = (run(1e-9) - reference).abs();
     eprintln!("adaptive: err(rtol 1e-6) {e6:e}, err(rtol 1e-9) {e9:e}");
-    assert!(e9 < e6 / 30.0, "tighter tolerance must be markedly more accurate");
+    assert!(
+        e9 < e6 / 30.0,
+        "tighter tolerance must be markedly more accurate"
+    );
 }
 
 /// ω = 6000 rad/s: single-sided impacts (the teeth separate every mesh cycle). The three methods

@@ -8,8 +8,17 @@ use gearscope::solver::{integrate, IntegratorSettings, Method, State};
 /// No dampers, no fluctuations, no gravity, k_t = 0 (ρ stays 10 µm), power balance.
 fn conservative() -> Params {
     common::with(&[
-        "mesh.cm=0", "mesh.er=0", "support.cs1=0", "support.cs2=0", "support.ct1=0", "support.ct2=0",
-        "support.kt1=0", "support.kt2=0", "load.Tdr=0", "load.Tlr=0", "load.g=0",
+        "mesh.cm=0",
+        "mesh.er=0",
+        "support.cs1=0",
+        "support.cs2=0",
+        "support.ct1=0",
+        "support.ct2=0",
+        "support.kt1=0",
+        "support.kt2=0",
+        "load.Tdr=0",
+        "load.Tlr=0",
+        "load.g=0",
     ])
 }
 
@@ -58,17 +67,26 @@ fn drift(method: Method, dt: f64, rtol: f64, t_end: f64) -> (f64, usize) {
 fn adaptive_conserves_energy_through_impacts() {
     let (d, impacts) = drift(Method::Adaptive, 2.5e-7, 1e-12, 0.02);
     eprintln!("adaptive: drift {d:e} over {impacts} flank impacts");
-    assert!(impacts >= 20, "the case must hit the flanks many times ({impacts})");
+    assert!(
+        impacts >= 20,
+        "the case must hit the flanks many times ({impacts})"
+    );
     assert!(d <= 1e-8, "relative energy drift {d:e}");
 }
 
 #[test]
 fn newmark_energy_error_falls_as_dt_squared() {
     let dts = [4e-7, 2e-7, 1e-7];
-    let errs: Vec<f64> = dts.iter().map(|&dt| drift(Method::Newmark, dt, 0.0, 0.01).0).collect();
+    let errs: Vec<f64> = dts
+        .iter()
+        .map(|&dt| drift(Method::Newmark, dt, 0.0, 0.01).0)
+        .collect();
     eprintln!("newmark energy drift: {errs:?}");
     for w in errs.windows(2) {
         let order = (w[0] / w[1]).log2();
-        assert!((1.6..=2.6).contains(&order), "observed order {order} from {errs:?}");
+        assert!(
+            (1.6..=2.6).contains(&order),
+            "observed order {order} from {errs:?}"
+        );
     }
 }

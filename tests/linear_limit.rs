@@ -19,7 +19,11 @@ fn mesh_amplitude(method: Method, dt: f64, omega: f64) -> (f64, f64, f64) {
     let mut spec = CaseSpec::new(omega, tc, method, dt);
     spec.transient_fraction = 0.0;
     spec.integrator.rtol = 1e-12;
-    spec.initial = State { t: 0.0, q: q0, v: v0 };
+    spec.initial = State {
+        t: 0.0,
+        q: q0,
+        v: v0,
+    };
     let r = run_case(&p, &spec, &mut |_, _| {}).expect("valid case");
     assert!(r.diverged.is_none());
     let amp_exact = exact.delta_mesh_amplitude(p.mesh.er, p.mesh.phie);
@@ -75,13 +79,20 @@ fn exact_solution_satisfies_equations_of_motion() {
         let h = 1e-9;
         let (_, v_plus) = exact.state(t + h);
         let (_, v_minus) = exact.state(t - h);
-        let a_fd: Vec<f64> = (0..4).map(|i| (v_plus[i] - v_minus[i]) / (2.0 * h)).collect();
+        let a_fd: Vec<f64> = (0..4)
+            .map(|i| (v_plus[i] - v_minus[i]) / (2.0 * h))
+            .collect();
         let a = gearscope::model::GearDynamics::evaluate_at(&model, t, &q, &v, None).accel;
         for i in 0..4 {
             let scale = a.iter().map(|x| x.abs()).fold(0.0, f64::max).max(1.0);
             let _ = scale;
             let rel = (a[i] - a_fd[i]).abs() / a[i].abs().max(a_fd[i].abs()).max(1e-3);
-            assert!(rel < 1e-4, "component {i}: model {} vs exact {}", a[i], a_fd[i]);
+            assert!(
+                rel < 1e-4,
+                "component {i}: model {} vs exact {}",
+                a[i],
+                a_fd[i]
+            );
         }
     }
 }

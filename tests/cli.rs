@@ -1,0 +1,194 @@
+//! The command line: outputs, exit codes and error messages.
+use std::process::Command;
+
+fn gearscope(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_gearscope"))
+        .args(args)
+        .output()
+        .expect("runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn tmpdir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("gearscope-cli-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("tmp");
+    d
+}
+
+#[test]
+fn params_prints_the_embedded_default() {
+    let (code, out, _) = gearscope(&["params"]);
+    assert_eq!(code, 0);
+    assert_eq!(out, gearscope::params::DEFAULT_PARAMS_TOML);
+}
+
+#[test]
+fn simulate_writes_trajectory_and_summary() {
+    let d = tmpdir("sim");
+    let traj = d.join("traj.csv");
+    let summary = d.join("summary.json");
+    let (code, _, err) = gearscope(&[
+        "simulate",
+        "--omega",
+        "6000",
+        "--t-end",
+        "0.02",
+        "--every",
+        "10",
+        "--out",
+        traj.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&traj).expect("csv");
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta,Fm")
+    );
+    let rows = lines.count();
+    assert!((7900..8100).contains(&rows), "{rows} rows");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).expect("json"))
+            .expect("valid json");
+    for key in ["delta_max", "delta_min", "delta_mean", "delta_rms"] {
+        assert!(j[key].as_f64().is_some(), "{key}");
+    }
+    assert!(["none", "single", "double"].contains(&j["impact"].as_str().unwrap_or("")));
+    assert!(["none", "single", "double"].contains(&j["impact_paper"].as_str().unwrap_or("")));
+    assert!(j["peaks"].as_array().is_some_and(|a| !a.is_empty()));
+}
+
+#[test]
+fn sweep_writes_its_tables() {
+    let d = tmpdir("sweep");
+    let (code, _, err) = gearscope(&[
+        "sweep",
+        "--param",
+        "mesh.b",
+        "--from",
+        "2e-5",
+        "--to",
+        "1e-4",
+        "--points",
+        "3",
+        "--t-min",
+        "0.01",
+        "--periods",
+        "3",
+        "--omega",
+        "3000",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let points = std::fs::read_to_string(d.join("points.csv")).expect("points");
+    assert_eq!(points.lines().count(), 4);
+    assert!(points.starts_with("mesh.b,omega,"));
+    for f in [
+        "bifurcation.csv",
+        "waterfall_y1.csv",
+        "waterfall_theta1.csv",
+        "sweep.json",
+    ] {
+        assert!(d.join(f).exists(), "{f}");
+    }
+}
+
+#[test]
+fn bad_input_gives_one_clear_message_and_no_panic() {
+    for (args, needle) in [
+        (
+            vec![
+                "simulate",
+                "--omega",
+                "1000",
+                "--t-end",
+                "0.01",
+                "--set",
+                "mesh.b=-1",
+            ],
+            "mesh.b",
+        ),
+        (
+            vec!["simulate", "--omega", "-5", "--t-end", "0.01"],
+            "omega",
+        ),
+        (
+            vec![
+                "simulate",
+                "--omega",
+                "1000",
+                "--t-end",
+                "0.01",
+                "--params",
+                "/nonexistent.toml",
+            ],
+            "/nonexistent.toml",
+        ),
+        (
+            vec![
+                "sweep",
+                "--param",
+                "mesh.nothing",
+                "--from",
+                "1",
+                "--to",
+                "2",
+                "--out",
+                "/tmp/x",
+            ],
+            "mesh.nothing",
+        ),
+        (
+            vec![
+                "simulate",
+                "--omega",
+                "1000",
+                "--t-end",
+                "0.01",
+                "--initial",
+                "y9=1",
+            ],
+            "y9",
+        ),
+    ] {
+        let (code, _, err) = gearscope(&args);
+        assert_ne!(code, 0, "{args:?}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(
+            !err.contains("panicked") && !err.contains("backtrace"),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn diverged_run_exits_nonzero_with_report() {
+    let (code, _, err) = gearscope(&[
+        "simulate", "--omega", "3000", "--t-end", "0.05", "--method", "rk4", "--dt", "1e-4",
+    ]);
+    assert_eq!(code, 3);
+    assert!(err.contains("diverged"), "{err}");
+}
+
+#[test]
+fn modes_reports_the_linear_modes() {
+    let (code, out, _) = gearscope(&["modes", "--json"]);
+    assert_eq!(code, 0);
+    let j: serde_json::Value = serde_json::from_str(&out).expect("json");
+    let hz: Vec<f64> = j["modes"]
+        .as_array()
+        .expect("modes")
+        .iter()
+        .map(|m| m["hz"].as_f64().unwrap_or(0.0))
+        .collect();
+    // MODEL-NOTES §3: the mesh mode of the default set is 31535 Hz (k_m was tuned for it).
+    assert!((hz[3] - 31535.0).abs() < 1.0, "{hz:?}");
+    assert!((j["static"]["mesh_force"].as_f64().unwrap_or(0.0) - 1500.0).abs() < 1e-6);
+}
