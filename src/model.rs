@@ -228,6 +228,11 @@ pub trait GearDynamics: Send + Sync {
 #[derive(Debug, Clone)]
 pub struct LateralTorsionalModel {
     pub forcing: Forcing,
+    /// Reciprocal masses and inertias (the hot loop multiplies instead of dividing).
+    inv_m1: f64,
+    inv_m2: f64,
+    inv_j1: f64,
+    inv_j2: f64,
     m1: f64,
     m2: f64,
     j1: f64,
@@ -256,6 +261,10 @@ impl LateralTorsionalModel {
     pub fn new(p: &Params, omega1: f64) -> Self {
         LateralTorsionalModel {
             forcing: Forcing::new(p, omega1),
+            inv_m1: 1.0 / p.gear.m1,
+            inv_m2: 1.0 / p.gear.m2,
+            inv_j1: 1.0 / p.gear.j1,
+            inv_j2: 1.0 / p.gear.j2,
             m1: p.gear.m1,
             m2: p.gear.m2,
             j1: p.gear.j1,
@@ -370,14 +379,14 @@ impl GearDynamics for LateralTorsionalModel {
         let th1 = (ex.torque_drive - self.ct1 * v[1] - self.kt1 * q[1] - (self.rb1 - rc1) * fm
             + grav_t1
             + rc1 * p1)
-            / self.j1;
+            * self.inv_j1;
         let th2 = (-ex.torque_load - self.ct2 * v[3] - self.kt2 * q[3]
             + (self.rb2 - rc2) * fm
             + grav_t2
             + rc2 * p2)
-            / self.j2;
-        let y1 = p1 / self.m1 + rc1 * th1 - self.rho1 * ang.sin1 * phi_dot1 * phi_dot1;
-        let y2 = p2 / self.m2 + rc2 * th2 - self.rho2 * ang.sin2 * phi_dot2 * phi_dot2;
+            * self.inv_j2;
+        let y1 = p1 * self.inv_m1 + rc1 * th1 - self.rho1 * ang.sin1 * phi_dot1 * phi_dot1;
+        let y2 = p2 * self.inv_m2 + rc2 * th2 - self.rho2 * ang.sin2 * phi_dot2 * phi_dot2;
         Evaluation {
             accel: [y1, th1, y2, th2],
             delta,

@@ -165,16 +165,25 @@ impl Rotor {
     }
 }
 
-/// sin and cos of a small angle |x| ≤ 0.1 by Taylor series (error < 1e-17), else the library.
+/// sin and cos of a small angle |x| ≤ 0.1 by Taylor series (truncation < 3e-19), else the
+/// library. Multiplications by reciprocal constants only: a chain of divisions costs ~10× more.
 #[inline(always)]
 fn small_sin_cos(x: f64) -> (f64, f64) {
     if x.abs() > 0.1 {
         return x.sin_cos();
     }
+    const S3: f64 = -1.0 / 6.0;
+    const S5: f64 = 1.0 / 120.0;
+    const S7: f64 = -1.0 / 5040.0;
+    const S9: f64 = 1.0 / 362880.0;
+    const C2: f64 = -0.5;
+    const C4: f64 = 1.0 / 24.0;
+    const C6: f64 = -1.0 / 720.0;
+    const C8: f64 = 1.0 / 40320.0;
+    const C10: f64 = -1.0 / 3628800.0;
     let x2 = x * x;
-    let s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
-    let c = 1.0
-        - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 * (1.0 - x2 / 90.0))));
+    let s = x + x * x2 * (S3 + x2 * (S5 + x2 * (S7 + x2 * S9)));
+    let c = 1.0 + x2 * (C2 + x2 * (C4 + x2 * (C6 + x2 * (C8 + x2 * C10))));
     (s, c)
 }
 
@@ -302,6 +311,8 @@ pub struct Newmark {
     /// Convergence threshold on the displacement correction β dt² |Δa| [m, or m/rb for θ].
     tol: [f64; 4],
     accel: [f64; 4],
+    /// Acceleration of the step before (for the extrapolating predictor), if known.
+    accel_prev: Option<[f64; 4]>,
     trig: Option<StepTrig>,
     initialised_at: Option<State>,
 }
@@ -332,6 +343,7 @@ impl Newmark {
             newton_inverse,
             tol,
             accel: [0.0; 4],
+            accel_prev: None,
             trig: None,
             initialised_at: None,
         }
@@ -341,6 +353,7 @@ impl Newmark {
     pub fn init<M: GearDynamics + ?Sized>(&mut self, model: &M, s: &State) -> Evaluation {
         let e = model.evaluate_at(s.t, &s.q, &s.v, None);
         self.accel = e.accel;
+        self.accel_prev = None;
         self.trig = Some(StepTrig::new(model, s, self.dt));
         self.initialised_at = Some(*s);
         e
@@ -373,7 +386,12 @@ impl Newmark {
             q_base[i] = s.q[i] + dt * s.v[i] + dt * dt * (0.5 - BETA) * a_old[i];
             v_base[i] = s.v[i] + dt * (1.0 - GAMMA) * a_old[i];
         }
-        let mut a = a_old;
+        // Predictor: linear extrapolation of the acceleration (error O(dt²·ä)), which leaves
+        // one or two Newton corrections per step.
+        let mut a = match self.accel_prev {
+            Some(prev) => std::array::from_fn(|i| 2.0 * a_old[i] - prev[i]),
+            None => a_old,
+        };
         let mut q = [0.0; 4];
         let mut v = [0.0; 4];
         let mut eval;
@@ -403,15 +421,13 @@ impl Newmark {
                 if !converged {
                     stats.newton_unconverged += 1;
                 }
-                // Final positions from the corrected acceleration; keep the evaluation
-                // consistent with them.
+                // The last correction moved q by at most the tolerance (1e-17 m): keep the last
+                // evaluation for δ and F_m instead of evaluating once more.
                 for i in 0..4 {
                     q[i] = q_base[i] + BETA * dt * dt * a[i];
                     v[i] = v_base[i] + GAMMA * dt * a[i];
                 }
                 let ang = trig.angles(s.q[1], s.q[3], &q);
-                eval = model.evaluate(&ex, &ang, &q, &v, None);
-                stats.evaluations += 1;
                 s.t = t_new;
                 s.q = q;
                 s.v = v;
@@ -424,6 +440,7 @@ impl Newmark {
         stats.steps += 1;
         // The accepted acceleration is the converged Newton iterate (consistent with Newmark's
         // update of q and v), not a fresh evaluation.
+        self.accel_prev = Some(a_old);
         self.accel = a;
         self.trig = Some(trig);
         self.initialised_at = Some(*s);

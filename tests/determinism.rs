@@ -63,7 +63,7 @@ fn continued_sweep_is_identical_for_one_and_many_threads() {
 }
 
 /// Committed digest of `small_sweep` (x86-64 Linux, glibc libm).
-const DIGEST: u64 = 0x8574fdf48b46bbb3;
+const DIGEST: u64 = 0x8fb3b697d98ece2;
 
 #[test]
 fn sweep_digest_is_unchanged() {
