@@ -20,6 +20,9 @@ pub struct BenchArgs {
     /// Simulated time per integrator measurement [s].
     #[arg(long, default_value_t = 0.02)]
     t_sim: f64,
+    /// Measure only this integrator.
+    #[arg(long, value_enum)]
+    method: Option<Method>,
 }
 
 pub fn run(a: BenchArgs) -> Result<ExitCode> {
@@ -44,6 +47,9 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
         (Method::Rk4, 2.5e-7),
         (Method::Adaptive, 2.5e-7),
     ] {
+        if a.method.is_some_and(|m| m != method) {
+            continue;
+        }
         let settings = IntegratorSettings {
             method,
             dt,
@@ -72,6 +78,43 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
             ),
             Err(e) => println!("{method}: {e}"),
         }
+    }
+    if a.method.is_none_or(|m| m == Method::Newmark) {
+        // The sweep kernel: BATCH_LANES cases in lockstep, per lane-step.
+        let n = gearscope::solver::BATCH_LANES;
+        let cases: Vec<(Params, gearscope::sim::CaseSpec)> = (0..n)
+            .map(|i| {
+                let mut spec = gearscope::sim::CaseSpec::new(
+                    omega + i as f64,
+                    a.t_sim,
+                    Method::Newmark,
+                    2.5e-7,
+                );
+                spec.transient_fraction = 0.99;
+                (p.clone(), spec)
+            })
+            .collect();
+        let t0 = Instant::now();
+        let results = gearscope::sim::run_cases(&cases);
+        let wall = t0.elapsed().as_secs_f64();
+        let steps: u64 = results
+            .iter()
+            .filter_map(|r| r.as_ref().ok())
+            .map(|r| r.stats.steps)
+            .sum();
+        let evals: u64 = results
+            .iter()
+            .filter_map(|r| r.as_ref().ok())
+            .map(|r| r.stats.evaluations)
+            .sum();
+        println!(
+            "{:<10} {:>10.2e} {:>14.3e} {:>14.2} {:>16.4}   ({n} lanes in lockstep, per lane)",
+            "newmark×".to_string() + &n.to_string(),
+            2.5e-7,
+            steps as f64 / wall,
+            evals as f64 / steps.max(1) as f64,
+            n as f64 * a.t_sim / wall
+        );
     }
     if !a.no_sweep {
         let spec = SweepSpec::omega_default(200.0, 6000.0, a.points);

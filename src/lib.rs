@@ -11,6 +11,7 @@
 pub mod analysis;
 pub mod linear;
 pub mod model;
+pub mod newmark;
 pub mod output;
 pub mod params;
 pub mod sim;

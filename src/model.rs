@@ -4,6 +4,7 @@
 //! Coordinates q = [y1, θ1, y2, θ2] (m, rad, m, rad), velocities v = q̇. Both models share this
 //! layout; the 2-DOF model keeps y1 = y2 = 0.
 
+use crate::newmark::ModelLanes;
 use crate::params::Params;
 
 /// Contact state of the tooth pair, from the mesh deflection δ and the half backlash b.
@@ -193,9 +194,8 @@ pub trait GearDynamics: Send + Sync {
     ) -> Evaluation;
     /// Mesh deflection δ alone.
     fn mesh_deflection(&self, ex: &Excitation, ang: &Angles, q: &[f64; 4]) -> f64;
-    /// Jacobians ∂q̈/∂q and ∂q̈/∂q̇ of the model with ρ = 0, in or out of contact: the frozen
-    /// Newton matrix of the implicit integrators.
-    fn linear_jacobians(&self, in_contact: bool) -> (Mat4, Mat4);
+    /// The model's constants in the layout of the lockstep Newmark kernel.
+    fn newmark_lanes(&self) -> ModelLanes<1>;
     /// True for the 4-DOF model (lateral coordinates are live).
     fn has_lateral(&self) -> bool;
 
@@ -235,8 +235,6 @@ pub struct LateralTorsionalModel {
     inv_j2: f64,
     m1: f64,
     m2: f64,
-    j1: f64,
-    j2: f64,
     rb1: f64,
     rb2: f64,
     rho1: f64,
@@ -267,8 +265,6 @@ impl LateralTorsionalModel {
             inv_j2: 1.0 / p.gear.j2,
             m1: p.gear.m1,
             m2: p.gear.m2,
-            j1: p.gear.j1,
-            j2: p.gear.j2,
             rb1: p.gear.rb1,
             rb2: p.gear.rb2,
             rho1: p.gear.rho1,
@@ -396,27 +392,57 @@ impl GearDynamics for LateralTorsionalModel {
         }
     }
 
-    fn linear_jacobians(&self, in_contact: bool) -> (Mat4, Mat4) {
-        let w = [1.0, self.rb1, -1.0, -self.rb2];
-        let minv = [1.0 / self.m1, 1.0 / self.j1, 1.0 / self.m2, 1.0 / self.j2];
-        let kd = [self.ks1, self.kt1, self.ks2, self.kt2];
-        let cd = [self.cs1, self.ct1, self.cs2, self.ct2];
-        let k_mesh = if in_contact { self.km } else { 0.0 };
-        let c_mesh = if in_contact || self.mesh_damping_in_backlash {
-            self.cm
-        } else {
-            0.0
-        };
-        let mut dq = [[0.0; 4]; 4];
-        let mut dv = [[0.0; 4]; 4];
-        for i in 0..4 {
-            for j in 0..4 {
-                let diag = if i == j { 1.0 } else { 0.0 };
-                dq[i][j] = -minv[i] * (kd[i] * diag + k_mesh * w[i] * w[j]);
-                dv[i][j] = -minv[i] * (cd[i] * diag + c_mesh * w[i] * w[j]);
-            }
+    fn newmark_lanes(&self) -> ModelLanes<1> {
+        let f = &self.forcing;
+        ModelLanes {
+            inv_m1: [self.inv_m1],
+            inv_m2: [self.inv_m2],
+            inv_j1: [self.inv_j1],
+            inv_j2: [self.inv_j2],
+            m1: [self.m1],
+            m2: [self.m2],
+            rb1: [self.rb1],
+            rb2: [self.rb2],
+            rho1: [self.rho1],
+            rho2: [self.rho2],
+            km: [self.km],
+            cm: [self.cm],
+            cm_gap: [if self.mesh_damping_in_backlash {
+                self.cm
+            } else {
+                0.0
+            }],
+            b: [self.b],
+            ks1: [self.ks1],
+            ks2: [self.ks2],
+            kt1: [self.kt1],
+            kt2: [self.kt2],
+            cs1: [self.cs1],
+            cs2: [self.cs2],
+            ct1: [self.ct1],
+            ct2: [self.ct2],
+            g: [self.g],
+            gravity_at_g: [if self.gravity_at_mass_center {
+                1.0
+            } else {
+                0.0
+            }],
+            lateral: [1.0],
+            e0: [f.e0],
+            er: [f.er],
+            omega_mesh: [f.omega_mesh],
+            phie: [f.phie],
+            tdm: [f.tdm],
+            tdr: [f.tdr],
+            omega1: [f.omega1],
+            phid: [f.phid],
+            tlm: [f.tlm],
+            tlr: [f.tlr],
+            omega2: [f.omega2],
+            phil: [f.phil],
+            phase1: [f.phase1],
+            phase2: [f.phase2],
         }
-        (dq, dv)
     }
 }
 
@@ -505,24 +531,54 @@ impl GearDynamics for TorsionalModel {
         }
     }
 
-    fn linear_jacobians(&self, in_contact: bool) -> (Mat4, Mat4) {
-        let w = [0.0, self.rb1, 0.0, -self.rb2];
-        let minv = [0.0, 1.0 / self.j1, 0.0, 1.0 / self.j2];
-        let k_mesh = if in_contact { self.km } else { 0.0 };
-        let c_mesh = if in_contact || self.mesh_damping_in_backlash {
-            self.cm
-        } else {
-            0.0
-        };
-        let mut dq = [[0.0; 4]; 4];
-        let mut dv = [[0.0; 4]; 4];
-        for i in 0..4 {
-            for j in 0..4 {
-                dq[i][j] = -minv[i] * k_mesh * w[i] * w[j];
-                dv[i][j] = -minv[i] * c_mesh * w[i] * w[j];
-            }
+    fn newmark_lanes(&self) -> ModelLanes<1> {
+        // Eq. 16 is the 4-DOF kernel with the lateral coordinates frozen, ρ = 0 and no shaft springs.
+        let f = &self.forcing;
+        ModelLanes {
+            inv_m1: [1.0],
+            inv_m2: [1.0],
+            inv_j1: [1.0 / self.j1],
+            inv_j2: [1.0 / self.j2],
+            m1: [0.0],
+            m2: [0.0],
+            rb1: [self.rb1],
+            rb2: [self.rb2],
+            rho1: [0.0],
+            rho2: [0.0],
+            km: [self.km],
+            cm: [self.cm],
+            cm_gap: [if self.mesh_damping_in_backlash {
+                self.cm
+            } else {
+                0.0
+            }],
+            b: [self.b],
+            ks1: [0.0],
+            ks2: [0.0],
+            kt1: [0.0],
+            kt2: [0.0],
+            cs1: [0.0],
+            cs2: [0.0],
+            ct1: [0.0],
+            ct2: [0.0],
+            g: [0.0],
+            gravity_at_g: [0.0],
+            lateral: [0.0],
+            e0: [f.e0],
+            er: [f.er],
+            omega_mesh: [f.omega_mesh],
+            phie: [f.phie],
+            tdm: [f.tdm],
+            tdr: [f.tdr],
+            omega1: [f.omega1],
+            phid: [f.phid],
+            tlm: [f.tlm],
+            tlr: [f.tlr],
+            omega2: [f.omega2],
+            phil: [f.phil],
+            phase1: [f.phase1],
+            phase2: [f.phase2],
         }
-        (dq, dv)
     }
 }
 

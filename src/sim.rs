@@ -5,7 +5,10 @@ use crate::analysis::{
 };
 use crate::model::{Forcing, GearDynamics, LateralTorsionalModel, ModelKind, TorsionalModel};
 use crate::params::Params;
-use crate::solver::{integrate, Divergence, IntegratorSettings, Method, RunStats, Sample, State};
+use crate::solver::{
+    integrate, run_newmark_batch, Divergence, IntegratorSettings, Method, NewmarkJob, RunStats,
+    Sample, State, BATCH_LANES,
+};
 use serde::{Deserialize, Serialize};
 
 /// Everything that defines one run.
@@ -177,16 +180,7 @@ pub fn run_case(
     spec: &CaseSpec,
     extra: &mut dyn FnMut(u64, &Sample),
 ) -> Result<CaseResult, CaseError> {
-    spec.validate()?;
-    let grid = TimeGrid::new(
-        spec.omega,
-        spec.integrator.dt,
-        p.gear.z1,
-        p.gear.z2,
-        crate::solver::mesh_mode_estimate(p),
-        spec.sample_every_step,
-    );
-    let window = SteadyWindow::new(&grid, spec.t_end, spec.transient_fraction);
+    let (grid, window) = prepare(p, spec)?;
     let (final_state, result, steady) = match spec.model {
         ModelKind::LateralTorsional => {
             let m = LateralTorsionalModel::new(p, spec.omega);
@@ -197,11 +191,37 @@ pub fn run_case(
             run_model(&m, spec, p, &grid, &window, extra)
         }
     };
+    Ok(finish(p, spec, grid, window, final_state, result, steady))
+}
+
+fn prepare(p: &Params, spec: &CaseSpec) -> Result<(TimeGrid, SteadyWindow), CaseError> {
+    spec.validate()?;
+    let grid = TimeGrid::new(
+        spec.omega,
+        spec.integrator.dt,
+        p.gear.z1,
+        p.gear.z2,
+        crate::solver::mesh_mode_estimate(p),
+        spec.sample_every_step,
+    );
+    let window = SteadyWindow::new(&grid, spec.t_end, spec.transient_fraction);
+    Ok((grid, window))
+}
+
+fn finish(
+    p: &Params,
+    spec: &CaseSpec,
+    grid: TimeGrid,
+    window: SteadyWindow,
+    final_state: State,
+    result: Result<RunStats, Divergence>,
+    steady: Vec<Sample>,
+) -> CaseResult {
     let (stats, diverged) = match result {
         Ok(s) => (s, None),
         Err(d) => (RunStats::default(), Some(d)),
     };
-    Ok(CaseResult {
+    CaseResult {
         spec: spec.clone(),
         grid,
         window,
@@ -212,7 +232,141 @@ pub fn run_case(
         omega2: Forcing::new(p, spec.omega).omega2,
         b: p.mesh.b,
         z1: p.gear.z1,
+    }
+}
+
+/// Runs several cases. Newmark cases go through the lockstep kernel in batches of
+/// [`BATCH_LANES`] (each result identical to its own `run_case`); the others run one by one.
+pub fn run_cases(cases: &[(Params, CaseSpec)]) -> Vec<Result<CaseResult, CaseError>> {
+    let mut out: Vec<Option<Result<CaseResult, CaseError>>> =
+        (0..cases.len()).map(|_| None).collect();
+    let newmark: Vec<usize> = (0..cases.len())
+        .filter(|&i| cases[i].1.integrator.method == Method::Newmark)
+        .collect();
+    for chunk in newmark.chunks(BATCH_LANES) {
+        for (i, r) in chunk.iter().zip(run_newmark_chunk(cases, chunk)) {
+            out[*i] = Some(r);
+        }
+    }
+    for (i, slot) in out.iter_mut().enumerate() {
+        if slot.is_none() {
+            *slot = Some(run_case(&cases[i].0, &cases[i].1, &mut |_, _| {}));
+        }
+    }
+    out.into_iter()
+        .map(|r| r.unwrap_or_else(|| unreachable_case()))
+        .collect()
+}
+
+fn unreachable_case() -> Result<CaseResult, CaseError> {
+    Err(CaseError::OutOfRange {
+        name: "case",
+        value: "missing".into(),
+        allowed: "a case that ran",
     })
+}
+
+/// Up to BATCH_LANES Newmark cases in one lockstep batch (short chunks are padded with a copy
+/// of their first case, whose result is dropped).
+fn run_newmark_chunk(
+    cases: &[(Params, CaseSpec)],
+    chunk: &[usize],
+) -> Vec<Result<CaseResult, CaseError>> {
+    let mut prepared = Vec::with_capacity(chunk.len());
+    for &i in chunk {
+        let (p, spec) = &cases[i];
+        match prepare(p, spec) {
+            Ok(gw) => prepared.push(Ok(gw)),
+            Err(e) => prepared.push(Err(e)),
+        }
+    }
+    // Lanes: the valid cases, padded to a full batch with the first valid one.
+    let valid: Vec<usize> = (0..chunk.len()).filter(|&j| prepared[j].is_ok()).collect();
+    let Some(&first) = valid.first() else {
+        return prepared
+            .into_iter()
+            .map(|r| r.map(|_| unreachable!("no valid case")))
+            .collect();
+    };
+    let lane_case: Vec<usize> = (0..BATCH_LANES)
+        .map(|l| *valid.get(l).unwrap_or(&first))
+        .collect();
+    let grids: Vec<(TimeGrid, SteadyWindow)> = lane_case
+        .iter()
+        .map(|&j| match &prepared[j] {
+            Ok(gw) => *gw,
+            Err(_) => unreachable!("only valid cases are lanes"),
+        })
+        .collect();
+    let models: Vec<crate::newmark::ModelLanes<1>> = lane_case
+        .iter()
+        .map(|&j| {
+            let (p, spec) = &cases[chunk[j]];
+            build_model(spec.model, p, spec.omega).newmark_lanes()
+        })
+        .collect();
+    let models = crate::newmark::ModelLanes::<BATCH_LANES>::gather(&models);
+    let dt: [f64; BATCH_LANES] = std::array::from_fn(|l| grids[l].0.dt);
+    let mut steady: Vec<Vec<Sample>> = grids
+        .iter()
+        .map(|(g, w)| Vec::with_capacity((w.steps() / g.stride + 1) as usize))
+        .collect();
+    let mut counters = [0u64; BATCH_LANES];
+    let results = {
+        let mut observers: Vec<Box<dyn FnMut(&Sample) + '_>> = steady
+            .iter_mut()
+            .zip(counters.iter_mut())
+            .zip(grids.iter())
+            .map(|((buf, k), (g, w))| {
+                let start_sample = w.start_step / g.stride;
+                Box::new(move |s: &Sample| {
+                    if *k >= start_sample {
+                        buf.push(*s);
+                    }
+                    *k += 1;
+                }) as Box<dyn FnMut(&Sample)>
+            })
+            .collect();
+        let mut jobs: Vec<NewmarkJob<'_>> = observers
+            .iter_mut()
+            .enumerate()
+            .map(|(l, obs)| {
+                let (p, spec) = &cases[chunk[lane_case[l]]];
+                let mut initial = spec.initial;
+                initial.t = 0.0;
+                NewmarkJob {
+                    initial,
+                    steps: grids[l].1.total_steps,
+                    sample_every: grids[l].0.stride,
+                    bound: crate::solver::divergence_bound(p),
+                    observe: obs.as_mut(),
+                    final_state: initial,
+                }
+            })
+            .collect();
+        let r = run_newmark_batch(&models, dt, &mut jobs);
+        let finals: Vec<State> = jobs.iter().map(|j| j.final_state).collect();
+        (r, finals)
+    };
+    let (results, finals) = results;
+    let mut by_job: Vec<Option<CaseResult>> = (0..chunk.len()).map(|_| None).collect();
+    for (l, ((r, fs), buf)) in results.into_iter().zip(finals).zip(steady).enumerate() {
+        if l >= valid.len() {
+            break; // padding lanes
+        }
+        let j = lane_case[l];
+        let (p, spec) = &cases[chunk[j]];
+        by_job[j] = Some(finish(p, spec, grids[l].0, grids[l].1, fs, r, buf));
+    }
+    prepared
+        .into_iter()
+        .zip(by_job)
+        .map(|(prep, res)| match (prep, res) {
+            (Err(e), _) => Err(e),
+            (Ok(_), Some(r)) => Ok(r),
+            (Ok(_), None) => unreachable_case(),
+        })
+        .collect()
 }
 
 /// Signals that spectra and figures can be made of.

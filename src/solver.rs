@@ -8,7 +8,8 @@
 //!   of the backlash function at a time, locates the crossings δ = ±b as events, lands a step
 //!   exactly on each and restarts on the new branch: the project's accuracy reference.
 
-use crate::model::{Angles, Contact, Evaluation, GearDynamics, Mat4};
+use crate::model::{Contact, Evaluation, GearDynamics};
+use crate::newmark::{evaluate_exact, ModelLanes, NewmarkLanes, StateLanes, StepReport};
 use serde::{Deserialize, Serialize};
 
 /// Physical state at time t: positions q and velocities v (layout of [`crate::model`]).
@@ -121,330 +122,232 @@ fn check(t: f64, s: &Sample, bound: f64) -> Result<(), Divergence> {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Fast trigonometry for fixed-step methods.
+// Newmark-β (the kernel is in crate::newmark).
 
-/// sin and cos of a phase ω t + φ0 advanced by a fixed increment per step with an exact
-/// rotation, re-synchronised with the library sin_cos every `RESYNC` steps to bound round-off.
-#[derive(Debug, Clone, Copy)]
-struct Rotor {
-    omega: f64,
-    phase0: f64,
-    sin: f64,
-    cos: f64,
-    rot_sin: f64,
-    rot_cos: f64,
+/// One lane's run in a lockstep Newmark batch.
+pub struct NewmarkJob<'a> {
+    pub initial: State,
+    /// Steps to take (the lane idles, reset to rest, once they are done).
+    pub steps: u64,
+    /// Hand every `sample_every`-th step (and the initial state) to `observe`.
+    pub sample_every: u64,
+    pub bound: f64,
+    pub observe: &'a mut dyn FnMut(&Sample),
+    /// Set by the run: the state after the last step (or where the lane diverged).
+    pub final_state: State,
 }
 
-const RESYNC: u64 = 256;
-
-impl Rotor {
-    fn new(omega: f64, phase0: f64, t: f64, dt: f64) -> Rotor {
-        let (sin, cos) = (omega * t + phase0).sin_cos();
-        let (rot_sin, rot_cos) = (omega * dt).sin_cos();
-        Rotor {
-            omega,
-            phase0,
-            sin,
-            cos,
-            rot_sin,
-            rot_cos,
+/// Runs L Newmark cases in lockstep, each with its own model constants and step. Lane l's
+/// result equals a single run of that case bit for bit.
+pub fn run_newmark_lanes<const L: usize>(
+    models: &ModelLanes<L>,
+    dt: [f64; L],
+    jobs: &mut [NewmarkJob<'_>],
+    step: fn(&mut NewmarkLanes<L>, &ModelLanes<L>, &mut StateLanes<L>) -> StepReport<L>,
+) -> Vec<Result<RunStats, Divergence>> {
+    assert_eq!(jobs.len(), L, "one job per lane");
+    let mut state = StateLanes {
+        t: std::array::from_fn(|l| jobs[l].initial.t),
+        q: std::array::from_fn(|i| std::array::from_fn(|l| jobs[l].initial.q[i])),
+        v: std::array::from_fn(|i| std::array::from_fn(|l| jobs[l].initial.v[i])),
+    };
+    let t0 = state.t;
+    let mut solver = NewmarkLanes::new(models, dt, &state);
+    let mut results: Vec<Option<Result<RunStats, Divergence>>> = (0..L).map(|_| None).collect();
+    let mut stats = [RunStats::default(); L];
+    // The initial samples.
+    let first = evaluate_exact(models, &state);
+    for (l, job) in jobs.iter_mut().enumerate() {
+        job.final_state = job.initial;
+        (job.observe)(&Sample {
+            t: job.initial.t,
+            q: job.initial.q,
+            v: job.initial.v,
+            delta: first.delta[l],
+            delta_dot: first.delta_dot[l],
+            mesh_force: first.mesh_force[l],
+        });
+        if job.steps == 0 {
+            results[l] = Some(Ok(stats[l]));
         }
     }
-    #[inline(always)]
-    fn advance(&mut self, t_new: f64, resync: bool) {
-        if resync {
-            let (s, c) = (self.omega * t_new + self.phase0).sin_cos();
-            self.sin = s;
-            self.cos = c;
-        } else {
-            let s = self.sin * self.rot_cos + self.cos * self.rot_sin;
-            let c = self.cos * self.rot_cos - self.sin * self.rot_sin;
-            self.sin = s;
-            self.cos = c;
-        }
-    }
-}
-
-/// sin and cos of a small angle |x| ≤ 0.1 by Taylor series (truncation < 3e-19), else the
-/// library. Multiplications by reciprocal constants only: a chain of divisions costs ~10× more.
-#[inline(always)]
-fn small_sin_cos(x: f64) -> (f64, f64) {
-    if x.abs() > 0.1 {
-        return x.sin_cos();
-    }
-    const S3: f64 = -1.0 / 6.0;
-    const S5: f64 = 1.0 / 120.0;
-    const S7: f64 = -1.0 / 5040.0;
-    const S9: f64 = 1.0 / 362880.0;
-    const C2: f64 = -0.5;
-    const C4: f64 = 1.0 / 24.0;
-    const C6: f64 = -1.0 / 720.0;
-    const C8: f64 = 1.0 / 40320.0;
-    const C10: f64 = -1.0 / 3628800.0;
-    let x2 = x * x;
-    let s = x + x * x2 * (S3 + x2 * (S5 + x2 * (S7 + x2 * S9)));
-    let c = 1.0 + x2 * (C2 + x2 * (C4 + x2 * (C6 + x2 * (C8 + x2 * C10))));
-    (s, c)
-}
-
-/// Trigonometry of one fixed step: forcing phases at t_{n+1} and the rotation angles φ_i
-/// obtained from φ_i(t_n) by the small increment ω_i dt + Δθ_i.
-#[derive(Debug, Clone, Copy)]
-struct StepTrig {
-    mesh: Rotor,
-    drive: Rotor,
-    load: Rotor,
-    /// sin/cos of φ1, φ2 at t_n.
-    phi1: (f64, f64),
-    phi2: (f64, f64),
-    omega1_dt: f64,
-    omega2_dt: f64,
-    steps: u64,
-}
-
-impl StepTrig {
-    fn new<M: GearDynamics + ?Sized>(model: &M, s: &State, dt: f64) -> StepTrig {
-        let f = model.forcing();
-        StepTrig {
-            mesh: Rotor::new(f.omega_mesh, f.phie, s.t, dt),
-            drive: Rotor::new(f.omega1, f.phid, s.t, dt),
-            load: Rotor::new(f.omega2, f.phil, s.t, dt),
-            phi1: (f.omega1 * s.t + f.phase1 + s.q[1]).sin_cos(),
-            phi2: (f.omega2 * s.t + f.phase2 + s.q[3]).sin_cos(),
-            omega1_dt: f.omega1 * dt,
-            omega2_dt: f.omega2 * dt,
-            steps: 0,
-        }
-    }
-    /// Moves the forcing phases to t_new = t_n + dt.
-    #[inline(always)]
-    fn advance_forcing(&mut self, t_new: f64) {
-        self.steps += 1;
-        let resync = self.steps % RESYNC == 0;
-        self.mesh.advance(t_new, resync);
-        self.drive.advance(t_new, resync);
-        self.load.advance(t_new, resync);
-    }
-    #[inline(always)]
-    fn excitation<M: GearDynamics + ?Sized>(&self, model: &M) -> crate::model::Excitation {
-        model
-            .forcing()
-            .from_trig(self.mesh.sin, self.mesh.cos, self.drive.sin, self.load.sin)
-    }
-    /// Angles at t_{n+1} for the trial positions q_new, given θ at t_n.
-    #[inline(always)]
-    fn angles(&self, theta1_old: f64, theta2_old: f64, q_new: &[f64; 4]) -> Angles {
-        let (s1, c1) = small_sin_cos(self.omega1_dt + q_new[1] - theta1_old);
-        let (s2, c2) = small_sin_cos(self.omega2_dt + q_new[3] - theta2_old);
-        Angles {
-            sin1: self.phi1.0 * c1 + self.phi1.1 * s1,
-            cos1: self.phi1.1 * c1 - self.phi1.0 * s1,
-            sin2: self.phi2.0 * c2 + self.phi2.1 * s2,
-            cos2: self.phi2.1 * c2 - self.phi2.0 * s2,
-        }
-    }
-    /// Accepts the angles of the new step (re-synchronised periodically).
-    #[inline(always)]
-    fn accept_angles<M: GearDynamics + ?Sized>(&mut self, model: &M, ang: &Angles, s: &State) {
-        if self.steps % RESYNC == 0 {
-            let a = Angles::at(s.t, &s.q, model.forcing());
-            self.phi1 = (a.sin1, a.cos1);
-            self.phi2 = (a.sin2, a.cos2);
-        } else {
-            self.phi1 = (ang.sin1, ang.cos1);
-            self.phi2 = (ang.sin2, ang.cos2);
-        }
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Newmark-β.
-
-fn mat_inverse(a: &Mat4) -> Mat4 {
-    // Gauss–Jordan with partial pivoting; the matrices here are I + small, always regular.
-    let mut m = *a;
-    let mut inv = [[0.0; 4]; 4];
-    for (i, row) in inv.iter_mut().enumerate() {
-        row[i] = 1.0;
-    }
-    for col in 0..4 {
-        let pivot = (col..4)
-            .max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))
-            .unwrap_or(col);
-        m.swap(col, pivot);
-        inv.swap(col, pivot);
-        let d = m[col][col];
-        for j in 0..4 {
-            m[col][j] /= d;
-            inv[col][j] /= d;
-        }
-        for i in 0..4 {
-            if i != col {
-                let f = m[i][col];
-                for j in 0..4 {
-                    m[i][j] -= f * m[col][j];
-                    inv[i][j] -= f * inv[col][j];
+    let max_steps = jobs.iter().map(|j| j.steps).max().unwrap_or(0);
+    let mut reset = [false; L];
+    for k in 1..=max_steps {
+        let rep = step(&mut solver, models, &mut state);
+        let mut any_reset = false;
+        for l in 0..L {
+            if results[l].is_some() {
+                continue;
+            }
+            // Exact time grid (no accumulated round-off in t).
+            state.t[l] = t0[l] + k as f64 * dt[l];
+            let st = &mut stats[l];
+            st.steps += 1;
+            st.evaluations += rep.iterations[l] as u64;
+            st.newton_iterations += rep.iterations[l] as u64;
+            st.newton_unconverged += rep.unconverged[l] as u64;
+            let job = &mut jobs[l];
+            let sampled = k % job.sample_every.max(1) == 0;
+            let last = k == job.steps;
+            if !(sampled || last) {
+                continue;
+            }
+            // Divergence is checked where the run is observed: nothing non-finite or out of
+            // bounds is ever handed on (a blown-up state stays blown up until the next sample).
+            let smp = Sample {
+                t: state.t[l],
+                q: std::array::from_fn(|i| state.q[i][l]),
+                v: std::array::from_fn(|i| state.v[i][l]),
+                delta: rep.delta[l],
+                delta_dot: rep.delta_dot[l],
+                mesh_force: rep.mesh_force[l],
+            };
+            if let Err(d) = check(smp.t, &smp, job.bound) {
+                results[l] = Some(Err(d));
+            } else {
+                if sampled {
+                    (job.observe)(&smp);
+                }
+                if last {
+                    results[l] = Some(Ok(*st));
                 }
             }
+            if results[l].is_some() {
+                job.final_state = State {
+                    t: smp.t,
+                    q: smp.q,
+                    v: smp.v,
+                };
+                // A finished or diverged lane idles from rest, so that it stays finite and
+                // costs the batch no extra Newton iterations.
+                for i in 0..4 {
+                    state.q[i][l] = 0.0;
+                    state.v[i][l] = 0.0;
+                }
+                reset[l] = true;
+                any_reset = true;
+            }
+        }
+        if any_reset {
+            solver.restart(models, &state, &reset);
+            reset = [false; L];
         }
     }
-    inv
+    results
+        .into_iter()
+        .map(|r| r.unwrap_or(Ok(RunStats::default())))
+        .collect()
 }
 
-#[inline(always)]
-fn mat_vec(m: &Mat4, x: &[f64; 4]) -> [f64; 4] {
-    let mut y = [0.0; 4];
-    for i in 0..4 {
-        y[i] = m[i][0] * x[0] + m[i][1] * x[1] + m[i][2] * x[2] + m[i][3] * x[3];
+/// Lockstep batches of [`BATCH_LANES`] cases, compiled for the widest vector unit present.
+pub const BATCH_LANES: usize = 8;
+
+pub fn run_newmark_batch(
+    models: &ModelLanes<BATCH_LANES>,
+    dt: [f64; BATCH_LANES],
+    jobs: &mut [NewmarkJob<'_>],
+) -> Vec<Result<RunStats, Divergence>> {
+    run_newmark_lanes::<BATCH_LANES>(models, dt, jobs, step_batch())
+}
+
+type BatchStep = fn(
+    &mut NewmarkLanes<BATCH_LANES>,
+    &ModelLanes<BATCH_LANES>,
+    &mut StateLanes<BATCH_LANES>,
+) -> StepReport<BATCH_LANES>;
+
+/// The batch step compiled for the widest vector unit of this CPU (results are identical on
+/// every path: IEEE arithmetic lane by lane, no contraction).
+fn step_batch() -> BatchStep {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::env::var_os("GEARSCOPE_NO_AVX512").is_none()
+            && std::arch::is_x86_feature_detected!("avx512f")
+        {
+            return |n, m, s| {
+                // SAFETY: the CPU supports AVX-512F (checked when this step was chosen).
+                unsafe { step_avx512(n, m, s) }
+            };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return |n, m, s| {
+                // SAFETY: the CPU supports AVX2 (checked when this step was chosen).
+                unsafe { step_avx2(n, m, s) }
+            };
+        }
     }
-    y
+    |n, m, s| n.step(m, s)
 }
 
-/// Newmark-β average acceleration (γ = ½, β = ¼): unconditionally stable, second order.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn step_avx512(
+    n: &mut NewmarkLanes<BATCH_LANES>,
+    m: &ModelLanes<BATCH_LANES>,
+    s: &mut StateLanes<BATCH_LANES>,
+) -> StepReport<BATCH_LANES> {
+    n.step(m, s)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn step_avx2(
+    n: &mut NewmarkLanes<BATCH_LANES>,
+    m: &ModelLanes<BATCH_LANES>,
+    s: &mut StateLanes<BATCH_LANES>,
+) -> StepReport<BATCH_LANES> {
+    n.step(m, s)
+}
+
+/// Newmark-β for one case, stepped by the caller (e.g. a live simulation thread).
 #[derive(Debug, Clone)]
 pub struct Newmark {
     pub dt: f64,
-    /// Cap on Newton iterations per step.
-    pub max_iterations: u32,
-    /// Inverse Newton matrices [separated, in contact].
-    newton_inverse: [Mat4; 2],
-    /// Convergence threshold on the displacement correction β dt² |Δa| [m, or m/rb for θ].
-    tol: [f64; 4],
-    accel: [f64; 4],
-    /// Acceleration of the step before (for the extrapolating predictor), if known.
-    accel_prev: Option<[f64; 4]>,
-    trig: Option<StepTrig>,
-    initialised_at: Option<State>,
+    model: ModelLanes<1>,
+    lanes: NewmarkLanes<1>,
+    state: StateLanes<1>,
 }
 
-const BETA: f64 = 0.25;
-const GAMMA: f64 = 0.5;
-
 impl Newmark {
-    pub fn new<M: GearDynamics + ?Sized>(model: &M, dt: f64, rb: [f64; 2]) -> Newmark {
-        let mut newton_inverse = [[[0.0; 4]; 4]; 2];
-        for (k, inv) in newton_inverse.iter_mut().enumerate() {
-            let (dq, dv) = model.linear_jacobians(k == 1);
-            let mut s = [[0.0; 4]; 4];
-            for i in 0..4 {
-                for j in 0..4 {
-                    s[i][j] = if i == j { 1.0 } else { 0.0 }
-                        - BETA * dt * dt * dq[i][j]
-                        - GAMMA * dt * dv[i][j];
-                }
-            }
-            *inv = mat_inverse(&s);
-        }
-        // 1e-17 m on displacements (θ via the base radius): far below any physical scale.
-        let tol = [1e-17, 1e-17 / rb[0], 1e-17, 1e-17 / rb[1]];
+    pub fn new<M: GearDynamics + ?Sized>(model: &M, dt: f64, s: &State) -> Newmark {
+        let m = model.newmark_lanes();
+        let state = StateLanes {
+            t: [s.t],
+            q: s.q.map(|x| [x]),
+            v: s.v.map(|x| [x]),
+        };
         Newmark {
             dt,
-            max_iterations: 30,
-            newton_inverse,
-            tol,
-            accel: [0.0; 4],
-            accel_prev: None,
-            trig: None,
-            initialised_at: None,
+            lanes: NewmarkLanes::new(&m, [dt], &state),
+            model: m,
+            state,
         }
     }
 
-    /// Sets up the step from `s` (acceleration from the equations of motion).
-    pub fn init<M: GearDynamics + ?Sized>(&mut self, model: &M, s: &State) -> Evaluation {
-        let e = model.evaluate_at(s.t, &s.q, &s.v, None);
-        self.accel = e.accel;
-        self.accel_prev = None;
-        self.trig = Some(StepTrig::new(model, s, self.dt));
-        self.initialised_at = Some(*s);
-        e
-    }
-
-    /// One step from `s` to t + dt. Re-initialises itself if `s` was changed from outside.
-    #[inline]
-    pub fn step<M: GearDynamics + ?Sized>(
-        &mut self,
-        model: &M,
-        s: &mut State,
-        stats: &mut RunStats,
-    ) -> Evaluation {
-        if self.initialised_at.as_ref() != Some(s) {
-            self.init(model, s);
-        }
-        let mut trig = match self.trig {
-            Some(t) => t,
-            None => StepTrig::new(model, s, self.dt),
-        };
-        let dt = self.dt;
-        let t_new = s.t + dt;
-        trig.advance_forcing(t_new);
-        let ex = trig.excitation(model);
-        let a_old = self.accel;
-        // Known parts of q_{n+1}, v_{n+1}.
-        let mut q_base = [0.0; 4];
-        let mut v_base = [0.0; 4];
-        for i in 0..4 {
-            q_base[i] = s.q[i] + dt * s.v[i] + dt * dt * (0.5 - BETA) * a_old[i];
-            v_base[i] = s.v[i] + dt * (1.0 - GAMMA) * a_old[i];
-        }
-        // Predictor: linear extrapolation of the acceleration (error O(dt²·ä)), which leaves
-        // one or two Newton corrections per step.
-        let mut a = match self.accel_prev {
-            Some(prev) => std::array::from_fn(|i| 2.0 * a_old[i] - prev[i]),
-            None => a_old,
-        };
-        let mut q = [0.0; 4];
-        let mut v = [0.0; 4];
-        let mut eval;
-        let mut iterations = 0u32;
-        loop {
-            for i in 0..4 {
-                q[i] = q_base[i] + BETA * dt * dt * a[i];
-                v[i] = v_base[i] + GAMMA * dt * a[i];
-            }
-            let ang = trig.angles(s.q[1], s.q[3], &q);
-            eval = model.evaluate(&ex, &ang, &q, &v, None);
-            iterations += 1;
-            let r = [
-                a[0] - eval.accel[0],
-                a[1] - eval.accel[1],
-                a[2] - eval.accel[2],
-                a[3] - eval.accel[3],
-            ];
-            let inv = &self.newton_inverse[eval.contact.in_contact() as usize];
-            let da = mat_vec(inv, &r);
-            let mut converged = true;
-            for i in 0..4 {
-                a[i] -= da[i];
-                converged &= (BETA * dt * dt * da[i]).abs() <= self.tol[i] + 1e-15 * q[i].abs();
-            }
-            if converged || iterations >= self.max_iterations {
-                if !converged {
-                    stats.newton_unconverged += 1;
-                }
-                // The last correction moved q by at most the tolerance (1e-17 m): keep the last
-                // evaluation for δ and F_m instead of evaluating once more.
-                for i in 0..4 {
-                    q[i] = q_base[i] + BETA * dt * dt * a[i];
-                    v[i] = v_base[i] + GAMMA * dt * a[i];
-                }
-                let ang = trig.angles(s.q[1], s.q[3], &q);
-                s.t = t_new;
-                s.q = q;
-                s.v = v;
-                trig.accept_angles(model, &ang, s);
-                break;
-            }
-        }
-        stats.evaluations += iterations as u64;
-        stats.newton_iterations += iterations as u64;
+    /// One step; returns the new state and its sample.
+    pub fn step(&mut self, stats: &mut RunStats) -> Sample {
+        let rep = self.lanes.step(&self.model, &mut self.state);
         stats.steps += 1;
-        // The accepted acceleration is the converged Newton iterate (consistent with Newmark's
-        // update of q and v), not a fresh evaluation.
-        self.accel_prev = Some(a_old);
-        self.accel = a;
-        self.trig = Some(trig);
-        self.initialised_at = Some(*s);
-        eval
+        stats.evaluations += rep.iterations[0] as u64;
+        stats.newton_iterations += rep.iterations[0] as u64;
+        stats.newton_unconverged += rep.unconverged[0] as u64;
+        Sample {
+            t: self.state.t[0],
+            q: self.state.q.map(|x| x[0]),
+            v: self.state.v.map(|x| x[0]),
+            delta: rep.delta[0],
+            delta_dot: rep.delta_dot[0],
+            mesh_force: rep.mesh_force[0],
+        }
+    }
+
+    pub fn state(&self) -> State {
+        State {
+            t: self.state.t[0],
+            q: self.state.q.map(|x| x[0]),
+            v: self.state.v.map(|x| x[0]),
+        }
     }
 }
 
@@ -913,21 +816,30 @@ pub fn integrate<M: GearDynamics + ?Sized>(
     let n_steps = ((t_end - state.t) / dt).round().max(0.0) as u64;
     let t0 = state.t;
     match settings.method {
-        Method::Newmark | Method::Rk4 => {
+        Method::Newmark => {
+            let mut jobs = [NewmarkJob {
+                initial: *state,
+                steps: n_steps,
+                sample_every,
+                bound,
+                observe,
+                final_state: *state,
+            }];
+            let mut out =
+                run_newmark_lanes::<1>(&model.newmark_lanes(), [dt], &mut jobs, |n, m, s| {
+                    n.step(m, s)
+                });
+            *state = jobs[0].final_state;
+            return out.pop().unwrap_or(Ok(stats));
+        }
+        Method::Rk4 => {
             let first = model.evaluate_at(state.t, &state.q, &state.v, None);
             observe(&Sample::from_eval(state.t, state.q, state.v, &first));
-            let mut newmark = Newmark::new(model, dt, [params.gear.rb1, params.gear.rb2]);
             let mut rk4 = Rk4 { dt };
             for k in 1..=n_steps {
-                let e = match settings.method {
-                    Method::Newmark => newmark.step(model, state, &mut stats),
-                    _ => rk4.step(model, state, &mut stats),
-                };
+                let e = rk4.step(model, state, &mut stats);
                 // Exact time grid (no accumulated round-off in t).
                 state.t = t0 + k as f64 * dt;
-                if settings.method == Method::Newmark {
-                    newmark.initialised_at = Some(*state);
-                }
                 let smp = Sample::from_eval(state.t, state.q, state.v, &e);
                 check(state.t, &smp, bound)?;
                 if k % sample_every == 0 {

@@ -7,7 +7,8 @@
 use crate::analysis::{DeltaStats, Impact, Motion, Spectrum};
 use crate::model::ModelKind;
 use crate::params::{ParamError, Params};
-use crate::sim::{run_case, CaseError, CaseSpec, Signal};
+use crate::sim::{run_case, run_cases, CaseError, CaseResult, CaseSpec, Signal};
+use crate::solver::BATCH_LANES;
 use crate::solver::{IntegratorSettings, Method, Sample, State};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -159,26 +160,20 @@ pub fn run_sweep(
         .iter()
         .map(|&v| point_params(base, spec, v))
         .collect::<Result<_, _>>()?;
-    let run_one = |(p, omega): &(Params, f64),
-                   value: f64,
-                   initial: State|
-     -> Result<SweepPoint, SweepError> {
-        if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-            return Err(SweepError::Cancelled);
-        }
+    let case_spec = |(p, omega): &(Params, f64), initial: State| -> CaseSpec {
         let tc = 2.0 * std::f64::consts::PI / omega
             * (p.gear.z2 / crate::analysis::gcd(p.gear.z1, p.gear.z2)) as f64;
-        let t_end = spec.t_min.max(spec.periods * tc);
-        let case = CaseSpec {
+        CaseSpec {
             model: spec.model,
             omega: *omega,
-            t_end,
+            t_end: spec.t_min.max(spec.periods * tc),
             integrator: spec.integrator,
             transient_fraction: spec.transient_fraction,
             initial,
             sample_every_step: false,
-        };
-        let r = run_case(p, &case, &mut |_, _| {})?;
+        }
+    };
+    let point_of = |p: &Params, value: f64, r: CaseResult| -> SweepPoint {
         let f_max = spec.waterfall_max_mesh_order * r.f_m();
         let spectra = spec
             .waterfall_signals
@@ -196,9 +191,9 @@ pub fn run_sweep(
             })
             .collect();
         progress();
-        Ok(SweepPoint {
+        SweepPoint {
             value,
-            omega: *omega,
+            omega: r.spec.omega,
             f_r: r.f_r(),
             f_m: r.f_m(),
             b: p.mesh.b,
@@ -211,13 +206,18 @@ pub fn run_sweep(
             spectra,
             final_state: r.final_state,
             dt: r.grid.dt,
-        })
+        }
     };
+    let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     if spec.continue_state {
         let mut out = Vec::with_capacity(values.len());
         let mut state = State::rest();
         for (case, &v) in cases.iter().zip(&values) {
-            let pt = run_one(case, v, state)?;
+            if cancelled() {
+                return Err(SweepError::Cancelled);
+            }
+            let r = run_case(&case.0, &case_spec(case, state), &mut |_, _| {})?;
+            let pt = point_of(&case.0, v, r);
             // A diverged point hands on rest, not its blown-up state.
             state = if pt.diverged.is_some() {
                 State::rest()
@@ -231,14 +231,29 @@ pub fn run_sweep(
         }
         Ok(out)
     } else {
-        cases
-            .par_iter()
-            .zip(values.par_iter())
-            .map(|(case, &v)| run_one(case, v, State::rest()))
-            .collect()
+        // Fixed chunks of consecutive points (independent of the thread count) run as lockstep
+        // batches; rayon collects them in order.
+        let specs: Vec<(Params, CaseSpec)> = cases
+            .iter()
+            .map(|c| (c.0.clone(), case_spec(c, State::rest())))
+            .collect();
+        let chunks: Vec<Vec<Result<SweepPoint, SweepError>>> = specs
+            .par_chunks(BATCH_LANES)
+            .zip(values.par_chunks(BATCH_LANES))
+            .map(|(chunk, vals)| {
+                if cancelled() {
+                    return vec![Err(SweepError::Cancelled)];
+                }
+                run_cases(chunk)
+                    .into_iter()
+                    .zip(chunk.iter().zip(vals))
+                    .map(|(r, ((p, _), &v))| Ok(point_of(p, v, r?)))
+                    .collect()
+            })
+            .collect();
+        chunks.into_iter().flatten().collect()
     }
 }
-
 /// Parameters and speed of one point.
 fn point_params(base: &Params, spec: &SweepSpec, value: f64) -> Result<(Params, f64), SweepError> {
     let mut p = base.clone();

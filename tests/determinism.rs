@@ -63,7 +63,7 @@ fn continued_sweep_is_identical_for_one_and_many_threads() {
 }
 
 /// Committed digest of `small_sweep` (x86-64 Linux, glibc libm).
-const DIGEST: u64 = 0x8fb3b697d98ece2;
+const DIGEST: u64 = 0x5cc43c6cce86bef6;
 
 #[test]
 fn sweep_digest_is_unchanged() {
@@ -72,4 +72,43 @@ fn sweep_digest_is_unchanged() {
         panic!("set DIGEST to {d:#x}");
     }
     assert_eq!(d, DIGEST, "numerics changed: digest {d:#x}");
+}
+
+/// A case run inside a lockstep batch gives exactly what it gives alone.
+#[test]
+fn batch_lane_equals_single_run() {
+    use gearscope::sim::{run_case, run_cases, CaseSpec};
+    use gearscope::solver::Method;
+    let p = common::defaults();
+    // Different speeds, lengths and one different backlash: lanes finish at different steps.
+    let cases: Vec<_> = [850.0, 3850.0, 4500.0, 6000.0, 1200.0]
+        .iter()
+        .enumerate()
+        .map(|(i, &w)| {
+            let mut q = p.clone();
+            if i == 4 {
+                q.mesh.b = 3e-5;
+            }
+            (
+                q,
+                CaseSpec::new(w, 0.004 + 0.002 * i as f64, Method::Newmark, 2.5e-7),
+            )
+        })
+        .collect();
+    let batch = run_cases(&cases);
+    for ((q, spec), b) in cases.iter().zip(batch) {
+        let b = b.expect("valid");
+        let single = run_case(q, spec, &mut |_, _| {}).expect("valid");
+        assert_eq!(b.steady.len(), single.steady.len());
+        for (x, y) in b.steady.iter().zip(&single.steady) {
+            assert_eq!(
+                x.q.map(f64::to_bits),
+                y.q.map(f64::to_bits),
+                "omega {}",
+                spec.omega
+            );
+            assert_eq!(x.delta.to_bits(), y.delta.to_bits());
+        }
+        assert_eq!(b.final_state, single.final_state);
+    }
 }
