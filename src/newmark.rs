@@ -34,6 +34,10 @@ macro_rules! lanes_struct {
                 assert_eq!(src.len(), L, "one source per lane");
                 $name { $($f: std::array::from_fn(|l| src[l].$f[0]),)* }
             }
+            /// Overwrites lane l with lane 0 of `src`.
+            pub fn set_lane(&mut self, l: usize, src: &$name<1>) {
+                $(self.$f[l] = src.$f[0];)*
+            }
             /// Lane l of `self` as a one-lane value.
             pub fn lane(&self, l: usize) -> $name<1> {
                 $name { $($f: [self.$f[l]],)* }
@@ -77,9 +81,10 @@ pub struct StepReport<const L: usize> {
     pub unconverged: [bool; L],
 }
 
-/// sin and cos of a small angle |x| ≤ 0.1 by Taylor series (truncation < 3e-19).
+/// sin/cos of L angles: the polynomial for |x| ≤ 0.1 (the common case), the library for larger
+/// (or non-finite) ones, decided lane by lane so a lane's result never depends on its neighbours.
 #[inline(always)]
-fn small_sin_cos_poly(x: f64) -> (f64, f64) {
+fn sin_cos_lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
     const S3: f64 = -1.0 / 6.0;
     const S5: f64 = 1.0 / 120.0;
     const S7: f64 = -1.0 / 5040.0;
@@ -89,24 +94,13 @@ fn small_sin_cos_poly(x: f64) -> (f64, f64) {
     const C6: f64 = -1.0 / 720.0;
     const C8: f64 = 1.0 / 40320.0;
     const C10: f64 = -1.0 / 3628800.0;
-    let x2 = x * x;
-    let s = x + x * x2 * (S3 + x2 * (S5 + x2 * (S7 + x2 * S9)));
-    let c = 1.0 + x2 * (C2 + x2 * (C4 + x2 * (C6 + x2 * (C8 + x2 * C10))));
-    (s, c)
-}
-
-/// sin/cos of L angles: the polynomial for |x| ≤ 0.1 (the common case), the library for larger
-/// (or non-finite) ones, decided lane by lane so a lane's result never depends on its neighbours.
-#[inline(always)]
-fn sin_cos_lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
-    let mut s = [0.0; L];
-    let mut c = [0.0; L];
-    let mut all_small = true;
-    for l in 0..L {
-        (s[l], c[l]) = small_sin_cos_poly(x[l]);
-        all_small &= x[l].abs() <= 0.1;
-    }
-    if !all_small {
+    let sp = V::splat;
+    let xv = V::of(x);
+    let x2 = xv * xv;
+    let sv = xv + xv * x2 * (sp(S3) + x2 * (sp(S5) + x2 * (sp(S7) + x2 * sp(S9))));
+    let cv = sp(1.0) + x2 * (sp(C2) + x2 * (sp(C4) + x2 * (sp(C6) + x2 * (sp(C8) + x2 * sp(C10)))));
+    let (mut s, mut c) = (sv.0, cv.0);
+    if !x.iter().all(|v| v.abs() <= 0.1) {
         for l in 0..L {
             if !(x[l].abs() <= 0.1) {
                 (s[l], c[l]) = x[l].sin_cos();
@@ -139,21 +133,53 @@ impl<const L: usize> RotorLanes<L> {
         }
         r
     }
+    /// Rotates every lane by one step; lanes in `resync` take the library values instead.
     #[inline(always)]
-    fn advance(&mut self, omega: &[f64; L], phase: &[f64; L], t_new: &[f64; L], resync: bool) {
-        if resync {
+    fn advance(
+        &mut self,
+        omega: &[f64; L],
+        phase: &[f64; L],
+        t_new: &[f64; L],
+        resync: Option<&[bool; L]>,
+    ) {
+        let (s0, c0) = (V::of(&self.sin), V::of(&self.cos));
+        let (rs, rc) = (V::of(&self.rot_sin), V::of(&self.rot_cos));
+        self.sin = (s0 * rc + c0 * rs).0;
+        self.cos = (c0 * rc - s0 * rs).0;
+        if let Some(which) = resync {
             for l in 0..L {
-                (self.sin[l], self.cos[l]) = (omega[l] * t_new[l] + phase[l]).sin_cos();
-            }
-        } else {
-            for l in 0..L {
-                let s = self.sin[l] * self.rot_cos[l] + self.cos[l] * self.rot_sin[l];
-                let c = self.cos[l] * self.rot_cos[l] - self.sin[l] * self.rot_sin[l];
-                self.sin[l] = s;
-                self.cos[l] = c;
+                if which[l] {
+                    (self.sin[l], self.cos[l]) = (omega[l] * t_new[l] + phase[l]).sin_cos();
+                }
             }
         }
     }
+
+    /// Re-initialises lane l for a new phase rate and step.
+    fn load_lane(&mut self, l: usize, omega: f64, phase: f64, t: f64, dt: f64) {
+        (self.sin[l], self.cos[l]) = (omega * t + phase).sin_cos();
+        (self.rot_sin[l], self.rot_cos[l]) = (omega * dt).sin_cos();
+    }
+}
+
+/// sin/cos of φ_i at θ from their values at the predictor positions θ_pred, to first order in
+/// the (tiny) Newton correction ε = θ − θ_pred.
+#[inline(always)]
+fn rotate_first_order<const L: usize>(
+    pred: &(V<L>, V<L>, V<L>, V<L>),
+    theta_pred1: V<L>,
+    theta_pred3: V<L>,
+    theta1: V<L>,
+    theta3: V<L>,
+) -> (V<L>, V<L>, V<L>, V<L>) {
+    let e1 = theta1 - theta_pred1;
+    let e2 = theta3 - theta_pred3;
+    (
+        pred.0 + e1 * pred.1,
+        pred.1 - e1 * pred.0,
+        pred.2 + e2 * pred.3,
+        pred.3 - e2 * pred.2,
+    )
 }
 
 /// Newton matrices [apart, in contact] of one case (ρ = 0 Jacobians), inverted.
@@ -220,6 +246,92 @@ fn mat_inverse(a: &Mat4) -> Mat4 {
     inv
 }
 
+/// L lanes of f64 with element-wise arithmetic. Each operation is a loop over the lanes that the
+/// compiler turns into one vector instruction; whole-formula loops over lanes are first unrolled
+/// and then often left scalar.
+#[derive(Debug, Clone, Copy)]
+#[repr(transparent)]
+struct V<const L: usize>([f64; L]);
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl<const L: usize> std::ops::$tr for V<L> {
+            type Output = V<L>;
+            #[inline(always)]
+            fn $f(self, o: V<L>) -> V<L> {
+                V(std::array::from_fn(|l| self.0[l] $op o.0[l]))
+            }
+        }
+    };
+}
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+
+impl<const L: usize> std::ops::Neg for V<L> {
+    type Output = V<L>;
+    #[inline(always)]
+    fn neg(self) -> V<L> {
+        V(std::array::from_fn(|l| -self.0[l]))
+    }
+}
+
+impl<const L: usize> V<L> {
+    #[inline(always)]
+    fn of(x: &[f64; L]) -> V<L> {
+        V(*x)
+    }
+    #[inline(always)]
+    fn splat(x: f64) -> V<L> {
+        V([x; L])
+    }
+    /// a > b lane by lane, as 1/0 masks.
+    #[inline(always)]
+    fn gt(self, o: V<L>) -> V<L> {
+        V(std::array::from_fn(|l| {
+            if self.0[l] > o.0[l] {
+                1.0
+            } else {
+                0.0
+            }
+        }))
+    }
+    /// Where `mask` is 1, `a`; else `b`.
+    #[inline(always)]
+    fn select(mask: V<L>, a: V<L>, b: V<L>) -> V<L> {
+        V(std::array::from_fn(|l| {
+            if mask.0[l] != 0.0 {
+                a.0[l]
+            } else {
+                b.0[l]
+            }
+        }))
+    }
+    /// a >= b lane by lane, as 1/0 masks.
+    #[inline(always)]
+    fn ge(self, o: V<L>) -> V<L> {
+        V(std::array::from_fn(|l| {
+            if self.0[l] >= o.0[l] {
+                1.0
+            } else {
+                0.0
+            }
+        }))
+    }
+    #[inline(always)]
+    fn abs(self) -> V<L> {
+        V(std::array::from_fn(|l| self.0[l].abs()))
+    }
+    #[inline(always)]
+    fn max0(self) -> V<L> {
+        V(std::array::from_fn(|l| self.0[l].max(0.0)))
+    }
+    #[inline(always)]
+    fn min0(self) -> V<L> {
+        V(std::array::from_fn(|l| self.0[l].min(0.0)))
+    }
+}
+
 /// Accelerations, δ, δ' and F_m of L cases (the equations of `docs/MODEL.md` §2, with the
 /// backlash branch taken from δ: f(δ) = max(δ − b, 0) + min(δ + b, 0)).
 #[allow(clippy::too_many_arguments)]
@@ -242,47 +354,46 @@ fn evaluate<const L: usize>(
     out_fm: &mut [f64; L],
     in_contact: &mut [f64; L],
 ) {
-    for l in 0..L {
-        let phi_dot1 = k.omega1[l] + v[1][l];
-        let phi_dot2 = k.omega2[l] + v[3][l];
-        let delta = (q[0][l] + k.rb1[l] * q[1][l] - k.rho1[l] * sin1[l])
-            - (q[2][l] + k.rb2[l] * q[3][l] - k.rho2[l] * sin2[l])
-            - e[l];
-        let delta_dot = (v[0][l] + k.rb1[l] * v[1][l] - k.rho1[l] * phi_dot1 * cos1[l])
-            - (v[2][l] + k.rb2[l] * v[3][l] - k.rho2[l] * phi_dot2 * cos2[l])
-            - e_dot[l];
-        let b = k.b[l];
-        let contact = delta > b || delta < -b;
-        let f = (delta - b).max(0.0) + (delta + b).min(0.0);
-        let c = if contact { k.cm[l] } else { k.cm_gap[l] };
-        let fm = c * delta_dot + k.km[l] * f;
-        let p1 = -k.cs1[l] * v[0][l] - k.ks1[l] * q[0][l] - fm - k.m1[l] * k.g[l];
-        let p2 = -k.cs2[l] * v[2][l] - k.ks2[l] * q[2][l] + fm - k.m2[l] * k.g[l];
-        let rc1 = k.rho1[l] * cos1[l];
-        let rc2 = k.rho2[l] * cos2[l];
-        let grav_t1 = k.gravity_at_g[l] * k.m1[l] * k.g[l] * rc1;
-        let grav_t2 = k.gravity_at_g[l] * k.m2[l] * k.g[l] * rc2;
-        let th1 =
-            (torque_drive[l] - k.ct1[l] * v[1][l] - k.kt1[l] * q[1][l] - (k.rb1[l] - rc1) * fm
-                + grav_t1
-                + rc1 * p1)
-                * k.inv_j1[l];
-        let th2 = (-torque_load[l] - k.ct2[l] * v[3][l] - k.kt2[l] * q[3][l]
-            + (k.rb2[l] - rc2) * fm
-            + grav_t2
-            + rc2 * p2)
-            * k.inv_j2[l];
-        let y1 = p1 * k.inv_m1[l] + rc1 * th1 - k.rho1[l] * sin1[l] * phi_dot1 * phi_dot1;
-        let y2 = p2 * k.inv_m2[l] + rc2 * th2 - k.rho2[l] * sin2[l] * phi_dot2 * phi_dot2;
-        accel[0][l] = k.lateral[l] * y1;
-        accel[1][l] = th1;
-        accel[2][l] = k.lateral[l] * y2;
-        accel[3][l] = th2;
-        out_delta[l] = delta;
-        out_delta_dot[l] = delta_dot;
-        out_fm[l] = fm;
-        in_contact[l] = if contact { 1.0 } else { 0.0 };
-    }
+    let c = V::of;
+    let (q0, q1, q2, q3) = (c(&q[0]), c(&q[1]), c(&q[2]), c(&q[3]));
+    let (v0, v1, v2, v3) = (c(&v[0]), c(&v[1]), c(&v[2]), c(&v[3]));
+    let (s1, c1, s2, c2) = (c(sin1), c(cos1), c(sin2), c(cos2));
+    let (rb1, rb2, rho1, rho2) = (c(&k.rb1), c(&k.rb2), c(&k.rho1), c(&k.rho2));
+    let phi_dot1 = c(&k.omega1) + v1;
+    let phi_dot2 = c(&k.omega2) + v3;
+    let delta = (q0 + rb1 * q1 - rho1 * s1) - (q2 + rb2 * q3 - rho2 * s2) - c(e);
+    let delta_dot =
+        (v0 + rb1 * v1 - rho1 * phi_dot1 * c1) - (v2 + rb2 * v3 - rho2 * phi_dot2 * c2) - c(e_dot);
+    let b = c(&k.b);
+    let contact = V::select(delta.gt(b), V::splat(1.0), (-b).gt(delta));
+    let f = (delta - b).max0() + (delta + b).min0();
+    let cm = V::select(contact, c(&k.cm), c(&k.cm_gap));
+    let fm = cm * delta_dot + c(&k.km) * f;
+    let (m1, m2, g) = (c(&k.m1), c(&k.m2), c(&k.g));
+    let p1 = -c(&k.cs1) * v0 - c(&k.ks1) * q0 - fm - m1 * g;
+    let p2 = -c(&k.cs2) * v2 - c(&k.ks2) * q2 + fm - m2 * g;
+    let rc1 = rho1 * c1;
+    let rc2 = rho2 * c2;
+    let grav = c(&k.gravity_at_g);
+    let grav_t1 = grav * m1 * g * rc1;
+    let grav_t2 = grav * m2 * g * rc2;
+    let th1 =
+        (c(torque_drive) - c(&k.ct1) * v1 - c(&k.kt1) * q1 - (rb1 - rc1) * fm + grav_t1 + rc1 * p1)
+            * c(&k.inv_j1);
+    let th2 =
+        (-c(torque_load) - c(&k.ct2) * v3 - c(&k.kt2) * q3 + (rb2 - rc2) * fm + grav_t2 + rc2 * p2)
+            * c(&k.inv_j2);
+    let y1 = p1 * c(&k.inv_m1) + rc1 * th1 - rho1 * s1 * phi_dot1 * phi_dot1;
+    let y2 = p2 * c(&k.inv_m2) + rc2 * th2 - rho2 * s2 * phi_dot2 * phi_dot2;
+    let lat = c(&k.lateral);
+    accel[0] = (lat * y1).0;
+    accel[1] = th1.0;
+    accel[2] = (lat * y2).0;
+    accel[3] = th2.0;
+    *out_delta = delta.0;
+    *out_delta_dot = delta_dot.0;
+    *out_fm = fm.0;
+    *in_contact = contact.0;
 }
 
 /// Accelerations and mesh quantities at `state`, with library trigonometry.
@@ -347,7 +458,8 @@ pub struct NewmarkLanes<const L: usize> {
     /// sin/cos of φ1, φ2 at the current step.
     phi1: ([f64; L], [f64; L]),
     phi2: ([f64; L], [f64; L]),
-    steps: u64,
+    /// Steps since each lane was (re)loaded: the re-synchronisation clock of that lane.
+    steps: [u64; L],
 }
 
 impl<const L: usize> NewmarkLanes<L> {
@@ -381,10 +493,40 @@ impl<const L: usize> NewmarkLanes<L> {
             load: RotorLanes::new(&models.omega2, &models.phil, &state.t, &dt),
             phi1: ([0.0; L], [0.0; L]),
             phi2: ([0.0; L], [0.0; L]),
-            steps: 0,
+            steps: [0; L],
         };
         s.restart(models, state, &[true; L]);
         s
+    }
+
+    /// Puts a new case into lane l: its constants (already written into lane l of `models`), its
+    /// step and its initial state (already in lane l of `state`).
+    pub fn load_lane(&mut self, models: &ModelLanes<L>, l: usize, dt: f64, state: &StateLanes<L>) {
+        let one = models.lane(l);
+        self.dt[l] = dt;
+        let inv = newton_inverses(&one, dt);
+        for c in 0..2 {
+            for i in 0..4 {
+                for j in 0..4 {
+                    self.inverse[c][i][j][l] = inv[c][i][j];
+                }
+            }
+        }
+        self.tol[0][l] = TOL;
+        self.tol[1][l] = TOL / models.rb1[l];
+        self.tol[2][l] = TOL;
+        self.tol[3][l] = TOL / models.rb2[l];
+        let t = state.t[l];
+        self.mesh
+            .load_lane(l, models.omega_mesh[l], models.phie[l], t, dt);
+        self.drive
+            .load_lane(l, models.omega1[l], models.phid[l], t, dt);
+        self.load
+            .load_lane(l, models.omega2[l], models.phil[l], t, dt);
+        self.steps[l] = 0;
+        let mut which = [false; L];
+        which[l] = true;
+        self.restart(models, state, &which);
     }
 
     /// Re-initialises the lanes in `which` from `state` (acceleration from the equations of
@@ -422,169 +564,158 @@ impl<const L: usize> NewmarkLanes<L> {
     /// Advances every lane by its dt.
     #[inline(always)]
     pub fn step(&mut self, k: &ModelLanes<L>, s: &mut StateLanes<L>) -> StepReport<L> {
-        self.steps += 1;
-        let resync = self.steps % RESYNC == 0;
-        let mut t_new = [0.0; L];
+        let c = V::of;
+        let mut resync = [false; L];
+        let mut any_resync = false;
         for l in 0..L {
-            t_new[l] = s.t[l] + self.dt[l];
+            self.steps[l] += 1;
+            resync[l] = self.steps[l] % RESYNC == 0;
+            any_resync |= resync[l];
         }
-        self.mesh.advance(&k.omega_mesh, &k.phie, &t_new, resync);
-        self.drive.advance(&k.omega1, &k.phid, &t_new, resync);
-        self.load.advance(&k.omega2, &k.phil, &t_new, resync);
-        let mut e = [0.0; L];
-        let mut e_dot = [0.0; L];
-        let mut td = [0.0; L];
-        let mut tl = [0.0; L];
-        for l in 0..L {
-            e[l] = k.e0[l] + k.er[l] * self.mesh.sin[l];
-            e_dot[l] = k.er[l] * k.omega_mesh[l] * self.mesh.cos[l];
-            td[l] = k.tdm[l] + k.tdr[l] * self.drive.sin[l];
-            tl[l] = k.tlm[l] + k.tlr[l] * self.load.sin[l];
-        }
-        let dt = self.dt;
-        let mut q_base = [[0.0; L]; 4];
-        let mut v_base = [[0.0; L]; 4];
-        let mut a = [[0.0; L]; 4];
+        let resync_lanes = if any_resync { Some(&resync) } else { None };
+        let dt = c(&self.dt);
+        let t_new = c(&s.t) + dt;
+        self.mesh
+            .advance(&k.omega_mesh, &k.phie, &t_new.0, resync_lanes);
+        self.drive
+            .advance(&k.omega1, &k.phid, &t_new.0, resync_lanes);
+        self.load
+            .advance(&k.omega2, &k.phil, &t_new.0, resync_lanes);
+        let e = c(&k.e0) + c(&k.er) * c(&self.mesh.sin);
+        let e_dot = c(&k.er) * c(&k.omega_mesh) * c(&self.mesh.cos);
+        let td = c(&k.tdm) + c(&k.tdr) * c(&self.drive.sin);
+        let tl = c(&k.tlm) + c(&k.tlr) * c(&self.load.sin);
+        let bdt2 = V::splat(BETA) * dt * dt;
+        let gdt = V::splat(GAMMA) * dt;
+        let dt2_half = dt * dt * V::splat(0.5 - BETA);
+        let dt_1g = dt * V::splat(1.0 - GAMMA);
+        let mut q_base = [V::splat(0.0); 4];
+        let mut v_base = [V::splat(0.0); 4];
+        let mut a = [V::splat(0.0); 4];
         for i in 0..4 {
-            for l in 0..L {
-                q_base[i][l] =
-                    s.q[i][l] + dt[l] * s.v[i][l] + dt[l] * dt[l] * (0.5 - BETA) * self.accel[i][l];
-                v_base[i][l] = s.v[i][l] + dt[l] * (1.0 - GAMMA) * self.accel[i][l];
-                // Predictor: linear extrapolation of the acceleration (error O(dt²·ä)).
-                a[i][l] = 2.0 * self.accel[i][l] - self.accel_prev[i][l];
-            }
+            let acc = c(&self.accel[i]);
+            q_base[i] = c(&s.q[i]) + dt * c(&s.v[i]) + dt2_half * acc;
+            v_base[i] = c(&s.v[i]) + dt_1g * acc;
+            // Predictor: linear extrapolation of the acceleration (error O(dt²·ä)).
+            a[i] = V::splat(2.0) * acc - c(&self.accel_prev[i]);
         }
-        let mut q = [[0.0; L]; 4];
-        let mut v = [[0.0; L]; 4];
+        let q_old1 = c(&s.q[1]);
+        let q_old3 = c(&s.q[3]);
+        let tol = [
+            c(&self.tol[0]),
+            c(&self.tol[1]),
+            c(&self.tol[2]),
+            c(&self.tol[3]),
+        ];
+        let mut q = [V::splat(0.0); 4];
+        let mut v = [V::splat(0.0); 4];
         let mut ev = [[0.0; L]; 4];
         let (mut d, mut dd, mut fm, mut ic) = ([0.0; L], [0.0; L], [0.0; L], [0.0f64; L]);
-        let mut report = StepReport {
-            delta: [0.0; L],
-            delta_dot: [0.0; L],
-            mesh_force: [0.0; L],
-            iterations: [0; L],
-            unconverged: [false; L],
-        };
-        // Masks are f64 (1 or 0) rather than bool so that every loop below vectorises.
-        let mut active = [1.0f64; L];
-        let mut iters = [0.0f64; L];
-        let mut x1 = [0.0; L];
-        let mut x2 = [0.0; L];
-        let mut r = [[0.0; L]; 4];
-        let mut da = [[0.0; L]; 4];
+        let mut rep_delta = V::splat(0.0);
+        let mut rep_delta_dot = V::splat(0.0);
+        let mut rep_fm = V::splat(0.0);
+        // Masks are 1/0 lanes so that every operation below is one vector instruction.
+        let mut active = V::splat(1.0);
+        let mut iters = V::splat(0.0);
         let mut iterations = 0u32;
+        let mut pred = (V::splat(0.0), V::splat(0.0), V::splat(0.0), V::splat(0.0));
+        let (mut th_p1, mut th_p3) = (V::splat(0.0), V::splat(0.0));
         loop {
             for i in 0..4 {
-                for l in 0..L {
-                    q[i][l] = q_base[i][l] + BETA * dt[l] * dt[l] * a[i][l];
-                    v[i][l] = v_base[i][l] + GAMMA * dt[l] * a[i][l];
-                }
+                q[i] = q_base[i] + bdt2 * a[i];
+                v[i] = v_base[i] + gdt * a[i];
             }
-            let (s1, c1, s2, c2) = self.angles(k, &s.q, &q, &mut x1, &mut x2);
+            // Trigonometry: the full small-angle rotation at the predictor, then a first-order
+            // update for the Newton corrections (|ε| < 1e-9 rad, so the ε²/2 term is < 1e-18).
+            if iterations == 0 {
+                let x1 = c(&k.omega1) * dt + (q[1] - q_old1);
+                let x2 = c(&k.omega2) * dt + (q[3] - q_old3);
+                let (ds1, dc1) = sin_cos_lanes(&x1.0);
+                let (ds2, dc2) = sin_cos_lanes(&x2.0);
+                let (ps1, pc1, ps2, pc2) = (
+                    c(&self.phi1.0),
+                    c(&self.phi1.1),
+                    c(&self.phi2.0),
+                    c(&self.phi2.1),
+                );
+                let (ds1, dc1, ds2, dc2) = (c(&ds1), c(&dc1), c(&ds2), c(&dc2));
+                pred = (
+                    ps1 * dc1 + pc1 * ds1,
+                    pc1 * dc1 - ps1 * ds1,
+                    ps2 * dc2 + pc2 * ds2,
+                    pc2 * dc2 - ps2 * ds2,
+                );
+                th_p1 = q[1];
+                th_p3 = q[3];
+            }
+            let (s1, c1, s2, c2) = rotate_first_order(&pred, th_p1, th_p3, q[1], q[3]);
+            let qa = [q[0].0, q[1].0, q[2].0, q[3].0];
+            let va = [v[0].0, v[1].0, v[2].0, v[3].0];
             evaluate(
-                k, &e, &e_dot, &td, &tl, &s1, &c1, &s2, &c2, &q, &v, &mut ev, &mut d, &mut dd,
-                &mut fm, &mut ic,
+                k, &e.0, &e_dot.0, &td.0, &tl.0, &s1.0, &c1.0, &s2.0, &c2.0, &qa, &va, &mut ev,
+                &mut d, &mut dd, &mut fm, &mut ic,
             );
             iterations += 1;
-            for i in 0..4 {
-                for l in 0..L {
-                    r[i][l] = a[i][l] - ev[i][l];
-                }
-            }
+            let r = [
+                a[0] - c(&ev[0]),
+                a[1] - c(&ev[1]),
+                a[2] - c(&ev[2]),
+                a[3] - c(&ev[3]),
+            ];
+            let contact = c(&ic);
+            let mut converged = V::splat(1.0);
+            let mut da = [V::splat(0.0); 4];
             for i in 0..4 {
                 let (m0, m1) = (&self.inverse[0][i], &self.inverse[1][i]);
-                for l in 0..L {
-                    // Both products, then a select on the contact state: no branch per lane.
-                    let d0 = m0[0][l] * r[0][l]
-                        + m0[1][l] * r[1][l]
-                        + m0[2][l] * r[2][l]
-                        + m0[3][l] * r[3][l];
-                    let d1 = m1[0][l] * r[0][l]
-                        + m1[1][l] * r[1][l]
-                        + m1[2][l] * r[2][l]
-                        + m1[3][l] * r[3][l];
-                    da[i][l] = if ic[l] != 0.0 { d1 } else { d0 };
-                }
+                // Both products, then a select on the contact state: no branch per lane.
+                let d0 = c(&m0[0]) * r[0] + c(&m0[1]) * r[1] + c(&m0[2]) * r[2] + c(&m0[3]) * r[3];
+                let d1 = c(&m1[0]) * r[0] + c(&m1[1]) * r[1] + c(&m1[2]) * r[2] + c(&m1[3]) * r[3];
+                da[i] = V::select(contact, d1, d0);
+                let small = (tol[i] + V::splat(1e-15) * q[i].abs()).ge((bdt2 * da[i]).abs());
+                converged = converged * small;
             }
-            let mut n_active = 0.0;
-            for l in 0..L {
-                let mut converged = true;
-                for i in 0..4 {
-                    converged &= (BETA * dt[l] * dt[l] * da[i][l]).abs()
-                        <= self.tol[i][l] + 1e-15 * q[i][l].abs();
-                }
-                let act = active[l] != 0.0;
-                for i in 0..4 {
-                    a[i][l] = if act { a[i][l] - da[i][l] } else { a[i][l] };
-                }
-                report.delta[l] = if act { d[l] } else { report.delta[l] };
-                report.delta_dot[l] = if act { dd[l] } else { report.delta_dot[l] };
-                report.mesh_force[l] = if act { fm[l] } else { report.mesh_force[l] };
-                iters[l] += active[l];
-                active[l] = if act && !converged { 1.0 } else { 0.0 };
-                n_active += active[l];
+            for i in 0..4 {
+                a[i] = V::select(active, a[i] - da[i], a[i]);
             }
-            if n_active == 0.0 || iterations >= MAX_ITERATIONS {
-                for l in 0..L {
-                    report.unconverged[l] = active[l] != 0.0;
-                    report.iterations[l] = iters[l] as u32;
-                }
+            rep_delta = V::select(active, c(&d), rep_delta);
+            rep_delta_dot = V::select(active, c(&dd), rep_delta_dot);
+            rep_fm = V::select(active, c(&fm), rep_fm);
+            iters = iters + active;
+            active = active * (V::splat(1.0) - converged);
+            if active.0.iter().all(|&x| x == 0.0) || iterations >= MAX_ITERATIONS {
                 break;
             }
         }
         // Final positions from the corrected acceleration; the last evaluation (q off by at
-        // most the tolerance, 1e-17 m) stands for δ and F_m.
+        // most the tolerance) stands for δ and F_m.
         for i in 0..4 {
-            for l in 0..L {
-                q[i][l] = q_base[i][l] + BETA * dt[l] * dt[l] * a[i][l];
-                v[i][l] = v_base[i][l] + GAMMA * dt[l] * a[i][l];
-            }
+            q[i] = q_base[i] + bdt2 * a[i];
+            v[i] = v_base[i] + gdt * a[i];
         }
-        let (s1, c1, s2, c2) = self.angles(k, &s.q, &q, &mut x1, &mut x2);
-        s.t = t_new;
-        s.q = q;
-        s.v = v;
-        if resync {
+        let (s1, c1, s2, c2) = rotate_first_order(&pred, th_p1, th_p3, q[1], q[3]);
+        s.t = t_new.0;
+        s.q = [q[0].0, q[1].0, q[2].0, q[3].0];
+        s.v = [v[0].0, v[1].0, v[2].0, v[3].0];
+        self.phi1 = (s1.0, c1.0);
+        self.phi2 = (s2.0, c2.0);
+        if any_resync {
             for l in 0..L {
-                (self.phi1.0[l], self.phi1.1[l]) =
-                    (k.omega1[l] * s.t[l] + k.phase1[l] + s.q[1][l]).sin_cos();
-                (self.phi2.0[l], self.phi2.1[l]) =
-                    (k.omega2[l] * s.t[l] + k.phase2[l] + s.q[3][l]).sin_cos();
+                if resync[l] {
+                    (self.phi1.0[l], self.phi1.1[l]) =
+                        (k.omega1[l] * s.t[l] + k.phase1[l] + s.q[1][l]).sin_cos();
+                    (self.phi2.0[l], self.phi2.1[l]) =
+                        (k.omega2[l] * s.t[l] + k.phase2[l] + s.q[3][l]).sin_cos();
+                }
             }
-        } else {
-            self.phi1 = (s1, c1);
-            self.phi2 = (s2, c2);
         }
         self.accel_prev = self.accel;
-        self.accel = a;
-        report
-    }
-
-    /// sin/cos of φ_i at the trial positions, rotated from the current step's φ_i by the small
-    /// increment ω_i dt + Δθ_i.
-    #[inline(always)]
-    #[allow(clippy::type_complexity)]
-    fn angles(
-        &self,
-        k: &ModelLanes<L>,
-        q_old: &[[f64; L]; 4],
-        q_new: &[[f64; L]; 4],
-        x1: &mut [f64; L],
-        x2: &mut [f64; L],
-    ) -> ([f64; L], [f64; L], [f64; L], [f64; L]) {
-        for l in 0..L {
-            x1[l] = k.omega1[l] * self.dt[l] + (q_new[1][l] - q_old[1][l]);
-            x2[l] = k.omega2[l] * self.dt[l] + (q_new[3][l] - q_old[3][l]);
+        self.accel = [a[0].0, a[1].0, a[2].0, a[3].0];
+        StepReport {
+            delta: rep_delta.0,
+            delta_dot: rep_delta_dot.0,
+            mesh_force: rep_fm.0,
+            iterations: iters.0.map(|x| x as u32),
+            unconverged: active.0.map(|x| x != 0.0),
         }
-        let (ds1, dc1) = sin_cos_lanes(x1);
-        let (ds2, dc2) = sin_cos_lanes(x2);
-        let mut out = ([0.0; L], [0.0; L], [0.0; L], [0.0; L]);
-        for l in 0..L {
-            out.0[l] = self.phi1.0[l] * dc1[l] + self.phi1.1[l] * ds1[l];
-            out.1[l] = self.phi1.1[l] * dc1[l] - self.phi1.0[l] * ds1[l];
-            out.2[l] = self.phi2.0[l] * dc2[l] + self.phi2.1[l] * ds2[l];
-            out.3[l] = self.phi2.1[l] * dc2[l] - self.phi2.0[l] * ds2[l];
-        }
-        out
     }
 }

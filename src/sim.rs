@@ -7,7 +7,7 @@ use crate::model::{Forcing, GearDynamics, LateralTorsionalModel, ModelKind, Tors
 use crate::params::Params;
 use crate::solver::{
     integrate, run_newmark_batch, Divergence, IntegratorSettings, Method, NewmarkJob, RunStats,
-    Sample, State, BATCH_LANES,
+    Sample, State,
 };
 use serde::{Deserialize, Serialize};
 
@@ -235,89 +235,62 @@ fn finish(
     }
 }
 
-/// Runs several cases. Newmark cases go through the lockstep kernel in batches of
-/// [`BATCH_LANES`] (each result identical to its own `run_case`); the others run one by one.
+/// Runs several cases on the calling thread. Newmark cases go through the lockstep kernel
+/// ([`BATCH_LANES`] lanes, each lane taking the next case when its own ends); each result is
+/// identical to its own `run_case`. The other methods run one by one.
 pub fn run_cases(cases: &[(Params, CaseSpec)]) -> Vec<Result<CaseResult, CaseError>> {
     let mut out: Vec<Option<Result<CaseResult, CaseError>>> =
         (0..cases.len()).map(|_| None).collect();
-    let newmark: Vec<usize> = (0..cases.len())
-        .filter(|&i| cases[i].1.integrator.method == Method::Newmark)
-        .collect();
-    for chunk in newmark.chunks(BATCH_LANES) {
-        for (i, r) in chunk.iter().zip(run_newmark_chunk(cases, chunk)) {
-            out[*i] = Some(r);
+    let mut queue = Vec::new();
+    for (i, (p, spec)) in cases.iter().enumerate() {
+        if spec.integrator.method != Method::Newmark {
+            out[i] = Some(run_case(p, spec, &mut |_, _| {}));
+            continue;
+        }
+        match prepare(p, spec) {
+            Ok(gw) => queue.push((i, gw)),
+            Err(e) => out[i] = Some(Err(e)),
         }
     }
-    for (i, slot) in out.iter_mut().enumerate() {
-        if slot.is_none() {
-            *slot = Some(run_case(&cases[i].0, &cases[i].1, &mut |_, _| {}));
+    if !queue.is_empty() {
+        for ((i, _), r) in queue.iter().zip(run_newmark_queued(cases, &queue)) {
+            out[*i] = Some(Ok(r));
         }
     }
     out.into_iter()
-        .map(|r| r.unwrap_or_else(|| unreachable_case()))
+        .map(|r| {
+            r.unwrap_or(Err(CaseError::OutOfRange {
+                name: "case",
+                value: "not run".into(),
+                allowed: "a case that ran",
+            }))
+        })
         .collect()
 }
 
-fn unreachable_case() -> Result<CaseResult, CaseError> {
-    Err(CaseError::OutOfRange {
-        name: "case",
-        value: "missing".into(),
-        allowed: "a case that ran",
-    })
-}
-
-/// Up to BATCH_LANES Newmark cases in one lockstep batch (short chunks are padded with a copy
-/// of their first case, whose result is dropped).
-fn run_newmark_chunk(
+fn run_newmark_queued(
     cases: &[(Params, CaseSpec)],
-    chunk: &[usize],
-) -> Vec<Result<CaseResult, CaseError>> {
-    let mut prepared = Vec::with_capacity(chunk.len());
-    for &i in chunk {
-        let (p, spec) = &cases[i];
-        match prepare(p, spec) {
-            Ok(gw) => prepared.push(Ok(gw)),
-            Err(e) => prepared.push(Err(e)),
-        }
-    }
-    // Lanes: the valid cases, padded to a full batch with the first valid one.
-    let valid: Vec<usize> = (0..chunk.len()).filter(|&j| prepared[j].is_ok()).collect();
-    let Some(&first) = valid.first() else {
-        return prepared
-            .into_iter()
-            .map(|r| r.map(|_| unreachable!("no valid case")))
-            .collect();
-    };
-    let lane_case: Vec<usize> = (0..BATCH_LANES)
-        .map(|l| *valid.get(l).unwrap_or(&first))
-        .collect();
-    let grids: Vec<(TimeGrid, SteadyWindow)> = lane_case
+    queue: &[(usize, (TimeGrid, SteadyWindow))],
+) -> Vec<CaseResult> {
+    let models: Vec<crate::newmark::ModelLanes<1>> = queue
         .iter()
-        .map(|&j| match &prepared[j] {
-            Ok(gw) => *gw,
-            Err(_) => unreachable!("only valid cases are lanes"),
-        })
-        .collect();
-    let models: Vec<crate::newmark::ModelLanes<1>> = lane_case
-        .iter()
-        .map(|&j| {
-            let (p, spec) = &cases[chunk[j]];
+        .map(|(i, _)| {
+            let (p, spec) = &cases[*i];
             build_model(spec.model, p, spec.omega).newmark_lanes()
         })
         .collect();
-    let models = crate::newmark::ModelLanes::<BATCH_LANES>::gather(&models);
-    let dt: [f64; BATCH_LANES] = std::array::from_fn(|l| grids[l].0.dt);
-    let mut steady: Vec<Vec<Sample>> = grids
+    let dt: Vec<f64> = queue.iter().map(|(_, (g, _))| g.dt).collect();
+    let mut steady: Vec<Vec<Sample>> = queue
         .iter()
-        .map(|(g, w)| Vec::with_capacity((w.steps() / g.stride + 1) as usize))
+        .map(|(_, (g, w))| Vec::with_capacity((w.steps() / g.stride + 1) as usize))
         .collect();
-    let mut counters = [0u64; BATCH_LANES];
-    let results = {
+    let mut counters = vec![0u64; queue.len()];
+    let (results, finals) = {
         let mut observers: Vec<Box<dyn FnMut(&Sample) + '_>> = steady
             .iter_mut()
             .zip(counters.iter_mut())
-            .zip(grids.iter())
-            .map(|((buf, k), (g, w))| {
+            .zip(queue.iter())
+            .map(|((buf, k), (_, (g, w)))| {
                 let start_sample = w.start_step / g.stride;
                 Box::new(move |s: &Sample| {
                     if *k >= start_sample {
@@ -329,42 +302,33 @@ fn run_newmark_chunk(
             .collect();
         let mut jobs: Vec<NewmarkJob<'_>> = observers
             .iter_mut()
-            .enumerate()
-            .map(|(l, obs)| {
-                let (p, spec) = &cases[chunk[lane_case[l]]];
+            .zip(queue.iter())
+            .map(|(obs, (i, (g, w)))| {
+                let (p, spec) = &cases[*i];
                 let mut initial = spec.initial;
                 initial.t = 0.0;
                 NewmarkJob {
                     initial,
-                    steps: grids[l].1.total_steps,
-                    sample_every: grids[l].0.stride,
+                    steps: w.total_steps,
+                    sample_every: g.stride,
                     bound: crate::solver::divergence_bound(p),
                     observe: obs.as_mut(),
                     final_state: initial,
                 }
             })
             .collect();
-        let r = run_newmark_batch(&models, dt, &mut jobs);
+        let r = run_newmark_batch(&models, &dt, &mut jobs);
         let finals: Vec<State> = jobs.iter().map(|j| j.final_state).collect();
         (r, finals)
     };
-    let (results, finals) = results;
-    let mut by_job: Vec<Option<CaseResult>> = (0..chunk.len()).map(|_| None).collect();
-    for (l, ((r, fs), buf)) in results.into_iter().zip(finals).zip(steady).enumerate() {
-        if l >= valid.len() {
-            break; // padding lanes
-        }
-        let j = lane_case[l];
-        let (p, spec) = &cases[chunk[j]];
-        by_job[j] = Some(finish(p, spec, grids[l].0, grids[l].1, fs, r, buf));
-    }
-    prepared
+    results
         .into_iter()
-        .zip(by_job)
-        .map(|(prep, res)| match (prep, res) {
-            (Err(e), _) => Err(e),
-            (Ok(_), Some(r)) => Ok(r),
-            (Ok(_), None) => unreachable_case(),
+        .zip(finals)
+        .zip(steady)
+        .zip(queue)
+        .map(|(((r, fs), buf), (i, (g, w)))| {
+            let (p, spec) = &cases[*i];
+            finish(p, spec, *g, *w, fs, r, buf)
         })
         .collect()
 }

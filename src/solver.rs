@@ -137,27 +137,60 @@ pub struct NewmarkJob<'a> {
     pub final_state: State,
 }
 
-/// Runs L Newmark cases in lockstep, each with its own model constants and step. Lane l's
-/// result equals a single run of that case bit for bit.
-pub fn run_newmark_lanes<const L: usize>(
-    models: &ModelLanes<L>,
-    dt: [f64; L],
+/// Runs any number of Newmark cases through L lockstep lanes: each lane takes the next case as
+/// soon as its current one ends, so lanes never idle while cases are left. Case c's result
+/// equals a single run of it bit for bit (lane-local arithmetic and re-synchronisation clock).
+pub fn run_newmark_queue<const L: usize>(
+    cases: &[ModelLanes<1>],
+    dt: &[f64],
     jobs: &mut [NewmarkJob<'_>],
     step: fn(&mut NewmarkLanes<L>, &ModelLanes<L>, &mut StateLanes<L>) -> StepReport<L>,
 ) -> Vec<Result<RunStats, Divergence>> {
-    assert_eq!(jobs.len(), L, "one job per lane");
+    let n = jobs.len();
+    assert!(
+        n > 0 && cases.len() == n && dt.len() == n,
+        "one model and one step per job"
+    );
+    let mut results: Vec<Option<Result<RunStats, Divergence>>> = (0..n).map(|_| None).collect();
+    // Lane l starts with job l; spare lanes idle on a copy of job 0.
+    let mut lane_job: [Option<usize>; L] = std::array::from_fn(|l| (l < n).then_some(l));
+    let pick = |l: usize| lane_job[l].unwrap_or(0);
+    let lane_models: Vec<ModelLanes<1>> = (0..L).map(|l| cases[pick(l)]).collect();
+    let mut models = ModelLanes::<L>::gather(&lane_models);
+    let lane_dt: [f64; L] = std::array::from_fn(|l| dt[pick(l)]);
     let mut state = StateLanes {
-        t: std::array::from_fn(|l| jobs[l].initial.t),
-        q: std::array::from_fn(|i| std::array::from_fn(|l| jobs[l].initial.q[i])),
-        v: std::array::from_fn(|i| std::array::from_fn(|l| jobs[l].initial.v[i])),
+        t: std::array::from_fn(|l| jobs[pick(l)].initial.t),
+        q: std::array::from_fn(|i| {
+            std::array::from_fn(|l| {
+                if lane_job[l].is_some() {
+                    jobs[pick(l)].initial.q[i]
+                } else {
+                    0.0
+                }
+            })
+        }),
+        v: std::array::from_fn(|i| {
+            std::array::from_fn(|l| {
+                if lane_job[l].is_some() {
+                    jobs[pick(l)].initial.v[i]
+                } else {
+                    0.0
+                }
+            })
+        }),
     };
-    let t0 = state.t;
-    let mut solver = NewmarkLanes::new(models, dt, &state);
-    let mut results: Vec<Option<Result<RunStats, Divergence>>> = (0..L).map(|_| None).collect();
+    let mut solver = NewmarkLanes::new(&models, lane_dt, &state);
     let mut stats = [RunStats::default(); L];
-    // The initial samples.
-    let first = evaluate_exact(models, &state);
-    for (l, job) in jobs.iter_mut().enumerate() {
+    let mut k_lane = [0u64; L];
+    let mut next_job = L.min(n);
+
+    // Hands a lane's initial sample to its job; true if the job is already complete (0 steps).
+    let start = |l: usize,
+                 job: &mut NewmarkJob<'_>,
+                 models: &ModelLanes<L>,
+                 state: &StateLanes<L>|
+     -> bool {
+        let first = evaluate_exact(models, state);
         job.final_state = job.initial;
         (job.observe)(&Sample {
             t: job.initial.t,
@@ -167,27 +200,67 @@ pub fn run_newmark_lanes<const L: usize>(
             delta_dot: first.delta_dot[l],
             mesh_force: first.mesh_force[l],
         });
-        if job.steps == 0 {
-            results[l] = Some(Ok(stats[l]));
+        job.steps == 0
+    };
+    let mut pending_finish = [false; L];
+    for l in 0..L {
+        if let Some(j) = lane_job[l] {
+            pending_finish[l] = start(l, &mut jobs[j], &models, &state);
         }
     }
-    let max_steps = jobs.iter().map(|j| j.steps).max().unwrap_or(0);
-    let mut reset = [false; L];
-    for k in 1..=max_steps {
-        let rep = step(&mut solver, models, &mut state);
-        let mut any_reset = false;
+    loop {
+        // Retire finished lanes and load the next cases.
         for l in 0..L {
-            if results[l].is_some() {
-                continue;
+            while pending_finish[l] {
+                pending_finish[l] = false;
+                if let Some(j) = lane_job[l] {
+                    if results[j].is_none() {
+                        results[j] = Some(Ok(stats[l]));
+                    }
+                }
+                stats[l] = RunStats::default();
+                k_lane[l] = 0;
+                if next_job < n {
+                    let j = next_job;
+                    next_job += 1;
+                    lane_job[l] = Some(j);
+                    models.set_lane(l, &cases[j]);
+                    state.t[l] = jobs[j].initial.t;
+                    for i in 0..4 {
+                        state.q[i][l] = jobs[j].initial.q[i];
+                        state.v[i][l] = jobs[j].initial.v[i];
+                    }
+                    solver.load_lane(&models, l, dt[j], &state);
+                    pending_finish[l] = start(l, &mut jobs[j], &models, &state);
+                } else {
+                    // Idle from rest: finite and cheap for the Newton iteration.
+                    lane_job[l] = None;
+                    for i in 0..4 {
+                        state.q[i][l] = 0.0;
+                        state.v[i][l] = 0.0;
+                    }
+                    let mut which = [false; L];
+                    which[l] = true;
+                    solver.restart(&models, &state, &which);
+                }
             }
+        }
+        if lane_job.iter().all(|j| j.is_none()) {
+            break;
+        }
+        let rep = step(&mut solver, &models, &mut state);
+        for l in 0..L {
+            let Some(j) = lane_job[l] else { continue };
+            let job = &mut jobs[j];
+            k_lane[l] += 1;
+            let k = k_lane[l];
             // Exact time grid (no accumulated round-off in t).
-            state.t[l] = t0[l] + k as f64 * dt[l];
+            state.t[l] = job.initial.t + k as f64 * solver.dt[l];
             let st = &mut stats[l];
             st.steps += 1;
             st.evaluations += rep.iterations[l] as u64;
             st.newton_iterations += rep.iterations[l] as u64;
             st.newton_unconverged += rep.unconverged[l] as u64;
-            let job = &mut jobs[l];
             let sampled = k % job.sample_every.max(1) == 0;
             let last = k == job.steps;
             if !(sampled || last) {
@@ -203,35 +276,19 @@ pub fn run_newmark_lanes<const L: usize>(
                 delta_dot: rep.delta_dot[l],
                 mesh_force: rep.mesh_force[l],
             };
-            if let Err(d) = check(smp.t, &smp, job.bound) {
-                results[l] = Some(Err(d));
-            } else {
-                if sampled {
-                    (job.observe)(&smp);
-                }
-                if last {
-                    results[l] = Some(Ok(*st));
-                }
+            let diverged = check(smp.t, &smp, job.bound);
+            if diverged.is_ok() && sampled {
+                (job.observe)(&smp);
             }
-            if results[l].is_some() {
+            if diverged.is_err() || last {
                 job.final_state = State {
                     t: smp.t,
                     q: smp.q,
                     v: smp.v,
                 };
-                // A finished or diverged lane idles from rest, so that it stays finite and
-                // costs the batch no extra Newton iterations.
-                for i in 0..4 {
-                    state.q[i][l] = 0.0;
-                    state.v[i][l] = 0.0;
-                }
-                reset[l] = true;
-                any_reset = true;
+                results[j] = Some(diverged.map(|_| *st));
+                pending_finish[l] = true;
             }
-        }
-        if any_reset {
-            solver.restart(models, &state, &reset);
-            reset = [false; L];
         }
     }
     results
@@ -244,11 +301,11 @@ pub fn run_newmark_lanes<const L: usize>(
 pub const BATCH_LANES: usize = 8;
 
 pub fn run_newmark_batch(
-    models: &ModelLanes<BATCH_LANES>,
-    dt: [f64; BATCH_LANES],
+    cases: &[ModelLanes<1>],
+    dt: &[f64],
     jobs: &mut [NewmarkJob<'_>],
 ) -> Vec<Result<RunStats, Divergence>> {
-    run_newmark_lanes::<BATCH_LANES>(models, dt, jobs, step_batch())
+    run_newmark_queue::<BATCH_LANES>(cases, dt, jobs, step_batch())
 }
 
 type BatchStep = fn(
@@ -826,7 +883,7 @@ pub fn integrate<M: GearDynamics + ?Sized>(
                 final_state: *state,
             }];
             let mut out =
-                run_newmark_lanes::<1>(&model.newmark_lanes(), [dt], &mut jobs, |n, m, s| {
+                run_newmark_queue::<1>(&[model.newmark_lanes()], &[dt], &mut jobs, |n, m, s| {
                     n.step(m, s)
                 });
             *state = jobs[0].final_state;

@@ -231,27 +231,50 @@ pub fn run_sweep(
         }
         Ok(out)
     } else {
-        // Fixed chunks of consecutive points (independent of the thread count) run as lockstep
-        // batches; rayon collects them in order.
+        // Interleaved queues, two per thread, each fed through the lockstep kernel. Every case's
+        // result is bitwise independent of its queue, so the thread count changes nothing.
         let specs: Vec<(Params, CaseSpec)> = cases
             .iter()
             .map(|c| (c.0.clone(), case_spec(c, State::rest())))
             .collect();
-        let chunks: Vec<Vec<Result<SweepPoint, SweepError>>> = specs
-            .par_chunks(BATCH_LANES)
-            .zip(values.par_chunks(BATCH_LANES))
-            .map(|(chunk, vals)| {
+        let n_queues =
+            (2 * rayon::current_num_threads()).clamp(1, specs.len().div_ceil(BATCH_LANES).max(1));
+        let queues: Vec<Vec<usize>> = (0..n_queues)
+            .map(|q| (q..specs.len()).step_by(n_queues).collect())
+            .collect();
+        let per_queue: Vec<Vec<(usize, Result<SweepPoint, SweepError>)>> = queues
+            .par_iter()
+            .map(|idx| {
                 if cancelled() {
-                    return vec![Err(SweepError::Cancelled)];
+                    return idx
+                        .iter()
+                        .map(|&i| (i, Err(SweepError::Cancelled)))
+                        .collect();
                 }
-                run_cases(chunk)
+                let mine: Vec<(Params, CaseSpec)> = idx.iter().map(|&i| specs[i].clone()).collect();
+                run_cases(&mine)
                     .into_iter()
-                    .zip(chunk.iter().zip(vals))
-                    .map(|(r, ((p, _), &v))| Ok(point_of(p, v, r?)))
+                    .zip(idx)
+                    .map(|(r, &i)| {
+                        (
+                            i,
+                            r.map_err(SweepError::from)
+                                .map(|r| point_of(&specs[i].0, values[i], r)),
+                        )
+                    })
                     .collect()
             })
             .collect();
-        chunks.into_iter().flatten().collect()
+        let mut chunks: Vec<Option<Result<SweepPoint, SweepError>>> =
+            (0..specs.len()).map(|_| None).collect();
+        for (i, r) in per_queue.into_iter().flatten() {
+            chunks[i] = Some(r);
+        }
+        let chunks: Vec<Result<SweepPoint, SweepError>> = chunks
+            .into_iter()
+            .map(|r| r.unwrap_or(Err(SweepError::Cancelled)))
+            .collect();
+        chunks.into_iter().collect()
     }
 }
 /// Parameters and speed of one point.
