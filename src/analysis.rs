@@ -398,3 +398,21 @@ pub fn detect_period(
     }
     Motion::Aperiodic
 }
+
+/// Number of distinct clusters among the points: a point joins the first cluster whose seed is
+/// within `rel_tol · scale` in every component, else seeds a new one.
+pub fn count_clusters(points: &[Vec<f64>], scale: &[f64], rel_tol: f64) -> usize {
+    let mut seeds: Vec<&Vec<f64>> = Vec::new();
+    for p in points {
+        let near = seeds.iter().any(|s| {
+            s.iter()
+                .zip(p)
+                .zip(scale)
+                .all(|((a, b), sc)| (a - b).abs() <= rel_tol * sc.max(f64::MIN_POSITIVE))
+        });
+        if !near {
+            seeds.push(p);
+        }
+    }
+    seeds.len()
+}

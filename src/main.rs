@@ -363,13 +363,13 @@ fn write_sweep(
     write_atomic(&dir.join("points.csv"), |w| {
         writeln!(
             w,
-            "{name},omega,f_r,f_m,b,dt,delta_max,delta_min,delta_mean,delta_rms,separated_fraction,back_contact_fraction,impact,impact_paper,motion,diverged"
+            "{name},omega,f_r,f_m,b,dt,delta_max,delta_min,delta_mean,delta_rms,separated_fraction,back_contact_fraction,impact,impact_paper,motion,poincare_clusters,diverged"
         )?;
         for pt in points {
             let s = &pt.stats;
             writeln!(
                 w,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 num(pt.value),
                 num(pt.omega),
                 num(pt.f_r),
@@ -385,6 +385,7 @@ fn write_sweep(
                 pt.impact.as_str(),
                 pt.impact_paper.as_str(),
                 pt.motion.describe(),
+                pt.clusters,
                 pt.diverged.is_some()
             )?;
         }

@@ -1,7 +1,8 @@
 //! One simulated case, start to summary: model + integrator + steady-window analysis.
 
 use crate::analysis::{
-    detect_period, DeltaStats, Impact, Motion, Peak, Spectrum, SteadyWindow, TimeGrid,
+    count_clusters, detect_period, DeltaStats, Impact, Motion, Peak, Spectrum, SteadyWindow,
+    TimeGrid,
 };
 use crate::model::{Forcing, GearDynamics, LateralTorsionalModel, ModelKind, TorsionalModel};
 use crate::params::Params;
@@ -441,10 +442,22 @@ impl CaseResult {
     /// Period of the steady response in driving-gear revolutions, from the Poincaré points of
     /// (y1, θ1, y2, θ2, δ) with a tolerance of 1e-3 of each signal's steady range.
     pub fn motion(&self) -> Motion {
-        let pts = self.poincare();
-        if pts.len() < 4 {
+        let (vecs, scale) = self.poincare_vectors();
+        if vecs.len() < 4 {
             return Motion::Undetermined;
         }
+        detect_period(&vecs, &scale, 1e-3, (vecs.len() / 2).min(16))
+    }
+
+    /// Distinct clusters among the Poincaré points (same tolerance as [`CaseResult::motion`]).
+    pub fn poincare_clusters(&self) -> usize {
+        let (vecs, scale) = self.poincare_vectors();
+        count_clusters(&vecs, &scale, 1e-3)
+    }
+
+    /// Poincaré points as (y1, θ1, y2, θ2, δ) vectors, and each signal's steady range.
+    fn poincare_vectors(&self) -> (Vec<Vec<f64>>, Vec<f64>) {
+        let pts = self.poincare();
         let sigs = [
             Signal::Y1,
             Signal::Theta1,
@@ -468,7 +481,7 @@ impl CaseResult {
             .iter()
             .map(|p| sigs.iter().map(|s| s.of(p)).collect())
             .collect();
-        detect_period(&vecs, &scale, 1e-3, (pts.len() / 2).min(16))
+        (vecs, scale)
     }
 
     pub fn summary(&self, peaks_per_signal: usize) -> Summary {
@@ -512,6 +525,7 @@ impl CaseResult {
             impact_paper: self.impact_paper(),
             impact_definition: crate::analysis::IMPACT_DEFINITION_NOTE.into(),
             motion: self.motion().describe(),
+            poincare_clusters: self.poincare_clusters(),
             stats: self.stats,
             peaks,
         }
@@ -551,6 +565,8 @@ pub struct Summary {
     pub impact_paper: Impact,
     pub impact_definition: String,
     pub motion: String,
+    /// Distinct clusters among the once-per-revolution Poincaré points.
+    pub poincare_clusters: usize,
     pub stats: RunStats,
     pub peaks: Vec<SignalPeaks>,
 }

@@ -114,6 +114,8 @@ pub struct SweepPoint {
     pub impact: Impact,
     pub impact_paper: Impact,
     pub motion: Motion,
+    /// Distinct clusters among the Poincaré points.
+    pub clusters: usize,
     /// Once-per-revolution samples of the steady window.
     pub poincare: Vec<Sample>,
     /// Spectra of `waterfall_signals`, cut at the waterfall's highest frequency.
@@ -202,6 +204,7 @@ pub fn run_sweep(
             impact: r.impact(),
             impact_paper: r.impact_paper(),
             motion: r.motion(),
+            clusters: r.poincare_clusters(),
             poincare: r.poincare(),
             spectra,
             final_state: r.final_state,

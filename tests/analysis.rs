@@ -115,3 +115,15 @@ fn time_grid_puts_revolutions_and_common_periods_on_steps() {
         assert!(w.start_step as f64 >= 0.6 * w.total_steps as f64 - 1.0);
     }
 }
+
+#[test]
+fn cluster_count() {
+    use gearscope::analysis::count_clusters;
+    let pts: Vec<Vec<f64>> = [0.1, 0.5, 0.1000001, 0.9, 0.5, 0.9]
+        .iter()
+        .map(|&x| vec![x])
+        .collect();
+    assert_eq!(count_clusters(&pts, &[1.0], 1e-3), 3);
+    assert_eq!(count_clusters(&pts, &[1.0], 0.5), 2);
+    assert_eq!(count_clusters(&pts, &[1.0], 0.9), 1);
+}
