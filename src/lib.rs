@@ -6,14 +6,19 @@
 //! - [`solver`]: Newmark-β, RK4 and event-locating Dormand–Prince integrators;
 //! - [`linear`]: the linear limit (modes, exact harmonic steady state);
 //! - [`analysis`], [`sim`], [`sweep`]: steady windows, spectra, impact classes, sweeps;
-//! - [`output`]: CSV/JSON writers (atomic files).
+//! - [`output`]: CSV/JSON writers (atomic files);
+//! - [`render`]: the wgpu renderer (primitives, offscreen targets, egui text overlay), which
+//!   knows nothing of the model;
+//! - [`figures`]: the paper's figures: runs → scenes → PNG/CSV/JSON.
 
 pub mod analysis;
+pub mod figures;
 pub mod linear;
 pub mod model;
 pub mod newmark;
 pub mod output;
 pub mod params;
+pub mod render;
 pub mod sim;
 pub mod solver;
 pub mod sweep;

@@ -58,6 +58,42 @@ enum Command {
     Modes(ModesArgs),
     /// Benchmark the integrators and the 200-point ω sweep.
     Bench(bench::BenchArgs),
+    /// Render one of the paper's figures (or `all`) headlessly to PNG, with CSV and JSON beside it.
+    Figure(FigureArgs),
+}
+
+#[derive(Args)]
+struct FigureArgs {
+    /// validation, waterfall-omega, bifurcation-omega, impact-omega, waterfall-b, bifurcation-b,
+    /// impact-b, waterfall-er, bifurcation-er, impact-er, phase, gears, or all.
+    name: String,
+    #[command(flatten)]
+    params: ParamArgs,
+    /// Output PNG (one figure) or directory (`all`).
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long, default_value_t = 1280)]
+    width: u32,
+    #[arg(long, default_value_t = 800)]
+    height: u32,
+    #[arg(long, value_enum, default_value_t = gearscope::figures::Quality::Draft)]
+    quality: gearscope::figures::Quality,
+    /// Speed [rad/s] of the b and e_r sweeps and of the phase, gears and validation figures.
+    #[arg(long, default_value_t = 2000.0)]
+    omega: f64,
+    /// Time [s] of the gears still (default: the end of the run).
+    #[arg(long, default_value_t = 0.0)]
+    time: f64,
+    #[arg(long, value_enum, default_value_t = Method::Newmark)]
+    method: Method,
+    #[arg(long, default_value_t = 2.5e-7)]
+    dt: f64,
+    /// Factor on the dynamic displacements in the gears view (1: true scale).
+    #[arg(long, default_value_t = 1.0)]
+    exaggeration: f64,
+    /// Print the adapter and per-figure timings.
+    #[arg(long)]
+    verbose: bool,
 }
 
 #[derive(Args)]
@@ -174,6 +210,7 @@ fn main() -> ExitCode {
         Command::Params(a) => print_params(a),
         Command::Modes(a) => modes(a),
         Command::Bench(a) => bench::run(a),
+        Command::Figure(a) => figure(a),
     };
     match result {
         Ok(code) => code,
@@ -514,4 +551,122 @@ fn modes(a: ModesArgs) -> Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn figure(a: FigureArgs) -> Result<ExitCode> {
+    use gearscope::figures::{
+        build, scene::SceneRenderer, write_figure, FigureData, FigureKind, FigureSettings,
+    };
+    let p = a.params.load()?;
+    let kinds: Vec<FigureKind> = if a.name == "all" {
+        FigureKind::ALL.to_vec()
+    } else {
+        match FigureKind::ALL.iter().find(|k| k.name() == a.name) {
+            Some(k) => vec![*k],
+            None => bail!(
+                "unknown figure `{}`; allowed: {}, all",
+                a.name,
+                FigureKind::ALL
+                    .iter()
+                    .map(|k| k.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        }
+    };
+    for (name, v, lo, hi) in [
+        ("--width", a.width, 64, 8192),
+        ("--height", a.height, 64, 8192),
+    ] {
+        if !(lo..=hi).contains(&v) {
+            bail!("{name} = {v} is out of range: allowed {lo} to {hi} pixels");
+        }
+    }
+    if !(a.omega.is_finite() && a.omega > 0.0) {
+        bail!(
+            "--omega = {} is out of range: allowed a finite speed > 0 rad/s",
+            a.omega
+        );
+    }
+    if !(a.time.is_finite() && a.time >= 0.0) {
+        bail!(
+            "--time = {} is out of range: allowed a finite time >= 0 s",
+            a.time
+        );
+    }
+    let paths: Vec<PathBuf> = if a.name == "all" {
+        std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+        kinds
+            .iter()
+            .map(|k| a.out.join(format!("{}.png", k.name())))
+            .collect()
+    } else {
+        if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        vec![a.out.clone()]
+    };
+    if !(a.exaggeration.is_finite() && (1.0..=1000.0).contains(&a.exaggeration)) {
+        bail!(
+            "--exaggeration = {} is out of range: allowed 1 to 1000",
+            a.exaggeration
+        );
+    }
+    quiet_xdg_runtime_dir();
+    let gpu = gearscope::render::GpuContext::new_headless()?;
+    if a.verbose {
+        eprintln!("adapter: {}", gpu.adapter_info());
+    }
+    let format = gearscope::render::PassFormat::figure(gpu.recommended_sample_count());
+    let mut renderer = SceneRenderer::new(&gpu, format, 4)?;
+    let settings = FigureSettings {
+        quality: a.quality,
+        omega: a.omega,
+        time: a.time,
+        method: a.method,
+        dt: a.dt,
+        exaggeration: a.exaggeration,
+    };
+    let mut data = FigureData::new(&p, settings);
+    let start = std::time::Instant::now();
+    for (kind, path) in kinds.iter().zip(&paths) {
+        let t0 = std::time::Instant::now();
+        let fig =
+            build(*kind, &mut data).with_context(|| format!("computing figure {}", kind.name()))?;
+        let compute = t0.elapsed().as_secs_f64();
+        let render = write_figure(&gpu, &mut renderer, &fig, &data, path, [a.width, a.height])
+            .with_context(|| format!("rendering figure {}", kind.name()))?;
+        if a.verbose {
+            eprintln!(
+                "{:<18} compute {compute:7.2} s  render {:6.1} ms  -> {}",
+                kind.name(),
+                render * 1e3,
+                path.display()
+            );
+        }
+    }
+    eprintln!(
+        "{} figure(s) in {:.1} s -> {}",
+        kinds.len(),
+        start.elapsed().as_secs_f64(),
+        a.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Mesa's window-system code complains when XDG_RUNTIME_DIR is unset (as in CI); give it a
+/// private directory so the complaint does not hide real messages.
+fn quiet_xdg_runtime_dir() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("gearscope-xdg-{}", std::process::id()));
+    if std::fs::create_dir_all(&dir).is_ok() {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+        }
+        std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    }
 }

@@ -1,0 +1,290 @@
+//! The data behind each figure: which runs and sweeps it needs, computed once and shared
+//! between figures (waterfall and bifurcation of the same sweep), and written as CSV.
+
+use crate::analysis::Impact;
+use crate::params::Params;
+use crate::sim::{run_case, CaseResult, CaseSpec, Signal};
+use crate::solver::{Method, Sample};
+use crate::sweep::{run_sweep, SweepError, SweepPoint, SweepSpec, OMEGA};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+
+/// The figures, named after the paper's (section 3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum FigureKind {
+    /// Fig. 2: the 2-DOF reference model (Eq. 16) against the 4-DOF model.
+    Validation,
+    /// Fig. 3: waterfall spectra against ω, lateral and torsional.
+    WaterfallOmega,
+    /// Fig. 4: bifurcation diagrams against ω.
+    BifurcationOmega,
+    /// Fig. 5: δ(t) with the ±b band at four speeds.
+    ImpactOmega,
+    /// Fig. 6–8: the same against the backlash b.
+    WaterfallB,
+    BifurcationB,
+    ImpactB,
+    /// Fig. 9–11: the same against the error amplitude e_r.
+    WaterfallEr,
+    BifurcationEr,
+    ImpactEr,
+    /// Phase portraits with Poincaré points at one speed.
+    Phase,
+    /// A still of the gear pair.
+    Gears,
+}
+
+impl FigureKind {
+    pub const ALL: [FigureKind; 12] = [
+        FigureKind::Validation,
+        FigureKind::WaterfallOmega,
+        FigureKind::BifurcationOmega,
+        FigureKind::ImpactOmega,
+        FigureKind::WaterfallB,
+        FigureKind::BifurcationB,
+        FigureKind::ImpactB,
+        FigureKind::WaterfallEr,
+        FigureKind::BifurcationEr,
+        FigureKind::ImpactEr,
+        FigureKind::Phase,
+        FigureKind::Gears,
+    ];
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            FigureKind::Validation => "validation",
+            FigureKind::WaterfallOmega => "waterfall-omega",
+            FigureKind::BifurcationOmega => "bifurcation-omega",
+            FigureKind::ImpactOmega => "impact-omega",
+            FigureKind::WaterfallB => "waterfall-b",
+            FigureKind::BifurcationB => "bifurcation-b",
+            FigureKind::ImpactB => "impact-b",
+            FigureKind::WaterfallEr => "waterfall-er",
+            FigureKind::BifurcationEr => "bifurcation-er",
+            FigureKind::ImpactEr => "impact-er",
+            FigureKind::Phase => "phase",
+            FigureKind::Gears => "gears",
+        }
+    }
+
+    /// The sweep axis of sweep-based figures.
+    pub fn axis(&self) -> Option<SweepAxis> {
+        use FigureKind::*;
+        match self {
+            WaterfallOmega | BifurcationOmega | ImpactOmega => Some(SweepAxis::Omega),
+            WaterfallB | BifurcationB | ImpactB => Some(SweepAxis::Backlash),
+            WaterfallEr | BifurcationEr | ImpactEr => Some(SweepAxis::ErrorAmplitude),
+            _ => None,
+        }
+    }
+}
+
+/// Draft: fast enough for CI; paper: the resolution of the paper's sweeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Quality {
+    Draft,
+    Paper,
+}
+
+/// A control parameter of the paper's sweeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum SweepAxis {
+    Omega,
+    Backlash,
+    ErrorAmplitude,
+}
+
+impl SweepAxis {
+    /// The key given to the sweep.
+    pub fn key(&self) -> &'static str {
+        match self {
+            SweepAxis::Omega => OMEGA,
+            SweepAxis::Backlash => "mesh.b",
+            SweepAxis::ErrorAmplitude => "mesh.er",
+        }
+    }
+    /// Axis label with units.
+    pub fn label(&self) -> &'static str {
+        match self {
+            SweepAxis::Omega => "rotational speed ω [rad/s]",
+            SweepAxis::Backlash => "half backlash b [m]",
+            SweepAxis::ErrorAmplitude => "error amplitude e_r [m]",
+        }
+    }
+    pub fn symbol(&self) -> &'static str {
+        match self {
+            SweepAxis::Omega => "ω",
+            SweepAxis::Backlash => "b",
+            SweepAxis::ErrorAmplitude => "e_r",
+        }
+    }
+    pub fn unit(&self) -> &'static str {
+        match self {
+            SweepAxis::Omega => "rad/s",
+            _ => "m",
+        }
+    }
+    /// Sweep range (paper §3.2–3.4).
+    pub fn range(&self) -> (f64, f64) {
+        match self {
+            SweepAxis::Omega => (200.0, 6000.0),
+            SweepAxis::Backlash => (2e-5, 1e-4),
+            SweepAxis::ErrorAmplitude => (0.0, 5.1e-5),
+        }
+    }
+    /// The four impact cases of Fig. 5, 8 and 11.
+    pub fn impact_cases(&self) -> [f64; 4] {
+        match self {
+            SweepAxis::Omega => [850.0, 3850.0, 4500.0, 6000.0],
+            SweepAxis::Backlash => [3e-5, 5.3e-5, 7.5e-5, 1e-4],
+            SweepAxis::ErrorAmplitude => [0.0, 1.05e-5, 2.5e-5, 5.1e-5],
+        }
+    }
+    pub fn points(&self, q: Quality) -> usize {
+        match (self, q) {
+            (SweepAxis::Omega, Quality::Paper) => 200,
+            (SweepAxis::Backlash, Quality::Paper) => 161,
+            (SweepAxis::ErrorAmplitude, Quality::Paper) => 171,
+            (_, Quality::Draft) => 40,
+        }
+    }
+}
+
+/// Settings shared by all figures.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FigureSettings {
+    pub quality: Quality,
+    /// Speed [rad/s] of the b and e_r sweeps and of the phase, gears and validation figures
+    /// (the paper does not state the speed of its b and e_r sweeps).
+    pub omega: f64,
+    /// Time [s] of the gears still (after the transient).
+    pub time: f64,
+    pub method: Method,
+    pub dt: f64,
+    /// Factor on the dynamic displacements in the gears view (1: true scale).
+    pub exaggeration: f64,
+}
+
+impl Default for FigureSettings {
+    fn default() -> Self {
+        FigureSettings {
+            quality: Quality::Draft,
+            omega: 2000.0,
+            time: 0.0,
+            method: Method::Newmark,
+            dt: 2.5e-7,
+            exaggeration: 1.0,
+        }
+    }
+}
+
+impl FigureSettings {
+    /// Run length of sweep points: max(t_min, periods · Tc).
+    fn sweep_lengths(&self) -> (f64, f64) {
+        match self.quality {
+            Quality::Paper => (0.1, 10.0),
+            Quality::Draft => (0.02, 4.0),
+        }
+    }
+    /// Run length of single cases (impact, phase, validation).
+    pub fn case_length(&self, omega: f64, p: &Params) -> f64 {
+        let tc = 2.0 * std::f64::consts::PI / omega
+            * (p.gear.z2 / crate::analysis::gcd(p.gear.z1, p.gear.z2)) as f64;
+        match self.quality {
+            Quality::Paper => (0.1f64).max(10.0 * tc),
+            Quality::Draft => (0.04f64).max(6.0 * tc),
+        }
+    }
+}
+
+/// Lazily computed runs shared by the figures of one invocation.
+pub struct FigureData<'a> {
+    pub params: &'a Params,
+    pub settings: FigureSettings,
+    sweeps: HashMap<SweepAxis, Vec<SweepPoint>>,
+    cases: HashMap<(SweepAxis, u64), CaseResult>,
+}
+
+impl<'a> FigureData<'a> {
+    pub fn new(params: &'a Params, settings: FigureSettings) -> Self {
+        FigureData {
+            params,
+            settings,
+            sweeps: HashMap::new(),
+            cases: HashMap::new(),
+        }
+    }
+
+    /// The sweep over `axis` (run on first use).
+    pub fn sweep(&mut self, axis: SweepAxis) -> Result<&[SweepPoint], SweepError> {
+        if !self.sweeps.contains_key(&axis) {
+            let (from, to) = axis.range();
+            let mut spec = SweepSpec::omega_default(from, to, axis.points(self.settings.quality));
+            spec.param = axis.key().into();
+            spec.omega = self.settings.omega;
+            spec.integrator.method = self.settings.method;
+            spec.integrator.dt = self.settings.dt;
+            let (t_min, periods) = self.settings.sweep_lengths();
+            spec.t_min = t_min;
+            spec.periods = periods;
+            spec.waterfall_signals = vec![Signal::Y1, Signal::Theta1];
+            spec.waterfall_max_mesh_order = 3.0;
+            let pts = run_sweep(self.params, &spec, None, &|| {})?;
+            self.sweeps.insert(axis, pts);
+        }
+        Ok(self.sweeps.get(&axis).map(|v| v.as_slice()).unwrap_or(&[]))
+    }
+
+    /// One case at `value` of `axis` (the other parameters at their set values).
+    pub fn case(&mut self, axis: SweepAxis, value: f64) -> Result<&CaseResult, SweepError> {
+        let key = (axis, value.to_bits());
+        if !self.cases.contains_key(&key) {
+            let mut p = self.params.clone();
+            let omega = match axis {
+                SweepAxis::Omega => value,
+                _ => {
+                    p.set_f64(axis.key(), value)?;
+                    self.settings.omega
+                }
+            };
+            let t_end = self.settings.case_length(omega, &p);
+            let mut spec = CaseSpec::new(omega, t_end, self.settings.method, self.settings.dt);
+            spec.sample_every_step = false;
+            let r = run_case(&p, &spec, &mut |_, _| {})?;
+            self.cases.insert(key, r);
+        }
+        Ok(&self.cases[&key])
+    }
+}
+
+/// The last `revolutions` driving-gear revolutions of a steady window.
+pub fn tail_revolutions(r: &CaseResult, revolutions: u64) -> &[Sample] {
+    let n = (r.grid.samples_per_rev * revolutions) as usize + 1;
+    let s = &r.steady;
+    &s[s.len().saturating_sub(n)..]
+}
+
+/// One-line description of a case's impact regime for titles.
+pub fn impact_title(r: &CaseResult) -> String {
+    let c = r.impact();
+    let paper = r.impact_paper();
+    let mut t = c.describe().to_string();
+    if paper != c {
+        t.push_str(&format!(" (paper's rule: {})", paper.describe()));
+    }
+    if r.diverged.is_some() {
+        t = "diverged".into();
+    }
+    t
+}
+
+/// Colour index of an impact class (for legends and markers).
+pub fn impact_index(i: Impact) -> usize {
+    match i {
+        Impact::None => 0,
+        Impact::Single => 1,
+        Impact::Double => 2,
+    }
+}

@@ -1,0 +1,903 @@
+//! The paper's figures from the simulation core: data → [`scene::Scene`] → PNG, with a CSV of
+//! the plotted data and a JSON sidecar of the settings beside every image.
+
+pub mod data;
+pub mod scene;
+
+use crate::analysis::{Impact, IMPACT_DEFINITION_NOTE};
+use crate::render::{GearPair, GearPose, GearStyle, GpuContext, OrbitCamera, RenderError, Rgba};
+use crate::sim::{run_case, CaseResult, CaseSpec, Signal};
+use crate::solver::Sample;
+use crate::sweep::{SweepError, SweepPoint};
+pub use data::{FigureData, FigureKind, FigureSettings, Quality, SweepAxis};
+use scene::{Band, Cloud, GearsView, Line, Marker, Panel, PanelKind, Plot2d, Scene, Waterfall3d};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
+    #[error(transparent)]
+    Case(#[from] crate::sim::CaseError),
+    #[error(transparent)]
+    Param(#[from] crate::params::ParamError),
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    #[error("writing {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{0}")]
+    Invalid(String),
+}
+
+const BLUE: Rgba = [0.12, 0.38, 0.72, 1.0];
+const ORANGE: Rgba = [0.90, 0.50, 0.10, 1.0];
+const RED: Rgba = [0.80, 0.12, 0.12, 1.0];
+const GREEN: Rgba = [0.15, 0.55, 0.25, 1.0];
+const GREY: Rgba = [0.45, 0.45, 0.50, 1.0];
+const PURPLE: Rgba = [0.50, 0.20, 0.65, 1.0];
+const GAP: Rgba = [0.85, 0.87, 0.92, 1.0];
+
+/// Colour of an impact class: none blue, single-sided orange, double-sided red.
+pub fn impact_color(i: Impact) -> Rgba {
+    match i {
+        Impact::None => BLUE,
+        Impact::Single => ORANGE,
+        Impact::Double => RED,
+    }
+}
+
+/// One figure ready to write: the scene and its data table.
+pub struct Figure {
+    pub kind: FigureKind,
+    pub scene: Scene,
+    /// CSV text of the plotted data.
+    pub csv: String,
+    /// Extra facts for the JSON sidecar.
+    pub facts: serde_json::Value,
+}
+
+fn range_of(values: impl Iterator<Item = f64>) -> [f64; 2] {
+    let (lo, hi) = values
+        .filter(|x| x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+    if !lo.is_finite() {
+        return [0.0, 1.0];
+    }
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        lo.abs().max(1e-12) * 0.1
+    };
+    [lo - pad, hi + pad]
+}
+
+fn settings_note(d: &FigureData<'_>) -> String {
+    let s = &d.settings;
+    format!(
+        "{} quality · {} dt = {:.3e} s · first 60 % of each run discarded · Poincaré: once per driving-gear revolution · {}",
+        match s.quality {
+            Quality::Draft => "draft",
+            Quality::Paper => "paper",
+        },
+        s.method,
+        s.dt,
+        IMPACT_DEFINITION_NOTE
+    )
+}
+
+/// Builds `kind` from (possibly cached) runs.
+pub fn build(kind: FigureKind, d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
+    match kind {
+        FigureKind::WaterfallOmega | FigureKind::WaterfallB | FigureKind::WaterfallEr => {
+            waterfall(kind, kind.axis().unwrap_or(SweepAxis::Omega), d)
+        }
+        FigureKind::BifurcationOmega | FigureKind::BifurcationB | FigureKind::BifurcationEr => {
+            bifurcation(kind, kind.axis().unwrap_or(SweepAxis::Omega), d)
+        }
+        FigureKind::ImpactOmega | FigureKind::ImpactB | FigureKind::ImpactEr => {
+            impact(kind, kind.axis().unwrap_or(SweepAxis::Omega), d)
+        }
+        FigureKind::Phase => phase(d),
+        FigureKind::Validation => validation(d),
+        FigureKind::Gears => gears(d),
+    }
+}
+
+fn axis_suffix(axis: SweepAxis, d: &FigureData<'_>) -> String {
+    match axis {
+        SweepAxis::Omega => String::new(),
+        _ => format!(" at ω = {} rad/s", d.settings.omega),
+    }
+}
+
+// --- waterfall ------------------------------------------------------------------------------
+
+/// Columns of the waterfall surface (peaks are kept: each column takes the largest bin).
+const WATERFALL_COLUMNS: usize = 256;
+/// Decades of amplitude shown below the largest peak.
+const WATERFALL_DECADES: f64 = 4.0;
+
+fn waterfall(
+    kind: FigureKind,
+    axis: SweepAxis,
+    d: &mut FigureData<'_>,
+) -> Result<Figure, FigureError> {
+    let suffix = axis_suffix(axis, d);
+    let note = settings_note(d);
+    let pts: Vec<SweepPoint> = d.sweep(axis)?.to_vec();
+    let ok: Vec<&SweepPoint> = pts.iter().filter(|p| p.diverged.is_none()).collect();
+    if ok.is_empty() {
+        return Err(FigureError::Invalid("every sweep point diverged".into()));
+    }
+    let f_max = ok.iter().map(|p| p.f_m).fold(0.0, f64::max)
+        * if axis == SweepAxis::Omega { 2.2 } else { 3.0 };
+    let mut csv = format!("{},frequency_hz,signal,amplitude\n", axis.key());
+    let mut panels = Vec::new();
+    for (i, (sig, label, unit)) in [
+        (Signal::Y1, "lateral y1", "m"),
+        (Signal::Theta1, "torsional θ1", "rad"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut rows: Vec<Vec<f64>> = Vec::with_capacity(ok.len());
+        for p in &ok {
+            let mut col = vec![0.0f64; WATERFALL_COLUMNS];
+            if let Some((_, sp)) = p.spectra.iter().find(|(s, _)| *s == sig) {
+                for (k, &a) in sp.amplitude.iter().enumerate().skip(1) {
+                    let f = sp.frequency(k);
+                    if f > f_max {
+                        break;
+                    }
+                    let c = ((f / f_max) * (WATERFALL_COLUMNS - 1) as f64).round() as usize;
+                    col[c] = col[c].max(a);
+                    csv.push_str(&format!("{:e},{:e},{},{:e}\n", p.value, f, sig.name(), a));
+                }
+            }
+            rows.push(col);
+        }
+        let top = rows
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, &a| m.max(a))
+            .max(1e-300)
+            .log10();
+        let floor = top - WATERFALL_DECADES;
+        let heights: Vec<f32> = rows
+            .iter()
+            .flatten()
+            .map(|&a| ((a.max(1e-300).log10() - floor) / WATERFALL_DECADES).clamp(0.0, 1.0) as f32)
+            .collect();
+        let (v0, v1) = (
+            ok[0].value.min(ok[ok.len() - 1].value),
+            ok[0].value.max(ok[ok.len() - 1].value),
+        );
+        let z_of = |v: f64| {
+            if v1 > v0 {
+                ((v - v0) / (v1 - v0)) as f32
+            } else {
+                0.5
+            }
+        };
+        // Mesh-order lines f = n f_m(parameter) on the floor of the box.
+        let mut order_lines = Vec::new();
+        for n in 1..=2 {
+            let line: Vec<[f32; 3]> = ok
+                .iter()
+                .filter(|p| n as f64 * p.f_m <= f_max)
+                .map(|p| [(n as f64 * p.f_m / f_max) as f32, 0.0, z_of(p.value)])
+                .collect();
+            if line.len() >= 2 {
+                let label = if n == 1 {
+                    "f_m".to_string()
+                } else {
+                    format!("{n}f_m")
+                };
+                order_lines.push((line, label, [0.85, 0.1, 0.1, 0.9]));
+            }
+        }
+        let fr_line: Vec<[f32; 3]> = ok
+            .iter()
+            .map(|p| [(p.f_r / f_max) as f32, 0.0, z_of(p.value)])
+            .collect();
+        order_lines.push((fr_line, "f_r".into(), [0.1, 0.4, 0.85, 0.9]));
+        panels.push(Panel {
+            area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 1.0],
+            kind: PanelKind::Waterfall(Waterfall3d {
+                title: format!("({}) {label} amplitude spectrum", ["a", "b"][i]),
+                x_label: "frequency [Hz]".into(),
+                y_label: format!("amplitude [{unit}]"),
+                z_label: axis.label().into(),
+                x_range: [0.0, f_max],
+                y_range: [floor, top],
+                y_log: true,
+                z_range: [v0, v1],
+                heights,
+                n_params: ok.len(),
+                n_freqs: WATERFALL_COLUMNS,
+                order_lines,
+                camera: OrbitCamera {
+                    distance: 3.2,
+                    ..OrbitCamera::default()
+                },
+            }),
+        });
+    }
+    Ok(Figure {
+        kind,
+        scene: Scene {
+            title: format!(
+                "3-D frequency spectrum against {}{suffix} (paper Fig. {})",
+                axis.symbol(),
+                fig_no(kind)
+            ),
+            note,
+            panels,
+        },
+        csv,
+        facts: serde_json::json!({ "points": pts.len(), "diverged": pts.len() - ok.len(), "f_max_hz": f_max }),
+    })
+}
+
+fn fig_no(kind: FigureKind) -> &'static str {
+    match kind {
+        FigureKind::Validation => "2",
+        FigureKind::WaterfallOmega => "3",
+        FigureKind::BifurcationOmega => "4",
+        FigureKind::ImpactOmega => "5",
+        FigureKind::WaterfallB => "6",
+        FigureKind::BifurcationB => "7",
+        FigureKind::ImpactB => "8",
+        FigureKind::WaterfallEr => "9",
+        FigureKind::BifurcationEr => "10",
+        FigureKind::ImpactEr => "11",
+        FigureKind::Phase | FigureKind::Gears => "-",
+    }
+}
+
+// --- bifurcation ----------------------------------------------------------------------------
+
+fn bifurcation(
+    kind: FigureKind,
+    axis: SweepAxis,
+    d: &mut FigureData<'_>,
+) -> Result<Figure, FigureError> {
+    let suffix = axis_suffix(axis, d);
+    let note = settings_note(d);
+    let pts: Vec<SweepPoint> = d.sweep(axis)?.to_vec();
+    let (v0, v1) = axis.range();
+    let mut csv = format!("{},revolution,impact,y1,theta1\n", axis.key());
+    for p in pts.iter().filter(|p| p.diverged.is_none()) {
+        for (i, s) in p.poincare.iter().enumerate() {
+            csv.push_str(&format!(
+                "{:e},{i},{},{:e},{:e}\n",
+                p.value,
+                p.impact.as_str(),
+                s.q[0],
+                s.q[1]
+            ));
+        }
+    }
+    let mut panels = Vec::new();
+    for (i, (idx, label)) in [(0usize, "lateral y1 [m]"), (1usize, "torsional θ1 [rad]")]
+        .into_iter()
+        .enumerate()
+    {
+        let mut clouds = Vec::new();
+        for class in [Impact::None, Impact::Single, Impact::Double] {
+            let points: Vec<[f32; 2]> = pts
+                .iter()
+                .filter(|p| p.diverged.is_none() && p.impact == class)
+                .flat_map(|p| {
+                    p.poincare
+                        .iter()
+                        .map(move |s| [p.value as f32, s.q[idx] as f32])
+                })
+                .collect();
+            if !points.is_empty() {
+                clouds.push(Cloud {
+                    points,
+                    color: impact_color(class),
+                    diameter_px: 2.5,
+                });
+            }
+        }
+        let y_range = range_of(
+            pts.iter()
+                .filter(|p| p.diverged.is_none())
+                .flat_map(|p| p.poincare.iter().map(move |s| s.q[idx])),
+        );
+        panels.push(Panel {
+            area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 1.0],
+            kind: PanelKind::Plot(Plot2d {
+                title: format!(
+                    "({}) Poincaré points, {}",
+                    ["a", "b"][i],
+                    label.split(" [").next().unwrap_or(label)
+                ),
+                x_label: axis.label().into(),
+                y_label: label.into(),
+                x_range: [v0, v1],
+                y_range,
+                y_log: false,
+                bands: vec![],
+                lines: vec![],
+                clouds,
+                markers: vec![],
+                legend: vec![
+                    ("no impact".into(), BLUE),
+                    ("single-sided".into(), ORANGE),
+                    ("double-sided".into(), RED),
+                ],
+            }),
+        });
+    }
+    Ok(Figure {
+        kind,
+        scene: Scene {
+            title: format!(
+                "Bifurcation diagram against {}{suffix} (paper Fig. {})",
+                axis.symbol(),
+                fig_no(kind)
+            ),
+            note,
+            panels,
+        },
+        csv,
+        facts: serde_json::json!({ "points": pts.len() }),
+    })
+}
+
+// --- impact ---------------------------------------------------------------------------------
+
+fn delta_line(samples: &[Sample], color: Rgba) -> Line {
+    Line {
+        points: samples
+            .iter()
+            .map(|s| [s.t as f32, s.delta as f32])
+            .collect(),
+        color,
+        width_px: 1.3,
+    }
+}
+
+fn format_value(axis: SweepAxis, v: f64) -> String {
+    match axis {
+        SweepAxis::Omega => format!("ω = {v} rad/s"),
+        SweepAxis::Backlash => format!("b = {v:.2e} m"),
+        SweepAxis::ErrorAmplitude => format!("e_r = {v:.2e} m"),
+    }
+}
+
+fn impact(
+    kind: FigureKind,
+    axis: SweepAxis,
+    d: &mut FigureData<'_>,
+) -> Result<Figure, FigureError> {
+    let suffix = axis_suffix(axis, d);
+    let note = settings_note(d);
+    let mut panels = Vec::new();
+    let mut csv = format!("{},t,delta,b\n", axis.key());
+    let mut classes = Vec::new();
+    for (i, v) in axis.impact_cases().into_iter().enumerate() {
+        let r = d.case(axis, v)?;
+        let tail = data::tail_revolutions(r, 2);
+        for s in tail {
+            csv.push_str(&format!("{v:e},{:e},{:e},{:e}\n", s.t, s.delta, r.b));
+        }
+        let b = r.b;
+        let y_range = range_of(tail.iter().map(|s| s.delta).chain([b, -b]));
+        let x_range = [
+            tail.first().map(|s| s.t).unwrap_or(0.0),
+            tail.last().map(|s| s.t).unwrap_or(1.0),
+        ];
+        classes.push(serde_json::json!({ "value": v, "impact": r.impact(), "impact_paper": r.impact_paper() }));
+        let (col, row) = (i % 2, i / 2);
+        panels.push(Panel {
+            area: [
+                0.5 * col as f32,
+                0.5 * row as f32,
+                0.5 * (col + 1) as f32,
+                0.5 * (row + 1) as f32,
+            ],
+            kind: PanelKind::Plot(Plot2d {
+                title: format!(
+                    "({}) {}: {}",
+                    ["a", "b", "c", "d"][i],
+                    format_value(axis, v),
+                    data::impact_title(r)
+                ),
+                x_label: "time t [s]".into(),
+                y_label: "mesh deflection δ [m]".into(),
+                x_range,
+                y_range,
+                y_log: false,
+                bands: vec![Band {
+                    y0: -b,
+                    y1: b,
+                    color: GAP,
+                }],
+                lines: vec![
+                    Line {
+                        points: vec![[x_range[0] as f32, b as f32], [x_range[1] as f32, b as f32]],
+                        color: GREY,
+                        width_px: 1.0,
+                    },
+                    Line {
+                        points: vec![
+                            [x_range[0] as f32, -b as f32],
+                            [x_range[1] as f32, -b as f32],
+                        ],
+                        color: GREY,
+                        width_px: 1.0,
+                    },
+                    delta_line(tail, impact_color(r.impact())),
+                ],
+                clouds: vec![],
+                markers: vec![],
+                legend: vec![("±b: backlash gap (teeth apart)".into(), GREY)],
+            }),
+        });
+    }
+    Ok(Figure {
+        kind,
+        scene: Scene {
+            title: format!(
+                "Tooth impact: δ(t) over two revolutions against {}{suffix} (paper Fig. {})",
+                axis.symbol(),
+                fig_no(kind)
+            ),
+            note,
+            panels,
+        },
+        csv,
+        facts: serde_json::json!({ "cases": classes }),
+    })
+}
+
+// --- phase ----------------------------------------------------------------------------------
+
+fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
+    let omega = d.settings.omega;
+    let note = settings_note(d);
+    let r = d.case(SweepAxis::Omega, omega)?;
+    let poincare = r.poincare();
+    let mut csv = String::from("t,delta,delta_dot,y1,dy1,theta1,dtheta1,poincare\n");
+    let per_rev = r.grid.samples_per_rev as usize;
+    for (i, s) in r.steady.iter().enumerate() {
+        csv.push_str(&format!(
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}\n",
+            s.t,
+            s.delta,
+            s.delta_dot,
+            s.q[0],
+            s.v[0],
+            s.q[1],
+            s.v[1],
+            (i % per_rev.max(1) == 0) as u8
+        ));
+    }
+    let mut panels = Vec::new();
+    let specs: [(Signal, &str, &str); 3] = [
+        (Signal::Delta, "mesh deflection δ [m]", "dδ/dt [m/s]"),
+        (Signal::Y1, "lateral y1 [m]", "dy1/dt [m/s]"),
+        (Signal::Theta1, "torsional θ1 [rad]", "dθ1/dt [rad/s]"),
+    ];
+    for (i, (sig, xl, yl)) in specs.into_iter().enumerate() {
+        let line = Line {
+            points: r
+                .steady
+                .iter()
+                .map(|s| [sig.of(s) as f32, sig.rate_of(s) as f32])
+                .collect(),
+            color: [0.12, 0.38, 0.72, 0.7],
+            width_px: 1.0,
+        };
+        let cloud = Cloud {
+            points: poincare
+                .iter()
+                .map(|s| [sig.of(s) as f32, sig.rate_of(s) as f32])
+                .collect(),
+            color: RED,
+            diameter_px: 6.0,
+        };
+        let bands = vec![];
+        let x_range = range_of(r.steady.iter().map(|s| sig.of(s)));
+        let y_range = range_of(r.steady.iter().map(|s| sig.rate_of(s)));
+        let markers = if sig == Signal::Delta {
+            vec![
+                Marker {
+                    x: r.b,
+                    label: "+b".into(),
+                    color: GREY,
+                },
+                Marker {
+                    x: -r.b,
+                    label: "−b".into(),
+                    color: GREY,
+                },
+            ]
+        } else {
+            vec![]
+        };
+        panels.push(Panel {
+            area: [i as f32 / 3.0, 0.0, (i + 1) as f32 / 3.0, 1.0],
+            kind: PanelKind::Plot(Plot2d {
+                title: format!(
+                    "({}) {}",
+                    ["a", "b", "c"][i],
+                    xl.split(" [").next().unwrap_or(xl)
+                ),
+                x_label: xl.into(),
+                y_label: yl.into(),
+                x_range,
+                y_range,
+                y_log: false,
+                bands,
+                lines: vec![line],
+                clouds: vec![cloud],
+                markers,
+                legend: vec![("Poincaré points (once per revolution)".into(), RED)],
+            }),
+        });
+    }
+    let title = format!(
+        "Phase portraits at ω = {omega} rad/s: {} · {} ({} Poincaré clusters)",
+        data::impact_title(r),
+        r.motion().describe(),
+        r.poincare_clusters()
+    );
+    Ok(Figure {
+        kind: FigureKind::Phase,
+        scene: Scene {
+            title,
+            note,
+            panels,
+        },
+        csv,
+        facts: serde_json::json!({ "omega": omega, "impact": r.impact(), "motion": r.motion().describe() }),
+    })
+}
+
+// --- validation -----------------------------------------------------------------------------
+
+fn spectrum_line(r: &CaseResult, f_max: f64, color: Rgba) -> (Line, f64) {
+    let sp = r.spectrum(Signal::Delta);
+    let floor = 1e-12;
+    let points: Vec<[f32; 2]> = (1..sp.amplitude.len())
+        .take_while(|&k| sp.frequency(k) <= f_max)
+        .map(|k| {
+            [
+                sp.frequency(k) as f32,
+                sp.amplitude[k].max(floor).log10() as f32,
+            ]
+        })
+        .collect();
+    let top = points
+        .iter()
+        .map(|p| p[1] as f64)
+        .fold(f64::NEG_INFINITY, f64::max);
+    (
+        Line {
+            points,
+            color,
+            width_px: 1.2,
+        },
+        top,
+    )
+}
+
+fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
+    let omega = d.settings.omega;
+    let note = settings_note(d);
+    let p = d.params.clone();
+    let t_end = d.settings.case_length(omega, &p);
+    let mut runs = Vec::new();
+    for model in [
+        crate::model::ModelKind::Torsional,
+        crate::model::ModelKind::LateralTorsional,
+    ] {
+        let mut spec = CaseSpec::new(omega, t_end, d.settings.method, d.settings.dt);
+        spec.model = model;
+        runs.push(run_case(&p, &spec, &mut |_, _| {})?);
+    }
+    let f_m = runs[0].f_m();
+    let f_max = 4.0 * f_m;
+    let mut panels = Vec::new();
+    let mut csv = String::from("model,t,delta\n");
+    let names = [
+        "2-DOF torsional reference (Eq. 16)",
+        "4-DOF lateral-torsional model",
+    ];
+    for (i, r) in runs.iter().enumerate() {
+        let tail = data::tail_revolutions(r, 1);
+        for s in tail {
+            csv.push_str(&format!(
+                "{},{:e},{:e}\n",
+                ["2dof", "4dof"][i],
+                s.t,
+                s.delta
+            ));
+        }
+        let x_range = [
+            tail.first().map(|s| s.t).unwrap_or(0.0),
+            tail.last().map(|s| s.t).unwrap_or(1.0),
+        ];
+        panels.push(Panel {
+            area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 0.5],
+            kind: PanelKind::Plot(Plot2d {
+                title: format!("({}) {}: δ(t), one revolution", ["a", "c"][i], names[i]),
+                x_label: "time t [s]".into(),
+                y_label: "mesh deflection δ [m]".into(),
+                x_range,
+                y_range: range_of(tail.iter().map(|s| s.delta).chain([r.b, -r.b])),
+                y_log: false,
+                bands: vec![Band {
+                    y0: -r.b,
+                    y1: r.b,
+                    color: GAP,
+                }],
+                lines: vec![delta_line(tail, [GREEN, BLUE][i])],
+                clouds: vec![],
+                markers: vec![],
+                legend: vec![(data::impact_title(r), GREY)],
+            }),
+        });
+    }
+    let lines: Vec<(Line, f64)> = runs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| spectrum_line(r, f_max, [GREEN, BLUE][i]))
+        .collect();
+    let top = lines
+        .iter()
+        .map(|l| l.1)
+        .fold(f64::NEG_INFINITY, f64::max)
+        .ceil();
+    for (i, (line, _)) in lines.into_iter().enumerate() {
+        let r = &runs[i];
+        let sp = r.spectrum(Signal::Delta);
+        csv.push_str(&format!(
+            "# spectrum {},frequency_hz,amplitude\n",
+            ["2dof", "4dof"][i]
+        ));
+        for k in 1..sp.amplitude.len() {
+            if sp.frequency(k) > f_max {
+                break;
+            }
+            csv.push_str(&format!(
+                "{},{:e},{:e}\n",
+                ["2dof", "4dof"][i],
+                sp.frequency(k),
+                sp.amplitude[k]
+            ));
+        }
+        let mut markers = vec![Marker {
+            x: r.f_r(),
+            label: "f_r".into(),
+            color: PURPLE,
+        }];
+        for n in 1..=3 {
+            markers.push(Marker {
+                x: n as f64 * f_m,
+                label: if n == 1 {
+                    "f_m".into()
+                } else {
+                    format!("{n}f_m")
+                },
+                color: RED,
+            });
+        }
+        panels.push(Panel {
+            area: [0.5 * i as f32, 0.5, 0.5 * (i + 1) as f32, 1.0],
+            kind: PanelKind::Plot(Plot2d {
+                title: format!("({}) {}: amplitude spectrum of δ", ["b", "d"][i], names[i]),
+                x_label: "frequency [Hz]".into(),
+                y_label: "amplitude [m]".into(),
+                x_range: [0.0, f_max],
+                y_range: [top - 6.0, top],
+                y_log: true,
+                bands: vec![],
+                lines: vec![line],
+                clouds: vec![],
+                markers,
+                legend: vec![],
+            }),
+        });
+    }
+    Ok(Figure {
+        kind: FigureKind::Validation,
+        scene: Scene {
+            title: format!("Model validation at ω = {omega} rad/s: Eq. 16 reference vs 4-DOF model (paper Fig. 2)"),
+            note,
+            panels,
+        },
+        csv,
+        facts: serde_json::json!({ "omega": omega }),
+    })
+}
+
+// --- gears ----------------------------------------------------------------------------------
+
+fn gears(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
+    let omega = d.settings.omega;
+    let note = settings_note(d);
+    let p = d.params.clone();
+    let time = d.settings.time;
+    let exaggeration = d.settings.exaggeration;
+    let r = d.case(SweepAxis::Omega, omega)?;
+    // The sample nearest the requested time (0: the end of the run).
+    let s = if time > 0.0 {
+        r.steady
+            .iter()
+            .min_by(|a, b| (a.t - time).abs().total_cmp(&(b.t - time).abs()))
+            .copied()
+    } else {
+        r.steady.last().copied()
+    }
+    .ok_or_else(|| FigureError::Invalid("the run produced no samples".into()))?;
+    let stat = crate::linear::static_equilibrium(&p);
+    let pair = GearPair {
+        z1: p.gear.z1,
+        z2: p.gear.z2,
+        module_m: p.gear.module,
+        pressure_angle_rad: p.gear.pressure_angle,
+    };
+    let pose = gear_pose(&p, &pair, omega, &s, &stat.q, exaggeration);
+    let contact = crate::model::Contact::of(s.delta, p.mesh.b);
+    let style = GearStyle {
+        contact: contact_color(contact),
+        ..GearStyle::default()
+    };
+    let notes = vec![
+        format!(
+            "t = {:.6} s, δ = {:.3e} m, F_m = {:.1} N",
+            s.t, s.delta, s.mesh_force
+        ),
+        format!("contact: {}", contact_name(contact)),
+        if exaggeration == 1.0 {
+            "true scale (no exaggeration)".to_string()
+        } else {
+            format!("dynamic displacements ×{exaggeration} about the static equilibrium")
+        },
+    ];
+    let a = pair.centre_distance_m();
+    let r1 = pair.gear1().tip_radius_m();
+    let r2 = pair.gear2().tip_radius_m();
+    let full = GearsView {
+        title: format!(
+            "(a) gear pair z1 = {}, z2 = {}, m = {} mm",
+            pair.z1,
+            pair.z2,
+            p.gear.module * 1e3
+        ),
+        pair,
+        pose,
+        style,
+        centre_m: [0.5 * (a + r2 - r1), 0.0],
+        width_m: 1.08 * (a + r1 + r2),
+        notes: notes.clone(),
+    };
+    let zoom = GearsView {
+        title: "(b) mesh zone".into(),
+        centre_m: pair.pitch_point_m(),
+        width_m: 10.0 * p.gear.module,
+        notes,
+        ..full.clone()
+    };
+    let csv = format!(
+        "t,y1,theta1,y2,theta2,delta,Fm,phi1,phi2,exaggeration\n{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}\n",
+        s.t, s.q[0], s.q[1], s.q[2], s.q[3], s.delta, s.mesh_force, pose.phi1_rad, pose.phi2_rad, exaggeration
+    );
+    Ok(Figure {
+        kind: FigureKind::Gears,
+        scene: Scene {
+            title: format!(
+                "The gear pair at ω = {omega} rad/s ({})",
+                data::impact_title(r)
+            ),
+            note,
+            panels: vec![
+                Panel {
+                    area: [0.0, 0.0, 0.6, 1.0],
+                    kind: PanelKind::Gears(full),
+                },
+                Panel {
+                    area: [0.6, 0.0, 1.0, 1.0],
+                    kind: PanelKind::Gears(zoom),
+                },
+            ],
+        },
+        csv,
+        facts: serde_json::json!({ "t": s.t, "contact": contact_name(contact), "exaggeration": exaggeration }),
+    })
+}
+
+pub fn contact_color(c: crate::model::Contact) -> Rgba {
+    match c {
+        crate::model::Contact::Drive => RED,
+        crate::model::Contact::Separated => GREY,
+        crate::model::Contact::Back => PURPLE,
+    }
+}
+
+pub fn contact_name(c: crate::model::Contact) -> &'static str {
+    match c {
+        crate::model::Contact::Drive => "drive flank",
+        crate::model::Contact::Separated => "teeth apart (in the backlash gap)",
+        crate::model::Contact::Back => "back flank",
+    }
+}
+
+/// Pose of the drawn gears for a state: rigid rotation ω_i t plus θ_i, with the dynamic parts
+/// of θ_i and y_i (about the static equilibrium `q_static`) multiplied by `exaggeration`; the
+/// lateral motion is along the line of action.
+pub fn gear_pose(
+    p: &crate::params::Params,
+    pair: &GearPair,
+    omega1: f64,
+    s: &Sample,
+    q_static: &[f64; 4],
+    exaggeration: f64,
+) -> GearPose {
+    let omega2 = omega1 * p.gear.z1 as f64 / p.gear.z2 as f64;
+    let ex = |i: usize| q_static[i] + exaggeration * (s.q[i] - q_static[i]);
+    let dir = pair.line_of_action_m().dir;
+    let wrap = |x: f64| x.rem_euclid(2.0 * std::f64::consts::PI);
+    GearPose {
+        phi1_rad: wrap(omega1 * s.t) + ex(1),
+        phi2_rad: wrap(omega2 * s.t) + ex(3),
+        offset1_m: [ex(0) * dir[0], ex(0) * dir[1]],
+        offset2_m: [ex(2) * dir[0], ex(2) * dir[1]],
+    }
+}
+
+// --- output ---------------------------------------------------------------------------------
+
+/// Commit of the binary (set by build.rs), or "unknown".
+pub const COMMIT: &str = match option_env!("GEARSCOPE_COMMIT") {
+    Some(c) => c,
+    None => "unknown",
+};
+
+/// Renders `fig` at `size` and writes FILE.png, FILE.csv and FILE.json atomically.
+pub fn write_figure(
+    gpu: &GpuContext,
+    renderer: &mut scene::SceneRenderer,
+    fig: &Figure,
+    d: &FigureData<'_>,
+    png: &Path,
+    size: [u32; 2],
+) -> Result<f64, FigureError> {
+    let t0 = std::time::Instant::now();
+    let img = scene::render_scene(gpu, renderer, &fig.scene, size)?;
+    let render_s = t0.elapsed().as_secs_f64();
+    crate::render::save_png_atomic(&img, png)?;
+    let io = |path: PathBuf, text: &str| {
+        crate::output::write_atomic(&path, |w| w.write_all(text.as_bytes()))
+            .map_err(|source| FigureError::Io { path, source })
+    };
+    io(png.with_extension("csv"), &fig.csv)?;
+    let meta = serde_json::json!({
+        "figure": fig.kind.name(),
+        "version": env!("CARGO_PKG_VERSION"),
+        "commit": COMMIT,
+        "adapter": gpu.adapter_info(),
+        "size_px": size,
+        "settings": d.settings,
+        "params": d.params,
+        "impact_definition": IMPACT_DEFINITION_NOTE,
+        "poincare_section": "once per driving-gear revolution 2*pi/omega1",
+        "render_seconds": render_s,
+        "facts": fig.facts,
+    });
+    let text =
+        serde_json::to_string_pretty(&meta).map_err(|e| FigureError::Invalid(e.to_string()))?;
+    io(png.with_extension("json"), &text)?;
+    Ok(render_s)
+}
