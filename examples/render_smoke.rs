@@ -3,17 +3,12 @@
 //!
 //! Run: `cargo run --example render_smoke`
 
-// Included by path so the renderer builds before it is wired into lib.rs.
-#[allow(dead_code, unused_imports)]
-#[path = "../src/render/mod.rs"]
-mod render;
-
 use std::f64::consts::PI;
 use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context as _, Result};
-use render::*;
+use gearscope::render::*;
 
 const OUT_DIR: &str = "/tmp/render_smoke";
 const TIMED_FRAMES: usize = 9;
