@@ -23,9 +23,15 @@ pub struct BenchArgs {
     /// Measure only this integrator.
     #[arg(long, value_enum)]
     method: Option<Method>,
+    /// Instead: frame time of every figure view at 1280×800 on the current adapter.
+    #[arg(long)]
+    figures: bool,
 }
 
 pub fn run(a: BenchArgs) -> Result<ExitCode> {
+    if a.figures {
+        return figures();
+    }
     let p = Params::default_set();
     let omega = 3000.0;
     let model = LateralTorsionalModel::new(&p, omega);
@@ -136,6 +142,32 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
             steps / wall,
             rayon::current_num_threads()
         );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Median render + readback time of each figure view at 1280×800 (draft data, 7 frames).
+fn figures() -> Result<ExitCode> {
+    use gearscope::figures::{build, scene::SceneRenderer, FigureData, FigureKind, FigureSettings};
+    use gearscope::render::{GpuContext, OffscreenTarget, PassFormat};
+    let p = Params::default_set();
+    let gpu = GpuContext::new_headless()?;
+    let samples = gpu.recommended_sample_count();
+    println!("figure frame times at 1280×800, {samples}× MSAA, adapter {}", gpu.adapter_info());
+    let mut renderer = SceneRenderer::new(&gpu, PassFormat::figure(samples), 4)?;
+    let target = OffscreenTarget::with_format(&gpu, [1280, 800], renderer.format())?;
+    let mut data = FigureData::new(&p, FigureSettings::default());
+    for kind in FigureKind::ALL {
+        let fig = build(kind, &mut data)?;
+        renderer.render_to_image(&gpu, &target, &fig.scene)?; // warm-up: uploads, shader caches
+        let mut times: Vec<f64> = (0..7)
+            .map(|_| {
+                let t0 = Instant::now();
+                renderer.render_to_image(&gpu, &target, &fig.scene).map(|_| t0.elapsed().as_secs_f64() * 1e3)
+            })
+            .collect::<Result<_, _>>()?;
+        times.sort_by(f64::total_cmp);
+        println!("{:<18} {:7.1} ms (median of 7; min {:.1}, max {:.1})", kind.name(), times[3], times[0], times[6]);
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -117,8 +117,11 @@ fn axis_suffix(axis: SweepAxis, d: &FigureData<'_>) -> String {
 
 // --- waterfall ------------------------------------------------------------------------------
 
-/// Columns of the waterfall surface (peaks are kept: each column takes the largest bin).
-const WATERFALL_COLUMNS: usize = 256;
+/// Columns and at most this many rows of the waterfall surface (peaks are kept: each cell
+/// takes the largest value it covers). A triangle costs ~1 µs on a software rasteriser, so
+/// this bounds the frame time; the CSV keeps every bin of every point.
+const WATERFALL_COLUMNS: usize = 128;
+const WATERFALL_MAX_ROWS: usize = 40;
 /// Decades of amplitude shown below the largest peak.
 const WATERFALL_DECADES: f64 = 4.0;
 
@@ -135,7 +138,7 @@ fn waterfall(
         return Err(FigureError::Invalid("every sweep point diverged".into()));
     }
     let f_max = ok.iter().map(|p| p.f_m).fold(0.0, f64::max)
-        * if axis == SweepAxis::Omega { 2.2 } else { 3.0 };
+        * if axis == SweepAxis::Omega { 1.3 } else { 3.0 };
     let mut csv = format!("{},frequency_hz,signal,amplitude\n", axis.key());
     let mut panels = Vec::new();
     for (i, (sig, label, unit)) in [
@@ -161,6 +164,7 @@ fn waterfall(
             }
             rows.push(col);
         }
+        let rows = pool_rows(rows, WATERFALL_MAX_ROWS);
         let top = rows
             .iter()
             .flatten()
@@ -218,7 +222,7 @@ fn waterfall(
                 y_log: true,
                 z_range: [v0, v1],
                 heights,
-                n_params: ok.len(),
+                n_params: rows.len(),
                 n_freqs: WATERFALL_COLUMNS,
                 order_lines,
                 camera: OrbitCamera {
@@ -242,6 +246,26 @@ fn waterfall(
         csv,
         facts: serde_json::json!({ "points": pts.len(), "diverged": pts.len() - ok.len(), "f_max_hz": f_max }),
     })
+}
+
+/// Max-pools consecutive rows so that at most `max_rows` remain.
+fn pool_rows(rows: Vec<Vec<f64>>, max_rows: usize) -> Vec<Vec<f64>> {
+    let n = rows.len();
+    if n <= max_rows {
+        return rows;
+    }
+    (0..max_rows)
+        .map(|r| {
+            let (i0, i1) = (r * n / max_rows, ((r + 1) * n / max_rows).max(r * n / max_rows + 1));
+            let mut out = rows[i0].clone();
+            for row in &rows[i0 + 1..i1] {
+                for (o, &x) in out.iter_mut().zip(row) {
+                    *o = o.max(x);
+                }
+            }
+            out
+        })
+        .collect()
 }
 
 fn fig_no(kind: FigureKind) -> &'static str {
@@ -488,14 +512,13 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
         (Signal::Y1, "lateral y1 [m]", "dy1/dt [m/s]"),
         (Signal::Theta1, "torsional θ1 [rad]", "dθ1/dt [rad/s]"),
     ];
+    // The trajectory of the last two revolutions (all of it is in the CSV) and the Poincaré
+    // points of the whole steady window.
+    let tail = data::tail_revolutions(r, 2);
     for (i, (sig, xl, yl)) in specs.into_iter().enumerate() {
         let line = Line {
-            points: r
-                .steady
-                .iter()
-                .map(|s| [sig.of(s) as f32, sig.rate_of(s) as f32])
-                .collect(),
-            color: [0.12, 0.38, 0.72, 0.7],
+            points: tail.iter().map(|s| [sig.of(s) as f32, sig.rate_of(s) as f32]).collect(),
+            color: BLUE,
             width_px: 1.0,
         };
         let cloud = Cloud {

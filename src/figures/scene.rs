@@ -377,6 +377,7 @@ fn prepare_panel(
                 rect.inset(20.0 * ppp, 28.0 * ppp, 20.0 * ppp, 8.0 * ppp),
                 size,
             );
+            g.surface.set_max_columns(wf.n_freqs);
             g.surface.set_grid(
                 dev,
                 q,
