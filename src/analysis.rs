@@ -103,7 +103,11 @@ impl SteadyWindow {
     /// Discards `transient_fraction` of the run and trims the rest to whole common periods
     /// (or, if none fits, whole revolutions; or, if none fits, whole analysis samples).
     pub fn new(grid: &TimeGrid, t_end: f64, transient_fraction: f64) -> SteadyWindow {
-        let total_steps = (t_end / grid.dt).round().max(1.0) as u64;
+        // Whole revolutions: the window then starts on a whole revolution too, so the Poincaré
+        // points fall at the same shaft angle (φ1 = 2πk) whatever the speed.
+        let per_rev_steps = grid.steps_per_rev();
+        let total_steps =
+            ((t_end / grid.dt).round().max(1.0) as u64).div_ceil(per_rev_steps) * per_rev_steps;
         let available =
             ((1.0 - transient_fraction.clamp(0.0, 1.0)) * total_steps as f64).floor() as u64;
         let per_tc = grid.steps_per_common_period();
@@ -358,9 +362,23 @@ pub enum Motion {
 }
 
 impl Motion {
+    /// With `revs_per_common_period` r: a period of n·r revolutions is "period-n" (of the
+    /// common period Tc, the period of the forcing); others are given in revolutions.
+    pub fn describe_with(&self, revs_per_common_period: u64) -> String {
+        match *self {
+            Motion::Periodic(p)
+                if revs_per_common_period > 0 && p as u64 % revs_per_common_period == 0 =>
+            {
+                format!("period-{} (of Tc)", p as u64 / revs_per_common_period)
+            }
+            Motion::Periodic(p) => format!("period of {p} revolutions"),
+            _ => self.describe(),
+        }
+    }
+
     pub fn describe(&self) -> String {
         match self {
-            Motion::Periodic(n) => format!("period-{n}"),
+            Motion::Periodic(n) => format!("period of {n} revolutions"),
             Motion::Aperiodic => "aperiodic (quasi-periodic or chaotic)".into(),
             Motion::Undetermined => "undetermined (too few revolutions)".into(),
         }

@@ -153,7 +153,10 @@ fn figures() -> Result<ExitCode> {
     let p = Params::default_set();
     let gpu = GpuContext::new_headless()?;
     let samples = gpu.recommended_sample_count();
-    println!("figure frame times at 1280×800, {samples}× MSAA, adapter {}", gpu.adapter_info());
+    println!(
+        "figure frame times at 1280×800, {samples}× MSAA, adapter {}",
+        gpu.adapter_info()
+    );
     let mut renderer = SceneRenderer::new(&gpu, PassFormat::figure(samples), 4)?;
     let target = OffscreenTarget::with_format(&gpu, [1280, 800], renderer.format())?;
     let mut data = FigureData::new(&p, FigureSettings::default());
@@ -163,11 +166,19 @@ fn figures() -> Result<ExitCode> {
         let mut times: Vec<f64> = (0..7)
             .map(|_| {
                 let t0 = Instant::now();
-                renderer.render_to_image(&gpu, &target, &fig.scene).map(|_| t0.elapsed().as_secs_f64() * 1e3)
+                renderer
+                    .render_to_image(&gpu, &target, &fig.scene)
+                    .map(|_| t0.elapsed().as_secs_f64() * 1e3)
             })
             .collect::<Result<_, _>>()?;
         times.sort_by(f64::total_cmp);
-        println!("{:<18} {:7.1} ms (median of 7; min {:.1}, max {:.1})", kind.name(), times[3], times[0], times[6]);
+        println!(
+            "{:<18} {:7.1} ms (median of 7; min {:.1}, max {:.1})",
+            kind.name(),
+            times[3],
+            times[0],
+            times[6]
+        );
     }
     Ok(ExitCode::SUCCESS)
 }

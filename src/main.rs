@@ -421,7 +421,7 @@ fn write_sweep(
                 s.back_contact_fraction,
                 pt.impact.as_str(),
                 pt.impact_paper.as_str(),
-                pt.motion.describe(),
+                pt.motion_description,
                 pt.clusters,
                 pt.diverged.is_some()
             )?;

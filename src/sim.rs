@@ -524,7 +524,9 @@ impl CaseResult {
             impact: self.impact(),
             impact_paper: self.impact_paper(),
             impact_definition: crate::analysis::IMPACT_DEFINITION_NOTE.into(),
-            motion: self.motion().describe(),
+            motion: self
+                .motion()
+                .describe_with(self.grid.revs_per_common_period),
             poincare_clusters: self.poincare_clusters(),
             stats: self.stats,
             peaks,

@@ -114,6 +114,8 @@ pub struct SweepPoint {
     pub impact: Impact,
     pub impact_paper: Impact,
     pub motion: Motion,
+    /// The motion in words, periods in common periods Tc where they are whole.
+    pub motion_description: String,
     /// Distinct clusters among the Poincaré points.
     pub clusters: usize,
     /// Once-per-revolution samples of the steady window.
@@ -204,6 +206,7 @@ pub fn run_sweep(
             impact: r.impact(),
             impact_paper: r.impact_paper(),
             motion: r.motion(),
+            motion_description: r.motion().describe_with(r.grid.revs_per_common_period),
             clusters: r.poincare_clusters(),
             poincare: r.poincare(),
             spectra,

@@ -52,7 +52,9 @@ fn simulate_writes_trajectory_and_summary() {
         Some("t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta,Fm")
     );
     let rows = lines.count();
-    assert!((7900..8100).contains(&rows), "{rows} rows");
+    // 0.02 s of 2.5e-7 s steps, every 10th, plus the initial row; runs end on a whole
+    // revolution (at most 2π/6000 s = 419 rows later).
+    assert!((8001..=8001 + 419).contains(&rows), "{rows} rows");
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&summary).expect("json"))
             .expect("valid json");

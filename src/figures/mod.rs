@@ -226,7 +226,7 @@ fn waterfall(
                 n_freqs: WATERFALL_COLUMNS,
                 order_lines,
                 camera: OrbitCamera {
-                    distance: 3.2,
+                    distance: 3.6,
                     ..OrbitCamera::default()
                 },
             }),
@@ -256,7 +256,10 @@ fn pool_rows(rows: Vec<Vec<f64>>, max_rows: usize) -> Vec<Vec<f64>> {
     }
     (0..max_rows)
         .map(|r| {
-            let (i0, i1) = (r * n / max_rows, ((r + 1) * n / max_rows).max(r * n / max_rows + 1));
+            let (i0, i1) = (
+                r * n / max_rows,
+                ((r + 1) * n / max_rows).max(r * n / max_rows + 1),
+            );
             let mut out = rows[i0].clone();
             for row in &rows[i0 + 1..i1] {
                 for (o, &x) in out.iter_mut().zip(row) {
@@ -517,7 +520,10 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     let tail = data::tail_revolutions(r, 2);
     for (i, (sig, xl, yl)) in specs.into_iter().enumerate() {
         let line = Line {
-            points: tail.iter().map(|s| [sig.of(s) as f32, sig.rate_of(s) as f32]).collect(),
+            points: tail
+                .iter()
+                .map(|s| [sig.of(s) as f32, sig.rate_of(s) as f32])
+                .collect(),
             color: BLUE,
             width_px: 1.0,
         };
@@ -572,7 +578,7 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     let title = format!(
         "Phase portraits at ω = {omega} rad/s: {} · {} ({} Poincaré clusters)",
         data::impact_title(r),
-        r.motion().describe(),
+        r.motion().describe_with(r.grid.revs_per_common_period),
         r.poincare_clusters()
     );
     Ok(Figure {
@@ -583,7 +589,7 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
             panels,
         },
         csv,
-        facts: serde_json::json!({ "omega": omega, "impact": r.impact(), "motion": r.motion().describe() }),
+        facts: serde_json::json!({ "omega": omega, "impact": r.impact(), "motion": r.motion().describe_with(r.grid.revs_per_common_period) }),
     })
 }
 
@@ -630,13 +636,20 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
         runs.push(run_case(&p, &spec, &mut |_, _| {})?);
     }
     let f_m = runs[0].f_m();
-    let f_max = 4.0 * f_m;
+    let f_max = 4.25 * f_m;
     let mut panels = Vec::new();
     let mut csv = String::from("model,t,delta\n");
     let names = [
         "2-DOF torsional reference (Eq. 16)",
         "4-DOF lateral-torsional model",
     ];
+    // One δ range for both models, so the panels compare at a glance.
+    let common_delta_range = range_of(runs.iter().flat_map(|r| {
+        data::tail_revolutions(r, 1)
+            .iter()
+            .map(|s| s.delta)
+            .chain([r.b, -r.b])
+    }));
     for (i, r) in runs.iter().enumerate() {
         let tail = data::tail_revolutions(r, 1);
         for s in tail {
@@ -658,7 +671,7 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
                 x_label: "time t [s]".into(),
                 y_label: "mesh deflection δ [m]".into(),
                 x_range,
-                y_range: range_of(tail.iter().map(|s| s.delta).chain([r.b, -r.b])),
+                y_range: common_delta_range,
                 y_log: false,
                 bands: vec![Band {
                     y0: -r.b,
@@ -858,8 +871,9 @@ pub fn contact_name(c: crate::model::Contact) -> &'static str {
 }
 
 /// Pose of the drawn gears for a state: rigid rotation ω_i t plus θ_i, with the dynamic parts
-/// of θ_i and y_i (about the static equilibrium `q_static`) multiplied by `exaggeration`; the
-/// lateral motion is along the line of action.
+/// of θ_i and y_i (about the static equilibrium `q_static`) multiplied by `exaggeration`. The
+/// lateral coordinates are drawn perpendicular to the line of centres: the lumped model has no
+/// centre-distance change, which a shift along the inclined line of action would add.
 pub fn gear_pose(
     p: &crate::params::Params,
     pair: &GearPair,
@@ -870,13 +884,13 @@ pub fn gear_pose(
 ) -> GearPose {
     let omega2 = omega1 * p.gear.z1 as f64 / p.gear.z2 as f64;
     let ex = |i: usize| q_static[i] + exaggeration * (s.q[i] - q_static[i]);
-    let dir = pair.line_of_action_m().dir;
+    let _ = pair;
     let wrap = |x: f64| x.rem_euclid(2.0 * std::f64::consts::PI);
     GearPose {
         phi1_rad: wrap(omega1 * s.t) + ex(1),
         phi2_rad: wrap(omega2 * s.t) + ex(3),
-        offset1_m: [ex(0) * dir[0], ex(0) * dir[1]],
-        offset2_m: [ex(2) * dir[0], ex(2) * dir[1]],
+        offset1_m: [0.0, ex(0)],
+        offset2_m: [0.0, ex(2)],
     }
 }
 
