@@ -12,6 +12,7 @@
 //! - [`figures`]: the paper's figures: runs → scenes → PNG/CSV/JSON.
 
 pub mod analysis;
+pub mod app;
 pub mod figures;
 pub mod linear;
 pub mod model;
