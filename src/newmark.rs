@@ -13,13 +13,13 @@
 use crate::model::Mat4;
 
 /// Steps between exact re-synchronisations of the rotated sines and cosines.
-pub const RESYNC: u64 = 256;
+pub const RESYNC: u64 = 1024;
 const BETA: f64 = 0.25;
 const GAMMA: f64 = 0.5;
 /// Cap on Newton iterations per step.
 pub const MAX_ITERATIONS: u32 = 30;
 /// Newton stops when the displacement correction β dt² |Δa| is below this [m] (θ via rb).
-pub const TOL: f64 = 1e-15;
+pub const TOL: f64 = 1e-11;
 
 macro_rules! lanes_struct {
     ($(#[$meta:meta])* $name:ident { $($(#[$fmeta:meta])* $f:ident),* $(,)? }) => {
@@ -452,6 +452,7 @@ pub struct NewmarkLanes<const L: usize> {
     tol: [[f64; L]; 4],
     accel: [[f64; L]; 4],
     accel_prev: [[f64; L]; 4],
+    accel_prev2: [[f64; L]; 4],
     mesh: RotorLanes<L>,
     drive: RotorLanes<L>,
     load: RotorLanes<L>,
@@ -488,6 +489,7 @@ impl<const L: usize> NewmarkLanes<L> {
             tol,
             accel: [[0.0; L]; 4],
             accel_prev: [[0.0; L]; 4],
+            accel_prev2: [[0.0; L]; 4],
             mesh: RotorLanes::new(&models.omega_mesh, &models.phie, &state.t, &dt),
             drive: RotorLanes::new(&models.omega1, &models.phid, &state.t, &dt),
             load: RotorLanes::new(&models.omega2, &models.phil, &state.t, &dt),
@@ -541,9 +543,11 @@ impl<const L: usize> NewmarkLanes<L> {
         for l in 0..L {
             if which[l] {
                 for i in 0..4 {
-                    // accel_prev = accel makes the extrapolating predictor plain (2a − a = a exactly).
+                    // History = accel makes the extrapolating predictor plain (3a − 3a + a = a
+                    // exactly).
                     self.accel[i][l] = a[i][l];
                     self.accel_prev[i][l] = a[i][l];
+                    self.accel_prev2[i][l] = a[i][l];
                 }
                 self.phi1.0[l] = s1[l];
                 self.phi1.1[l] = c1[l];
@@ -597,7 +601,7 @@ impl<const L: usize> NewmarkLanes<L> {
             q_base[i] = c(&s.q[i]) + dt * c(&s.v[i]) + dt2_half * acc;
             v_base[i] = c(&s.v[i]) + dt_1g * acc;
             // Predictor: linear extrapolation of the acceleration (error O(dt²·ä)).
-            a[i] = V::splat(2.0) * acc - c(&self.accel_prev[i]);
+            a[i] = V::splat(3.0) * (acc - c(&self.accel_prev[i])) + c(&self.accel_prev2[i]);
         }
         let q_old1 = c(&s.q[1]);
         let q_old3 = c(&s.q[3]);
@@ -708,6 +712,7 @@ impl<const L: usize> NewmarkLanes<L> {
                 }
             }
         }
+        self.accel_prev2 = self.accel_prev;
         self.accel_prev = self.accel;
         self.accel = [a[0].0, a[1].0, a[2].0, a[3].0];
         StepReport {

@@ -468,10 +468,11 @@ impl CaseResult {
         let scale: Vec<f64> = sigs
             .iter()
             .map(|s| {
-                let v = self.series(*s);
-                let (lo, hi) = v
+                let (lo, hi) = self
+                    .window_samples()
                     .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    .map(|p| s.of(p))
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
                         (a.min(x), b.max(x))
                     });
                 (hi - lo).max(1e-15)

@@ -180,9 +180,15 @@ pub fn run_newmark_queue<const L: usize>(
         }),
     };
     let mut solver = NewmarkLanes::new(&models, lane_dt, &state);
-    let mut stats = [RunStats::default(); L];
-    let mut k_lane = [0u64; L];
     let mut next_job = L.min(n);
+    // Per-lane bookkeeping kept in flat arrays so the per-step pass is a few vector operations;
+    // lanes are visited one by one only when one of them reaches a sample or its end.
+    let mut t0 = [0.0f64; L];
+    let mut k_f = [0.0f64; L];
+    let mut until_sample = [u64::MAX; L];
+    let mut remaining = [u64::MAX; L];
+    let mut iterations = [0u64; L];
+    let mut unconverged = [0u64; L];
 
     // Hands a lane's initial sample to its job; true if the job is already complete (0 steps).
     let start = |l: usize,
@@ -205,9 +211,19 @@ pub fn run_newmark_queue<const L: usize>(
     let mut pending_finish = [false; L];
     for l in 0..L {
         if let Some(j) = lane_job[l] {
+            t0[l] = jobs[j].initial.t;
+            until_sample[l] = jobs[j].sample_every.max(1);
+            remaining[l] = jobs[j].steps;
             pending_finish[l] = start(l, &mut jobs[j], &models, &state);
         }
     }
+    let stats_of = |k: f64, it: u64, un: u64| RunStats {
+        steps: k as u64,
+        evaluations: it,
+        newton_iterations: it,
+        newton_unconverged: un,
+        ..RunStats::default()
+    };
     loop {
         // Retire finished lanes and load the next cases.
         for l in 0..L {
@@ -215,11 +231,10 @@ pub fn run_newmark_queue<const L: usize>(
                 pending_finish[l] = false;
                 if let Some(j) = lane_job[l] {
                     if results[j].is_none() {
-                        results[j] = Some(Ok(stats[l]));
+                        results[j] = Some(Ok(stats_of(k_f[l], iterations[l], unconverged[l])));
                     }
                 }
-                stats[l] = RunStats::default();
-                k_lane[l] = 0;
+                (k_f[l], iterations[l], unconverged[l]) = (0.0, 0, 0);
                 if next_job < n {
                     let j = next_job;
                     next_job += 1;
@@ -231,10 +246,14 @@ pub fn run_newmark_queue<const L: usize>(
                         state.v[i][l] = jobs[j].initial.v[i];
                     }
                     solver.load_lane(&models, l, dt[j], &state);
+                    t0[l] = jobs[j].initial.t;
+                    until_sample[l] = jobs[j].sample_every.max(1);
+                    remaining[l] = jobs[j].steps;
                     pending_finish[l] = start(l, &mut jobs[j], &models, &state);
                 } else {
                     // Idle from rest: finite and cheap for the Newton iteration.
                     lane_job[l] = None;
+                    (until_sample[l], remaining[l]) = (u64::MAX, u64::MAX);
                     for i in 0..4 {
                         state.q[i][l] = 0.0;
                         state.v[i][l] = 0.0;
@@ -249,22 +268,30 @@ pub fn run_newmark_queue<const L: usize>(
             break;
         }
         let rep = step(&mut solver, &models, &mut state);
+        let mut any_event = false;
+        for l in 0..L {
+            k_f[l] += 1.0;
+            // Exact time grid (no accumulated round-off in t).
+            state.t[l] = t0[l] + k_f[l] * solver.dt[l];
+            iterations[l] += rep.iterations[l] as u64;
+            unconverged[l] += rep.unconverged[l] as u64;
+            until_sample[l] -= 1;
+            remaining[l] -= 1;
+            any_event |= (until_sample[l] == 0) | (remaining[l] == 0);
+        }
+        if !any_event {
+            continue;
+        }
         for l in 0..L {
             let Some(j) = lane_job[l] else { continue };
-            let job = &mut jobs[j];
-            k_lane[l] += 1;
-            let k = k_lane[l];
-            // Exact time grid (no accumulated round-off in t).
-            state.t[l] = job.initial.t + k as f64 * solver.dt[l];
-            let st = &mut stats[l];
-            st.steps += 1;
-            st.evaluations += rep.iterations[l] as u64;
-            st.newton_iterations += rep.iterations[l] as u64;
-            st.newton_unconverged += rep.unconverged[l] as u64;
-            let sampled = k % job.sample_every.max(1) == 0;
-            let last = k == job.steps;
+            let sampled = until_sample[l] == 0;
+            let last = remaining[l] == 0;
             if !(sampled || last) {
                 continue;
+            }
+            let job = &mut jobs[j];
+            if sampled {
+                until_sample[l] = job.sample_every.max(1);
             }
             // Divergence is checked where the run is observed: nothing non-finite or out of
             // bounds is ever handed on (a blown-up state stays blown up until the next sample).
@@ -286,7 +313,8 @@ pub fn run_newmark_queue<const L: usize>(
                     q: smp.q,
                     v: smp.v,
                 };
-                results[j] = Some(diverged.map(|_| *st));
+                let st = stats_of(k_f[l], iterations[l], unconverged[l]);
+                results[j] = Some(diverged.map(|_| st));
                 pending_finish[l] = true;
             }
         }

@@ -178,6 +178,7 @@ pub fn run_sweep(
         }
     };
     let point_of = |p: &Params, value: f64, r: CaseResult| -> SweepPoint {
+        let stats = r.delta_stats();
         let f_max = spec.waterfall_max_mesh_order * r.f_m();
         let spectra = spec
             .waterfall_signals
@@ -202,9 +203,9 @@ pub fn run_sweep(
             f_m: r.f_m(),
             b: p.mesh.b,
             diverged: r.diverged.as_ref().map(|d| d.to_string()),
-            stats: r.delta_stats(),
-            impact: r.impact(),
-            impact_paper: r.impact_paper(),
+            stats,
+            impact: Impact::conventional(stats.delta_min, p.mesh.b),
+            impact_paper: Impact::paper(stats.delta_max, stats.delta_min, p.mesh.b),
             motion: r.motion(),
             motion_description: r.motion().describe_with(r.grid.revs_per_common_period),
             clusters: r.poincare_clusters(),
