@@ -240,21 +240,36 @@ fn finish(
 /// ([`BATCH_LANES`] lanes, each lane taking the next case when its own ends); each result is
 /// identical to its own `run_case`. The other methods run one by one.
 pub fn run_cases(cases: &[(Params, CaseSpec)]) -> Vec<Result<CaseResult, CaseError>> {
+    run_cases_with_progress(cases, &|| {})
+}
+
+/// [`run_cases`], calling `progress` once as each case ends.
+pub fn run_cases_with_progress(
+    cases: &[(Params, CaseSpec)],
+    progress: &(dyn Fn() + Sync),
+) -> Vec<Result<CaseResult, CaseError>> {
     let mut out: Vec<Option<Result<CaseResult, CaseError>>> =
         (0..cases.len()).map(|_| None).collect();
     let mut queue = Vec::new();
     for (i, (p, spec)) in cases.iter().enumerate() {
         if spec.integrator.method != Method::Newmark {
             out[i] = Some(run_case(p, spec, &mut |_, _| {}));
+            progress();
             continue;
         }
         match prepare(p, spec) {
             Ok(gw) => queue.push((i, gw)),
-            Err(e) => out[i] = Some(Err(e)),
+            Err(e) => {
+                out[i] = Some(Err(e));
+                progress();
+            }
         }
     }
     if !queue.is_empty() {
-        for ((i, _), r) in queue.iter().zip(run_newmark_queued(cases, &queue)) {
+        for ((i, _), r) in queue
+            .iter()
+            .zip(run_newmark_queued(cases, &queue, progress))
+        {
             out[*i] = Some(Ok(r));
         }
     }
@@ -272,6 +287,7 @@ pub fn run_cases(cases: &[(Params, CaseSpec)]) -> Vec<Result<CaseResult, CaseErr
 fn run_newmark_queued(
     cases: &[(Params, CaseSpec)],
     queue: &[(usize, (TimeGrid, SteadyWindow))],
+    progress: &(dyn Fn() + Sync),
 ) -> Vec<CaseResult> {
     let models: Vec<crate::newmark::ModelLanes<1>> = queue
         .iter()
@@ -315,6 +331,7 @@ fn run_newmark_queued(
                     bound: crate::solver::divergence_bound(p),
                     observe: obs.as_mut(),
                     final_state: initial,
+                    on_end: progress,
                 }
             })
             .collect();

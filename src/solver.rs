@@ -135,6 +135,8 @@ pub struct NewmarkJob<'a> {
     pub observe: &'a mut dyn FnMut(&Sample),
     /// Set by the run: the state after the last step (or where the lane diverged).
     pub final_state: State,
+    /// Called once when the job ends (finished or diverged), e.g. to advance a progress bar.
+    pub on_end: &'a (dyn Fn() + Sync),
 }
 
 /// Runs any number of Newmark cases through L lockstep lanes: each lane takes the next case as
@@ -231,7 +233,9 @@ pub fn run_newmark_queue<const L: usize>(
                 pending_finish[l] = false;
                 if let Some(j) = lane_job[l] {
                     if results[j].is_none() {
+                        // A job of zero steps ends at its start.
                         results[j] = Some(Ok(stats_of(k_f[l], iterations[l], unconverged[l])));
+                        (jobs[j].on_end)();
                     }
                 }
                 (k_f[l], iterations[l], unconverged[l]) = (0.0, 0, 0);
@@ -315,6 +319,7 @@ pub fn run_newmark_queue<const L: usize>(
                 };
                 let st = stats_of(k_f[l], iterations[l], unconverged[l]);
                 results[j] = Some(diverged.map(|_| st));
+                (job.on_end)();
                 pending_finish[l] = true;
             }
         }
@@ -909,6 +914,7 @@ pub fn integrate<M: GearDynamics + ?Sized>(
                 bound,
                 observe,
                 final_state: *state,
+                on_end: &|| {},
             }];
             let mut out =
                 run_newmark_queue::<1>(&[model.newmark_lanes()], &[dt], &mut jobs, |n, m, s| {

@@ -7,7 +7,7 @@
 use crate::analysis::{DeltaStats, Impact, Motion, Spectrum};
 use crate::model::ModelKind;
 use crate::params::{ParamError, Params};
-use crate::sim::{run_case, run_cases, CaseError, CaseResult, CaseSpec, Signal};
+use crate::sim::{run_case, run_cases_with_progress, CaseError, CaseResult, CaseSpec, Signal};
 use crate::solver::BATCH_LANES;
 use crate::solver::{IntegratorSettings, Method, Sample, State};
 use rayon::prelude::*;
@@ -195,7 +195,6 @@ pub fn run_sweep(
                 (*s, sp)
             })
             .collect();
-        progress();
         SweepPoint {
             value,
             omega: r.spec.omega,
@@ -225,6 +224,7 @@ pub fn run_sweep(
             }
             let r = run_case(&case.0, &case_spec(case, state), &mut |_, _| {})?;
             let pt = point_of(&case.0, v, r);
+            progress();
             // A diverged point hands on rest, not its blown-up state.
             state = if pt.diverged.is_some() {
                 State::rest()
@@ -259,7 +259,7 @@ pub fn run_sweep(
                         .collect();
                 }
                 let mine: Vec<(Params, CaseSpec)> = idx.iter().map(|&i| specs[i].clone()).collect();
-                run_cases(&mine)
+                run_cases_with_progress(&mine, progress)
                     .into_iter()
                     .zip(idx)
                     .map(|(r, &i)| {
