@@ -91,6 +91,9 @@ struct FigureArgs {
     /// Factor on the dynamic displacements in the gears view (1: true scale).
     #[arg(long, default_value_t = 1.0)]
     exaggeration: f64,
+    /// Waterfall amplitudes on a log scale (4 decades below the peak) instead of linear.
+    #[arg(long)]
+    log_amplitude: bool,
     /// Print the adapter and per-figure timings.
     #[arg(long)]
     verbose: bool,
@@ -626,6 +629,7 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
         method: a.method,
         dt: a.dt,
         exaggeration: a.exaggeration,
+        log_amplitude: a.log_amplitude,
     };
     let mut data = FigureData::new(&p, settings);
     let start = std::time::Instant::now();

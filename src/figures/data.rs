@@ -165,6 +165,9 @@ pub struct FigureSettings {
     pub dt: f64,
     /// Factor on the dynamic displacements in the gears view (1: true scale).
     pub exaggeration: f64,
+    /// Waterfall amplitude on a log scale (4 decades) instead of linear.
+    #[serde(default)]
+    pub log_amplitude: bool,
 }
 
 impl Default for FigureSettings {
@@ -176,6 +179,7 @@ impl Default for FigureSettings {
             method: Method::Newmark,
             dt: 2.5e-7,
             exaggeration: 1.0,
+            log_amplitude: false,
         }
     }
 }

@@ -165,17 +165,28 @@ fn waterfall(
             rows.push(col);
         }
         let rows = pool_rows(rows, WATERFALL_MAX_ROWS);
-        let top = rows
+        let peak = rows
             .iter()
             .flatten()
             .fold(0.0f64, |m, &a| m.max(a))
-            .max(1e-300)
-            .log10();
-        let floor = top - WATERFALL_DECADES;
+            .max(1e-300);
+        let log = d.settings.log_amplitude;
+        let (top, floor) = if log {
+            (peak.log10(), peak.log10() - WATERFALL_DECADES)
+        } else {
+            (peak, 0.0)
+        };
         let heights: Vec<f32> = rows
             .iter()
             .flatten()
-            .map(|&a| ((a.max(1e-300).log10() - floor) / WATERFALL_DECADES).clamp(0.0, 1.0) as f32)
+            .map(|&a| {
+                let h = if log {
+                    (a.max(1e-300).log10() - floor) / WATERFALL_DECADES
+                } else {
+                    a / peak
+                };
+                h.clamp(0.0, 1.0) as f32
+            })
             .collect();
         let (v0, v1) = (
             ok[0].value.min(ok[ok.len() - 1].value),
@@ -219,7 +230,7 @@ fn waterfall(
                 z_label: axis.label().into(),
                 x_range: [0.0, f_max],
                 y_range: [floor, top],
-                y_log: true,
+                y_log: log,
                 z_range: [v0, v1],
                 heights,
                 n_params: rows.len(),
@@ -227,6 +238,8 @@ fn waterfall(
                 order_lines,
                 camera: OrbitCamera {
                     distance: 3.6,
+                    // Shifted so the amplitude labels on the right stay inside the panel.
+                    target: glam::Vec3::new(0.6, 0.3, 0.5),
                     ..OrbitCamera::default()
                 },
             }),

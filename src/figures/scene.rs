@@ -183,6 +183,26 @@ impl SceneRenderer {
         target.read_rgba(gpu)
     }
 
+    /// Draws `scene` into `target` and submits, without reading it back: for targets that
+    /// are displayed as textures (the app's views).
+    pub fn render_to_target(
+        &mut self,
+        gpu: &GpuContext,
+        target: &OffscreenTarget,
+        scene: &Scene,
+    ) -> Result<(), RenderError> {
+        let size = target.size_px();
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        let ppp = pixels_per_point(size);
+        let prepared = self.prepare(gpu, &mut encoder, size, ppp, scene)?;
+        {
+            let mut pass = target.begin_pass(&mut encoder, WHITE).forget_lifetime();
+            self.paint(&prepared, &mut pass);
+        }
+        gpu.queue.submit([encoder.finish()]);
+        Ok(())
+    }
+
     /// Uploads everything the scene needs and runs the overlay's egui frame.
     fn prepare(
         &mut self,
