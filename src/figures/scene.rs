@@ -171,15 +171,7 @@ impl SceneRenderer {
         target: &OffscreenTarget,
         scene: &Scene,
     ) -> Result<image::RgbaImage, RenderError> {
-        let size = target.size_px();
-        let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        let ppp = pixels_per_point(size);
-        let prepared = self.prepare(gpu, &mut encoder, size, ppp, scene)?;
-        {
-            let mut pass = target.begin_pass(&mut encoder, WHITE).forget_lifetime();
-            self.paint(&prepared, &mut pass);
-        }
-        gpu.queue.submit([encoder.finish()]);
+        self.render_to_target(gpu, target, scene)?;
         target.read_rgba(gpu)
     }
 
