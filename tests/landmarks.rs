@@ -12,7 +12,10 @@ fn class_at(omega: f64) -> (Impact, Impact) {
     let spec = CaseSpec::new(omega, (0.1f64).max(10.0 * tc), Method::Newmark, 2.5e-7);
     let r = run_case(&p, &spec, &mut |_, _| {}).expect("valid");
     assert!(r.diverged.is_none());
-    assert_eq!(r.stats.newton_unconverged, 0, "Newton must converge at every step");
+    assert_eq!(
+        r.stats.newton_unconverged, 0,
+        "Newton must converge at every step"
+    );
     (r.impact(), r.impact_paper())
 }
 
