@@ -21,11 +21,12 @@ mod bench;
     about = "Nonlinear dynamics of a 4-DOF lateral-torsional spur-gear pair"
 )]
 struct Cli {
+    /// Without a subcommand the interactive window opens (`gearscope gui`).
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
-#[derive(Args, Clone)]
+#[derive(Args, Clone, Default)]
 struct ParamArgs {
     /// Parameter file (TOML, the sections and keys of `gearscope params`); default: built-in set.
     #[arg(long)]
@@ -60,6 +61,33 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Render one of the paper's figures (or `all`) headlessly to PNG, with CSV and JSON beside it.
     Figure(FigureArgs),
+    /// The interactive window (the default): sliders, live views, sweeps, exports.
+    Gui(GuiArgs),
+}
+
+#[derive(Args, Default)]
+struct GuiArgs {
+    #[command(flatten)]
+    params: ParamArgs,
+    /// Driving-gear speed ω [rad/s] to start at (default: the remembered one, else 2000).
+    #[arg(long)]
+    omega: Option<f64>,
+    /// Run this many frames, then exit (automation).
+    #[arg(long)]
+    frames: Option<u64>,
+    /// Save the whole window as PNG after the last frame (needs --frames).
+    #[arg(long, value_name = "FILE.png")]
+    screenshot: Option<PathBuf>,
+    /// A scripted change, e.g. --script "frame=30:mesh.b=3e-5,omega=3000" (repeatable).
+    #[arg(long, value_name = "frame=N:KEY=VALUE[,KEY=VALUE]")]
+    script: Vec<String>,
+    /// Measure responsiveness (frame times, slider change to new steady state, frames while
+    /// a sweep runs) at 1280×800, print it and exit.
+    #[arg(long)]
+    bench_ui: bool,
+    /// Neither read nor write the remembered window state.
+    #[arg(long)]
+    no_state: bool,
 }
 
 #[derive(Args)]
@@ -207,7 +235,8 @@ fn main() -> ExitCode {
             };
         }
     };
-    let result = match cli.command {
+    let result = match cli.command.unwrap_or(Command::Gui(GuiArgs::default())) {
+        Command::Gui(a) => gui(a),
         Command::Simulate(a) => simulate(a),
         Command::Sweep(a) => sweep(a),
         Command::Params(a) => print_params(a),
@@ -673,4 +702,57 @@ fn quiet_xdg_runtime_dir() {
         }
         std::env::set_var("XDG_RUNTIME_DIR", &dir);
     }
+}
+
+/// `gearscope gui`: the window, with the remembered state unless automated or told not to.
+fn gui(a: GuiArgs) -> Result<ExitCode> {
+    use gearscope::app::state::{load_state, parse_script, state_file_path, SliderKey};
+    let automated = a.frames.is_some() || a.bench_ui;
+    if a.screenshot.is_some() && a.frames.is_none() {
+        bail!("--screenshot needs --frames N (the screenshot is taken after the last frame)");
+    }
+    if a.frames == Some(0) {
+        bail!("--frames = 0 is out of range: allowed 1 or more");
+    }
+    let state_file = if a.no_state { None } else { state_file_path() };
+    let mut messages = Vec::new();
+    let (mut state, msg) = match (&state_file, automated) {
+        // Automated runs start from the defaults so that they are reproducible.
+        (Some(path), false) => load_state(path),
+        _ => (Default::default(), None),
+    };
+    messages.extend(msg);
+    if a.params.params.is_some() || !a.params.set.is_empty() {
+        state.params = a.params.load()?;
+        if let Some(p) = &a.params.params {
+            state.last_params_file = Some(p.clone());
+        }
+    }
+    if let Some(w) = a.omega {
+        state
+            .set_slider(SliderKey::Omega, w)
+            .map_err(|e| anyhow::anyhow!("--omega: {e}"))?;
+    }
+    if a.bench_ui {
+        state.layout.window_size_px = [1280, 800];
+    }
+    let script = a
+        .script
+        .iter()
+        .map(|s| parse_script(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    quiet_xdg_runtime_dir();
+    let opts = gearscope::app::GuiOptions {
+        state,
+        state_file: if automated { None } else { state_file },
+        frames: a.frames,
+        screenshot: a.screenshot,
+        script,
+        bench: a.bench_ui,
+        messages,
+    };
+    if let Some(report) = gearscope::app::run(opts)? {
+        print!("{report}");
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -1,0 +1,64 @@
+//! CSV text of the app's exports (the PNGs go through the figure renderer).
+
+use super::live::{Snapshot, WaterfallRow};
+use crate::output::num;
+use std::fmt::Write;
+
+/// The current trajectory (the last common period of analysis samples).
+pub fn trajectory_csv(s: &Snapshot) -> String {
+    let mut out = String::from(
+        "# t is the time since the last parameter change [s]\nt,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta,Fm\n",
+    );
+    for x in &s.trace {
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{},{}",
+            num(x.t),
+            num(x.q[0]),
+            num(x.q[1]),
+            num(x.q[2]),
+            num(x.q[3]),
+            num(x.v[0]),
+            num(x.v[1]),
+            num(x.v[2]),
+            num(x.v[3]),
+            num(x.delta),
+            num(x.mesh_force)
+        );
+    }
+    out
+}
+
+/// The steady-window spectrum of δ (empty body while settling).
+pub fn spectrum_csv(s: &Snapshot) -> String {
+    let mut out = format!(
+        "# omega = {} rad/s, f_r = {} Hz, f_m = {} Hz, window = {} Tc\nfrequency_hz,order_fr,amplitude_m\n",
+        s.omega, s.f_r, s.f_m, s.window_common_periods
+    );
+    if let Some(sp) = &s.spectrum {
+        for (k, a) in sp.amplitude.iter().enumerate() {
+            let f = sp.frequency(k);
+            let _ = writeln!(out, "{},{},{}", num(f), num(f / s.f_r), num(*a));
+        }
+    }
+    out
+}
+
+/// Every row of the live waterfall, bin by bin.
+pub fn waterfall_csv(rows: &[WaterfallRow]) -> String {
+    let mut out = String::from("row,omega,b,er,frequency_hz,amplitude_m\n");
+    for (i, r) in rows.iter().enumerate() {
+        for (k, a) in r.amplitude.iter().enumerate().skip(1) {
+            let _ = writeln!(
+                out,
+                "{i},{},{},{},{},{}",
+                num(r.omega),
+                num(r.b),
+                num(r.er),
+                num(k as f64 * r.df),
+                num(*a)
+            );
+        }
+    }
+    out
+}

@@ -1,0 +1,643 @@
+//! The live simulation thread: steps one Newmark case continuously, analyses its recent past
+//! (steady-window spectrum, δ statistics, impact class, Poincaré points, motion type) and
+//! publishes the newest [`Snapshot`] through a latest-value slot that the UI only ever reads
+//! with `try_lock`, so the UI never waits for the simulation.
+
+use crate::analysis::{detect_period, DeltaStats, Impact, Motion, Spectrum, TimeGrid};
+use crate::model::{Forcing, LateralTorsionalModel};
+use crate::params::Params;
+use crate::solver::{divergence_bound, mesh_mode_estimate, Newmark, RunStats, Sample, State};
+use std::collections::VecDeque;
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// Commands to the simulation thread.
+#[derive(Debug, Clone)]
+pub enum Command {
+    /// Continue from the current state with new parameters / speed (forcing re-phased).
+    SetParams {
+        params: Params,
+        omega: f64,
+        generation: u64,
+    },
+    /// Restart from rest with the current parameters.
+    Restart {
+        generation: u64,
+    },
+    Pause,
+    Resume,
+    /// While paused: advance one driving-gear revolution.
+    Step,
+    /// New requested integration step [s].
+    SetDt {
+        dt_s: f64,
+        generation: u64,
+    },
+    Shutdown,
+}
+
+/// One row of the live waterfall: the steady-window spectrum of δ at one setting.
+#[derive(Debug, Clone)]
+pub struct WaterfallRow {
+    pub omega: f64,
+    pub b: f64,
+    pub er: f64,
+    pub f_r: f64,
+    pub f_m: f64,
+    /// Bin spacing [Hz] and amplitudes [m] up to [`SPECTRUM_MAX_MESH_ORDER`] f_m.
+    pub df: f64,
+    pub amplitude: Vec<f64>,
+    /// Simulated time since the last change when the row was taken [s].
+    pub t_s: f64,
+}
+
+/// What the UI draws: the newest state of the simulation and its analysis.
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    /// Counts published snapshots (views re-render when it changes).
+    pub seq: u64,
+    /// Generation of the settings this snapshot was computed with.
+    pub generation: u64,
+    pub params: Params,
+    pub omega: f64,
+    /// Step actually used [s] and analysis sample interval [s].
+    pub dt_s: f64,
+    pub sample_interval_s: f64,
+    pub f_r: f64,
+    pub f_m: f64,
+    /// Common period Tc [s] and driving-gear revolutions in it.
+    pub common_period_s: f64,
+    pub revs_per_common_period: u64,
+    /// Analysis samples per revolution.
+    pub samples_per_rev: usize,
+    /// Simulated time since the last change (or restart) [s].
+    pub t_since_change_s: f64,
+    /// Settling time after a change [s]: the analysis window starts after it.
+    pub settle_s: f64,
+    /// The analysis window is complete and lies after the settling time.
+    pub steady: bool,
+    /// The last common period (at least two revolutions) of analysis samples.
+    pub trace: Vec<Sample>,
+    /// Poincaré points since the change: once per driving-gear revolution at φ1 = 2πk.
+    pub poincare: Vec<Sample>,
+    /// Steady-window analysis (None until the window is complete).
+    pub spectrum: Option<Spectrum>,
+    pub window_common_periods: u64,
+    pub stats: Option<DeltaStats>,
+    pub impact: Option<Impact>,
+    pub motion: Option<Motion>,
+    pub motion_text: String,
+    pub waterfall: Arc<Vec<WaterfallRow>>,
+    /// Why the run stopped, if it diverged.
+    pub diverged: Option<String>,
+    pub paused: bool,
+    /// Integration speed [steps/s] and simulated seconds per wall second.
+    pub steps_per_s: f64,
+    pub realtime_ratio: f64,
+    /// The static equilibrium positions (for the exaggerated gear drawing).
+    pub q_static: [f64; 4],
+}
+
+/// The spectrum is kept up to this many mesh orders.
+pub const SPECTRUM_MAX_MESH_ORDER: f64 = 4.5;
+/// Rows kept in the live waterfall.
+pub const WATERFALL_ROWS: usize = 40;
+/// Minimum settling time after a change [s] (the slowest linear mode decays by ~1e-3 in it).
+pub const SETTLE_MIN_S: f64 = 0.04;
+/// Settling time in common periods (whichever is longer).
+pub const SETTLE_COMMON_PERIODS: f64 = 4.0;
+/// The analysis window spans at least this long [s] and at least two common periods.
+pub const WINDOW_MIN_S: f64 = 0.03;
+/// While the sliders rest, a new waterfall row at most this often (wall time).
+pub const WATERFALL_REST_INTERVAL: Duration = Duration::from_millis(500);
+/// Poincaré points kept.
+const POINCARE_KEPT: usize = 64;
+/// Wall time of one stepping chunk: commands are looked at in between.
+const CHUNK: Duration = Duration::from_millis(3);
+/// Snapshots are published at most this often.
+const PUBLISH_EVERY: Duration = Duration::from_millis(15);
+
+/// The latest-value slot: the simulation replaces the Arc under a lock held for a pointer
+/// swap; the UI reads with `try_lock` and keeps its previous snapshot when that fails.
+#[derive(Clone, Default)]
+pub struct LatestSlot(Arc<Mutex<Option<Arc<Snapshot>>>>);
+
+impl LatestSlot {
+    fn publish(&self, s: Arc<Snapshot>) {
+        // A poisoned lock only means a reader panicked mid-clone; the value is still an Arc.
+        match self.0.lock() {
+            Ok(mut g) => *g = Some(s),
+            Err(p) => *p.into_inner() = Some(s),
+        }
+    }
+    /// The newest snapshot if the slot is free right now (never blocks).
+    pub fn try_latest(&self) -> Option<Arc<Snapshot>> {
+        self.0.try_lock().ok().and_then(|g| g.clone())
+    }
+}
+
+/// Handle of the running simulation thread.
+pub struct LiveSim {
+    tx: Sender<Command>,
+    slot: LatestSlot,
+    handle: Option<JoinHandle<()>>,
+}
+
+impl LiveSim {
+    /// Starts the thread from rest.
+    pub fn spawn(params: Params, omega: f64, dt_s: f64) -> std::io::Result<LiveSim> {
+        let (tx, rx) = mpsc::channel();
+        let slot = LatestSlot::default();
+        let thread_slot = slot.clone();
+        let handle = std::thread::Builder::new()
+            .name("gearscope-sim".into())
+            .spawn(move || {
+                let mut sim = LiveRun::new(params, omega, dt_s, 0);
+                sim.run(&rx, &thread_slot);
+            })?;
+        Ok(LiveSim {
+            tx,
+            slot,
+            handle: Some(handle),
+        })
+    }
+
+    /// Sends a command; false if the thread has gone (it then cannot be helped here).
+    pub fn send(&self, c: Command) -> bool {
+        self.tx.send(c).is_ok()
+    }
+
+    pub fn try_latest(&self) -> Option<Arc<Snapshot>> {
+        self.slot.try_latest()
+    }
+}
+
+impl Drop for LiveSim {
+    fn drop(&mut self) {
+        let _ = self.tx.send(Command::Shutdown);
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+/// The state of the running case (owned by the simulation thread; public for tests that
+/// step it synchronously).
+pub struct LiveRun {
+    params: Params,
+    omega: f64,
+    dt_requested: f64,
+    generation: u64,
+    grid: TimeGrid,
+    forcing: Forcing,
+    stepper: Newmark,
+    stats: RunStats,
+    bound: f64,
+    /// Steps since the last analysis sample modulo the revolution, aligned so that step 0 of
+    /// a revolution has φ1 = 2πk.
+    phase_step: u64,
+    ring: VecDeque<Sample>,
+    ring_capacity: usize,
+    poincare: VecDeque<Sample>,
+    t_since_change: f64,
+    diverged: Option<String>,
+    paused: bool,
+    waterfall: Arc<Vec<WaterfallRow>>,
+    /// Simulated time (since the change) at which the last waterfall row ended.
+    last_row_end_s: Option<f64>,
+    last_row_wall: Option<Instant>,
+    seq: u64,
+    steps_total: u64,
+    wall_start: Instant,
+    speed_window: (Instant, u64, f64),
+    steps_per_s: f64,
+    realtime_ratio: f64,
+    q_static: [f64; 4],
+    cached_analysis: Option<(u64, Analysis)>,
+    samples_total: u64,
+}
+
+#[derive(Clone)]
+struct Analysis {
+    spectrum: Spectrum,
+    stats: DeltaStats,
+    impact: Impact,
+    window_common_periods: u64,
+}
+
+impl LiveRun {
+    pub fn new(params: Params, omega: f64, dt_s: f64, generation: u64) -> LiveRun {
+        let grid = grid_for(&params, omega, dt_s);
+        let forcing = Forcing::new(&params, omega);
+        let model = LateralTorsionalModel::new(&params, omega).with_forcing(forcing);
+        let stepper = Newmark::new(&model, grid.dt, &State::rest());
+        let q_static = crate::linear::static_equilibrium(&params).q;
+        let mut run = LiveRun {
+            bound: divergence_bound(&params),
+            params,
+            omega,
+            dt_requested: dt_s,
+            generation,
+            grid,
+            forcing,
+            stepper,
+            stats: RunStats::default(),
+            phase_step: 0,
+            ring: VecDeque::new(),
+            ring_capacity: 0,
+            poincare: VecDeque::new(),
+            t_since_change: 0.0,
+            diverged: None,
+            paused: false,
+            waterfall: Arc::new(Vec::new()),
+            last_row_end_s: None,
+            last_row_wall: None,
+            seq: 0,
+            steps_total: 0,
+            wall_start: Instant::now(),
+            speed_window: (Instant::now(), 0, 0.0),
+            steps_per_s: 0.0,
+            realtime_ratio: 0.0,
+            q_static,
+            cached_analysis: None,
+            samples_total: 0,
+        };
+        run.reset_analysis();
+        run
+    }
+
+    /// Common period [s], settling time [s] and analysis window in common periods.
+    fn timing(&self) -> (f64, f64, u64) {
+        let tc = self.grid.common_period();
+        let settle = SETTLE_MIN_S.max(SETTLE_COMMON_PERIODS * tc);
+        let window_tc = ((WINDOW_MIN_S / tc).ceil() as u64).max(2);
+        (tc, settle, window_tc)
+    }
+
+    fn window_samples(&self) -> usize {
+        let (_, _, w) = self.timing();
+        (w * self.grid.revs_per_common_period * self.grid.samples_per_rev) as usize
+    }
+
+    fn reset_analysis(&mut self) {
+        self.ring.clear();
+        self.poincare.clear();
+        self.t_since_change = 0.0;
+        self.cached_analysis = None;
+        self.last_row_end_s = None;
+        self.ring_capacity = self.window_samples()
+            + (self.grid.revs_per_common_period * self.grid.samples_per_rev) as usize
+            + 1;
+        // Steps until the driving gear next passes φ1 = 2πk: φ1 = ω1 t + phase1 (+ θ1, which
+        // the section ignores, as the headless figures do).
+        let per_rev = self.grid.steps_per_rev();
+        let phase = self.forcing.phase1.rem_euclid(std::f64::consts::TAU);
+        let to_next = ((std::f64::consts::TAU - phase) / self.omega / self.grid.dt).round() as u64;
+        self.phase_step = (per_rev - to_next % per_rev) % per_rev;
+    }
+
+    /// Applies new parameters, continuing from the current (q, v) with the forcing re-phased
+    /// and the time origin moved to now.
+    pub fn set_params(&mut self, params: Params, omega: f64, generation: u64) {
+        let state = self.stepper.state();
+        let grid = grid_for(&params, omega, self.dt_requested);
+        let next = Forcing::new(&params, omega);
+        let forcing = self.forcing.continued_at(state.t, &next);
+        let model = LateralTorsionalModel::new(&params, omega).with_forcing(forcing);
+        let start = if self.diverged.is_some() {
+            State::rest()
+        } else {
+            State { t: 0.0, ..state }
+        };
+        self.stepper = Newmark::new(&model, grid.dt, &start);
+        self.bound = divergence_bound(&params);
+        self.q_static = crate::linear::static_equilibrium(&params).q;
+        self.params = params;
+        self.omega = omega;
+        self.grid = grid;
+        self.forcing = forcing;
+        self.generation = generation;
+        self.diverged = None;
+        self.reset_analysis();
+    }
+
+    /// Restarts from rest (and clears a divergence).
+    pub fn restart(&mut self, generation: u64) {
+        let forcing = Forcing::new(&self.params, self.omega);
+        let model = LateralTorsionalModel::new(&self.params, self.omega).with_forcing(forcing);
+        self.stepper = Newmark::new(&model, self.grid.dt, &State::rest());
+        self.forcing = forcing;
+        self.generation = generation;
+        self.diverged = None;
+        self.reset_analysis();
+    }
+
+    pub fn set_dt(&mut self, dt_s: f64, generation: u64) {
+        self.dt_requested = dt_s;
+        let p = self.params.clone();
+        self.set_params(p, self.omega, generation);
+    }
+
+    /// Takes `steps` integration steps (stops early on divergence).
+    pub fn advance(&mut self, steps: u64) {
+        if self.diverged.is_some() {
+            return;
+        }
+        let stride = self.grid.stride;
+        let per_rev = self.grid.steps_per_rev();
+        for _ in 0..steps {
+            let s = self.stepper.step(&mut self.stats);
+            self.steps_total += 1;
+            self.phase_step = (self.phase_step + 1) % per_rev;
+            if self.phase_step % stride != 0 {
+                continue;
+            }
+            let finite = s.q.iter().chain(s.v.iter()).all(|x| x.is_finite()) && s.delta.is_finite();
+            if !finite || s.delta.abs() > self.bound {
+                self.diverged = Some(if finite {
+                    format!(
+                        "diverged at t = {:.4e} s after the change: |δ| = {:.3e} m exceeds {:.3e} m",
+                        s.t,
+                        s.delta.abs(),
+                        self.bound
+                    )
+                } else {
+                    format!(
+                        "diverged at t = {:.4e} s after the change: the state is no longer finite",
+                        s.t
+                    )
+                });
+                return;
+            }
+            self.t_since_change = s.t;
+            if self.ring.len() == self.ring_capacity {
+                self.ring.pop_front();
+            }
+            self.ring.push_back(s);
+            self.samples_total += 1;
+            if self.phase_step == 0 {
+                if self.poincare.len() == POINCARE_KEPT {
+                    self.poincare.pop_front();
+                }
+                self.poincare.push_back(s);
+            }
+        }
+    }
+
+    /// Advances one revolution (the Step button).
+    pub fn advance_revolution(&mut self) {
+        self.advance(self.grid.steps_per_rev());
+    }
+
+    /// The analysis of the last complete window after the settling time, recomputed at most
+    /// once per common period of new samples.
+    fn analysis(&mut self) -> Option<Analysis> {
+        let (_, settle, window_tc) = self.timing();
+        let n = self.window_samples();
+        if self.ring.len() < n {
+            return None;
+        }
+        let window_start_t = self.ring[self.ring.len() - n].t;
+        if window_start_t < settle {
+            return None;
+        }
+        let per_tc = self.grid.revs_per_common_period * self.grid.samples_per_rev as u64;
+        if let Some((at, a)) = &self.cached_analysis {
+            if self.samples_total < at + per_tc {
+                return Some(a.clone());
+            }
+        }
+        let (a, b) = self.ring.as_slices();
+        let start = self.ring.len() - n;
+        let delta: Vec<f64> = a
+            .iter()
+            .chain(b.iter())
+            .skip(start)
+            .map(|s| s.delta)
+            .collect();
+        let interval = self.grid.dt * self.grid.stride as f64;
+        let mut spectrum = Spectrum::of(&delta, interval);
+        let f_m = self.grid.omega1 / std::f64::consts::TAU * self.params.gear.z1 as f64;
+        let keep = if spectrum.df > 0.0 {
+            ((SPECTRUM_MAX_MESH_ORDER * f_m / spectrum.df) as usize + 1)
+                .min(spectrum.amplitude.len())
+        } else {
+            0
+        };
+        spectrum.amplitude.truncate(keep);
+        let stats = DeltaStats::of(&delta, self.params.mesh.b);
+        let analysis = Analysis {
+            impact: Impact::conventional(stats.delta_min, self.params.mesh.b),
+            spectrum,
+            stats,
+            window_common_periods: window_tc,
+        };
+        self.cached_analysis = Some((self.samples_total, analysis.clone()));
+        Some(analysis)
+    }
+
+    fn motion(&self, settle: f64) -> Motion {
+        let pts: Vec<&Sample> = self.poincare.iter().filter(|s| s.t >= settle).collect();
+        if pts.len() < 4 {
+            return Motion::Undetermined;
+        }
+        let vecs: Vec<Vec<f64>> = pts
+            .iter()
+            .map(|s| vec![s.q[0], s.q[1], s.q[2], s.q[3], s.delta])
+            .collect();
+        // Per-signal scale: the range over the ring (the steady motion's amplitude).
+        let mut lo = [f64::INFINITY; 5];
+        let mut hi = [f64::NEG_INFINITY; 5];
+        for s in &self.ring {
+            for (i, x) in [s.q[0], s.q[1], s.q[2], s.q[3], s.delta]
+                .into_iter()
+                .enumerate()
+            {
+                lo[i] = lo[i].min(x);
+                hi[i] = hi[i].max(x);
+            }
+        }
+        let scale: Vec<f64> = (0..5).map(|i| (hi[i] - lo[i]).max(1e-15)).collect();
+        detect_period(&vecs, &scale, 1e-3, (vecs.len() / 2).min(16))
+    }
+
+    /// Builds the snapshot of now (and appends a waterfall row when a new window completed).
+    pub fn snapshot(&mut self) -> Snapshot {
+        self.seq += 1;
+        let now = Instant::now();
+        let (t0, steps0, sim0) = self.speed_window;
+        let elapsed = now.duration_since(t0).as_secs_f64();
+        if elapsed >= 0.25 {
+            let sim_total = self.steps_total as f64 * self.grid.dt;
+            self.steps_per_s = (self.steps_total - steps0) as f64 / elapsed;
+            self.realtime_ratio = (sim_total - sim0) / elapsed;
+            self.speed_window = (now, self.steps_total, sim_total);
+        }
+        let (tc, settle, _) = self.timing();
+        let analysis = if self.diverged.is_none() {
+            self.analysis()
+        } else {
+            None
+        };
+        if let Some(a) = &analysis {
+            // One row per setting once steady, then one per new disjoint window.
+            let window_len = a.window_common_periods as f64 * tc;
+            let due = match self.last_row_end_s {
+                None => true,
+                Some(end) => {
+                    self.t_since_change - end >= window_len
+                        && self
+                            .last_row_wall
+                            .is_none_or(|t| t.elapsed() >= WATERFALL_REST_INTERVAL)
+                }
+            };
+            if due {
+                let mut rows = (*self.waterfall).clone();
+                if rows.len() == WATERFALL_ROWS {
+                    rows.remove(0);
+                }
+                rows.push(WaterfallRow {
+                    omega: self.omega,
+                    b: self.params.mesh.b,
+                    er: self.params.mesh.er,
+                    f_r: self.omega / std::f64::consts::TAU,
+                    f_m: self.omega / std::f64::consts::TAU * self.params.gear.z1 as f64,
+                    df: a.spectrum.df,
+                    amplitude: a.spectrum.amplitude.clone(),
+                    t_s: self.t_since_change,
+                });
+                self.waterfall = Arc::new(rows);
+                self.last_row_end_s = Some(self.t_since_change);
+                self.last_row_wall = Some(Instant::now());
+            }
+        }
+        let motion = analysis.as_ref().map(|_| self.motion(settle));
+        let trace_len = (self.grid.samples_per_rev as usize
+            * self.grid.revs_per_common_period.max(2) as usize)
+            + 1;
+        let trace: Vec<Sample> = self
+            .ring
+            .iter()
+            .skip(self.ring.len().saturating_sub(trace_len))
+            .copied()
+            .collect();
+        let f_r = self.omega / std::f64::consts::TAU;
+        Snapshot {
+            seq: self.seq,
+            generation: self.generation,
+            params: self.params.clone(),
+            omega: self.omega,
+            dt_s: self.grid.dt,
+            sample_interval_s: self.grid.dt * self.grid.stride as f64,
+            f_r,
+            f_m: f_r * self.params.gear.z1 as f64,
+            common_period_s: tc,
+            revs_per_common_period: self.grid.revs_per_common_period,
+            samples_per_rev: self.grid.samples_per_rev as usize,
+            t_since_change_s: self.t_since_change,
+            settle_s: settle,
+            steady: analysis.is_some(),
+            trace,
+            poincare: self.poincare.iter().copied().collect(),
+            window_common_periods: analysis.as_ref().map_or(0, |a| a.window_common_periods),
+            stats: analysis.as_ref().map(|a| a.stats),
+            impact: analysis.as_ref().map(|a| a.impact),
+            motion_text: motion
+                .map(|m| m.describe_with(self.grid.revs_per_common_period))
+                .unwrap_or_else(|| "settling…".into()),
+            motion,
+            spectrum: analysis.map(|a| a.spectrum),
+            waterfall: self.waterfall.clone(),
+            diverged: self.diverged.clone(),
+            paused: self.paused,
+            steps_per_s: self.steps_per_s,
+            realtime_ratio: self.realtime_ratio,
+            q_static: self.q_static,
+        }
+    }
+
+    fn handle(&mut self, c: Command) -> bool {
+        match c {
+            Command::SetParams {
+                params,
+                omega,
+                generation,
+            } => self.set_params(params, omega, generation),
+            Command::Restart { generation } => self.restart(generation),
+            Command::Pause => self.paused = true,
+            Command::Resume => self.paused = false,
+            Command::Step => {
+                self.paused = true;
+                self.advance_revolution();
+            }
+            Command::SetDt { dt_s, generation } => self.set_dt(dt_s, generation),
+            Command::Shutdown => return false,
+        }
+        true
+    }
+
+    /// The thread's loop: commands, a chunk of steps, a snapshot now and then.
+    pub fn run(&mut self, rx: &Receiver<Command>, slot: &LatestSlot) {
+        self.wall_start = Instant::now();
+        let mut last_publish: Option<Instant> = None;
+        loop {
+            let mut changed = false;
+            // Paused or diverged: sleep on the channel instead of spinning.
+            let idle = self.paused || self.diverged.is_some();
+            let first = if idle {
+                match rx.recv_timeout(Duration::from_millis(50)) {
+                    Ok(c) => Some(c),
+                    Err(RecvTimeoutError::Timeout) => None,
+                    Err(RecvTimeoutError::Disconnected) => return,
+                }
+            } else {
+                match rx.try_recv() {
+                    Ok(c) => Some(c),
+                    Err(mpsc::TryRecvError::Empty) => None,
+                    Err(mpsc::TryRecvError::Disconnected) => return,
+                }
+            };
+            if let Some(c) = first {
+                changed = true;
+                if !self.handle(c) {
+                    return;
+                }
+                // Take every queued command now: only the last setting matters.
+                while let Ok(c) = rx.try_recv() {
+                    if !self.handle(c) {
+                        return;
+                    }
+                }
+            }
+            if !(self.paused || self.diverged.is_some()) {
+                let chunk_start = Instant::now();
+                while chunk_start.elapsed() < CHUNK && self.diverged.is_none() {
+                    self.advance(256);
+                }
+            }
+            let due = last_publish.is_none_or(|t| t.elapsed() >= PUBLISH_EVERY);
+            if due || changed {
+                slot.publish(Arc::new(self.snapshot()));
+                last_publish = Some(Instant::now());
+            }
+        }
+    }
+
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+}
+
+/// The time grid of the live run: the requested step shortened so a revolution is whole steps.
+pub fn grid_for(p: &Params, omega: f64, dt_s: f64) -> TimeGrid {
+    TimeGrid::new(
+        omega,
+        dt_s,
+        p.gear.z1,
+        p.gear.z2,
+        mesh_mode_estimate(p),
+        false,
+    )
+}

@@ -1,0 +1,690 @@
+//! The app's views as [`Scene`]s built from the latest [`Snapshot`] (and the last sweep): the
+//! same plain-data figures the headless renderer draws, so a view's PNG export is the view.
+
+use super::live::{Snapshot, WaterfallRow};
+use super::state::ViewKind;
+use super::sweep_worker::SweepOutcome;
+use crate::analysis::Impact;
+use crate::figures::scene::{
+    Band, Cloud, GearsView, Line, Marker, Panel, PanelKind, Plot2d, Scene, Waterfall3d,
+};
+use crate::figures::{contact_color, contact_name, gear_pose, impact_color};
+use crate::model::Contact;
+use crate::render::{GearPair, GearStyle, OrbitCamera, Rgba};
+use crate::solver::Sample;
+
+const BLUE: Rgba = [0.12, 0.38, 0.72, 1.0];
+const ORANGE: Rgba = [0.90, 0.50, 0.10, 1.0];
+const RED: Rgba = [0.80, 0.12, 0.12, 1.0];
+const GREY: Rgba = [0.45, 0.45, 0.50, 1.0];
+const PURPLE: Rgba = [0.50, 0.20, 0.65, 1.0];
+const GAP: Rgba = [0.85, 0.87, 0.92, 1.0];
+
+/// Lines are thinned to about this many points (a view is at most a few thousand pixels wide).
+const MAX_LINE_POINTS: usize = 3000;
+
+/// Data range with 5 % padding; [0, 1] without finite data.
+pub fn padded_range(values: impl Iterator<Item = f64>) -> [f64; 2] {
+    let (lo, hi) = values
+        .filter(|x| x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+    if !lo.is_finite() {
+        return [0.0, 1.0];
+    }
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        lo.abs().max(1e-12) * 0.1
+    };
+    [lo - pad, hi + pad]
+}
+
+fn thin<T: Copy>(v: &[T], max: usize) -> Vec<T> {
+    let step = v.len().div_ceil(max.max(1)).max(1);
+    v.iter().step_by(step).copied().collect()
+}
+
+fn empty_plot(title: String, x_label: &str, y_label: &str, message: &str) -> Plot2d {
+    Plot2d {
+        title,
+        x_label: x_label.into(),
+        y_label: y_label.into(),
+        x_range: [0.0, 1.0],
+        y_range: [0.0, 1.0],
+        y_log: false,
+        bands: vec![],
+        lines: vec![],
+        clouds: vec![],
+        markers: vec![],
+        legend: vec![(message.into(), GREY)],
+    }
+}
+
+fn one_panel(title: String, note: String, kind: PanelKind) -> Scene {
+    Scene {
+        title,
+        note,
+        panels: vec![Panel {
+            area: [0.0, 0.0, 1.0, 1.0],
+            kind,
+        }],
+    }
+}
+
+/// Short settings line for the foot of every view.
+fn settings_note(s: &Snapshot) -> String {
+    format!(
+        "ω = {:.0} rad/s · b = {:.2e} m · e_r = {:.2e} m · dt = {:.2e} s",
+        s.omega, s.params.mesh.b, s.params.mesh.er, s.dt_s
+    )
+}
+
+/// The one-line state of the motion: diverged, settling, or impact class and motion type.
+pub fn status_line(s: &Snapshot) -> String {
+    if let Some(d) = &s.diverged {
+        return format!("DIVERGED: {d}");
+    }
+    match s.impact {
+        Some(i) => format!("{} · {}", i.describe(), s.motion_text),
+        None => format!(
+            "settling ({:.0} of {:.0} ms)",
+            s.t_since_change_s * 1e3,
+            s.settle_s * 1e3
+        ),
+    }
+}
+
+/// Impact class and motion in a few words, for view titles.
+pub fn short_status(s: &Snapshot) -> String {
+    if s.diverged.is_some() {
+        return "DIVERGED".into();
+    }
+    let motion = match s.motion {
+        Some(crate::analysis::Motion::Periodic(n)) => {
+            let r = s.revs_per_common_period.max(1);
+            if n as u64 % r == 0 {
+                format!("period-{}", n as u64 / r)
+            } else {
+                format!("{n}-rev period")
+            }
+        }
+        Some(crate::analysis::Motion::Aperiodic) => "aperiodic".into(),
+        _ => String::new(),
+    };
+    match s.impact {
+        Some(i) => format!("{} impact {motion}", i.as_str()),
+        None => "settling".into(),
+    }
+}
+
+/// The sample shown by the animation at wall time `wall_s` slowed by `dilation`: the trace
+/// (a whole number of revolutions) loops, so a periodic motion plays without a jump.
+pub fn animation_sample(s: &Snapshot, wall_s: f64, dilation: f64) -> Option<Sample> {
+    let n = s.trace.len();
+    if n < 2 {
+        return s.trace.last().copied();
+    }
+    let period_samples = n - 1;
+    let sim_t = wall_s / dilation.max(1e-9);
+    let k = (sim_t / s.sample_interval_s).floor();
+    let k = if k.is_finite() && k >= 0.0 {
+        k as usize
+    } else {
+        0
+    };
+    Some(s.trace[k % period_samples])
+}
+
+pub fn gears_scene(
+    s: &Snapshot,
+    sample: Option<Sample>,
+    exaggeration: f64,
+    dilation: f64,
+) -> Scene {
+    let p = &s.params;
+    let pair = GearPair {
+        z1: p.gear.z1,
+        z2: p.gear.z2,
+        module_m: p.gear.module,
+        pressure_angle_rad: p.gear.pressure_angle,
+    };
+    let title = format!("gears · motion ×{exaggeration:.0} · slowed ×{dilation:.0}");
+    let Some(smp) = sample else {
+        return one_panel(
+            title,
+            settings_note(s),
+            PanelKind::Plot(empty_plot(
+                "gear pair".into(),
+                "x [m]",
+                "y [m]",
+                "starting…",
+            )),
+        );
+    };
+    let pose = gear_pose(p, &pair, s.omega, &smp, &s.q_static, exaggeration);
+    let contact = Contact::of(smp.delta, p.mesh.b);
+    let a = pair.centre_distance_m();
+    let r1 = pair.gear1().tip_radius_m();
+    let r2 = pair.gear2().tip_radius_m();
+    let rev_s = s.omega / std::f64::consts::TAU;
+    let view = GearsView {
+        title: format!(
+            "{:.0} rev/s shown at {:.2} rev/s",
+            rev_s,
+            rev_s / dilation.max(1e-9)
+        ),
+        pair,
+        pose,
+        style: GearStyle {
+            contact: contact_color(contact),
+            ..GearStyle::default()
+        },
+        centre_m: [0.5 * (a + r2 - r1), 0.0],
+        width_m: 1.08 * (a + r1 + r2),
+        notes: vec![
+            format!("δ = {:.3e} m, F_m = {:.0} N", smp.delta, smp.mesh_force),
+            format!("contact: {}", contact_name(contact)),
+            format!("exaggeration ×{exaggeration:.0} about the static equilibrium"),
+        ],
+    };
+    one_panel(title, settings_note(s), PanelKind::Gears(view))
+}
+
+/// Where the teeth separate (δ falls below +b) and where the back flanks hit (δ below −b).
+fn contact_loss_marks(trace: &[Sample], b: f64) -> (Vec<[f32; 2]>, Vec<[f32; 2]>) {
+    let mut loss = Vec::new();
+    let mut back = Vec::new();
+    for w in trace.windows(2) {
+        let (c0, c1) = (Contact::of(w[0].delta, b), Contact::of(w[1].delta, b));
+        if c0 == Contact::Drive && c1 != Contact::Drive {
+            loss.push([w[1].t as f32, w[1].delta as f32]);
+        }
+        if c0 != Contact::Back && c1 == Contact::Back {
+            back.push([w[1].t as f32, w[1].delta as f32]);
+        }
+    }
+    (loss, back)
+}
+
+/// Mesh periods shown in the δ(t) view (a revolution holds z1 of them: too dense to read).
+pub const DELTA_MESH_PERIODS: usize = 8;
+
+pub fn delta_scene(s: &Snapshot) -> Scene {
+    let b = s.params.mesh.b;
+    let title = format!("δ(t) · {}", short_status(s));
+    if s.trace.len() < 2 {
+        return one_panel(
+            title,
+            settings_note(s),
+            PanelKind::Plot(empty_plot("δ(t)".into(), "t [s]", "δ [m]", "starting…")),
+        );
+    }
+    let per_mesh = s.samples_per_rev as f64 / s.params.gear.z1.max(1) as f64;
+    let n = ((DELTA_MESH_PERIODS as f64 * per_mesh).ceil() as usize + 1).clamp(2, s.trace.len());
+    let tail = &s.trace[s.trace.len() - n..];
+    let pts: Vec<[f32; 2]> = thin(tail, MAX_LINE_POINTS)
+        .iter()
+        .map(|x| [x.t as f32, x.delta as f32])
+        .collect();
+    let (loss, back) = contact_loss_marks(tail, b);
+    let x_range = [
+        tail.first().map_or(0.0, |x| x.t),
+        tail.last().map_or(1.0, |x| x.t),
+    ];
+    // The range of the whole trace (not just the tail), so the axis holds still.
+    let y_range = padded_range(s.trace.iter().map(|x| x.delta).chain([b, -b]));
+    let mut clouds = Vec::new();
+    if !loss.is_empty() {
+        clouds.push(Cloud {
+            points: loss,
+            color: ORANGE,
+            diameter_px: 6.0,
+        });
+    }
+    if !back.is_empty() {
+        clouds.push(Cloud {
+            points: back,
+            color: RED,
+            diameter_px: 6.0,
+        });
+    }
+    one_panel(
+        title,
+        settings_note(s),
+        PanelKind::Plot(Plot2d {
+            title: format!("last {DELTA_MESH_PERIODS} mesh periods, band ±b"),
+            x_label: "time since the change t [s]".into(),
+            y_label: "mesh deflection δ [m]".into(),
+            x_range,
+            y_range,
+            y_log: false,
+            bands: vec![Band {
+                y0: -b,
+                y1: b,
+                color: GAP,
+            }],
+            lines: vec![Line {
+                points: pts,
+                color: BLUE,
+                width_px: 1.4,
+            }],
+            clouds,
+            markers: vec![],
+            legend: vec![
+                ("o contact lost".into(), ORANGE),
+                ("o back-flank hit".into(), RED),
+            ],
+        }),
+    )
+}
+
+pub fn phase_scene(s: &Snapshot) -> Scene {
+    let title = format!("phase portraits · {}", short_status(s));
+    let mut panels = Vec::new();
+    let specs: [(&str, &str, fn(&Sample) -> (f64, f64)); 2] = [
+        ("mesh deflection δ [m]", "dδ/dt [m/s]", |x| {
+            (x.delta, x.delta_dot)
+        }),
+        ("lateral y1 [m]", "dy1/dt [m/s]", |x| (x.q[0], x.v[0])),
+    ];
+    let settled: Vec<Sample> = s
+        .poincare
+        .iter()
+        .filter(|p| p.t >= s.settle_s)
+        .copied()
+        .collect();
+    for (i, (xl, yl, f)) in specs.into_iter().enumerate() {
+        let area = [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 1.0];
+        if s.trace.len() < 2 {
+            panels.push(Panel {
+                area,
+                kind: PanelKind::Plot(empty_plot(xl.into(), xl, yl, "starting…")),
+            });
+            continue;
+        }
+        let line: Vec<[f32; 2]> = thin(&s.trace, MAX_LINE_POINTS)
+            .iter()
+            .map(|x| {
+                let (a, b) = f(x);
+                [a as f32, b as f32]
+            })
+            .collect();
+        let cloud: Vec<[f32; 2]> = settled
+            .iter()
+            .map(|x| {
+                let (a, b) = f(x);
+                [a as f32, b as f32]
+            })
+            .collect();
+        let x_range = padded_range(
+            s.trace
+                .iter()
+                .map(|x| f(x).0)
+                .chain(settled.iter().map(|x| f(x).0)),
+        );
+        let y_range = padded_range(
+            s.trace
+                .iter()
+                .map(|x| f(x).1)
+                .chain(settled.iter().map(|x| f(x).1)),
+        );
+        let markers = if i == 0 {
+            let b = s.params.mesh.b;
+            vec![
+                Marker {
+                    x: b,
+                    label: "+b".into(),
+                    color: GREY,
+                },
+                Marker {
+                    x: -b,
+                    label: "−b".into(),
+                    color: GREY,
+                },
+            ]
+        } else {
+            vec![]
+        };
+        panels.push(Panel {
+            area,
+            kind: PanelKind::Plot(Plot2d {
+                title: xl.split(" [").next().unwrap_or(xl).into(),
+                x_label: xl.into(),
+                y_label: yl.into(),
+                x_range,
+                y_range,
+                y_log: false,
+                bands: vec![],
+                lines: vec![Line {
+                    points: line,
+                    color: BLUE,
+                    width_px: 1.0,
+                }],
+                clouds: vec![Cloud {
+                    points: cloud,
+                    color: RED,
+                    diameter_px: 6.0,
+                }],
+                markers,
+                legend: vec![(format!("{} Poincaré points", settled.len()), RED)],
+            }),
+        });
+    }
+    Scene {
+        title,
+        note: settings_note(s),
+        panels,
+    }
+}
+
+/// Amplitude floor of the log plots [m].
+const AMPLITUDE_FLOOR_M: f64 = 1e-13;
+
+pub fn spectrum_scene(s: &Snapshot) -> Scene {
+    let title = format!("spectrum of δ · {} Tc window", s.window_common_periods);
+    let f_max = 4.25 * s.f_m;
+    let Some(sp) = &s.spectrum else {
+        return one_panel(
+            title,
+            settings_note(s),
+            PanelKind::Plot(empty_plot(
+                "amplitude spectrum".into(),
+                "frequency [Hz]",
+                "amplitude [m]",
+                &status_line(s),
+            )),
+        );
+    };
+    let points: Vec<[f32; 2]> = (1..sp.amplitude.len())
+        .take_while(|&k| sp.frequency(k) <= f_max)
+        .map(|k| {
+            [
+                sp.frequency(k) as f32,
+                sp.amplitude[k].max(AMPLITUDE_FLOOR_M).log10() as f32,
+            ]
+        })
+        .collect();
+    let top = points
+        .iter()
+        .map(|p| p[1] as f64)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let top = if top.is_finite() { top.ceil() } else { -4.0 };
+    let mut markers = vec![Marker {
+        x: s.f_r,
+        label: "f_r".into(),
+        color: PURPLE,
+    }];
+    for n in 1..=4 {
+        markers.push(Marker {
+            x: n as f64 * s.f_m,
+            label: if n == 1 {
+                "f_m".into()
+            } else {
+                format!("{n}f_m")
+            },
+            color: RED,
+        });
+    }
+    one_panel(
+        title,
+        settings_note(s),
+        PanelKind::Plot(Plot2d {
+            title: short_status(s),
+            x_label: "frequency [Hz]".into(),
+            y_label: "amplitude of δ [m]".into(),
+            x_range: [0.0, f_max],
+            y_range: [top - 6.0, top],
+            y_log: true,
+            bands: vec![],
+            lines: vec![Line {
+                points,
+                color: BLUE,
+                width_px: 1.2,
+            }],
+            clouds: vec![],
+            markers,
+            legend: vec![],
+        }),
+    )
+}
+
+/// Columns of the live waterfall surface and decades of amplitude shown.
+const WATERFALL_COLUMNS: usize = 128;
+const WATERFALL_DECADES: f64 = 4.0;
+
+pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
+    let title = "live waterfall of δ spectra".to_string();
+    if rows.is_empty() {
+        return one_panel(
+            title,
+            String::new(),
+            PanelKind::Plot(empty_plot(
+                "waterfall".into(),
+                "frequency [Hz]",
+                "spectrum no.",
+                "waiting for the first steady window",
+            )),
+        );
+    }
+    let f_max = rows
+        .iter()
+        .map(|r| 4.0 * r.f_m)
+        .fold(0.0, f64::max)
+        .max(1.0);
+    let mut grid: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|r| {
+            let mut col = vec![0.0f64; WATERFALL_COLUMNS];
+            for (k, &a) in r.amplitude.iter().enumerate().skip(1) {
+                let f = k as f64 * r.df;
+                if f > f_max {
+                    break;
+                }
+                let c = ((f / f_max) * (WATERFALL_COLUMNS - 1) as f64).round() as usize;
+                col[c] = col[c].max(a);
+            }
+            col
+        })
+        .collect();
+    // The surface needs two rows: a single spectrum is drawn as a strip.
+    if grid.len() == 1 {
+        grid.push(grid[0].clone());
+    }
+    let top = grid
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, &a| m.max(a))
+        .max(1e-300)
+        .log10();
+    let floor = top - WATERFALL_DECADES;
+    let heights: Vec<f32> = grid
+        .iter()
+        .flatten()
+        .map(|&a| ((a.max(1e-300).log10() - floor) / WATERFALL_DECADES).clamp(0.0, 1.0) as f32)
+        .collect();
+    let n = grid.len();
+    let z_of = |i: usize| {
+        if n > 1 {
+            i as f32 / (n - 1) as f32
+        } else {
+            0.5
+        }
+    };
+    let mut order_lines = Vec::new();
+    for (m, label, color) in [
+        (1.0, "f_m", [0.85, 0.1, 0.1, 0.9]),
+        (0.0, "f_r", [0.1, 0.4, 0.85, 0.9]),
+    ] {
+        let line: Vec<[f32; 3]> = rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let f = if m > 0.0 { r.f_m } else { r.f_r };
+                [(f / f_max) as f32, 0.0, z_of(i)]
+            })
+            .collect();
+        if line.len() >= 2 {
+            order_lines.push((line, label.to_string(), color));
+        }
+    }
+    let last = rows.last().map_or(String::new(), |r| {
+        format!("drag: orbit · wheel: zoom · double-click: reset · newest ω = {:.0}, b = {:.2e}, e_r = {:.2e}", r.omega, r.b, r.er)
+    });
+    Scene {
+        title,
+        note: last,
+        panels: vec![Panel {
+            area: [0.0, 0.0, 1.0, 1.0],
+            kind: PanelKind::Waterfall(Waterfall3d {
+                title: format!("{} spectra", rows.len()),
+                x_label: "frequency [Hz]".into(),
+                y_label: "amplitude of δ [m]".into(),
+                z_label: "spectrum no.".into(),
+                x_range: [0.0, f_max],
+                y_range: [floor, top],
+                y_log: true,
+                z_range: [1.0, rows.len().max(2) as f64],
+                heights,
+                n_params: n,
+                n_freqs: WATERFALL_COLUMNS,
+                order_lines,
+                camera,
+            }),
+        }],
+    }
+}
+
+/// The camera the waterfall starts with (and returns to on a double-click).
+pub fn default_waterfall_camera() -> OrbitCamera {
+    OrbitCamera {
+        distance: 3.2,
+        ..OrbitCamera::default()
+    }
+}
+
+pub fn bifurcation_scene(sweep: Option<&SweepOutcome>, progress: Option<(usize, usize)>) -> Scene {
+    let Some(o) = sweep else {
+        let msg = match progress {
+            Some((d, t)) => format!("sweep running: {d} of {t} points"),
+            None => "no sweep yet: start one in the side panel".into(),
+        };
+        return one_panel(
+            "bifurcation (last sweep)".into(),
+            String::new(),
+            PanelKind::Plot(empty_plot(
+                "bifurcation".into(),
+                "parameter",
+                "y1 [m]",
+                &msg,
+            )),
+        );
+    };
+    let key = o.spec.param.as_str();
+    let x_label = match key {
+        "omega" => "rotational speed ω [rad/s]",
+        "mesh.b" => "half backlash b [m]",
+        "mesh.er" => "error amplitude e_r [m]",
+        _ => key,
+    };
+    let ok: Vec<_> = o.points.iter().filter(|p| p.diverged.is_none()).collect();
+    let v0 = o.spec.from.min(o.spec.to);
+    let v1 = o.spec.from.max(o.spec.to);
+    let x_range = if v1 > v0 {
+        [v0, v1]
+    } else {
+        [v0 - 1.0, v0 + 1.0]
+    };
+    let mut panels = Vec::new();
+    for (i, (idx, label)) in [(0usize, "lateral y1 [m]"), (1usize, "torsional θ1 [rad]")]
+        .into_iter()
+        .enumerate()
+    {
+        let mut clouds = Vec::new();
+        for class in [Impact::None, Impact::Single, Impact::Double] {
+            let points: Vec<[f32; 2]> = ok
+                .iter()
+                .filter(|p| p.impact == class)
+                .flat_map(|p| {
+                    p.poincare
+                        .iter()
+                        .map(move |s| [p.value as f32, s.q[idx] as f32])
+                })
+                .collect();
+            if !points.is_empty() {
+                clouds.push(Cloud {
+                    points,
+                    color: impact_color(class),
+                    diameter_px: 2.5,
+                });
+            }
+        }
+        panels.push(Panel {
+            area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 1.0],
+            kind: PanelKind::Plot(Plot2d {
+                title: label.split(" [").next().unwrap_or(label).into(),
+                x_label: x_label.into(),
+                y_label: label.into(),
+                x_range,
+                y_range: padded_range(
+                    ok.iter()
+                        .flat_map(|p| p.poincare.iter().map(move |s| s.q[idx])),
+                ),
+                y_log: false,
+                bands: vec![],
+                lines: vec![],
+                clouds,
+                markers: vec![],
+                legend: vec![
+                    ("no impact".into(), BLUE),
+                    ("single-sided".into(), ORANGE),
+                    ("double-sided".into(), RED),
+                ],
+            }),
+        });
+    }
+    Scene {
+        title: format!(
+            "bifurcation: {} points of {key}, {:.1} s, {} diverged",
+            o.points.len(),
+            o.elapsed_s,
+            o.points.len() - ok.len()
+        ),
+        note:
+            "Poincaré points once per driving-gear revolution; colour = impact class (conventional)"
+                .into(),
+        panels,
+    }
+}
+
+/// Panels of one view's scene placed into `rect` ([x0, y0, x1, y1] in 0..1) of a larger
+/// figure (the whole-window export): titles become panel titles.
+pub fn place(scene: &Scene, rect: [f32; 4]) -> Vec<Panel> {
+    let [rx0, ry0, rx1, ry1] = rect;
+    scene
+        .panels
+        .iter()
+        .map(|p| {
+            let [x0, y0, x1, y1] = p.area;
+            Panel {
+                area: [
+                    rx0 + x0 * (rx1 - rx0),
+                    ry0 + y0 * (ry1 - ry0),
+                    rx0 + x1 * (rx1 - rx0),
+                    ry0 + y1 * (ry1 - ry0),
+                ],
+                kind: p.kind.clone(),
+            }
+        })
+        .collect()
+}
+
+/// The views composed into one figure, laid out like the window (top row, bottom row).
+pub fn compose(title: String, note: String, views: &[(ViewKind, Scene, [f32; 4])]) -> Scene {
+    Scene {
+        title,
+        note,
+        panels: views.iter().flat_map(|(_, s, r)| place(s, *r)).collect(),
+    }
+}

@@ -1,0 +1,840 @@
+//! The app's state as plain data: parameters, slider values, view toggles, layout and the
+//! remembered window state, with the slider ↔ parameter mapping, validation and the export-path
+//! rules. Nothing here touches a window, so all of it is unit-tested (`tests/gui_state.rs`).
+
+use crate::params::{field_spec, ParamError, Params, Rule, Value, FIELDS};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Why a value typed or dragged in the UI was refused (shown next to the field).
+#[derive(Debug, thiserror::Error)]
+pub enum StateError {
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    #[error("`{name}` = {value} is out of range: allowed {allowed}")]
+    OutOfRange {
+        name: String,
+        value: String,
+        allowed: String,
+    },
+    #[error("`{text}` is not a number")]
+    NotANumber { text: String },
+}
+
+/// The three parameters with a slider of their own.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum SliderKey {
+    /// Driving-gear speed ω1 [rad/s].
+    Omega,
+    /// Half backlash b [m] (`mesh.b`).
+    Backlash,
+    /// Transmission-error amplitude e_r [m] (`mesh.er`).
+    ErrorAmplitude,
+}
+
+/// Range and scale of a slider.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SliderSpec {
+    pub key: SliderKey,
+    pub label: &'static str,
+    pub unit: &'static str,
+    pub min: f64,
+    pub max: f64,
+    /// Logarithmic slider (the position is linear in log10 of the value).
+    pub log: bool,
+}
+
+impl SliderKey {
+    pub const ALL: [SliderKey; 3] = [
+        SliderKey::Omega,
+        SliderKey::Backlash,
+        SliderKey::ErrorAmplitude,
+    ];
+
+    pub fn spec(self) -> SliderSpec {
+        match self {
+            SliderKey::Omega => SliderSpec {
+                key: self,
+                label: "ω",
+                unit: "rad/s",
+                min: 200.0,
+                max: 6000.0,
+                log: false,
+            },
+            SliderKey::Backlash => SliderSpec {
+                key: self,
+                label: "b",
+                unit: "m",
+                min: 1e-6,
+                max: 2e-4,
+                log: true,
+            },
+            SliderKey::ErrorAmplitude => SliderSpec {
+                key: self,
+                label: "e_r",
+                unit: "m",
+                min: 0.0,
+                max: 6e-5,
+                log: false,
+            },
+        }
+    }
+
+    /// The parameter-file key, or None for ω (not part of the file).
+    pub fn param_key(self) -> Option<&'static str> {
+        match self {
+            SliderKey::Omega => None,
+            SliderKey::Backlash => Some("mesh.b"),
+            SliderKey::ErrorAmplitude => Some("mesh.er"),
+        }
+    }
+
+    /// Parses `--script`/`--set` style names: `omega`, `mesh.b`, `mesh.er`.
+    pub fn from_name(name: &str) -> Option<SliderKey> {
+        match name {
+            "omega" => Some(SliderKey::Omega),
+            "mesh.b" | "b" => Some(SliderKey::Backlash),
+            "mesh.er" | "er" | "e_r" => Some(SliderKey::ErrorAmplitude),
+            _ => None,
+        }
+    }
+}
+
+impl SliderSpec {
+    /// Slider position 0..1 of `value` (clamped to the range).
+    pub fn to_position(&self, value: f64) -> f64 {
+        let v = value.clamp(self.min, self.max);
+        let u = if self.log {
+            (v.log10() - self.min.log10()) / (self.max.log10() - self.min.log10())
+        } else {
+            (v - self.min) / (self.max - self.min)
+        };
+        if u.is_finite() {
+            u.clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// Value at slider position `u` (clamped to 0..1).
+    pub fn from_position(&self, u: f64) -> f64 {
+        let u = if u.is_finite() {
+            u.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let v = if self.log {
+            10f64.powf(self.min.log10() + u * (self.max.log10() - self.min.log10()))
+        } else {
+            self.min + u * (self.max - self.min)
+        };
+        // Exact ends despite rounding in the log/pow round trip.
+        v.clamp(self.min, self.max)
+    }
+
+    /// Checks a typed value against the slider range.
+    pub fn check(&self, value: f64) -> Result<f64, StateError> {
+        if value.is_finite() && value >= self.min && value <= self.max {
+            Ok(value)
+        } else {
+            Err(StateError::OutOfRange {
+                name: self.label.into(),
+                value: value.to_string(),
+                allowed: format!("{:e} to {:e} {}", self.min, self.max, self.unit),
+            })
+        }
+    }
+}
+
+/// Parses a number typed in a field (`3e-5`, ` 2000 `).
+pub fn parse_number(text: &str) -> Result<f64, StateError> {
+    text.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| StateError::NotANumber { text: text.into() })
+}
+
+/// Which views are shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum ViewKind {
+    Gears,
+    Delta,
+    Phase,
+    Spectrum,
+    Waterfall,
+    Bifurcation,
+}
+
+impl ViewKind {
+    pub const ALL: [ViewKind; 6] = [
+        ViewKind::Gears,
+        ViewKind::Delta,
+        ViewKind::Phase,
+        ViewKind::Spectrum,
+        ViewKind::Waterfall,
+        ViewKind::Bifurcation,
+    ];
+    pub fn index(self) -> usize {
+        self as usize
+    }
+    pub fn title(self) -> &'static str {
+        match self {
+            ViewKind::Gears => "gear pair",
+            ViewKind::Delta => "δ(t)",
+            ViewKind::Phase => "phase portrait",
+            ViewKind::Spectrum => "spectrum",
+            ViewKind::Waterfall => "waterfall",
+            ViewKind::Bifurcation => "bifurcation",
+        }
+    }
+    /// File-name stem of exports.
+    pub fn file_stem(self) -> &'static str {
+        match self {
+            ViewKind::Gears => "gears",
+            ViewKind::Delta => "delta",
+            ViewKind::Phase => "phase",
+            ViewKind::Spectrum => "spectrum",
+            ViewKind::Waterfall => "waterfall",
+            ViewKind::Bifurcation => "bifurcation",
+        }
+    }
+}
+
+/// Sizes of the window's parts, remembered between runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Layout {
+    /// Side panel width [points].
+    pub side_panel_width: f32,
+    /// Share of the view area taken by the top row (0.15..0.85).
+    pub row_split: f32,
+    /// Relative width of each view within its row (indexed by [`ViewKind::index`]).
+    pub weights: [f32; 6],
+    /// Inner window size [physical pixels].
+    pub window_size_px: [u32; 2],
+}
+
+impl Default for Layout {
+    fn default() -> Self {
+        Layout {
+            side_panel_width: 300.0,
+            row_split: 0.5,
+            weights: [1.0; 6],
+            window_size_px: [1280, 800],
+        }
+    }
+}
+
+impl Layout {
+    pub const MIN_WEIGHT: f32 = 0.15;
+
+    /// Moves the separator between views `a` and `b` of one row by `share` of their combined
+    /// width, keeping both at least [`Self::MIN_WEIGHT`] of it.
+    pub fn drag_separator(&mut self, a: ViewKind, b: ViewKind, share: f32) {
+        let (wa, wb) = (self.weights[a.index()], self.weights[b.index()]);
+        let sum = wa + wb;
+        if !(sum > 0.0 && share.is_finite()) {
+            return;
+        }
+        let fa = (wa / sum + share).clamp(Self::MIN_WEIGHT, 1.0 - Self::MIN_WEIGHT);
+        self.weights[a.index()] = fa * sum;
+        self.weights[b.index()] = (1.0 - fa) * sum;
+    }
+
+    pub fn set_row_split(&mut self, split: f32) {
+        if split.is_finite() {
+            self.row_split = split.clamp(0.15, 0.85);
+        }
+    }
+
+    /// Splits the visible views into the top and bottom rows (first half on top).
+    pub fn rows(visible: &[ViewKind]) -> (Vec<ViewKind>, Vec<ViewKind>) {
+        let top = visible.len().div_ceil(2);
+        (visible[..top].to_vec(), visible[top..].to_vec())
+    }
+}
+
+/// The swept parameter of a background sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SweepParam {
+    Omega,
+    Backlash,
+    ErrorAmplitude,
+}
+
+impl SweepParam {
+    pub const ALL: [SweepParam; 3] = [
+        SweepParam::Omega,
+        SweepParam::Backlash,
+        SweepParam::ErrorAmplitude,
+    ];
+    pub fn key(self) -> &'static str {
+        match self {
+            SweepParam::Omega => crate::sweep::OMEGA,
+            SweepParam::Backlash => "mesh.b",
+            SweepParam::ErrorAmplitude => "mesh.er",
+        }
+    }
+    pub fn label(self) -> &'static str {
+        match self {
+            SweepParam::Omega => "ω [rad/s]",
+            SweepParam::Backlash => "b [m]",
+            SweepParam::ErrorAmplitude => "e_r [m]",
+        }
+    }
+    pub fn slider(self) -> SliderKey {
+        match self {
+            SweepParam::Omega => SliderKey::Omega,
+            SweepParam::Backlash => SliderKey::Backlash,
+            SweepParam::ErrorAmplitude => SliderKey::ErrorAmplitude,
+        }
+    }
+}
+
+/// Settings of the background sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SweepSettings {
+    pub param: SweepParam,
+    pub from: f64,
+    pub to: f64,
+    pub points: usize,
+    /// Minimum run length per point [s] (each point runs max(t_min, 10 Tc)).
+    pub t_min_s: f64,
+}
+
+impl Default for SweepSettings {
+    fn default() -> Self {
+        SweepSettings {
+            param: SweepParam::Omega,
+            from: 200.0,
+            to: 6000.0,
+            points: 60,
+            t_min_s: 0.05,
+        }
+    }
+}
+
+impl SweepSettings {
+    /// Checks the range against the swept parameter's slider range and the point count.
+    pub fn validate(&self) -> Result<(), StateError> {
+        let spec = self.param.slider().spec();
+        spec.check(self.from)?;
+        spec.check(self.to)?;
+        if !(2..=2000).contains(&self.points) {
+            return Err(StateError::OutOfRange {
+                name: "points".into(),
+                value: self.points.to_string(),
+                allowed: "2 to 2000".into(),
+            });
+        }
+        if !(self.t_min_s.is_finite() && self.t_min_s > 0.0 && self.t_min_s <= 10.0) {
+            return Err(StateError::OutOfRange {
+                name: "t_min".into(),
+                value: self.t_min_s.to_string(),
+                allowed: "more than 0 and at most 10 s".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Resolution and folder of exports.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ExportSettings {
+    pub dir: PathBuf,
+    pub width_px: u32,
+    pub height_px: u32,
+}
+
+impl Default for ExportSettings {
+    fn default() -> Self {
+        ExportSettings {
+            dir: PathBuf::from("gearscope-export"),
+            width_px: 1920,
+            height_px: 1200,
+        }
+    }
+}
+
+impl ExportSettings {
+    pub fn validate(&self) -> Result<(), StateError> {
+        for (name, v) in [("width", self.width_px), ("height", self.height_px)] {
+            if !(64..=8192).contains(&v) {
+                return Err(StateError::OutOfRange {
+                    name: name.into(),
+                    value: v.to_string(),
+                    allowed: "64 to 8192 pixels".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Everything the app remembers and the UI edits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct AppState {
+    pub params: Params,
+    /// Driving-gear speed ω1 [rad/s].
+    pub omega: f64,
+    /// Integration step requested [s] (shortened so that a revolution is whole steps).
+    pub dt_s: f64,
+    /// The gear animation runs this many times slower than real time.
+    pub time_dilation: f64,
+    /// Factor on the dynamic displacements in the gears view.
+    pub exaggeration: f64,
+    pub views: [bool; 6],
+    pub layout: Layout,
+    pub last_params_file: Option<PathBuf>,
+    pub export: ExportSettings,
+    pub sweep: SweepSettings,
+}
+
+impl Default for AppState {
+    fn default() -> Self {
+        AppState {
+            params: Params::default_set(),
+            omega: 2000.0,
+            dt_s: 2.5e-7,
+            time_dilation: 400.0,
+            exaggeration: 50.0,
+            views: [true; 6],
+            layout: Layout::default(),
+            last_params_file: None,
+            export: ExportSettings::default(),
+            sweep: SweepSettings::default(),
+        }
+    }
+}
+
+/// Range of the integration step [s] offered in the UI.
+pub const DT_RANGE_S: (f64, f64) = (2e-8, 2e-6);
+/// Range of the time dilation and of the exaggeration.
+pub const DILATION_RANGE: (f64, f64) = (1.0, 100_000.0);
+pub const EXAGGERATION_RANGE: (f64, f64) = (1.0, 1000.0);
+
+impl AppState {
+    /// The current value of a slider.
+    pub fn slider_value(&self, key: SliderKey) -> f64 {
+        match key {
+            SliderKey::Omega => self.omega,
+            SliderKey::Backlash => self.params.mesh.b,
+            SliderKey::ErrorAmplitude => self.params.mesh.er,
+        }
+    }
+
+    /// Sets a slider's value: checked against the slider range and, for parameters, by
+    /// [`Params::set_f64`]. On error nothing changes.
+    pub fn set_slider(&mut self, key: SliderKey, value: f64) -> Result<(), StateError> {
+        let value = key.spec().check(value)?;
+        match key.param_key() {
+            None => self.omega = value,
+            Some(k) => {
+                let mut p = self.params.clone();
+                p.set_f64(k, value)?;
+                self.params = p;
+            }
+        }
+        Ok(())
+    }
+
+    /// Sets the slider at position `u` (0..1).
+    pub fn set_slider_position(&mut self, key: SliderKey, u: f64) -> Result<(), StateError> {
+        self.set_slider(key, key.spec().from_position(u))
+    }
+
+    /// Sets any key of the parameter file from typed text (`true`/`false` for options).
+    /// Validated as a whole; on error nothing changes.
+    pub fn set_param_text(&mut self, key: &str, text: &str) -> Result<(), StateError> {
+        let mut p = self.params.clone();
+        p.apply_overrides(&[format!("{key}={}", text.trim())])?;
+        self.params = p;
+        Ok(())
+    }
+
+    /// Applies `key=value` (a parameter key, or `omega`), as `--set` and `--script` do.
+    pub fn apply_assignment(&mut self, text: &str) -> Result<(), StateError> {
+        let (key, value) = text
+            .split_once('=')
+            .ok_or_else(|| ParamError::BadOverride {
+                text: text.into(),
+                reason: "expected key=value, e.g. mesh.b=3e-5 or omega=3000".into(),
+            })?;
+        let key = key.trim();
+        if key == "omega" {
+            let v = parse_number(value)?;
+            return self.set_slider(SliderKey::Omega, v);
+        }
+        self.set_param_text(key, value)
+    }
+
+    pub fn set_dt(&mut self, dt_s: f64) -> Result<(), StateError> {
+        check_range("dt", dt_s, DT_RANGE_S, "s")?;
+        self.dt_s = dt_s;
+        Ok(())
+    }
+
+    pub fn set_time_dilation(&mut self, factor: f64) -> Result<(), StateError> {
+        check_range("time dilation", factor, DILATION_RANGE, "×")?;
+        self.time_dilation = factor;
+        Ok(())
+    }
+
+    pub fn set_exaggeration(&mut self, factor: f64) -> Result<(), StateError> {
+        check_range("exaggeration", factor, EXAGGERATION_RANGE, "×")?;
+        self.exaggeration = factor;
+        Ok(())
+    }
+
+    pub fn visible_views(&self) -> Vec<ViewKind> {
+        ViewKind::ALL
+            .into_iter()
+            .filter(|v| self.views[v.index()])
+            .collect()
+    }
+
+    /// Repairs whatever a hand-edited or old state file got wrong: invalid parameters fall
+    /// back to the defaults, out-of-range settings to theirs. Returns what was repaired.
+    pub fn sanitize(&mut self) -> Vec<String> {
+        let d = AppState::default();
+        let mut fixed = Vec::new();
+        if let Err(e) = self.params.validate() {
+            fixed.push(format!("parameters reset to the defaults ({e})"));
+            self.params = d.params.clone();
+        }
+        if SliderKey::Omega.spec().check(self.omega).is_err() {
+            fixed.push(format!("ω = {} reset to {}", self.omega, d.omega));
+            self.omega = d.omega;
+        }
+        if check_range("dt", self.dt_s, DT_RANGE_S, "s").is_err() {
+            self.dt_s = d.dt_s;
+            fixed.push("dt reset".into());
+        }
+        if check_range("", self.time_dilation, DILATION_RANGE, "").is_err() {
+            self.time_dilation = d.time_dilation;
+        }
+        if check_range("", self.exaggeration, EXAGGERATION_RANGE, "").is_err() {
+            self.exaggeration = d.exaggeration;
+        }
+        if self.sweep.validate().is_err() {
+            self.sweep = d.sweep.clone();
+        }
+        if self.export.validate().is_err() {
+            self.export = d.export.clone();
+        }
+        let l = &mut self.layout;
+        if !(l.row_split.is_finite() && (0.15..=0.85).contains(&l.row_split)) {
+            l.row_split = 0.5;
+        }
+        if !l.weights.iter().all(|w| w.is_finite() && *w > 0.0) {
+            l.weights = [1.0; 6];
+        }
+        if !(l.side_panel_width.is_finite() && (150.0..=800.0).contains(&l.side_panel_width)) {
+            l.side_panel_width = 300.0;
+        }
+        let [w, h] = l.window_size_px;
+        if !((320..=8192).contains(&w) && (240..=8192).contains(&h)) {
+            l.window_size_px = [1280, 800];
+        }
+        fixed
+    }
+}
+
+fn check_range(name: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(), StateError> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(StateError::OutOfRange {
+            name: name.into(),
+            value: v.to_string(),
+            allowed: format!("{lo:e} to {hi:e} {unit}"),
+        })
+    }
+}
+
+/// The editable keys of the parameter file by section, for the collapsible groups.
+pub fn param_groups() -> Vec<(&'static str, Vec<&'static crate::params::FieldSpec>)> {
+    let mut groups: Vec<(&'static str, Vec<&'static crate::params::FieldSpec>)> = Vec::new();
+    for f in FIELDS {
+        let section = f.path.split('.').next().unwrap_or("");
+        match groups.iter_mut().find(|(s, _)| *s == section) {
+            Some((_, v)) => v.push(f),
+            None => groups.push((section, vec![f])),
+        }
+    }
+    groups
+}
+
+/// A parameter's value as text for its field.
+pub fn param_text(p: &Params, key: &str) -> String {
+    match p.get(key) {
+        Some(Value::Float(x)) => format!("{x:e}"),
+        Some(v) => v.to_string(),
+        None => String::new(),
+    }
+}
+
+/// Whether a key is a boolean option (drawn as a checkbox).
+pub fn is_bool_key(key: &str) -> bool {
+    field_spec(key).is_some_and(|s| s.rule == Rule::Bool)
+}
+
+// --- presets --------------------------------------------------------------------------------
+
+/// One of the paper's figure settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Preset {
+    pub name: &'static str,
+    pub omega: f64,
+    pub b: f64,
+    pub er: f64,
+    pub sweep: SweepSettings,
+}
+
+/// The settings of the paper's figures (defaults b = 5e-5 m, e_r = 2.5e-5 m; the b and e_r
+/// sweeps at 2000 rad/s as the headless figures).
+pub fn presets() -> Vec<Preset> {
+    let d = Params::default_set();
+    let (b, er) = (d.mesh.b, d.mesh.er);
+    let sweep = |param, from, to| SweepSettings {
+        param,
+        from,
+        to,
+        points: 60,
+        t_min_s: 0.05,
+    };
+    let om = || sweep(SweepParam::Omega, 200.0, 6000.0);
+    let mut v = vec![
+        Preset {
+            name: "Fig. 2 validation (ω = 2000)",
+            omega: 2000.0,
+            b,
+            er,
+            sweep: om(),
+        },
+        Preset {
+            name: "Fig. 3–4 ω sweep",
+            omega: 2000.0,
+            b,
+            er,
+            sweep: om(),
+        },
+    ];
+    for w in [850.0, 3850.0, 4500.0, 6000.0] {
+        v.push(Preset {
+            name: match w as u32 {
+                850 => "Fig. 5a ω = 850",
+                3850 => "Fig. 5b ω = 3850",
+                4500 => "Fig. 5c ω = 4500",
+                _ => "Fig. 5d ω = 6000",
+            },
+            omega: w,
+            b,
+            er,
+            sweep: om(),
+        });
+    }
+    v.push(Preset {
+        name: "Fig. 6–7 b sweep (ω = 2000)",
+        omega: 2000.0,
+        b,
+        er,
+        sweep: sweep(SweepParam::Backlash, 2e-5, 1e-4),
+    });
+    for (name, bb) in [
+        ("Fig. 8a b = 3e-5", 3e-5),
+        ("Fig. 8b b = 5.3e-5", 5.3e-5),
+        ("Fig. 8c b = 7.5e-5", 7.5e-5),
+        ("Fig. 8d b = 1e-4", 1e-4),
+    ] {
+        v.push(Preset {
+            name,
+            omega: 2000.0,
+            b: bb,
+            er,
+            sweep: sweep(SweepParam::Backlash, 2e-5, 1e-4),
+        });
+    }
+    v.push(Preset {
+        name: "Fig. 9–10 e_r sweep (ω = 2000)",
+        omega: 2000.0,
+        b,
+        er,
+        sweep: sweep(SweepParam::ErrorAmplitude, 0.0, 5.1e-5),
+    });
+    for (name, e) in [
+        ("Fig. 11a e_r = 0", 0.0),
+        ("Fig. 11b e_r = 1.05e-5", 1.05e-5),
+        ("Fig. 11c e_r = 2.5e-5", 2.5e-5),
+        ("Fig. 11d e_r = 5.1e-5", 5.1e-5),
+    ] {
+        v.push(Preset {
+            name,
+            omega: 2000.0,
+            b,
+            er: e,
+            sweep: sweep(SweepParam::ErrorAmplitude, 0.0, 5.1e-5),
+        });
+    }
+    v
+}
+
+impl AppState {
+    /// Applies a preset (validated; nothing changes on error).
+    pub fn apply_preset(&mut self, p: &Preset) -> Result<(), StateError> {
+        let mut next = self.clone();
+        next.set_slider(SliderKey::Omega, p.omega)?;
+        next.set_slider(SliderKey::Backlash, p.b)?;
+        next.set_slider(SliderKey::ErrorAmplitude, p.er)?;
+        next.sweep = p.sweep.clone();
+        *self = next;
+        Ok(())
+    }
+}
+
+// --- files ----------------------------------------------------------------------------------
+
+/// `dir/stem.ext` if free, else the first free `dir/stem-N.ext` (N = 1, 2, …): exports never
+/// overwrite a file.
+pub fn fresh_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
+    let first = dir.join(format!("{stem}.{ext}"));
+    if !first.exists() {
+        return first;
+    }
+    (1u32..)
+        .map(|n| dir.join(format!("{stem}-{n}.{ext}")))
+        .find(|p| !p.exists())
+        .unwrap_or(first)
+}
+
+/// Paths of one export set sharing one stem (PNG plus CSV beside it), all free: the number is
+/// chosen so that none of the files exists.
+pub fn fresh_export_set(dir: &Path, stem: &str, exts: &[&str]) -> Vec<PathBuf> {
+    let names =
+        |s: &str| -> Vec<PathBuf> { exts.iter().map(|e| dir.join(format!("{s}.{e}"))).collect() };
+    let first = names(stem);
+    if first.iter().all(|p| !p.exists()) {
+        return first;
+    }
+    for n in 1u32.. {
+        let set = names(&format!("{stem}-{n}"));
+        if set.iter().all(|p| !p.exists()) {
+            return set;
+        }
+    }
+    first
+}
+
+/// Where the window state lives: `$XDG_CONFIG_HOME/gearscope/window-state.json`, else
+/// `~/.config/gearscope/window-state.json`; None without either variable.
+pub fn state_file_path() -> Option<PathBuf> {
+    state_file_path_from(
+        std::env::var_os("XDG_CONFIG_HOME").map(PathBuf::from),
+        std::env::var_os("HOME").map(PathBuf::from),
+    )
+}
+
+pub fn state_file_path_from(xdg: Option<PathBuf>, home: Option<PathBuf>) -> Option<PathBuf> {
+    let base = xdg
+        .filter(|p| p.is_absolute())
+        .or_else(|| home.map(|h| h.join(".config")))?;
+    Some(base.join("gearscope").join("window-state.json"))
+}
+
+/// Loads the remembered state; a missing file gives the defaults, a corrupt one the defaults
+/// and a message saying why (never an error: the app must start).
+pub fn load_state(path: &Path) -> (AppState, Option<String>) {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return (AppState::default(), None),
+        Err(e) => {
+            return (
+                AppState::default(),
+                Some(format!(
+                    "cannot read {}: {e}; using defaults",
+                    path.display()
+                )),
+            )
+        }
+    };
+    match serde_json::from_str::<AppState>(&text) {
+        Ok(mut s) => {
+            let fixed = s.sanitize();
+            let msg =
+                (!fixed.is_empty()).then(|| format!("{}: {}", path.display(), fixed.join("; ")));
+            (s, msg)
+        }
+        Err(e) => (
+            AppState::default(),
+            Some(format!(
+                "{} is not a valid window-state file ({e}); using defaults",
+                path.display()
+            )),
+        ),
+    }
+}
+
+/// Saves the state atomically (creating the folder).
+pub fn save_state(path: &Path, state: &AppState) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let text = serde_json::to_string_pretty(state).map_err(std::io::Error::other)?;
+    crate::output::write_atomic(path, |w| w.write_all(text.as_bytes()))
+}
+
+/// Saves the parameter file atomically. Refuses to replace an existing file unless
+/// `overwrite` (the UI asks first).
+pub fn save_params(path: &Path, params: &Params, overwrite: bool) -> std::io::Result<()> {
+    if path.exists() && !overwrite {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::AlreadyExists,
+            format!("{} exists (confirm to overwrite)", path.display()),
+        ));
+    }
+    let text = params.to_toml_string();
+    crate::output::write_atomic(path, |w| w.write_all(text.as_bytes()))
+}
+
+// --- automation -----------------------------------------------------------------------------
+
+/// A scripted change: at frame `frame`, apply `assignments` (`key=value`, as `--set`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScriptStep {
+    pub frame: u64,
+    pub assignments: Vec<String>,
+}
+
+/// Parses `frame=N:key=value[,key=value…]`, e.g. `frame=30:mesh.b=3e-5,omega=3000`.
+pub fn parse_script(text: &str) -> Result<ScriptStep, StateError> {
+    let bad = |reason: &str| {
+        StateError::from(ParamError::BadOverride {
+            text: text.into(),
+            reason: reason.into(),
+        })
+    };
+    let (head, rest) = text
+        .split_once(':')
+        .ok_or_else(|| bad("expected frame=N:key=value, e.g. frame=30:mesh.b=3e-5"))?;
+    let n = head
+        .trim()
+        .strip_prefix("frame=")
+        .ok_or_else(|| bad("the script must start with frame=N"))?;
+    let frame: u64 = n
+        .trim()
+        .parse()
+        .map_err(|_| bad("frame=N needs a whole frame number"))?;
+    let assignments: Vec<String> = rest
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .collect();
+    if assignments.is_empty() || assignments.iter().any(|a| !a.contains('=')) {
+        return Err(bad("expected key=value assignments after the colon"));
+    }
+    Ok(ScriptStep { frame, assignments })
+}

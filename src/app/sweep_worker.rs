@@ -1,0 +1,159 @@
+//! Background sweeps: [`run_sweep`] on a thread of its own (with a small rayon pool, so the
+//! live simulation and the UI keep a core), with progress and cancellation.
+
+use crate::params::Params;
+use crate::sweep::{run_sweep, SweepError, SweepPoint, SweepSpec};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+/// A finished sweep.
+#[derive(Debug, Clone)]
+pub struct SweepOutcome {
+    pub spec: SweepSpec,
+    pub params: Params,
+    pub points: Vec<SweepPoint>,
+    pub elapsed_s: f64,
+}
+
+#[derive(Debug, Clone)]
+pub enum SweepStatus {
+    Running { done: usize, total: usize },
+    Finished(Arc<SweepOutcome>),
+    Cancelled,
+    Failed(String),
+}
+
+type SharedResult = Arc<Mutex<Option<Result<SweepOutcome, SweepError>>>>;
+
+/// A sweep running in the background.
+pub struct SweepJob {
+    progress: Arc<AtomicUsize>,
+    cancel: Arc<AtomicBool>,
+    result: SharedResult,
+    total: usize,
+    pub started: Instant,
+    handle: Option<std::thread::JoinHandle<()>>,
+}
+
+/// Threads a background sweep may use: all cores but one (the UI and the live simulation
+/// share the remaining one), at least one.
+pub fn sweep_threads() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get().saturating_sub(1))
+        .unwrap_or(1)
+        .max(1)
+}
+
+impl SweepJob {
+    pub fn start(params: Params, spec: SweepSpec, threads: usize) -> std::io::Result<SweepJob> {
+        let progress = Arc::new(AtomicUsize::new(0));
+        let cancel = Arc::new(AtomicBool::new(false));
+        let result: SharedResult = Arc::new(Mutex::new(None));
+        let total = spec.points;
+        let (p2, c2, r2) = (progress.clone(), cancel.clone(), result.clone());
+        let handle = std::thread::Builder::new()
+            .name("gearscope-sweep".into())
+            .spawn(move || {
+                let t0 = Instant::now();
+                let run = || run_in_chunks(&params, &spec, threads, &c2, &p2);
+                let out = match rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads.max(1))
+                    .thread_name(|i| format!("gearscope-sweep-{i}"))
+                    .build()
+                {
+                    Ok(pool) => pool.install(run),
+                    // Without a pool of its own the sweep still runs, on the global one.
+                    Err(_) => run(),
+                };
+                let out = out.map(|points| SweepOutcome {
+                    spec: spec.clone(),
+                    params: params.clone(),
+                    points,
+                    elapsed_s: t0.elapsed().as_secs_f64(),
+                });
+                match r2.lock() {
+                    Ok(mut g) => *g = Some(out),
+                    Err(p) => *p.into_inner() = Some(out),
+                }
+            })?;
+        Ok(SweepJob {
+            progress,
+            cancel,
+            result,
+            total,
+            started: Instant::now(),
+            handle: Some(handle),
+        })
+    }
+
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// Where the sweep stands (never blocks: a busy result slot reads as still running).
+    pub fn status(&self) -> SweepStatus {
+        let running = SweepStatus::Running {
+            done: self.progress.load(Ordering::Relaxed).min(self.total),
+            total: self.total,
+        };
+        let Ok(mut guard) = self.result.try_lock() else {
+            return running;
+        };
+        match guard.take() {
+            None => running,
+            Some(Ok(o)) => SweepStatus::Finished(Arc::new(o)),
+            Some(Err(SweepError::Cancelled)) => SweepStatus::Cancelled,
+            Some(Err(e)) => SweepStatus::Failed(e.to_string()),
+        }
+    }
+}
+
+impl Drop for SweepJob {
+    /// Cancels without waiting: the thread stops at its next chunk, off the UI thread.
+    fn drop(&mut self) {
+        self.cancel();
+        drop(self.handle.take());
+    }
+}
+
+/// Runs independent points in chunks of one lockstep batch per thread, so that a cancel
+/// takes effect within one chunk (run_sweep looks at the flag only between its queues).
+/// A chain of continued states cannot be split and runs in one piece.
+fn run_in_chunks(
+    params: &Params,
+    spec: &SweepSpec,
+    threads: usize,
+    cancel: &AtomicBool,
+    progress: &AtomicUsize,
+) -> Result<Vec<SweepPoint>, SweepError> {
+    let tick = || {
+        progress.fetch_add(1, Ordering::Relaxed);
+    };
+    if spec.continue_state || spec.points < 2 {
+        return run_sweep(params, spec, Some(cancel), &tick);
+    }
+    let values = spec.values();
+    let chunk = crate::solver::BATCH_LANES * threads.max(1);
+    let mut out = Vec::with_capacity(values.len());
+    for part in values.chunks(chunk) {
+        if cancel.load(Ordering::Relaxed) {
+            return Err(SweepError::Cancelled);
+        }
+        let (first, last) = (part[0], part[part.len() - 1]);
+        let sub = SweepSpec {
+            from: first,
+            to: last,
+            points: part.len(),
+            down: false,
+            ..spec.clone()
+        };
+        let mut pts = run_sweep(params, &sub, Some(cancel), &tick)?;
+        // Evenly spaced sub-ranges reproduce the values up to rounding: keep the exact ones.
+        for (p, &v) in pts.iter_mut().zip(part) {
+            p.value = v;
+        }
+        out.extend(pts);
+    }
+    Ok(out)
+}

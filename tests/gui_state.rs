@@ -1,0 +1,276 @@
+//! The app's state logic without a window: sliders ↔ parameters, validation, scripts, export
+//! paths, the remembered window state, and the live simulation stepped synchronously.
+
+use gearscope::app::live::LiveRun;
+use gearscope::app::state::*;
+use gearscope::params::Params;
+use std::path::PathBuf;
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gearscope-gui-state-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn slider_positions_map_both_ways_and_b_is_logarithmic() {
+    for key in SliderKey::ALL {
+        let s = key.spec();
+        assert_eq!(s.from_position(0.0), s.min);
+        assert_eq!(s.from_position(1.0), s.max);
+        for u in [0.0, 0.1, 0.37, 0.5, 0.9, 1.0] {
+            let v = s.from_position(u);
+            assert!((s.to_position(v) - u).abs() < 1e-12, "{key:?} u = {u}");
+        }
+        // Out of range and non-finite positions clamp instead of producing garbage.
+        assert_eq!(s.from_position(-3.0), s.min);
+        assert_eq!(s.from_position(f64::NAN), s.min);
+        assert_eq!(s.to_position(1e9), 1.0);
+    }
+    let b = SliderKey::Backlash.spec();
+    assert!(b.log);
+    // Half-way on a log slider is the geometric mean.
+    let mid = b.from_position(0.5);
+    assert!((mid - (b.min * b.max).sqrt()).abs() < 1e-18);
+    assert_eq!(
+        (SliderKey::Omega.spec().min, SliderKey::Omega.spec().max),
+        (200.0, 6000.0)
+    );
+    assert_eq!(SliderKey::ErrorAmplitude.spec().max, 6e-5);
+}
+
+#[test]
+fn slider_changes_go_through_parameter_validation() {
+    let mut s = AppState::default();
+    s.set_slider(SliderKey::Backlash, 3e-5).unwrap();
+    assert_eq!(s.params.mesh.b, 3e-5);
+    s.set_slider_position(SliderKey::Omega, 1.0).unwrap();
+    assert_eq!(s.omega, 6000.0);
+    s.set_slider(SliderKey::ErrorAmplitude, 0.0).unwrap();
+    assert_eq!(s.params.mesh.er, 0.0);
+
+    // Out of the slider range: an error naming the range, nothing changes.
+    let before = s.clone();
+    let e = s
+        .set_slider(SliderKey::Omega, 10.0)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("ω") && e.contains("6e3"), "{e}");
+    assert!(s.set_slider(SliderKey::Backlash, f64::NAN).is_err());
+    assert!(s.set_slider(SliderKey::ErrorAmplitude, -1e-6).is_err());
+    assert_eq!(s, before);
+
+    // Other keys: typed text, validated by Params (range and consistency).
+    s.set_param_text("mesh.cm", "400").unwrap();
+    assert_eq!(s.params.mesh.cm, 400.0);
+    assert!(s.set_param_text("mesh.km", "-1").is_err());
+    assert!(
+        s.set_param_text("gear.rb1", "0.5").is_err(),
+        "rb1 z2 = rb2 z1 is checked"
+    );
+    assert!(s.set_param_text("mesh.nope", "1").is_err());
+    s.set_param_text("options.gravity_at_mass_center", "true")
+        .unwrap();
+    assert!(s.params.options.gravity_at_mass_center);
+    assert_eq!(s.params.mesh.cm, 400.0);
+
+    assert!(parse_number(" 2.5e-5 ").is_ok());
+    assert!(parse_number("abc").is_err());
+    assert!(parse_number("inf").is_err());
+    assert!(s.set_dt(1.0).is_err());
+    assert!(s.set_time_dilation(0.5).is_err());
+    s.set_exaggeration(10.0).unwrap();
+}
+
+#[test]
+fn scripts_and_assignments() {
+    let step = parse_script("frame=30:mesh.b=3e-5").unwrap();
+    assert_eq!(step.frame, 30);
+    assert_eq!(step.assignments, vec!["mesh.b=3e-5".to_string()]);
+    let step = parse_script("frame=5:omega=3000, mesh.er=1e-5").unwrap();
+    assert_eq!(step.assignments.len(), 2);
+    for bad in [
+        "mesh.b=3e-5",
+        "frame=x:mesh.b=1",
+        "frame=3:",
+        "frame=3:mesh.b",
+    ] {
+        assert!(parse_script(bad).is_err(), "{bad}");
+    }
+    let mut s = AppState::default();
+    s.apply_assignment("omega=3000").unwrap();
+    s.apply_assignment("mesh.b=3e-5").unwrap();
+    assert_eq!((s.omega, s.params.mesh.b), (3000.0, 3e-5));
+    assert!(s.apply_assignment("omega=1e9").is_err());
+    assert!(s.apply_assignment("no equals sign").is_err());
+}
+
+#[test]
+fn presets_are_valid_settings() {
+    let ps = presets();
+    assert!(ps.len() >= 10);
+    for p in &ps {
+        let mut s = AppState::default();
+        s.apply_preset(p)
+            .unwrap_or_else(|e| panic!("{}: {e}", p.name));
+        s.sweep.validate().unwrap();
+    }
+}
+
+#[test]
+fn export_paths_never_overwrite() {
+    let d = temp_dir("paths");
+    let first = fresh_path(&d, "gears", "png");
+    assert_eq!(first, d.join("gears.png"));
+    std::fs::write(&first, b"x").unwrap();
+    let second = fresh_path(&d, "gears", "png");
+    assert_eq!(second, d.join("gears-1.png"));
+    std::fs::write(&second, b"x").unwrap();
+    assert_eq!(fresh_path(&d, "gears", "png"), d.join("gears-2.png"));
+
+    // A PNG + CSV set gets one number that is free for both files.
+    std::fs::write(d.join("waterfall.csv"), b"x").unwrap();
+    let set = fresh_export_set(&d, "waterfall", &["png", "csv"]);
+    assert_eq!(
+        set,
+        vec![d.join("waterfall-1.png"), d.join("waterfall-1.csv")]
+    );
+
+    // Saving a parameter file refuses to replace one unless confirmed.
+    let p = d.join("params.toml");
+    save_params(&p, &Params::default_set(), false).unwrap();
+    let e = save_params(&p, &Params::default_set(), false).unwrap_err();
+    assert_eq!(e.kind(), std::io::ErrorKind::AlreadyExists);
+    save_params(&p, &Params::default_set(), true).unwrap();
+    assert_eq!(Params::from_file(&p).unwrap(), Params::default_set());
+}
+
+#[test]
+fn window_state_is_remembered_and_bad_files_are_tolerated() {
+    let d = temp_dir("persist");
+    assert_eq!(
+        state_file_path_from(Some(d.clone()), Some("/home/x".into())),
+        Some(d.join("gearscope/window-state.json"))
+    );
+    assert_eq!(
+        state_file_path_from(None, Some("/home/x".into())),
+        Some(PathBuf::from("/home/x/.config/gearscope/window-state.json"))
+    );
+    // A relative XDG_CONFIG_HOME is invalid by the spec: fall back to HOME.
+    assert_eq!(
+        state_file_path_from(Some("rel".into()), Some("/h".into())),
+        Some(PathBuf::from("/h/.config/gearscope/window-state.json"))
+    );
+    assert_eq!(state_file_path_from(None, None), None);
+
+    let path = d.join("gearscope/window-state.json");
+    let (s, msg) = load_state(&path);
+    assert_eq!(
+        (s, msg),
+        (AppState::default(), None),
+        "missing file: defaults, quietly"
+    );
+
+    let mut s = AppState::default();
+    s.omega = 3333.0;
+    s.params.mesh.b = 4e-5;
+    s.layout.row_split = 0.3;
+    s.views[ViewKind::Waterfall.index()] = false;
+    s.last_params_file = Some("my.toml".into());
+    save_state(&path, &s).unwrap();
+    let (back, msg) = load_state(&path);
+    assert_eq!(msg, None);
+    assert_eq!(back, s);
+
+    std::fs::write(&path, "{ not json").unwrap();
+    let (back, msg) = load_state(&path);
+    assert_eq!(back, AppState::default());
+    assert!(msg.unwrap().contains("not a valid"));
+
+    // Partly valid: missing fields take defaults, out-of-range ones are repaired.
+    std::fs::write(
+        &path,
+        r#"{"omega": -5, "time_dilation": 80, "layout": {"row_split": 7}}"#,
+    )
+    .unwrap();
+    let (back, msg) = load_state(&path);
+    assert_eq!(back.omega, AppState::default().omega);
+    assert_eq!(back.time_dilation, 80.0);
+    assert_eq!(back.layout.row_split, 0.5);
+    assert!(msg.is_some());
+}
+
+#[test]
+fn layout_separators_stay_in_bounds() {
+    let mut l = Layout::default();
+    l.drag_separator(ViewKind::Gears, ViewKind::Delta, 0.25);
+    let (a, b) = (l.weights[0], l.weights[1]);
+    assert!((a + b - 2.0).abs() < 1e-6 && a > b);
+    l.drag_separator(ViewKind::Gears, ViewKind::Delta, 10.0);
+    assert!(l.weights[1] / (l.weights[0] + l.weights[1]) >= Layout::MIN_WEIGHT - 1e-6);
+    l.set_row_split(2.0);
+    assert_eq!(l.row_split, 0.85);
+    let (top, bottom) = Layout::rows(&ViewKind::ALL);
+    assert_eq!((top.len(), bottom.len()), (3, 3));
+    let (top, bottom) = Layout::rows(&[ViewKind::Gears]);
+    assert_eq!((top.len(), bottom.len()), (1, 0));
+}
+
+#[test]
+fn live_run_continues_from_its_state_and_reports_steady_analysis() {
+    let p = Params::default_set();
+    let mut run = LiveRun::new(p.clone(), 2000.0, 2.5e-7, 0);
+    // 0.1 s: past the settling time and one analysis window.
+    run.advance(400_000);
+    let s = run.snapshot();
+    assert!(s.diverged.is_none());
+    assert!(
+        s.steady,
+        "t = {} s, settle {} s",
+        s.t_since_change_s, s.settle_s
+    );
+    assert!(s.spectrum.is_some() && s.impact.is_some());
+    assert!(s.poincare.len() >= 8);
+    assert!(!s.waterfall.is_empty());
+    let last = *s.trace.last().unwrap();
+
+    // A change continues from (q, v) with the time origin moved: no jump, analysis restarts.
+    let mut p2 = p.clone();
+    p2.mesh.b = 3e-5;
+    run.set_params(p2, 2500.0, 1);
+    run.advance(64);
+    let s2 = run.snapshot();
+    assert_eq!(s2.generation, 1);
+    assert!(!s2.steady);
+    let first = s2.trace[0];
+    assert!(first.t < 2e-5, "time origin at the change: t = {}", first.t);
+    // Within a few steps of the switch the state is where the old run left it.
+    let scale_y = s.trace.iter().map(|x| x.q[0].abs()).fold(0.0, f64::max);
+    assert!(
+        (first.q[0] - last.q[0]).abs() < 0.5 * scale_y,
+        "{} vs {}",
+        first.q[0],
+        last.q[0]
+    );
+    assert!((first.q[1] - last.q[1]).abs() < 1e-3);
+
+    // Restart from rest.
+    run.restart(2);
+    let s3 = run.snapshot();
+    assert!(s3.trace.is_empty() && s3.generation == 2);
+}
+
+#[test]
+fn export_csv_has_headers_and_rows() {
+    let mut run = LiveRun::new(Params::default_set(), 3000.0, 2.5e-7, 0);
+    run.advance(300_000);
+    let s = run.snapshot();
+    let t = gearscope::app::export::trajectory_csv(&s);
+    assert!(t.contains("t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta,Fm"));
+    assert!(t.lines().count() > s.trace.len());
+    let sp = gearscope::app::export::spectrum_csv(&s);
+    assert!(sp.lines().count() > 10, "steady spectrum exported");
+    let w = gearscope::app::export::waterfall_csv(&s.waterfall);
+    assert!(w.starts_with("row,omega,b,er,frequency_hz,amplitude_m"));
+}

@@ -1,0 +1,153 @@
+//! The real app under a virtual X server: starts, renders frames on the (software) adapter,
+//! takes a scripted parameter change and saves a screenshot that must be the window with its
+//! views: window-sized, many colours, text in the side panel, content in every view cell.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const WIDTH: u32 = 1280;
+const HEIGHT: u32 = 800;
+
+fn which(name: &str) -> Option<PathBuf> {
+    std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .map(|d| d.join(name))
+            .find(|p| p.is_file())
+    })
+}
+
+fn temp_dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gearscope-gui-xvfb-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("creating a temporary directory");
+    d
+}
+
+/// Runs `gearscope gui ARGS` under `xvfb-run -a` (or a display the caller already has).
+fn run_gui(dir: &Path, args: &[&str]) -> std::process::Output {
+    let bin = env!("CARGO_BIN_EXE_gearscope");
+    let mut cmd = match which("xvfb-run") {
+        Some(xvfb) => {
+            let mut c = Command::new(xvfb);
+            c.args(["-a", "-s", "-screen 0 1400x900x24", bin]);
+            c
+        }
+        None if std::env::var_os("DISPLAY").is_some() => Command::new(bin),
+        None => panic!(
+            "no X server for the window test: install xvfb (apt-get install xvfb libxcursor1 \
+             libxi6 libxkbcommon-x11-0) or run with DISPLAY set"
+        ),
+    };
+    cmd.arg("gui")
+        .args(args)
+        .env("XDG_CONFIG_HOME", dir.join("config"))
+        .env("XDG_RUNTIME_DIR", dir);
+    cmd.output().expect("running gearscope gui")
+}
+
+#[test]
+fn window_renders_views_reacts_to_a_script_and_saves_a_screenshot() {
+    let dir = temp_dir();
+    let shot = dir.join("shot.png");
+    let out = run_gui(
+        &dir,
+        &[
+            "--no-state",
+            "--frames",
+            "36",
+            "--set",
+            "mesh.er=2e-5",
+            "--script",
+            "frame=12:mesh.b=3e-5,omega=2500",
+            "--screenshot",
+            shot.to_str().expect("utf-8 temp path"),
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "gearscope gui failed:\n{stderr}");
+    assert!(
+        stderr.contains("frame 12: applied mesh.b=3e-5") && stderr.contains("applied omega=2500"),
+        "the scripted change was not applied:\n{stderr}"
+    );
+    let img = image::open(&shot)
+        .unwrap_or_else(|e| panic!("reading {}: {e}\n{stderr}", shot.display()))
+        .to_rgba8();
+    assert_eq!((img.width(), img.height()), (WIDTH, HEIGHT), "window-sized");
+
+    // Many colours: anti-aliased text, plots, gears, the waterfall's shading.
+    let mut colours: Vec<u32> = img.pixels().map(|p| u32::from_le_bytes(p.0)).collect();
+    colours.sort_unstable();
+    colours.dedup();
+    assert!(
+        colours.len() > 1000,
+        "only {} colours: blank window?",
+        colours.len()
+    );
+
+    // Text in the side panel: many dark pixels on a light background in its first 250 px.
+    let luma = |x: u32, y: u32| {
+        let p = img.get_pixel(x, y).0;
+        (0.299 * p[0] as f32 + 0.587 * p[1] as f32 + 0.114 * p[2] as f32) as u8
+    };
+    let mut dark = 0;
+    let mut light = 0;
+    for y in 0..HEIGHT {
+        for x in 0..250 {
+            match luma(x, y) {
+                0..=90 => dark += 1,
+                200..=255 => light += 1,
+                _ => {}
+            }
+        }
+    }
+    assert!(
+        dark > 800 && light > 100_000,
+        "side panel text missing: {dark} dark, {light} light px"
+    );
+
+    // Every view cell (3 × 2 right of the side panel) holds a drawing, not a flat fill.
+    for row in 0..2 {
+        for col in 0..3 {
+            let (x0, y0) = (330 + col * 310, 40 + row * 400);
+            let mut seen: Vec<[u8; 4]> = Vec::new();
+            for y in (y0..y0 + 330).step_by(3) {
+                for x in (x0..x0 + 280).step_by(3) {
+                    let p = img.get_pixel(x, y).0;
+                    if !seen.contains(&p) && seen.len() < 64 {
+                        seen.push(p);
+                    }
+                }
+            }
+            assert!(
+                seen.len() >= 16,
+                "view cell ({row}, {col}) looks blank: {} colours",
+                seen.len()
+            );
+        }
+    }
+}
+
+#[test]
+fn bad_options_fail_with_a_message_before_opening_a_window() {
+    let dir = temp_dir();
+    let out = Command::new(env!("CARGO_BIN_EXE_gearscope"))
+        .args([
+            "gui",
+            "--no-state",
+            "--frames",
+            "2",
+            "--script",
+            "frame=1:mesh.b",
+        ])
+        .env("XDG_CONFIG_HOME", dir.join("config"))
+        .output()
+        .expect("running gearscope gui");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("key=value"));
+    let out = Command::new(env!("CARGO_BIN_EXE_gearscope"))
+        .args(["gui", "--screenshot", "x.png"])
+        .output()
+        .expect("running gearscope gui");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--frames"));
+}
