@@ -43,9 +43,12 @@ pub struct GuiOptions {
 }
 
 /// A view's data is re-rendered at most this often (the gear animation included).
-const VIEW_MIN_INTERVAL: Duration = Duration::from_millis(33);
+const VIEW_MIN_INTERVAL: Duration = Duration::from_millis(100);
 /// Offscreen rendering per frame stops once it took this long (the oldest views go first).
 const VIEW_BUDGET: Duration = Duration::from_millis(14);
+/// At most this many views are re-rendered per frame: on a software adapter the GPU work of a
+/// view (not its CPU preparation) dominates the frame, and it lands in the frame's present.
+const VIEWS_PER_FRAME: usize = 1;
 /// Frames are paced to at most ~60 per second (the simulation needs the CPU more).
 const FRAME_INTERVAL: Duration = Duration::from_micros(16_600);
 
@@ -225,6 +228,14 @@ impl Core {
             if a.trim() == "sweep=start" {
                 self.start_sweep();
                 eprintln!("gearscope gui: frame {}: started the sweep", self.frame);
+                continue;
+            }
+            // `sim=pause` / `sim=play` pause or resume the simulation thread.
+            if a.trim() == "sim=pause" || a.trim() == "sim=play" {
+                if self.paused != (a.trim() == "sim=pause") {
+                    self.toggle_pause();
+                }
+                eprintln!("gearscope gui: frame {}: {a}", self.frame);
                 continue;
             }
             match self.state.apply_assignment(a) {
@@ -878,13 +889,38 @@ fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         let too_soon = slot
             .last_render
             .is_some_and(|t| now.duration_since(t) < VIEW_MIN_INTERVAL);
-        if resized || ((data_changed || waterfall_changed || key_changed) && !too_soon) {
+        // A parameter change shows at once; ordinary data updates at most every interval.
+        let new_generation = depends_on_snapshot(*kind)
+            && snap
+                .as_ref()
+                .is_some_and(|s| s.generation != slot.shown_generation);
+        if resized
+            || new_generation
+            || ((data_changed || waterfall_changed || key_changed) && !too_soon)
+        {
             stale.push(i);
         }
     }
-    stale.sort_by_key(|&i| core.views[i].last_render);
+    // Views still showing an older parameter generation first, then the oldest.
+    let generation = snap.as_ref().map_or(u64::MAX, |s| s.generation);
+    // δ(t) shows a change first, then the gears and the spectrum.
+    let urgency = |k: ViewKind| match k {
+        ViewKind::Delta => 0,
+        ViewKind::Gears => 1,
+        ViewKind::Spectrum => 2,
+        _ => 3,
+    };
+    stale.sort_by_key(|&i| {
+        let v = &core.views[i];
+        let current = v.shown_generation == generation;
+        (
+            current,
+            if current { 0 } else { urgency(v.kind) },
+            v.last_render,
+        )
+    });
     let budget_start = Instant::now();
-    for i in stale {
+    for i in stale.into_iter().take(VIEWS_PER_FRAME) {
         if budget_start.elapsed() > VIEW_BUDGET {
             break;
         }
