@@ -5,41 +5,18 @@ use super::live::{Snapshot, WaterfallRow};
 use super::state::ViewKind;
 use super::sweep_worker::SweepOutcome;
 use crate::analysis::Impact;
+pub use crate::figures::padded_range;
+use crate::figures::palette::{BLUE, GAP, GREY, ORANGE, PURPLE, RED};
 use crate::figures::scene::{
     Band, Cloud, GearsView, Line, Marker, Panel, PanelKind, Plot2d, Scene, Waterfall3d,
 };
 use crate::figures::{contact_color, contact_name, gear_pose, impact_color};
 use crate::model::Contact;
-use crate::render::{GearPair, GearStyle, OrbitCamera, Rgba};
+use crate::render::{GearPair, GearStyle, OrbitCamera};
 use crate::solver::Sample;
-
-const BLUE: Rgba = [0.12, 0.38, 0.72, 1.0];
-const ORANGE: Rgba = [0.90, 0.50, 0.10, 1.0];
-const RED: Rgba = [0.80, 0.12, 0.12, 1.0];
-const GREY: Rgba = [0.45, 0.45, 0.50, 1.0];
-const PURPLE: Rgba = [0.50, 0.20, 0.65, 1.0];
-const GAP: Rgba = [0.85, 0.87, 0.92, 1.0];
 
 /// Lines are thinned to about this many points (a view is at most a few thousand pixels wide).
 const MAX_LINE_POINTS: usize = 3000;
-
-/// Data range with 5 % padding; [0, 1] without finite data.
-pub fn padded_range(values: impl Iterator<Item = f64>) -> [f64; 2] {
-    let (lo, hi) = values
-        .filter(|x| x.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-            (a.min(x), b.max(x))
-        });
-    if !lo.is_finite() {
-        return [0.0, 1.0];
-    }
-    let pad = if hi > lo {
-        0.05 * (hi - lo)
-    } else {
-        lo.abs().max(1e-12) * 0.1
-    };
-    [lo - pad, hi + pad]
-}
 
 fn thin<T: Copy>(v: &[T], max: usize) -> Vec<T> {
     let step = v.len().div_ceil(max.max(1)).max(1);

@@ -32,13 +32,19 @@ pub enum FigureError {
     Invalid(String),
 }
 
-const BLUE: Rgba = [0.12, 0.38, 0.72, 1.0];
-const ORANGE: Rgba = [0.90, 0.50, 0.10, 1.0];
-const RED: Rgba = [0.80, 0.12, 0.12, 1.0];
-const GREEN: Rgba = [0.15, 0.55, 0.25, 1.0];
-const GREY: Rgba = [0.45, 0.45, 0.50, 1.0];
-const PURPLE: Rgba = [0.50, 0.20, 0.65, 1.0];
-const GAP: Rgba = [0.85, 0.87, 0.92, 1.0];
+/// The figure palette (sRGB), shared with the app's views.
+pub mod palette {
+    use crate::render::Rgba;
+    pub const BLUE: Rgba = [0.12, 0.38, 0.72, 1.0];
+    pub const ORANGE: Rgba = [0.90, 0.50, 0.10, 1.0];
+    pub const RED: Rgba = [0.80, 0.12, 0.12, 1.0];
+    pub const GREEN: Rgba = [0.15, 0.55, 0.25, 1.0];
+    pub const GREY: Rgba = [0.45, 0.45, 0.50, 1.0];
+    pub const PURPLE: Rgba = [0.50, 0.20, 0.65, 1.0];
+    /// The backlash band ±b.
+    pub const GAP: Rgba = [0.85, 0.87, 0.92, 1.0];
+}
+use palette::*;
 
 /// Colour of an impact class: none blue, single-sided orange, double-sided red.
 pub fn impact_color(i: Impact) -> Rgba {
@@ -59,7 +65,8 @@ pub struct Figure {
     pub facts: serde_json::Value,
 }
 
-fn range_of(values: impl Iterator<Item = f64>) -> [f64; 2] {
+/// Data range with 5 % padding; [0, 1] without finite data.
+pub fn padded_range(values: impl Iterator<Item = f64>) -> [f64; 2] {
     let (lo, hi) = values
         .filter(|x| x.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
@@ -347,7 +354,7 @@ fn bifurcation(
                 });
             }
         }
-        let y_range = range_of(
+        let y_range = padded_range(
             pts.iter()
                 .filter(|p| p.diverged.is_none())
                 .flat_map(|p| p.poincare.iter().map(move |s| s.q[idx])),
@@ -431,7 +438,7 @@ fn impact(
             csv.push_str(&format!("{v:e},{:e},{:e},{:e}\n", s.t, s.delta, r.b));
         }
         let b = r.b;
-        let y_range = range_of(tail.iter().map(|s| s.delta).chain([b, -b]));
+        let y_range = padded_range(tail.iter().map(|s| s.delta).chain([b, -b]));
         let x_range = [
             tail.first().map(|s| s.t).unwrap_or(0.0),
             tail.last().map(|s| s.t).unwrap_or(1.0),
@@ -549,8 +556,8 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
             diameter_px: 6.0,
         };
         let bands = vec![];
-        let x_range = range_of(r.steady.iter().map(|s| sig.of(s)));
-        let y_range = range_of(r.steady.iter().map(|s| sig.rate_of(s)));
+        let x_range = padded_range(r.steady.iter().map(|s| sig.of(s)));
+        let y_range = padded_range(r.steady.iter().map(|s| sig.rate_of(s)));
         let markers = if sig == Signal::Delta {
             vec![
                 Marker {
@@ -657,7 +664,7 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
         "4-DOF lateral-torsional model",
     ];
     // One δ range for both models, so the panels compare at a glance.
-    let common_delta_range = range_of(runs.iter().flat_map(|r| {
+    let common_delta_range = padded_range(runs.iter().flat_map(|r| {
         data::tail_revolutions(r, 1)
             .iter()
             .map(|s| s.delta)
