@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use gearscope::model::ModelKind;
-use gearscope::output::{num, write_atomic};
+use gearscope::output::{num, trajectory_row, write_atomic, TRAJECTORY_HEADER};
 use gearscope::params::{Params, DEFAULT_PARAMS_TOML};
 use gearscope::sim::{run_case, CaseSpec, Signal};
 use gearscope::solver::{IntegratorSettings, Method, State};
@@ -285,8 +285,6 @@ fn parse_initial(text: &str) -> Result<State> {
     Ok(s)
 }
 
-const TRAJECTORY_HEADER: &str = "t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta,Fm";
-
 fn simulate(a: SimulateArgs) -> Result<ExitCode> {
     let p = a.params.load()?;
     if a.every == 0 {
@@ -315,21 +313,7 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
     let every = a.every;
     let result = run_case(&p, &spec, &mut |k, s| {
         if want_csv && k % every == 0 {
-            let _ = writeln!(
-                rows,
-                "{},{},{},{},{},{},{},{},{},{},{}",
-                num(s.t),
-                num(s.q[0]),
-                num(s.q[1]),
-                num(s.q[2]),
-                num(s.q[3]),
-                num(s.v[0]),
-                num(s.v[1]),
-                num(s.v[2]),
-                num(s.v[3]),
-                num(s.delta),
-                num(s.mesh_force)
-            );
+            let _ = writeln!(rows, "{}", trajectory_row(s));
         }
     })?;
     if let Some(out) = &a.out {

@@ -41,3 +41,24 @@ fn temp_sibling(path: &Path) -> PathBuf {
 pub fn num(x: f64) -> String {
     format!("{x:e}")
 }
+
+/// Header of the trajectory CSV (`gearscope simulate --out`, the app's trajectory export).
+pub const TRAJECTORY_HEADER: &str = "t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta,Fm";
+
+/// One trajectory CSV row (no newline) in the column order of [`TRAJECTORY_HEADER`].
+pub fn trajectory_row(s: &crate::solver::Sample) -> String {
+    let cols = [
+        s.t,
+        s.q[0],
+        s.q[1],
+        s.q[2],
+        s.q[3],
+        s.v[0],
+        s.v[1],
+        s.v[2],
+        s.v[3],
+        s.delta,
+        s.mesh_force,
+    ];
+    cols.map(num).join(",")
+}

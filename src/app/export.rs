@@ -1,30 +1,15 @@
 //! CSV text of the app's exports (the PNGs go through the figure renderer).
 
 use super::live::{Snapshot, WaterfallRow};
-use crate::output::num;
+use crate::output::{num, trajectory_row, TRAJECTORY_HEADER};
 use std::fmt::Write;
 
 /// The current trajectory (the last common period of analysis samples).
 pub fn trajectory_csv(s: &Snapshot) -> String {
-    let mut out = String::from(
-        "# t is the time since the last parameter change [s]\nt,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta,Fm\n",
-    );
+    let mut out =
+        format!("# t is the time since the last parameter change [s]\n{TRAJECTORY_HEADER}\n");
     for x in &s.trace {
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{}",
-            num(x.t),
-            num(x.q[0]),
-            num(x.q[1]),
-            num(x.q[2]),
-            num(x.q[3]),
-            num(x.v[0]),
-            num(x.v[1]),
-            num(x.v[2]),
-            num(x.v[3]),
-            num(x.delta),
-            num(x.mesh_force)
-        );
+        let _ = writeln!(out, "{}", trajectory_row(x));
     }
     out
 }
