@@ -374,19 +374,7 @@ pub fn spectrum_scene(s: &Snapshot) -> Scene {
             )),
         );
     };
-    let points: Vec<[f32; 2]> = (1..sp.amplitude.len())
-        .take_while(|&k| sp.frequency(k) <= f_max)
-        .map(|k| {
-            [
-                sp.frequency(k) as f32,
-                sp.amplitude[k].max(AMPLITUDE_FLOOR_M).log10() as f32,
-            ]
-        })
-        .collect();
-    let top = points
-        .iter()
-        .map(|p| p[1] as f64)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let (points, top) = crate::figures::log_spectrum_points(sp, f_max, AMPLITUDE_FLOOR_M);
     let top = if top.is_finite() { top.ceil() } else { -4.0 };
     let mut markers = vec![Marker {
         x: s.f_r,

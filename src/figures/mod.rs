@@ -615,9 +615,13 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
 
 // --- validation -----------------------------------------------------------------------------
 
-fn spectrum_line(r: &CaseResult, f_max: f64, color: Rgba) -> (Line, f64) {
-    let sp = r.spectrum(Signal::Delta);
-    let floor = 1e-12;
+/// A spectrum as (frequency [Hz], log10 amplitude) points up to `f_max`, amplitudes floored at
+/// `floor`, and the largest log10 amplitude.
+pub fn log_spectrum_points(
+    sp: &crate::analysis::Spectrum,
+    f_max: f64,
+    floor: f64,
+) -> (Vec<[f32; 2]>, f64) {
     let points: Vec<[f32; 2]> = (1..sp.amplitude.len())
         .take_while(|&k| sp.frequency(k) <= f_max)
         .map(|k| {
@@ -631,6 +635,11 @@ fn spectrum_line(r: &CaseResult, f_max: f64, color: Rgba) -> (Line, f64) {
         .iter()
         .map(|p| p[1] as f64)
         .fold(f64::NEG_INFINITY, f64::max);
+    (points, top)
+}
+
+fn spectrum_line(r: &CaseResult, f_max: f64, color: Rgba) -> (Line, f64) {
+    let (points, top) = log_spectrum_points(&r.spectrum(Signal::Delta), f_max, 1e-12);
     (
         Line {
             points,
