@@ -4,13 +4,12 @@
 use super::live::{Snapshot, WaterfallRow};
 use super::state::ViewKind;
 use super::sweep_worker::SweepOutcome;
-use crate::analysis::Impact;
 pub use crate::figures::padded_range;
 use crate::figures::palette::{BLUE, GAP, GREY, ORANGE, PURPLE, RED};
 use crate::figures::scene::{
     Band, Cloud, GearsView, Line, Marker, Panel, PanelKind, Plot2d, Scene, Waterfall3d,
 };
-use crate::figures::{contact_color, contact_name, gear_pose, impact_color};
+use crate::figures::{contact_color, contact_name, gear_pose};
 use crate::model::Contact;
 use crate::render::{GearPair, GearStyle, OrbitCamera};
 use crate::solver::Sample;
@@ -566,25 +565,7 @@ pub fn bifurcation_scene(sweep: Option<&SweepOutcome>, progress: Option<(usize, 
         .into_iter()
         .enumerate()
     {
-        let mut clouds = Vec::new();
-        for class in [Impact::None, Impact::Single, Impact::Double] {
-            let points: Vec<[f32; 2]> = ok
-                .iter()
-                .filter(|p| p.impact == class)
-                .flat_map(|p| {
-                    p.poincare
-                        .iter()
-                        .map(move |s| [p.value as f32, s.q[idx] as f32])
-                })
-                .collect();
-            if !points.is_empty() {
-                clouds.push(Cloud {
-                    points,
-                    color: impact_color(class),
-                    diameter_px: 2.5,
-                });
-            }
-        }
+        let clouds = crate::figures::poincare_clouds(&o.points, idx);
         panels.push(Panel {
             area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 1.0],
             kind: PanelKind::Plot(Plot2d {

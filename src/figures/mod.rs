@@ -335,25 +335,7 @@ fn bifurcation(
         .into_iter()
         .enumerate()
     {
-        let mut clouds = Vec::new();
-        for class in [Impact::None, Impact::Single, Impact::Double] {
-            let points: Vec<[f32; 2]> = pts
-                .iter()
-                .filter(|p| p.diverged.is_none() && p.impact == class)
-                .flat_map(|p| {
-                    p.poincare
-                        .iter()
-                        .map(move |s| [p.value as f32, s.q[idx] as f32])
-                })
-                .collect();
-            if !points.is_empty() {
-                clouds.push(Cloud {
-                    points,
-                    color: impact_color(class),
-                    diameter_px: 2.5,
-                });
-            }
-        }
+        let clouds = poincare_clouds(&pts, idx);
         let y_range = padded_range(
             pts.iter()
                 .filter(|p| p.diverged.is_none())
@@ -398,6 +380,30 @@ fn bifurcation(
         csv,
         facts: serde_json::json!({ "points": pts.len() }),
     })
+}
+
+/// Poincaré points of coordinate `idx` (0 = y1, 1 = θ1, …) against the swept value, one cloud
+/// per impact class in its colour; diverged points are left out.
+pub fn poincare_clouds(pts: &[SweepPoint], idx: usize) -> Vec<Cloud> {
+    [Impact::None, Impact::Single, Impact::Double]
+        .into_iter()
+        .filter_map(|class| {
+            let points: Vec<[f32; 2]> = pts
+                .iter()
+                .filter(|p| p.diverged.is_none() && p.impact == class)
+                .flat_map(|p| {
+                    p.poincare
+                        .iter()
+                        .map(move |s| [p.value as f32, s.q[idx] as f32])
+                })
+                .collect();
+            (!points.is_empty()).then(|| Cloud {
+                points,
+                color: impact_color(class),
+                diameter_px: 2.5,
+            })
+        })
+        .collect()
 }
 
 // --- impact ---------------------------------------------------------------------------------
