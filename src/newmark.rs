@@ -7,10 +7,9 @@
 //!
 //! The implicit equation for a_{n+1} is solved by a simplified Newton iteration: its matrix
 //! I − β dt² ∂q̈/∂q − γ dt ∂q̈/∂q̇ is that of the ρ = 0 model, frozen per contact state (in contact
-//! or apart) and inverted once. The trigonometry of φ_i = ω_i t + θ_i is advanced by small-angle
-//! rotations and re-synchronised with the library every [`RESYNC`] steps.
-
-use crate::model::Mat4;
+//! or apart): diagonal plus the rank-one mesh term, solved by Sherman–Morrison. The
+//! trigonometry of φ_i = ω_i t + θ_i is advanced by small-angle rotations and re-synchronised
+//! with the library every [`RESYNC`] steps.
 
 /// Steps between exact re-synchronisations of the rotated sines and cosines.
 pub const RESYNC: u64 = 1024;
@@ -18,8 +17,22 @@ const BETA: f64 = 0.25;
 const GAMMA: f64 = 0.5;
 /// Cap on Newton iterations per step.
 pub const MAX_ITERATIONS: u32 = 30;
-/// Newton stops when the displacement correction β dt² |Δa| is below this [m] (θ via rb).
+/// Newton stops when the displacement error left after a correction is below this [m] (θ via
+/// rb): the correction β dt² |Δa| itself, or the contraction bound times it (see
+/// [`contraction_bound`]).
 pub const TOL: f64 = 1e-11;
+
+/// A safe bound on the factor by which one simplified-Newton correction shrinks the error of
+/// a case, on one smooth branch of the backlash function.
+///
+/// With ρ = 0 and a fixed contact state the equations are linear and the Newton matrix is
+/// exact, so one correction is exact. Every other term (eccentric mass coupling, ρ sin φ in δ,
+/// centripetal and gravity-at-G terms, the first-order trigonometry) carries a factor ρ_i/r_bi.
+/// Measured over the 200-point ω sweep the second correction was at most 1.8e-6 times the
+/// first (ρ/rb = 5.3e-4 each); the bound 10·Σρ_i/r_bi (≥ 1e-3) keeps four orders of margin.
+pub fn contraction_bound(rho1_over_rb1: f64, rho2_over_rb2: f64) -> f64 {
+    (10.0 * (rho1_over_rb1.abs() + rho2_over_rb2.abs())).clamp(1e-3, 1.0)
+}
 
 macro_rules! lanes_struct {
     ($(#[$meta:meta])* $name:ident { $($(#[$fmeta:meta])* $f:ident),* $(,)? }) => {
@@ -81,28 +94,26 @@ pub struct StepReport<const L: usize> {
     pub unconverged: [bool; L],
 }
 
-/// sin/cos of L angles: the polynomial for |x| ≤ 0.1 (the common case), the library for larger
+/// sin/cos of L angles: Taylor polynomials for |x| ≤ 0.01 (the per-step rotation ω dt + Δθ is
+/// below 2e-3 at 6000 rad/s and dt = 2.5e-7 s; truncation below 3e-21), the library for larger
 /// (or non-finite) ones, decided lane by lane so a lane's result never depends on its neighbours.
 #[inline(always)]
 fn sin_cos_lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
     const S3: f64 = -1.0 / 6.0;
     const S5: f64 = 1.0 / 120.0;
     const S7: f64 = -1.0 / 5040.0;
-    const S9: f64 = 1.0 / 362880.0;
     const C2: f64 = -0.5;
     const C4: f64 = 1.0 / 24.0;
     const C6: f64 = -1.0 / 720.0;
-    const C8: f64 = 1.0 / 40320.0;
-    const C10: f64 = -1.0 / 3628800.0;
     let sp = V::splat;
     let xv = V::of(x);
     let x2 = xv * xv;
-    let sv = xv + xv * x2 * (sp(S3) + x2 * (sp(S5) + x2 * (sp(S7) + x2 * sp(S9))));
-    let cv = sp(1.0) + x2 * (sp(C2) + x2 * (sp(C4) + x2 * (sp(C6) + x2 * (sp(C8) + x2 * sp(C10)))));
+    let sv = xv + xv * x2 * (sp(S3) + x2 * (sp(S5) + x2 * sp(S7)));
+    let cv = sp(1.0) + x2 * (sp(C2) + x2 * (sp(C4) + x2 * sp(C6)));
     let (mut s, mut c) = (sv.0, cv.0);
-    if !x.iter().all(|v| v.abs() <= 0.1) {
+    if !x.iter().all(|v| v.abs() <= 0.01) {
         for l in 0..L {
-            if !(x[l].abs() <= 0.1) {
+            if !(x[l].abs() <= 0.01) {
                 (s[l], c[l]) = x[l].sin_cos();
             }
         }
@@ -182,68 +193,88 @@ fn rotate_first_order<const L: usize>(
     )
 }
 
-/// Newton matrices [apart, in contact] of one case (ρ = 0 Jacobians), inverted.
-fn newton_inverses(k: &ModelLanes<1>, dt: f64) -> [Mat4; 2] {
-    let lat = k.lateral[0];
-    let w = [lat, k.rb1[0], -lat, -k.rb2[0]];
-    let minv = [
-        lat * k.inv_m1[0],
-        k.inv_j1[0],
-        lat * k.inv_m2[0],
-        k.inv_j2[0],
-    ];
-    let kd = [k.ks1[0], k.kt1[0], k.ks2[0], k.kt2[0]];
-    let cd = [k.cs1[0], k.ct1[0], k.cs2[0], k.ct2[0]];
-    let mut out = [[[0.0; 4]; 4]; 2];
-    for (c, inv) in out.iter_mut().enumerate() {
-        let (k_mesh, c_mesh) = if c == 1 {
-            (k.km[0], k.cm[0])
-        } else {
-            (0.0, k.cm_gap[0])
-        };
-        let mut s = [[0.0; 4]; 4];
-        for i in 0..4 {
-            for j in 0..4 {
-                let d = if i == j { 1.0 } else { 0.0 };
-                let dq = -minv[i] * (kd[i] * d + k_mesh * w[i] * w[j]);
-                let dv = -minv[i] * (cd[i] * d + c_mesh * w[i] * w[j]);
-                s[i][j] = d - BETA * dt * dt * dq - GAMMA * dt * dv;
-            }
-        }
-        *inv = mat_inverse(&s);
-    }
-    out
+/// The Newton matrix of one case in both contact states, in the factored form the step uses.
+///
+/// With the ρ = 0 Jacobians, S = I − β dt² ∂q̈/∂q − γ dt ∂q̈/∂q̇ is a diagonal matrix D (shafts
+/// and bearings) plus the rank-one mesh term u wᵀ, w = ∂δ/∂q = (1, r_b1, −1, −r_b2) and
+/// u = κ M⁻¹ w with κ = β dt² k + γ dt c of the contact state. Sherman–Morrison then gives
+/// S⁻¹ r = D⁻¹ r − h (wᵀ D⁻¹ r), h = D⁻¹ u / (1 + wᵀ D⁻¹ u): 15 operations instead of 28.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct NewtonFactors {
+    /// 1 / D_ii.
+    d_inv: [f64; 4],
+    /// ∂δ/∂q.
+    w: [f64; 4],
+    /// h for [apart, in contact].
+    h: [[f64; 4]; 2],
 }
 
-fn mat_inverse(a: &Mat4) -> Mat4 {
-    // Gauss–Jordan with partial pivoting; these matrices are I + small, always regular.
-    let mut m = *a;
-    let mut inv = [[0.0; 4]; 4];
-    for (i, row) in inv.iter_mut().enumerate() {
-        row[i] = 1.0;
-    }
-    for col in 0..4 {
-        let pivot = (col..4)
-            .max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))
-            .unwrap_or(col);
-        m.swap(col, pivot);
-        inv.swap(col, pivot);
-        let d = m[col][col];
-        for j in 0..4 {
-            m[col][j] /= d;
-            inv[col][j] /= d;
+/// The pieces of the ρ = 0 Jacobian: ∂δ/∂q, the inverse masses (0 for frozen lateral
+/// coordinates) and the diagonal support stiffnesses and dampings.
+struct JacobianParts {
+    w: [f64; 4],
+    minv: [f64; 4],
+    kd: [f64; 4],
+    cd: [f64; 4],
+}
+
+impl JacobianParts {
+    fn of(k: &ModelLanes<1>) -> JacobianParts {
+        let lat = k.lateral[0];
+        JacobianParts {
+            w: [lat, k.rb1[0], -lat, -k.rb2[0]],
+            minv: [
+                lat * k.inv_m1[0],
+                k.inv_j1[0],
+                lat * k.inv_m2[0],
+                k.inv_j2[0],
+            ],
+            kd: [k.ks1[0], k.kt1[0], k.ks2[0], k.kt2[0]],
+            cd: [k.cs1[0], k.ct1[0], k.cs2[0], k.ct2[0]],
         }
-        for i in 0..4 {
-            if i != col {
-                let f = m[i][col];
+    }
+}
+
+impl NewtonFactors {
+    fn of(k: &ModelLanes<1>, dt: f64) -> NewtonFactors {
+        let JacobianParts { w, minv, kd, cd } = JacobianParts::of(k);
+        let (bdt2, gdt) = (BETA * dt * dt, GAMMA * dt);
+        let d_inv: [f64; 4] =
+            std::array::from_fn(|i| 1.0 / (1.0 + minv[i] * (bdt2 * kd[i] + gdt * cd[i])));
+        let h = [(0.0, k.cm_gap[0]), (k.km[0], k.cm[0])].map(|(k_mesh, c_mesh)| {
+            let kappa = bdt2 * k_mesh + gdt * c_mesh;
+            let du: [f64; 4] = std::array::from_fn(|i| d_inv[i] * kappa * minv[i] * w[i]);
+            let denom = 1.0 + (0..4).map(|i| w[i] * du[i]).sum::<f64>();
+            du.map(|x| x / denom)
+        });
+        NewtonFactors { d_inv, w, h }
+    }
+
+    /// The full Newton matrix [apart, in contact], for checking the factored solve.
+    #[cfg(test)]
+    fn matrices(k: &ModelLanes<1>, dt: f64) -> [crate::model::Mat4; 2] {
+        let JacobianParts { w, minv, kd, cd } = JacobianParts::of(k);
+        [(0.0, k.cm_gap[0]), (k.km[0], k.cm[0])].map(|(k_mesh, c_mesh)| {
+            let mut s = [[0.0; 4]; 4];
+            for i in 0..4 {
                 for j in 0..4 {
-                    m[i][j] -= f * m[col][j];
-                    inv[i][j] -= f * inv[col][j];
+                    let d = if i == j { 1.0 } else { 0.0 };
+                    let dq = -minv[i] * (kd[i] * d + k_mesh * w[i] * w[j]);
+                    let dv = -minv[i] * (cd[i] * d + c_mesh * w[i] * w[j]);
+                    s[i][j] = d - BETA * dt * dt * dq - GAMMA * dt * dv;
                 }
             }
-        }
+            s
+        })
     }
-    inv
+
+    /// S⁻¹ r for one case in contact state `c` (0 apart, 1 in contact).
+    #[cfg(test)]
+    fn solve(&self, c: usize, r: [f64; 4]) -> [f64; 4] {
+        let g: [f64; 4] = std::array::from_fn(|i| self.d_inv[i] * r[i]);
+        let s: f64 = (0..4).map(|i| self.w[i] * g[i]).sum();
+        std::array::from_fn(|i| g[i] - self.h[c][i] * s)
+    }
 }
 
 /// L lanes of f64 with element-wise arithmetic. Each operation is a loop over the lanes that the
@@ -447,9 +478,19 @@ pub fn evaluate_exact<const L: usize>(
 #[derive(Debug, Clone)]
 pub struct NewmarkLanes<const L: usize> {
     pub dt: [f64; L],
-    /// Inverse Newton matrices, [apart, in contact][row][col][lane].
-    inverse: [[[[f64; L]; 4]; 4]; 2],
-    tol: [[f64; L]; 4],
+    /// Newton matrix factors (see [`NewtonFactors`]), [coordinate][lane].
+    d_inv: [[f64; L]; 4],
+    w: [[f64; L]; 4],
+    h: [[[f64; L]; 4]; 2],
+    /// β dt² / tolerance per coordinate: |Δa_i| times this is the correction in units of TOL.
+    inv_tol: [[f64; L]; 4],
+    /// 1 / contraction bound: the largest correction (in units of TOL) whose remaining error is
+    /// still below TOL, valid while the correction cannot cross a contact boundary.
+    accept_far: [f64; L],
+    /// Distance of δ from ±b [m] beyond which a correction of `accept_far` cannot cross it.
+    boundary_margin: [f64; L],
+    /// Forces the contraction bound (1 = accept only corrections below TOL); for checks.
+    contraction_override: Option<f64>,
     accel: [[f64; L]; 4],
     accel_prev: [[f64; L]; 4],
     accel_prev2: [[f64; L]; 4],
@@ -466,27 +507,15 @@ pub struct NewmarkLanes<const L: usize> {
 impl<const L: usize> NewmarkLanes<L> {
     /// Sets up the runs of `models` from `state` with steps `dt`.
     pub fn new(models: &ModelLanes<L>, dt: [f64; L], state: &StateLanes<L>) -> Self {
-        let mut inverse = [[[[0.0; L]; 4]; 4]; 2];
-        let mut tol = [[0.0; L]; 4];
-        for l in 0..L {
-            let inv = newton_inverses(&models.lane(l), dt[l]);
-            for c in 0..2 {
-                for i in 0..4 {
-                    for j in 0..4 {
-                        inverse[c][i][j][l] = inv[c][i][j];
-                    }
-                }
-            }
-            // 1e-17 m on displacements (θ via the base radius): far below any physical scale.
-            tol[0][l] = TOL;
-            tol[1][l] = TOL / models.rb1[l];
-            tol[2][l] = TOL;
-            tol[3][l] = TOL / models.rb2[l];
-        }
         let mut s = NewmarkLanes {
             dt,
-            inverse,
-            tol,
+            d_inv: [[0.0; L]; 4],
+            w: [[0.0; L]; 4],
+            h: [[[0.0; L]; 4]; 2],
+            inv_tol: [[0.0; L]; 4],
+            accept_far: [1.0; L],
+            boundary_margin: [0.0; L],
+            contraction_override: None,
             accel: [[0.0; L]; 4],
             accel_prev: [[0.0; L]; 4],
             accel_prev2: [[0.0; L]; 4],
@@ -497,27 +526,63 @@ impl<const L: usize> NewmarkLanes<L> {
             phi2: ([0.0; L], [0.0; L]),
             steps: [0; L],
         };
+        for l in 0..L {
+            s.set_newton_lane(models, l);
+        }
         s.restart(models, state, &[true; L]);
         s
+    }
+
+    /// Newton factors and tolerances of lane l from its constants and step.
+    fn set_newton_lane(&mut self, models: &ModelLanes<L>, l: usize) {
+        let dt = self.dt[l];
+        let f = NewtonFactors::of(&models.lane(l), dt);
+        for i in 0..4 {
+            self.d_inv[i][l] = f.d_inv[i];
+            self.w[i][l] = f.w[i];
+            self.h[0][i][l] = f.h[0][i];
+            self.h[1][i][l] = f.h[1][i];
+        }
+        // TOL on displacements, θ via the base radius: far below any physical scale.
+        let bdt2 = BETA * dt * dt;
+        self.inv_tol[0][l] = bdt2 / TOL;
+        self.inv_tol[1][l] = bdt2 * models.rb1[l] / TOL;
+        self.inv_tol[2][l] = bdt2 / TOL;
+        self.inv_tol[3][l] = bdt2 * models.rb2[l] / TOL;
+        let (r1, r2) = (
+            models.rho1[l] / models.rb1[l],
+            models.rho2[l] / models.rb2[l],
+        );
+        let bound = self
+            .contraction_override
+            .unwrap_or_else(|| contraction_bound(r1, r2));
+        self.accept_far[l] = 1.0 / bound;
+        // |Δδ| ≤ Σ |∂δ/∂q_i| β dt² |Δa_i| ≤ (4 + ρ1/rb1 + ρ2/rb2) · TOL / bound.
+        self.boundary_margin[l] = (4.0 + r1.abs() + r2.abs()) * TOL / bound;
+    }
+
+    /// Back to the contraction bound of each lane's own constants.
+    pub fn reset_contraction_bound(&mut self, models: &ModelLanes<L>) {
+        self.contraction_override = None;
+        for l in 0..L {
+            self.set_newton_lane(models, l);
+        }
+    }
+
+    /// Replaces the contraction bound of every lane (1.0: stop only when the correction itself
+    /// is below TOL, the textbook criterion). For checks of the default bound.
+    pub fn set_contraction_bound(&mut self, models: &ModelLanes<L>, bound: f64) {
+        self.contraction_override = Some(bound.clamp(f64::MIN_POSITIVE, 1.0));
+        for l in 0..L {
+            self.set_newton_lane(models, l);
+        }
     }
 
     /// Puts a new case into lane l: its constants (already written into lane l of `models`), its
     /// step and its initial state (already in lane l of `state`).
     pub fn load_lane(&mut self, models: &ModelLanes<L>, l: usize, dt: f64, state: &StateLanes<L>) {
-        let one = models.lane(l);
         self.dt[l] = dt;
-        let inv = newton_inverses(&one, dt);
-        for c in 0..2 {
-            for i in 0..4 {
-                for j in 0..4 {
-                    self.inverse[c][i][j][l] = inv[c][i][j];
-                }
-            }
-        }
-        self.tol[0][l] = TOL;
-        self.tol[1][l] = TOL / models.rb1[l];
-        self.tol[2][l] = TOL;
-        self.tol[3][l] = TOL / models.rb2[l];
+        self.set_newton_lane(models, l);
         let t = state.t[l];
         self.mesh
             .load_lane(l, models.omega_mesh[l], models.phie[l], t, dt);
@@ -605,12 +670,6 @@ impl<const L: usize> NewmarkLanes<L> {
         }
         let q_old1 = c(&s.q[1]);
         let q_old3 = c(&s.q[3]);
-        let tol = [
-            c(&self.tol[0]),
-            c(&self.tol[1]),
-            c(&self.tol[2]),
-            c(&self.tol[3]),
-        ];
         let mut q = [V::splat(0.0); 4];
         let mut v = [V::splat(0.0); 4];
         let mut ev = [[0.0; L]; 4];
@@ -667,16 +726,23 @@ impl<const L: usize> NewmarkLanes<L> {
                 a[3] - c(&ev[3]),
             ];
             let contact = c(&ic);
+            // Δa = S⁻¹ r with S = D + u wᵀ of the lane's contact state (Sherman–Morrison).
+            let g: [V<L>; 4] = std::array::from_fn(|i| c(&self.d_inv[i]) * r[i]);
+            let wg = c(&self.w[0]) * g[0]
+                + c(&self.w[1]) * g[1]
+                + c(&self.w[2]) * g[2]
+                + c(&self.w[3]) * g[3];
+            // The error left after this correction is at most the contraction bound times it,
+            // unless the correction can cross a contact boundary: there only a correction below
+            // TOL ends the iteration.
+            let far = (c(&d).abs() - c(&k.b)).abs().gt(c(&self.boundary_margin));
+            let accept = V::select(far, c(&self.accept_far), V::splat(1.0));
             let mut converged = V::splat(1.0);
             let mut da = [V::splat(0.0); 4];
             for i in 0..4 {
-                let (m0, m1) = (&self.inverse[0][i], &self.inverse[1][i]);
-                // Both products, then a select on the contact state: no branch per lane.
-                let d0 = c(&m0[0]) * r[0] + c(&m0[1]) * r[1] + c(&m0[2]) * r[2] + c(&m0[3]) * r[3];
-                let d1 = c(&m1[0]) * r[0] + c(&m1[1]) * r[1] + c(&m1[2]) * r[2] + c(&m1[3]) * r[3];
-                da[i] = V::select(contact, d1, d0);
-                let small = (tol[i] + V::splat(1e-15) * q[i].abs()).ge((bdt2 * da[i]).abs());
-                converged = converged * small;
+                let h = V::select(contact, c(&self.h[1][i]), c(&self.h[0][i]));
+                da[i] = g[i] - h * wg;
+                converged = converged * accept.ge((c(&self.inv_tol[i]) * da[i]).abs());
             }
             for i in 0..4 {
                 a[i] = V::select(active, a[i] - da[i], a[i]);
@@ -721,6 +787,69 @@ impl<const L: usize> NewmarkLanes<L> {
             mesh_force: rep_fm.0,
             iterations: iters.0.map(|x| x as u32),
             unconverged: active.0.map(|x| x != 0.0),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{GearDynamics, LateralTorsionalModel, TorsionalModel};
+    use crate::params::Params;
+
+    /// Solves S x = r by Gaussian elimination with partial pivoting (the reference).
+    fn gauss_solve(mut s: crate::model::Mat4, mut r: [f64; 4]) -> [f64; 4] {
+        for col in 0..4 {
+            let p = (col..4)
+                .max_by(|&i, &j| s[i][col].abs().total_cmp(&s[j][col].abs()))
+                .unwrap();
+            s.swap(col, p);
+            r.swap(col, p);
+            for i in col + 1..4 {
+                let f = s[i][col] / s[col][col];
+                for j in col..4 {
+                    s[i][j] -= f * s[col][j];
+                }
+                r[i] -= f * r[col];
+            }
+        }
+        let mut x = [0.0; 4];
+        for i in (0..4).rev() {
+            let tail: f64 = (i + 1..4).map(|j| s[i][j] * x[j]).sum();
+            x[i] = (r[i] - tail) / s[i][i];
+        }
+        x
+    }
+
+    /// The factored Newton solve equals a dense solve of the full matrix, in both contact states,
+    /// for the 4-DOF and the torsional model, at the sweep step and at a step where the mesh term
+    /// dominates the matrix.
+    #[test]
+    fn sherman_morrison_solve_matches_dense_solve() {
+        let p = Params::default_set();
+        let lanes = [
+            LateralTorsionalModel::new(&p, 3000.0).newmark_lanes(),
+            TorsionalModel::new(&p, 3000.0).newmark_lanes(),
+        ];
+        let r = [3.0e3, -7.0e5, 1.0e3, 2.0e5];
+        for k in &lanes {
+            for dt in [2.5e-7, 1e-5] {
+                let f = NewtonFactors::of(k, dt);
+                let full = NewtonFactors::matrices(k, dt);
+                for c in 0..2 {
+                    let want = gauss_solve(full[c], r);
+                    let got = f.solve(c, r);
+                    for i in 0..4 {
+                        let scale = want.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                        assert!(
+                            (got[i] - want[i]).abs() <= 1e-12 * scale,
+                            "dt {dt}, state {c}, row {i}: {} vs {}",
+                            got[i],
+                            want[i]
+                        );
+                    }
+                }
+            }
         }
     }
 }
