@@ -111,14 +111,24 @@ fn sin_cos_lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
     let sv = xv + xv * x2 * (sp(S3) + x2 * (sp(S5) + x2 * sp(S7)));
     let cv = sp(1.0) + x2 * (sp(C2) + x2 * (sp(C4) + x2 * sp(C6)));
     let (mut s, mut c) = (sv.0, cv.0);
-    if !x.iter().all(|v| v.abs() <= 0.01) {
-        for l in 0..L {
-            if !(x[l].abs() <= 0.01) {
-                (s[l], c[l]) = x[l].sin_cos();
-            }
-        }
+    // One vector compare and a non-short-circuit reduction (NaN counts as out of range).
+    let inside: [bool; L] = std::array::from_fn(|l| x[l].abs() <= 0.01);
+    if !inside.iter().fold(true, |all, &i| all & i) {
+        sin_cos_fallback(x, &mut s, &mut c);
     }
     (s, c)
+}
+
+/// The library's sin/cos for the lanes of `x` outside the polynomial's range; kept out of line
+/// so the hot path stays whole-vector code.
+#[cold]
+#[inline(never)]
+fn sin_cos_fallback<const L: usize>(x: &[f64; L], s: &mut [f64; L], c: &mut [f64; L]) {
+    for l in 0..L {
+        if !(x[l].abs() <= 0.01) {
+            (s[l], c[l]) = x[l].sin_cos();
+        }
+    }
 }
 
 /// A phase ω t + φ0 whose sine and cosine advance by an exact rotation each step.
@@ -158,10 +168,17 @@ impl<const L: usize> RotorLanes<L> {
         self.sin = (s0 * rc + c0 * rs).0;
         self.cos = (c0 * rc - s0 * rs).0;
         if let Some(which) = resync {
-            for l in 0..L {
-                if which[l] {
-                    (self.sin[l], self.cos[l]) = (omega[l] * t_new[l] + phase[l]).sin_cos();
-                }
+            self.resync(omega, phase, t_new, which);
+        }
+    }
+
+    /// Library values for the lanes in `which` (out of line: once every RESYNC steps).
+    #[cold]
+    #[inline(never)]
+    fn resync(&mut self, omega: &[f64; L], phase: &[f64; L], t_new: &[f64; L], which: &[bool; L]) {
+        for l in 0..L {
+            if which[l] {
+                (self.sin[l], self.cos[l]) = (omega[l] * t_new[l] + phase[l]).sin_cos();
             }
         }
     }
@@ -630,6 +647,20 @@ impl<const L: usize> NewmarkLanes<L> {
         }
     }
 
+    /// Library sin/cos of φ1, φ2 for the lanes in `which` (out of line: once every RESYNC steps).
+    #[cold]
+    #[inline(never)]
+    fn resync_phases(&mut self, k: &ModelLanes<L>, s: &StateLanes<L>, which: &[bool; L]) {
+        for l in 0..L {
+            if which[l] {
+                (self.phi1.0[l], self.phi1.1[l]) =
+                    (k.omega1[l] * s.t[l] + k.phase1[l] + s.q[1][l]).sin_cos();
+                (self.phi2.0[l], self.phi2.1[l]) =
+                    (k.omega2[l] * s.t[l] + k.phase2[l] + s.q[3][l]).sin_cos();
+            }
+        }
+    }
+
     /// Advances every lane by its dt.
     #[inline(always)]
     pub fn step(&mut self, k: &ModelLanes<L>, s: &mut StateLanes<L>) -> StepReport<L> {
@@ -681,35 +712,33 @@ impl<const L: usize> NewmarkLanes<L> {
         let mut active = V::splat(1.0);
         let mut iters = V::splat(0.0);
         let mut iterations = 0u32;
-        let mut pred = (V::splat(0.0), V::splat(0.0), V::splat(0.0), V::splat(0.0));
-        let (mut th_p1, mut th_p3) = (V::splat(0.0), V::splat(0.0));
+        // Trigonometry: the full small-angle rotation at the predictor, then a first-order
+        // update for the Newton corrections (|ε| < 1e-9 rad, so the ε²/2 term is < 1e-18).
+        let th_p1 = q_base[1] + bdt2 * a[1];
+        let th_p3 = q_base[3] + bdt2 * a[3];
+        let pred = {
+            let x1 = c(&k.omega1) * dt + (th_p1 - q_old1);
+            let x2 = c(&k.omega2) * dt + (th_p3 - q_old3);
+            let (ds1, dc1) = sin_cos_lanes(&x1.0);
+            let (ds2, dc2) = sin_cos_lanes(&x2.0);
+            let (ps1, pc1, ps2, pc2) = (
+                c(&self.phi1.0),
+                c(&self.phi1.1),
+                c(&self.phi2.0),
+                c(&self.phi2.1),
+            );
+            let (ds1, dc1, ds2, dc2) = (c(&ds1), c(&dc1), c(&ds2), c(&dc2));
+            (
+                ps1 * dc1 + pc1 * ds1,
+                pc1 * dc1 - ps1 * ds1,
+                ps2 * dc2 + pc2 * ds2,
+                pc2 * dc2 - ps2 * ds2,
+            )
+        };
         loop {
             for i in 0..4 {
                 q[i] = q_base[i] + bdt2 * a[i];
                 v[i] = v_base[i] + gdt * a[i];
-            }
-            // Trigonometry: the full small-angle rotation at the predictor, then a first-order
-            // update for the Newton corrections (|ε| < 1e-9 rad, so the ε²/2 term is < 1e-18).
-            if iterations == 0 {
-                let x1 = c(&k.omega1) * dt + (q[1] - q_old1);
-                let x2 = c(&k.omega2) * dt + (q[3] - q_old3);
-                let (ds1, dc1) = sin_cos_lanes(&x1.0);
-                let (ds2, dc2) = sin_cos_lanes(&x2.0);
-                let (ps1, pc1, ps2, pc2) = (
-                    c(&self.phi1.0),
-                    c(&self.phi1.1),
-                    c(&self.phi2.0),
-                    c(&self.phi2.1),
-                );
-                let (ds1, dc1, ds2, dc2) = (c(&ds1), c(&dc1), c(&ds2), c(&dc2));
-                pred = (
-                    ps1 * dc1 + pc1 * ds1,
-                    pc1 * dc1 - ps1 * ds1,
-                    ps2 * dc2 + pc2 * ds2,
-                    pc2 * dc2 - ps2 * ds2,
-                );
-                th_p1 = q[1];
-                th_p3 = q[3];
             }
             let (s1, c1, s2, c2) = rotate_first_order(&pred, th_p1, th_p3, q[1], q[3]);
             let qa = [q[0].0, q[1].0, q[2].0, q[3].0];
@@ -752,7 +781,8 @@ impl<const L: usize> NewmarkLanes<L> {
             rep_fm = V::select(active, c(&fm), rep_fm);
             iters = iters + active;
             active = active * (V::splat(1.0) - converged);
-            if active.0.iter().all(|&x| x == 0.0) || iterations >= MAX_ITERATIONS {
+            let done = active.0.iter().fold(true, |all, &x| all & (x == 0.0));
+            if done || iterations >= MAX_ITERATIONS {
                 break;
             }
         }
@@ -769,14 +799,7 @@ impl<const L: usize> NewmarkLanes<L> {
         self.phi1 = (s1.0, c1.0);
         self.phi2 = (s2.0, c2.0);
         if any_resync {
-            for l in 0..L {
-                if resync[l] {
-                    (self.phi1.0[l], self.phi1.1[l]) =
-                        (k.omega1[l] * s.t[l] + k.phase1[l] + s.q[1][l]).sin_cos();
-                    (self.phi2.0[l], self.phi2.1[l]) =
-                        (k.omega2[l] * s.t[l] + k.phase2[l] + s.q[3][l]).sin_cos();
-                }
-            }
+            self.resync_phases(k, s, &resync);
         }
         self.accel_prev2 = self.accel_prev;
         self.accel_prev = self.accel;
