@@ -187,10 +187,11 @@ pub fn run_newmark_queue<const L: usize>(
     // lanes are visited one by one only when one of them reaches a sample or its end.
     let mut t0 = [0.0f64; L];
     let mut k_f = [0.0f64; L];
-    let mut until_sample = [u64::MAX; L];
-    let mut remaining = [u64::MAX; L];
-    let mut iterations = [0u64; L];
-    let mut unconverged = [0u64; L];
+    // Step counters as f64 (exact below 2^53) so the per-step pass is plain vector arithmetic.
+    let mut until_sample = [f64::INFINITY; L];
+    let mut remaining = [f64::INFINITY; L];
+    let mut iterations = [0.0f64; L];
+    let mut unconverged = [0.0f64; L];
 
     // Hands a lane's initial sample to its job; true if the job is already complete (0 steps).
     let start = |l: usize,
@@ -214,16 +215,16 @@ pub fn run_newmark_queue<const L: usize>(
     for l in 0..L {
         if let Some(j) = lane_job[l] {
             t0[l] = jobs[j].initial.t;
-            until_sample[l] = jobs[j].sample_every.max(1);
-            remaining[l] = jobs[j].steps;
+            until_sample[l] = jobs[j].sample_every.max(1) as f64;
+            remaining[l] = jobs[j].steps as f64;
             pending_finish[l] = start(l, &mut jobs[j], &models, &state);
         }
     }
-    let stats_of = |k: f64, it: u64, un: u64| RunStats {
+    let stats_of = |k: f64, it: f64, un: f64| RunStats {
         steps: k as u64,
-        evaluations: it,
-        newton_iterations: it,
-        newton_unconverged: un,
+        evaluations: it as u64,
+        newton_iterations: it as u64,
+        newton_unconverged: un as u64,
         ..RunStats::default()
     };
     loop {
@@ -238,7 +239,7 @@ pub fn run_newmark_queue<const L: usize>(
                         (jobs[j].on_end)();
                     }
                 }
-                (k_f[l], iterations[l], unconverged[l]) = (0.0, 0, 0);
+                (k_f[l], iterations[l], unconverged[l]) = (0.0, 0.0, 0.0);
                 if next_job < n {
                     let j = next_job;
                     next_job += 1;
@@ -251,13 +252,13 @@ pub fn run_newmark_queue<const L: usize>(
                     }
                     solver.load_lane(&models, l, dt[j], &state);
                     t0[l] = jobs[j].initial.t;
-                    until_sample[l] = jobs[j].sample_every.max(1);
-                    remaining[l] = jobs[j].steps;
+                    until_sample[l] = jobs[j].sample_every.max(1) as f64;
+                    remaining[l] = jobs[j].steps as f64;
                     pending_finish[l] = start(l, &mut jobs[j], &models, &state);
                 } else {
                     // Idle from rest: finite and cheap for the Newton iteration.
                     lane_job[l] = None;
-                    (until_sample[l], remaining[l]) = (u64::MAX, u64::MAX);
+                    (until_sample[l], remaining[l]) = (f64::INFINITY, f64::INFINITY);
                     for i in 0..4 {
                         state.q[i][l] = 0.0;
                         state.v[i][l] = 0.0;
@@ -277,25 +278,25 @@ pub fn run_newmark_queue<const L: usize>(
             k_f[l] += 1.0;
             // Exact time grid (no accumulated round-off in t).
             state.t[l] = t0[l] + k_f[l] * solver.dt[l];
-            iterations[l] += rep.iterations[l] as u64;
-            unconverged[l] += rep.unconverged[l] as u64;
-            until_sample[l] -= 1;
-            remaining[l] -= 1;
-            any_event |= (until_sample[l] == 0) | (remaining[l] == 0);
+            iterations[l] += rep.iterations[l] as f64;
+            unconverged[l] += rep.unconverged[l] as u8 as f64;
+            until_sample[l] -= 1.0;
+            remaining[l] -= 1.0;
+            any_event |= (until_sample[l] == 0.0) | (remaining[l] == 0.0);
         }
         if !any_event {
             continue;
         }
         for l in 0..L {
             let Some(j) = lane_job[l] else { continue };
-            let sampled = until_sample[l] == 0;
-            let last = remaining[l] == 0;
+            let sampled = until_sample[l] == 0.0;
+            let last = remaining[l] == 0.0;
             if !(sampled || last) {
                 continue;
             }
             let job = &mut jobs[j];
             if sampled {
-                until_sample[l] = job.sample_every.max(1);
+                until_sample[l] = job.sample_every.max(1) as f64;
             }
             // Divergence is checked where the run is observed: nothing non-finite or out of
             // bounds is ever handed on (a blown-up state stays blown up until the next sample).
