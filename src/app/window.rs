@@ -77,6 +77,8 @@ struct ViewSlot {
     texture: Option<egui::TextureId>,
     /// Size the layout asks for [px] and size of the target [px].
     want_px: [u32; 2],
+    /// Top-left corner of the view in the window [px], where its target is copied.
+    origin_px: [u32; 2],
     have_px: [u32; 2],
     /// What the texture shows: snapshot seq, generation and steadiness, and an extra key
     /// (camera, animation frame, sweep) that also forces a re-render.
@@ -96,6 +98,7 @@ impl ViewSlot {
             target: None,
             texture: None,
             want_px: [0, 0],
+            origin_px: [0, 0],
             have_px: [0, 0],
             shown_seq: 0,
             shown_generation: u64::MAX,
@@ -153,6 +156,9 @@ struct Core {
     snapshot: Option<Arc<Snapshot>>,
     paused: bool,
     views: Vec<ViewSlot>,
+    /// Views are copied straight into the swapchain (no textured egui quads to rasterise);
+    /// false where the surface cannot be a copy destination of the views' format.
+    direct_views: bool,
     camera: OrbitCamera,
     camera_key: u64,
     anim_start: Instant,
@@ -300,6 +306,8 @@ struct Gfx {
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
     can_read_back: bool,
+    /// The swapchain accepts copies of view targets (see `Core::direct_views`).
+    direct_views: bool,
     egui_ctx: egui::Context,
     egui_state: egui_winit::State,
     egui_renderer: egui_wgpu::Renderer,
@@ -332,6 +340,7 @@ impl App {
             snapshot: None,
             paused: false,
             views: ViewKind::ALL.into_iter().map(ViewSlot::new).collect(),
+            direct_views: false,
             camera: scenes::default_waterfall_camera(),
             camera_key: 0,
             anim_start: Instant::now(),
@@ -398,11 +407,24 @@ impl App {
                 format,
                 wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Rgba8Unorm
             );
+        // Views rendered in the swapchain's own format are copied into it: on a software
+        // rasteriser a copy costs a fraction of drawing the same pixels as textured quads.
+        let direct_views = std::env::var_os("GEARSCOPE_EGUI_VIEWS").is_none()
+            && caps.usages.contains(wgpu::TextureUsages::COPY_DST)
+            && matches!(
+                format,
+                wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Rgba8Unorm
+            );
         let size = window.inner_size();
         let config = wgpu::SurfaceConfiguration {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                 | if can_read_back {
                     wgpu::TextureUsages::COPY_SRC
+                } else {
+                    wgpu::TextureUsages::empty()
+                }
+                | if direct_views {
+                    wgpu::TextureUsages::COPY_DST
                 } else {
                     wgpu::TextureUsages::empty()
                 },
@@ -454,6 +476,7 @@ impl App {
             surface,
             config,
             can_read_back,
+            direct_views,
             egui_ctx,
             egui_state,
             egui_renderer,
@@ -556,6 +579,17 @@ impl App {
         let view = surface_texture
             .texture
             .create_view(&wgpu::TextureViewDescriptor::default());
+        let egui_load = if gfx.direct_views {
+            clear_and_copy_views(
+                &mut encoder,
+                &view,
+                &surface_texture.texture,
+                &self.core.views,
+            );
+            wgpu::LoadOp::Load
+        } else {
+            wgpu::LoadOp::Clear(wgpu::Color::WHITE)
+        };
         {
             let mut pass = encoder
                 .begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -565,7 +599,7 @@ impl App {
                         depth_slice: None,
                         resolve_target: None,
                         ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                            load: egui_load,
                             store: wgpu::StoreOp::Store,
                         },
                     })],
@@ -652,6 +686,7 @@ impl ApplicationHandler for App {
         match self.init_gfx(event_loop) {
             Ok(g) => {
                 g.window.request_redraw();
+                self.core.direct_views = g.direct_views;
                 self.gfx = Some(g);
             }
             Err(e) => {
@@ -932,7 +967,10 @@ fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         let t0 = Instant::now();
         let slot = &mut core.views[i];
         if slot.renderer.is_none() {
-            let format = PassFormat::figure(gfx.gpu.recommended_sample_count());
+            let mut format = PassFormat::figure(gfx.gpu.recommended_sample_count());
+            if gfx.direct_views {
+                format = format.with_color(gfx.config.format);
+            }
             slot.renderer = Some(SceneRenderer::new(&gfx.gpu, format, 2)?);
         }
         let Some(renderer) = slot.renderer.as_mut() else {
@@ -941,6 +979,7 @@ fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         if slot.want_px != slot.have_px || slot.target.is_none() {
             let target = OffscreenTarget::with_format(&gfx.gpu, slot.want_px, renderer.format())?;
             match slot.texture {
+                _ if gfx.direct_views => {}
                 Some(id) => gfx.egui_renderer.update_egui_texture_from_wgpu_texture(
                     &gfx.gpu.device,
                     target.view(),
@@ -975,6 +1014,60 @@ fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         slot.last_render_ms = t0.elapsed().as_secs_f64() * 1e3;
     }
     Ok(())
+}
+
+/// Clears the swapchain image and copies every rendered view into its place (clipped to the
+/// window): the egui pass then draws only the controls and overlays on top.
+fn clear_and_copy_views(
+    encoder: &mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    surface: &wgpu::Texture,
+    slots: &[ViewSlot],
+) {
+    drop(encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("window clear"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    }));
+    let (sw, sh) = (surface.width(), surface.height());
+    for slot in slots {
+        let Some(target) = slot.target.as_ref() else {
+            continue;
+        };
+        let [x, y] = slot.origin_px;
+        let [tw, th] = target.size_px();
+        // A view that was resized since its last render is copied at its old size.
+        let w = tw.min(slot.want_px[0]).min(sw.saturating_sub(x));
+        let h = th.min(slot.want_px[1]).min(sh.saturating_sub(y));
+        if w == 0 || h == 0 {
+            continue;
+        }
+        encoder.copy_texture_to_texture(
+            target.texture().as_image_copy(),
+            wgpu::TexelCopyTextureInfo {
+                texture: surface,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x, y, z: 0 },
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+    }
 }
 
 // --- exports ----------------------------------------------------------------------------------
@@ -1904,13 +1997,23 @@ fn view_widget(core: &mut Core, ui: &mut egui::Ui, kind: ViewKind, rect: egui::R
         (rect.width() * ppp).round().max(1.0) as u32,
         (rect.height() * ppp).round().max(1.0) as u32,
     ];
+    slot.origin_px = [
+        (rect.left() * ppp).round().max(0.0) as u32,
+        (rect.top() * ppp).round().max(0.0) as u32,
+    ];
     let resp = match slot.texture {
-        Some(id) => {
+        // The view's pixels are copied into the swapchain under the egui pass.
+        _ if core.direct_views && slot.target.is_some() => ui.interact(
+            rect,
+            ui.scope_id().with(("view", kind.index())),
+            egui::Sense::click_and_drag(),
+        ),
+        Some(id) if !core.direct_views => {
             let img = egui::Image::new(egui::load::SizedTexture::new(id, rect.size()))
                 .sense(egui::Sense::click_and_drag());
             ui.put(rect, img)
         }
-        None => {
+        _ => {
             ui.painter()
                 .rect_filled(rect, 0.0, egui::Color32::from_gray(245));
             ui.interact(

@@ -26,6 +26,12 @@ impl PassFormat {
         }
     }
 
+    /// The same pass in another 8-bit unorm colour format (e.g. a window's `Bgra8Unorm`
+    /// swapchain, so views can be copied into it).
+    pub fn with_color(self, color: wgpu::TextureFormat) -> Self {
+        Self { color, ..self }
+    }
+
     pub(crate) fn multisample(&self) -> wgpu::MultisampleState {
         wgpu::MultisampleState {
             count: self.sample_count,
@@ -202,9 +208,12 @@ impl OffscreenTarget {
                 "target size {w}×{h} px outside 1..={max_side}"
             )));
         }
-        if format.color != wgpu::TextureFormat::Rgba8Unorm {
+        if !matches!(
+            format.color,
+            wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Bgra8Unorm
+        ) {
             return Err(RenderError::InvalidInput(format!(
-                "offscreen targets are Rgba8Unorm (PNG readback), not {:?}",
+                "offscreen targets are Rgba8Unorm or Bgra8Unorm (PNG readback), not {:?}",
                 format.color
             )));
         }
@@ -326,6 +335,11 @@ impl OffscreenTarget {
             }
         }
         self.readback.unmap();
+        if self.format().color == wgpu::TextureFormat::Bgra8Unorm {
+            for px in pixels.chunks_exact_mut(4) {
+                px.swap(0, 2);
+            }
+        }
         image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| {
             RenderError::InvalidInput(format!("readback of {w}×{h} px has the wrong length"))
         })
