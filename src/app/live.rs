@@ -154,6 +154,7 @@ impl LiveSim {
         let handle = std::thread::Builder::new()
             .name("gearscope-sim".into())
             .spawn(move || {
+                super::priority::lower_current_thread();
                 let mut sim = LiveRun::new(params, omega, dt_s, 0);
                 sim.run(&rx, &thread_slot);
             })?;

@@ -55,11 +55,13 @@ impl SweepJob {
         let handle = std::thread::Builder::new()
             .name("gearscope-sweep".into())
             .spawn(move || {
+                super::priority::lower_current_thread();
                 let t0 = Instant::now();
                 let run = || run_in_chunks(&params, &spec, threads, &c2, &p2);
                 let out = match rayon::ThreadPoolBuilder::new()
                     .num_threads(threads.max(1))
                     .thread_name(|i| format!("gearscope-sweep-{i}"))
+                    .start_handler(|_| super::priority::lower_current_thread())
                     .build()
                 {
                     Ok(pool) => pool.install(run),

@@ -564,7 +564,25 @@ impl App {
                     _ => 0,
                 })
                 .sum();
-            eprintln!("egui: {} primitives, {verts} vertices", primitives.len());
+            let area: f32 = primitives
+                .iter()
+                .map(|p| match &p.primitive {
+                    egui::epaint::Primitive::Mesh(m) => m
+                        .indices
+                        .chunks_exact(3)
+                        .map(|t| {
+                            let [a, b, c] = [0, 1, 2].map(|k| m.vertices[t[k] as usize].pos);
+                            ((b - a).x * (c - a).y - (b - a).y * (c - a).x).abs() * 0.5
+                        })
+                        .sum::<f32>(),
+                    _ => 0.0,
+                })
+                .sum();
+            eprintln!(
+                "egui: {} primitives, {verts} vertices, triangle area {:.0} pt²",
+                primitives.len(),
+                area
+            );
         }
         let screen = egui_wgpu::ScreenDescriptor {
             size_in_pixels: [gfx.config.width, gfx.config.height],
@@ -609,7 +627,9 @@ impl App {
                     multiview_mask: None,
                 })
                 .forget_lifetime();
-            gfx.egui_renderer.render(&mut pass, &primitives, &screen);
+            if std::env::var_os("GS_EXP_CLEAR").is_none() {
+                gfx.egui_renderer.render(&mut pass, &primitives, &screen);
+            }
         }
         let last_frame = self.opts.frames.is_some_and(|n| frame_no + 1 >= n);
         let readback = if last_frame && self.opts.screenshot.is_some() {
