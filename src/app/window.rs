@@ -134,6 +134,8 @@ struct Bench {
     sweep_frames_ms: Vec<f64>,
     sweep_started: Option<Instant>,
     sweep_s: Option<f64>,
+    /// Points done of all when the sweep phase ended (to tell a slow sweep from a stuck one).
+    sweep_done: Option<(usize, usize)>,
     report: Option<String>,
 }
 
@@ -603,6 +605,7 @@ impl App {
                 &view,
                 &surface_texture.texture,
                 &self.core.views,
+                ctx.global_style().visuals.panel_fill,
             );
             wgpu::LoadOp::Load
         } else {
@@ -627,9 +630,7 @@ impl App {
                     multiview_mask: None,
                 })
                 .forget_lifetime();
-            if std::env::var_os("GS_EXP_CLEAR").is_none() {
-                gfx.egui_renderer.render(&mut pass, &primitives, &screen);
-            }
+            gfx.egui_renderer.render(&mut pass, &primitives, &screen);
         }
         let last_frame = self.opts.frames.is_some_and(|n| frame_no + 1 >= n);
         let readback = if last_frame && self.opts.screenshot.is_some() {
@@ -1043,7 +1044,10 @@ fn clear_and_copy_views(
     view: &wgpu::TextureView,
     surface: &wgpu::Texture,
     slots: &[ViewSlot],
+    clear: egui::Color32,
 ) {
+    // The swapchain is a non-sRGB format holding gamma-encoded values, as egui writes them.
+    let [r, g, b, a] = clear.to_array().map(|c| f64::from(c) / 255.0);
     drop(encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("window clear"),
         color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -1051,7 +1055,7 @@ fn clear_and_copy_views(
             depth_slice: None,
             resolve_target: None,
             ops: wgpu::Operations {
-                load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
                 store: wgpu::StoreOp::Store,
             },
         })],
@@ -1266,6 +1270,10 @@ fn bench_before_frame(core: &mut Core) {
                 .is_some_and(|t| t.elapsed() > BENCH_SWEEP_TIMEOUT);
             if core.sweep_job.is_none() || timed_out {
                 b.sweep_s = b.sweep_started.map(|t| t.elapsed().as_secs_f64());
+                b.sweep_done = match core.sweep_job.as_ref().map(|j| j.status()) {
+                    Some(SweepStatus::Running { done, total }) => Some((done, total)),
+                    _ => None,
+                };
                 b.phase = BenchPhase::Done;
                 let report = bench_report(core);
                 core.bench.report = Some(report);
@@ -1368,6 +1376,11 @@ fn bench_report(core: &Core) -> String {
         "sweep wall time: {}\n",
         b.sweep_s.map_or("—".into(), |s| format!("{s:.1} s"))
     ));
+    if let Some((done, total)) = b.sweep_done {
+        out.push_str(&format!(
+            "sweep timed out with {done} of {total} points done\n"
+        ));
+    }
     out
 }
 
@@ -1376,7 +1389,14 @@ fn bench_report(core: &Core) -> String {
 fn ui_root(core: &mut Core, ui: &mut egui::Ui) {
     shortcuts(core, ui);
     let width = core.state.layout.side_panel_width;
+    let mut side_frame = egui::Frame::side_top_panel(&ui.ctx().global_style());
+    if core.direct_views {
+        // The swapchain is cleared to the panel colour: the panel itself needs no fill
+        // (a third of a megapixel less to blend on a software rasteriser).
+        side_frame = side_frame.fill(egui::Color32::TRANSPARENT);
+    }
     let side = egui::Panel::left("controls")
+        .frame(side_frame)
         .resizable(true)
         .default_size(width)
         .min_size(220.0)
