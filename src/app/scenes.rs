@@ -89,9 +89,16 @@ pub fn short_status(s: &Snapshot) -> String {
         Some(crate::analysis::Motion::Aperiodic) => "aperiodic".into(),
         _ => String::new(),
     };
-    match s.impact {
-        Some(i) => format!("{} impact {motion}", i.as_str()),
-        None => "settling".into(),
+    let impact = match s.impact {
+        None => return "settling".into(),
+        Some(crate::analysis::Impact::None) => "no impact",
+        Some(crate::analysis::Impact::Single) => "single-sided",
+        Some(crate::analysis::Impact::Double) => "double-sided",
+    };
+    if motion.is_empty() {
+        impact.into()
+    } else {
+        format!("{impact} · {motion}")
     }
 }
 

@@ -393,6 +393,7 @@ fn layout_axes(view: &PlotView, spec: &AxesSpec<'_>, ppp: f32) -> AxesLayout {
         .map(|(v, label)| (px_to_pt(ppp, view.data_to_px(v, view.y_range[0])).x, label))
         .filter(|(x, _)| *x >= rect.left() - 0.5 && *x <= rect.right() + 0.5)
         .collect();
+    let x_ticks = thin_x_ticks(x_ticks, spec.style.font_size_pt);
     let y_ticks = axis_ticks(view.y_range, spec.y_scale, y_target)
         .into_iter()
         .map(|(v, label)| (px_to_pt(ppp, view.data_to_px(view.x_range[0], v)).y, label))
@@ -403,6 +404,43 @@ fn layout_axes(view: &PlotView, spec: &AxesSpec<'_>, ppp: f32) -> AxesLayout {
         x_ticks,
         y_ticks,
     }
+}
+
+/// Keeps every k-th x tick (counted from the one nearest zero) so that no two labels overlap
+/// in a narrow plot: label widths are estimated from their length at `font_size_pt`.
+fn thin_x_ticks(ticks: Vec<(f32, String)>, font_size_pt: f32) -> Vec<(f32, String)> {
+    if ticks.len() < 2 {
+        return ticks;
+    }
+    let widest = ticks
+        .iter()
+        .map(|(_, l)| l.chars().count() as f32 * 0.58 * font_size_pt)
+        .fold(0.0f32, f32::max);
+    let spacing = ticks
+        .windows(2)
+        .map(|w| (w[1].0 - w[0].0).abs())
+        .fold(f32::INFINITY, f32::min);
+    let every = ((widest + 0.6 * font_size_pt) / spacing.max(1e-3))
+        .ceil()
+        .max(1.0) as usize;
+    if every <= 1 {
+        return ticks;
+    }
+    let anchor = ticks
+        .iter()
+        .enumerate()
+        .min_by(|a, b| {
+            let za = a.1 .1.trim_start_matches('-') == "0";
+            let zb = b.1 .1.trim_start_matches('-') == "0";
+            zb.cmp(&za).then(a.0.cmp(&b.0))
+        })
+        .map_or(0, |(i, _)| i);
+    ticks
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| i.abs_diff(anchor) % every == 0)
+        .map(|(_, t)| t)
+        .collect()
 }
 
 /// Draws the frame, grid, ticks, tick labels, axis labels and title of a 2-D plot whose
@@ -689,13 +727,14 @@ pub fn draw_axes_3d(
             painter.text(p + out * 8.0, anchor, text, font.clone(), st.text);
         }
         if !label.is_empty() {
-            painter.text(
-                mid + out * (22.0 + st.font_size_pt),
-                anchor_for(out),
-                label,
-                label_font.clone(),
-                st.text,
-            );
+            // The vertical axis is named above its top end (beside it, the name would run
+            // into the tick labels or off the view); the others beside their middle.
+            let (pos, anchor) = if dir == Vec3::Y {
+                (b - Vec2::new(0.0, 8.0), Align2::CENTER_BOTTOM)
+            } else {
+                (mid + out * (22.0 + st.font_size_pt), anchor_for(out))
+            };
+            text_inside(painter, pos, anchor, label, label_font.clone(), st.text);
         }
     }
     if !spec.title.is_empty() {
@@ -717,6 +756,24 @@ pub fn draw_axes_3d(
     }
 }
 
+/// Like `painter.text`, but shifted as little as needed to stay inside the painter's clip
+/// rectangle (axis names of a rotated 3-D box would otherwise run off the view).
+fn text_inside(
+    painter: &egui::Painter,
+    pos: Pos2,
+    anchor: Align2,
+    text: &str,
+    font: FontId,
+    color: egui::Color32,
+) {
+    let galley = painter.layout_no_wrap(text.to_owned(), font, color);
+    let rect = anchor.anchor_size(pos, galley.size());
+    let clip = painter.clip_rect().shrink(2.0);
+    let dx = (clip.left() - rect.left()).max(0.0) + (clip.right() - rect.right()).min(0.0);
+    let dy = (clip.top() - rect.top()).max(0.0) + (clip.bottom() - rect.bottom()).min(0.0);
+    painter.galley(rect.min + Vec2::new(dx, dy), galley, color);
+}
+
 /// Text anchor so that text placed at `p + out·d` extends away from the axis.
 fn anchor_for(out: Vec2) -> Align2 {
     let h = if out.x > 0.5 {
@@ -734,4 +791,22 @@ fn anchor_for(out: Vec2) -> Align2 {
         egui::Align::Center
     };
     Align2([h, v])
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn narrow_axes_thin_their_labels() {
+        let ticks: Vec<(f32, String)> = [-0.001, 0.0, 0.001]
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (i as f32 * 25.0, super::format_tick(*v, 0.001)))
+            .collect();
+        // 25 pt apart, labels of up to 6 characters at 12 pt (~42 pt): only zero stays.
+        let kept = super::thin_x_ticks(ticks.clone(), 12.0);
+        assert_eq!(kept.iter().map(|t| t.1.as_str()).collect::<Vec<_>>(), ["0"]);
+        // 100 pt apart: all stay.
+        let wide: Vec<(f32, String)> = ticks.into_iter().map(|(x, l)| (x * 4.0, l)).collect();
+        assert_eq!(super::thin_x_ticks(wide, 12.0).len(), 3);
+    }
 }
