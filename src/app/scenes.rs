@@ -264,7 +264,7 @@ pub fn delta_scene(s: &Snapshot) -> Scene {
 }
 
 pub fn phase_scene(s: &Snapshot) -> Scene {
-    let title = format!("phase portraits · {}", short_status(s));
+    let title = format!("phase · {}", short_status(s));
     let mut panels = Vec::new();
     let specs: [(&str, &str, fn(&Sample) -> (f64, f64)); 2] = [
         ("mesh deflection δ [m]", "dδ/dt [m/s]", |x| {
@@ -553,11 +553,12 @@ pub fn bifurcation_scene(sweep: Option<&SweepOutcome>, progress: Option<(usize, 
         );
     };
     let key = o.spec.param.as_str();
-    let x_label = match key {
-        "omega" => "rotational speed ω [rad/s]",
-        "mesh.b" => "half backlash b [m]",
-        "mesh.er" => "error amplitude e_r [m]",
-        _ => key,
+    // Short names: the view holds two panels side by side.
+    let (x_label, symbol) = match key {
+        "omega" => ("ω [rad/s]", "ω"),
+        "mesh.b" => ("b [m]", "b"),
+        "mesh.er" => ("e_r [m]", "e_r"),
+        _ => (key, key),
     };
     let ok: Vec<_> = o.points.iter().filter(|p| p.diverged.is_none()).collect();
     let v0 = o.spec.from.min(o.spec.to);
@@ -598,15 +599,17 @@ pub fn bifurcation_scene(sweep: Option<&SweepOutcome>, progress: Option<(usize, 
         });
     }
     Scene {
-        title: format!(
-            "bifurcation: {} points of {key}, {:.1} s, {} diverged",
-            o.points.len(),
-            o.elapsed_s,
-            o.points.len() - ok.len()
+        title: match o.points.len() - ok.len() {
+            0 => format!("bifurcation · {} points of {symbol}", o.points.len()),
+            d => format!(
+                "bifurcation · {} points of {symbol}, {d} diverged",
+                o.points.len()
+            ),
+        },
+        note: format!(
+            "Poincaré points once per revolution · colour = impact class · {:.1} s",
+            o.elapsed_s
         ),
-        note:
-            "Poincaré points once per driving-gear revolution; colour = impact class (conventional)"
-                .into(),
         panels,
     }
 }
