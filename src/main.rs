@@ -97,7 +97,7 @@ struct FigureArgs {
     name: String,
     #[command(flatten)]
     params: ParamArgs,
-    /// Output PNG (one figure) or directory (`all`).
+    /// Output PNG (one figure; an existing directory takes NAME.png) or directory (`all`).
     #[arg(long)]
     out: PathBuf,
     #[arg(long, default_value_t = 1280)]
@@ -616,6 +616,9 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
             .iter()
             .map(|k| a.out.join(format!("{}.png", k.name())))
             .collect()
+    } else if a.out.is_dir() {
+        // An existing directory: the figure goes in as NAME.png, as with `all`.
+        vec![a.out.join(format!("{}.png", a.name))]
     } else {
         if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;

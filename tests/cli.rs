@@ -194,3 +194,28 @@ fn modes_reports_the_linear_modes() {
     assert!((hz[3] - 31535.0).abs() < 1.0, "{hz:?}");
     assert!((j["static"]["mesh_force"].as_f64().unwrap_or(0.0) - 1500.0).abs() < 1e-6);
 }
+
+/// `figure NAME --out DIR` with an existing directory writes DIR/NAME.png (it used to fail
+/// trying to rename the temporary PNG over the directory).
+#[test]
+fn figure_into_an_existing_directory() {
+    let d = tmpdir("figdir");
+    let (code, _, err) = gearscope(&[
+        "figure",
+        "gears",
+        "--quality",
+        "draft",
+        "--width",
+        "320",
+        "--height",
+        "200",
+        "--out",
+        d.to_str().expect("utf-8 path"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        d.join("gears.png").is_file(),
+        "no gears.png in {}",
+        d.display()
+    );
+}
