@@ -94,9 +94,10 @@ pub struct StepReport<const L: usize> {
     pub unconverged: [bool; L],
 }
 
-/// sin/cos of L angles: Taylor polynomials for |x| ≤ 0.01 (the per-step rotation ω dt + Δθ is
-/// below 2e-3 at 6000 rad/s and dt = 2.5e-7 s; truncation below 3e-21), the library for larger
-/// (or non-finite) ones, decided lane by lane so a lane's result never depends on its neighbours.
+/// sin/cos of L angles: Taylor polynomials for |x| ≤ 0.03 (the per-step rotation ω dt + Δθ is
+/// below 2e-3 at 6000 rad/s and dt = 2.5e-7 s, 0.012 at dt = 2e-6 s; truncation below 0.15 ulp),
+/// the library for larger (or non-finite) ones, decided lane by lane so a lane's result never
+/// depends on its neighbours.
 #[inline(always)]
 fn sin_cos_lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
     const S3: f64 = -1.0 / 6.0;
@@ -112,7 +113,7 @@ fn sin_cos_lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
     let cv = sp(1.0) + x2 * (sp(C2) + x2 * (sp(C4) + x2 * sp(C6)));
     let (mut s, mut c) = (sv.0, cv.0);
     // One vector compare and a non-short-circuit reduction (NaN counts as out of range).
-    let inside: [bool; L] = std::array::from_fn(|l| x[l].abs() <= 0.01);
+    let inside: [bool; L] = std::array::from_fn(|l| x[l].abs() <= 0.03);
     if !inside.iter().fold(true, |all, &i| all & i) {
         sin_cos_fallback(x, &mut s, &mut c);
     }
@@ -125,7 +126,7 @@ fn sin_cos_lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
 #[inline(never)]
 fn sin_cos_fallback<const L: usize>(x: &[f64; L], s: &mut [f64; L], c: &mut [f64; L]) {
     for l in 0..L {
-        if !(x[l].abs() <= 0.01) {
+        if !(x[l].abs() <= 0.03) {
             (s[l], c[l]) = x[l].sin_cos();
         }
     }
@@ -378,6 +379,14 @@ impl<const L: usize> V<L> {
     fn min0(self) -> V<L> {
         V(std::array::from_fn(|l| self.0[l].min(0.0)))
     }
+}
+
+/// The largest correction each lane may accept (in units of TOL): `accept_far` (1 / contraction
+/// bound) where δ is farther than `margin` from ±b, else 1, the textbook rule (and 1 for NaN).
+#[inline(always)]
+fn acceptance<const L: usize>(delta: V<L>, b: V<L>, margin: V<L>, accept_far: V<L>) -> V<L> {
+    let far = (delta.abs() - b).abs().gt(margin);
+    V::select(far, accept_far, V::splat(1.0))
 }
 
 /// Accelerations, δ, δ' and F_m of L cases (the equations of `docs/MODEL.md` §2, with the
@@ -696,7 +705,7 @@ impl<const L: usize> NewmarkLanes<L> {
             let acc = c(&self.accel[i]);
             q_base[i] = c(&s.q[i]) + dt * c(&s.v[i]) + dt2_half * acc;
             v_base[i] = c(&s.v[i]) + dt_1g * acc;
-            // Predictor: linear extrapolation of the acceleration (error O(dt²·ä)).
+            // Predictor: quadratic extrapolation of the acceleration from the last three steps.
             a[i] = V::splat(3.0) * (acc - c(&self.accel_prev[i])) + c(&self.accel_prev2[i]);
         }
         let q_old1 = c(&s.q[1]);
@@ -764,8 +773,12 @@ impl<const L: usize> NewmarkLanes<L> {
             // The error left after this correction is at most the contraction bound times it,
             // unless the correction can cross a contact boundary: there only a correction below
             // TOL ends the iteration.
-            let far = (c(&d).abs() - c(&k.b)).abs().gt(c(&self.boundary_margin));
-            let accept = V::select(far, c(&self.accept_far), V::splat(1.0));
+            let accept = acceptance(
+                c(&d),
+                c(&k.b),
+                c(&self.boundary_margin),
+                c(&self.accept_far),
+            );
             let mut converged = V::splat(1.0);
             let mut da = [V::splat(0.0); 4];
             for i in 0..4 {
@@ -786,8 +799,10 @@ impl<const L: usize> NewmarkLanes<L> {
                 break;
             }
         }
-        // Final positions from the corrected acceleration; the last evaluation (q off by at
-        // most the tolerance) stands for δ and F_m.
+        // Final positions from the corrected acceleration. δ, δ' and F_m are those of the last
+        // evaluation: within (4 + Σρ/rb)·TOL/bound (≈ 4e-9 m) of the new state's far from ±b,
+        // within ~4·TOL near ±b, where only the textbook rule applies. (Re-evaluating them at the
+        // new state is exact but costs the AVX-512 step 40–70 % with LLVM's vectoriser.)
         for i in 0..4 {
             q[i] = q_base[i] + bdt2 * a[i];
             v[i] = v_base[i] + gdt * a[i];
@@ -842,6 +857,25 @@ mod tests {
             x[i] = (r[i] - tail) / s[i][i];
         }
         x
+    }
+
+    /// Near a contact boundary only the textbook rule (1) applies; NaN never gets the bound.
+    #[test]
+    fn acceptance_falls_back_near_the_boundary() {
+        let b = 5e-5;
+        let margin = 4e-9;
+        let deltas = [
+            b + 1e-9,
+            -b - 3e-9,
+            b - 2e-9,
+            b + 1e-8,
+            0.0,
+            -2.0 * b,
+            f64::NAN,
+            b,
+        ];
+        let got = acceptance(V(deltas), V::splat(b), V::splat(margin), V::splat(94.0));
+        assert_eq!(got.0, [1.0, 1.0, 1.0, 94.0, 94.0, 94.0, 1.0, 1.0]);
     }
 
     /// The factored Newton solve equals a dense solve of the full matrix, in both contact states,

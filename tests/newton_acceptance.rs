@@ -6,7 +6,7 @@
 //! while the bound saves iterations. (Whole trajectories are not compared: these responses are
 //! chaotic, and any two valid step rules part exponentially.)
 use gearscope::model::{GearDynamics, LateralTorsionalModel, TorsionalModel};
-use gearscope::newmark::{NewmarkLanes, StateLanes, TOL};
+use gearscope::newmark::{evaluate_exact, NewmarkLanes, StateLanes, TOL};
 use gearscope::params::Params;
 
 fn compare(name: &str, model: &dyn GearDynamics, rb: [f64; 2]) {
@@ -21,6 +21,8 @@ fn compare(name: &str, model: &dyn GearDynamics, rb: [f64; 2]) {
     strict.set_contraction_bound(&k, 1.0);
     let (mut it_strict, mut it_loose) = (0u64, 0u64);
     let mut worst = 0.0f64;
+    // The reported δ against δ evaluated at the accepted state.
+    let mut worst_report = 0.0f64;
     let scale = [1.0, rb[0], 1.0, rb[1]];
     for _ in 0..steps {
         let mut loose = strict.clone();
@@ -37,10 +39,19 @@ fn compare(name: &str, model: &dyn GearDynamics, rb: [f64; 2]) {
         for i in 0..4 {
             worst = worst.max((s.q[i][0] - s_loose.q[i][0]).abs() * scale[i]);
         }
+        let at_state = evaluate_exact(&k, &s_loose);
+        worst_report = worst_report.max((at_state.delta[0] - rl.delta[0]).abs());
     }
     println!(
         "{name}: largest one-step difference {worst:.3e} m (TOL {TOL:e} m); \
+         reported δ vs δ of the state {worst_report:.3e} m; \
          Newton iterations {it_strict} → {it_loose}"
+    );
+    // The reported δ is that of the last evaluation: within the largest accepted correction,
+    // (4 + Σρ/rb)·TOL/bound ≈ 4e-9 m, of the state's (see newmark.rs).
+    assert!(
+        worst_report <= 400.0 * TOL,
+        "{name}: reported δ is {worst_report:e} m off the state's"
     );
     assert!(
         worst <= 0.1 * TOL,

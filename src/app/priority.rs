@@ -16,16 +16,3 @@ pub fn lower_current_thread() {
         let _ = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, BACKGROUND_NICE) };
     }
 }
-
-/// The calling thread's nice value, where the platform tells it.
-pub fn current_thread_nice() -> Option<i32> {
-    #[cfg(target_os = "linux")]
-    {
-        // SAFETY: as above; errno distinguishes -1 as a value from failure, but nice values in
-        // use here are never -1.
-        let v = unsafe { libc::getpriority(libc::PRIO_PROCESS, 0) };
-        return Some(v);
-    }
-    #[allow(unreachable_code)]
-    None
-}

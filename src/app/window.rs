@@ -79,6 +79,8 @@ struct ViewSlot {
     want_px: [u32; 2],
     /// Top-left corner of the view in the window [px], where its target is copied.
     origin_px: [u32; 2],
+    /// Laid out in this frame's UI pass (hidden or squeezed-out views are not copied).
+    laid_out: bool,
     have_px: [u32; 2],
     /// What the texture shows: snapshot seq, generation and steadiness, and an extra key
     /// (camera, animation frame, sweep) that also forces a re-render.
@@ -99,6 +101,7 @@ impl ViewSlot {
             texture: None,
             want_px: [0, 0],
             origin_px: [0, 0],
+            laid_out: false,
             have_px: [0, 0],
             shown_seq: 0,
             shown_generation: u64::MAX,
@@ -1037,6 +1040,27 @@ fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
     Ok(())
 }
 
+/// Where a view's target goes in the swapchain: (origin, extent) [px], or None when the view
+/// was not laid out this frame (hidden, or squeezed out) or nothing of it is inside the window.
+/// A view resized since its last render is copied at the smaller of its old and new size.
+fn copy_region(
+    laid_out: bool,
+    origin_px: [u32; 2],
+    want_px: [u32; 2],
+    target_px: [u32; 2],
+    surface_px: [u32; 2],
+) -> Option<([u32; 2], [u32; 2])> {
+    if !laid_out {
+        return None;
+    }
+    let extent: [u32; 2] = std::array::from_fn(|i| {
+        target_px[i]
+            .min(want_px[i])
+            .min(surface_px[i].saturating_sub(origin_px[i]))
+    });
+    (extent[0] > 0 && extent[1] > 0).then_some((origin_px, extent))
+}
+
 /// Clears the swapchain image and copies every rendered view into its place (clipped to the
 /// window): the egui pass then draws only the controls and overlays on top.
 fn clear_and_copy_views(
@@ -1064,19 +1088,20 @@ fn clear_and_copy_views(
         occlusion_query_set: None,
         multiview_mask: None,
     }));
-    let (sw, sh) = (surface.width(), surface.height());
+    let surface_px = [surface.width(), surface.height()];
     for slot in slots {
         let Some(target) = slot.target.as_ref() else {
             continue;
         };
-        let [x, y] = slot.origin_px;
-        let [tw, th] = target.size_px();
-        // A view that was resized since its last render is copied at its old size.
-        let w = tw.min(slot.want_px[0]).min(sw.saturating_sub(x));
-        let h = th.min(slot.want_px[1]).min(sh.saturating_sub(y));
-        if w == 0 || h == 0 {
+        let Some(([x, y], [w, h])) = copy_region(
+            slot.laid_out,
+            slot.origin_px,
+            slot.want_px,
+            target.size_px(),
+            surface_px,
+        ) else {
             continue;
-        }
+        };
         encoder.copy_texture_to_texture(
             target.texture().as_image_copy(),
             wgpu::TexelCopyTextureInfo {
@@ -1387,6 +1412,9 @@ fn bench_report(core: &Core) -> String {
 // --- the UI -----------------------------------------------------------------------------------
 
 fn ui_root(core: &mut Core, ui: &mut egui::Ui) {
+    for slot in &mut core.views {
+        slot.laid_out = false;
+    }
     shortcuts(core, ui);
     let width = core.state.layout.side_panel_width;
     let mut side_frame = egui::Frame::side_top_panel(&ui.ctx().global_style());
@@ -2041,6 +2069,7 @@ fn view_widget(core: &mut Core, ui: &mut egui::Ui, kind: ViewKind, rect: egui::R
         (rect.left() * ppp).round().max(0.0) as u32,
         (rect.top() * ppp).round().max(0.0) as u32,
     ];
+    slot.laid_out = true;
     let resp = match slot.texture {
         // The view's pixels are copied into the swapchain under the egui pass.
         _ if core.direct_views && slot.target.is_some() => ui.interact(
@@ -2096,5 +2125,44 @@ fn view_widget(core: &mut Core, ui: &mut egui::Ui, kind: ViewKind, rect: egui::R
         .clicked()
     {
         core.exports.push(ExportRequest::View(kind));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::copy_region;
+
+    /// A view that is no longer laid out (hidden, or its row squeezed out) must not be copied:
+    /// its last image would cover whatever now occupies its old place.
+    #[test]
+    fn views_not_laid_out_are_not_copied() {
+        assert_eq!(
+            copy_region(false, [300, 0], [400, 300], [400, 300], [1280, 800]),
+            None
+        );
+        assert_eq!(
+            copy_region(true, [300, 0], [400, 300], [400, 300], [1280, 800]),
+            Some(([300, 0], [400, 300]))
+        );
+    }
+
+    /// Copies stay inside the window and within both the old and the new size of a view.
+    #[test]
+    fn copies_are_clipped() {
+        // Window shrank under the view.
+        assert_eq!(
+            copy_region(true, [1000, 600], [400, 300], [400, 300], [1280, 800]),
+            Some(([1000, 600], [280, 200]))
+        );
+        // Resized since its last render: the smaller of the two.
+        assert_eq!(
+            copy_region(true, [0, 0], [200, 500], [400, 300], [1280, 800]),
+            Some(([0, 0], [200, 300]))
+        );
+        // Entirely outside.
+        assert_eq!(
+            copy_region(true, [1280, 0], [400, 300], [400, 300], [1280, 800]),
+            None
+        );
     }
 }

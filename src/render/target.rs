@@ -195,7 +195,8 @@ impl OffscreenTarget {
 
     /// A target with an explicit pass format, e.g. without depth for 2-D-only figures (with
     /// MSAA on a software adapter, clearing and storing the depth samples is a large part
-    /// of a frame). The colour format must be `Rgba8Unorm` for [`Self::read_rgba`].
+    /// of a frame). The colour format is `Rgba8Unorm` or `Bgra8Unorm` (a window's swapchain
+    /// format, so the target can be copied into it); [`Self::read_rgba`] returns RGBA either way.
     pub fn with_format(
         gpu: &GpuContext,
         size_px: [u32; 2],
