@@ -25,7 +25,7 @@ pub struct BenchArgs {
     method: Option<Method>,
     /// Instead: frame time of every figure view at 1280×800 on the current adapter.
     #[arg(long)]
-    figures: bool,
+    pub figures: bool,
 }
 
 pub fn run(a: BenchArgs) -> Result<ExitCode> {

@@ -241,7 +241,12 @@ fn main() -> ExitCode {
         Command::Sweep(a) => sweep(a),
         Command::Params(a) => print_params(a),
         Command::Modes(a) => modes(a),
-        Command::Bench(a) => bench::run(a),
+        Command::Bench(a) => {
+            if a.figures {
+                quiet_xdg_runtime_dir();
+            }
+            bench::run(a)
+        }
         Command::Figure(a) => figure(a),
     };
     match result {
