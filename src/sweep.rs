@@ -99,6 +99,9 @@ pub enum SweepError {
     },
     #[error("sweep cancelled")]
     Cancelled,
+    /// The sweep's thread stopped on a bug (a panic), with its message.
+    #[error("internal error in the sweep thread: {0}")]
+    Internal(String),
 }
 
 /// Result of one sweep point.

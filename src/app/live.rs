@@ -173,6 +173,12 @@ impl LiveSim {
     pub fn try_latest(&self) -> Option<Arc<Snapshot>> {
         self.slot.try_latest()
     }
+
+    /// True once the thread has stopped (it only stops on shutdown or on a bug), so the UI can
+    /// say so instead of showing the last picture as if it were live.
+    pub fn has_stopped(&self) -> bool {
+        self.handle.as_ref().is_none_or(|h| h.is_finished())
+    }
 }
 
 impl Drop for LiveSim {

@@ -58,15 +58,21 @@ impl SweepJob {
                 super::priority::lower_current_thread();
                 let t0 = Instant::now();
                 let run = || run_in_chunks(&params, &spec, threads, &c2, &p2);
+                // A panic (a bug) is reported as the sweep's result rather than leaving the UI
+                // waiting for a result that never comes.
+                let guarded = || {
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(run))
+                        .unwrap_or_else(|p| Err(SweepError::Internal(panic_message(&*p))))
+                };
                 let out = match rayon::ThreadPoolBuilder::new()
                     .num_threads(threads.max(1))
                     .thread_name(|i| format!("gearscope-sweep-{i}"))
                     .start_handler(|_| super::priority::lower_current_thread())
                     .build()
                 {
-                    Ok(pool) => pool.install(run),
+                    Ok(pool) => pool.install(guarded),
                     // Without a pool of its own the sweep still runs, on the global one.
-                    Err(_) => run(),
+                    Err(_) => guarded(),
                 };
                 let out = out.map(|points| SweepOutcome {
                     spec: spec.clone(),
@@ -103,6 +109,10 @@ impl SweepJob {
             return running;
         };
         match guard.take() {
+            // Finished without a result: the thread died outside the guarded run.
+            None if self.handle.as_ref().is_some_and(|h| h.is_finished()) => {
+                SweepStatus::Failed("the sweep thread stopped without a result".into())
+            }
             None => running,
             Some(Ok(o)) => SweepStatus::Finished(Arc::new(o)),
             Some(Err(SweepError::Cancelled)) => SweepStatus::Cancelled,
@@ -158,4 +168,24 @@ fn run_in_chunks(
         out.extend(pts);
     }
     Ok(out)
+}
+
+/// The text of a panic payload (a &str or String message, else a placeholder).
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".into())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn panic_messages_are_kept() {
+        let p = std::panic::catch_unwind(|| panic!("boom {}", 7)).expect_err("panics");
+        assert_eq!(super::panic_message(&*p), "boom 7");
+        let p = std::panic::catch_unwind(|| std::panic::panic_any(42u8)).expect_err("panics");
+        assert_eq!(super::panic_message(&*p), "a panic without a message");
+    }
 }

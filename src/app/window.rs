@@ -49,6 +49,8 @@ const VIEW_BUDGET: Duration = Duration::from_millis(14);
 /// At most this many views are re-rendered per frame: on a software adapter the GPU work of a
 /// view (not its CPU preparation) dominates the frame, and it lands in the frame's present.
 const VIEWS_PER_FRAME: usize = 1;
+/// How often a simulation thread that died is restarted before the app gives up on it.
+const SIM_RESPAWNS: u32 = 3;
 /// Frames are paced to at most ~60 per second (the simulation needs the CPU more).
 const FRAME_INTERVAL: Duration = Duration::from_micros(16_600);
 
@@ -157,6 +159,8 @@ struct Core {
     state: AppState,
     state_file: Option<PathBuf>,
     sim: LiveSim,
+    /// Restarts of a simulation thread that died (see `keep_sim_alive`).
+    sim_respawns: u32,
     generation: u64,
     snapshot: Option<Arc<Snapshot>>,
     paused: bool,
@@ -202,6 +206,29 @@ impl Core {
             omega: self.state.omega,
             generation: self.generation,
         });
+    }
+
+    /// Restarts the simulation thread (from rest) if it has died on a bug, at most
+    /// [`SIM_RESPAWNS`] times, and says so; the views would otherwise freeze on its last picture.
+    fn keep_sim_alive(&mut self) {
+        if !self.sim.has_stopped() || self.sim_respawns >= SIM_RESPAWNS {
+            return;
+        }
+        self.sim_respawns += 1;
+        match LiveSim::spawn(self.state.params.clone(), self.state.omega, self.state.dt_s) {
+            Ok(sim) => {
+                self.sim = sim;
+                self.push_message(
+                    "the simulation thread stopped unexpectedly (details in the terminal); \
+                     restarted it from rest",
+                );
+                self.restart();
+            }
+            Err(e) => self.push_message(format!("the simulation thread stopped: {e}")),
+        }
+        if self.sim_respawns == SIM_RESPAWNS && self.sim.has_stopped() {
+            self.push_message("the simulation thread keeps stopping; not restarting it again");
+        }
     }
 
     fn restart(&mut self) {
@@ -341,6 +368,7 @@ impl App {
             state,
             state_file: opts.state_file.clone(),
             sim,
+            sim_respawns: 0,
             generation: 0,
             snapshot: None,
             paused: false,
@@ -495,6 +523,7 @@ impl App {
             return Ok(());
         };
         let core = &mut self.core;
+        core.keep_sim_alive();
         if let Some(s) = core.sim.try_latest() {
             core.snapshot = Some(s);
         }
