@@ -14,6 +14,10 @@ pub struct BenchArgs {
     /// Sweep points (the reference is 200 over 200–6000 rad/s).
     #[arg(long, default_value_t = 200)]
     points: usize,
+    /// Run only every n-th of the sweep's points (from the first), e.g. to time a subset side
+    /// by side with `bench/numba_reference.py --every n`.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    every: u64,
     /// Skip the sweep (integrator throughput only).
     #[arg(long)]
     no_sweep: bool,
@@ -123,7 +127,14 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
         );
     }
     if !a.no_sweep {
-        let spec = SweepSpec::omega_default(200.0, 6000.0, a.points);
+        let mut spec = SweepSpec::omega_default(200.0, 6000.0, a.points);
+        if a.every > 1 && a.points > 1 {
+            // Every n-th of the evenly spaced values is itself evenly spaced.
+            let n = a.every as usize;
+            let last = (a.points - 1) / n * n;
+            spec.to = 200.0 + 5800.0 * last as f64 / (a.points - 1) as f64;
+            spec.points = last / n + 1;
+        }
         let t0 = Instant::now();
         let pts = run_sweep(&p, &spec, None, &|| {})?;
         let wall = t0.elapsed().as_secs_f64();
@@ -135,8 +146,9 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
             })
             .sum();
         println!(
-            "sweep: {} points, omega 200..6000 rad/s, Newmark dt = 2.5e-7 s, t_end = max(0.1 s, 10 Tc): {:.2} s wall, {:.3e} steps ({:.3e} steps/s on {} threads)",
+            "sweep: {} points, omega 200..{:.0} rad/s, Newmark dt = 2.5e-7 s, t_end = max(0.1 s, 10 Tc): {:.2} s wall, {:.3e} steps ({:.3e} steps/s on {} threads)",
             pts.len(),
+            spec.to,
             wall,
             steps,
             steps / wall,
