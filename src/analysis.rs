@@ -292,6 +292,15 @@ impl Impact {
         }
     }
 
+    /// The class in two words, for titles and legends.
+    pub fn short_name(&self) -> &'static str {
+        match self {
+            Impact::None => "no impact",
+            Impact::Single => "single-sided",
+            Impact::Double => "double-sided",
+        }
+    }
+
     pub fn describe(&self) -> &'static str {
         match self {
             Impact::None => "no tooth impact",

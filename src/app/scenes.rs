@@ -89,11 +89,8 @@ pub fn short_status(s: &Snapshot) -> String {
         Some(crate::analysis::Motion::Aperiodic) => "aperiodic".into(),
         _ => String::new(),
     };
-    let impact = match s.impact {
-        None => return "settling".into(),
-        Some(crate::analysis::Impact::None) => "no impact",
-        Some(crate::analysis::Impact::Single) => "single-sided",
-        Some(crate::analysis::Impact::Double) => "double-sided",
+    let Some(impact) = s.impact.map(|i| i.short_name()) else {
+        return "settling".into();
     };
     if motion.is_empty() {
         impact.into()
@@ -590,11 +587,7 @@ pub fn bifurcation_scene(sweep: Option<&SweepOutcome>, progress: Option<(usize, 
                 lines: vec![],
                 clouds,
                 markers: vec![],
-                legend: vec![
-                    ("no impact".into(), BLUE),
-                    ("single-sided".into(), ORANGE),
-                    ("double-sided".into(), RED),
-                ],
+                legend: crate::figures::impact_legend(),
             }),
         });
     }

@@ -55,6 +55,13 @@ pub fn impact_color(i: Impact) -> Rgba {
     }
 }
 
+/// Legend of the impact-class colours (see [`impact_color`]).
+pub fn impact_legend() -> Vec<(String, Rgba)> {
+    [Impact::None, Impact::Single, Impact::Double]
+        .map(|i| (i.short_name().to_string(), impact_color(i)))
+        .to_vec()
+}
+
 /// One figure ready to write: the scene and its data table.
 pub struct Figure {
     pub kind: FigureKind,
@@ -358,11 +365,7 @@ fn bifurcation(
                 lines: vec![],
                 clouds,
                 markers: vec![],
-                legend: vec![
-                    ("no impact".into(), BLUE),
-                    ("single-sided".into(), ORANGE),
-                    ("double-sided".into(), RED),
-                ],
+                legend: impact_legend(),
             }),
         });
     }
