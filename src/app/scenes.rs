@@ -260,7 +260,14 @@ pub fn delta_scene(s: &Snapshot) -> Scene {
     )
 }
 
-pub fn phase_scene(s: &Snapshot) -> Scene {
+/// Views narrower than this (width / height) stack their two phase portraits, so that neither
+/// becomes a thin strip.
+pub const PHASE_SIDE_BY_SIDE_ASPECT: f32 = 1.25;
+
+/// The two phase portraits, side by side in a wide view (`aspect` = width / height ≥
+/// [`PHASE_SIDE_BY_SIDE_ASPECT`]), else one above the other.
+pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
+    let side_by_side = aspect >= PHASE_SIDE_BY_SIDE_ASPECT;
     let title = format!("phase · {}", short_status(s));
     let mut panels = Vec::new();
     let specs: [(&str, &str, fn(&Sample) -> (f64, f64)); 2] = [
@@ -276,7 +283,12 @@ pub fn phase_scene(s: &Snapshot) -> Scene {
         .copied()
         .collect();
     for (i, (xl, yl, f)) in specs.into_iter().enumerate() {
-        let area = [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 1.0];
+        let (lo, hi) = (0.5 * i as f32, 0.5 * (i + 1) as f32);
+        let area = if side_by_side {
+            [lo, 0.0, hi, 1.0]
+        } else {
+            [0.0, lo, 1.0, hi]
+        };
         if s.trace.len() < 2 {
             panels.push(Panel {
                 area,

@@ -920,7 +920,13 @@ fn depends_on_snapshot(kind: ViewKind) -> bool {
     !matches!(kind, ViewKind::Bifurcation | ViewKind::Waterfall)
 }
 
-fn build_view_scene(core: &Core, kind: ViewKind, snap: Option<&Snapshot>) -> Option<Scene> {
+/// The scene of one view drawn at `size_px` (its aspect decides the phase portraits' layout).
+fn build_view_scene(
+    core: &Core,
+    kind: ViewKind,
+    snap: Option<&Snapshot>,
+    size_px: [f32; 2],
+) -> Option<Scene> {
     match kind {
         ViewKind::Bifurcation => {
             let progress = core.sweep_job.as_ref().and_then(|j| match j.status() {
@@ -945,7 +951,7 @@ fn build_view_scene(core: &Core, kind: ViewKind, snap: Option<&Snapshot>) -> Opt
                     scenes::gears_scene(s, smp, core.state.exaggeration, core.state.time_dilation)
                 }
                 ViewKind::Delta => scenes::delta_scene(s),
-                ViewKind::Phase => scenes::phase_scene(s),
+                ViewKind::Phase => scenes::phase_scene(s, size_px[0] / size_px[1].max(1.0)),
                 ViewKind::Spectrum => scenes::spectrum_scene(s),
                 _ => return None,
             })
@@ -1014,7 +1020,9 @@ fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         }
         let kind = core.views[i].kind;
         let key = view_key(core, kind);
-        let Some(scene) = build_view_scene(core, kind, snap.as_deref()) else {
+        let want = core.views[i].want_px;
+        let Some(scene) = build_view_scene(core, kind, snap.as_deref(), want.map(|v| v as f32))
+        else {
             continue;
         };
         let t0 = Instant::now();
@@ -1214,9 +1222,11 @@ fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Result<Vec<Pa
     };
     match r {
         ExportRequest::View(kind) => {
-            let scene = build_view_scene(core, kind, snap.as_deref()).ok_or_else(|| {
-                anyhow!("nothing to export yet: the simulation has not published")
-            })?;
+            let view_px = size.map(|v| v as f32);
+            let scene =
+                build_view_scene(core, kind, snap.as_deref(), view_px).ok_or_else(|| {
+                    anyhow!("nothing to export yet: the simulation has not published")
+                })?;
             let path = fresh_path(&dir, kind.file_stem(), "png");
             render_png(&scene, &path)?;
             Ok(vec![path])
@@ -1225,7 +1235,11 @@ fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Result<Vec<Pa
             let visible = core.state.visible_views();
             let mut parts = Vec::new();
             for (kind, rect) in view_rects(&core.state.layout, &visible) {
-                if let Some(scene) = build_view_scene(core, kind, snap.as_deref()) {
+                let view_px = [
+                    (rect[2] - rect[0]) * size[0] as f32,
+                    (rect[3] - rect[1]) * size[1] as f32,
+                ];
+                if let Some(scene) = build_view_scene(core, kind, snap.as_deref(), view_px) {
                     parts.push((kind, scene, rect));
                 }
             }
@@ -2141,9 +2155,11 @@ fn view_widget(core: &mut Core, ui: &mut egui::Ui, kind: ViewKind, rect: egui::R
             core.camera_key += 1;
         }
     }
+    // In the corner the scene keeps free of its title.
+    let corner = crate::figures::scene::TITLE_CORNER_PT;
     let button = egui::Rect::from_min_size(
-        rect.right_top() + egui::vec2(-46.0, 4.0),
-        egui::vec2(42.0, 18.0),
+        rect.right_top() + egui::vec2(4.0 - corner, 4.0),
+        egui::vec2(corner - 8.0, 18.0),
     );
     if ui
         .put(

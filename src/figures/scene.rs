@@ -134,6 +134,31 @@ pub struct SceneRenderer {
 
 const TITLE_SPACE_PT: f32 = 30.0;
 const NOTE_SPACE_PT: f32 = 18.0;
+/// Width kept free at each end of the title line [pt] (the app's export button sits there).
+pub const TITLE_CORNER_PT: f32 = 50.0;
+
+/// The proportional font of `size_pt` that fits `text` into `max_width_pt`, shrunk to no less
+/// than `min_size_pt`.
+fn fitted_font(
+    painter: &egui::Painter,
+    text: &str,
+    size_pt: f32,
+    min_size_pt: f32,
+    max_width_pt: f32,
+) -> FontId {
+    let width = painter
+        .layout_no_wrap(
+            text.to_owned(),
+            FontId::proportional(size_pt),
+            Color32::BLACK,
+        )
+        .size()
+        .x;
+    if width <= max_width_pt || width <= 0.0 {
+        return FontId::proportional(size_pt);
+    }
+    FontId::proportional((size_pt * max_width_pt / width).max(min_size_pt))
+}
 
 impl SceneRenderer {
     pub fn new(
@@ -233,11 +258,14 @@ impl SceneRenderer {
         self.overlay
             .prepare(&gpu.device, &gpu.queue, encoder, size, ppp, |ui| {
                 let painter = ui.painter();
+                // Centred between two corners kept free (the app puts a button in one), and
+                // set smaller rather than cut where a narrow view cannot hold it.
+                let title_width = w / ppp - 2.0 * TITLE_CORNER_PT;
                 painter.text(
                     Pos2::new(w / ppp * 0.5, 8.0),
                     Align2::CENTER_TOP,
                     &title,
-                    FontId::proportional(16.0),
+                    fitted_font(painter, &title, 16.0, 11.0, title_width),
                     Color32::from_rgb(20, 20, 24),
                 );
                 painter.text(
@@ -469,17 +497,27 @@ fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, ppp: f32) {
                     );
                 }
             }
-            let mut y = vr.y_px / ppp + 4.0;
+            // Below the markers' labels where one is shown, wrapped to the plot's width so
+            // that a narrow plot does not push it over the tick labels.
+            let marker_shown = p.markers.iter().any(|m| {
+                let x = view.data_to_px(m.x, p.y_range[0])[0];
+                x >= vr.x_px && x <= vr.right_px()
+            });
+            let mut y = vr.y_px / ppp + if marker_shown { 16.0 } else { 4.0 };
+            let wrap = (vr.width_px / ppp - 12.0).max(24.0);
             for (label, c) in &p.legend {
-                let x = vr.right_px() / ppp - 8.0;
-                painter.text(
-                    Pos2::new(x, y),
-                    Align2::RIGHT_TOP,
-                    label,
-                    FontId::proportional(11.0),
-                    color32(*c),
+                let galley =
+                    painter.layout(label.clone(), FontId::proportional(11.0), color32(*c), wrap);
+                let size = galley.size();
+                let at = Pos2::new(vr.right_px() / ppp - 6.0 - size.x, y);
+                // A veil under the text keeps it legible over the curves.
+                painter.rect_filled(
+                    egui::Rect::from_min_size(at, size).expand(1.5),
+                    2.0,
+                    Color32::from_rgba_unmultiplied(255, 255, 255, 190),
                 );
-                y += 14.0;
+                painter.galley(at, galley, color32(*c));
+                y += size.y + 2.0;
             }
         }
         (PanelKind::Waterfall(wf), Prepared::Waterfall { viewport }) => {
@@ -526,15 +564,13 @@ fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, ppp: f32) {
             let vr = view.viewport.rect();
             let painter = ui.painter();
             let mut y = vr.y_px / ppp + 4.0;
+            let wrap = (vr.width_px / ppp - 12.0).max(24.0);
+            let ink = Color32::from_rgb(30, 30, 36);
             for n in &gv.notes {
-                painter.text(
-                    Pos2::new(vr.x_px / ppp + 6.0, y),
-                    Align2::LEFT_TOP,
-                    n,
-                    FontId::proportional(11.0),
-                    Color32::from_rgb(30, 30, 36),
-                );
-                y += 14.0;
+                let galley = painter.layout(n.clone(), FontId::proportional(11.0), ink, wrap);
+                let height = galley.size().y;
+                painter.galley(Pos2::new(vr.x_px / ppp + 6.0, y), galley, ink);
+                y += height;
             }
         }
         _ => {}
