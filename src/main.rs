@@ -698,7 +698,9 @@ fn quiet_xdg_runtime_dir() {
 
 /// `gearscope gui`: the window, with the remembered state unless automated or told not to.
 fn gui(a: GuiArgs) -> Result<ExitCode> {
-    use gearscope::app::state::{load_state, parse_script, state_file_path, SliderKey};
+    use gearscope::app::state::{
+        check_script, load_state, parse_script, state_file_path, SliderKey,
+    };
     let automated = a.frames.is_some() || a.bench_ui;
     if a.screenshot.is_some() && a.frames.is_none() {
         bail!("--screenshot needs --frames N (the screenshot is taken after the last frame)");
@@ -733,6 +735,7 @@ fn gui(a: GuiArgs) -> Result<ExitCode> {
         .iter()
         .map(|s| parse_script(s))
         .collect::<Result<Vec<_>, _>>()?;
+    check_script(&state, &script).context("--script")?;
     quiet_xdg_runtime_dir();
     let opts = gearscope::app::GuiOptions {
         state,

@@ -274,3 +274,27 @@ fn export_csv_has_headers_and_rows() {
     let w = gearscope::app::export::waterfall_csv(&s.waterfall);
     assert!(w.starts_with("row,omega,b,er,frequency_hz,amplitude_m"));
 }
+
+#[test]
+fn scripts_are_checked_whole_before_they_run() {
+    let s = AppState::default();
+    let good = [
+        parse_script("frame=10:omega=3000,sim=pause").unwrap(),
+        parse_script("frame=20:mesh.b=3e-5,sweep=start,sim=play").unwrap(),
+    ];
+    check_script(&s, &good).unwrap();
+    // The state itself is not touched by the check.
+    assert_eq!(s.omega, AppState::default().omega);
+    for (text, needle) in [
+        ("frame=20:mesh.e_r=3e-5", "mesh.e_r"),
+        ("frame=20:omega=1e6", "omega"),
+        ("frame=20:mesh.b=-1", "mesh.b"),
+    ] {
+        let steps = [good[0].clone(), parse_script(text).unwrap()];
+        let err = check_script(&s, &steps).expect_err(text).to_string();
+        assert!(
+            err.contains(needle) && err.contains("frame=20"),
+            "{text}: {err}"
+        );
+    }
+}

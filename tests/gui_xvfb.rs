@@ -144,6 +144,24 @@ fn bad_options_fail_with_a_message_before_opening_a_window() {
         .expect("running gearscope gui");
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("key=value"));
+    // The whole script is checked before the window opens: a misspelt key or an
+    // out-of-range value at a later frame is an error naming it, not a message in the window.
+    for (step, needle) in [
+        ("frame=3:mesh.e_r=1e-5", "mesh.e_r"),
+        ("frame=3:omega=1e6", "omega"),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_gearscope"))
+            .args(["gui", "--no-state", "--frames", "5", "--script", step])
+            .env("XDG_CONFIG_HOME", dir.join("config"))
+            .output()
+            .expect("running gearscope gui");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{step}: {err}");
+        assert!(
+            err.contains(needle) && err.contains("frame=3"),
+            "{step}: {err}"
+        );
+    }
     let out = Command::new(env!("CARGO_BIN_EXE_gearscope"))
         .args(["gui", "--screenshot", "x.png"])
         .output()

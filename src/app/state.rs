@@ -838,3 +838,31 @@ pub fn parse_script(text: &str) -> Result<ScriptStep, StateError> {
     }
     Ok(ScriptStep { frame, assignments })
 }
+
+/// Script commands that are not parameter assignments: start the background sweep, pause or
+/// resume the simulation.
+pub const SCRIPT_COMMANDS: [&str; 3] = ["sweep=start", "sim=pause", "sim=play"];
+
+/// Checks a whole script before the window opens, by applying its assignments in frame order
+/// to a copy of `state`: a misspelt key or an out-of-range value is an error up front, not a
+/// message in a window nobody watches.
+pub fn check_script(state: &AppState, steps: &[ScriptStep]) -> Result<(), StateError> {
+    let mut trial = state.clone();
+    let mut ordered: Vec<&ScriptStep> = steps.iter().collect();
+    ordered.sort_by_key(|s| s.frame);
+    for step in ordered {
+        for a in &step.assignments {
+            if SCRIPT_COMMANDS.contains(&a.trim()) {
+                continue;
+            }
+            trial.apply_assignment(a).map_err(|e| match e {
+                StateError::Param(ParamError::BadOverride { .. }) => e,
+                e => StateError::Param(ParamError::BadOverride {
+                    text: format!("frame={}:{a}", step.frame),
+                    reason: e.to_string(),
+                }),
+            })?;
+        }
+    }
+    Ok(())
+}
