@@ -260,14 +260,24 @@ pub fn delta_scene(s: &Snapshot) -> Scene {
     )
 }
 
-/// Views narrower than this (width / height) stack their two phase portraits, so that neither
+/// Views narrower than this (width / height) stack their two panels, so that neither
 /// becomes a thin strip.
-pub const PHASE_SIDE_BY_SIDE_ASPECT: f32 = 1.25;
+pub const SIDE_BY_SIDE_ASPECT: f32 = 1.25;
+
+/// Panel `i` (0 or 1) of two: side by side in a view of `aspect` (width / height) ≥
+/// [`SIDE_BY_SIDE_ASPECT`], else one above the other.
+fn half_area(i: usize, aspect: f32) -> [f32; 4] {
+    let (lo, hi) = (0.5 * i as f32, 0.5 * (i + 1) as f32);
+    if aspect >= SIDE_BY_SIDE_ASPECT {
+        [lo, 0.0, hi, 1.0]
+    } else {
+        [0.0, lo, 1.0, hi]
+    }
+}
 
 /// The two phase portraits, side by side in a wide view (`aspect` = width / height ≥
 /// [`PHASE_SIDE_BY_SIDE_ASPECT`]), else one above the other.
 pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
-    let side_by_side = aspect >= PHASE_SIDE_BY_SIDE_ASPECT;
     let title = format!("phase · {}", short_status(s));
     let mut panels = Vec::new();
     let specs: [(&str, &str, fn(&Sample) -> (f64, f64)); 2] = [
@@ -283,12 +293,7 @@ pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
         .copied()
         .collect();
     for (i, (xl, yl, f)) in specs.into_iter().enumerate() {
-        let (lo, hi) = (0.5 * i as f32, 0.5 * (i + 1) as f32);
-        let area = if side_by_side {
-            [lo, 0.0, hi, 1.0]
-        } else {
-            [0.0, lo, 1.0, hi]
-        };
+        let area = half_area(i, aspect);
         if s.trace.len() < 2 {
             panels.push(Panel {
                 area,
@@ -544,7 +549,12 @@ pub fn default_waterfall_camera() -> OrbitCamera {
     }
 }
 
-pub fn bifurcation_scene(sweep: Option<&SweepOutcome>, progress: Option<(usize, usize)>) -> Scene {
+/// The bifurcation diagrams of y1 and θ1, side by side or stacked as [`phase_scene`]'s.
+pub fn bifurcation_scene(
+    sweep: Option<&SweepOutcome>,
+    progress: Option<(usize, usize)>,
+    aspect: f32,
+) -> Scene {
     let Some(o) = sweep else {
         let msg = match progress {
             Some((d, t)) => format!("sweep running: {d} of {t} points"),
@@ -562,7 +572,7 @@ pub fn bifurcation_scene(sweep: Option<&SweepOutcome>, progress: Option<(usize, 
         );
     };
     let key = o.spec.param.as_str();
-    // Short names: the view holds two panels side by side.
+    // Short names: the view holds two panels.
     let (x_label, symbol) = match key {
         "omega" => ("ω [rad/s]", "ω"),
         "mesh.b" => ("b [m]", "b"),
@@ -584,7 +594,7 @@ pub fn bifurcation_scene(sweep: Option<&SweepOutcome>, progress: Option<(usize, 
     {
         let clouds = crate::figures::poincare_clouds(&o.points, idx);
         panels.push(Panel {
-            area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 1.0],
+            area: half_area(i, aspect),
             kind: PanelKind::Plot(Plot2d {
                 title: label.split(" [").next().unwrap_or(label).into(),
                 x_label: x_label.into(),

@@ -927,6 +927,7 @@ fn build_view_scene(
     snap: Option<&Snapshot>,
     size_px: [f32; 2],
 ) -> Option<Scene> {
+    let aspect = size_px[0] / size_px[1].max(1.0);
     match kind {
         ViewKind::Bifurcation => {
             let progress = core.sweep_job.as_ref().and_then(|j| match j.status() {
@@ -936,6 +937,7 @@ fn build_view_scene(
             Some(scenes::bifurcation_scene(
                 core.sweep_outcome.as_deref(),
                 progress,
+                aspect,
             ))
         }
         ViewKind::Waterfall => {
@@ -951,7 +953,7 @@ fn build_view_scene(
                     scenes::gears_scene(s, smp, core.state.exaggeration, core.state.time_dilation)
                 }
                 ViewKind::Delta => scenes::delta_scene(s),
-                ViewKind::Phase => scenes::phase_scene(s, size_px[0] / size_px[1].max(1.0)),
+                ViewKind::Phase => scenes::phase_scene(s, aspect),
                 ViewKind::Spectrum => scenes::spectrum_scene(s),
                 _ => return None,
             })
