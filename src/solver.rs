@@ -398,6 +398,10 @@ pub struct Newmark {
     model: ModelLanes<1>,
     lanes: NewmarkLanes<1>,
     state: StateLanes<1>,
+    /// Time origin and steps taken: t = t0 + k·dt exactly, as in [`run_newmark_queue`], so
+    /// that stepping one case by hand gives the batch's numbers bit for bit.
+    t0: f64,
+    k: f64,
 }
 
 impl Newmark {
@@ -413,12 +417,16 @@ impl Newmark {
             lanes: NewmarkLanes::new(&m, [dt], &state),
             model: m,
             state,
+            t0: s.t,
+            k: 0.0,
         }
     }
 
     /// One step; returns the new state and its sample.
     pub fn step(&mut self, stats: &mut RunStats) -> Sample {
         let rep = self.lanes.step(&self.model, &mut self.state);
+        self.k += 1.0;
+        self.state.t[0] = self.t0 + self.k * self.lanes.dt[0];
         stats.steps += 1;
         stats.evaluations += rep.iterations[0] as u64;
         stats.newton_iterations += rep.iterations[0] as u64;
@@ -671,13 +679,18 @@ impl Dopri5 {
         stats.evaluations += 1;
         let span = t_end - t;
         while t < t_end {
-            let mut h = self.h.min(self.h_max).min(t_end - t);
+            let h_proposed = self.h.min(self.h_max);
+            let mut h = h_proposed.min(t_end - t);
             if t + h > t_end - 1e-12 * span {
                 h = t_end - t;
             }
             if h < 1e-14 * t.abs().max(1e-6) {
                 return Err(Divergence::StepUnderflow { t, h });
             }
+            // Shortened to end on t_end: the step-size proposal for a later call (the live
+            // simulation integrates in chunks) must not shrink with it.
+            let trimmed_to_end = h < h_proposed;
+            let mut rejected_here = false;
             // One attempt, possibly shortened to land on an event.
             let mut landing_on_event = false;
             loop {
@@ -735,6 +748,7 @@ impl Dopri5 {
                 }
                 if err > 1.0 {
                     stats.rejected += 1;
+                    rejected_here = true;
                     h *= (0.9 * err.powf(-0.2)).clamp(0.1, 0.9);
                     if h < 1e-14 * t.abs().max(1e-6) {
                         return Err(Divergence::StepUnderflow { t, h });
@@ -843,7 +857,11 @@ impl Dopri5 {
                     } else {
                         (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
                     };
-                    self.h = h * fac;
+                    self.h = if trimmed_to_end && !rejected_here {
+                        (h * fac).max(h_proposed)
+                    } else {
+                        h * fac
+                    };
                 }
                 break;
             }
@@ -879,7 +897,7 @@ impl Dopri5 {
 // One interface for all three methods.
 
 /// Settings of one integration.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct IntegratorSettings {
     pub method: Method,
     /// Fixed step [s] (Newmark, RK4).
@@ -972,4 +990,145 @@ pub fn mesh_mode_estimate(p: &crate::params::Params) -> f64 {
     let g = &p.gear;
     let inv_me = g.rb1 * g.rb1 / g.j1 + g.rb2 * g.rb2 / g.j2 + 1.0 / g.m1 + 1.0 / g.m2;
     (p.mesh.km * inv_me).sqrt()
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stepping without an end time (the live simulation).
+
+/// One case on the time grid t = t0 + k·dt, advanced in chunks by any of the three methods
+/// for as long as the caller likes: the live simulation's interface (a run that lasts as long
+/// as somebody watches has no t_end). The fixed-step methods step on the grid; the adaptive
+/// method takes its own steps, locates the contact events, and hands its dense output at the
+/// grid points asked for.
+pub struct GridStepper<M: GearDynamics> {
+    model: M,
+    dt: f64,
+    t0: f64,
+    /// Grid index of the current state.
+    k: u64,
+    bound: f64,
+    state: State,
+    kind: GridKind,
+}
+
+enum GridKind {
+    Newmark(Box<Newmark>),
+    Rk4(Rk4),
+    Adaptive(Dopri5),
+}
+
+impl<M: GearDynamics> GridStepper<M> {
+    /// From `state` (its t is the grid origin) on the grid of `settings.dt` [s];
+    /// `max_step_s` bounds the adaptive method's steps (the fixed-step methods ignore it).
+    pub fn new(
+        model: M,
+        params: &crate::params::Params,
+        settings: &IntegratorSettings,
+        state: &State,
+        max_step_s: f64,
+    ) -> GridStepper<M> {
+        let dt = settings.dt;
+        let kind = match settings.method {
+            Method::Newmark => GridKind::Newmark(Box::new(Newmark::new(&model, dt, state))),
+            Method::Rk4 => GridKind::Rk4(Rk4 { dt }),
+            Method::Adaptive => GridKind::Adaptive(Dopri5::new(
+                settings.rtol,
+                length_scale(params),
+                [params.gear.rb1, params.gear.rb2],
+                mesh_mode_estimate(params),
+                max_step_s,
+            )),
+        };
+        GridStepper {
+            model,
+            dt,
+            t0: state.t,
+            k: 0,
+            bound: divergence_bound(params),
+            state: *state,
+            kind,
+        }
+    }
+
+    pub fn method(&self) -> Method {
+        match self.kind {
+            GridKind::Newmark(_) => Method::Newmark,
+            GridKind::Rk4(_) => Method::Rk4,
+            GridKind::Adaptive(_) => Method::Adaptive,
+        }
+    }
+
+    /// Grid index of the current state (steps since the origin).
+    pub fn index(&self) -> u64 {
+        self.k
+    }
+
+    pub fn state(&self) -> State {
+        match &self.kind {
+            GridKind::Newmark(n) => n.state(),
+            _ => self.state,
+        }
+    }
+
+    /// Advances `n` grid steps, handing the sample at every grid index k (of those passed,
+    /// k in index()+1 ..= index()+n) for which `wanted(k)` holds to `observe(k, sample)`.
+    /// Stops at a divergence (non-finite state, |δ| beyond [`divergence_bound`]).
+    pub fn advance(
+        &mut self,
+        n: u64,
+        stats: &mut RunStats,
+        wanted: &dyn Fn(u64) -> bool,
+        observe: &mut dyn FnMut(u64, &Sample),
+    ) -> Result<(), Divergence> {
+        let (k_start, dt, t0, bound) = (self.k, self.dt, self.t0, self.bound);
+        match &mut self.kind {
+            GridKind::Newmark(nm) => {
+                for k in k_start + 1..=k_start + n {
+                    let s = nm.step(stats);
+                    self.k = k;
+                    check(s.t, &s, bound)?;
+                    if wanted(k) {
+                        observe(k, &s);
+                    }
+                }
+            }
+            GridKind::Rk4(rk4) => {
+                for k in k_start + 1..=k_start + n {
+                    let e = rk4.step(&self.model, &mut self.state, stats);
+                    // Exact time grid (no accumulated round-off in t).
+                    self.state.t = t0 + k as f64 * dt;
+                    self.k = k;
+                    let s = Sample::from_eval(self.state.t, self.state.q, self.state.v, &e);
+                    check(s.t, &s, bound)?;
+                    if wanted(k) {
+                        observe(k, &s);
+                    }
+                }
+            }
+            GridKind::Adaptive(solver) => {
+                let k_end = k_start + n;
+                let mut ks = (k_start + 1..=k_end).filter(|&k| wanted(k));
+                let mut next_k = ks.next();
+                let mut times = std::iter::from_fn(|| {
+                    let k = next_k?;
+                    next_k = ks.next();
+                    Some(t0 + k as f64 * dt)
+                });
+                let mut hand = |s: &Sample| observe(((s.t - t0) / dt).round() as u64, s);
+                let t_end = t0 + k_end as f64 * dt;
+                let result = solver.integrate(
+                    &self.model,
+                    &mut self.state,
+                    t_end,
+                    &mut times,
+                    bound,
+                    stats,
+                    &mut hand,
+                );
+                self.k = k_end;
+                result?;
+            }
+        }
+        Ok(())
+    }
 }

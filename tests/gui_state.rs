@@ -220,7 +220,7 @@ fn layout_separators_stay_in_bounds() {
 #[test]
 fn live_run_continues_from_its_state_and_reports_steady_analysis() {
     let p = Params::default_set();
-    let mut run = LiveRun::new(p.clone(), 2000.0, 2.5e-7, 0);
+    let mut run = LiveRun::new(p.clone(), 2000.0, AppState::default().integrator(), 0);
     // 0.1 s: past the settling time and one analysis window.
     run.advance(400_000);
     let s = run.snapshot();
@@ -263,7 +263,12 @@ fn live_run_continues_from_its_state_and_reports_steady_analysis() {
 
 #[test]
 fn export_csv_has_headers_and_rows() {
-    let mut run = LiveRun::new(Params::default_set(), 3000.0, 2.5e-7, 0);
+    let mut run = LiveRun::new(
+        Params::default_set(),
+        3000.0,
+        AppState::default().integrator(),
+        0,
+    );
     run.advance(300_000);
     let s = run.snapshot();
     let t = gearscope::app::export::trajectory_csv(&s);
@@ -296,5 +301,93 @@ fn scripts_are_checked_whole_before_they_run() {
             err.contains(needle) && err.contains("frame=20"),
             "{text}: {err}"
         );
+    }
+}
+
+/// The live run under each integrator: the same steady motion (impact class, δ extremes) at
+/// ω = 6000 rad/s, where the three integrators of `integrate` agree (tests/convergence.rs);
+/// and a switch of integrator continues from the current state.
+#[test]
+fn live_run_under_each_integrator_and_switching_between_them() {
+    use gearscope::solver::Method;
+    let p = Params::default_set();
+    let mut results = Vec::new();
+    for method in [Method::Newmark, Method::Rk4, Method::Adaptive] {
+        let mut st = AppState::default();
+        st.method = method;
+        let mut run = LiveRun::new(p.clone(), 6000.0, st.integrator(), 0);
+        assert_eq!(run.integrator().method, method);
+        // 0.06 s, in uneven chunks as the thread takes them.
+        for n in [1u64, 7, 255, 4096].iter().cycle().take(200) {
+            run.advance(*n);
+        }
+        while run.snapshot().stats.is_none() {
+            run.advance(20_000);
+        }
+        let s = run.snapshot();
+        assert!(s.diverged.is_none(), "{method}: {:?}", s.diverged);
+        let stats = s.stats.unwrap();
+        results.push((method, s.impact.unwrap(), stats.delta_min, stats.delta_max));
+    }
+    let (_, impact0, lo0, hi0) = results[0];
+    let spread = hi0 - lo0;
+    for &(m, impact, lo, hi) in &results {
+        assert_eq!(impact, impact0, "{m}");
+        // The three runs agree to ~2e-5 of the spread over whole runs; 1e-3 leaves room
+        // for the live window starting at a different sample.
+        assert!(
+            (lo - lo0).abs() < 1e-3 * spread && (hi - hi0).abs() < 1e-3 * spread,
+            "{m}: [{lo:e}, {hi:e}] vs [{lo0:e}, {hi0:e}]"
+        );
+    }
+
+    // Switching integrator keeps (q, v): the first sample after the switch is within one
+    // sample interval's motion of the last one before.
+    let mut st = AppState::default();
+    let mut run = LiveRun::new(p.clone(), 2000.0, st.integrator(), 0);
+    run.advance(100_000);
+    let before = *run.snapshot().trace.last().unwrap();
+    st.method = Method::Adaptive;
+    run.set_integrator(st.integrator(), 1);
+    run.advance(200);
+    let s = run.snapshot();
+    assert_eq!(
+        (s.generation, run.integrator().method),
+        (1, Method::Adaptive)
+    );
+    let after = s.trace[0];
+    // `after.t` counts from the switch; `before` was at most one sample interval before it.
+    let elapsed = after.t + s.sample_interval_s;
+    let max_speed = s
+        .trace
+        .iter()
+        .map(|x| x.v[0].abs())
+        .fold(before.v[0].abs(), f64::max);
+    assert!(
+        (after.q[0] - before.q[0]).abs() <= 2.0 * max_speed * elapsed,
+        "y1 jumped from {:e} to {:e}",
+        before.q[0],
+        after.q[0]
+    );
+}
+
+#[test]
+fn integrator_settings_are_validated() {
+    let mut s = AppState::default();
+    s.apply_assignment("method=rk4").unwrap();
+    s.apply_assignment("dt=1e-7").unwrap();
+    s.apply_assignment("rtol=1e-10").unwrap();
+    let i = s.integrator();
+    assert_eq!(
+        (i.method, i.dt, i.rtol),
+        (gearscope::solver::Method::Rk4, 1e-7, 1e-10)
+    );
+    for (bad, needle) in [
+        ("method=euler", "method"),
+        ("dt=1", "dt"),
+        ("rtol=0.1", "rtol"),
+    ] {
+        let e = s.apply_assignment(bad).expect_err(bad).to_string();
+        assert!(e.contains(needle), "{bad}: {e}");
     }
 }

@@ -1,4 +1,5 @@
-//! The live simulation thread: steps one Newmark case continuously, analyses its recent past
+//! The live simulation thread: steps one case continuously (Newmark, RK4 or the adaptive
+//! method, through [`GridStepper`]), analyses its recent past
 //! (steady-window spectrum, δ statistics, impact class, Poincaré points, motion type) and
 //! publishes the newest [`Snapshot`] through a latest-value slot that the UI only ever reads
 //! with `try_lock`, so the UI never waits for the simulation.
@@ -6,7 +7,7 @@
 use crate::analysis::{detect_period, DeltaStats, Impact, Motion, Spectrum, TimeGrid};
 use crate::model::{Forcing, LateralTorsionalModel};
 use crate::params::Params;
-use crate::solver::{divergence_bound, mesh_mode_estimate, Newmark, RunStats, Sample, State};
+use crate::solver::{mesh_mode_estimate, GridStepper, IntegratorSettings, RunStats, Sample, State};
 use std::collections::VecDeque;
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex};
@@ -30,9 +31,9 @@ pub enum Command {
     Resume,
     /// While paused: advance one driving-gear revolution.
     Step,
-    /// New requested integration step [s].
-    SetDt {
-        dt_s: f64,
+    /// New integrator, requested step [s] or tolerance (continues from the current state).
+    SetIntegrator {
+        settings: IntegratorSettings,
         generation: u64,
     },
     Shutdown,
@@ -62,6 +63,8 @@ pub struct Snapshot {
     pub generation: u64,
     pub params: Params,
     pub omega: f64,
+    /// The integrator (its step the one actually used: the grid's).
+    pub integrator: IntegratorSettings,
     /// Step actually used [s] and analysis sample interval [s].
     pub dt_s: f64,
     pub sample_interval_s: f64,
@@ -147,7 +150,11 @@ pub struct LiveSim {
 
 impl LiveSim {
     /// Starts the thread from rest.
-    pub fn spawn(params: Params, omega: f64, dt_s: f64) -> std::io::Result<LiveSim> {
+    pub fn spawn(
+        params: Params,
+        omega: f64,
+        integrator: IntegratorSettings,
+    ) -> std::io::Result<LiveSim> {
         let (tx, rx) = mpsc::channel();
         let slot = LatestSlot::default();
         let thread_slot = slot.clone();
@@ -155,7 +162,7 @@ impl LiveSim {
             .name("gearscope-sim".into())
             .spawn(move || {
                 super::priority::lower_current_thread();
-                let mut sim = LiveRun::new(params, omega, dt_s, 0);
+                let mut sim = LiveRun::new(params, omega, integrator, 0);
                 sim.run(&rx, &thread_slot);
             })?;
         Ok(LiveSim {
@@ -195,16 +202,16 @@ impl Drop for LiveSim {
 pub struct LiveRun {
     params: Params,
     omega: f64,
-    dt_requested: f64,
+    /// The integrator as requested (its step is shortened to the grid's).
+    integrator: IntegratorSettings,
     generation: u64,
     grid: TimeGrid,
     forcing: Forcing,
-    stepper: Newmark,
+    stepper: GridStepper<LateralTorsionalModel>,
     stats: RunStats,
-    bound: f64,
-    /// Steps since the last analysis sample modulo the revolution, aligned so that step 0 of
-    /// a revolution has φ1 = 2πk.
-    phase_step: u64,
+    /// Phase (in steps, modulo a revolution) of the stepper's grid index 0: grid index k is
+    /// at φ1 = 2πm when (k + phase_offset) is a multiple of the steps per revolution.
+    phase_offset: u64,
     ring: VecDeque<Sample>,
     ring_capacity: usize,
     poincare: VecDeque<Sample>,
@@ -235,23 +242,26 @@ struct Analysis {
 }
 
 impl LiveRun {
-    pub fn new(params: Params, omega: f64, dt_s: f64, generation: u64) -> LiveRun {
-        let grid = grid_for(&params, omega, dt_s);
+    pub fn new(
+        params: Params,
+        omega: f64,
+        integrator: IntegratorSettings,
+        generation: u64,
+    ) -> LiveRun {
+        let grid = grid_for(&params, omega, integrator.dt);
         let forcing = Forcing::new(&params, omega);
-        let model = LateralTorsionalModel::new(&params, omega).with_forcing(forcing);
-        let stepper = Newmark::new(&model, grid.dt, &State::rest());
+        let stepper = new_stepper(&params, omega, forcing, &integrator, &grid, &State::rest());
         let q_static = crate::linear::static_equilibrium(&params).q;
         let mut run = LiveRun {
-            bound: divergence_bound(&params),
             params,
             omega,
-            dt_requested: dt_s,
+            integrator,
             generation,
             grid,
             forcing,
             stepper,
             stats: RunStats::default(),
-            phase_step: 0,
+            phase_offset: 0,
             ring: VecDeque::new(),
             ring_capacity: 0,
             poincare: VecDeque::new(),
@@ -302,24 +312,25 @@ impl LiveRun {
         let per_rev = self.grid.steps_per_rev();
         let phase = self.forcing.phase1.rem_euclid(std::f64::consts::TAU);
         let to_next = ((std::f64::consts::TAU - phase) / self.omega / self.grid.dt).round() as u64;
-        self.phase_step = (per_rev - to_next % per_rev) % per_rev;
+        // Relative to the stepper's current grid index (0 for a fresh stepper).
+        let at_now = (per_rev - to_next % per_rev) % per_rev;
+        let k = self.stepper.index() % per_rev;
+        self.phase_offset = (at_now + per_rev - k) % per_rev;
     }
 
     /// Applies new parameters, continuing from the current (q, v) with the forcing re-phased
     /// and the time origin moved to now.
     pub fn set_params(&mut self, params: Params, omega: f64, generation: u64) {
         let state = self.stepper.state();
-        let grid = grid_for(&params, omega, self.dt_requested);
+        let grid = grid_for(&params, omega, self.integrator.dt);
         let next = Forcing::new(&params, omega);
         let forcing = self.forcing.continued_at(state.t, &next);
-        let model = LateralTorsionalModel::new(&params, omega).with_forcing(forcing);
         let start = if self.diverged.is_some() {
             State::rest()
         } else {
             State { t: 0.0, ..state }
         };
-        self.stepper = Newmark::new(&model, grid.dt, &start);
-        self.bound = divergence_bound(&params);
+        self.stepper = new_stepper(&params, omega, forcing, &self.integrator, &grid, &start);
         self.q_static = crate::linear::static_equilibrium(&params).q;
         self.params = params;
         self.omega = omega;
@@ -333,63 +344,72 @@ impl LiveRun {
     /// Restarts from rest (and clears a divergence).
     pub fn restart(&mut self, generation: u64) {
         let forcing = Forcing::new(&self.params, self.omega);
-        let model = LateralTorsionalModel::new(&self.params, self.omega).with_forcing(forcing);
-        self.stepper = Newmark::new(&model, self.grid.dt, &State::rest());
+        self.stepper = new_stepper(
+            &self.params,
+            self.omega,
+            forcing,
+            &self.integrator,
+            &self.grid,
+            &State::rest(),
+        );
         self.forcing = forcing;
         self.generation = generation;
         self.diverged = None;
         self.reset_analysis();
     }
 
-    pub fn set_dt(&mut self, dt_s: f64, generation: u64) {
-        self.dt_requested = dt_s;
+    /// Switches integrator, step or tolerance, continuing from the current state.
+    pub fn set_integrator(&mut self, integrator: IntegratorSettings, generation: u64) {
+        self.integrator = integrator;
         let p = self.params.clone();
         self.set_params(p, self.omega, generation);
     }
 
-    /// Takes `steps` integration steps (stops early on divergence).
+    /// The integrator stepping the case.
+    pub fn integrator(&self) -> IntegratorSettings {
+        IntegratorSettings {
+            method: self.stepper.method(),
+            ..self.integrator
+        }
+    }
+
+    /// Takes `steps` grid steps (stops early on divergence).
     pub fn advance(&mut self, steps: u64) {
         if self.diverged.is_some() {
             return;
         }
         let stride = self.grid.stride;
         let per_rev = self.grid.steps_per_rev();
-        for _ in 0..steps {
-            let s = self.stepper.step(&mut self.stats);
-            self.steps_total += 1;
-            self.phase_step = (self.phase_step + 1) % per_rev;
-            if self.phase_step % stride != 0 {
-                continue;
+        let offset = self.phase_offset;
+        let sampled = move |k: u64| (k + offset) % stride == 0;
+        let k_before = self.stepper.index();
+        let LiveRun {
+            stepper,
+            stats,
+            ring,
+            ring_capacity,
+            poincare,
+            samples_total,
+            t_since_change,
+            ..
+        } = self;
+        let result = stepper.advance(steps, stats, &sampled, &mut |k, s| {
+            *t_since_change = s.t;
+            if ring.len() == *ring_capacity {
+                ring.pop_front();
             }
-            let finite = s.q.iter().chain(s.v.iter()).all(|x| x.is_finite()) && s.delta.is_finite();
-            if !finite || s.delta.abs() > self.bound {
-                self.diverged = Some(if finite {
-                    format!(
-                        "diverged at t = {:.4e} s after the change: |δ| = {:.3e} m exceeds {:.3e} m",
-                        s.t,
-                        s.delta.abs(),
-                        self.bound
-                    )
-                } else {
-                    format!(
-                        "diverged at t = {:.4e} s after the change: the state is no longer finite",
-                        s.t
-                    )
-                });
-                return;
-            }
-            self.t_since_change = s.t;
-            if self.ring.len() == self.ring_capacity {
-                self.ring.pop_front();
-            }
-            self.ring.push_back(s);
-            self.samples_total += 1;
-            if self.phase_step == 0 {
-                if self.poincare.len() == POINCARE_KEPT {
-                    self.poincare.pop_front();
+            ring.push_back(*s);
+            *samples_total += 1;
+            if (k + offset) % per_rev == 0 {
+                if poincare.len() == POINCARE_KEPT {
+                    poincare.pop_front();
                 }
-                self.poincare.push_back(s);
+                poincare.push_back(*s);
             }
+        });
+        self.steps_total += self.stepper.index() - k_before;
+        if let Err(d) = result {
+            self.diverged = Some(format!("{d} (time since the last change)"));
         }
     }
 
@@ -536,6 +556,10 @@ impl LiveRun {
             generation: self.generation,
             params: self.params.clone(),
             omega: self.omega,
+            integrator: IntegratorSettings {
+                dt: self.grid.dt,
+                ..self.integrator()
+            },
             dt_s: self.grid.dt,
             sample_interval_s: self.grid.dt * self.grid.stride as f64,
             f_r,
@@ -579,7 +603,10 @@ impl LiveRun {
                 self.paused = true;
                 self.advance_revolution();
             }
-            Command::SetDt { dt_s, generation } => self.set_dt(dt_s, generation),
+            Command::SetIntegrator {
+                settings,
+                generation,
+            } => self.set_integrator(settings, generation),
             Command::Shutdown => return false,
         }
         true
@@ -635,6 +662,30 @@ impl LiveRun {
     pub fn generation(&self) -> u64 {
         self.generation
     }
+}
+
+/// The stepper of the live case from `start` (its t is the new time origin). The adaptive
+/// method may step up to one analysis sample interval at a time.
+fn new_stepper(
+    params: &Params,
+    omega: f64,
+    forcing: Forcing,
+    integrator: &IntegratorSettings,
+    grid: &TimeGrid,
+    start: &State,
+) -> GridStepper<LateralTorsionalModel> {
+    let model = LateralTorsionalModel::new(params, omega).with_forcing(forcing);
+    let settings = IntegratorSettings {
+        dt: grid.dt,
+        ..*integrator
+    };
+    GridStepper::new(
+        model,
+        params,
+        &settings,
+        start,
+        grid.dt * grid.stride as f64,
+    )
 }
 
 /// The time grid of the live run: the requested step shortened so a revolution is whole steps.

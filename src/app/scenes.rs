@@ -12,7 +12,7 @@ use crate::figures::scene::{
 use crate::figures::{contact_color, contact_name, gear_pose};
 use crate::model::Contact;
 use crate::render::{GearPair, GearStyle, OrbitCamera};
-use crate::solver::Sample;
+use crate::solver::{IntegratorSettings, Method, Sample};
 
 /// Lines are thinned to about this many points (a view is at most a few thousand pixels wide).
 const MAX_LINE_POINTS: usize = 3000;
@@ -52,9 +52,20 @@ fn one_panel(title: String, note: String, kind: PanelKind) -> Scene {
 /// Short settings line for the foot of every view.
 fn settings_note(s: &Snapshot) -> String {
     format!(
-        "ω = {:.0} rad/s · b = {:.2e} m · e_r = {:.2e} m · dt = {:.2e} s",
-        s.omega, s.params.mesh.b, s.params.mesh.er, s.dt_s
+        "ω = {:.0} rad/s · b = {:.2e} m · e_r = {:.2e} m · {}",
+        s.omega,
+        s.params.mesh.b,
+        s.params.mesh.er,
+        integrator_note(&s.integrator)
     )
+}
+
+/// The integrator in a few words: method and step, or tolerance and output step.
+pub fn integrator_note(i: &IntegratorSettings) -> String {
+    match i.method {
+        Method::Adaptive => format!("adaptive rtol {:.0e}, out {:.2e} s", i.rtol, i.dt),
+        m => format!("{m} dt = {:.2e} s", i.dt),
+    }
 }
 
 /// The one-line state of the motion: diverged, settling, or impact class and motion type.

@@ -3,6 +3,7 @@
 //! rules. Nothing here touches a window, so all of it is unit-tested (`tests/gui_state.rs`).
 
 use crate::params::{field_spec, ParamError, Params, Rule, Value, FIELDS};
+use crate::solver::{IntegratorSettings, Method};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -381,8 +382,13 @@ pub struct AppState {
     pub params: Params,
     /// Driving-gear speed ω1 [rad/s].
     pub omega: f64,
-    /// Integration step requested [s] (shortened so that a revolution is whole steps).
+    /// Integrator of the live simulation and of the background sweeps.
+    pub method: Method,
+    /// Integration step requested [s] (shortened so that a revolution is whole steps); the
+    /// adaptive method's output grid.
     pub dt_s: f64,
+    /// Relative tolerance of the adaptive method.
+    pub rtol: f64,
     /// The gear animation runs this many times slower than real time.
     pub time_dilation: f64,
     /// Factor on the dynamic displacements in the gears view.
@@ -399,7 +405,9 @@ impl Default for AppState {
         AppState {
             params: Params::default_set(),
             omega: 2000.0,
+            method: Method::Newmark,
             dt_s: 2.5e-7,
+            rtol: 1e-9,
             time_dilation: 400.0,
             exaggeration: 50.0,
             views: [true; 6],
@@ -413,6 +421,8 @@ impl Default for AppState {
 
 /// Range of the integration step [s] offered in the UI.
 pub const DT_RANGE_S: (f64, f64) = (2e-8, 2e-6);
+/// Range of the adaptive method's relative tolerance offered in the UI.
+pub const RTOL_RANGE: (f64, f64) = (1e-12, 1e-5);
 /// Range of the time dilation and of the exaggeration.
 pub const DILATION_RANGE: (f64, f64) = (1.0, 100_000.0);
 pub const EXAGGERATION_RANGE: (f64, f64) = (1.0, 1000.0);
@@ -465,11 +475,38 @@ impl AppState {
                 reason: "expected key=value, e.g. mesh.b=3e-5 or omega=3000".into(),
             })?;
         let key = key.trim();
-        if key == "omega" {
-            let v = parse_number(value)?;
-            return self.set_slider(SliderKey::Omega, v);
+        match key {
+            "omega" => self.set_slider(SliderKey::Omega, parse_number(value)?),
+            "dt" => self.set_dt(parse_number(value)?),
+            "rtol" => self.set_rtol(parse_number(value)?),
+            "method" => {
+                self.method =
+                    <Method as clap::ValueEnum>::from_str(value.trim(), true).map_err(|_| {
+                        StateError::OutOfRange {
+                            name: "method".into(),
+                            value: value.trim().into(),
+                            allowed: "newmark, rk4 or adaptive".into(),
+                        }
+                    })?;
+                Ok(())
+            }
+            _ => self.set_param_text(key, value),
         }
-        self.set_param_text(key, value)
+    }
+
+    /// The integrator settings of the live simulation and the sweeps.
+    pub fn integrator(&self) -> IntegratorSettings {
+        IntegratorSettings {
+            method: self.method,
+            dt: self.dt_s,
+            rtol: self.rtol,
+        }
+    }
+
+    pub fn set_rtol(&mut self, rtol: f64) -> Result<(), StateError> {
+        check_range("rtol", rtol, RTOL_RANGE, "")?;
+        self.rtol = rtol;
+        Ok(())
     }
 
     pub fn set_dt(&mut self, dt_s: f64) -> Result<(), StateError> {
@@ -513,6 +550,10 @@ impl AppState {
         if check_range("dt", self.dt_s, DT_RANGE_S, "s").is_err() {
             self.dt_s = d.dt_s;
             fixed.push("dt reset".into());
+        }
+        if check_range("rtol", self.rtol, RTOL_RANGE, "").is_err() {
+            self.rtol = d.rtol;
+            fixed.push("rtol reset".into());
         }
         if check_range("", self.time_dilation, DILATION_RANGE, "").is_err() {
             self.time_dilation = d.time_dilation;

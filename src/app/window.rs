@@ -16,6 +16,7 @@ use super::sweep_worker::{sweep_threads, SweepJob, SweepOutcome, SweepStatus};
 use crate::figures::scene::{render_scene, Scene, SceneRenderer};
 use crate::params::Params;
 use crate::render::{save_png_atomic, GpuContext, OffscreenTarget, OrbitCamera, PassFormat};
+use crate::solver::Method;
 use anyhow::{anyhow, Context as _, Result};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -215,7 +216,11 @@ impl Core {
             return;
         }
         self.sim_respawns += 1;
-        match LiveSim::spawn(self.state.params.clone(), self.state.omega, self.state.dt_s) {
+        match LiveSim::spawn(
+            self.state.params.clone(),
+            self.state.omega,
+            self.state.integrator(),
+        ) {
             Ok(sim) => {
                 self.sim = sim;
                 self.push_message(
@@ -261,6 +266,7 @@ impl Core {
     /// Applies `key=value` assignments (script, --set): parameters go to the simulation.
     fn apply_assignments(&mut self, list: &[String]) {
         let mut changed = false;
+        let integrator_before = self.state.integrator();
         for a in list {
             // `sweep=start` starts the background sweep of the current sweep settings.
             if a.trim() == "sweep=start" {
@@ -284,6 +290,14 @@ impl Core {
                 Err(e) => self.push_message(format!("script: {e}")),
             }
         }
+        let integrator = self.state.integrator();
+        if changed && integrator != integrator_before {
+            self.generation += 1;
+            self.sim.send(Command::SetIntegrator {
+                settings: integrator,
+                generation: self.generation,
+            });
+        }
         if changed {
             self.apply_params();
         }
@@ -299,7 +313,7 @@ impl Core {
         spec.param = s.param.key().into();
         spec.omega = self.state.omega;
         spec.t_min = s.t_min_s;
-        spec.integrator.dt = self.state.dt_s;
+        spec.integrator = self.state.integrator();
         spec.waterfall_signals = vec![crate::sim::Signal::Delta];
         match SweepJob::start(self.state.params.clone(), spec, sweep_threads()) {
             Ok(job) => {
@@ -357,7 +371,7 @@ struct App {
 impl App {
     fn new(opts: GuiOptions) -> Result<App> {
         let state = opts.state.clone();
-        let sim = LiveSim::spawn(state.params.clone(), state.omega, state.dt_s)
+        let sim = LiveSim::spawn(state.params.clone(), state.omega, state.integrator())
             .context("cannot start the simulation thread")?;
         let params_path_text = state
             .last_params_file
@@ -1253,8 +1267,10 @@ fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Result<Vec<Pa
                         scenes::status_line(s)
                     ),
                     format!(
-                        "b = {:.3e} m · e_r = {:.3e} m · dt = {:.3e} s",
-                        s.params.mesh.b, s.params.mesh.er, s.dt_s
+                        "b = {:.3e} m · e_r = {:.3e} m · {}",
+                        s.params.mesh.b,
+                        s.params.mesh.er,
+                        scenes::integrator_note(&s.integrator)
                     ),
                 ),
                 None => ("gearscope".into(), String::new()),
@@ -1657,31 +1673,7 @@ fn side_panel(core: &mut Core, ui: &mut egui::Ui) {
         EXAGGERATION_RANGE,
         AppState::set_exaggeration,
     );
-    ui.horizontal(|ui| {
-        ui.label("integrator: Newmark-β (average acceleration), step");
-    });
-    ui.horizontal(|ui| {
-        let applied = value_field(
-            core,
-            ui,
-            "dt",
-            format!("{:.3e}", core.state.dt_s),
-            80.0,
-            &mut |c, t| {
-                let v = parse_number(t).map_err(|e| e.to_string())?;
-                c.state.set_dt(v).map_err(|e| e.to_string())
-            },
-        );
-        if applied {
-            core.generation += 1;
-            core.sim.send(Command::SetDt {
-                dt_s: core.state.dt_s,
-                generation: core.generation,
-            });
-        }
-        ui.label("s (shortened to whole steps per revolution)");
-    });
-    field_error(core, ui, "dt");
+    integrator_rows(core, ui);
 
     egui::CollapsingHeader::new("presets (paper's figures)").show(ui, |ui| {
         for p in presets() {
@@ -2172,6 +2164,74 @@ fn view_widget(core: &mut Core, ui: &mut egui::Ui, kind: ViewKind, rect: egui::R
         .clicked()
     {
         core.exports.push(ExportRequest::View(kind));
+    }
+}
+
+/// A typed number applied through one of the state's validating setters.
+fn number_field(
+    core: &mut Core,
+    ui: &mut egui::Ui,
+    id: &str,
+    current: String,
+    set: fn(&mut AppState, f64) -> Result<(), super::state::StateError>,
+) -> bool {
+    value_field(core, ui, id, current, 80.0, &mut |c, t| {
+        let v = parse_number(t).map_err(|e| e.to_string())?;
+        set(&mut c.state, v).map_err(|e| e.to_string())
+    })
+}
+
+/// Integrator choice, step and (adaptive) tolerance; a change continues from the current state.
+fn integrator_rows(core: &mut Core, ui: &mut egui::Ui) {
+    let name = |m: Method| match m {
+        Method::Newmark => "Newmark-β (paper's)",
+        Method::Rk4 => "RK4, fixed step",
+        Method::Adaptive => "adaptive DOPRI5",
+    };
+    let mut method = core.state.method;
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        ui.label("integrator");
+        egui::ComboBox::from_id_salt("integrator")
+            .selected_text(name(method))
+            .width(150.0)
+            .show_ui(ui, |ui| {
+                for m in [Method::Newmark, Method::Rk4, Method::Adaptive] {
+                    changed |= ui.selectable_value(&mut method, m, name(m)).changed();
+                }
+            });
+    });
+    if changed && method != core.state.method {
+        core.state.method = method;
+    } else {
+        changed = false;
+    }
+    ui.horizontal(|ui| {
+        let step_label = if core.state.method == Method::Adaptive {
+            "output step"
+        } else {
+            "step"
+        };
+        ui.label(step_label);
+        let dt_text = format!("{:.3e}", core.state.dt_s);
+        changed |= number_field(core, ui, "dt", dt_text, AppState::set_dt);
+        ui.label("s (whole steps per rev.)");
+    });
+    field_error(core, ui, "dt");
+    if core.state.method == Method::Adaptive {
+        ui.horizontal(|ui| {
+            ui.label("relative tolerance");
+            let rtol_text = format!("{:.1e}", core.state.rtol);
+            changed |= number_field(core, ui, "rtol", rtol_text, AppState::set_rtol);
+        });
+        field_error(core, ui, "rtol");
+    }
+    if changed {
+        core.generation += 1;
+        core.sim.send(Command::SetIntegrator {
+            settings: core.state.integrator(),
+            generation: core.generation,
+        });
     }
 }
 
