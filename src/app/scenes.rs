@@ -625,12 +625,20 @@ pub fn bifurcation_scene(
         });
     }
     Scene {
-        title: match o.points.len() - ok.len() {
-            0 => format!("bifurcation · {} points of {symbol}", o.points.len()),
-            d => format!(
-                "bifurcation · {} points of {symbol}, {d} diverged",
-                o.points.len()
-            ),
+        title: {
+            let count = match progress {
+                Some((_, total)) => format!("{} of {total} points of {symbol}", o.points.len()),
+                None => format!("{} points of {symbol}", o.points.len()),
+            };
+            let running = if progress.is_some() {
+                " · running"
+            } else {
+                ""
+            };
+            match o.points.len() - ok.len() {
+                0 => format!("bifurcation · {count}{running}"),
+                d => format!("bifurcation · {count}, {d} diverged{running}"),
+            }
         },
         note: format!(
             "Poincaré points once per revolution · colour = impact class · {:.1} s",

@@ -25,12 +25,15 @@ pub enum SweepStatus {
 }
 
 type SharedResult = Arc<Mutex<Option<Result<SweepOutcome, SweepError>>>>;
+/// The points finished so far (published after each chunk, for a diagram that fills in).
+type SharedPartial = Arc<Mutex<Option<Arc<SweepOutcome>>>>;
 
 /// A sweep running in the background.
 pub struct SweepJob {
     progress: Arc<AtomicUsize>,
     cancel: Arc<AtomicBool>,
     result: SharedResult,
+    partial: SharedPartial,
     total: usize,
     pub started: Instant,
     handle: Option<std::thread::JoinHandle<()>>,
@@ -50,14 +53,32 @@ impl SweepJob {
         let progress = Arc::new(AtomicUsize::new(0));
         let cancel = Arc::new(AtomicBool::new(false));
         let result: SharedResult = Arc::new(Mutex::new(None));
+        let partial: SharedPartial = Arc::new(Mutex::new(None));
         let total = spec.points;
-        let (p2, c2, r2) = (progress.clone(), cancel.clone(), result.clone());
+        let (p2, c2, r2, part2) = (
+            progress.clone(),
+            cancel.clone(),
+            result.clone(),
+            partial.clone(),
+        );
         let handle = std::thread::Builder::new()
             .name("gearscope-sweep".into())
             .spawn(move || {
                 super::priority::lower_current_thread();
                 let t0 = Instant::now();
-                let run = || run_in_chunks(&params, &spec, threads, &c2, &p2);
+                let publish = |points: &[SweepPoint]| {
+                    let so_far = Arc::new(SweepOutcome {
+                        spec: spec.clone(),
+                        params: params.clone(),
+                        points: points.to_vec(),
+                        elapsed_s: t0.elapsed().as_secs_f64(),
+                    });
+                    match part2.lock() {
+                        Ok(mut g) => *g = Some(so_far),
+                        Err(p) => *p.into_inner() = Some(so_far),
+                    }
+                };
+                let run = || run_in_chunks(&params, &spec, threads, &c2, &p2, &publish);
                 // A panic (a bug) is reported as the sweep's result rather than leaving the UI
                 // waiting for a result that never comes.
                 let guarded = || {
@@ -89,6 +110,7 @@ impl SweepJob {
             progress,
             cancel,
             result,
+            partial,
             total,
             started: Instant::now(),
             handle: Some(handle),
@@ -97,6 +119,12 @@ impl SweepJob {
 
     pub fn cancel(&self) {
         self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// The points finished so far, once a chunk has finished (never blocks: None while the
+    /// slot is busy).
+    pub fn partial(&self) -> Option<Arc<SweepOutcome>> {
+        self.partial.try_lock().ok().and_then(|g| g.clone())
     }
 
     /// Where the sweep stands (never blocks: a busy result slot reads as still running).
@@ -130,14 +158,16 @@ impl Drop for SweepJob {
 }
 
 /// Runs independent points in chunks of one lockstep batch per thread, so that a cancel
-/// takes effect within one chunk (run_sweep looks at the flag only between its queues).
-/// A chain of continued states cannot be split and runs in one piece.
+/// takes effect within one chunk (run_sweep looks at the flag only between its queues), and
+/// hands the points so far to `publish` after each chunk. A chain of continued states cannot
+/// be split and runs in one piece.
 fn run_in_chunks(
     params: &Params,
     spec: &SweepSpec,
     threads: usize,
     cancel: &AtomicBool,
     progress: &AtomicUsize,
+    publish: &dyn Fn(&[SweepPoint]),
 ) -> Result<Vec<SweepPoint>, SweepError> {
     let tick = || {
         progress.fetch_add(1, Ordering::Relaxed);
@@ -166,6 +196,7 @@ fn run_in_chunks(
             p.value = v;
         }
         out.extend(pts);
+        publish(&out);
     }
     Ok(out)
 }
@@ -181,11 +212,40 @@ pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    /// A diagram fills in chunk by chunk: each publication extends the last, and the final
+    /// result is the last one published.
+    #[test]
+    fn partial_results_grow_by_chunks_to_the_result() {
+        let mut spec = SweepSpec::omega_default(1000.0, 5000.0, 20);
+        spec.t_min = 2e-3;
+        spec.periods = 1.0;
+        let published = Mutex::new(Vec::<Vec<f64>>::new());
+        let publish = |pts: &[SweepPoint]| {
+            let values = pts.iter().map(|p| p.value).collect();
+            published.lock().expect("not poisoned").push(values);
+        };
+        let (cancel, progress) = (AtomicBool::new(false), AtomicUsize::new(0));
+        let params = Params::default_set();
+        let out = run_in_chunks(&params, &spec, 1, &cancel, &progress, &publish).expect("runs");
+        let published = published.into_inner().expect("not poisoned");
+        let lane = crate::solver::BATCH_LANES;
+        let lens: Vec<usize> = published.iter().map(|v| v.len()).collect();
+        assert_eq!(lens, vec![lane, 2 * lane, 20]);
+        for w in published.windows(2) {
+            assert_eq!(w[1][..w[0].len()], w[0][..]);
+        }
+        let last: Vec<f64> = out.iter().map(|p| p.value).collect();
+        assert_eq!(published.last(), Some(&last));
+        assert_eq!(progress.load(Ordering::Relaxed), 20);
+    }
+
     #[test]
     fn panic_messages_are_kept() {
         let p = std::panic::catch_unwind(|| panic!("boom {}", 7)).expect_err("panics");
-        assert_eq!(super::panic_message(&*p), "boom 7");
+        assert_eq!(panic_message(&*p), "boom 7");
         let p = std::panic::catch_unwind(|| std::panic::panic_any(42u8)).expect_err("panics");
-        assert_eq!(super::panic_message(&*p), "a panic without a message");
+        assert_eq!(panic_message(&*p), "a panic without a message");
     }
 }

@@ -948,8 +948,10 @@ fn build_view_scene(
                 SweepStatus::Running { done, total } => Some((done, total)),
                 _ => None,
             });
+            // While a sweep runs, the points it has finished; else the last sweep's.
+            let running = core.sweep_job.as_ref().and_then(|j| j.partial());
             Some(scenes::bifurcation_scene(
-                core.sweep_outcome.as_deref(),
+                running.as_deref().or(core.sweep_outcome.as_deref()),
                 progress,
                 aspect,
             ))
