@@ -59,6 +59,9 @@ fn window_renders_views_reacts_to_a_script_and_saves_a_screenshot() {
             "mesh.er=2e-5",
             "--script",
             "frame=12:mesh.b=3e-5,omega=2500",
+            // The live integrator switch, in the real app.
+            "--script",
+            "frame=20:method=adaptive,rtol=1e-8",
             "--screenshot",
             shot.to_str().expect("utf-8 temp path"),
         ],
@@ -68,6 +71,10 @@ fn window_renders_views_reacts_to_a_script_and_saves_a_screenshot() {
     assert!(
         stderr.contains("frame 12: applied mesh.b=3e-5") && stderr.contains("applied omega=2500"),
         "the scripted change was not applied:\n{stderr}"
+    );
+    assert!(
+        stderr.contains("frame 20: applied method=adaptive"),
+        "the integrator switch was not applied:\n{stderr}"
     );
     let img = image::open(&shot)
         .unwrap_or_else(|e| panic!("reading {}: {e}\n{stderr}", shot.display()))
