@@ -127,8 +127,18 @@ impl SweepJob {
         self.partial.try_lock().ok().and_then(|g| g.clone())
     }
 
-    /// Where the sweep stands (never blocks: a busy result slot reads as still running).
-    pub fn status(&self) -> SweepStatus {
+    /// Points done and in all (reads a counter only: safe to call from anywhere).
+    pub fn progress(&self) -> (usize, usize) {
+        (
+            self.progress.load(Ordering::Relaxed).min(self.total),
+            self.total,
+        )
+    }
+
+    /// Where the sweep stands, taking the result once it is there: call it from one place
+    /// (the app's poll), and [`SweepJob::progress`] everywhere else. Never blocks: a busy
+    /// result slot reads as still running.
+    pub fn take_status(&self) -> SweepStatus {
         let running = SweepStatus::Running {
             done: self.progress.load(Ordering::Relaxed).min(self.total),
             total: self.total,

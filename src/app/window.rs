@@ -326,7 +326,7 @@ impl Core {
 
     fn poll_sweep(&mut self) {
         let Some(job) = &self.sweep_job else { return };
-        match job.status() {
+        match job.take_status() {
             SweepStatus::Running { .. } => {}
             SweepStatus::Finished(o) => {
                 self.sweep_message = format!("{} points in {:.1} s", o.points.len(), o.elapsed_s);
@@ -920,9 +920,10 @@ fn view_key(core: &Core, kind: ViewKind) -> u64 {
         ViewKind::Waterfall => core.camera_key,
         ViewKind::Bifurcation => {
             core.sweep_key * 1_000_003
-                + core.sweep_job.as_ref().map_or(0, |j| match j.status() {
-                    SweepStatus::Running { done, .. } => done as u64 + 1,
-                    _ => 0,
+                + core.sweep_job.as_ref().map_or(0, |j| {
+                    // Progress, and the points published so far (they lag the counter).
+                    let shown = j.partial().map_or(0, |o| o.points.len() as u64);
+                    (j.progress().0 as u64 + 1) * 1009 + shown
                 })
         }
         _ => 0,
@@ -944,17 +945,15 @@ fn build_view_scene(
     let aspect = size_px[0] / size_px[1].max(1.0);
     match kind {
         ViewKind::Bifurcation => {
-            let progress = core.sweep_job.as_ref().and_then(|j| match j.status() {
-                SweepStatus::Running { done, total } => Some((done, total)),
-                _ => None,
-            });
-            // While a sweep runs, the points it has finished; else the last sweep's.
-            let running = core.sweep_job.as_ref().and_then(|j| j.partial());
-            Some(scenes::bifurcation_scene(
-                running.as_deref().or(core.sweep_outcome.as_deref()),
-                progress,
-                aspect,
-            ))
+            let progress = core.sweep_job.as_ref().map(|j| j.progress());
+            // While a sweep runs, the points it has finished (none yet: a progress message);
+            // else the last sweep's.
+            let running = core.sweep_job.as_ref().map(|j| j.partial());
+            let shown = match &running {
+                Some(partial) => partial.as_deref(),
+                None => core.sweep_outcome.as_deref(),
+            };
+            Some(scenes::bifurcation_scene(shown, progress, aspect))
         }
         ViewKind::Waterfall => {
             let rows = snap.map(|s| s.waterfall.clone()).unwrap_or_default();
@@ -1358,10 +1357,7 @@ fn bench_before_frame(core: &mut Core) {
                 .is_some_and(|t| t.elapsed() > BENCH_SWEEP_TIMEOUT);
             if core.sweep_job.is_none() || timed_out {
                 b.sweep_s = b.sweep_started.map(|t| t.elapsed().as_secs_f64());
-                b.sweep_done = match core.sweep_job.as_ref().map(|j| j.status()) {
-                    Some(SweepStatus::Running { done, total }) => Some((done, total)),
-                    _ => None,
-                };
+                b.sweep_done = core.sweep_job.as_ref().map(|j| j.progress());
                 b.phase = BenchPhase::Done;
                 let report = bench_report(core);
                 core.bench.report = Some(report);
@@ -1889,12 +1885,11 @@ fn sweep_panel(core: &mut Core, ui: &mut egui::Ui) {
         }
     });
     if let Some(j) = &core.sweep_job {
-        if let SweepStatus::Running { done, total } = j.status() {
-            ui.add(
-                egui::ProgressBar::new(done as f32 / total.max(1) as f32)
-                    .text(format!("{done}/{total}")),
-            );
-        }
+        let (done, total) = j.progress();
+        ui.add(
+            egui::ProgressBar::new(done as f32 / total.max(1) as f32)
+                .text(format!("{done}/{total}")),
+        );
     }
     if !core.sweep_message.is_empty() {
         ui.label(&core.sweep_message);
