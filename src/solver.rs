@@ -669,6 +669,11 @@ impl Dopri5 {
             }
             next_sample = sample_times.next();
         }
+        if t >= t_end {
+            // Nothing to integrate (an empty chunk): keep the branch and the step size.
+            self.branch = Some(branch);
+            return Ok(());
+        }
         if self.h <= 0.0 {
             // Initial step from the fastest time scale.
             self.h = (1e-3 / self.atol[4] * self.atol[0])
@@ -681,10 +686,15 @@ impl Dopri5 {
         while t < t_end {
             let h_proposed = self.h.min(self.h_max);
             let mut h = h_proposed.min(t_end - t);
-            if t + h > t_end - 1e-12 * span {
+            // A leftover too small to be a step of its own joins this one. Relative to t as
+            // well as to the span: a short chunk late in a long run (the live simulation)
+            // would otherwise leave a sliver below the underflow limit.
+            let sliver = (1e-12 * span).max(4e-14 * t.abs());
+            if t + h > t_end - sliver {
                 h = t_end - t;
             }
-            if h < 1e-14 * t.abs().max(1e-6) {
+            // The last piece up to t_end may be short (after an event just before it).
+            if h < 1e-14 * t.abs().max(1e-6) && h != t_end - t {
                 return Err(Divergence::StepUnderflow { t, h });
             }
             // Shortened to end on t_end: the step-size proposal for a later call (the live
@@ -1080,6 +1090,9 @@ impl<M: GearDynamics> GridStepper<M> {
         wanted: &dyn Fn(u64) -> bool,
         observe: &mut dyn FnMut(u64, &Sample),
     ) -> Result<(), Divergence> {
+        if n == 0 {
+            return Ok(());
+        }
         let (k_start, dt, t0, bound) = (self.k, self.dt, self.t0, self.bound);
         match &mut self.kind {
             GridKind::Newmark(nm) => {
@@ -1125,8 +1138,9 @@ impl<M: GearDynamics> GridStepper<M> {
                     stats,
                     &mut hand,
                 );
-                self.k = k_end;
+                // On a divergence `integrate` leaves the state at the chunk's start.
                 result?;
+                self.k = k_end;
             }
         }
         Ok(())

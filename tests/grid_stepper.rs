@@ -24,13 +24,13 @@ fn settings(method: Method, rtol: f64) -> IntegratorSettings {
     }
 }
 
-/// δ every EVERY steps from `integrate` over STEPS steps.
-fn whole_run(method: Method, rtol: f64) -> Vec<(f64, f64)> {
+/// δ every EVERY steps from `integrate` over STEPS steps, and the steps taken.
+fn whole_run(method: Method, rtol: f64) -> (Vec<(f64, f64)>, u64) {
     let p = Params::default_set();
     let model = LateralTorsionalModel::new(&p, OMEGA);
     let mut s = State::rest();
     let mut out = Vec::new();
-    integrate(
+    let stats = integrate(
         &model,
         &settings(method, rtol),
         &p,
@@ -40,11 +40,12 @@ fn whole_run(method: Method, rtol: f64) -> Vec<(f64, f64)> {
         &mut |x| out.push((x.t, x.delta)),
     )
     .expect("runs");
-    out
+    (out, stats.steps)
 }
 
-/// The same through a GridStepper advanced in uneven chunks.
-fn chunked(method: Method) -> Vec<(f64, f64)> {
+/// The same through a GridStepper advanced in uneven chunks (an empty one among them), with
+/// the steps taken and the number of chunks.
+fn chunked(method: Method) -> (Vec<(f64, f64)>, u64, u64) {
     let p = Params::default_set();
     let model = LateralTorsionalModel::new(&p, OMEGA);
     let mut g = GridStepper::new(
@@ -56,26 +57,33 @@ fn chunked(method: Method) -> Vec<(f64, f64)> {
     );
     let mut stats = RunStats::default();
     let mut out = vec![(0.0, 0.0)];
-    let chunks = [1u64, 3, 250, 17, 1024, 5];
+    let chunks = [1u64, 3, 0, 250, 17, 1024, 5];
     let mut i = 0;
+    let mut last_k = 0;
     while g.index() < STEPS {
         let n = chunks[i % chunks.len()].min(STEPS - g.index());
         i += 1;
+        let before = g.index();
         g.advance(n, &mut stats, &|k| k % EVERY == 0, &mut |k, x| {
-            assert_eq!(k % EVERY, 0);
+            // Each wanted index once, in order, and the sample is the one at that index.
+            assert_eq!(k, last_k + EVERY, "{method}");
+            assert_eq!(k, (x.t / DT).round() as u64, "{method}: t = {}", x.t);
+            last_k = k;
             out.push((x.t, x.delta))
         })
         .expect("runs");
+        assert_eq!(g.index(), before + n);
     }
     assert_eq!(g.method(), method);
-    out
+    (out, stats.steps, i as u64)
 }
 
 #[test]
 fn fixed_step_methods_are_unchanged_by_chunking() {
     for method in [Method::Newmark, Method::Rk4] {
-        let a = whole_run(method, RTOL);
-        let b = chunked(method);
+        let (a, steps_a) = whole_run(method, RTOL);
+        let (b, steps_b, _) = chunked(method);
+        assert_eq!(steps_a, steps_b, "{method}");
         assert_eq!(a.len(), b.len(), "{method}");
         // The first sample of `integrate` is the initial state (δ of the static error).
         for (x, y) in a.iter().zip(&b).skip(1) {
@@ -86,10 +94,15 @@ fn fixed_step_methods_are_unchanged_by_chunking() {
 
 #[test]
 fn adaptive_method_is_unchanged_by_chunking_to_its_tolerance() {
-    let a = whole_run(Method::Adaptive, RTOL);
-    let b = chunked(Method::Adaptive);
+    let (a, steps_whole) = whole_run(Method::Adaptive, RTOL);
+    let (b, steps_chunked, chunks) = chunked(Method::Adaptive);
     // The accuracy the tolerance itself buys: against a run 100× tighter.
-    let reference = whole_run(Method::Adaptive, RTOL / 100.0);
+    let (reference, _) = whole_run(Method::Adaptive, RTOL / 100.0);
+    // Each cut costs at most a step or two (the step-size proposal survives the cut).
+    assert!(
+        steps_chunked <= steps_whole + 2 * chunks,
+        "{steps_chunked} steps in {chunks} chunks against {steps_whole} in one run"
+    );
     assert_eq!(a.len(), b.len());
     let spread = a.iter().map(|x| x.1).fold(f64::NEG_INFINITY, f64::max)
         - a.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);

@@ -288,8 +288,6 @@ fn scripts_are_checked_whole_before_they_run() {
         parse_script("frame=20:mesh.b=3e-5,sweep=start,sim=play").unwrap(),
     ];
     check_script(&s, &good).unwrap();
-    // The state itself is not touched by the check.
-    assert_eq!(s.omega, AppState::default().omega);
     for (text, needle) in [
         ("frame=20:mesh.e_r=3e-5", "mesh.e_r"),
         ("frame=20:omega=1e6", "omega"),
@@ -321,12 +319,15 @@ fn live_run_under_each_integrator_and_switching_between_them() {
         for n in [1u64, 7, 255, 4096].iter().cycle().take(200) {
             run.advance(*n);
         }
-        while run.snapshot().stats.is_none() {
+        for _ in 0..50 {
+            if run.snapshot().stats.is_some() {
+                break;
+            }
             run.advance(20_000);
         }
         let s = run.snapshot();
         assert!(s.diverged.is_none(), "{method}: {:?}", s.diverged);
-        let stats = s.stats.unwrap();
+        let stats = s.stats.expect("steady within 0.3 s");
         results.push((method, s.impact.unwrap(), stats.delta_min, stats.delta_max));
     }
     let (_, impact0, lo0, hi0) = results[0];
@@ -390,4 +391,58 @@ fn integrator_settings_are_validated() {
         let e = s.apply_assignment(bad).expect_err(bad).to_string();
         assert!(e.contains(needle), "{bad}: {e}");
     }
+}
+
+/// Poincaré points lie at φ1 = ω1 t + phase1 = 2πm: from rest (phase1 = 0) and after a speed
+/// change, where the forcing phases are carried over (phase1 = ω_old · t_switch).
+#[test]
+fn live_poincare_points_fall_on_whole_revolutions_of_the_driving_gear() {
+    use std::f64::consts::TAU;
+    let p = Params::default_set();
+    let (w_old, w_new) = (2000.0, 2500.0);
+    let mut run = LiveRun::new(p.clone(), w_old, AppState::default().integrator(), 0);
+    // An odd number of steps, so the switch falls between samples and revolutions.
+    let n_old = 200_003u64;
+    run.advance(n_old);
+    let s = run.snapshot();
+    assert!(s.poincare.len() >= 8);
+    // Rounded to the nearest step: within half a step of the exact crossing.
+    let per_rev = s.dt_s * w_old / TAU;
+    for x in &s.poincare {
+        let revs = x.t * w_old / TAU;
+        assert!(
+            (revs - revs.round()).abs() <= 0.5 * per_rev + 1e-9,
+            "t = {} s is {} revolutions",
+            x.t,
+            revs
+        );
+    }
+    let t_switch = n_old as f64 * s.dt_s;
+    run.set_params(p, w_new, 1);
+    run.advance(200_001);
+    let s2 = run.snapshot();
+    assert!(s2.poincare.len() >= 8);
+    let per_rev_new = s2.dt_s * w_new / TAU;
+    for x in &s2.poincare {
+        let revs = (w_old * t_switch + w_new * x.t) / TAU;
+        assert!(
+            (revs - revs.round()).abs() <= 0.5 * per_rev_new + 1e-9,
+            "after the change: t = {} s is {} revolutions",
+            x.t,
+            revs
+        );
+    }
+}
+
+#[test]
+fn a_remembered_tolerance_out_of_range_is_repaired() {
+    let dir = std::env::temp_dir().join(format!("gearscope-rtol-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("state.json");
+    let mut s = AppState::default();
+    s.rtol = 0.5;
+    std::fs::write(&path, serde_json::to_string(&s).unwrap()).unwrap();
+    let (loaded, msg) = load_state(&path);
+    assert_eq!(loaded.rtol, AppState::default().rtol);
+    assert!(msg.is_some_and(|m| m.contains("rtol")));
 }

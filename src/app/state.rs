@@ -896,12 +896,15 @@ pub fn check_script(state: &AppState, steps: &[ScriptStep]) -> Result<(), StateE
             if SCRIPT_COMMANDS.contains(&a.trim()) {
                 continue;
             }
-            trial.apply_assignment(a).map_err(|e| match e {
-                StateError::Param(ParamError::BadOverride { .. }) => e,
-                e => StateError::Param(ParamError::BadOverride {
+            trial.apply_assignment(a).map_err(|e| {
+                let reason = match e {
+                    StateError::Param(ParamError::BadOverride { reason, .. }) => reason,
+                    e => e.to_string(),
+                };
+                StateError::Param(ParamError::BadOverride {
                     text: format!("frame={}:{a}", step.frame),
-                    reason: e.to_string(),
-                }),
+                    reason,
+                })
             })?;
         }
     }
