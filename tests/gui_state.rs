@@ -446,3 +446,43 @@ fn a_remembered_tolerance_out_of_range_is_repaired() {
     assert_eq!(loaded.rtol, AppState::default().rtol);
     assert!(msg.is_some_and(|m| m.contains("rtol")));
 }
+
+#[test]
+fn export_script_targets_and_sizes_are_validated() {
+    assert_eq!(
+        ExportRequest::parse("window").unwrap(),
+        ExportRequest::Window
+    );
+    assert_eq!(
+        ExportRequest::parse("view:phase").unwrap(),
+        ExportRequest::View(ViewKind::Phase)
+    );
+    assert_eq!(
+        ExportRequest::parse(" waterfall ").unwrap(),
+        ExportRequest::WaterfallPngCsv
+    );
+    for bad in ["view:nothing", "png", "view:"] {
+        let e = ExportRequest::parse(bad).expect_err(bad).to_string();
+        assert!(
+            e.contains("export") && e.contains("view:NAME"),
+            "{bad}: {e}"
+        );
+    }
+    let mut s = AppState::default();
+    s.apply_assignment("export.width=640").unwrap();
+    s.apply_assignment("export.dir=/tmp/x").unwrap();
+    assert_eq!(
+        (s.export.width_px, s.export.dir.clone()),
+        (640, "/tmp/x".into())
+    );
+    for bad in ["export.width=10", "export.height=1e6", "export.width=640.5"] {
+        let e = s.apply_assignment(bad).expect_err(bad).to_string();
+        assert!(e.contains("width") || e.contains("height"), "{bad}: {e}");
+    }
+    assert_eq!(s.export.width_px, 640, "a refused size leaves the setting");
+    let steps = [parse_script("frame=3:export=view:phasee").unwrap()];
+    let e = check_script(&s, &steps)
+        .expect_err("bad target")
+        .to_string();
+    assert!(e.contains("frame=3") && e.contains("phasee"), "{e}");
+}

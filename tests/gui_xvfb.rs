@@ -16,8 +16,9 @@ fn which(name: &str) -> Option<PathBuf> {
     })
 }
 
-fn temp_dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gearscope-gui-xvfb-{}", std::process::id()));
+/// A fresh directory per test (tests run in parallel threads of one process).
+fn temp_dir(test: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gearscope-gui-xvfb-{}-{test}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("creating a temporary directory");
     d
@@ -47,7 +48,7 @@ fn run_gui(dir: &Path, args: &[&str]) -> std::process::Output {
 
 #[test]
 fn window_renders_views_reacts_to_a_script_and_saves_a_screenshot() {
-    let dir = temp_dir();
+    let dir = temp_dir("screenshot");
     let shot = dir.join("shot.png");
     let out = run_gui(
         &dir,
@@ -136,7 +137,7 @@ fn window_renders_views_reacts_to_a_script_and_saves_a_screenshot() {
 
 #[test]
 fn bad_options_fail_with_a_message_before_opening_a_window() {
-    let dir = temp_dir();
+    let dir = temp_dir("bad-options");
     let out = Command::new(env!("CARGO_BIN_EXE_gearscope"))
         .args([
             "gui",
@@ -175,4 +176,61 @@ fn bad_options_fail_with_a_message_before_opening_a_window() {
         .expect("running gearscope gui");
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--frames"));
+}
+
+/// The export buttons' path, scripted: a view and the whole window as PNG at the chosen size
+/// (offscreen, as the headless figures), the waterfall as PNG + CSV, the trajectory and
+/// spectrum as CSV; a second export of the same thing never overwrites the first.
+#[test]
+fn scripted_exports_write_every_kind_at_the_chosen_size() {
+    let dir = temp_dir("exports").join("exports");
+    let parent = dir.parent().expect("has a parent").to_path_buf();
+    let out = run_gui(
+        &parent,
+        &[
+            "--no-state",
+            "--frames",
+            "90",
+            "--script",
+            &format!(
+                "frame=5:export.dir={},export.width=640,export.height=400",
+                dir.display()
+            ),
+            "--script",
+            "frame=80:export=view:phase,export=window,export=waterfall,export=trajectory",
+            "--script",
+            "frame=85:export=view:phase",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "gearscope gui failed:\n{stderr}");
+    assert!(!stderr.contains("export failed"), "{stderr}");
+    for (name, size) in [
+        ("phase.png", Some((640, 400))),
+        ("phase-1.png", Some((640, 400))),
+        ("window.png", Some((640, 400))),
+        ("waterfall.png", Some((640, 400))),
+        ("waterfall.csv", None),
+        ("trajectory.csv", None),
+        ("trajectory.spectrum.csv", None),
+    ] {
+        let path = dir.join(name);
+        assert!(path.is_file(), "{} missing:\n{stderr}", path.display());
+        match size {
+            Some((w, h)) => {
+                let img = image::open(&path)
+                    .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+                    .to_rgba8();
+                assert_eq!((img.width(), img.height()), (w, h), "{name}");
+            }
+            None => {
+                let text = std::fs::read_to_string(&path).expect("readable");
+                assert!(
+                    text.lines().count() > 10,
+                    "{name} has {} lines",
+                    text.lines().count()
+                );
+            }
+        }
+    }
 }

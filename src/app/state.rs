@@ -202,6 +202,47 @@ impl ViewKind {
     }
 }
 
+/// What an export writes (into the export directory, never over an existing file).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExportRequest {
+    /// One view as PNG at the export size.
+    View(ViewKind),
+    /// The whole window (every visible view) as one PNG at the export size.
+    Window,
+    /// The live waterfall as PNG and its CSV.
+    WaterfallPngCsv,
+    /// The current trajectory and the steady-window spectrum as CSV.
+    TrajectoryCsv,
+}
+
+impl ExportRequest {
+    /// `window`, `waterfall` (PNG + CSV), `trajectory` (CSVs) or `view:NAME` with NAME one
+    /// of the views' file stems (gears, delta, phase, spectrum, waterfall, bifurcation).
+    pub fn parse(text: &str) -> Result<ExportRequest, StateError> {
+        let t = text.trim();
+        let bad = || StateError::OutOfRange {
+            name: "export".into(),
+            value: t.into(),
+            allowed: "window, waterfall, trajectory or view:NAME (NAME: gears, delta, phase, \
+                      spectrum, waterfall, bifurcation)"
+                .into(),
+        };
+        match t {
+            "window" => Ok(ExportRequest::Window),
+            "waterfall" => Ok(ExportRequest::WaterfallPngCsv),
+            "trajectory" => Ok(ExportRequest::TrajectoryCsv),
+            _ => {
+                let name = t.strip_prefix("view:").ok_or_else(bad)?;
+                ViewKind::ALL
+                    .into_iter()
+                    .find(|v| v.file_stem() == name)
+                    .map(ExportRequest::View)
+                    .ok_or_else(bad)
+            }
+        }
+    }
+}
+
 /// Sizes of the window's parts, remembered between runs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -477,6 +518,27 @@ impl AppState {
         let key = key.trim();
         match key {
             "omega" => self.set_slider(SliderKey::Omega, parse_number(value)?),
+            "export.dir" => {
+                self.export.dir = PathBuf::from(value.trim());
+                Ok(())
+            }
+            "export.width" | "export.height" => {
+                let v = parse_number(value)?;
+                let px = if v.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&v) {
+                    v as u32
+                } else {
+                    0
+                };
+                let mut e = self.export.clone();
+                if key == "export.width" {
+                    e.width_px = px;
+                } else {
+                    e.height_px = px;
+                }
+                e.validate()?;
+                self.export = e;
+                Ok(())
+            }
             "dt" => self.set_dt(parse_number(value)?),
             "rtol" => self.set_rtol(parse_number(value)?),
             "method" => {
@@ -881,8 +943,14 @@ pub fn parse_script(text: &str) -> Result<ScriptStep, StateError> {
 }
 
 /// Script commands that are not parameter assignments: start the background sweep, pause or
-/// resume the simulation.
+/// resume the simulation. (`export=WHAT` is one too: see [`ExportRequest::parse`].)
 pub const SCRIPT_COMMANDS: [&str; 3] = ["sweep=start", "sim=pause", "sim=play"];
+
+/// The export a script step `export=WHAT` asks for, if it is one.
+pub fn script_export(assignment: &str) -> Option<Result<ExportRequest, StateError>> {
+    let (key, value) = assignment.split_once('=')?;
+    (key.trim() == "export").then(|| ExportRequest::parse(value))
+}
 
 /// Checks a whole script before the window opens, by applying its assignments in frame order
 /// to a copy of `state`: a misspelt key or an out-of-range value is an error up front, not a
@@ -896,7 +964,11 @@ pub fn check_script(state: &AppState, steps: &[ScriptStep]) -> Result<(), StateE
             if SCRIPT_COMMANDS.contains(&a.trim()) {
                 continue;
             }
-            trial.apply_assignment(a).map_err(|e| {
+            let outcome = match script_export(a) {
+                Some(export) => export.map(|_| ()),
+                None => trial.apply_assignment(a),
+            };
+            outcome.map_err(|e| {
                 let reason = match e {
                     StateError::Param(ParamError::BadOverride { reason, .. }) => reason,
                     e => e.to_string(),

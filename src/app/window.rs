@@ -9,8 +9,8 @@ use super::live::{Command, LiveSim, Snapshot};
 use super::scenes;
 use super::state::{
     fresh_export_set, fresh_path, is_bool_key, param_groups, param_text, parse_number, presets,
-    save_params, save_state, AppState, Layout, ScriptStep, SliderKey, SweepParam, ViewKind,
-    DILATION_RANGE, EXAGGERATION_RANGE,
+    save_params, save_state, script_export, AppState, ExportRequest, Layout, ScriptStep, SliderKey,
+    SweepParam, ViewKind, DILATION_RANGE, EXAGGERATION_RANGE,
 };
 use super::sweep_worker::{sweep_threads, SweepJob, SweepOutcome, SweepStatus};
 use crate::figures::scene::{render_scene, Scene, SceneRenderer};
@@ -116,15 +116,6 @@ impl ViewSlot {
     }
 }
 
-/// What the user asked to export (done after the UI pass, with the GPU at hand).
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum ExportRequest {
-    View(ViewKind),
-    Window,
-    WaterfallPngCsv,
-    TrajectoryCsv,
-}
-
 /// Measurements of `--bench-ui`.
 #[derive(Default)]
 struct Bench {
@@ -183,6 +174,7 @@ struct Core {
     messages: Vec<String>,
     params_path_text: String,
     confirm_overwrite: Option<PathBuf>,
+    /// Exports asked for, done after the UI pass with the GPU at hand.
     exports: Vec<ExportRequest>,
     frame: u64,
     frame_times_ms: Vec<f64>,
@@ -272,6 +264,17 @@ impl Core {
             if a.trim() == "sweep=start" {
                 self.start_sweep();
                 eprintln!("gearscope gui: frame {}: started the sweep", self.frame);
+                continue;
+            }
+            // `export=WHAT` writes an export, as its button would.
+            if let Some(export) = script_export(a) {
+                match export {
+                    Ok(r) => {
+                        self.exports.push(r);
+                        eprintln!("gearscope gui: frame {}: {a}", self.frame);
+                    }
+                    Err(e) => self.push_message(format!("script: {e}")),
+                }
                 continue;
             }
             // `sim=pause` / `sim=play` pause or resume the simulation thread.
