@@ -136,6 +136,18 @@ pub fn run_sweep(
     cancel: Option<&AtomicBool>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<SweepPoint>, SweepError> {
+    run_sweep_observed(base, spec, cancel, progress, &mut |_| {})
+}
+
+/// [`run_sweep`], handing a chain of continued states (`continue_state`) the points finished
+/// so far after each one (for a diagram that fills in; independent points are not handed).
+pub fn run_sweep_observed(
+    base: &Params,
+    spec: &SweepSpec,
+    cancel: Option<&AtomicBool>,
+    progress: &(dyn Fn() + Sync),
+    chain_so_far: &mut dyn FnMut(&[SweepPoint]),
+) -> Result<Vec<SweepPoint>, SweepError> {
     if spec.points == 0 || spec.points > 100_000 {
         return Err(SweepError::OutOfRange {
             name: "points",
@@ -238,6 +250,7 @@ pub fn run_sweep(
                 }
             };
             out.push(pt);
+            chain_so_far(&out);
         }
         Ok(out)
     } else {

@@ -486,3 +486,37 @@ fn export_script_targets_and_sizes_are_validated() {
         .to_string();
     assert!(e.contains("frame=3") && e.contains("phasee"), "{e}");
 }
+
+#[test]
+fn sweep_settings_from_a_script() {
+    let mut s = AppState::default();
+    for a in [
+        "sweep.param=mesh.b",
+        "sweep.from=2e-5",
+        "sweep.to=1e-4",
+        "sweep.points=30",
+        "sweep.down=true",
+        "sweep.continue=true",
+    ] {
+        s.apply_assignment(a).unwrap_or_else(|e| panic!("{a}: {e}"));
+    }
+    let sw = &s.sweep;
+    assert_eq!(
+        (
+            sw.param,
+            sw.from,
+            sw.to,
+            sw.points,
+            sw.down,
+            sw.continue_state
+        ),
+        (SweepParam::Backlash, 2e-5, 1e-4, 30, true, true)
+    );
+    sw.validate().unwrap();
+    for bad in ["sweep.down=yes", "sweep.points=3.5", "sweep.param=mesh.km"] {
+        assert!(s.apply_assignment(bad).is_err(), "{bad}");
+    }
+    // The range is checked when the sweep starts: outside b's slider range.
+    s.apply_assignment("sweep.to=1").unwrap();
+    assert!(s.sweep.validate().is_err());
+}

@@ -640,8 +640,15 @@ pub fn bifurcation_scene(
                 d => format!("bifurcation · {count}, {d} diverged{running}"),
             }
         },
+        // (The legend names the colours.)
         note: format!(
-            "Poincaré points once per revolution · colour = impact class · {:.1} s",
+            "{}{}Poincaré points once per revolution · {:.1} s",
+            if o.spec.down { "downward · " } else { "" },
+            if o.spec.continue_state {
+                "state continued · "
+            } else {
+                ""
+            },
             o.elapsed_s
         ),
         panels,

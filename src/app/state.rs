@@ -344,6 +344,11 @@ pub struct SweepSettings {
     pub points: usize,
     /// Minimum run length per point [s] (each point runs max(t_min, 10 Tc)).
     pub t_min_s: f64,
+    /// From `to` down to `from` instead of up.
+    pub down: bool,
+    /// Each point starts from the previous point's final state (jumps and hysteresis show;
+    /// the points then run one after another).
+    pub continue_state: bool,
 }
 
 impl Default for SweepSettings {
@@ -354,6 +359,8 @@ impl Default for SweepSettings {
             to: 6000.0,
             points: 60,
             t_min_s: 0.05,
+            down: false,
+            continue_state: false,
         }
     }
 }
@@ -518,6 +525,8 @@ impl AppState {
         let key = key.trim();
         match key {
             "omega" => self.set_slider(SliderKey::Omega, parse_number(value)?),
+            "sweep.param" | "sweep.from" | "sweep.to" | "sweep.points" | "sweep.t_min"
+            | "sweep.down" | "sweep.continue" => self.set_sweep_text(key, value.trim()),
             "export.dir" => {
                 self.export.dir = PathBuf::from(value.trim());
                 Ok(())
@@ -554,6 +563,46 @@ impl AppState {
             }
             _ => self.set_param_text(key, value),
         }
+    }
+
+    /// One sweep setting from text (the script's `sweep.KEY=VALUE`); the whole setting is
+    /// checked when the sweep starts.
+    fn set_sweep_text(&mut self, key: &str, value: &str) -> Result<(), StateError> {
+        let flag = |v: &str| match v {
+            "true" => Ok(true),
+            "false" => Ok(false),
+            _ => Err(StateError::OutOfRange {
+                name: key.into(),
+                value: v.into(),
+                allowed: "true or false".into(),
+            }),
+        };
+        let sw = &mut self.sweep;
+        match key {
+            "sweep.param" => {
+                sw.param = SweepParam::ALL
+                    .into_iter()
+                    .find(|p| p.key() == value)
+                    .ok_or_else(|| StateError::OutOfRange {
+                        name: key.into(),
+                        value: value.into(),
+                        allowed: "omega, mesh.b or mesh.er".into(),
+                    })?
+            }
+            "sweep.from" => sw.from = parse_number(value)?,
+            "sweep.to" => sw.to = parse_number(value)?,
+            "sweep.t_min" => sw.t_min_s = parse_number(value)?,
+            "sweep.points" => {
+                sw.points = value.parse().map_err(|_| StateError::OutOfRange {
+                    name: key.into(),
+                    value: value.into(),
+                    allowed: "a whole number, 2 to 2000".into(),
+                })?
+            }
+            "sweep.down" => sw.down = flag(value)?,
+            _ => sw.continue_state = flag(value)?,
+        }
+        Ok(())
     }
 
     /// The integrator settings of the live simulation and the sweeps.
@@ -707,8 +756,7 @@ pub fn presets() -> Vec<Preset> {
         param,
         from,
         to,
-        points: 60,
-        t_min_s: 0.05,
+        ..SweepSettings::default()
     };
     let om = || sweep(SweepParam::Omega, 200.0, 6000.0);
     let mut v = vec![

@@ -2,7 +2,7 @@
 //! live simulation and the UI keep a core), with progress and cancellation.
 
 use crate::params::Params;
-use crate::sweep::{run_sweep, SweepError, SweepPoint, SweepSpec};
+use crate::sweep::{run_sweep, run_sweep_observed, SweepError, SweepPoint, SweepSpec};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -169,8 +169,8 @@ impl Drop for SweepJob {
 
 /// Runs independent points in chunks of one lockstep batch per thread, so that a cancel
 /// takes effect within one chunk (run_sweep looks at the flag only between its queues), and
-/// hands the points so far to `publish` after each chunk. A chain of continued states cannot
-/// be split and runs in one piece.
+/// hands the points so far to `publish` after each chunk. A chain of continued states runs in
+/// one piece and is published after each point.
 fn run_in_chunks(
     params: &Params,
     spec: &SweepSpec,
@@ -183,7 +183,8 @@ fn run_in_chunks(
         progress.fetch_add(1, Ordering::Relaxed);
     };
     if spec.continue_state || spec.points < 2 {
-        return run_sweep(params, spec, Some(cancel), &tick);
+        // One chain: it hands on each point's state, and is shown point by point.
+        return run_sweep_observed(params, spec, Some(cancel), &tick, &mut |pts| publish(pts));
     }
     let values = spec.values();
     let chunk = crate::solver::BATCH_LANES * threads.max(1);
@@ -249,6 +250,36 @@ mod tests {
         let last: Vec<f64> = out.iter().map(|p| p.value).collect();
         assert_eq!(published.last(), Some(&last));
         assert_eq!(progress.load(Ordering::Relaxed), 20);
+    }
+
+    /// A chain of continued states is shown point by point, and runs in the requested
+    /// direction.
+    #[test]
+    fn a_continued_chain_is_published_point_by_point() {
+        let mut spec = SweepSpec::omega_default(1000.0, 3000.0, 4);
+        spec.t_min = 2e-3;
+        spec.periods = 1.0;
+        spec.continue_state = true;
+        spec.down = true;
+        let published = Mutex::new(Vec::<Vec<f64>>::new());
+        let publish = |pts: &[SweepPoint]| {
+            let values = pts.iter().map(|p| p.value).collect();
+            published.lock().expect("not poisoned").push(values);
+        };
+        let (cancel, progress) = (AtomicBool::new(false), AtomicUsize::new(0));
+        let params = Params::default_set();
+        let out = run_in_chunks(&params, &spec, 2, &cancel, &progress, &publish).expect("runs");
+        let published = published.into_inner().expect("not poisoned");
+        assert_eq!(
+            published.iter().map(|v| v.len()).collect::<Vec<_>>(),
+            vec![1, 2, 3, 4]
+        );
+        let values: Vec<f64> = out.iter().map(|p| p.value).collect();
+        assert!(
+            values.windows(2).all(|w| w[0] > w[1]),
+            "downward: {values:?}"
+        );
+        assert_eq!(published.last(), Some(&values));
     }
 
     #[test]

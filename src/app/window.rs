@@ -316,6 +316,8 @@ impl Core {
         spec.param = s.param.key().into();
         spec.omega = self.state.omega;
         spec.t_min = s.t_min_s;
+        spec.down = s.down;
+        spec.continue_state = s.continue_state;
         spec.integrator = self.state.integrator();
         spec.waterfall_signals = vec![crate::sim::Signal::Delta];
         match SweepJob::start(self.state.params.clone(), spec, sweep_threads()) {
@@ -1348,7 +1350,7 @@ fn bench_before_frame(core: &mut Core) {
                     from: 200.0,
                     to: 6000.0,
                     points: 40,
-                    t_min_s: 0.05,
+                    ..Default::default()
                 };
                 core.start_sweep();
                 core.bench.sweep_started = Some(Instant::now());
@@ -1867,6 +1869,17 @@ fn sweep_panel(core: &mut Core, ui: &mut egui::Ui) {
                     .map_err(|_| format!("`{t}` is not a whole number"))?;
                 Ok(())
             },
+        );
+    });
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut core.state.sweep.down, "downward");
+        ui.checkbox(
+            &mut core.state.sweep.continue_state,
+            "continue each point's state",
+        )
+        .on_hover_text(
+            "each point starts where the previous one ended: jumps and hysteresis show \
+                 (sweep up, then down); the points run one after another",
         );
     });
     ui.horizontal(|ui| {

@@ -272,7 +272,7 @@ impl SceneRenderer {
                     Pos2::new(8.0, h / ppp - 4.0),
                     Align2::LEFT_BOTTOM,
                     &note,
-                    FontId::proportional(10.0),
+                    fitted_font(painter, &note, 10.0, 8.0, w / ppp - 16.0),
                     Color32::from_rgb(70, 70, 80),
                 );
                 for (panel, prep) in panels.iter().zip(prep_ref) {
