@@ -225,13 +225,14 @@ pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 mod tests {
     use super::*;
 
-    /// A diagram fills in chunk by chunk: each publication extends the last, and the final
-    /// result is the last one published.
-    #[test]
-    fn partial_results_grow_by_chunks_to_the_result() {
-        let mut spec = SweepSpec::omega_default(1000.0, 5000.0, 20);
-        spec.t_min = 2e-3;
-        spec.periods = 1.0;
+    /// Runs a short sweep through `run_in_chunks`: the values of each publication, the
+    /// values of the result, and the progress count.
+    fn published_runs(spec: SweepSpec, threads: usize) -> (Vec<Vec<f64>>, Vec<f64>, usize) {
+        let spec = SweepSpec {
+            t_min: 2e-3,
+            periods: 1.0,
+            ..spec
+        };
         let published = Mutex::new(Vec::<Vec<f64>>::new());
         let publish = |pts: &[SweepPoint]| {
             let values = pts.iter().map(|p| p.value).collect();
@@ -239,47 +240,47 @@ mod tests {
         };
         let (cancel, progress) = (AtomicBool::new(false), AtomicUsize::new(0));
         let params = Params::default_set();
-        let out = run_in_chunks(&params, &spec, 1, &cancel, &progress, &publish).expect("runs");
+        let out =
+            run_in_chunks(&params, &spec, threads, &cancel, &progress, &publish).expect("runs");
+        let values = out.iter().map(|p| p.value).collect();
         let published = published.into_inner().expect("not poisoned");
+        (published, values, progress.load(Ordering::Relaxed))
+    }
+
+    /// A diagram fills in chunk by chunk: each publication extends the last, and the final
+    /// result is the last one published.
+    #[test]
+    fn partial_results_grow_by_chunks_to_the_result() {
+        let (published, values, done) =
+            published_runs(SweepSpec::omega_default(1000.0, 5000.0, 20), 1);
         let lane = crate::solver::BATCH_LANES;
         let lens: Vec<usize> = published.iter().map(|v| v.len()).collect();
         assert_eq!(lens, vec![lane, 2 * lane, 20]);
         for w in published.windows(2) {
             assert_eq!(w[1][..w[0].len()], w[0][..]);
         }
-        let last: Vec<f64> = out.iter().map(|p| p.value).collect();
-        assert_eq!(published.last(), Some(&last));
-        assert_eq!(progress.load(Ordering::Relaxed), 20);
+        assert_eq!(published.last(), Some(&values));
+        assert_eq!(done, 20);
     }
 
     /// A chain of continued states is shown point by point, and runs in the requested
     /// direction.
     #[test]
     fn a_continued_chain_is_published_point_by_point() {
-        let mut spec = SweepSpec::omega_default(1000.0, 3000.0, 4);
-        spec.t_min = 2e-3;
-        spec.periods = 1.0;
-        spec.continue_state = true;
-        spec.down = true;
-        let published = Mutex::new(Vec::<Vec<f64>>::new());
-        let publish = |pts: &[SweepPoint]| {
-            let values = pts.iter().map(|p| p.value).collect();
-            published.lock().expect("not poisoned").push(values);
+        let spec = SweepSpec {
+            continue_state: true,
+            down: true,
+            ..SweepSpec::omega_default(1000.0, 3000.0, 4)
         };
-        let (cancel, progress) = (AtomicBool::new(false), AtomicUsize::new(0));
-        let params = Params::default_set();
-        let out = run_in_chunks(&params, &spec, 2, &cancel, &progress, &publish).expect("runs");
-        let published = published.into_inner().expect("not poisoned");
-        assert_eq!(
-            published.iter().map(|v| v.len()).collect::<Vec<_>>(),
-            vec![1, 2, 3, 4]
-        );
-        let values: Vec<f64> = out.iter().map(|p| p.value).collect();
+        let (published, values, done) = published_runs(spec, 2);
+        let lens: Vec<usize> = published.iter().map(|v| v.len()).collect();
+        assert_eq!(lens, vec![1, 2, 3, 4]);
         assert!(
             values.windows(2).all(|w| w[0] > w[1]),
             "downward: {values:?}"
         );
         assert_eq!(published.last(), Some(&values));
+        assert_eq!(done, 4);
     }
 
     #[test]
