@@ -520,3 +520,52 @@ fn sweep_settings_from_a_script() {
     s.apply_assignment("sweep.to=1").unwrap();
     assert!(s.sweep.validate().is_err());
 }
+
+/// The previous sweep is drawn under the current one only when the two differ in nothing but
+/// direction, continuation and range (else the grey points would mislead).
+#[test]
+fn previous_sweep_is_overlaid_only_when_comparable() {
+    use gearscope::app::scenes::bifurcation_scene;
+    use gearscope::app::sweep_worker::SweepOutcome;
+    use gearscope::figures::scene::PanelKind;
+    use gearscope::sweep::{run_sweep, SweepSpec};
+    let outcome = |spec: SweepSpec, params: Params| {
+        let spec = SweepSpec {
+            t_min: 2e-3,
+            periods: 1.0,
+            ..spec
+        };
+        let points = run_sweep(&params, &spec, None, &|| {}).expect("runs");
+        SweepOutcome {
+            spec,
+            params,
+            points,
+            elapsed_s: 0.0,
+        }
+    };
+    let b_sweep = |down: bool, omega: f64| {
+        let mut spec = SweepSpec::omega_default(2e-5, 1e-4, 3);
+        spec.param = "mesh.b".into();
+        spec.omega = omega;
+        spec.down = down;
+        spec.continue_state = true;
+        spec
+    };
+    let p = Params::default_set();
+    let up = outcome(b_sweep(false, 2000.0), p.clone());
+    let mut p_other_b = p.clone();
+    p_other_b.mesh.b = 7e-5; // the slider's b: swept over, so irrelevant
+    let down = outcome(b_sweep(true, 2000.0), p_other_b);
+    let other_speed = outcome(b_sweep(false, 3000.0), p.clone());
+    let legend_of = |now: &SweepOutcome, before: &SweepOutcome| -> Vec<String> {
+        let scene = bifurcation_scene(Some(now), Some(before), None, 1.0);
+        match &scene.panels[0].kind {
+            PanelKind::Plot(plot) => plot.legend.iter().map(|(l, _)| l.clone()).collect(),
+            _ => panic!("a plot"),
+        }
+    };
+    assert!(legend_of(&down, &up).contains(&"previous sweep (up)".to_string()));
+    assert!(!legend_of(&down, &other_speed)
+        .iter()
+        .any(|l| l.starts_with("previous")));
+}

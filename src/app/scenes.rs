@@ -560,9 +560,33 @@ pub fn default_waterfall_camera() -> OrbitCamera {
     }
 }
 
-/// The bifurcation diagrams of y1 and θ1, side by side or stacked as [`phase_scene`]'s.
+/// Whether two sweeps differ only in direction, continuation, range or point count: the
+/// same swept parameter with every other setting alike, so one may be drawn under the other.
+fn comparable_sweeps(a: &SweepOutcome, b: &SweepOutcome) -> bool {
+    let key = a.spec.param.as_str();
+    let base = |o: &SweepOutcome| {
+        let mut p = o.params.clone();
+        // The swept value is whatever the slider held: not part of the comparison.
+        let _ = p.set_f64(key, 0.0);
+        p
+    };
+    let same_speed = key == crate::sweep::OMEGA || a.spec.omega == b.spec.omega;
+    key == b.spec.param
+        && same_speed
+        && a.spec.integrator == b.spec.integrator
+        && a.spec.t_min == b.spec.t_min
+        && base(a) == base(b)
+}
+
+/// Colour of the previous sweep's points under the current one's.
+const PREVIOUS_SWEEP: crate::render::Rgba = [0.74, 0.74, 0.78, 1.0];
+
+/// The bifurcation diagrams of y1 and θ1, side by side or stacked as [`phase_scene`]'s, with
+/// the `previous` sweep of the same parameter in grey underneath (sweep up, then down, and
+/// the hysteresis shows).
 pub fn bifurcation_scene(
     sweep: Option<&SweepOutcome>,
+    previous: Option<&SweepOutcome>,
     progress: Option<(usize, usize)>,
     aspect: f32,
 ) -> Scene {
@@ -590,9 +614,17 @@ pub fn bifurcation_scene(
         "mesh.er" => ("e_r [m]", "e_r"),
         _ => (key, key),
     };
+    let previous = previous.filter(|p| comparable_sweeps(p, o));
     let ok: Vec<_> = o.points.iter().filter(|p| p.diverged.is_none()).collect();
-    let v0 = o.spec.from.min(o.spec.to);
-    let v1 = o.spec.from.max(o.spec.to);
+    let earlier: Vec<_> = previous
+        .map(|p| p.points.iter().filter(|p| p.diverged.is_none()).collect())
+        .unwrap_or_default();
+    let mut v0 = o.spec.from.min(o.spec.to);
+    let mut v1 = o.spec.from.max(o.spec.to);
+    if let Some(p) = previous {
+        v0 = v0.min(p.spec.from.min(p.spec.to));
+        v1 = v1.max(p.spec.from.max(p.spec.to));
+    }
     let x_range = if v1 > v0 {
         [v0, v1]
     } else {
@@ -603,7 +635,29 @@ pub fn bifurcation_scene(
         .into_iter()
         .enumerate()
     {
-        let clouds = crate::figures::poincare_clouds(&o.points, idx);
+        let mut clouds = crate::figures::poincare_clouds(&o.points, idx);
+        let mut legend = crate::figures::impact_legend();
+        if let Some(p) = previous {
+            let points: Vec<[f32; 2]> = earlier
+                .iter()
+                .flat_map(|pt| {
+                    pt.poincare
+                        .iter()
+                        .map(move |s| [pt.value as f32, s.q[idx] as f32])
+                })
+                .collect();
+            // First, so the current sweep is drawn over it.
+            clouds.insert(
+                0,
+                Cloud {
+                    points,
+                    color: PREVIOUS_SWEEP,
+                    diameter_px: 3.5,
+                },
+            );
+            let dir = if p.spec.down { "down" } else { "up" };
+            legend.push((format!("previous sweep ({dir})"), GREY));
+        }
         panels.push(Panel {
             area: half_area(i, aspect),
             kind: PanelKind::Plot(Plot2d {
@@ -613,6 +667,7 @@ pub fn bifurcation_scene(
                 x_range,
                 y_range: padded_range(
                     ok.iter()
+                        .chain(&earlier)
                         .flat_map(|p| p.poincare.iter().map(move |s| s.q[idx])),
                 ),
                 y_log: false,
@@ -620,7 +675,7 @@ pub fn bifurcation_scene(
                 lines: vec![],
                 clouds,
                 markers: vec![],
-                legend: crate::figures::impact_legend(),
+                legend,
             }),
         });
     }

@@ -165,6 +165,8 @@ struct Core {
     anim_start: Instant,
     sweep_job: Option<SweepJob>,
     sweep_outcome: Option<Arc<SweepOutcome>>,
+    /// The sweep before it (drawn under it when it swept the same parameter).
+    sweep_previous: Option<Arc<SweepOutcome>>,
     sweep_key: u64,
     sweep_message: String,
     /// Typed text of the value fields (kept while a field is being edited).
@@ -335,7 +337,7 @@ impl Core {
             SweepStatus::Running { .. } => {}
             SweepStatus::Finished(o) => {
                 self.sweep_message = format!("{} points in {:.1} s", o.points.len(), o.elapsed_s);
-                self.sweep_outcome = Some(o);
+                self.sweep_previous = self.sweep_outcome.replace(o);
                 self.sweep_key += 1;
                 self.sweep_job = None;
             }
@@ -398,6 +400,7 @@ impl App {
             anim_start: Instant::now(),
             sweep_job: None,
             sweep_outcome: None,
+            sweep_previous: None,
             sweep_key: 0,
             sweep_message: String::new(),
             edits: HashMap::new(),
@@ -951,14 +954,17 @@ fn build_view_scene(
     match kind {
         ViewKind::Bifurcation => {
             let progress = core.sweep_job.as_ref().map(|j| j.progress());
-            // While a sweep runs, the points it has finished (none yet: a progress message);
-            // else the last sweep's.
+            // While a sweep runs, the points it has finished (none yet: a progress message)
+            // over the last sweep; else the last sweep over the one before.
             let running = core.sweep_job.as_ref().map(|j| j.partial());
-            let shown = match &running {
-                Some(partial) => partial.as_deref(),
-                None => core.sweep_outcome.as_deref(),
+            let (shown, previous) = match &running {
+                Some(partial) => (partial.as_deref(), core.sweep_outcome.as_deref()),
+                None => (
+                    core.sweep_outcome.as_deref(),
+                    core.sweep_previous.as_deref(),
+                ),
             };
-            Some(scenes::bifurcation_scene(shown, progress, aspect))
+            Some(scenes::bifurcation_scene(shown, previous, progress, aspect))
         }
         ViewKind::Waterfall => {
             let rows = snap.map(|s| s.waterfall.clone()).unwrap_or_default();
