@@ -475,10 +475,18 @@ fn export_script_targets_and_sizes_are_validated() {
         (s.export.width_px, s.export.dir.clone()),
         (640, "/tmp/x".into())
     );
-    for bad in ["export.width=10", "export.height=1e6", "export.width=640.5"] {
+    for (bad, value) in [
+        ("export.width=10", "10"),
+        ("export.height=1e6", "1000000"),
+        ("export.width=640.5", "640.5"),
+    ] {
         let e = s.apply_assignment(bad).expect_err(bad).to_string();
-        assert!(e.contains("width") || e.contains("height"), "{bad}: {e}");
+        assert!(
+            (e.contains("width") || e.contains("height")) && e.contains(value),
+            "{bad}: {e}"
+        );
     }
+    assert!(s.apply_assignment("export.dir=").is_err());
     assert_eq!(s.export.width_px, 640, "a refused size leaves the setting");
     let steps = [parse_script("frame=3:export=view:phasee").unwrap()];
     let e = check_script(&s, &steps)
@@ -519,6 +527,21 @@ fn sweep_settings_from_a_script() {
     // The range is checked when the sweep starts: outside b's slider range.
     s.apply_assignment("sweep.to=1").unwrap();
     assert!(s.sweep.validate().is_err());
+
+    // A script's sweep is checked with the settings of its frame: switching to b while the
+    // range is still ω's is refused, setting the range first is not.
+    let d = AppState::default();
+    let bad = [parse_script("frame=5:sweep.param=mesh.b,sweep=start").unwrap()];
+    let e = check_script(&d, &bad)
+        .expect_err("ω's range for b")
+        .to_string();
+    assert!(e.contains("frame=5") && e.contains("sweep=start"), "{e}");
+    let good =
+        [
+            parse_script("frame=5:sweep.param=mesh.b,sweep.from=2e-5,sweep.to=1e-4,sweep=start")
+                .unwrap(),
+        ];
+    check_script(&d, &good).unwrap();
 }
 
 /// The previous sweep is drawn under the current one only when the two differ in nothing but

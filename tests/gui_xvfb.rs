@@ -190,16 +190,16 @@ fn scripted_exports_write_every_kind_at_the_chosen_size() {
         &[
             "--no-state",
             "--frames",
-            "90",
+            "160",
             "--script",
             &format!(
                 "frame=5:export.dir={},export.width=640,export.height=400",
                 dir.display()
             ),
             "--script",
-            "frame=80:export=view:phase,export=window,export=waterfall,export=trajectory",
+            "frame=150:export=view:phase,export=window,export=waterfall,export=trajectory",
             "--script",
-            "frame=85:export=view:phase",
+            "frame=155:export=view:phase",
         ],
     );
     let stderr = String::from_utf8_lossy(&out.stderr);

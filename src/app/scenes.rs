@@ -656,7 +656,7 @@ pub fn bifurcation_scene(
                 },
             );
             let dir = if p.spec.down { "down" } else { "up" };
-            legend.push((format!("previous sweep ({dir})"), GREY));
+            legend.push((format!("previous sweep ({dir})"), PREVIOUS_SWEEP));
         }
         panels.push(Panel {
             area: half_area(i, aspect),

@@ -528,16 +528,26 @@ impl AppState {
             "sweep.param" | "sweep.from" | "sweep.to" | "sweep.points" | "sweep.t_min"
             | "sweep.down" | "sweep.continue" => self.set_sweep_text(key, value.trim()),
             "export.dir" => {
+                if value.trim().is_empty() {
+                    return Err(StateError::OutOfRange {
+                        name: key.into(),
+                        value: String::new(),
+                        allowed: "a directory path".into(),
+                    });
+                }
                 self.export.dir = PathBuf::from(value.trim());
                 Ok(())
             }
             "export.width" | "export.height" => {
                 let v = parse_number(value)?;
-                let px = if v.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&v) {
-                    v as u32
-                } else {
-                    0
-                };
+                if !(v.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&v)) {
+                    return Err(StateError::OutOfRange {
+                        name: key.into(),
+                        value: value.trim().into(),
+                        allowed: "a whole number of pixels, 64 to 8192".into(),
+                    });
+                }
+                let px = v as u32;
                 let mut e = self.export.clone();
                 if key == "export.width" {
                     e.width_px = px;
@@ -1009,12 +1019,16 @@ pub fn check_script(state: &AppState, steps: &[ScriptStep]) -> Result<(), StateE
     ordered.sort_by_key(|s| s.frame);
     for step in ordered {
         for a in &step.assignments {
-            if SCRIPT_COMMANDS.contains(&a.trim()) {
+            let outcome = if a.trim() == "sweep=start" {
+                // The sweep settings as they stand at that frame.
+                trial.sweep.validate()
+            } else if SCRIPT_COMMANDS.contains(&a.trim()) {
                 continue;
-            }
-            let outcome = match script_export(a) {
-                Some(export) => export.map(|_| ()),
-                None => trial.apply_assignment(a),
+            } else {
+                match script_export(a) {
+                    Some(export) => export.map(|_| ()),
+                    None => trial.apply_assignment(a),
+                }
             };
             outcome.map_err(|e| {
                 let reason = match e {

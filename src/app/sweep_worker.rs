@@ -73,10 +73,13 @@ impl SweepJob {
                         points: points.to_vec(),
                         elapsed_s: t0.elapsed().as_secs_f64(),
                     });
-                    match part2.lock() {
-                        Ok(mut g) => *g = Some(so_far),
-                        Err(p) => *p.into_inner() = Some(so_far),
-                    }
+                    // Swapped under the lock, dropped after it: the UI's try_lock then
+                    // hardly ever finds the slot busy.
+                    let old = match part2.lock() {
+                        Ok(mut g) => g.replace(so_far),
+                        Err(p) => p.into_inner().replace(so_far),
+                    };
+                    drop(old);
                 };
                 let run = || run_in_chunks(&params, &spec, threads, &c2, &p2, &publish);
                 // A panic (a bug) is reported as the sweep's result rather than leaving the UI

@@ -259,13 +259,17 @@ impl Core {
 
     /// Applies `key=value` assignments (script, --set): parameters go to the simulation.
     fn apply_assignments(&mut self, list: &[String]) {
-        let mut changed = false;
         let integrator_before = self.state.integrator();
+        let (params_before, omega_before) = (self.state.params.clone(), self.state.omega);
         for a in list {
             // `sweep=start` starts the background sweep of the current sweep settings.
             if a.trim() == "sweep=start" {
-                self.start_sweep();
-                eprintln!("gearscope gui: frame {}: started the sweep", self.frame);
+                if self.start_sweep() {
+                    eprintln!("gearscope gui: frame {}: started the sweep", self.frame);
+                } else {
+                    let why = self.sweep_message.clone();
+                    self.push_message(format!("script: the sweep did not start: {why}"));
+                }
                 continue;
             }
             // `export=WHAT` writes an export, as its button would.
@@ -288,30 +292,30 @@ impl Core {
                 continue;
             }
             match self.state.apply_assignment(a) {
-                Ok(()) => {
-                    eprintln!("gearscope gui: frame {}: applied {a}", self.frame);
-                    changed = true
-                }
+                Ok(()) => eprintln!("gearscope gui: frame {}: applied {a}", self.frame),
                 Err(e) => self.push_message(format!("script: {e}")),
             }
         }
+        // Only what the simulation runs restarts its analysis (not sweep or export settings).
         let integrator = self.state.integrator();
-        if changed && integrator != integrator_before {
+        if integrator != integrator_before {
             self.generation += 1;
             self.sim.send(Command::SetIntegrator {
                 settings: integrator,
                 generation: self.generation,
             });
         }
-        if changed {
+        if self.state.params != params_before || self.state.omega != omega_before {
             self.apply_params();
         }
     }
 
-    fn start_sweep(&mut self) {
+    /// Starts the background sweep of the current settings; false (and why, in the sweep
+    /// message) when they are invalid or no thread could be started.
+    fn start_sweep(&mut self) -> bool {
         if let Err(e) = self.state.sweep.validate() {
             self.sweep_message = e.to_string();
-            return;
+            return false;
         }
         let s = &self.state.sweep;
         let mut spec = crate::sweep::SweepSpec::omega_default(s.from, s.to, s.points);
@@ -326,8 +330,12 @@ impl Core {
             Ok(job) => {
                 self.sweep_job = Some(job);
                 self.sweep_message = "running…".into();
+                true
             }
-            Err(e) => self.sweep_message = format!("cannot start the sweep thread: {e}"),
+            Err(e) => {
+                self.sweep_message = format!("cannot start the sweep thread: {e}");
+                false
+            }
         }
     }
 
