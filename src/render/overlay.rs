@@ -729,12 +729,21 @@ pub fn draw_axes_3d(
         if !label.is_empty() {
             // The vertical axis is named above its top end (beside it, the name would run
             // into the tick labels or off the view); the others beside their middle.
-            let (pos, anchor) = if dir == Vec3::Y {
-                (b - Vec2::new(0.0, 8.0), Align2::CENTER_BOTTOM)
+            // (Above the end nothing is beside it, so it may shift rather than wrap.)
+            let (pos, anchor, wrap) = if dir == Vec3::Y {
+                (b - Vec2::new(0.0, 8.0), Align2::CENTER_BOTTOM, false)
             } else {
-                (mid + out * (22.0 + st.font_size_pt), anchor_for(out))
+                (mid + out * (22.0 + st.font_size_pt), anchor_for(out), true)
             };
-            text_inside(painter, pos, anchor, label, label_font.clone(), st.text);
+            text_inside(
+                painter,
+                pos,
+                anchor,
+                label,
+                label_font.clone(),
+                st.text,
+                wrap,
+            );
         }
     }
     if !spec.title.is_empty() {
@@ -756,8 +765,9 @@ pub fn draw_axes_3d(
     }
 }
 
-/// Like `painter.text`, but shifted as little as needed to stay inside the painter's clip
-/// rectangle (axis names of a rotated 3-D box would otherwise run off the view).
+/// Like `painter.text`, but kept inside the painter's clip rectangle (axis names of a rotated
+/// 3-D box would otherwise run off the view): wrapped into the room at its side if `wrap`,
+/// then shifted as little as needed.
 fn text_inside(
     painter: &egui::Painter,
     pos: Pos2,
@@ -765,10 +775,28 @@ fn text_inside(
     text: &str,
     font: FontId,
     color: egui::Color32,
+    wrap: bool,
 ) {
-    let galley = painter.layout_no_wrap(text.to_owned(), font, color);
-    let rect = anchor.anchor_size(pos, galley.size());
     let clip = painter.clip_rect().shrink(2.0);
+    let mut galley = painter.layout_no_wrap(text.to_owned(), font.clone(), color);
+    let mut rect = anchor.anchor_size(pos, galley.size());
+    // Where it would run off the side, wrap it into the room it has (a shift alone would push
+    // it onto the tick labels beside it), then shift what still does not fit.
+    let room = if rect.right() > clip.right() {
+        clip.right() - rect.left().max(clip.left())
+    } else if rect.left() < clip.left() {
+        rect.right().min(clip.right()) - clip.left()
+    } else {
+        f32::INFINITY
+    };
+    if wrap && room.is_finite() && text.contains(' ') {
+        let wrapped = painter.layout(text.to_owned(), font, color, room.max(30.0));
+        let wrapped_rect = anchor.anchor_size(pos, wrapped.size());
+        if wrapped.size().x < galley.size().x {
+            galley = wrapped;
+            rect = wrapped_rect;
+        }
+    }
     let dx = (clip.left() - rect.left()).max(0.0) + (clip.right() - rect.right()).min(0.0);
     let dy = (clip.top() - rect.top()).max(0.0) + (clip.bottom() - rect.bottom()).min(0.0);
     painter.galley(rect.min + Vec2::new(dx, dy), galley, color);
