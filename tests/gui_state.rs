@@ -407,7 +407,7 @@ fn live_poincare_points_fall_on_whole_revolutions_of_the_driving_gear() {
     let s = run.snapshot();
     assert!(s.poincare.len() >= 8);
     // Rounded to the nearest step: within half a step of the exact crossing.
-    let per_rev = s.dt_s * w_old / TAU;
+    let per_rev = s.integrator.dt * w_old / TAU;
     for x in &s.poincare {
         let revs = x.t * w_old / TAU;
         assert!(
@@ -417,12 +417,12 @@ fn live_poincare_points_fall_on_whole_revolutions_of_the_driving_gear() {
             revs
         );
     }
-    let t_switch = n_old as f64 * s.dt_s;
+    let t_switch = n_old as f64 * s.integrator.dt;
     run.set_params(p, w_new, 1);
     run.advance(200_001);
     let s2 = run.snapshot();
     assert!(s2.poincare.len() >= 8);
-    let per_rev_new = s2.dt_s * w_new / TAU;
+    let per_rev_new = s2.integrator.dt * w_new / TAU;
     for x in &s2.poincare {
         let revs = (w_old * t_switch + w_new * x.t) / TAU;
         assert!(

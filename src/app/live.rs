@@ -63,10 +63,9 @@ pub struct Snapshot {
     pub generation: u64,
     pub params: Params,
     pub omega: f64,
-    /// The integrator (its step the one actually used: the grid's).
+    /// The integrator, with the step actually used (the grid's) [s].
     pub integrator: IntegratorSettings,
-    /// Step actually used [s] and analysis sample interval [s].
-    pub dt_s: f64,
+    /// Analysis sample interval [s].
     pub sample_interval_s: f64,
     pub f_r: f64,
     pub f_m: f64,
@@ -365,10 +364,10 @@ impl LiveRun {
         self.set_params(p, self.omega, generation);
     }
 
-    /// The integrator stepping the case.
+    /// The integrator stepping the case, with the step it uses (the grid's).
     pub fn integrator(&self) -> IntegratorSettings {
         IntegratorSettings {
-            method: self.stepper.method(),
+            dt: self.grid.dt,
             ..self.integrator
         }
     }
@@ -556,11 +555,7 @@ impl LiveRun {
             generation: self.generation,
             params: self.params.clone(),
             omega: self.omega,
-            integrator: IntegratorSettings {
-                dt: self.grid.dt,
-                ..self.integrator()
-            },
-            dt_s: self.grid.dt,
+            integrator: self.integrator(),
             sample_interval_s: self.grid.dt * self.grid.stride as f64,
             f_r,
             f_m: f_r * self.params.gear.z1 as f64,

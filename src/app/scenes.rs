@@ -286,8 +286,7 @@ fn half_area(i: usize, aspect: f32) -> [f32; 4] {
     }
 }
 
-/// The two phase portraits, side by side in a wide view (`aspect` = width / height ≥
-/// [`PHASE_SIDE_BY_SIDE_ASPECT`]), else one above the other.
+/// The two phase portraits of δ and y1, placed by [`half_area`] (`aspect` = width / height).
 pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
     let title = format!("phase · {}", short_status(s));
     let mut panels = Vec::new();

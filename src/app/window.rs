@@ -2215,24 +2215,19 @@ fn integrator_rows(core: &mut Core, ui: &mut egui::Ui) {
         Method::Rk4 => "RK4, fixed step",
         Method::Adaptive => "adaptive DOPRI5",
     };
-    let mut method = core.state.method;
-    let mut changed = false;
+    let before = core.state.method;
     ui.horizontal(|ui| {
         ui.label("integrator");
         egui::ComboBox::from_id_salt("integrator")
-            .selected_text(name(method))
+            .selected_text(name(before))
             .width(150.0)
             .show_ui(ui, |ui| {
                 for m in [Method::Newmark, Method::Rk4, Method::Adaptive] {
-                    changed |= ui.selectable_value(&mut method, m, name(m)).changed();
+                    ui.selectable_value(&mut core.state.method, m, name(m));
                 }
             });
     });
-    if changed && method != core.state.method {
-        core.state.method = method;
-    } else {
-        changed = false;
-    }
+    let mut changed = core.state.method != before;
     ui.horizontal(|ui| {
         let step_label = if core.state.method == Method::Adaptive {
             "output step"
