@@ -8,7 +8,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context as _, Result};
-use gearscope::render::*;
+use gearscope_render::*;
 
 const OUT_DIR: &str = "/tmp/render_smoke";
 const TIMED_FRAMES: usize = 9;

@@ -2,10 +2,10 @@
 
 use anyhow::Result;
 use clap::Args;
-use gearscope::model::LateralTorsionalModel;
-use gearscope::params::Params;
-use gearscope::solver::{integrate, IntegratorSettings, Method, State};
-use gearscope::sweep::{run_sweep, SweepSpec};
+use gearscope_core::model::LateralTorsionalModel;
+use gearscope_core::params::Params;
+use gearscope_core::solver::{integrate, IntegratorSettings, Method, State};
+use gearscope_core::sweep::{run_sweep, SweepSpec};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -91,10 +91,10 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
     }
     if a.method.is_none_or(|m| m == Method::Newmark) {
         // The sweep kernel: BATCH_LANES cases in lockstep, per lane-step.
-        let n = gearscope::solver::BATCH_LANES;
-        let cases: Vec<(Params, gearscope::sim::CaseSpec)> = (0..n)
+        let n = gearscope_core::solver::BATCH_LANES;
+        let cases: Vec<(Params, gearscope_core::sim::CaseSpec)> = (0..n)
             .map(|i| {
-                let mut spec = gearscope::sim::CaseSpec::new(
+                let mut spec = gearscope_core::sim::CaseSpec::new(
                     omega + i as f64,
                     a.t_sim,
                     Method::Newmark,
@@ -105,7 +105,7 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
             })
             .collect();
         let t0 = Instant::now();
-        let results = gearscope::sim::run_cases(&cases);
+        let results = gearscope_core::sim::run_cases(&cases);
         let wall = t0.elapsed().as_secs_f64();
         let steps: u64 = results
             .iter()
@@ -161,7 +161,7 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
 /// Median render + readback time of each figure view at 1280×800 (draft data, 7 frames).
 fn figures() -> Result<ExitCode> {
     use gearscope::figures::{build, scene::SceneRenderer, FigureData, FigureKind, FigureSettings};
-    use gearscope::render::{GpuContext, OffscreenTarget, PassFormat};
+    use gearscope_render::{GpuContext, OffscreenTarget, PassFormat};
     let p = Params::default_set();
     let gpu = GpuContext::new_headless()?;
     let samples = gpu.recommended_sample_count();

@@ -2,14 +2,14 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
-use gearscope::model::ModelKind;
-use gearscope::output::{num, trajectory_row, write_atomic, TRAJECTORY_HEADER};
-use gearscope::params::{Params, DEFAULT_PARAMS_TOML};
-use gearscope::sim::{run_case, CaseSpec, Signal};
-use gearscope::solver::{IntegratorSettings, Method, State};
-use gearscope::sweep::{run_sweep, SweepSpec, OMEGA};
+use gearscope_core::model::ModelKind;
+use gearscope_core::output::{trajectory_row, write_atomic, TRAJECTORY_HEADER};
+use gearscope_core::params::{Params, DEFAULT_PARAMS_TOML};
+use gearscope_core::sim::{run_case, CaseSpec};
+use gearscope_core::solver::{IntegratorSettings, Method, State};
+use gearscope_core::sweep::{run_sweep, SweepSpec, OMEGA};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod bench;
@@ -185,26 +185,26 @@ struct SweepArgs {
     #[arg(long)]
     continue_state: bool,
     /// Speed [rad/s] when the swept parameter is not ω.
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_OMEGA)]
     omega: f64,
     #[arg(long, value_enum, default_value_t = Method::Newmark)]
     method: Method,
-    #[arg(long, default_value_t = 2.5e-7)]
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_DT_S)]
     dt: f64,
-    #[arg(long, default_value_t = 1e-9)]
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_RTOL)]
     rtol: f64,
     #[arg(long, value_enum, default_value_t = ModelKind::LateralTorsional)]
     model: ModelKind,
     /// Minimum run length per point [s].
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_T_MIN_S)]
     t_min: f64,
     /// Minimum run length per point in common periods Tc.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_PERIODS)]
     periods: f64,
-    #[arg(long, default_value_t = 0.6)]
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_TRANSIENT)]
     transient: f64,
     /// Highest waterfall frequency in mesh orders f/f_m.
-    #[arg(long, default_value_t = 4.0)]
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_MAX_MESH_ORDER)]
     max_mesh_order: f64,
     /// Output directory.
     #[arg(long)]
@@ -358,10 +358,6 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
 fn sweep(a: SweepArgs) -> Result<ExitCode> {
     let p = a.params.load()?;
     let spec = SweepSpec {
-        param: a.param.clone(),
-        from: a.from,
-        to: a.to,
-        points: a.points,
         down: a.down,
         continue_state: a.continue_state,
         omega: a.omega,
@@ -374,15 +370,10 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
         t_min: a.t_min,
         periods: a.periods,
         transient_fraction: a.transient,
-        waterfall_signals: vec![Signal::Y1, Signal::Theta1, Signal::Delta],
         waterfall_max_mesh_order: a.max_mesh_order,
+        ..SweepSpec::new(&a.param, a.from, a.to, a.points)
     };
-    if spec.param != OMEGA && gearscope::params::field_spec(&spec.param).is_none() {
-        bail!(
-            "--param `{}` is not sweepable: allowed `omega` or a numeric key such as mesh.b, mesh.er (see `gearscope params`)",
-            spec.param
-        );
-    }
+    spec.validate(&p)?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let bar = indicatif::ProgressBar::new(spec.points as u64);
     bar.set_style(
@@ -394,7 +385,7 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
     let start = std::time::Instant::now();
     let points = run_sweep(&p, &spec, None, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    write_sweep(&a.out, &spec, &points)?;
+    gearscope_core::output::write_sweep(&a.out, &spec, &points)?;
     let diverged = points.iter().filter(|x| x.diverged.is_some()).count();
     eprintln!(
         "{} points of {} in {:.2} s -> {}{}",
@@ -409,103 +400,6 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
         }
     );
     Ok(ExitCode::SUCCESS)
-}
-
-/// Writes points.csv, bifurcation.csv, waterfall_<signal>.csv and sweep.json.
-fn write_sweep(
-    dir: &Path,
-    spec: &SweepSpec,
-    points: &[gearscope::sweep::SweepPoint],
-) -> Result<()> {
-    let name = &spec.param;
-    write_atomic(&dir.join("points.csv"), |w| {
-        writeln!(
-            w,
-            "{name},omega,f_r,f_m,b,dt,delta_max,delta_min,delta_mean,delta_rms,separated_fraction,back_contact_fraction,impact,impact_paper,motion,poincare_clusters,diverged"
-        )?;
-        for pt in points {
-            let s = &pt.stats;
-            writeln!(
-                w,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                num(pt.value),
-                num(pt.omega),
-                num(pt.f_r),
-                num(pt.f_m),
-                num(pt.b),
-                num(pt.dt),
-                num(s.delta_max),
-                num(s.delta_min),
-                num(s.delta_mean),
-                num(s.delta_rms),
-                s.separated_fraction,
-                s.back_contact_fraction,
-                pt.impact.as_str(),
-                pt.impact_paper.as_str(),
-                pt.motion_description,
-                pt.clusters,
-                pt.diverged.is_some()
-            )?;
-        }
-        Ok(())
-    })?;
-    write_atomic(&dir.join("bifurcation.csv"), |w| {
-        writeln!(
-            w,
-            "{name},revolution,t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta"
-        )?;
-        for pt in points.iter().filter(|p| p.diverged.is_none()) {
-            for (i, s) in pt.poincare.iter().enumerate() {
-                writeln!(
-                    w,
-                    "{},{i},{},{},{},{},{},{},{},{},{},{}",
-                    num(pt.value),
-                    num(s.t),
-                    num(s.q[0]),
-                    num(s.q[1]),
-                    num(s.q[2]),
-                    num(s.q[3]),
-                    num(s.v[0]),
-                    num(s.v[1]),
-                    num(s.v[2]),
-                    num(s.v[3]),
-                    num(s.delta)
-                )?;
-            }
-        }
-        Ok(())
-    })?;
-    for sig in &spec.waterfall_signals {
-        let file = dir.join(format!("waterfall_{}.csv", sig.name()));
-        write_atomic(&file, |w| {
-            writeln!(w, "{name},frequency_hz,order_fr,amplitude_{}", sig.unit())?;
-            for pt in points.iter().filter(|p| p.diverged.is_none()) {
-                if let Some((_, sp)) = pt.spectra.iter().find(|(s, _)| s == sig) {
-                    for (k, amp) in sp.amplitude.iter().enumerate().skip(1) {
-                        let f = sp.frequency(k);
-                        writeln!(
-                            w,
-                            "{},{},{},{}",
-                            num(pt.value),
-                            num(f),
-                            num(f / pt.f_r),
-                            num(*amp)
-                        )?;
-                    }
-                }
-            }
-            Ok(())
-        })?;
-    }
-    let meta = serde_json::json!({
-        "spec": spec,
-        "impact_definition": gearscope::analysis::IMPACT_DEFINITION_NOTE,
-        "poincare_section": "once per driving-gear revolution 2*pi/omega1",
-        "version": env!("CARGO_PKG_VERSION"),
-    });
-    let text = serde_json::to_string_pretty(&meta)?;
-    write_atomic(&dir.join("sweep.json"), |w| w.write_all(text.as_bytes()))?;
-    Ok(())
 }
 
 fn print_params(a: ParamArgs) -> Result<ExitCode> {
@@ -525,12 +419,12 @@ fn modes(a: ModesArgs) -> Result<ExitCode> {
             a.omega
         );
     }
-    let f = gearscope::model::Forcing::new(&p, a.omega);
+    let f = gearscope_core::model::Forcing::new(&p, a.omega);
     let tau = 2.0 * std::f64::consts::PI;
-    let revs = p.gear.z2 / gearscope::analysis::gcd(p.gear.z1, p.gear.z2);
+    let revs = p.gear.z2 / gearscope_core::analysis::gcd(p.gear.z1, p.gear.z2);
     let tc = tau / a.omega * revs as f64;
-    let st = gearscope::linear::static_equilibrium(&p);
-    let modes = gearscope::linear::natural_modes(&p);
+    let st = gearscope_core::linear::static_equilibrium(&p);
+    let modes = gearscope_core::linear::natural_modes(&p);
     if a.json {
         let j = serde_json::json!({
             "omega1": a.omega, "omega2": f.omega2, "f_r": a.omega / tau, "f_m": f.omega_mesh / tau,
@@ -637,11 +531,11 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
         );
     }
     quiet_xdg_runtime_dir();
-    let gpu = gearscope::render::GpuContext::new_headless()?;
+    let gpu = gearscope_render::GpuContext::new_headless()?;
     if a.verbose {
         eprintln!("adapter: {}", gpu.adapter_info());
     }
-    let format = gearscope::render::PassFormat::figure(gpu.recommended_sample_count());
+    let format = gearscope_render::PassFormat::figure(gpu.recommended_sample_count());
     let mut renderer = SceneRenderer::new(&gpu, format, 4)?;
     let settings = FigureSettings {
         quality: a.quality,
@@ -698,9 +592,8 @@ fn quiet_xdg_runtime_dir() {
 
 /// `gearscope gui`: the window, with the remembered state unless automated or told not to.
 fn gui(a: GuiArgs) -> Result<ExitCode> {
-    use gearscope::app::state::{
-        check_script, load_state, parse_script, state_file_path, SliderKey,
-    };
+    use gearscope::app::script::{check_script, parse_script};
+    use gearscope::app::state::{load_state, state_file_path, SliderKey};
     let automated = a.frames.is_some() || a.bench_ui;
     if a.screenshot.is_some() && a.frames.is_none() {
         bail!("--screenshot needs --frames N (the screenshot is taken after the last frame)");

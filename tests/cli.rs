@@ -23,7 +23,7 @@ fn tmpdir(name: &str) -> std::path::PathBuf {
 fn params_prints_the_embedded_default() {
     let (code, out, _) = gearscope(&["params"]);
     assert_eq!(code, 0);
-    assert_eq!(out, gearscope::params::DEFAULT_PARAMS_TOML);
+    assert_eq!(out, gearscope_core::params::DEFAULT_PARAMS_TOML);
 }
 
 #[test]

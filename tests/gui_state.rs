@@ -1,9 +1,10 @@
 //! The app's state logic without a window: sliders ↔ parameters, validation, scripts, export
 //! paths, the remembered window state, and the live simulation stepped synchronously.
 
-use gearscope::app::live::LiveRun;
+use gearscope::app::script::{check_script, parse_script, ScriptCommand};
 use gearscope::app::state::*;
-use gearscope::params::Params;
+use gearscope_core::live::LiveRun;
+use gearscope_core::params::Params;
 use std::path::PathBuf;
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -87,14 +88,26 @@ fn slider_changes_go_through_parameter_validation() {
 fn scripts_and_assignments() {
     let step = parse_script("frame=30:mesh.b=3e-5").unwrap();
     assert_eq!(step.frame, 30);
-    assert_eq!(step.assignments, vec!["mesh.b=3e-5".to_string()]);
-    let step = parse_script("frame=5:omega=3000, mesh.er=1e-5").unwrap();
-    assert_eq!(step.assignments.len(), 2);
+    assert_eq!(
+        step.commands,
+        vec![ScriptCommand::Assign("mesh.b=3e-5".to_string())]
+    );
+    let step = parse_script("frame=5:omega=3000, mesh.er=1e-5,sweep=start,export=window").unwrap();
+    assert_eq!(
+        step.commands[1..],
+        [
+            ScriptCommand::Assign("mesh.er=1e-5".to_string()),
+            ScriptCommand::StartSweep,
+            ScriptCommand::Export(ExportRequest::Window)
+        ]
+    );
     for bad in [
         "mesh.b=3e-5",
         "frame=x:mesh.b=1",
         "frame=3:",
         "frame=3:mesh.b",
+        "frame=3:sim=stop",
+        "frame=3:sweep=begin",
     ] {
         assert!(parse_script(bad).is_err(), "{bad}");
     }
@@ -172,8 +185,10 @@ fn window_state_is_remembered_and_bad_files_are_tolerated() {
         "missing file: defaults, quietly"
     );
 
-    let mut s = AppState::default();
-    s.omega = 3333.0;
+    let mut s = AppState {
+        omega: 3333.0,
+        ..AppState::default()
+    };
     s.params.mesh.b = 4e-5;
     s.layout.row_split = 0.3;
     s.views[ViewKind::Waterfall.index()] = false;
@@ -307,12 +322,14 @@ fn scripts_are_checked_whole_before_they_run() {
 /// and a switch of integrator continues from the current state.
 #[test]
 fn live_run_under_each_integrator_and_switching_between_them() {
-    use gearscope::solver::Method;
+    use gearscope_core::solver::Method;
     let p = Params::default_set();
     let mut results = Vec::new();
     for method in [Method::Newmark, Method::Rk4, Method::Adaptive] {
-        let mut st = AppState::default();
-        st.method = method;
+        let st = AppState {
+            method,
+            ..AppState::default()
+        };
         let mut run = LiveRun::new(p.clone(), 6000.0, st.integrator(), 0);
         assert_eq!(run.integrator().method, method);
         // 0.06 s, in uneven chunks as the thread takes them.
@@ -381,7 +398,7 @@ fn integrator_settings_are_validated() {
     let i = s.integrator();
     assert_eq!(
         (i.method, i.dt, i.rtol),
-        (gearscope::solver::Method::Rk4, 1e-7, 1e-10)
+        (gearscope_core::solver::Method::Rk4, 1e-7, 1e-10)
     );
     for (bad, needle) in [
         ("method=euler", "method"),
@@ -439,8 +456,10 @@ fn a_remembered_tolerance_out_of_range_is_repaired() {
     let dir = std::env::temp_dir().join(format!("gearscope-rtol-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("state.json");
-    let mut s = AppState::default();
-    s.rtol = 0.5;
+    let s = AppState {
+        rtol: 0.5,
+        ..AppState::default()
+    };
     std::fs::write(&path, serde_json::to_string(&s).unwrap()).unwrap();
     let (loaded, msg) = load_state(&path);
     assert_eq!(loaded.rtol, AppState::default().rtol);
@@ -488,8 +507,8 @@ fn export_script_targets_and_sizes_are_validated() {
     }
     assert!(s.apply_assignment("export.dir=").is_err());
     assert_eq!(s.export.width_px, 640, "a refused size leaves the setting");
-    let steps = [parse_script("frame=3:export=view:phasee").unwrap()];
-    let e = check_script(&s, &steps)
+    // A bad export target is refused when the script is parsed, naming its frame.
+    let e = parse_script("frame=3:export=view:phasee")
         .expect_err("bad target")
         .to_string();
     assert!(e.contains("frame=3") && e.contains("phasee"), "{e}");
@@ -550,8 +569,8 @@ fn sweep_settings_from_a_script() {
 fn previous_sweep_is_overlaid_only_when_comparable() {
     use gearscope::app::scenes::bifurcation_scene;
     use gearscope::app::sweep_worker::SweepOutcome;
-    use gearscope::figures::scene::PanelKind;
-    use gearscope::sweep::{run_sweep, SweepSpec};
+    use gearscope_core::sweep::{run_sweep, SweepSpec};
+    use gearscope_render::scene::PanelKind;
     let outcome = |spec: SweepSpec, params: Params| {
         let spec = SweepSpec {
             t_min: 2e-3,

@@ -5,8 +5,8 @@
 //! cannot consume anything; only `take_status` hands the result over.
 
 use gearscope::app::sweep_worker::{SweepJob, SweepStatus};
-use gearscope::params::Params;
-use gearscope::sweep::SweepSpec;
+use gearscope_core::params::Params;
+use gearscope_core::sweep::SweepSpec;
 use std::time::{Duration, Instant};
 
 #[test]

@@ -7,12 +7,12 @@
 //! deliberate change, run with `GEARSCOPE_BLESS=1` and look at the new references.
 mod common;
 
-use gearscope::figures::scene::{
+use gearscope::figures::{build, write_figure, FigureData, FigureKind, FigureSettings};
+use gearscope_render::scene::{
     Band, Cloud, GearsView, Line, Marker, Panel, PanelKind, Plot2d, Scene, SceneRenderer,
     Waterfall3d,
 };
-use gearscope::figures::{build, write_figure, FigureData, FigureKind, FigureSettings};
-use gearscope::render::{
+use gearscope_render::{
     GearPair, GearPose, GearStyle, GpuContext, OffscreenTarget, OrbitCamera, PassFormat,
 };
 use std::path::{Path, PathBuf};
@@ -21,6 +21,7 @@ const CHANNEL_TOLERANCE: u8 = 40;
 const MAX_DIFFERING_SHARE: f64 = 0.005;
 
 fn gpu() -> GpuContext {
+    common::private_runtime_dir();
     match GpuContext::new_headless() {
         Ok(g) => g,
         Err(e) => panic!("{e}"),
@@ -56,8 +57,10 @@ fn every_figure_renders_at_draft_quality() {
     let gpu = gpu();
     let mut r = renderer(&gpu);
     let p = common::defaults();
-    let mut settings = FigureSettings::default();
-    settings.omega = 3000.0;
+    let settings = FigureSettings {
+        omega: 3000.0,
+        ..FigureSettings::default()
+    };
     let mut data = FigureData::new(&p, settings);
     let dir = std::env::temp_dir().join(format!("gearscope-figures-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("tmp dir");

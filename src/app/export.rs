@@ -1,7 +1,7 @@
 //! CSV text of the app's exports (the PNGs go through the figure renderer).
 
 use super::live::{Snapshot, WaterfallRow};
-use crate::output::{num, trajectory_row, TRAJECTORY_HEADER};
+use gearscope_core::output::{num, trajectory_row, TRAJECTORY_HEADER};
 use std::fmt::Write;
 
 /// The current trajectory (the last common period of analysis samples).

@@ -1,14 +1,11 @@
-//! The live simulation thread: steps one case continuously (Newmark, RK4 or the adaptive
-//! method, through [`GridStepper`]), analyses its recent past
-//! (steady-window spectrum, δ statistics, impact class, Poincaré points, motion type) and
-//! publishes the newest [`Snapshot`] through a latest-value slot that the UI only ever reads
-//! with `try_lock`, so the UI never waits for the simulation.
+//! The live simulation thread: owns a [`LiveRun`] (core), steps it in short chunks, applies
+//! the UI's commands between chunks and publishes the newest [`Snapshot`] through a
+//! latest-value slot that the UI only ever reads with `try_lock`, so the UI never waits for
+//! the simulation.
 
-use crate::analysis::{detect_period, DeltaStats, Impact, Motion, Spectrum, TimeGrid};
-use crate::model::{Forcing, LateralTorsionalModel};
-use crate::params::Params;
-use crate::solver::{mesh_mode_estimate, GridStepper, IntegratorSettings, RunStats, Sample, State};
-use std::collections::VecDeque;
+pub use gearscope_core::live::{LiveRun, Snapshot, WaterfallRow};
+use gearscope_core::params::Params;
+use gearscope_core::solver::IntegratorSettings;
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -19,7 +16,8 @@ use std::time::{Duration, Instant};
 pub enum Command {
     /// Continue from the current state with new parameters / speed (forcing re-phased).
     SetParams {
-        params: Params,
+        /// Boxed: the parameter set is large beside the other commands.
+        params: Box<Params>,
         omega: f64,
         generation: u64,
     },
@@ -39,83 +37,6 @@ pub enum Command {
     Shutdown,
 }
 
-/// One row of the live waterfall: the steady-window spectrum of δ at one setting.
-#[derive(Debug, Clone)]
-pub struct WaterfallRow {
-    pub omega: f64,
-    pub b: f64,
-    pub er: f64,
-    pub f_r: f64,
-    pub f_m: f64,
-    /// Bin spacing [Hz] and amplitudes [m] up to [`SPECTRUM_MAX_MESH_ORDER`] f_m.
-    pub df: f64,
-    pub amplitude: Vec<f64>,
-    /// Simulated time since the last change when the row was taken [s].
-    pub t_s: f64,
-}
-
-/// What the UI draws: the newest state of the simulation and its analysis.
-#[derive(Debug, Clone)]
-pub struct Snapshot {
-    /// Counts published snapshots (views re-render when it changes).
-    pub seq: u64,
-    /// Generation of the settings this snapshot was computed with.
-    pub generation: u64,
-    pub params: Params,
-    pub omega: f64,
-    /// The integrator, with the step actually used (the grid's) [s].
-    pub integrator: IntegratorSettings,
-    /// Analysis sample interval [s].
-    pub sample_interval_s: f64,
-    pub f_r: f64,
-    pub f_m: f64,
-    /// Common period Tc [s] and driving-gear revolutions in it.
-    pub common_period_s: f64,
-    pub revs_per_common_period: u64,
-    /// Analysis samples per revolution.
-    pub samples_per_rev: usize,
-    /// Simulated time since the last change (or restart) [s].
-    pub t_since_change_s: f64,
-    /// Settling time after a change [s]: the analysis window starts after it.
-    pub settle_s: f64,
-    /// The analysis window is complete and lies after the settling time.
-    pub steady: bool,
-    /// The last common period (at least two revolutions) of analysis samples.
-    pub trace: Vec<Sample>,
-    /// Poincaré points since the change: once per driving-gear revolution at φ1 = 2πk.
-    pub poincare: Vec<Sample>,
-    /// Steady-window analysis (None until the window is complete).
-    pub spectrum: Option<Spectrum>,
-    pub window_common_periods: u64,
-    pub stats: Option<DeltaStats>,
-    pub impact: Option<Impact>,
-    pub motion: Option<Motion>,
-    pub motion_text: String,
-    pub waterfall: Arc<Vec<WaterfallRow>>,
-    /// Why the run stopped, if it diverged.
-    pub diverged: Option<String>,
-    pub paused: bool,
-    /// Integration speed [steps/s] and simulated seconds per wall second.
-    pub steps_per_s: f64,
-    pub realtime_ratio: f64,
-    /// The static equilibrium positions (for the exaggerated gear drawing).
-    pub q_static: [f64; 4],
-}
-
-/// The spectrum is kept up to this many mesh orders.
-pub const SPECTRUM_MAX_MESH_ORDER: f64 = 4.5;
-/// Rows kept in the live waterfall.
-pub const WATERFALL_ROWS: usize = 40;
-/// Minimum settling time after a change [s] (the slowest linear mode decays by ~1e-3 in it).
-pub const SETTLE_MIN_S: f64 = 0.04;
-/// Settling time in common periods (whichever is longer).
-pub const SETTLE_COMMON_PERIODS: f64 = 4.0;
-/// The analysis window spans at least this long [s] and at least two common periods.
-pub const WINDOW_MIN_S: f64 = 0.03;
-/// While the sliders rest, a new waterfall row at most this often (wall time).
-pub const WATERFALL_REST_INTERVAL: Duration = Duration::from_millis(500);
-/// Poincaré points kept.
-const POINCARE_KEPT: usize = 64;
 /// Wall time of one stepping chunk: commands are looked at in between.
 const CHUNK: Duration = Duration::from_millis(3);
 /// Snapshots are published at most this often.
@@ -162,7 +83,7 @@ impl LiveSim {
             .spawn(move || {
                 super::priority::lower_current_thread();
                 let mut sim = LiveRun::new(params, omega, integrator, 0);
-                sim.run(&rx, &thread_slot);
+                run_loop(&mut sim, &rx, &thread_slot);
             })?;
         Ok(LiveSim {
             tx,
@@ -196,501 +117,73 @@ impl Drop for LiveSim {
     }
 }
 
-/// The state of the running case (owned by the simulation thread; public for tests that
-/// step it synchronously).
-pub struct LiveRun {
-    params: Params,
-    omega: f64,
-    /// The integrator as requested (its step is shortened to the grid's).
-    integrator: IntegratorSettings,
-    generation: u64,
-    grid: TimeGrid,
-    forcing: Forcing,
-    stepper: GridStepper<LateralTorsionalModel>,
-    stats: RunStats,
-    /// Phase (in steps, modulo a revolution) of the stepper's grid index 0: grid index k is
-    /// at φ1 = 2πm when (k + phase_offset) is a multiple of the steps per revolution.
-    phase_offset: u64,
-    ring: VecDeque<Sample>,
-    ring_capacity: usize,
-    poincare: VecDeque<Sample>,
-    t_since_change: f64,
-    diverged: Option<String>,
-    paused: bool,
-    waterfall: Arc<Vec<WaterfallRow>>,
-    /// Simulated time (since the change) at which the last waterfall row ended.
-    last_row_end_s: Option<f64>,
-    last_row_wall: Option<Instant>,
-    seq: u64,
-    steps_total: u64,
-    wall_start: Instant,
-    speed_window: (Instant, u64, f64),
-    steps_per_s: f64,
-    realtime_ratio: f64,
-    q_static: [f64; 4],
-    cached_analysis: Option<(u64, Analysis)>,
-    samples_total: u64,
-}
-
-#[derive(Clone)]
-struct Analysis {
-    spectrum: Spectrum,
-    stats: DeltaStats,
-    impact: Impact,
-    window_common_periods: u64,
-}
-
-impl LiveRun {
-    pub fn new(
-        params: Params,
-        omega: f64,
-        integrator: IntegratorSettings,
-        generation: u64,
-    ) -> LiveRun {
-        let grid = grid_for(&params, omega, integrator.dt);
-        let forcing = Forcing::new(&params, omega);
-        let stepper = new_stepper(&params, omega, forcing, &integrator, &grid, &State::rest());
-        let q_static = crate::linear::static_equilibrium(&params).q;
-        let mut run = LiveRun {
+/// Applies one command; false on shutdown.
+fn handle(run: &mut LiveRun, c: Command) -> bool {
+    match c {
+        Command::SetParams {
             params,
             omega,
-            integrator,
             generation,
-            grid,
-            forcing,
-            stepper,
-            stats: RunStats::default(),
-            phase_offset: 0,
-            ring: VecDeque::new(),
-            ring_capacity: 0,
-            poincare: VecDeque::new(),
-            t_since_change: 0.0,
-            diverged: None,
-            paused: false,
-            waterfall: Arc::new(Vec::new()),
-            last_row_end_s: None,
-            last_row_wall: None,
-            seq: 0,
-            steps_total: 0,
-            wall_start: Instant::now(),
-            speed_window: (Instant::now(), 0, 0.0),
-            steps_per_s: 0.0,
-            realtime_ratio: 0.0,
-            q_static,
-            cached_analysis: None,
-            samples_total: 0,
-        };
-        run.reset_analysis();
-        run
+        } => run.set_params(*params, omega, generation),
+        Command::Restart { generation } => run.restart(generation),
+        Command::Pause => run.set_paused(true),
+        Command::Resume => run.set_paused(false),
+        Command::Step => {
+            run.set_paused(true);
+            run.advance_revolution();
+        }
+        Command::SetIntegrator {
+            settings,
+            generation,
+        } => run.set_integrator(settings, generation),
+        Command::Shutdown => return false,
     }
+    true
+}
 
-    /// Common period [s], settling time [s] and analysis window in common periods.
-    fn timing(&self) -> (f64, f64, u64) {
-        let tc = self.grid.common_period();
-        let settle = SETTLE_MIN_S.max(SETTLE_COMMON_PERIODS * tc);
-        let window_tc = ((WINDOW_MIN_S / tc).ceil() as u64).max(2);
-        (tc, settle, window_tc)
-    }
-
-    fn window_samples(&self) -> usize {
-        let (_, _, w) = self.timing();
-        (w * self.grid.revs_per_common_period * self.grid.samples_per_rev) as usize
-    }
-
-    fn reset_analysis(&mut self) {
-        self.ring.clear();
-        self.poincare.clear();
-        self.t_since_change = 0.0;
-        self.cached_analysis = None;
-        self.last_row_end_s = None;
-        self.ring_capacity = self.window_samples()
-            + (self.grid.revs_per_common_period * self.grid.samples_per_rev) as usize
-            + 1;
-        // Steps until the driving gear next passes φ1 = 2πk: φ1 = ω1 t + phase1 (+ θ1, which
-        // the section ignores, as the headless figures do).
-        let per_rev = self.grid.steps_per_rev();
-        let phase = self.forcing.phase1.rem_euclid(std::f64::consts::TAU);
-        let to_next = ((std::f64::consts::TAU - phase) / self.omega / self.grid.dt).round() as u64;
-        // Relative to the stepper's current grid index (0 for a fresh stepper).
-        let at_now = (per_rev - to_next % per_rev) % per_rev;
-        let k = self.stepper.index() % per_rev;
-        self.phase_offset = (at_now + per_rev - k) % per_rev;
-    }
-
-    /// Applies new parameters, continuing from the current (q, v) with the forcing re-phased
-    /// and the time origin moved to now.
-    pub fn set_params(&mut self, params: Params, omega: f64, generation: u64) {
-        let state = self.stepper.state();
-        let grid = grid_for(&params, omega, self.integrator.dt);
-        let next = Forcing::new(&params, omega);
-        let forcing = self.forcing.continued_at(state.t, &next);
-        let start = if self.diverged.is_some() {
-            State::rest()
+/// The thread's loop: commands, a chunk of steps, a snapshot now and then.
+fn run_loop(run: &mut LiveRun, rx: &Receiver<Command>, slot: &LatestSlot) {
+    run.start_clock();
+    let mut last_publish: Option<Instant> = None;
+    loop {
+        let mut changed = false;
+        // Paused or diverged: sleep on the channel instead of spinning.
+        let idle = run.is_paused() || run.diverged().is_some();
+        let first = if idle {
+            match rx.recv_timeout(Duration::from_millis(50)) {
+                Ok(c) => Some(c),
+                Err(RecvTimeoutError::Timeout) => None,
+                Err(RecvTimeoutError::Disconnected) => return,
+            }
         } else {
-            State { t: 0.0, ..state }
+            match rx.try_recv() {
+                Ok(c) => Some(c),
+                Err(mpsc::TryRecvError::Empty) => None,
+                Err(mpsc::TryRecvError::Disconnected) => return,
+            }
         };
-        self.stepper = new_stepper(&params, omega, forcing, &self.integrator, &grid, &start);
-        self.q_static = crate::linear::static_equilibrium(&params).q;
-        self.params = params;
-        self.omega = omega;
-        self.grid = grid;
-        self.forcing = forcing;
-        self.generation = generation;
-        self.diverged = None;
-        self.reset_analysis();
-    }
-
-    /// Restarts from rest (and clears a divergence).
-    pub fn restart(&mut self, generation: u64) {
-        let forcing = Forcing::new(&self.params, self.omega);
-        self.stepper = new_stepper(
-            &self.params,
-            self.omega,
-            forcing,
-            &self.integrator,
-            &self.grid,
-            &State::rest(),
-        );
-        self.forcing = forcing;
-        self.generation = generation;
-        self.diverged = None;
-        self.reset_analysis();
-    }
-
-    /// Switches integrator, step or tolerance, continuing from the current state.
-    pub fn set_integrator(&mut self, integrator: IntegratorSettings, generation: u64) {
-        self.integrator = integrator;
-        let p = self.params.clone();
-        self.set_params(p, self.omega, generation);
-    }
-
-    /// The integrator stepping the case, with the step it uses (the grid's).
-    pub fn integrator(&self) -> IntegratorSettings {
-        IntegratorSettings {
-            dt: self.grid.dt,
-            ..self.integrator
-        }
-    }
-
-    /// Takes `steps` grid steps (stops early on divergence).
-    pub fn advance(&mut self, steps: u64) {
-        if self.diverged.is_some() {
-            return;
-        }
-        let stride = self.grid.stride;
-        let per_rev = self.grid.steps_per_rev();
-        let offset = self.phase_offset;
-        let sampled = move |k: u64| (k + offset) % stride == 0;
-        let k_before = self.stepper.index();
-        let LiveRun {
-            stepper,
-            stats,
-            ring,
-            ring_capacity,
-            poincare,
-            samples_total,
-            t_since_change,
-            ..
-        } = self;
-        let result = stepper.advance(steps, stats, &sampled, &mut |k, s| {
-            *t_since_change = s.t;
-            if ring.len() == *ring_capacity {
-                ring.pop_front();
+        if let Some(c) = first {
+            changed = true;
+            if !handle(run, c) {
+                return;
             }
-            ring.push_back(*s);
-            *samples_total += 1;
-            if (k + offset) % per_rev == 0 {
-                if poincare.len() == POINCARE_KEPT {
-                    poincare.pop_front();
-                }
-                poincare.push_back(*s);
-            }
-        });
-        self.steps_total += self.stepper.index() - k_before;
-        if let Err(d) = result {
-            self.diverged = Some(format!("{d} (time since the last change)"));
-        }
-    }
-
-    /// Advances one revolution (the Step button).
-    pub fn advance_revolution(&mut self) {
-        self.advance(self.grid.steps_per_rev());
-    }
-
-    /// The analysis of the last complete window after the settling time, recomputed at most
-    /// once per common period of new samples.
-    fn analysis(&mut self) -> Option<Analysis> {
-        let (_, settle, window_tc) = self.timing();
-        let n = self.window_samples();
-        if self.ring.len() < n {
-            return None;
-        }
-        let window_start_t = self.ring[self.ring.len() - n].t;
-        if window_start_t < settle {
-            return None;
-        }
-        let per_tc = self.grid.revs_per_common_period * self.grid.samples_per_rev as u64;
-        if let Some((at, a)) = &self.cached_analysis {
-            if self.samples_total < at + per_tc {
-                return Some(a.clone());
-            }
-        }
-        let (a, b) = self.ring.as_slices();
-        let start = self.ring.len() - n;
-        let delta: Vec<f64> = a
-            .iter()
-            .chain(b.iter())
-            .skip(start)
-            .map(|s| s.delta)
-            .collect();
-        let interval = self.grid.dt * self.grid.stride as f64;
-        let mut spectrum = Spectrum::of(&delta, interval);
-        let f_m = self.grid.omega1 / std::f64::consts::TAU * self.params.gear.z1 as f64;
-        let keep = if spectrum.df > 0.0 {
-            ((SPECTRUM_MAX_MESH_ORDER * f_m / spectrum.df) as usize + 1)
-                .min(spectrum.amplitude.len())
-        } else {
-            0
-        };
-        spectrum.amplitude.truncate(keep);
-        let stats = DeltaStats::of(&delta, self.params.mesh.b);
-        let analysis = Analysis {
-            impact: Impact::conventional(stats.delta_min, self.params.mesh.b),
-            spectrum,
-            stats,
-            window_common_periods: window_tc,
-        };
-        self.cached_analysis = Some((self.samples_total, analysis.clone()));
-        Some(analysis)
-    }
-
-    fn motion(&self, settle: f64) -> Motion {
-        let pts: Vec<&Sample> = self.poincare.iter().filter(|s| s.t >= settle).collect();
-        if pts.len() < 4 {
-            return Motion::Undetermined;
-        }
-        let vecs: Vec<Vec<f64>> = pts
-            .iter()
-            .map(|s| vec![s.q[0], s.q[1], s.q[2], s.q[3], s.delta])
-            .collect();
-        // Per-signal scale: the range over the ring (the steady motion's amplitude).
-        let mut lo = [f64::INFINITY; 5];
-        let mut hi = [f64::NEG_INFINITY; 5];
-        for s in &self.ring {
-            for (i, x) in [s.q[0], s.q[1], s.q[2], s.q[3], s.delta]
-                .into_iter()
-                .enumerate()
-            {
-                lo[i] = lo[i].min(x);
-                hi[i] = hi[i].max(x);
-            }
-        }
-        let scale: Vec<f64> = (0..5).map(|i| (hi[i] - lo[i]).max(1e-15)).collect();
-        detect_period(&vecs, &scale, 1e-3, (vecs.len() / 2).min(16))
-    }
-
-    /// Builds the snapshot of now (and appends a waterfall row when a new window completed).
-    pub fn snapshot(&mut self) -> Snapshot {
-        self.seq += 1;
-        let now = Instant::now();
-        let (t0, steps0, sim0) = self.speed_window;
-        let elapsed = now.duration_since(t0).as_secs_f64();
-        if elapsed >= 0.25 {
-            let sim_total = self.steps_total as f64 * self.grid.dt;
-            self.steps_per_s = (self.steps_total - steps0) as f64 / elapsed;
-            self.realtime_ratio = (sim_total - sim0) / elapsed;
-            self.speed_window = (now, self.steps_total, sim_total);
-        }
-        let (tc, settle, _) = self.timing();
-        let analysis = if self.diverged.is_none() {
-            self.analysis()
-        } else {
-            None
-        };
-        if let Some(a) = &analysis {
-            // One row per setting once steady, then one per new disjoint window.
-            let window_len = a.window_common_periods as f64 * tc;
-            let due = match self.last_row_end_s {
-                None => true,
-                Some(end) => {
-                    self.t_since_change - end >= window_len
-                        && self
-                            .last_row_wall
-                            .is_none_or(|t| t.elapsed() >= WATERFALL_REST_INTERVAL)
-                }
-            };
-            if due {
-                let mut rows = (*self.waterfall).clone();
-                if rows.len() == WATERFALL_ROWS {
-                    rows.remove(0);
-                }
-                rows.push(WaterfallRow {
-                    omega: self.omega,
-                    b: self.params.mesh.b,
-                    er: self.params.mesh.er,
-                    f_r: self.omega / std::f64::consts::TAU,
-                    f_m: self.omega / std::f64::consts::TAU * self.params.gear.z1 as f64,
-                    df: a.spectrum.df,
-                    amplitude: a.spectrum.amplitude.clone(),
-                    t_s: self.t_since_change,
-                });
-                self.waterfall = Arc::new(rows);
-                self.last_row_end_s = Some(self.t_since_change);
-                self.last_row_wall = Some(Instant::now());
-            }
-        }
-        let motion = analysis.as_ref().map(|_| self.motion(settle));
-        let trace_len = (self.grid.samples_per_rev as usize
-            * self.grid.revs_per_common_period.max(2) as usize)
-            + 1;
-        let trace: Vec<Sample> = self
-            .ring
-            .iter()
-            .skip(self.ring.len().saturating_sub(trace_len))
-            .copied()
-            .collect();
-        let f_r = self.omega / std::f64::consts::TAU;
-        Snapshot {
-            seq: self.seq,
-            generation: self.generation,
-            params: self.params.clone(),
-            omega: self.omega,
-            integrator: self.integrator(),
-            sample_interval_s: self.grid.dt * self.grid.stride as f64,
-            f_r,
-            f_m: f_r * self.params.gear.z1 as f64,
-            common_period_s: tc,
-            revs_per_common_period: self.grid.revs_per_common_period,
-            samples_per_rev: self.grid.samples_per_rev as usize,
-            t_since_change_s: self.t_since_change,
-            settle_s: settle,
-            steady: analysis.is_some(),
-            trace,
-            poincare: self.poincare.iter().copied().collect(),
-            window_common_periods: analysis.as_ref().map_or(0, |a| a.window_common_periods),
-            stats: analysis.as_ref().map(|a| a.stats),
-            impact: analysis.as_ref().map(|a| a.impact),
-            motion_text: motion
-                .map(|m| m.describe_with(self.grid.revs_per_common_period))
-                .unwrap_or_else(|| "settling…".into()),
-            motion,
-            spectrum: analysis.map(|a| a.spectrum),
-            waterfall: self.waterfall.clone(),
-            diverged: self.diverged.clone(),
-            paused: self.paused,
-            steps_per_s: self.steps_per_s,
-            realtime_ratio: self.realtime_ratio,
-            q_static: self.q_static,
-        }
-    }
-
-    fn handle(&mut self, c: Command) -> bool {
-        match c {
-            Command::SetParams {
-                params,
-                omega,
-                generation,
-            } => self.set_params(params, omega, generation),
-            Command::Restart { generation } => self.restart(generation),
-            Command::Pause => self.paused = true,
-            Command::Resume => self.paused = false,
-            Command::Step => {
-                self.paused = true;
-                self.advance_revolution();
-            }
-            Command::SetIntegrator {
-                settings,
-                generation,
-            } => self.set_integrator(settings, generation),
-            Command::Shutdown => return false,
-        }
-        true
-    }
-
-    /// The thread's loop: commands, a chunk of steps, a snapshot now and then.
-    pub fn run(&mut self, rx: &Receiver<Command>, slot: &LatestSlot) {
-        self.wall_start = Instant::now();
-        let mut last_publish: Option<Instant> = None;
-        loop {
-            let mut changed = false;
-            // Paused or diverged: sleep on the channel instead of spinning.
-            let idle = self.paused || self.diverged.is_some();
-            let first = if idle {
-                match rx.recv_timeout(Duration::from_millis(50)) {
-                    Ok(c) => Some(c),
-                    Err(RecvTimeoutError::Timeout) => None,
-                    Err(RecvTimeoutError::Disconnected) => return,
-                }
-            } else {
-                match rx.try_recv() {
-                    Ok(c) => Some(c),
-                    Err(mpsc::TryRecvError::Empty) => None,
-                    Err(mpsc::TryRecvError::Disconnected) => return,
-                }
-            };
-            if let Some(c) = first {
-                changed = true;
-                if !self.handle(c) {
+            // Take every queued command now: only the last setting matters.
+            while let Ok(c) = rx.try_recv() {
+                if !handle(run, c) {
                     return;
                 }
-                // Take every queued command now: only the last setting matters.
-                while let Ok(c) = rx.try_recv() {
-                    if !self.handle(c) {
-                        return;
-                    }
-                }
-            }
-            if !(self.paused || self.diverged.is_some()) {
-                let chunk_start = Instant::now();
-                while chunk_start.elapsed() < CHUNK && self.diverged.is_none() {
-                    self.advance(256);
-                }
-            }
-            let due = last_publish.is_none_or(|t| t.elapsed() >= PUBLISH_EVERY);
-            if due || changed {
-                slot.publish(Arc::new(self.snapshot()));
-                last_publish = Some(Instant::now());
             }
         }
+        if !(run.is_paused() || run.diverged().is_some()) {
+            let chunk_start = Instant::now();
+            while chunk_start.elapsed() < CHUNK && run.diverged().is_none() {
+                run.advance(256);
+            }
+        }
+        let due = last_publish.is_none_or(|t| t.elapsed() >= PUBLISH_EVERY);
+        if due || changed {
+            slot.publish(Arc::new(run.snapshot()));
+            last_publish = Some(Instant::now());
+        }
     }
-
-    pub fn generation(&self) -> u64 {
-        self.generation
-    }
-}
-
-/// The stepper of the live case from `start` (its t is the new time origin). The adaptive
-/// method may step up to one analysis sample interval at a time.
-fn new_stepper(
-    params: &Params,
-    omega: f64,
-    forcing: Forcing,
-    integrator: &IntegratorSettings,
-    grid: &TimeGrid,
-    start: &State,
-) -> GridStepper<LateralTorsionalModel> {
-    let model = LateralTorsionalModel::new(params, omega).with_forcing(forcing);
-    let settings = IntegratorSettings {
-        dt: grid.dt,
-        ..*integrator
-    };
-    GridStepper::new(
-        model,
-        params,
-        &settings,
-        start,
-        grid.dt * grid.stride as f64,
-    )
-}
-
-/// The time grid of the live run: the requested step shortened so a revolution is whole steps.
-pub fn grid_for(p: &Params, omega: f64, dt_s: f64) -> TimeGrid {
-    TimeGrid::new(
-        omega,
-        dt_s,
-        p.gear.z1,
-        p.gear.z2,
-        mesh_mode_estimate(p),
-        false,
-    )
 }

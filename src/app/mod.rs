@@ -7,14 +7,26 @@
 //! - [`sweep_worker`]: background sweeps with progress and cancellation;
 //! - [`priority`]: background threads run below the window's priority;
 //! - [`scenes`]: the views as figure scenes built from a snapshot; [`export`]: CSV text;
-//! - [`window`]: the winit application, the wgpu surface and the egui panels.
+//! - [`script`]: `gui --script` steps as typed commands, checked before the window opens;
+//! - [`window`]: the winit application and the wgpu surface; the window's rooms beside it:
+//!   `session` (the state the panels edit), `views` (offscreen views and their cache),
+//!   `views_area`, `side_panel`, `sweep_panel`, `file_panel`, `export_views`, `ui_bench`.
 
 pub mod export;
+mod export_views;
+mod file_panel;
 pub mod live;
 pub mod priority;
 pub mod scenes;
+pub mod script;
+mod session;
+mod side_panel;
 pub mod state;
+mod sweep_panel;
 pub mod sweep_worker;
+mod ui_bench;
+mod views;
+mod views_area;
 pub mod window;
 
 pub use window::{run, GuiOptions};

@@ -5,14 +5,17 @@ use super::live::{Snapshot, WaterfallRow};
 use super::state::ViewKind;
 use super::sweep_worker::SweepOutcome;
 pub use crate::figures::padded_range;
-use crate::figures::palette::{BLUE, GAP, GREY, ORANGE, PURPLE, RED};
-use crate::figures::scene::{
-    Band, Cloud, GearsView, Line, Marker, Panel, PanelKind, Plot2d, Scene, Waterfall3d,
+use crate::figures::palette::{BLUE, GREY, PURPLE, RED};
+use crate::figures::{
+    contact_color, contact_name, delta_band_plot, gear_pose, waterfall_columns, waterfall_heights,
+    DeltaPlotStyle, WATERFALL_COLUMNS, WATERFALL_DECADES,
 };
-use crate::figures::{contact_color, contact_name, gear_pose};
-use crate::model::Contact;
-use crate::render::{GearPair, GearStyle, OrbitCamera};
-use crate::solver::{IntegratorSettings, Method, Sample};
+use gearscope_core::model::Contact;
+use gearscope_core::solver::{IntegratorSettings, Method, Sample};
+use gearscope_render::scene::{
+    Cloud, GearsView, Line, Marker, Panel, PanelKind, Plot2d, Scene, Waterfall3d,
+};
+use gearscope_render::{GearPair, GearStyle, OrbitCamera};
 
 /// Lines are thinned to about this many points (a view is at most a few thousand pixels wide).
 const MAX_LINE_POINTS: usize = 3000;
@@ -89,15 +92,15 @@ pub fn short_status(s: &Snapshot) -> String {
         return "DIVERGED".into();
     }
     let motion = match s.motion {
-        Some(crate::analysis::Motion::Periodic(n)) => {
+        Some(gearscope_core::analysis::Motion::Periodic(n)) => {
             let r = s.revs_per_common_period.max(1);
-            if n as u64 % r == 0 {
+            if (n as u64).is_multiple_of(r) {
                 format!("period-{}", n as u64 / r)
             } else {
                 format!("{n}-rev period")
             }
         }
-        Some(crate::analysis::Motion::Aperiodic) => "aperiodic".into(),
+        Some(gearscope_core::analysis::Motion::Aperiodic) => "aperiodic".into(),
         _ => String::new(),
     };
     let Some(impact) = s.impact.map(|i| i.short_name()) else {
@@ -183,22 +186,6 @@ pub fn gears_scene(
     one_panel(title, settings_note(s), PanelKind::Gears(view))
 }
 
-/// Where the teeth separate (δ falls below +b) and where the back flanks hit (δ below −b).
-fn contact_loss_marks(trace: &[Sample], b: f64) -> (Vec<[f32; 2]>, Vec<[f32; 2]>) {
-    let mut loss = Vec::new();
-    let mut back = Vec::new();
-    for w in trace.windows(2) {
-        let (c0, c1) = (Contact::of(w[0].delta, b), Contact::of(w[1].delta, b));
-        if c0 == Contact::Drive && c1 != Contact::Drive {
-            loss.push([w[1].t as f32, w[1].delta as f32]);
-        }
-        if c0 != Contact::Back && c1 == Contact::Back {
-            back.push([w[1].t as f32, w[1].delta as f32]);
-        }
-    }
-    (loss, back)
-}
-
 /// Mesh periods shown in the δ(t) view (a revolution holds z1 of them: too dense to read).
 pub const DELTA_MESH_PERIODS: usize = 8;
 
@@ -215,60 +202,21 @@ pub fn delta_scene(s: &Snapshot) -> Scene {
     let per_mesh = s.samples_per_rev as f64 / s.params.gear.z1.max(1) as f64;
     let n = ((DELTA_MESH_PERIODS as f64 * per_mesh).ceil() as usize + 1).clamp(2, s.trace.len());
     let tail = &s.trace[s.trace.len() - n..];
-    let pts: Vec<[f32; 2]> = thin(tail, MAX_LINE_POINTS)
-        .iter()
-        .map(|x| [x.t as f32, x.delta as f32])
-        .collect();
-    let (loss, back) = contact_loss_marks(tail, b);
-    let x_range = [
-        tail.first().map_or(0.0, |x| x.t),
-        tail.last().map_or(1.0, |x| x.t),
-    ];
     // The range of the whole trace (not just the tail), so the axis holds still.
     let y_range = padded_range(s.trace.iter().map(|x| x.delta).chain([b, -b]));
-    let mut clouds = Vec::new();
-    if !loss.is_empty() {
-        clouds.push(Cloud {
-            points: loss,
-            color: ORANGE,
-            diameter_px: 6.0,
-        });
-    }
-    if !back.is_empty() {
-        clouds.push(Cloud {
-            points: back,
-            color: RED,
-            diameter_px: 6.0,
-        });
-    }
-    one_panel(
-        title,
-        settings_note(s),
-        PanelKind::Plot(Plot2d {
-            title: format!("last {DELTA_MESH_PERIODS} mesh periods, band ±b"),
-            x_label: "time since the change t [s]".into(),
-            y_label: "mesh deflection δ [m]".into(),
-            x_range,
-            y_range,
-            y_log: false,
-            bands: vec![Band {
-                y0: -b,
-                y1: b,
-                color: GAP,
-            }],
-            lines: vec![Line {
-                points: pts,
-                color: BLUE,
-                width_px: 1.4,
-            }],
-            clouds,
-            markers: vec![],
-            legend: vec![
-                ("o contact lost".into(), ORANGE),
-                ("o back-flank hit".into(), RED),
-            ],
-        }),
-    )
+    let plot = delta_band_plot(
+        format!("last {DELTA_MESH_PERIODS} mesh periods, band ±b"),
+        "time since the change t [s]",
+        tail,
+        b,
+        y_range,
+        &DeltaPlotStyle {
+            color: BLUE,
+            max_points: MAX_LINE_POINTS,
+            contact_marks: true,
+        },
+    );
+    one_panel(title, settings_note(s), PanelKind::Plot(plot))
 }
 
 /// Views narrower than this (width / height) stack their two panels, so that neither
@@ -445,10 +393,6 @@ pub fn spectrum_scene(s: &Snapshot) -> Scene {
     )
 }
 
-/// Columns of the live waterfall surface and decades of amplitude shown.
-const WATERFALL_COLUMNS: usize = 128;
-const WATERFALL_DECADES: f64 = 4.0;
-
 pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
     let title = "live waterfall of δ spectra".to_string();
     if rows.is_empty() {
@@ -470,18 +414,7 @@ pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
         .max(1.0);
     let mut grid: Vec<Vec<f64>> = rows
         .iter()
-        .map(|r| {
-            let mut col = vec![0.0f64; WATERFALL_COLUMNS];
-            for (k, &a) in r.amplitude.iter().enumerate().skip(1) {
-                let f = k as f64 * r.df;
-                if f > f_max {
-                    break;
-                }
-                let c = ((f / f_max) * (WATERFALL_COLUMNS - 1) as f64).round() as usize;
-                col[c] = col[c].max(a);
-            }
-            col
-        })
+        .map(|r| waterfall_columns(r.df, &r.amplitude, f_max))
         .collect();
     // The surface needs two rows: a single spectrum is drawn as a strip.
     if grid.len() == 1 {
@@ -494,11 +427,7 @@ pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
         .max(1e-300)
         .log10();
     let floor = top - WATERFALL_DECADES;
-    let heights: Vec<f32> = grid
-        .iter()
-        .flatten()
-        .map(|&a| ((a.max(1e-300).log10() - floor) / WATERFALL_DECADES).clamp(0.0, 1.0) as f32)
-        .collect();
+    let heights = waterfall_heights(&grid, true);
     let n = grid.len();
     let z_of = |i: usize| {
         if n > 1 {
@@ -569,7 +498,7 @@ fn comparable_sweeps(a: &SweepOutcome, b: &SweepOutcome) -> bool {
         let _ = p.set_f64(key, 0.0);
         p
     };
-    let same_speed = key == crate::sweep::OMEGA || a.spec.omega == b.spec.omega;
+    let same_speed = key == gearscope_core::sweep::OMEGA || a.spec.omega == b.spec.omega;
     key == b.spec.param
         && same_speed
         && a.spec.integrator == b.spec.integrator
@@ -578,7 +507,7 @@ fn comparable_sweeps(a: &SweepOutcome, b: &SweepOutcome) -> bool {
 }
 
 /// Colour of the previous sweep's points under the current one's.
-const PREVIOUS_SWEEP: crate::render::Rgba = [0.74, 0.74, 0.78, 1.0];
+const PREVIOUS_SWEEP: gearscope_render::Rgba = [0.74, 0.74, 0.78, 1.0];
 
 /// The bifurcation diagrams of y1 and θ1, side by side or stacked as [`phase_scene`]'s, with
 /// the `previous` sweep of the same parameter in grey underneath (sweep up, then down, and

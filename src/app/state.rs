@@ -2,8 +2,9 @@
 //! remembered window state, with the slider ↔ parameter mapping, validation and the export-path
 //! rules. Nothing here touches a window, so all of it is unit-tested (`tests/gui_state.rs`).
 
-use crate::params::{field_spec, ParamError, Params, Rule, Value, FIELDS};
-use crate::solver::{IntegratorSettings, Method};
+use gearscope_core::params::{field_spec, ParamError, Params, Rule, Value, FIELDS};
+use gearscope_core::solver::{IntegratorSettings, Method};
+use gearscope_core::sweep::{SweepError, SweepSpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -20,6 +21,8 @@ pub enum StateError {
     },
     #[error("`{text}` is not a number")]
     NotANumber { text: String },
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
 }
 
 /// The three parameters with a slider of their own.
@@ -313,7 +316,7 @@ impl SweepParam {
     ];
     pub fn key(self) -> &'static str {
         match self {
-            SweepParam::Omega => crate::sweep::OMEGA,
+            SweepParam::Omega => gearscope_core::sweep::OMEGA,
             SweepParam::Backlash => "mesh.b",
             SweepParam::ErrorAmplitude => "mesh.er",
         }
@@ -561,14 +564,11 @@ impl AppState {
             "dt" => self.set_dt(parse_number(value)?),
             "rtol" => self.set_rtol(parse_number(value)?),
             "method" => {
-                self.method =
-                    <Method as clap::ValueEnum>::from_str(value.trim(), true).map_err(|_| {
-                        StateError::OutOfRange {
-                            name: "method".into(),
-                            value: value.trim().into(),
-                            allowed: "newmark, rk4 or adaptive".into(),
-                        }
-                    })?;
+                self.method = Method::from_name(value).ok_or_else(|| StateError::OutOfRange {
+                    name: "method".into(),
+                    value: value.trim().into(),
+                    allowed: "newmark, rk4 or adaptive".into(),
+                })?;
                 Ok(())
             }
             _ => self.set_param_text(key, value),
@@ -616,6 +616,29 @@ impl AppState {
     }
 
     /// The integrator settings of the live simulation and the sweeps.
+    /// The sweep that the sweep panel describes, at the window's speed and integrator (check it
+    /// with [`SweepSpec::validate`]).
+    pub fn sweep_spec(&self) -> SweepSpec {
+        let s = &self.sweep;
+        SweepSpec {
+            omega: self.omega,
+            t_min: s.t_min_s,
+            down: s.down,
+            continue_state: s.continue_state,
+            integrator: self.integrator(),
+            waterfall_signals: vec![gearscope_core::sim::Signal::Delta],
+            ..SweepSpec::new(s.param.key(), s.from, s.to, s.points)
+        }
+    }
+
+    /// Checks the sweep the panel describes: the panel's own limits (slider ranges, at most
+    /// 2000 points), then the sweep itself ([`SweepSpec::validate`]).
+    pub fn check_sweep(&self) -> Result<(), StateError> {
+        self.sweep.validate()?;
+        self.sweep_spec().validate(&self.params)?;
+        Ok(())
+    }
+
     pub fn integrator(&self) -> IntegratorSettings {
         IntegratorSettings {
             method: self.method,
@@ -719,8 +742,14 @@ fn check_range(name: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(
 }
 
 /// The editable keys of the parameter file by section, for the collapsible groups.
-pub fn param_groups() -> Vec<(&'static str, Vec<&'static crate::params::FieldSpec>)> {
-    let mut groups: Vec<(&'static str, Vec<&'static crate::params::FieldSpec>)> = Vec::new();
+pub fn param_groups() -> Vec<(
+    &'static str,
+    Vec<&'static gearscope_core::params::FieldSpec>,
+)> {
+    let mut groups: Vec<(
+        &'static str,
+        Vec<&'static gearscope_core::params::FieldSpec>,
+    )> = Vec::new();
     for f in FIELDS {
         let section = f.path.split('.').next().unwrap_or("");
         match groups.iter_mut().find(|(s, _)| *s == section) {
@@ -945,7 +974,7 @@ pub fn save_state(path: &Path, state: &AppState) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
     }
     let text = serde_json::to_string_pretty(state).map_err(std::io::Error::other)?;
-    crate::output::write_atomic(path, |w| w.write_all(text.as_bytes()))
+    gearscope_core::output::write_atomic(path, |w| w.write_all(text.as_bytes()))
 }
 
 /// Saves the parameter file atomically. Refuses to replace an existing file unless
@@ -958,89 +987,5 @@ pub fn save_params(path: &Path, params: &Params, overwrite: bool) -> std::io::Re
         ));
     }
     let text = params.to_toml_string();
-    crate::output::write_atomic(path, |w| w.write_all(text.as_bytes()))
-}
-
-// --- automation -----------------------------------------------------------------------------
-
-/// A scripted change: at frame `frame`, apply `assignments` (`key=value`, as `--set`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct ScriptStep {
-    pub frame: u64,
-    pub assignments: Vec<String>,
-}
-
-/// Parses `frame=N:key=value[,key=value…]`, e.g. `frame=30:mesh.b=3e-5,omega=3000`.
-pub fn parse_script(text: &str) -> Result<ScriptStep, StateError> {
-    let bad = |reason: &str| {
-        StateError::from(ParamError::BadOverride {
-            text: text.into(),
-            reason: reason.into(),
-        })
-    };
-    let (head, rest) = text
-        .split_once(':')
-        .ok_or_else(|| bad("expected frame=N:key=value, e.g. frame=30:mesh.b=3e-5"))?;
-    let n = head
-        .trim()
-        .strip_prefix("frame=")
-        .ok_or_else(|| bad("the script must start with frame=N"))?;
-    let frame: u64 = n
-        .trim()
-        .parse()
-        .map_err(|_| bad("frame=N needs a whole frame number"))?;
-    let assignments: Vec<String> = rest
-        .split(',')
-        .map(|s| s.trim().to_string())
-        .filter(|s| !s.is_empty())
-        .collect();
-    if assignments.is_empty() || assignments.iter().any(|a| !a.contains('=')) {
-        return Err(bad("expected key=value assignments after the colon"));
-    }
-    Ok(ScriptStep { frame, assignments })
-}
-
-/// Script commands that are not parameter assignments: start the background sweep, pause or
-/// resume the simulation. (`export=WHAT` is one too: see [`ExportRequest::parse`].)
-pub const SCRIPT_COMMANDS: [&str; 3] = ["sweep=start", "sim=pause", "sim=play"];
-
-/// The export a script step `export=WHAT` asks for, if it is one.
-pub fn script_export(assignment: &str) -> Option<Result<ExportRequest, StateError>> {
-    let (key, value) = assignment.split_once('=')?;
-    (key.trim() == "export").then(|| ExportRequest::parse(value))
-}
-
-/// Checks a whole script before the window opens, by applying its assignments in frame order
-/// to a copy of `state`: a misspelt key or an out-of-range value is an error up front, not a
-/// message in a window nobody watches.
-pub fn check_script(state: &AppState, steps: &[ScriptStep]) -> Result<(), StateError> {
-    let mut trial = state.clone();
-    let mut ordered: Vec<&ScriptStep> = steps.iter().collect();
-    ordered.sort_by_key(|s| s.frame);
-    for step in ordered {
-        for a in &step.assignments {
-            let outcome = if a.trim() == "sweep=start" {
-                // The sweep settings as they stand at that frame.
-                trial.sweep.validate()
-            } else if SCRIPT_COMMANDS.contains(&a.trim()) {
-                continue;
-            } else {
-                match script_export(a) {
-                    Some(export) => export.map(|_| ()),
-                    None => trial.apply_assignment(a),
-                }
-            };
-            outcome.map_err(|e| {
-                let reason = match e {
-                    StateError::Param(ParamError::BadOverride { reason, .. }) => reason,
-                    e => e.to_string(),
-                };
-                StateError::Param(ParamError::BadOverride {
-                    text: format!("frame={}:{a}", step.frame),
-                    reason,
-                })
-            })?;
-        }
-    }
-    Ok(())
+    gearscope_core::output::write_atomic(path, |w| w.write_all(text.as_bytes()))
 }

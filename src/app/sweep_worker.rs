@@ -1,8 +1,8 @@
 //! Background sweeps: [`run_sweep`] on a thread of its own (with a small rayon pool, so the
 //! live simulation and the UI keep a core), with progress and cancellation.
 
-use crate::params::Params;
-use crate::sweep::{run_sweep, run_sweep_observed, SweepError, SweepPoint, SweepSpec};
+use gearscope_core::params::Params;
+use gearscope_core::sweep::{run_sweep, run_sweep_observed, SweepError, SweepPoint, SweepSpec};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -190,7 +190,7 @@ fn run_in_chunks(
         return run_sweep_observed(params, spec, Some(cancel), &tick, &mut |pts| publish(pts));
     }
     let values = spec.values();
-    let chunk = crate::solver::BATCH_LANES * threads.max(1);
+    let chunk = gearscope_core::solver::BATCH_LANES * threads.max(1);
     let mut out = Vec::with_capacity(values.len());
     for part in values.chunks(chunk) {
         if cancel.load(Ordering::Relaxed) {
@@ -256,7 +256,7 @@ mod tests {
     fn partial_results_grow_by_chunks_to_the_result() {
         let (published, values, done) =
             published_runs(SweepSpec::omega_default(1000.0, 5000.0, 20), 1);
-        let lane = crate::solver::BATCH_LANES;
+        let lane = gearscope_core::solver::BATCH_LANES;
         let lens: Vec<usize> = published.iter().map(|v| v.len()).collect();
         assert_eq!(lens, vec![lane, 2 * lane, 20]);
         for w in published.windows(2) {

@@ -1,11 +1,11 @@
 //! The data behind each figure: which runs and sweeps it needs, computed once and shared
 //! between figures (waterfall and bifurcation of the same sweep), and written as CSV.
 
-use crate::analysis::Impact;
-use crate::params::Params;
-use crate::sim::{run_case, CaseResult, CaseSpec, Signal};
-use crate::solver::{Method, Sample};
-use crate::sweep::{run_sweep, SweepError, SweepPoint, SweepSpec, OMEGA};
+use gearscope_core::analysis::Impact;
+use gearscope_core::params::Params;
+use gearscope_core::sim::{run_case, CaseResult, CaseSpec, Signal};
+use gearscope_core::solver::{Method, Sample};
+use gearscope_core::sweep::{run_sweep, SweepError, SweepPoint, SweepSpec, OMEGA};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 
@@ -195,7 +195,7 @@ impl FigureSettings {
     /// Run length of single cases (impact, phase, validation).
     pub fn case_length(&self, omega: f64, p: &Params) -> f64 {
         let tc = 2.0 * std::f64::consts::PI / omega
-            * (p.gear.z2 / crate::analysis::gcd(p.gear.z1, p.gear.z2)) as f64;
+            * (p.gear.z2 / gearscope_core::analysis::gcd(p.gear.z1, p.gear.z2)) as f64;
         match self.quality {
             Quality::Paper => (0.1f64).max(10.0 * tc),
             Quality::Draft => (0.04f64).max(6.0 * tc),
@@ -272,8 +272,8 @@ pub fn tail_revolutions(r: &CaseResult, revolutions: u64) -> &[Sample] {
 
 /// One-line description of a case's impact regime for titles.
 pub fn impact_title(r: &CaseResult) -> String {
-    let c = r.impact();
-    let paper = r.impact_paper();
+    let a = r.steady();
+    let (c, paper) = (a.impact, a.impact_paper);
     let mut t = c.describe().to_string();
     if paper != c {
         t.push_str(&format!(" (paper's rule: {})", paper.describe()));

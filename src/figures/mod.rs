@@ -2,14 +2,15 @@
 //! the plotted data and a JSON sidecar of the settings beside every image.
 
 pub mod data;
-pub mod scene;
+pub use gearscope_render::scene;
 
-use crate::analysis::{Impact, IMPACT_DEFINITION_NOTE};
-use crate::render::{GearPair, GearPose, GearStyle, GpuContext, OrbitCamera, RenderError, Rgba};
-use crate::sim::{run_case, CaseResult, CaseSpec, Signal};
-use crate::solver::Sample;
-use crate::sweep::{SweepError, SweepPoint};
 pub use data::{FigureData, FigureKind, FigureSettings, Quality, SweepAxis};
+use gearscope_core::analysis::{Impact, IMPACT_DEFINITION_NOTE};
+use gearscope_core::model::Contact;
+use gearscope_core::sim::{run_case, CaseResult, CaseSpec, Signal};
+use gearscope_core::solver::Sample;
+use gearscope_core::sweep::{SweepError, SweepPoint};
+use gearscope_render::{GearPair, GearPose, GearStyle, GpuContext, OrbitCamera, RenderError, Rgba};
 use scene::{Band, Cloud, GearsView, Line, Marker, Panel, PanelKind, Plot2d, Scene, Waterfall3d};
 use std::path::{Path, PathBuf};
 
@@ -18,9 +19,9 @@ pub enum FigureError {
     #[error(transparent)]
     Sweep(#[from] SweepError),
     #[error(transparent)]
-    Case(#[from] crate::sim::CaseError),
+    Case(#[from] gearscope_core::sim::CaseError),
     #[error(transparent)]
-    Param(#[from] crate::params::ParamError),
+    Param(#[from] gearscope_core::params::ParamError),
     #[error(transparent)]
     Render(#[from] RenderError),
     #[error("writing {path}: {source}")]
@@ -34,7 +35,7 @@ pub enum FigureError {
 
 /// The figure palette (sRGB), shared with the app's views.
 pub mod palette {
-    use crate::render::Rgba;
+    use gearscope_render::Rgba;
     pub const BLUE: Rgba = [0.12, 0.38, 0.72, 1.0];
     pub const ORANGE: Rgba = [0.90, 0.50, 0.10, 1.0];
     pub const RED: Rgba = [0.80, 0.12, 0.12, 1.0];
@@ -134,10 +135,48 @@ fn axis_suffix(axis: SweepAxis, d: &FigureData<'_>) -> String {
 /// Columns and at most this many rows of the waterfall surface (peaks are kept: each cell
 /// takes the largest value it covers). A triangle costs ~1 µs on a software rasteriser, so
 /// this bounds the frame time; the CSV keeps every bin of every point.
-const WATERFALL_COLUMNS: usize = 128;
+pub const WATERFALL_COLUMNS: usize = 128;
 const WATERFALL_MAX_ROWS: usize = 40;
 /// Decades of amplitude shown below the largest peak.
-const WATERFALL_DECADES: f64 = 4.0;
+pub const WATERFALL_DECADES: f64 = 4.0;
+
+/// One spectrum (bin spacing `df` [Hz], amplitudes from bin 0) binned into
+/// [`WATERFALL_COLUMNS`] columns over 0..`f_max`: each column keeps the largest amplitude it
+/// covers, so peaks survive. The mean (bin 0) is left out.
+pub fn waterfall_columns(df: f64, amplitude: &[f64], f_max: f64) -> Vec<f64> {
+    let mut col = vec![0.0f64; WATERFALL_COLUMNS];
+    for (k, &a) in amplitude.iter().enumerate().skip(1) {
+        let f = k as f64 * df;
+        if f > f_max {
+            break;
+        }
+        let c = ((f / f_max) * (WATERFALL_COLUMNS - 1) as f64).round() as usize;
+        col[c] = col[c].max(a);
+    }
+    col
+}
+
+/// Surface heights 0..1 of binned rows: amplitude over the largest peak, or with `log` the
+/// [`WATERFALL_DECADES`] decades below it.
+pub fn waterfall_heights(rows: &[Vec<f64>], log: bool) -> Vec<f32> {
+    let peak = rows
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, &a| m.max(a))
+        .max(1e-300);
+    let floor = peak.log10() - WATERFALL_DECADES;
+    rows.iter()
+        .flatten()
+        .map(|&a| {
+            let h = if log {
+                (a.max(1e-300).log10() - floor) / WATERFALL_DECADES
+            } else {
+                a / peak
+            };
+            h.clamp(0.0, 1.0) as f32
+        })
+        .collect()
+}
 
 fn waterfall(
     kind: FigureKind,
@@ -164,19 +203,19 @@ fn waterfall(
     {
         let mut rows: Vec<Vec<f64>> = Vec::with_capacity(ok.len());
         for p in &ok {
-            let mut col = vec![0.0f64; WATERFALL_COLUMNS];
-            if let Some((_, sp)) = p.spectra.iter().find(|(s, _)| *s == sig) {
-                for (k, &a) in sp.amplitude.iter().enumerate().skip(1) {
-                    let f = sp.frequency(k);
-                    if f > f_max {
-                        break;
+            match p.spectra.iter().find(|(s, _)| *s == sig) {
+                Some((_, sp)) => {
+                    for (k, &a) in sp.amplitude.iter().enumerate().skip(1) {
+                        let f = sp.frequency(k);
+                        if f > f_max {
+                            break;
+                        }
+                        csv.push_str(&format!("{:e},{:e},{},{:e}\n", p.value, f, sig.name(), a));
                     }
-                    let c = ((f / f_max) * (WATERFALL_COLUMNS - 1) as f64).round() as usize;
-                    col[c] = col[c].max(a);
-                    csv.push_str(&format!("{:e},{:e},{},{:e}\n", p.value, f, sig.name(), a));
+                    rows.push(waterfall_columns(sp.df, &sp.amplitude, f_max));
                 }
+                None => rows.push(vec![0.0; WATERFALL_COLUMNS]),
             }
-            rows.push(col);
         }
         let rows = pool_rows(rows, WATERFALL_MAX_ROWS);
         let peak = rows
@@ -190,18 +229,7 @@ fn waterfall(
         } else {
             (peak, 0.0)
         };
-        let heights: Vec<f32> = rows
-            .iter()
-            .flatten()
-            .map(|&a| {
-                let h = if log {
-                    (a.max(1e-300).log10() - floor) / WATERFALL_DECADES
-                } else {
-                    a / peak
-                };
-                h.clamp(0.0, 1.0) as f32
-            })
-            .collect();
+        let heights = waterfall_heights(&rows, log);
         let (v0, v1) = (
             ok[0].value.min(ok[ok.len() - 1].value),
             ok[0].value.max(ok[ok.len() - 1].value),
@@ -411,14 +439,95 @@ pub fn poincare_clouds(pts: &[SweepPoint], idx: usize) -> Vec<Cloud> {
 
 // --- impact ---------------------------------------------------------------------------------
 
-fn delta_line(samples: &[Sample], color: Rgba) -> Line {
-    Line {
-        points: samples
-            .iter()
-            .map(|s| [s.t as f32, s.delta as f32])
-            .collect(),
-        color,
-        width_px: 1.3,
+/// How the δ(t) plot with the ±b band is drawn.
+pub struct DeltaPlotStyle {
+    pub color: Rgba,
+    /// Thin the line to about this many points (the marks use every sample).
+    pub max_points: usize,
+    /// Mark where contact is lost (δ falls below +b) and where the back flanks hit (below −b).
+    pub contact_marks: bool,
+}
+
+/// Where the teeth separate (δ falls below +b) and where the back flanks hit (δ below −b).
+fn contact_loss_marks(samples: &[Sample], b: f64) -> (Vec<[f32; 2]>, Vec<[f32; 2]>) {
+    let mut loss = Vec::new();
+    let mut back = Vec::new();
+    for w in samples.windows(2) {
+        let (c0, c1) = (Contact::of(w[0].delta, b), Contact::of(w[1].delta, b));
+        if c0 == Contact::Drive && c1 != Contact::Drive {
+            loss.push([w[1].t as f32, w[1].delta as f32]);
+        }
+        if c0 != Contact::Back && c1 == Contact::Back {
+            back.push([w[1].t as f32, w[1].delta as f32]);
+        }
+    }
+    (loss, back)
+}
+
+/// The δ(t) plot with the ±b backlash band: the impact figures' panels and the window's δ(t)
+/// view are this one plot.
+pub fn delta_band_plot(
+    title: String,
+    x_label: &str,
+    samples: &[Sample],
+    b: f64,
+    y_range: [f64; 2],
+    style: &DeltaPlotStyle,
+) -> Plot2d {
+    let x_range = [
+        samples.first().map_or(0.0, |s| s.t),
+        samples.last().map_or(1.0, |s| s.t),
+    ];
+    let step = samples.len().div_ceil(style.max_points.max(1)).max(1);
+    let edge = |y: f64| Line {
+        points: vec![[x_range[0] as f32, y as f32], [x_range[1] as f32, y as f32]],
+        color: GREY,
+        width_px: 1.0,
+    };
+    let mut legend = vec![("±b: backlash gap (teeth apart)".to_string(), GREY)];
+    let mut clouds = Vec::new();
+    if style.contact_marks {
+        let (loss, back) = contact_loss_marks(samples, b);
+        for (points, color) in [(loss, ORANGE), (back, RED)] {
+            if !points.is_empty() {
+                clouds.push(Cloud {
+                    points,
+                    color,
+                    diameter_px: 6.0,
+                });
+            }
+        }
+        legend.push(("o contact lost".into(), ORANGE));
+        legend.push(("o back-flank hit".into(), RED));
+    }
+    Plot2d {
+        title,
+        x_label: x_label.into(),
+        y_label: "mesh deflection δ [m]".into(),
+        x_range,
+        y_range,
+        y_log: false,
+        bands: vec![Band {
+            y0: -b,
+            y1: b,
+            color: GAP,
+        }],
+        lines: vec![
+            edge(b),
+            edge(-b),
+            Line {
+                points: samples
+                    .iter()
+                    .step_by(step)
+                    .map(|s| [s.t as f32, s.delta as f32])
+                    .collect(),
+                color: style.color,
+                width_px: 1.3,
+            },
+        ],
+        clouds,
+        markers: vec![],
+        legend,
     }
 }
 
@@ -448,11 +557,8 @@ fn impact(
         }
         let b = r.b;
         let y_range = padded_range(tail.iter().map(|s| s.delta).chain([b, -b]));
-        let x_range = [
-            tail.first().map(|s| s.t).unwrap_or(0.0),
-            tail.last().map(|s| s.t).unwrap_or(1.0),
-        ];
-        classes.push(serde_json::json!({ "value": v, "impact": r.impact(), "impact_paper": r.impact_paper() }));
+        let steady = r.steady();
+        classes.push(serde_json::json!({ "value": v, "impact": steady.impact, "impact_paper": steady.impact_paper }));
         let (col, row) = (i % 2, i / 2);
         panels.push(Panel {
             area: [
@@ -461,43 +567,23 @@ fn impact(
                 0.5 * (col + 1) as f32,
                 0.5 * (row + 1) as f32,
             ],
-            kind: PanelKind::Plot(Plot2d {
-                title: format!(
+            kind: PanelKind::Plot(delta_band_plot(
+                format!(
                     "({}) {}: {}",
                     ["a", "b", "c", "d"][i],
                     format_value(axis, v),
                     data::impact_title(r)
                 ),
-                x_label: "time t [s]".into(),
-                y_label: "mesh deflection δ [m]".into(),
-                x_range,
+                "time t [s]",
+                tail,
+                b,
                 y_range,
-                y_log: false,
-                bands: vec![Band {
-                    y0: -b,
-                    y1: b,
-                    color: GAP,
-                }],
-                lines: vec![
-                    Line {
-                        points: vec![[x_range[0] as f32, b as f32], [x_range[1] as f32, b as f32]],
-                        color: GREY,
-                        width_px: 1.0,
-                    },
-                    Line {
-                        points: vec![
-                            [x_range[0] as f32, -b as f32],
-                            [x_range[1] as f32, -b as f32],
-                        ],
-                        color: GREY,
-                        width_px: 1.0,
-                    },
-                    delta_line(tail, impact_color(r.impact())),
-                ],
-                clouds: vec![],
-                markers: vec![],
-                legend: vec![("±b: backlash gap (teeth apart)".into(), GREY)],
-            }),
+                &DeltaPlotStyle {
+                    color: impact_color(steady.impact),
+                    max_points: usize::MAX,
+                    contact_marks: false,
+                },
+            )),
         });
     }
     Ok(Figure {
@@ -604,11 +690,12 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
             }),
         });
     }
+    let steady = r.steady();
+    let motion = steady.motion.describe_with(r.grid.revs_per_common_period);
     let title = format!(
-        "Phase portraits at ω = {omega} rad/s: {} · {} ({} Poincaré clusters)",
+        "Phase portraits at ω = {omega} rad/s: {} · {motion} ({} Poincaré clusters)",
         data::impact_title(r),
-        r.motion().describe_with(r.grid.revs_per_common_period),
-        r.poincare_clusters()
+        steady.poincare_clusters
     );
     Ok(Figure {
         kind: FigureKind::Phase,
@@ -618,7 +705,7 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
             panels,
         },
         csv,
-        facts: serde_json::json!({ "omega": omega, "impact": r.impact(), "motion": r.motion().describe_with(r.grid.revs_per_common_period) }),
+        facts: serde_json::json!({ "omega": omega, "impact": steady.impact, "motion": motion }),
     })
 }
 
@@ -627,7 +714,7 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
 /// A spectrum as (frequency [Hz], log10 amplitude) points up to `f_max`, amplitudes floored at
 /// `floor`, and the largest log10 amplitude.
 pub fn log_spectrum_points(
-    sp: &crate::analysis::Spectrum,
+    sp: &gearscope_core::analysis::Spectrum,
     f_max: f64,
     floor: f64,
 ) -> (Vec<[f32; 2]>, f64) {
@@ -666,8 +753,8 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     let t_end = d.settings.case_length(omega, &p);
     let mut runs = Vec::new();
     for model in [
-        crate::model::ModelKind::Torsional,
-        crate::model::ModelKind::LateralTorsional,
+        gearscope_core::model::ModelKind::Torsional,
+        gearscope_core::model::ModelKind::LateralTorsional,
     ] {
         let mut spec = CaseSpec::new(omega, t_end, d.settings.method, d.settings.dt);
         spec.model = model;
@@ -698,29 +785,22 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
                 s.delta
             ));
         }
-        let x_range = [
-            tail.first().map(|s| s.t).unwrap_or(0.0),
-            tail.last().map(|s| s.t).unwrap_or(1.0),
-        ];
+        let mut plot = delta_band_plot(
+            format!("({}) {}: δ(t), one revolution", ["a", "c"][i], names[i]),
+            "time t [s]",
+            tail,
+            r.b,
+            common_delta_range,
+            &DeltaPlotStyle {
+                color: [GREEN, BLUE][i],
+                max_points: usize::MAX,
+                contact_marks: false,
+            },
+        );
+        plot.legend = vec![(data::impact_title(r), GREY)];
         panels.push(Panel {
             area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 0.5],
-            kind: PanelKind::Plot(Plot2d {
-                title: format!("({}) {}: δ(t), one revolution", ["a", "c"][i], names[i]),
-                x_label: "time t [s]".into(),
-                y_label: "mesh deflection δ [m]".into(),
-                x_range,
-                y_range: common_delta_range,
-                y_log: false,
-                bands: vec![Band {
-                    y0: -r.b,
-                    y1: r.b,
-                    color: GAP,
-                }],
-                lines: vec![delta_line(tail, [GREEN, BLUE][i])],
-                clouds: vec![],
-                markers: vec![],
-                legend: vec![(data::impact_title(r), GREY)],
-            }),
+            kind: PanelKind::Plot(plot),
         });
     }
     let lines: Vec<(Line, f64)> = runs
@@ -815,7 +895,7 @@ fn gears(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
         r.steady.last().copied()
     }
     .ok_or_else(|| FigureError::Invalid("the run produced no samples".into()))?;
-    let stat = crate::linear::static_equilibrium(&p);
+    let stat = gearscope_core::linear::static_equilibrium(&p);
     let pair = GearPair {
         z1: p.gear.z1,
         z2: p.gear.z2,
@@ -823,7 +903,7 @@ fn gears(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
         pressure_angle_rad: p.gear.pressure_angle,
     };
     let pose = gear_pose(&p, &pair, omega, &s, &stat.q, exaggeration);
-    let contact = crate::model::Contact::of(s.delta, p.mesh.b);
+    let contact = gearscope_core::model::Contact::of(s.delta, p.mesh.b);
     let style = GearStyle {
         contact: contact_color(contact),
         ..GearStyle::default()
@@ -892,19 +972,19 @@ fn gears(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     })
 }
 
-pub fn contact_color(c: crate::model::Contact) -> Rgba {
+pub fn contact_color(c: gearscope_core::model::Contact) -> Rgba {
     match c {
-        crate::model::Contact::Drive => RED,
-        crate::model::Contact::Separated => GREY,
-        crate::model::Contact::Back => PURPLE,
+        gearscope_core::model::Contact::Drive => RED,
+        gearscope_core::model::Contact::Separated => GREY,
+        gearscope_core::model::Contact::Back => PURPLE,
     }
 }
 
-pub fn contact_name(c: crate::model::Contact) -> &'static str {
+pub fn contact_name(c: gearscope_core::model::Contact) -> &'static str {
     match c {
-        crate::model::Contact::Drive => "drive flank",
-        crate::model::Contact::Separated => "teeth apart (in the backlash gap)",
-        crate::model::Contact::Back => "back flank",
+        gearscope_core::model::Contact::Drive => "drive flank",
+        gearscope_core::model::Contact::Separated => "teeth apart (in the backlash gap)",
+        gearscope_core::model::Contact::Back => "back flank",
     }
 }
 
@@ -913,7 +993,7 @@ pub fn contact_name(c: crate::model::Contact) -> &'static str {
 /// lateral coordinates are drawn perpendicular to the line of centres: the lumped model has no
 /// centre-distance change, which a shift along the inclined line of action would add.
 pub fn gear_pose(
-    p: &crate::params::Params,
+    p: &gearscope_core::params::Params,
     pair: &GearPair,
     omega1: f64,
     s: &Sample,
@@ -952,9 +1032,9 @@ pub fn write_figure(
     let t0 = std::time::Instant::now();
     let img = scene::render_scene(gpu, renderer, &fig.scene, size)?;
     let render_s = t0.elapsed().as_secs_f64();
-    crate::render::save_png_atomic(&img, png)?;
+    gearscope_render::save_png_atomic(&img, png)?;
     let io = |path: PathBuf, text: &str| {
-        crate::output::write_atomic(&path, |w| w.write_all(text.as_bytes()))
+        gearscope_core::output::write_atomic(&path, |w| w.write_all(text.as_bytes()))
             .map_err(|source| FigureError::Io { path, source })
     };
     io(png.with_extension("csv"), &fig.csv)?;

@@ -1,0 +1,542 @@
+//! Post-processing of a run: steady window, amplitude spectra, tooth-impact class, Poincaré
+//! points and period detection.
+
+use crate::solver::Sample;
+use rustfft::{num_complex::Complex, FftPlanner};
+use serde::{Deserialize, Serialize};
+
+/// Greatest common divisor.
+pub fn gcd(a: u32, b: u32) -> u32 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+/// Time grid of a fixed-step run, chosen so that every forcing harmonic falls on an FFT bin and
+/// the Poincaré section (once per driving-gear revolution) falls on a step.
+///
+/// The step dt is shortened (never lengthened) from the requested value so that one revolution
+/// 2π/ω1 is `samples_per_rev · stride` steps, and the common period Tc = (2π/ω1)·z2/gcd(z1, z2)
+/// is a whole number of revolutions.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct TimeGrid {
+    /// Driving-gear speed ω1 [rad/s].
+    pub omega1: f64,
+    /// Integration step [s] actually used.
+    pub dt: f64,
+    /// Analysis samples per revolution and integration steps per analysis sample.
+    pub samples_per_rev: u64,
+    pub stride: u64,
+    /// Revolutions per common period (z2 / gcd(z1, z2)).
+    pub revs_per_common_period: u64,
+}
+
+/// The analysis sampling rate is at least this many times the linear mesh-mode frequency, so
+/// that impact ringing is resolved rather than aliased.
+pub const SAMPLES_PER_MESH_MODE_PERIOD: f64 = 4.0;
+/// ... and at least this many samples per mesh period.
+pub const MIN_SAMPLES_PER_MESH_PERIOD: u64 = 16;
+
+impl TimeGrid {
+    /// `full_rate`: analyse every step (stride 1) instead of the decimated analysis rate.
+    pub fn new(
+        omega1: f64,
+        dt_requested: f64,
+        z1: u32,
+        z2: u32,
+        mesh_mode_rad_s: f64,
+        full_rate: bool,
+    ) -> TimeGrid {
+        let t_rev = 2.0 * std::f64::consts::PI / omega1;
+        let by_mode = (t_rev * mesh_mode_rad_s / (2.0 * std::f64::consts::PI)
+            * SAMPLES_PER_MESH_MODE_PERIOD)
+            .ceil() as u64;
+        let mut samples_per_rev = by_mode.max(MIN_SAMPLES_PER_MESH_PERIOD * z1 as u64).max(1);
+        let steps_needed = (t_rev / dt_requested).ceil().max(1.0) as u64;
+        if samples_per_rev > steps_needed || full_rate {
+            // The step itself is coarser than the analysis rate: sample every step.
+            samples_per_rev = steps_needed;
+        }
+        // The largest stride that keeps at least the minimum sampling rate, then the fewest
+        // samples per revolution that keep dt <= dt_requested: dt is shortened by < 1/samples.
+        let stride = (steps_needed / samples_per_rev).max(1);
+        let samples_per_rev = steps_needed.div_ceil(stride);
+        let steps_per_rev = samples_per_rev * stride;
+        TimeGrid {
+            omega1,
+            dt: t_rev / steps_per_rev as f64,
+            samples_per_rev,
+            stride,
+            revs_per_common_period: (z2 / gcd(z1, z2)) as u64,
+        }
+    }
+
+    pub fn steps_per_rev(&self) -> u64 {
+        self.samples_per_rev * self.stride
+    }
+    pub fn revolution(&self) -> f64 {
+        2.0 * std::f64::consts::PI / self.omega1
+    }
+    pub fn common_period(&self) -> f64 {
+        self.revolution() * self.revs_per_common_period as f64
+    }
+    pub fn steps_per_common_period(&self) -> u64 {
+        self.steps_per_rev() * self.revs_per_common_period
+    }
+}
+
+/// Which part of a run is analysed.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct SteadyWindow {
+    /// Total steps of the run.
+    pub total_steps: u64,
+    /// First step of the window; the window runs to the end.
+    pub start_step: u64,
+    /// Whole common periods in the window (0 if only whole revolutions fit).
+    pub common_periods: u64,
+    /// Whole revolutions in the window.
+    pub revolutions: u64,
+}
+
+impl SteadyWindow {
+    /// Discards `transient_fraction` of the run and trims the rest to whole common periods
+    /// (or, if none fits, whole revolutions; or, if none fits, whole analysis samples).
+    pub fn new(grid: &TimeGrid, t_end: f64, transient_fraction: f64) -> SteadyWindow {
+        // Whole revolutions: the window then starts on a whole revolution too, so the Poincaré
+        // points fall at the same shaft angle (φ1 = 2πk) whatever the speed.
+        let per_rev_steps = grid.steps_per_rev();
+        let total_steps =
+            ((t_end / grid.dt).round().max(1.0) as u64).div_ceil(per_rev_steps) * per_rev_steps;
+        let available =
+            ((1.0 - transient_fraction.clamp(0.0, 1.0)) * total_steps as f64).floor() as u64;
+        let per_tc = grid.steps_per_common_period();
+        let per_rev = grid.steps_per_rev();
+        let (window, common_periods, revolutions) = if available >= per_tc {
+            let n = available / per_tc;
+            (n * per_tc, n, n * grid.revs_per_common_period)
+        } else if available >= per_rev {
+            let n = available / per_rev;
+            (n * per_rev, 0, n)
+        } else {
+            ((available / grid.stride).max(1) * grid.stride, 0, 0)
+        };
+        SteadyWindow {
+            total_steps,
+            start_step: total_steps - window.min(total_steps),
+            common_periods,
+            revolutions,
+        }
+    }
+    pub fn steps(&self) -> u64 {
+        self.total_steps - self.start_step
+    }
+}
+
+/// Single-sided amplitude spectrum of a uniformly sampled real signal.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Spectrum {
+    /// Bin spacing [Hz].
+    pub df: f64,
+    /// Amplitudes: bin 0 is the mean, bin k > 0 is 2|X_k|/N (the amplitude of a sinusoid).
+    pub amplitude: Vec<f64>,
+}
+
+impl Spectrum {
+    pub fn of(signal: &[f64], sample_interval: f64) -> Spectrum {
+        let n = signal.len();
+        if n == 0 {
+            return Spectrum {
+                df: 0.0,
+                amplitude: vec![],
+            };
+        }
+        let mut buf: Vec<Complex<f64>> = signal.iter().map(|&x| Complex::new(x, 0.0)).collect();
+        let mut planner = FftPlanner::<f64>::new();
+        planner.plan_fft_forward(n).process(&mut buf);
+        let half = n / 2 + 1;
+        let amplitude = (0..half)
+            .map(|k| {
+                let scale = if k == 0 || (n.is_multiple_of(2) && k == n / 2) {
+                    1.0
+                } else {
+                    2.0
+                };
+                scale * buf[k].norm() / n as f64
+            })
+            .collect();
+        Spectrum {
+            df: 1.0 / (n as f64 * sample_interval),
+            amplitude,
+        }
+    }
+
+    pub fn frequency(&self, bin: usize) -> f64 {
+        bin as f64 * self.df
+    }
+
+    /// Drops the bins above `f_max` [Hz] (the bin at or just below it is kept).
+    pub fn truncate_at(&mut self, f_max: f64) {
+        let keep = if self.df > 0.0 {
+            ((f_max / self.df).floor().min(self.amplitude.len() as f64) as usize + 1)
+                .min(self.amplitude.len())
+        } else {
+            0
+        };
+        self.amplitude.truncate(keep);
+    }
+
+    /// Amplitude at the bin nearest to `f` [Hz].
+    pub fn at(&self, f: f64) -> f64 {
+        let k = (f / self.df).round() as usize;
+        self.amplitude.get(k).copied().unwrap_or(0.0)
+    }
+
+    /// The `count` largest local maxima (excluding the mean), largest first.
+    pub fn peaks(&self, count: usize, f_r: f64, f_m: f64) -> Vec<Peak> {
+        let a = &self.amplitude;
+        let mut idx: Vec<usize> = (1..a.len())
+            .filter(|&k| a[k] > 0.0 && a[k] >= a[k - 1] && (k + 1 >= a.len() || a[k] >= a[k + 1]))
+            .collect();
+        idx.sort_by(|&i, &j| a[j].total_cmp(&a[i]));
+        idx.truncate(count);
+        idx.into_iter()
+            .map(|k| {
+                let f = self.frequency(k);
+                Peak {
+                    frequency_hz: f,
+                    amplitude: a[k],
+                    order_fr: f / f_r,
+                    order_fm: f / f_m,
+                    label: order_label(f, f_r, f_m),
+                }
+            })
+            .collect()
+    }
+}
+
+/// A spectral peak with its frequency in orders of f_r and f_m.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Peak {
+    pub frequency_hz: f64,
+    pub amplitude: f64,
+    pub order_fr: f64,
+    pub order_fm: f64,
+    pub label: String,
+}
+
+/// "f_r", "2f_m", "f_m+3f_r", "0.5f_m" … or the frequency in Hz when no small order fits.
+pub fn order_label(f: f64, f_r: f64, f_m: f64) -> String {
+    let tol = 1e-6;
+    let fr_orders = f / f_r;
+    let z = (f_m / f_r).round() as i64;
+    let n = fr_orders.round() as i64;
+    if (fr_orders - n as f64).abs() < tol * fr_orders.max(1.0) && n > 0 {
+        let m = (n as f64 / z as f64).round() as i64;
+        let rem = n - m * z;
+        let fm_part = match m {
+            0 => String::new(),
+            1 => "f_m".to_string(),
+            m => format!("{m}f_m"),
+        };
+        if rem == 0 {
+            return fm_part;
+        }
+        let fr_part = match rem.abs() {
+            1 => "f_r".to_string(),
+            r => format!("{r}f_r"),
+        };
+        if m == 0 {
+            return fr_part;
+        }
+        let sign = if rem > 0 { "+" } else { "-" };
+        if rem.abs() <= z / 4 {
+            return format!("{fm_part}{sign}{fr_part}");
+        }
+        return format!("{n}f_r");
+    }
+    let half = 2.0 * f / f_m;
+    if (half - half.round()).abs() < 1e-6 && half.round() > 0.0 {
+        return format!("{}f_m", half.round() / 2.0);
+    }
+    format!("{f:.1} Hz")
+}
+
+/// Tooth-impact regime of a steady response.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Impact {
+    None,
+    Single,
+    Double,
+}
+
+impl Impact {
+    /// Conventional classes (Kahraman & Singh): none if the teeth never separate (δmin > b),
+    /// single-sided if they separate but never touch the back flank (−b ≤ δmin ≤ b),
+    /// double-sided if the back flanks hit (δmin < −b).
+    pub fn conventional(delta_min: f64, b: f64) -> Impact {
+        if delta_min > b {
+            Impact::None
+        } else if delta_min >= -b {
+            Impact::Single
+        } else {
+            Impact::Double
+        }
+    }
+
+    /// The paper's literal definition (§3.2): none if δmax < b and δmin > −b; double if
+    /// δmax > b and δmin < −b; single otherwise.
+    pub fn paper(delta_max: f64, delta_min: f64, b: f64) -> Impact {
+        match (delta_max > b, delta_min < -b) {
+            (false, false) => Impact::None,
+            (true, true) => Impact::Double,
+            _ => Impact::Single,
+        }
+    }
+
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Impact::None => "none",
+            Impact::Single => "single",
+            Impact::Double => "double",
+        }
+    }
+
+    /// The class in two words, for titles and legends.
+    pub fn short_name(&self) -> &'static str {
+        match self {
+            Impact::None => "no impact",
+            Impact::Single => "single-sided",
+            Impact::Double => "double-sided",
+        }
+    }
+
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Impact::None => "no tooth impact",
+            Impact::Single => "single-sided impact",
+            Impact::Double => "double-sided impact",
+        }
+    }
+}
+
+/// Note printed on every figure and summary that reports an impact class.
+pub const IMPACT_DEFINITION_NOTE: &str =
+    "impact classes (conventional): none = delta_min > b; single = -b <= delta_min <= b; double = delta_min < -b";
+
+/// Statistics of δ over the steady window.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct DeltaStats {
+    pub delta_max: f64,
+    pub delta_min: f64,
+    pub delta_mean: f64,
+    pub delta_rms: f64,
+    /// Share of the window with the teeth apart (|δ| ≤ b) and with back-flank contact (δ < −b).
+    pub separated_fraction: f64,
+    pub back_contact_fraction: f64,
+}
+
+impl DeltaStats {
+    pub fn of(delta: &[f64], b: f64) -> DeltaStats {
+        let n = delta.len().max(1) as f64;
+        let mut max = f64::NEG_INFINITY;
+        let mut min = f64::INFINITY;
+        let mut sum = 0.0;
+        let mut sum2 = 0.0;
+        let mut sep = 0usize;
+        let mut back = 0usize;
+        for &d in delta {
+            max = max.max(d);
+            min = min.min(d);
+            sum += d;
+            sum2 += d * d;
+            if d.abs() <= b {
+                sep += 1;
+            }
+            if d < -b {
+                back += 1;
+            }
+        }
+        DeltaStats {
+            delta_max: max,
+            delta_min: min,
+            delta_mean: sum / n,
+            delta_rms: (sum2 / n).sqrt(),
+            separated_fraction: sep as f64 / n,
+            back_contact_fraction: back as f64 / n,
+        }
+    }
+}
+
+/// Motion type from the Poincaré points (once per driving-gear revolution).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase", tag = "kind", content = "period")]
+pub enum Motion {
+    /// n distinct clusters: period-n (in driving-gear revolutions).
+    Periodic(u32),
+    /// More clusters than the detector resolves: quasi-periodic or chaotic.
+    Aperiodic,
+    /// Too few Poincaré points to decide.
+    Undetermined,
+}
+
+impl Motion {
+    /// With `revs_per_common_period` r: a period of n·r revolutions is "period-n" (of the
+    /// common period Tc, the period of the forcing); others are given in revolutions.
+    pub fn describe_with(&self, revs_per_common_period: u64) -> String {
+        match *self {
+            Motion::Periodic(p)
+                if revs_per_common_period > 0
+                    && (p as u64).is_multiple_of(revs_per_common_period) =>
+            {
+                format!("period-{} (of Tc)", p as u64 / revs_per_common_period)
+            }
+            Motion::Periodic(p) => format!("period of {p} revolutions"),
+            _ => self.describe(),
+        }
+    }
+
+    pub fn describe(&self) -> String {
+        match self {
+            Motion::Periodic(n) => format!("period of {n} revolutions"),
+            Motion::Aperiodic => "aperiodic (quasi-periodic or chaotic)".into(),
+            Motion::Undetermined => "undetermined (too few revolutions)".into(),
+        }
+    }
+}
+
+/// Smallest period p (in samples) such that the sequence repeats itself within a relative
+/// tolerance: point i and i + p agree for all i. Needs at least two full periods.
+/// `points` are vectors of equal length, `scale` the per-component scale for the tolerance.
+pub fn detect_period(
+    points: &[Vec<f64>],
+    scale: &[f64],
+    rel_tol: f64,
+    max_period: usize,
+) -> Motion {
+    let n = points.len();
+    if n < 2 {
+        return Motion::Undetermined;
+    }
+    for p in 1..=max_period.min(n / 2) {
+        let repeats = (0..n - p).all(|i| {
+            points[i]
+                .iter()
+                .zip(&points[i + p])
+                .zip(scale)
+                .all(|((a, b), s)| (a - b).abs() <= rel_tol * s.max(f64::MIN_POSITIVE))
+        });
+        if repeats {
+            return Motion::Periodic(p as u32);
+        }
+    }
+    if n / 2 < max_period {
+        // Could not rule out a longer period with this few points.
+        return Motion::Undetermined;
+    }
+    Motion::Aperiodic
+}
+
+/// Number of distinct clusters among the points: a point joins the first cluster whose seed is
+/// within `rel_tol · scale` in every component, else seeds a new one.
+pub fn count_clusters(points: &[Vec<f64>], scale: &[f64], rel_tol: f64) -> usize {
+    let mut seeds: Vec<&Vec<f64>> = Vec::new();
+    for p in points {
+        let near = seeds.iter().any(|s| {
+            s.iter()
+                .zip(p)
+                .zip(scale)
+                .all(|((a, b), sc)| (a - b).abs() <= rel_tol * sc.max(f64::MIN_POSITIVE))
+        });
+        if !near {
+            seeds.push(p);
+        }
+    }
+    seeds.len()
+}
+
+/// Poincaré points closer than this share of each signal's steady range count as one point
+/// (period detection and cluster counts).
+pub const SECTION_REL_TOL: f64 = 1e-3;
+/// Longest period looked for, in section points.
+pub const MAX_SECTION_PERIOD: usize = 16;
+
+/// A sample as the vector the section compares: (y1, θ1, y2, θ2, δ).
+fn section_vector(s: &Sample) -> [f64; 5] {
+    [s.q[0], s.q[1], s.q[2], s.q[3], s.delta]
+}
+
+/// Each section component's range over `samples` (the steady motion's amplitude), the scale of
+/// the section's tolerance.
+fn section_scale(samples: &[Sample]) -> Vec<f64> {
+    let mut lo = [f64::INFINITY; 5];
+    let mut hi = [f64::NEG_INFINITY; 5];
+    for s in samples {
+        for (i, x) in section_vector(s).into_iter().enumerate() {
+            lo[i] = lo[i].min(x);
+            hi[i] = hi[i].max(x);
+        }
+    }
+    (0..5).map(|i| (hi[i] - lo[i]).max(1e-15)).collect()
+}
+
+/// Motion type and number of distinct clusters of the Poincaré points `section`, with the
+/// tolerance scaled by each signal's range over `range_over` (the steady samples).
+pub fn section_motion(section: &[Sample], range_over: &[Sample]) -> (Motion, usize) {
+    let scale = section_scale(range_over);
+    let vecs: Vec<Vec<f64>> = section.iter().map(|s| section_vector(s).to_vec()).collect();
+    let clusters = count_clusters(&vecs, &scale, SECTION_REL_TOL);
+    let motion = if vecs.len() < 4 {
+        Motion::Undetermined
+    } else {
+        detect_period(
+            &vecs,
+            &scale,
+            SECTION_REL_TOL,
+            (vecs.len() / 2).min(MAX_SECTION_PERIOD),
+        )
+    };
+    (motion, clusters)
+}
+
+/// The analysis of one steady window: what a finished case, a sweep point, the live run and
+/// the figures all report, computed in one place.
+#[derive(Debug, Clone)]
+pub struct SteadyAnalysis {
+    pub stats: DeltaStats,
+    /// Conventional and literal (the paper's) impact classes.
+    pub impact: Impact,
+    pub impact_paper: Impact,
+    /// Amplitude spectrum of δ over the window.
+    pub delta_spectrum: Spectrum,
+    /// Motion type from the Poincaré points, and their distinct clusters.
+    pub motion: Motion,
+    pub poincare_clusters: usize,
+}
+
+impl SteadyAnalysis {
+    /// `window`: the whole-period window's samples, `sample_interval_s` apart; `section`: its
+    /// Poincaré points; `b`: the half backlash [m]; `range_over`: the samples whose ranges
+    /// scale the section's tolerance.
+    pub fn of(
+        window: &[Sample],
+        section: &[Sample],
+        range_over: &[Sample],
+        b: f64,
+        sample_interval_s: f64,
+    ) -> SteadyAnalysis {
+        let delta: Vec<f64> = window.iter().map(|s| s.delta).collect();
+        let stats = DeltaStats::of(&delta, b);
+        let (motion, poincare_clusters) = section_motion(section, range_over);
+        SteadyAnalysis {
+            stats,
+            impact: Impact::conventional(stats.delta_min, b),
+            impact_paper: Impact::paper(stats.delta_max, stats.delta_min, b),
+            delta_spectrum: Spectrum::of(&delta, sample_interval_s),
+            motion,
+            poincare_clusters,
+        }
+    }
+}

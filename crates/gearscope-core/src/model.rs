@@ -1,0 +1,625 @@
+//! Equations of motion: the 4-DOF lateral-torsional gear pair and the paper's 2-DOF torsional
+//! reference model (Eq. 16). See `docs/MODEL.md` for the derivation.
+//!
+//! Coordinates q = [y1, θ1, y2, θ2] (m, rad, m, rad), velocities v = q̇. Both models share this
+//! layout; the 2-DOF model keeps y1 = y2 = 0.
+
+use crate::newmark::ModelLanes;
+use crate::params::Params;
+
+/// Contact state of the tooth pair, from the mesh deflection δ and the half backlash b.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum Contact {
+    /// δ > b: the drive flanks are in contact.
+    Drive,
+    /// |δ| ≤ b: the teeth are apart, inside the backlash gap.
+    Separated,
+    /// δ < −b: the back flanks are in contact.
+    Back,
+}
+
+impl Contact {
+    pub fn of(delta: f64, b: f64) -> Contact {
+        if delta > b {
+            Contact::Drive
+        } else if delta < -b {
+            Contact::Back
+        } else {
+            Contact::Separated
+        }
+    }
+
+    /// The backlash function f(δ) continued smoothly from this branch.
+    #[inline(always)]
+    pub fn stiffness_deflection(self, delta: f64, b: f64) -> f64 {
+        match self {
+            Contact::Drive => delta - b,
+            Contact::Separated => 0.0,
+            Contact::Back => delta + b,
+        }
+    }
+
+    pub fn in_contact(self) -> bool {
+        self != Contact::Separated
+    }
+}
+
+/// Time-dependent excitation, evaluated once per instant.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Excitation {
+    /// Static transmission error e(t) [m] and its rate ė(t) [m/s].
+    pub e: f64,
+    pub e_dot: f64,
+    /// Driving torque T_d(t) and load torque T_l(t) [N m].
+    pub torque_drive: f64,
+    pub torque_load: f64,
+}
+
+/// Harmonic forcing: transmission error at ω_e = z1 ω1, torque fluctuations at ω1 and ω2.
+#[derive(Debug, Clone, Copy)]
+pub struct Forcing {
+    pub e0: f64,
+    pub er: f64,
+    pub omega_mesh: f64,
+    pub phie: f64,
+    pub tdm: f64,
+    pub tdr: f64,
+    pub omega1: f64,
+    pub phid: f64,
+    pub tlm: f64,
+    pub tlr: f64,
+    pub omega2: f64,
+    pub phil: f64,
+    /// Phase offsets of the gear rotations [rad]: φ_i = ω_i t + phase_i + θ_i (zero unless a run
+    /// continues from another speed, see [`Forcing::continued_at`]).
+    pub phase1: f64,
+    pub phase2: f64,
+}
+
+impl Forcing {
+    pub fn new(p: &Params, omega1: f64) -> Forcing {
+        let omega2 = omega1 * p.gear.z1 as f64 / p.gear.z2 as f64;
+        Forcing {
+            e0: p.mesh.e0,
+            er: p.mesh.er,
+            omega_mesh: p.gear.z1 as f64 * omega1,
+            phie: p.mesh.phie,
+            tdm: p.load.tdm,
+            tdr: p.load.tdr,
+            omega1,
+            phid: p.load.phid,
+            tlm: p.load.tlm,
+            tlr: p.load.tlr,
+            omega2,
+            phil: p.load.phil,
+            phase1: 0.0,
+            phase2: 0.0,
+        }
+    }
+
+    /// The forcing of `next` (new speed or parameters) re-phased so that, with the time origin
+    /// moved to `t_switch`, every phase (gear angles, tooth passing, torques) continues without
+    /// a jump: how a speed change continues a running simulation.
+    pub fn continued_at(&self, t_switch: f64, next: &Forcing) -> Forcing {
+        let wrap = |x: f64| x.rem_euclid(2.0 * std::f64::consts::PI);
+        Forcing {
+            phie: wrap(self.omega_mesh * t_switch + self.phie) + (next.phie - self.phie),
+            phid: wrap(self.omega1 * t_switch + self.phid) + (next.phid - self.phid),
+            phil: wrap(self.omega2 * t_switch + self.phil) + (next.phil - self.phil),
+            phase1: wrap(self.omega1 * t_switch + self.phase1),
+            phase2: wrap(self.omega2 * t_switch + self.phase2),
+            ..*next
+        }
+    }
+
+    #[inline]
+    pub fn at(&self, t: f64) -> Excitation {
+        let (se, ce) = (self.omega_mesh * t + self.phie).sin_cos();
+        let sd = (self.omega1 * t + self.phid).sin();
+        let sl = (self.omega2 * t + self.phil).sin();
+        self.from_trig(se, ce, sd, sl)
+    }
+
+    /// Excitation from the sines/cosines of the three forcing phases (for fast recurrences).
+    #[inline(always)]
+    pub fn from_trig(
+        &self,
+        sin_mesh: f64,
+        cos_mesh: f64,
+        sin_drive: f64,
+        sin_load: f64,
+    ) -> Excitation {
+        Excitation {
+            e: self.e0 + self.er * sin_mesh,
+            e_dot: self.er * self.omega_mesh * cos_mesh,
+            torque_drive: self.tdm + self.tdr * sin_drive,
+            torque_load: self.tlm + self.tlr * sin_load,
+        }
+    }
+}
+
+/// sin and cos of the absolute rotation angles φ_i = ω_i t + θ_i.
+#[derive(Debug, Clone, Copy)]
+pub struct Angles {
+    pub sin1: f64,
+    pub cos1: f64,
+    pub sin2: f64,
+    pub cos2: f64,
+}
+
+impl Angles {
+    #[inline]
+    pub fn at(t: f64, q: &[f64; 4], f: &Forcing) -> Angles {
+        let (sin1, cos1) = (f.omega1 * t + f.phase1 + q[1]).sin_cos();
+        let (sin2, cos2) = (f.omega2 * t + f.phase2 + q[3]).sin_cos();
+        Angles {
+            sin1,
+            cos1,
+            sin2,
+            cos2,
+        }
+    }
+}
+
+/// Result of one evaluation of the equations of motion.
+#[derive(Debug, Clone, Copy)]
+pub struct Evaluation {
+    /// q̈ = [ÿ1, θ̈1, ÿ2, θ̈2].
+    pub accel: [f64; 4],
+    /// Mesh deflection δ [m] and its rate δ' [m/s].
+    pub delta: f64,
+    pub delta_dot: f64,
+    /// Dynamic mesh force F_m [N].
+    pub mesh_force: f64,
+    /// Contact state of δ itself (not of the branch used).
+    pub contact: Contact,
+}
+
+pub type Mat4 = [[f64; 4]; 4];
+
+/// A gear-pair model in the shared coordinate layout.
+pub trait GearDynamics: Send + Sync {
+    fn forcing(&self) -> &Forcing;
+    /// Half backlash b [m].
+    fn backlash(&self) -> f64;
+    /// Equations of motion. `branch` fixes the piece of f(δ) to use (event-driven integrators
+    /// continue a smooth branch across the boundary); `None` takes the branch from δ.
+    fn evaluate(
+        &self,
+        ex: &Excitation,
+        ang: &Angles,
+        q: &[f64; 4],
+        v: &[f64; 4],
+        branch: Option<Contact>,
+    ) -> Evaluation;
+    /// Mesh deflection δ alone.
+    fn mesh_deflection(&self, ex: &Excitation, ang: &Angles, q: &[f64; 4]) -> f64;
+    /// The model's constants in the layout of the lockstep Newmark kernel.
+    fn newmark_lanes(&self) -> ModelLanes<1>;
+    /// True for the 4-DOF model (lateral coordinates are live).
+    fn has_lateral(&self) -> bool;
+
+    fn omega1(&self) -> f64 {
+        self.forcing().omega1
+    }
+    fn omega2(&self) -> f64 {
+        self.forcing().omega2
+    }
+    /// Full evaluation at time t (exact trigonometry).
+    fn evaluate_at(
+        &self,
+        t: f64,
+        q: &[f64; 4],
+        v: &[f64; 4],
+        branch: Option<Contact>,
+    ) -> Evaluation {
+        let ex = self.forcing().at(t);
+        let ang = Angles::at(t, q, self.forcing());
+        self.evaluate(&ex, &ang, q, v, branch)
+    }
+    fn delta_at(&self, t: f64, q: &[f64; 4]) -> f64 {
+        let ex = self.forcing().at(t);
+        let ang = Angles::at(t, q, self.forcing());
+        self.mesh_deflection(&ex, &ang, q)
+    }
+}
+
+/// The 4-DOF coupled lateral-torsional model (MODEL.md §2).
+#[derive(Debug, Clone)]
+pub struct LateralTorsionalModel {
+    pub forcing: Forcing,
+    /// Reciprocal masses and inertias (the hot loop multiplies instead of dividing).
+    inv_m1: f64,
+    inv_m2: f64,
+    inv_j1: f64,
+    inv_j2: f64,
+    m1: f64,
+    m2: f64,
+    rb1: f64,
+    rb2: f64,
+    rho1: f64,
+    rho2: f64,
+    km: f64,
+    cm: f64,
+    b: f64,
+    ks1: f64,
+    ks2: f64,
+    kt1: f64,
+    kt2: f64,
+    cs1: f64,
+    cs2: f64,
+    ct1: f64,
+    ct2: f64,
+    g: f64,
+    gravity_at_mass_center: bool,
+    mesh_damping_in_backlash: bool,
+}
+
+impl LateralTorsionalModel {
+    pub fn new(p: &Params, omega1: f64) -> Self {
+        LateralTorsionalModel {
+            forcing: Forcing::new(p, omega1),
+            inv_m1: 1.0 / p.gear.m1,
+            inv_m2: 1.0 / p.gear.m2,
+            inv_j1: 1.0 / p.gear.j1,
+            inv_j2: 1.0 / p.gear.j2,
+            m1: p.gear.m1,
+            m2: p.gear.m2,
+            rb1: p.gear.rb1,
+            rb2: p.gear.rb2,
+            rho1: p.gear.rho1,
+            rho2: p.gear.rho2,
+            km: p.mesh.km,
+            cm: p.mesh.cm,
+            b: p.mesh.b,
+            ks1: p.support.ks1,
+            ks2: p.support.ks2,
+            kt1: p.support.kt1,
+            kt2: p.support.kt2,
+            cs1: p.support.cs1,
+            cs2: p.support.cs2,
+            ct1: p.support.ct1,
+            ct2: p.support.ct2,
+            g: p.load.g,
+            gravity_at_mass_center: p.options.gravity_at_mass_center,
+            mesh_damping_in_backlash: p.options.mesh_damping_in_backlash,
+        }
+    }
+}
+
+/// Mesh force from δ, δ' and the branch; shared by both models.
+#[inline(always)]
+fn mesh_force(
+    km: f64,
+    cm: f64,
+    b: f64,
+    damping_in_gap: bool,
+    delta: f64,
+    delta_dot: f64,
+    branch: Option<Contact>,
+) -> (f64, Contact) {
+    let contact = Contact::of(delta, b);
+    let piece = branch.unwrap_or(contact);
+    let c = if damping_in_gap || piece.in_contact() {
+        cm
+    } else {
+        0.0
+    };
+    (
+        c * delta_dot + km * piece.stiffness_deflection(delta, b),
+        contact,
+    )
+}
+
+impl LateralTorsionalModel {
+    /// The same model driven by another (e.g. re-phased) forcing.
+    pub fn with_forcing(mut self, forcing: Forcing) -> Self {
+        self.forcing = forcing;
+        self
+    }
+}
+
+impl GearDynamics for LateralTorsionalModel {
+    fn forcing(&self) -> &Forcing {
+        &self.forcing
+    }
+    fn backlash(&self) -> f64 {
+        self.b
+    }
+    fn has_lateral(&self) -> bool {
+        true
+    }
+
+    #[inline(always)]
+    fn mesh_deflection(&self, ex: &Excitation, ang: &Angles, q: &[f64; 4]) -> f64 {
+        (q[0] + self.rb1 * q[1] - self.rho1 * ang.sin1)
+            - (q[2] + self.rb2 * q[3] - self.rho2 * ang.sin2)
+            - ex.e
+    }
+
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        ex: &Excitation,
+        ang: &Angles,
+        q: &[f64; 4],
+        v: &[f64; 4],
+        branch: Option<Contact>,
+    ) -> Evaluation {
+        let phi_dot1 = self.forcing.omega1 + v[1];
+        let phi_dot2 = self.forcing.omega2 + v[3];
+        let delta = self.mesh_deflection(ex, ang, q);
+        let delta_dot = (v[0] + self.rb1 * v[1] - self.rho1 * phi_dot1 * ang.cos1)
+            - (v[2] + self.rb2 * v[3] - self.rho2 * phi_dot2 * ang.cos2)
+            - ex.e_dot;
+        let (fm, contact) = mesh_force(
+            self.km,
+            self.cm,
+            self.b,
+            self.mesh_damping_in_backlash,
+            delta,
+            delta_dot,
+            branch,
+        );
+
+        // Bearing-side forces on each centre O_i (everything but the inertia coupling).
+        let p1 = -self.cs1 * v[0] - self.ks1 * q[0] - fm - self.m1 * self.g;
+        let p2 = -self.cs2 * v[2] - self.ks2 * q[2] + fm - self.m2 * self.g;
+        let rc1 = self.rho1 * ang.cos1;
+        let rc2 = self.rho2 * ang.cos2;
+        let (grav_t1, grav_t2) = if self.gravity_at_mass_center {
+            (self.m1 * self.g * rc1, self.m2 * self.g * rc2)
+        } else {
+            (0.0, 0.0)
+        };
+        let th1 = (ex.torque_drive - self.ct1 * v[1] - self.kt1 * q[1] - (self.rb1 - rc1) * fm
+            + grav_t1
+            + rc1 * p1)
+            * self.inv_j1;
+        let th2 = (-ex.torque_load - self.ct2 * v[3] - self.kt2 * q[3]
+            + (self.rb2 - rc2) * fm
+            + grav_t2
+            + rc2 * p2)
+            * self.inv_j2;
+        let y1 = p1 * self.inv_m1 + rc1 * th1 - self.rho1 * ang.sin1 * phi_dot1 * phi_dot1;
+        let y2 = p2 * self.inv_m2 + rc2 * th2 - self.rho2 * ang.sin2 * phi_dot2 * phi_dot2;
+        Evaluation {
+            accel: [y1, th1, y2, th2],
+            delta,
+            delta_dot,
+            mesh_force: fm,
+            contact,
+        }
+    }
+
+    fn newmark_lanes(&self) -> ModelLanes<1> {
+        let f = &self.forcing;
+        ModelLanes {
+            inv_m1: [self.inv_m1],
+            inv_m2: [self.inv_m2],
+            inv_j1: [self.inv_j1],
+            inv_j2: [self.inv_j2],
+            m1: [self.m1],
+            m2: [self.m2],
+            rb1: [self.rb1],
+            rb2: [self.rb2],
+            rho1: [self.rho1],
+            rho2: [self.rho2],
+            km: [self.km],
+            cm: [self.cm],
+            cm_gap: [if self.mesh_damping_in_backlash {
+                self.cm
+            } else {
+                0.0
+            }],
+            b: [self.b],
+            ks1: [self.ks1],
+            ks2: [self.ks2],
+            kt1: [self.kt1],
+            kt2: [self.kt2],
+            cs1: [self.cs1],
+            cs2: [self.cs2],
+            ct1: [self.ct1],
+            ct2: [self.ct2],
+            g: [self.g],
+            gravity_at_g: [if self.gravity_at_mass_center {
+                1.0
+            } else {
+                0.0
+            }],
+            lateral: [1.0],
+            e0: [f.e0],
+            er: [f.er],
+            omega_mesh: [f.omega_mesh],
+            phie: [f.phie],
+            tdm: [f.tdm],
+            tdr: [f.tdr],
+            omega1: [f.omega1],
+            phid: [f.phid],
+            tlm: [f.tlm],
+            tlr: [f.tlr],
+            omega2: [f.omega2],
+            phil: [f.phil],
+            phase1: [f.phase1],
+            phase2: [f.phase2],
+        }
+    }
+}
+
+/// The paper's 2-DOF purely torsional reference model (Eq. 16): no lateral motion, no
+/// eccentricity, no shaft springs.
+#[derive(Debug, Clone)]
+pub struct TorsionalModel {
+    pub forcing: Forcing,
+    j1: f64,
+    j2: f64,
+    rb1: f64,
+    rb2: f64,
+    km: f64,
+    cm: f64,
+    b: f64,
+    mesh_damping_in_backlash: bool,
+}
+
+impl TorsionalModel {
+    pub fn new(p: &Params, omega1: f64) -> Self {
+        TorsionalModel {
+            forcing: Forcing::new(p, omega1),
+            j1: p.gear.j1,
+            j2: p.gear.j2,
+            rb1: p.gear.rb1,
+            rb2: p.gear.rb2,
+            km: p.mesh.km,
+            cm: p.mesh.cm,
+            b: p.mesh.b,
+            mesh_damping_in_backlash: p.options.mesh_damping_in_backlash,
+        }
+    }
+}
+
+impl TorsionalModel {
+    pub fn with_forcing(mut self, forcing: Forcing) -> Self {
+        self.forcing = forcing;
+        self
+    }
+}
+
+impl GearDynamics for TorsionalModel {
+    fn forcing(&self) -> &Forcing {
+        &self.forcing
+    }
+    fn backlash(&self) -> f64 {
+        self.b
+    }
+    fn has_lateral(&self) -> bool {
+        false
+    }
+
+    #[inline(always)]
+    fn mesh_deflection(&self, ex: &Excitation, _ang: &Angles, q: &[f64; 4]) -> f64 {
+        self.rb1 * q[1] - self.rb2 * q[3] - ex.e
+    }
+
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        ex: &Excitation,
+        ang: &Angles,
+        q: &[f64; 4],
+        v: &[f64; 4],
+        branch: Option<Contact>,
+    ) -> Evaluation {
+        let delta = self.mesh_deflection(ex, ang, q);
+        let delta_dot = self.rb1 * v[1] - self.rb2 * v[3] - ex.e_dot;
+        let (fm, contact) = mesh_force(
+            self.km,
+            self.cm,
+            self.b,
+            self.mesh_damping_in_backlash,
+            delta,
+            delta_dot,
+            branch,
+        );
+        let th1 = (ex.torque_drive - self.rb1 * fm) / self.j1;
+        let th2 = (-ex.torque_load + self.rb2 * fm) / self.j2;
+        Evaluation {
+            accel: [0.0, th1, 0.0, th2],
+            delta,
+            delta_dot,
+            mesh_force: fm,
+            contact,
+        }
+    }
+
+    fn newmark_lanes(&self) -> ModelLanes<1> {
+        // Eq. 16 is the 4-DOF kernel with the lateral coordinates frozen, ρ = 0 and no shaft springs.
+        let f = &self.forcing;
+        ModelLanes {
+            inv_m1: [1.0],
+            inv_m2: [1.0],
+            inv_j1: [1.0 / self.j1],
+            inv_j2: [1.0 / self.j2],
+            m1: [0.0],
+            m2: [0.0],
+            rb1: [self.rb1],
+            rb2: [self.rb2],
+            rho1: [0.0],
+            rho2: [0.0],
+            km: [self.km],
+            cm: [self.cm],
+            cm_gap: [if self.mesh_damping_in_backlash {
+                self.cm
+            } else {
+                0.0
+            }],
+            b: [self.b],
+            ks1: [0.0],
+            ks2: [0.0],
+            kt1: [0.0],
+            kt2: [0.0],
+            cs1: [0.0],
+            cs2: [0.0],
+            ct1: [0.0],
+            ct2: [0.0],
+            g: [0.0],
+            gravity_at_g: [0.0],
+            lateral: [0.0],
+            e0: [f.e0],
+            er: [f.er],
+            omega_mesh: [f.omega_mesh],
+            phie: [f.phie],
+            tdm: [f.tdm],
+            tdr: [f.tdr],
+            omega1: [f.omega1],
+            phid: [f.phid],
+            tlm: [f.tlm],
+            tlr: [f.tlr],
+            omega2: [f.omega2],
+            phil: [f.phil],
+            phase1: [f.phase1],
+            phase2: [f.phase2],
+        }
+    }
+}
+
+/// Which model to simulate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum ModelKind {
+    /// The 4-DOF coupled lateral-torsional model.
+    #[cfg_attr(feature = "clap", value(name = "4dof"))]
+    #[serde(rename = "4dof")]
+    LateralTorsional,
+    /// The paper's 2-DOF torsional reference model (Eq. 16).
+    #[cfg_attr(feature = "clap", value(name = "2dof"))]
+    #[serde(rename = "2dof")]
+    Torsional,
+}
+
+/// Total mechanical energy of the 4-DOF model for the conservative case (MODEL.md §3):
+/// T + U + ½ k_m f(δ)² − T_dm θ1 + T_lm θ2 (+ gravity potential at O). Valid as a conserved
+/// quantity only with the dampers, er, T_dr, T_lr and (k_t or ρ) zero and T_dm ω1 = T_lm ω2.
+pub fn mechanical_energy(p: &Params, omega1: f64, t: f64, q: &[f64; 4], v: &[f64; 4]) -> f64 {
+    let f = Forcing::new(p, omega1);
+    let ang = Angles::at(t, q, &f);
+    let g = &p.gear;
+    let phi_dot1 = f.omega1 + v[1];
+    let phi_dot2 = f.omega2 + v[3];
+    let yg1_dot = v[0] - g.rho1 * ang.cos1 * phi_dot1;
+    let yg2_dot = v[2] - g.rho2 * ang.cos2 * phi_dot2;
+    let kinetic = 0.5
+        * (g.m1 * yg1_dot * yg1_dot
+            + g.j1 * phi_dot1 * phi_dot1
+            + g.m2 * yg2_dot * yg2_dot
+            + g.j2 * phi_dot2 * phi_dot2);
+    let s = &p.support;
+    let springs = 0.5
+        * (s.ks1 * q[0] * q[0] + s.kt1 * q[1] * q[1] + s.ks2 * q[2] * q[2] + s.kt2 * q[3] * q[3]);
+    let model = LateralTorsionalModel::new(p, omega1);
+    let delta = model.mesh_deflection(&f.at(t), &ang, q);
+    let fd = Contact::of(delta, p.mesh.b).stiffness_deflection(delta, p.mesh.b);
+    let mesh = 0.5 * p.mesh.km * fd * fd;
+    let torques = -p.load.tdm * q[1] + p.load.tlm * q[3];
+    let gravity = p.load.g * (g.m1 * q[0] + g.m2 * q[2]);
+    kinetic + springs + mesh + torques + gravity
+}

@@ -1,0 +1,754 @@
+//! Parameter set of the gear pair: the TOML file format of `assets/default-params.toml`.
+//!
+//! Every key is listed once in [`FIELDS`] with its kind and its valid range, so parsing, the
+//! `--set section.key=value` overrides and the error messages all come from one table.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// The default parameter set, embedded in the binary (`gearscope params` prints it).
+pub const DEFAULT_PARAMS_TOML: &str = include_str!("../../../assets/default-params.toml");
+
+/// Relative tolerance on the base-circle consistency rb1·z2 = rb2·z1.
+pub const BASE_RADIUS_REL_TOL: f64 = 1e-9;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Gear {
+    pub z1: u32,
+    pub z2: u32,
+    /// Module [m] (informational).
+    pub module: f64,
+    /// Pressure angle [rad] (informational, used for drawing the involutes).
+    pub pressure_angle: f64,
+    /// Face width [m] (informational).
+    pub face_width: f64,
+    /// Base-circle radii [m].
+    pub rb1: f64,
+    pub rb2: f64,
+    /// Masses [kg].
+    pub m1: f64,
+    pub m2: f64,
+    /// Polar moments of inertia about the mass centres [kg m²].
+    #[serde(rename = "J1")]
+    pub j1: f64,
+    #[serde(rename = "J2")]
+    pub j2: f64,
+    /// Eccentricities [m].
+    pub rho1: f64,
+    pub rho2: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Mesh {
+    /// Mesh stiffness [N/m].
+    pub km: f64,
+    /// Mesh damping [N s/m].
+    pub cm: f64,
+    /// Half backlash [m].
+    pub b: f64,
+    /// Mean static transmission error [m].
+    pub e0: f64,
+    /// Static transmission error amplitude [m].
+    pub er: f64,
+    /// Transmission error phase [rad].
+    pub phie: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Support {
+    /// Lateral stiffnesses [N/m].
+    pub ks1: f64,
+    pub ks2: f64,
+    /// Torsional stiffnesses [N m/rad].
+    pub kt1: f64,
+    pub kt2: f64,
+    /// Lateral damping [N s/m].
+    pub cs1: f64,
+    pub cs2: f64,
+    /// Torsional damping [N m s/rad].
+    pub ct1: f64,
+    pub ct2: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Load {
+    /// Mean driving torque [N m].
+    #[serde(rename = "Tdm")]
+    pub tdm: f64,
+    /// Driving torque fluctuation amplitude [N m] at ω1.
+    #[serde(rename = "Tdr")]
+    pub tdr: f64,
+    /// Phase of the driving torque fluctuation [rad].
+    pub phid: f64,
+    /// Mean load torque [N m].
+    #[serde(rename = "Tlm")]
+    pub tlm: f64,
+    /// Load torque fluctuation amplitude [N m] at ω2.
+    #[serde(rename = "Tlr")]
+    pub tlr: f64,
+    /// Phase of the load torque fluctuation [rad].
+    pub phil: f64,
+    /// Gravitational acceleration [m/s²] along −y.
+    pub g: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Options {
+    /// Gravity acts at the mass centre G (adds +m g ρ cos φ to the θ equation).
+    pub gravity_at_mass_center: bool,
+    /// Mesh damping c_m δ' also inside the backlash gap (paper Eq. 3).
+    pub mesh_damping_in_backlash: bool,
+}
+
+/// The whole parameter set, SI units throughout.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Params {
+    pub gear: Gear,
+    pub mesh: Mesh,
+    pub support: Support,
+    pub load: Load,
+    pub options: Options,
+}
+
+/// What went wrong with a parameter set. Every message names the key, the value and what is allowed.
+#[derive(Debug, thiserror::Error)]
+pub enum ParamError {
+    #[error("cannot read parameter file {path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("parameter file is not valid TOML: {0}")]
+    Toml(String),
+    #[error(
+        "unknown section [{section}]; allowed sections: [gear] [mesh] [support] [load] [options]"
+    )]
+    UnknownSection { section: String },
+    #[error("unknown key `{key}`; keys allowed in [{section}]: {allowed}")]
+    UnknownKey {
+        key: String,
+        section: String,
+        allowed: String,
+    },
+    #[error("missing key `{key}` ({doc})")]
+    Missing { key: String, doc: String },
+    #[error("`{key}` = {value}: expected {expected}")]
+    WrongType {
+        key: String,
+        value: String,
+        expected: String,
+    },
+    #[error("`{key}` = {value} is out of range: allowed {allowed}")]
+    OutOfRange {
+        key: String,
+        value: String,
+        allowed: String,
+    },
+    #[error("inconsistent parameters: {0}")]
+    Inconsistent(String),
+    #[error("bad override `{text}`: {reason}")]
+    BadOverride { text: String, reason: String },
+}
+
+/// The kind and the valid range of one key.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rule {
+    /// Integer ≥ 1 (and ≤ 100 000).
+    PositiveInt,
+    /// Finite and > 0.
+    Positive,
+    /// Finite and ≥ 0.
+    NonNegative,
+    /// Any finite number.
+    Finite,
+    /// Finite, in the open interval (lo, hi).
+    OpenInterval(f64, f64),
+    /// true or false.
+    Bool,
+}
+
+impl Rule {
+    pub fn describe(&self) -> String {
+        match self {
+            Rule::PositiveInt => "an integer from 1 to 100000".into(),
+            Rule::Positive => "a finite number > 0".into(),
+            Rule::NonNegative => "a finite number >= 0".into(),
+            Rule::Finite => "a finite number".into(),
+            Rule::OpenInterval(lo, hi) => {
+                format!("a finite number in the open interval ({lo}, {hi})")
+            }
+            Rule::Bool => "true or false".into(),
+        }
+    }
+
+    fn admits(&self, x: f64) -> bool {
+        match *self {
+            Rule::PositiveInt => (1.0..=100_000.0).contains(&x) && x.fract() == 0.0,
+            Rule::Positive => x.is_finite() && x > 0.0,
+            Rule::NonNegative => x.is_finite() && x >= 0.0,
+            Rule::Finite => x.is_finite(),
+            Rule::OpenInterval(lo, hi) => x.is_finite() && x > lo && x < hi,
+            Rule::Bool => true,
+        }
+    }
+}
+
+/// One key of the file: `section.key`, its rule and a short description with units.
+#[derive(Debug, Clone, Copy)]
+pub struct FieldSpec {
+    pub path: &'static str,
+    pub rule: Rule,
+    pub doc: &'static str,
+}
+
+const fn f(path: &'static str, rule: Rule, doc: &'static str) -> FieldSpec {
+    FieldSpec { path, rule, doc }
+}
+
+/// Every key of the parameter file, in file order.
+pub const FIELDS: &[FieldSpec] = &[
+    f("gear.z1", Rule::PositiveInt, "teeth of the driving gear"),
+    f("gear.z2", Rule::PositiveInt, "teeth of the driven gear"),
+    f("gear.module", Rule::Positive, "module [m]"),
+    f(
+        "gear.pressure_angle",
+        Rule::OpenInterval(0.0, std::f64::consts::FRAC_PI_2),
+        "pressure angle [rad]",
+    ),
+    f("gear.face_width", Rule::Positive, "face width [m]"),
+    f(
+        "gear.rb1",
+        Rule::Positive,
+        "base-circle radius of the driving gear [m]",
+    ),
+    f(
+        "gear.rb2",
+        Rule::Positive,
+        "base-circle radius of the driven gear [m]",
+    ),
+    f("gear.m1", Rule::Positive, "mass of the driving gear [kg]"),
+    f("gear.m2", Rule::Positive, "mass of the driven gear [kg]"),
+    f(
+        "gear.J1",
+        Rule::Positive,
+        "moment of inertia of the driving gear [kg m^2]",
+    ),
+    f(
+        "gear.J2",
+        Rule::Positive,
+        "moment of inertia of the driven gear [kg m^2]",
+    ),
+    f(
+        "gear.rho1",
+        Rule::NonNegative,
+        "eccentricity of the driving gear [m]",
+    ),
+    f(
+        "gear.rho2",
+        Rule::NonNegative,
+        "eccentricity of the driven gear [m]",
+    ),
+    f("mesh.km", Rule::Positive, "mesh stiffness [N/m]"),
+    f("mesh.cm", Rule::NonNegative, "mesh damping [N s/m]"),
+    f("mesh.b", Rule::NonNegative, "half backlash [m]"),
+    f(
+        "mesh.e0",
+        Rule::Finite,
+        "mean static transmission error [m]",
+    ),
+    f(
+        "mesh.er",
+        Rule::NonNegative,
+        "transmission error amplitude [m]",
+    ),
+    f("mesh.phie", Rule::Finite, "transmission error phase [rad]"),
+    f(
+        "support.ks1",
+        Rule::Positive,
+        "lateral stiffness, driving gear [N/m]",
+    ),
+    f(
+        "support.ks2",
+        Rule::Positive,
+        "lateral stiffness, driven gear [N/m]",
+    ),
+    f(
+        "support.kt1",
+        Rule::NonNegative,
+        "torsional stiffness, driving gear [N m/rad]",
+    ),
+    f(
+        "support.kt2",
+        Rule::NonNegative,
+        "torsional stiffness, driven gear [N m/rad]",
+    ),
+    f(
+        "support.cs1",
+        Rule::NonNegative,
+        "lateral damping, driving gear [N s/m]",
+    ),
+    f(
+        "support.cs2",
+        Rule::NonNegative,
+        "lateral damping, driven gear [N s/m]",
+    ),
+    f(
+        "support.ct1",
+        Rule::NonNegative,
+        "torsional damping, driving gear [N m s/rad]",
+    ),
+    f(
+        "support.ct2",
+        Rule::NonNegative,
+        "torsional damping, driven gear [N m s/rad]",
+    ),
+    f("load.Tdm", Rule::Finite, "mean driving torque [N m]"),
+    f(
+        "load.Tdr",
+        Rule::NonNegative,
+        "driving torque fluctuation [N m]",
+    ),
+    f("load.phid", Rule::Finite, "driving torque phase [rad]"),
+    f("load.Tlm", Rule::Finite, "mean load torque [N m]"),
+    f(
+        "load.Tlr",
+        Rule::NonNegative,
+        "load torque fluctuation [N m]",
+    ),
+    f("load.phil", Rule::Finite, "load torque phase [rad]"),
+    f(
+        "load.g",
+        Rule::NonNegative,
+        "gravitational acceleration [m/s^2]",
+    ),
+    f(
+        "options.gravity_at_mass_center",
+        Rule::Bool,
+        "gravity acts at the mass centre",
+    ),
+    f(
+        "options.mesh_damping_in_backlash",
+        Rule::Bool,
+        "mesh damping also inside the gap",
+    ),
+];
+
+const SECTIONS: &[&str] = &["gear", "mesh", "support", "load", "options"];
+
+/// A mutable view of one field.
+enum Slot<'a> {
+    Int(&'a mut u32),
+    Float(&'a mut f64),
+    Bool(&'a mut bool),
+}
+
+/// A value of one field.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    Int(u32),
+    Float(f64),
+    Bool(bool),
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Int(v) => write!(f, "{v}"),
+            Value::Float(v) => write!(f, "{v}"),
+            Value::Bool(v) => write!(f, "{v}"),
+        }
+    }
+}
+
+impl Value {
+    pub fn as_f64(&self) -> f64 {
+        match *self {
+            Value::Int(v) => v as f64,
+            Value::Float(v) => v,
+            Value::Bool(v) => v as u8 as f64,
+        }
+    }
+}
+
+impl Rule {
+    /// A key of this rule holds a number (it can be swept or mapped).
+    pub fn is_numeric(&self) -> bool {
+        !matches!(self, Rule::Bool)
+    }
+}
+
+pub fn field_spec(path: &str) -> Option<&'static FieldSpec> {
+    FIELDS.iter().find(|s| s.path == path)
+}
+
+impl Params {
+    /// The embedded default set.
+    pub fn default_set() -> Params {
+        // The embedded file is checked by a unit test; failing here is a build defect.
+        Params::from_toml_str(DEFAULT_PARAMS_TOML).expect("embedded default parameters are valid")
+    }
+
+    pub fn from_file(path: &std::path::Path) -> Result<Params, ParamError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ParamError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Params::from_toml_str(&text)
+    }
+
+    /// Parses a complete parameter file: every key of [`FIELDS`] once, nothing else.
+    pub fn from_toml_str(text: &str) -> Result<Params, ParamError> {
+        let table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| ParamError::Toml(e.to_string()))?;
+        // Start from a placeholder and fill every field; missing ones are reported below.
+        let mut p = Params::zeroed();
+        let mut seen = vec![false; FIELDS.len()];
+        for (section, body) in &table {
+            if !SECTIONS.contains(&section.as_str()) {
+                return Err(ParamError::UnknownSection {
+                    section: section.clone(),
+                });
+            }
+            let body = body.as_table().ok_or_else(|| ParamError::WrongType {
+                key: section.clone(),
+                value: body.to_string(),
+                expected: "a [section] table".into(),
+            })?;
+            for (key, value) in body {
+                let path = format!("{section}.{key}");
+                let Some(idx) = FIELDS.iter().position(|s| s.path == path) else {
+                    let allowed: Vec<&str> = FIELDS
+                        .iter()
+                        .filter_map(|s| s.path.strip_prefix(&format!("{section}.")))
+                        .collect();
+                    return Err(ParamError::UnknownKey {
+                        key: path,
+                        section: section.clone(),
+                        allowed: allowed.join(", "),
+                    });
+                };
+                let v = toml_value(&FIELDS[idx], value)?;
+                p.set_value(&path, v)?;
+                seen[idx] = true;
+            }
+        }
+        if let Some(idx) = seen.iter().position(|s| !s) {
+            return Err(ParamError::Missing {
+                key: FIELDS[idx].path.into(),
+                doc: FIELDS[idx].doc.into(),
+            });
+        }
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// Writes the set back in the file format (sections and keys of `FIELDS`).
+    pub fn to_toml_string(&self) -> String {
+        let mut out = String::new();
+        let mut current = "";
+        for spec in FIELDS {
+            let (section, key) = spec.path.split_once('.').unwrap_or(("", spec.path));
+            if section != current {
+                if !current.is_empty() {
+                    out.push('\n');
+                }
+                out.push_str(&format!("[{section}]\n"));
+                current = section;
+            }
+            let value = match self.get(spec.path) {
+                Some(Value::Float(x)) => format!("{x:?}"),
+                Some(v) => v.to_string(),
+                None => continue,
+            };
+            out.push_str(&format!("{key} = {value:<24} # {}\n", spec.doc));
+        }
+        out
+    }
+
+    fn zeroed() -> Params {
+        Params {
+            gear: Gear {
+                z1: 0,
+                z2: 0,
+                module: 0.0,
+                pressure_angle: 0.0,
+                face_width: 0.0,
+                rb1: 0.0,
+                rb2: 0.0,
+                m1: 0.0,
+                m2: 0.0,
+                j1: 0.0,
+                j2: 0.0,
+                rho1: 0.0,
+                rho2: 0.0,
+            },
+            mesh: Mesh {
+                km: 0.0,
+                cm: 0.0,
+                b: 0.0,
+                e0: 0.0,
+                er: 0.0,
+                phie: 0.0,
+            },
+            support: Support {
+                ks1: 0.0,
+                ks2: 0.0,
+                kt1: 0.0,
+                kt2: 0.0,
+                cs1: 0.0,
+                cs2: 0.0,
+                ct1: 0.0,
+                ct2: 0.0,
+            },
+            load: Load {
+                tdm: 0.0,
+                tdr: 0.0,
+                phid: 0.0,
+                tlm: 0.0,
+                tlr: 0.0,
+                phil: 0.0,
+                g: 0.0,
+            },
+            options: Options {
+                gravity_at_mass_center: false,
+                mesh_damping_in_backlash: true,
+            },
+        }
+    }
+
+    fn slot(&mut self, path: &str) -> Option<Slot<'_>> {
+        use Slot::*;
+        Some(match path {
+            "gear.z1" => Int(&mut self.gear.z1),
+            "gear.z2" => Int(&mut self.gear.z2),
+            "gear.module" => Float(&mut self.gear.module),
+            "gear.pressure_angle" => Float(&mut self.gear.pressure_angle),
+            "gear.face_width" => Float(&mut self.gear.face_width),
+            "gear.rb1" => Float(&mut self.gear.rb1),
+            "gear.rb2" => Float(&mut self.gear.rb2),
+            "gear.m1" => Float(&mut self.gear.m1),
+            "gear.m2" => Float(&mut self.gear.m2),
+            "gear.J1" => Float(&mut self.gear.j1),
+            "gear.J2" => Float(&mut self.gear.j2),
+            "gear.rho1" => Float(&mut self.gear.rho1),
+            "gear.rho2" => Float(&mut self.gear.rho2),
+            "mesh.km" => Float(&mut self.mesh.km),
+            "mesh.cm" => Float(&mut self.mesh.cm),
+            "mesh.b" => Float(&mut self.mesh.b),
+            "mesh.e0" => Float(&mut self.mesh.e0),
+            "mesh.er" => Float(&mut self.mesh.er),
+            "mesh.phie" => Float(&mut self.mesh.phie),
+            "support.ks1" => Float(&mut self.support.ks1),
+            "support.ks2" => Float(&mut self.support.ks2),
+            "support.kt1" => Float(&mut self.support.kt1),
+            "support.kt2" => Float(&mut self.support.kt2),
+            "support.cs1" => Float(&mut self.support.cs1),
+            "support.cs2" => Float(&mut self.support.cs2),
+            "support.ct1" => Float(&mut self.support.ct1),
+            "support.ct2" => Float(&mut self.support.ct2),
+            "load.Tdm" => Float(&mut self.load.tdm),
+            "load.Tdr" => Float(&mut self.load.tdr),
+            "load.phid" => Float(&mut self.load.phid),
+            "load.Tlm" => Float(&mut self.load.tlm),
+            "load.Tlr" => Float(&mut self.load.tlr),
+            "load.phil" => Float(&mut self.load.phil),
+            "load.g" => Float(&mut self.load.g),
+            "options.gravity_at_mass_center" => Bool(&mut self.options.gravity_at_mass_center),
+            "options.mesh_damping_in_backlash" => Bool(&mut self.options.mesh_damping_in_backlash),
+            _ => return None,
+        })
+    }
+
+    /// The value of `section.key`, or None for an unknown key.
+    pub fn get(&self, path: &str) -> Option<Value> {
+        let mut copy = self.clone();
+        Some(match copy.slot(path)? {
+            Slot::Int(v) => Value::Int(*v),
+            Slot::Float(v) => Value::Float(*v),
+            Slot::Bool(v) => Value::Bool(*v),
+        })
+    }
+
+    /// Sets one field, checking its kind and range (not the cross-field consistency: call
+    /// [`Params::validate`] once all fields are set).
+    pub fn set_value(&mut self, path: &str, value: Value) -> Result<(), ParamError> {
+        let spec = field_spec(path).ok_or_else(|| unknown_key(path))?;
+        check_rule(spec, value)?;
+        match (self.slot(path).ok_or_else(|| unknown_key(path))?, value) {
+            (Slot::Int(s), Value::Int(v)) => *s = v,
+            (Slot::Int(s), Value::Float(v)) => *s = v as u32, // admitted by PositiveInt
+            (Slot::Float(s), Value::Float(v)) => *s = v,
+            (Slot::Float(s), Value::Int(v)) => *s = v as f64,
+            (Slot::Bool(s), Value::Bool(v)) => *s = v,
+            (_, v) => {
+                return Err(ParamError::WrongType {
+                    key: path.into(),
+                    value: v.to_string(),
+                    expected: spec.rule.describe(),
+                })
+            }
+        }
+        Ok(())
+    }
+
+    /// Sets a numeric field from an f64 (used by sweeps), with the same checks.
+    pub fn set_f64(&mut self, path: &str, x: f64) -> Result<(), ParamError> {
+        let spec = field_spec(path).ok_or_else(|| unknown_key(path))?;
+        let v = match spec.rule {
+            Rule::Bool => {
+                return Err(ParamError::WrongType {
+                    key: path.into(),
+                    value: x.to_string(),
+                    expected: "a numeric key (booleans cannot be swept)".into(),
+                })
+            }
+            Rule::PositiveInt => {
+                if !Rule::PositiveInt.admits(x) {
+                    return Err(out_of_range(spec, &x.to_string()));
+                }
+                Value::Int(x as u32)
+            }
+            _ => Value::Float(x),
+        };
+        self.set_value(path, v)?;
+        self.validate()
+    }
+
+    /// Applies `section.key=value` overrides in order, then validates the whole set.
+    pub fn apply_overrides<S: AsRef<str>>(&mut self, overrides: &[S]) -> Result<(), ParamError> {
+        for text in overrides {
+            let text = text.as_ref();
+            let (path, raw) = text
+                .split_once('=')
+                .ok_or_else(|| ParamError::BadOverride {
+                    text: text.into(),
+                    reason: "expected section.key=value, e.g. mesh.b=3e-5".into(),
+                })?;
+            let path = path.trim();
+            let raw = raw.trim();
+            let spec = field_spec(path).ok_or_else(|| unknown_key(path))?;
+            let value = match spec.rule {
+                Rule::Bool => match raw {
+                    "true" => Value::Bool(true),
+                    "false" => Value::Bool(false),
+                    _ => return Err(wrong_type(spec, raw)),
+                },
+                Rule::PositiveInt => {
+                    let x: f64 = raw.parse().map_err(|_| wrong_type(spec, raw))?;
+                    if !spec.rule.admits(x) {
+                        return Err(out_of_range(spec, raw));
+                    }
+                    Value::Int(x as u32)
+                }
+                _ => Value::Float(raw.parse().map_err(|_| wrong_type(spec, raw))?),
+            };
+            self.set_value(path, value)?;
+        }
+        self.validate()
+    }
+
+    /// Checks every field's range and the cross-field consistency.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for spec in FIELDS {
+            if let Some(v) = self.get(spec.path) {
+                check_rule(spec, v)?;
+            }
+        }
+        let g = &self.gear;
+        let lhs = g.rb1 * g.z2 as f64;
+        let rhs = g.rb2 * g.z1 as f64;
+        if ((lhs - rhs) / rhs).abs() > BASE_RADIUS_REL_TOL {
+            return Err(ParamError::Inconsistent(format!(
+                "rb1*z2 = {lhs:e} m but rb2*z1 = {rhs:e} m: the base radii must be in the tooth ratio \
+                 (rb1/rb2 = z1/z2 within a relative {BASE_RADIUS_REL_TOL:e}) so that rb1*omega1 = rb2*omega2"
+            )));
+        }
+        if g.rho1 >= g.rb1 {
+            return Err(ParamError::OutOfRange {
+                key: "gear.rho1".into(),
+                value: g.rho1.to_string(),
+                allowed: format!("0 <= rho1 < rb1 = {}", g.rb1),
+            });
+        }
+        if g.rho2 >= g.rb2 {
+            return Err(ParamError::OutOfRange {
+                key: "gear.rho2".into(),
+                value: g.rho2.to_string(),
+                allowed: format!("0 <= rho2 < rb2 = {}", g.rb2),
+            });
+        }
+        Ok(())
+    }
+}
+
+fn unknown_key(path: &str) -> ParamError {
+    let section = path.split_once('.').map(|(s, _)| s).unwrap_or("");
+    if !SECTIONS.contains(&section) {
+        return ParamError::UnknownKey {
+            key: path.into(),
+            section: section.into(),
+            allowed: FIELDS.iter().map(|s| s.path).collect::<Vec<_>>().join(", "),
+        };
+    }
+    let allowed: Vec<&str> = FIELDS
+        .iter()
+        .filter_map(|s| s.path.strip_prefix(&format!("{section}.")))
+        .collect();
+    ParamError::UnknownKey {
+        key: path.into(),
+        section: section.into(),
+        allowed: allowed.join(", "),
+    }
+}
+
+fn wrong_type(spec: &FieldSpec, raw: &str) -> ParamError {
+    ParamError::WrongType {
+        key: spec.path.into(),
+        value: raw.into(),
+        expected: spec.rule.describe(),
+    }
+}
+
+fn out_of_range(spec: &FieldSpec, raw: &str) -> ParamError {
+    ParamError::OutOfRange {
+        key: spec.path.into(),
+        value: raw.into(),
+        allowed: spec.rule.describe(),
+    }
+}
+
+fn check_rule(spec: &FieldSpec, v: Value) -> Result<(), ParamError> {
+    let ok = match (spec.rule, v) {
+        (Rule::Bool, Value::Bool(_)) => true,
+        (Rule::Bool, _) | (_, Value::Bool(_)) => return Err(wrong_type(spec, &v.to_string())),
+        (rule, v) => rule.admits(v.as_f64()),
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(out_of_range(spec, &v.to_string()))
+    }
+}
+
+fn toml_value(spec: &FieldSpec, value: &toml::Value) -> Result<Value, ParamError> {
+    let err = || wrong_type(spec, &value.to_string());
+    match spec.rule {
+        Rule::Bool => value.as_bool().map(Value::Bool).ok_or_else(err),
+        Rule::PositiveInt => match value {
+            toml::Value::Integer(i) => {
+                if *i >= 1 && *i <= 100_000 {
+                    Ok(Value::Int(*i as u32))
+                } else {
+                    Err(out_of_range(spec, &i.to_string()))
+                }
+            }
+            _ => Err(err()),
+        },
+        _ => match value {
+            toml::Value::Float(x) => Ok(Value::Float(*x)),
+            toml::Value::Integer(i) => Ok(Value::Float(*i as f64)),
+            _ => Err(err()),
+        },
+    }
+}

@@ -1,0 +1,548 @@
+//! One simulated case, start to summary: model + integrator + steady-window analysis.
+
+use crate::analysis::{Impact, Peak, Spectrum, SteadyAnalysis, SteadyWindow, TimeGrid};
+use crate::model::{Forcing, GearDynamics, LateralTorsionalModel, ModelKind, TorsionalModel};
+use crate::params::Params;
+use crate::solver::{
+    integrate, run_newmark_batch, Divergence, IntegratorSettings, Method, NewmarkJob, RunStats,
+    Sample, State,
+};
+use serde::{Deserialize, Serialize};
+
+/// Everything that defines one run.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CaseSpec {
+    pub model: ModelKind,
+    /// Driving-gear speed ω1 [rad/s].
+    pub omega: f64,
+    /// Run length [s] (rounded to whole steps).
+    pub t_end: f64,
+    pub integrator: IntegratorSettings,
+    /// Share of the run discarded as transient (the paper: 0.6).
+    pub transient_fraction: f64,
+    pub initial: State,
+    /// Analyse (and hand to the observer) every step rather than the decimated analysis rate.
+    #[serde(default)]
+    pub sample_every_step: bool,
+}
+
+impl CaseSpec {
+    pub fn new(omega: f64, t_end: f64, method: Method, dt: f64) -> CaseSpec {
+        CaseSpec {
+            model: ModelKind::LateralTorsional,
+            omega,
+            t_end,
+            integrator: IntegratorSettings {
+                method,
+                dt,
+                rtol: 1e-9,
+            },
+            transient_fraction: 0.6,
+            initial: State::rest(),
+            sample_every_step: false,
+        }
+    }
+}
+
+/// Invalid run settings, named like parameter errors.
+#[derive(Debug, thiserror::Error)]
+pub enum CaseError {
+    #[error("`{name}` = {value} is out of range: allowed {allowed}")]
+    OutOfRange {
+        name: &'static str,
+        value: String,
+        allowed: &'static str,
+    },
+}
+
+impl CaseSpec {
+    pub fn validate(&self) -> Result<(), CaseError> {
+        let bad = |name, value: f64, allowed| {
+            Err(CaseError::OutOfRange {
+                name,
+                value: value.to_string(),
+                allowed,
+            })
+        };
+        if !(self.omega.is_finite() && self.omega > 0.0) {
+            return bad("omega", self.omega, "a finite speed > 0 rad/s");
+        }
+        if !(self.t_end.is_finite() && self.t_end > 0.0) {
+            return bad("t_end", self.t_end, "a finite duration > 0 s");
+        }
+        if !(self.integrator.dt.is_finite()
+            && self.integrator.dt > 0.0
+            && self.integrator.dt < self.t_end)
+        {
+            return bad(
+                "dt",
+                self.integrator.dt,
+                "a finite step > 0 s and shorter than t_end",
+            );
+        }
+        if self.t_end / self.integrator.dt > 1e10 {
+            return bad("t_end", self.t_end, "at most 1e10 steps of dt");
+        }
+        if !(self.integrator.rtol.is_finite()
+            && self.integrator.rtol >= 1e-14
+            && self.integrator.rtol <= 1e-2)
+        {
+            return bad(
+                "rtol",
+                self.integrator.rtol,
+                "a relative tolerance from 1e-14 to 1e-2",
+            );
+        }
+        if !(0.0..1.0).contains(&self.transient_fraction) {
+            return bad("transient", self.transient_fraction, "a fraction in [0, 1)");
+        }
+        let s = &self.initial;
+        if !s.q.iter().chain(s.v.iter()).all(|x| x.is_finite()) {
+            return bad(
+                "initial",
+                f64::NAN,
+                "finite initial positions and velocities",
+            );
+        }
+        Ok(())
+    }
+}
+
+/// The model of a case, boxed behind the common trait.
+pub fn build_model(kind: ModelKind, p: &Params, omega: f64) -> Box<dyn GearDynamics> {
+    match kind {
+        ModelKind::LateralTorsional => Box::new(LateralTorsionalModel::new(p, omega)),
+        ModelKind::Torsional => Box::new(TorsionalModel::new(p, omega)),
+    }
+}
+
+/// Runs one monomorphised model (the hot loop is generic, not dynamic).
+fn run_model<M: GearDynamics>(
+    model: &M,
+    spec: &CaseSpec,
+    p: &Params,
+    grid: &TimeGrid,
+    window: &SteadyWindow,
+    extra: &mut dyn FnMut(u64, &Sample),
+) -> (State, Result<RunStats, Divergence>, Vec<Sample>) {
+    let mut state = spec.initial;
+    state.t = 0.0;
+    let settings = IntegratorSettings {
+        dt: grid.dt,
+        ..spec.integrator
+    };
+    let t_end = window.total_steps as f64 * grid.dt;
+    let mut steady = Vec::with_capacity((window.steps() / grid.stride + 1) as usize);
+    let start_sample = window.start_step / grid.stride;
+    let mut k: u64 = 0;
+    let result = integrate(
+        model,
+        &settings,
+        p,
+        &mut state,
+        t_end,
+        grid.stride,
+        &mut |s| {
+            extra(k, s);
+            if k >= start_sample {
+                steady.push(*s);
+            }
+            k += 1;
+        },
+    );
+    (state, result, steady)
+}
+
+/// A finished case: the steady-window samples and everything derived from them.
+#[derive(Debug, Clone)]
+pub struct CaseResult {
+    pub spec: CaseSpec,
+    pub grid: TimeGrid,
+    pub window: SteadyWindow,
+    pub stats: RunStats,
+    pub diverged: Option<Divergence>,
+    /// State at the end of the run (or where it stopped).
+    pub final_state: State,
+    /// Steady-window samples, every `grid.stride` steps (the first one excluded from spectra so
+    /// the window is exactly whole periods long).
+    pub steady: Vec<Sample>,
+    pub omega2: f64,
+    pub b: f64,
+    pub z1: u32,
+}
+
+/// Runs one case. `extra` sees every analysis sample (index, sample) from t = 0, e.g. to write
+/// a trajectory.
+pub fn run_case(
+    p: &Params,
+    spec: &CaseSpec,
+    extra: &mut dyn FnMut(u64, &Sample),
+) -> Result<CaseResult, CaseError> {
+    let (grid, window) = prepare(p, spec)?;
+    let (final_state, result, steady) = match spec.model {
+        ModelKind::LateralTorsional => {
+            let m = LateralTorsionalModel::new(p, spec.omega);
+            run_model(&m, spec, p, &grid, &window, extra)
+        }
+        ModelKind::Torsional => {
+            let m = TorsionalModel::new(p, spec.omega);
+            run_model(&m, spec, p, &grid, &window, extra)
+        }
+    };
+    Ok(finish(p, spec, grid, window, final_state, result, steady))
+}
+
+fn prepare(p: &Params, spec: &CaseSpec) -> Result<(TimeGrid, SteadyWindow), CaseError> {
+    spec.validate()?;
+    let grid = TimeGrid::new(
+        spec.omega,
+        spec.integrator.dt,
+        p.gear.z1,
+        p.gear.z2,
+        crate::solver::mesh_mode_estimate(p),
+        spec.sample_every_step,
+    );
+    let window = SteadyWindow::new(&grid, spec.t_end, spec.transient_fraction);
+    Ok((grid, window))
+}
+
+fn finish(
+    p: &Params,
+    spec: &CaseSpec,
+    grid: TimeGrid,
+    window: SteadyWindow,
+    final_state: State,
+    result: Result<RunStats, Divergence>,
+    steady: Vec<Sample>,
+) -> CaseResult {
+    let (stats, diverged) = match result {
+        Ok(s) => (s, None),
+        Err(d) => (RunStats::default(), Some(d)),
+    };
+    CaseResult {
+        spec: spec.clone(),
+        grid,
+        window,
+        stats,
+        diverged,
+        final_state,
+        steady,
+        omega2: Forcing::new(p, spec.omega).omega2,
+        b: p.mesh.b,
+        z1: p.gear.z1,
+    }
+}
+
+/// Runs several cases on the calling thread. Newmark cases go through the lockstep kernel
+/// ([`BATCH_LANES`] lanes, each lane taking the next case when its own ends); each result is
+/// identical to its own `run_case`. The other methods run one by one.
+pub fn run_cases(cases: &[(Params, CaseSpec)]) -> Vec<Result<CaseResult, CaseError>> {
+    run_cases_with_progress(cases, &|| {})
+}
+
+/// [`run_cases`], calling `progress` once as each case ends.
+pub fn run_cases_with_progress(
+    cases: &[(Params, CaseSpec)],
+    progress: &(dyn Fn() + Sync),
+) -> Vec<Result<CaseResult, CaseError>> {
+    let mut out: Vec<Option<Result<CaseResult, CaseError>>> =
+        (0..cases.len()).map(|_| None).collect();
+    let mut queue = Vec::new();
+    for (i, (p, spec)) in cases.iter().enumerate() {
+        if spec.integrator.method != Method::Newmark {
+            out[i] = Some(run_case(p, spec, &mut |_, _| {}));
+            progress();
+            continue;
+        }
+        match prepare(p, spec) {
+            Ok(gw) => queue.push((i, gw)),
+            Err(e) => {
+                out[i] = Some(Err(e));
+                progress();
+            }
+        }
+    }
+    if !queue.is_empty() {
+        for ((i, _), r) in queue
+            .iter()
+            .zip(run_newmark_queued(cases, &queue, progress))
+        {
+            out[*i] = Some(Ok(r));
+        }
+    }
+    out.into_iter()
+        .map(|r| {
+            r.unwrap_or(Err(CaseError::OutOfRange {
+                name: "case",
+                value: "not run".into(),
+                allowed: "a case that ran",
+            }))
+        })
+        .collect()
+}
+
+fn run_newmark_queued(
+    cases: &[(Params, CaseSpec)],
+    queue: &[(usize, (TimeGrid, SteadyWindow))],
+    progress: &(dyn Fn() + Sync),
+) -> Vec<CaseResult> {
+    let models: Vec<crate::newmark::ModelLanes<1>> = queue
+        .iter()
+        .map(|(i, _)| {
+            let (p, spec) = &cases[*i];
+            build_model(spec.model, p, spec.omega).newmark_lanes()
+        })
+        .collect();
+    let dt: Vec<f64> = queue.iter().map(|(_, (g, _))| g.dt).collect();
+    let mut steady: Vec<Vec<Sample>> = queue
+        .iter()
+        .map(|(_, (g, w))| Vec::with_capacity((w.steps() / g.stride + 1) as usize))
+        .collect();
+    let mut counters = vec![0u64; queue.len()];
+    let (results, finals) = {
+        let mut observers: Vec<Box<dyn FnMut(&Sample) + '_>> = steady
+            .iter_mut()
+            .zip(counters.iter_mut())
+            .zip(queue.iter())
+            .map(|((buf, k), (_, (g, w)))| {
+                let start_sample = w.start_step / g.stride;
+                Box::new(move |s: &Sample| {
+                    if *k >= start_sample {
+                        buf.push(*s);
+                    }
+                    *k += 1;
+                }) as Box<dyn FnMut(&Sample)>
+            })
+            .collect();
+        let mut jobs: Vec<NewmarkJob<'_>> = observers
+            .iter_mut()
+            .zip(queue.iter())
+            .map(|(obs, (i, (g, w)))| {
+                let (p, spec) = &cases[*i];
+                let mut initial = spec.initial;
+                initial.t = 0.0;
+                NewmarkJob {
+                    initial,
+                    steps: w.total_steps,
+                    sample_every: g.stride,
+                    bound: crate::solver::divergence_bound(p),
+                    observe: obs.as_mut(),
+                    final_state: initial,
+                    on_end: progress,
+                }
+            })
+            .collect();
+        let r = run_newmark_batch(&models, &dt, &mut jobs);
+        let finals: Vec<State> = jobs.iter().map(|j| j.final_state).collect();
+        (r, finals)
+    };
+    results
+        .into_iter()
+        .zip(finals)
+        .zip(steady)
+        .zip(queue)
+        .map(|(((r, fs), buf), (i, (g, w)))| {
+            let (p, spec) = &cases[*i];
+            finish(p, spec, *g, *w, fs, r, buf)
+        })
+        .collect()
+}
+
+/// Signals that spectra and figures can be made of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum Signal {
+    Y1,
+    Theta1,
+    Y2,
+    Theta2,
+    Delta,
+    Fm,
+}
+
+impl Signal {
+    pub const ALL: [Signal; 6] = [
+        Signal::Y1,
+        Signal::Theta1,
+        Signal::Y2,
+        Signal::Theta2,
+        Signal::Delta,
+        Signal::Fm,
+    ];
+    pub fn name(&self) -> &'static str {
+        match self {
+            Signal::Y1 => "y1",
+            Signal::Theta1 => "theta1",
+            Signal::Y2 => "y2",
+            Signal::Theta2 => "theta2",
+            Signal::Delta => "delta",
+            Signal::Fm => "Fm",
+        }
+    }
+    pub fn unit(&self) -> &'static str {
+        match self {
+            Signal::Y1 | Signal::Y2 | Signal::Delta => "m",
+            Signal::Theta1 | Signal::Theta2 => "rad",
+            Signal::Fm => "N",
+        }
+    }
+    pub fn of(&self, s: &Sample) -> f64 {
+        match self {
+            Signal::Y1 => s.q[0],
+            Signal::Theta1 => s.q[1],
+            Signal::Y2 => s.q[2],
+            Signal::Theta2 => s.q[3],
+            Signal::Delta => s.delta,
+            Signal::Fm => s.mesh_force,
+        }
+    }
+    pub fn rate_of(&self, s: &Sample) -> f64 {
+        match self {
+            Signal::Y1 => s.v[0],
+            Signal::Theta1 => s.v[1],
+            Signal::Y2 => s.v[2],
+            Signal::Theta2 => s.v[3],
+            Signal::Delta => s.delta_dot,
+            Signal::Fm => f64::NAN,
+        }
+    }
+}
+
+impl CaseResult {
+    pub fn f_r(&self) -> f64 {
+        self.spec.omega / (2.0 * std::f64::consts::PI)
+    }
+    pub fn f_m(&self) -> f64 {
+        self.z1 as f64 * self.f_r()
+    }
+    /// Analysis sample interval [s].
+    pub fn sample_interval(&self) -> f64 {
+        self.grid.dt * self.grid.stride as f64
+    }
+    /// The samples of the whole-period window (one period-closing sample dropped).
+    fn window_samples(&self) -> &[Sample] {
+        let n = self.steady.len();
+        if n > 1 {
+            &self.steady[..n - 1]
+        } else {
+            &self.steady
+        }
+    }
+    pub fn series(&self, sig: Signal) -> Vec<f64> {
+        self.window_samples().iter().map(|s| sig.of(s)).collect()
+    }
+    pub fn spectrum(&self, sig: Signal) -> Spectrum {
+        Spectrum::of(&self.series(sig), self.sample_interval())
+    }
+    /// The steady window's analysis (statistics, impact classes, δ spectrum, motion type).
+    pub fn steady(&self) -> SteadyAnalysis {
+        SteadyAnalysis::of(
+            self.window_samples(),
+            &self.poincare(),
+            self.window_samples(),
+            self.b,
+            self.sample_interval(),
+        )
+    }
+    /// Poincaré points: the steady samples at whole driving-gear revolutions.
+    pub fn poincare(&self) -> Vec<Sample> {
+        let per_rev = self.grid.samples_per_rev as usize;
+        self.steady
+            .iter()
+            .step_by(per_rev.max(1))
+            .copied()
+            .collect()
+    }
+
+    pub fn summary(&self, peaks_per_signal: usize) -> Summary {
+        let a = self.steady();
+        let st = a.stats;
+        let (f_r, f_m) = (self.f_r(), self.f_m());
+        let peaks = [
+            Signal::Delta,
+            Signal::Y1,
+            Signal::Theta1,
+            Signal::Y2,
+            Signal::Theta2,
+        ]
+        .iter()
+        .map(|s| SignalPeaks {
+            signal: s.name().into(),
+            unit: s.unit().into(),
+            peaks: if *s == Signal::Delta {
+                a.delta_spectrum.peaks(peaks_per_signal, f_r, f_m)
+            } else {
+                self.spectrum(*s).peaks(peaks_per_signal, f_r, f_m)
+            },
+        })
+        .collect();
+        Summary {
+            model: self.spec.model,
+            method: self.spec.integrator.method,
+            omega: self.spec.omega,
+            omega2: self.omega2,
+            f_r,
+            f_m,
+            common_period: self.grid.common_period(),
+            dt: self.grid.dt,
+            t_end: self.window.total_steps as f64 * self.grid.dt,
+            window_start: self.window.start_step as f64 * self.grid.dt,
+            window_common_periods: self.window.common_periods,
+            diverged: self.diverged.as_ref().map(|d| d.to_string()),
+            delta_max: st.delta_max,
+            delta_min: st.delta_min,
+            delta_mean: st.delta_mean,
+            delta_rms: st.delta_rms,
+            separated_fraction: st.separated_fraction,
+            back_contact_fraction: st.back_contact_fraction,
+            b: self.b,
+            impact: a.impact,
+            impact_paper: a.impact_paper,
+            impact_definition: crate::analysis::IMPACT_DEFINITION_NOTE.into(),
+            motion: a.motion.describe_with(self.grid.revs_per_common_period),
+            poincare_clusters: a.poincare_clusters,
+            stats: self.stats,
+            peaks,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SignalPeaks {
+    pub signal: String,
+    pub unit: String,
+    pub peaks: Vec<Peak>,
+}
+
+/// The summary JSON of `gearscope simulate`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    pub model: ModelKind,
+    pub method: Method,
+    pub omega: f64,
+    pub omega2: f64,
+    pub f_r: f64,
+    pub f_m: f64,
+    pub common_period: f64,
+    pub dt: f64,
+    pub t_end: f64,
+    pub window_start: f64,
+    pub window_common_periods: u64,
+    pub diverged: Option<String>,
+    pub delta_max: f64,
+    pub delta_min: f64,
+    pub delta_mean: f64,
+    pub delta_rms: f64,
+    pub separated_fraction: f64,
+    pub back_contact_fraction: f64,
+    pub b: f64,
+    pub impact: Impact,
+    pub impact_paper: Impact,
+    pub impact_definition: String,
+    pub motion: String,
+    /// Distinct clusters among the once-per-revolution Poincaré points.
+    pub poincare_clusters: usize,
+    pub stats: RunStats,
+    pub peaks: Vec<SignalPeaks>,
+}

@@ -1,0 +1,385 @@
+//! Parameter sweeps: bifurcation samples, waterfall spectra and impact regimes per point.
+//!
+//! Independent points run in parallel (rayon) and are collected in order, so the result does not
+//! depend on the thread count. With `continue_state` each point starts from the previous point's
+//! final state (to show jumps and hysteresis); that chain is sequential by nature.
+
+use crate::analysis::{DeltaStats, Impact, Motion, Spectrum};
+use crate::model::ModelKind;
+use crate::params::{ParamError, Params};
+use crate::sim::{run_case, run_cases_with_progress, CaseError, CaseResult, CaseSpec, Signal};
+use crate::solver::BATCH_LANES;
+use crate::solver::{IntegratorSettings, Method, Sample, State};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The name that sweeps the driving-gear speed ω [rad/s] (every other name is a parameter key).
+pub const OMEGA: &str = "omega";
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SweepSpec {
+    /// `omega` or a parameter key such as `mesh.b`.
+    pub param: String,
+    pub from: f64,
+    pub to: f64,
+    pub points: usize,
+    /// Run the points from `to` down to `from`.
+    pub down: bool,
+    /// Start each point from the previous point's final state.
+    pub continue_state: bool,
+    /// Speed [rad/s] when the swept parameter is not ω.
+    pub omega: f64,
+    pub model: ModelKind,
+    pub integrator: IntegratorSettings,
+    /// Each point runs for max(t_min, periods · Tc) [s].
+    pub t_min: f64,
+    pub periods: f64,
+    pub transient_fraction: f64,
+    /// Signals whose spectra are kept for the waterfall.
+    pub waterfall_signals: Vec<Signal>,
+    /// Highest frequency kept in the waterfall, in mesh orders (f / f_m).
+    pub waterfall_max_mesh_order: f64,
+}
+
+impl SweepSpec {
+    /// Speed of a sweep over another parameter [rad/s].
+    pub const DEFAULT_OMEGA: f64 = 1000.0;
+    /// The paper's step [s] and the adaptive method's tolerance.
+    pub const DEFAULT_DT_S: f64 = 2.5e-7;
+    pub const DEFAULT_RTOL: f64 = 1e-9;
+    /// Each point runs max(t_min, periods · Tc).
+    pub const DEFAULT_T_MIN_S: f64 = 0.1;
+    pub const DEFAULT_PERIODS: f64 = 10.0;
+    /// Share of each run discarded as transient (the paper's 60 %).
+    pub const DEFAULT_TRANSIENT: f64 = 0.6;
+    /// Highest waterfall frequency, in mesh orders.
+    pub const DEFAULT_MAX_MESH_ORDER: f64 = 4.0;
+    /// Most points in one sweep.
+    pub const MAX_POINTS: usize = 100_000;
+
+    /// A sweep of `param` (`omega` or a parameter key) over `from..=to` with every other
+    /// setting at its documented default: the one place a sweep is assembled (the command
+    /// line, the window and the benchmark override what they set).
+    pub fn new(param: &str, from: f64, to: f64, points: usize) -> SweepSpec {
+        SweepSpec {
+            param: param.into(),
+            from,
+            to,
+            points,
+            down: false,
+            continue_state: false,
+            omega: Self::DEFAULT_OMEGA,
+            model: ModelKind::LateralTorsional,
+            integrator: IntegratorSettings {
+                method: Method::Newmark,
+                dt: Self::DEFAULT_DT_S,
+                rtol: Self::DEFAULT_RTOL,
+            },
+            t_min: Self::DEFAULT_T_MIN_S,
+            periods: Self::DEFAULT_PERIODS,
+            transient_fraction: Self::DEFAULT_TRANSIENT,
+            waterfall_signals: vec![Signal::Y1, Signal::Theta1, Signal::Delta],
+            waterfall_max_mesh_order: Self::DEFAULT_MAX_MESH_ORDER,
+        }
+    }
+
+    /// An ω sweep with the defaults.
+    pub fn omega_default(from: f64, to: f64, points: usize) -> SweepSpec {
+        SweepSpec::new(OMEGA, from, to, points)
+    }
+
+    /// Checks every setting before any work starts: the swept name, the range, the run length,
+    /// the integrator, and each point's parameters against `base` (so a point that would be
+    /// invalid is refused now, not half-way through).
+    pub fn validate(&self, base: &Params) -> Result<(), SweepError> {
+        let bad = |name: &'static str, value: String, allowed: &str| {
+            Err(SweepError::OutOfRange {
+                name,
+                value,
+                allowed: allowed.into(),
+            })
+        };
+        if self.param != OMEGA
+            && !crate::params::field_spec(&self.param).is_some_and(|f| f.rule.is_numeric())
+        {
+            return bad(
+                "param",
+                self.param.clone(),
+                "`omega` or a numeric parameter key such as mesh.b, mesh.er (see `gearscope params`)",
+            );
+        }
+        if self.points == 0 || self.points > Self::MAX_POINTS {
+            return bad("points", self.points.to_string(), "1 to 100000");
+        }
+        if !(self.from.is_finite() && self.to.is_finite()) {
+            return bad(
+                "from/to",
+                format!("{} .. {}", self.from, self.to),
+                "finite values",
+            );
+        }
+        if !(self.periods.is_finite()
+            && self.periods >= 0.0
+            && self.t_min.is_finite()
+            && self.t_min >= 0.0
+            && (self.periods > 0.0 || self.t_min > 0.0))
+        {
+            return bad(
+                "periods/t-min",
+                format!("{} / {}", self.periods, self.t_min),
+                "finite values >= 0 (not both zero)",
+            );
+        }
+        if !(0.0..1.0).contains(&self.transient_fraction) {
+            return bad(
+                "transient",
+                self.transient_fraction.to_string(),
+                "a fraction in [0, 1)",
+            );
+        }
+        if !(self.waterfall_max_mesh_order.is_finite() && self.waterfall_max_mesh_order > 0.0) {
+            return bad(
+                "max-mesh-order",
+                self.waterfall_max_mesh_order.to_string(),
+                "a finite number of mesh orders > 0",
+            );
+        }
+        if self.param != OMEGA && !(self.omega.is_finite() && self.omega > 0.0) {
+            return bad("omega", self.omega.to_string(), "a finite speed > 0 rad/s");
+        }
+        for &v in &self.values() {
+            let (p, omega) = point_params(base, self, v)?;
+            self.case_spec(&p, omega, State::rest()).validate()?;
+        }
+        Ok(())
+    }
+
+    /// The case of one point (parameters `p`, speed `omega`) started from `initial`.
+    fn case_spec(&self, p: &Params, omega: f64, initial: State) -> CaseSpec {
+        let tc = 2.0 * std::f64::consts::PI / omega
+            * (p.gear.z2 / crate::analysis::gcd(p.gear.z1, p.gear.z2)) as f64;
+        CaseSpec {
+            model: self.model,
+            omega,
+            t_end: self.t_min.max(self.periods * tc),
+            integrator: self.integrator,
+            transient_fraction: self.transient_fraction,
+            initial,
+            sample_every_step: false,
+        }
+    }
+
+    /// Parameter values in run order.
+    pub fn values(&self) -> Vec<f64> {
+        let n = self.points.max(1);
+        let mut v: Vec<f64> = (0..n)
+            .map(|i| {
+                if n == 1 {
+                    self.from
+                } else {
+                    self.from + (self.to - self.from) * i as f64 / (n - 1) as f64
+                }
+            })
+            .collect();
+        if self.down {
+            v.reverse();
+        }
+        v
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    #[error(transparent)]
+    Case(#[from] CaseError),
+    #[error("`{name}` = {value} is out of range: allowed {allowed}")]
+    OutOfRange {
+        name: &'static str,
+        value: String,
+        allowed: String,
+    },
+    #[error("sweep cancelled")]
+    Cancelled,
+    /// The sweep's thread stopped on a bug (a panic), with its message.
+    #[error("internal error in the sweep thread: {0}")]
+    Internal(String),
+}
+
+/// Result of one sweep point.
+#[derive(Debug, Clone)]
+pub struct SweepPoint {
+    pub value: f64,
+    pub omega: f64,
+    pub f_r: f64,
+    pub f_m: f64,
+    pub b: f64,
+    pub diverged: Option<String>,
+    pub stats: DeltaStats,
+    pub impact: Impact,
+    pub impact_paper: Impact,
+    pub motion: Motion,
+    /// The motion in words, periods in common periods Tc where they are whole.
+    pub motion_description: String,
+    /// Distinct clusters among the Poincaré points.
+    pub clusters: usize,
+    /// Once-per-revolution samples of the steady window.
+    pub poincare: Vec<Sample>,
+    /// Spectra of `waterfall_signals`, cut at the waterfall's highest frequency.
+    pub spectra: Vec<(Signal, Spectrum)>,
+    pub final_state: State,
+    pub dt: f64,
+}
+
+/// Runs the sweep; `progress` is called once per finished point (from any thread).
+pub fn run_sweep(
+    base: &Params,
+    spec: &SweepSpec,
+    cancel: Option<&AtomicBool>,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<SweepPoint>, SweepError> {
+    run_sweep_observed(base, spec, cancel, progress, &mut |_| {})
+}
+
+/// [`run_sweep`], handing a chain of continued states (`continue_state`) the points finished
+/// so far after each one (for a diagram that fills in; independent points are not handed).
+pub fn run_sweep_observed(
+    base: &Params,
+    spec: &SweepSpec,
+    cancel: Option<&AtomicBool>,
+    progress: &(dyn Fn() + Sync),
+    chain_so_far: &mut dyn FnMut(&[SweepPoint]),
+) -> Result<Vec<SweepPoint>, SweepError> {
+    spec.validate(base)?;
+    // Check every point's parameters before any work starts.
+    let values = spec.values();
+    let cases: Vec<(Params, f64)> = values
+        .iter()
+        .map(|&v| point_params(base, spec, v))
+        .collect::<Result<_, _>>()?;
+    let case_spec = |(p, omega): &(Params, f64), initial: State| spec.case_spec(p, *omega, initial);
+    let point_of = |p: &Params, value: f64, r: CaseResult| -> SweepPoint {
+        let a = r.steady();
+        let f_max = spec.waterfall_max_mesh_order * r.f_m();
+        let spectra = spec
+            .waterfall_signals
+            .iter()
+            .map(|s| {
+                let mut sp = if *s == Signal::Delta {
+                    a.delta_spectrum.clone()
+                } else {
+                    r.spectrum(*s)
+                };
+                sp.truncate_at(f_max);
+                (*s, sp)
+            })
+            .collect();
+        SweepPoint {
+            value,
+            omega: r.spec.omega,
+            f_r: r.f_r(),
+            f_m: r.f_m(),
+            b: p.mesh.b,
+            diverged: r.diverged.as_ref().map(|d| d.to_string()),
+            stats: a.stats,
+            impact: a.impact,
+            impact_paper: a.impact_paper,
+            motion: a.motion,
+            motion_description: a.motion.describe_with(r.grid.revs_per_common_period),
+            clusters: a.poincare_clusters,
+            poincare: r.poincare(),
+            spectra,
+            final_state: r.final_state,
+            dt: r.grid.dt,
+        }
+    };
+    let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    if spec.continue_state {
+        let mut out = Vec::with_capacity(values.len());
+        let mut state = State::rest();
+        for (case, &v) in cases.iter().zip(&values) {
+            if cancelled() {
+                return Err(SweepError::Cancelled);
+            }
+            let r = run_case(&case.0, &case_spec(case, state), &mut |_, _| {})?;
+            let pt = point_of(&case.0, v, r);
+            progress();
+            // A diverged point hands on rest, not its blown-up state.
+            state = if pt.diverged.is_some() {
+                State::rest()
+            } else {
+                State {
+                    t: 0.0,
+                    ..pt.final_state
+                }
+            };
+            out.push(pt);
+            chain_so_far(&out);
+        }
+        Ok(out)
+    } else {
+        // Interleaved queues, two per thread, each fed through the lockstep kernel. Every case's
+        // result is bitwise independent of its queue, so the thread count changes nothing.
+        let specs: Vec<(Params, CaseSpec)> = cases
+            .iter()
+            .map(|c| (c.0.clone(), case_spec(c, State::rest())))
+            .collect();
+        let n_queues =
+            (2 * rayon::current_num_threads()).clamp(1, specs.len().div_ceil(BATCH_LANES).max(1));
+        let queues: Vec<Vec<usize>> = (0..n_queues)
+            .map(|q| (q..specs.len()).step_by(n_queues).collect())
+            .collect();
+        let per_queue: Vec<Vec<(usize, Result<SweepPoint, SweepError>)>> = queues
+            .par_iter()
+            .map(|idx| {
+                if cancelled() {
+                    return idx
+                        .iter()
+                        .map(|&i| (i, Err(SweepError::Cancelled)))
+                        .collect();
+                }
+                let mine: Vec<(Params, CaseSpec)> = idx.iter().map(|&i| specs[i].clone()).collect();
+                run_cases_with_progress(&mine, progress)
+                    .into_iter()
+                    .zip(idx)
+                    .map(|(r, &i)| {
+                        (
+                            i,
+                            r.map_err(SweepError::from)
+                                .map(|r| point_of(&specs[i].0, values[i], r)),
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut chunks: Vec<Option<Result<SweepPoint, SweepError>>> =
+            (0..specs.len()).map(|_| None).collect();
+        for (i, r) in per_queue.into_iter().flatten() {
+            chunks[i] = Some(r);
+        }
+        let chunks: Vec<Result<SweepPoint, SweepError>> = chunks
+            .into_iter()
+            .map(|r| r.unwrap_or(Err(SweepError::Cancelled)))
+            .collect();
+        chunks.into_iter().collect()
+    }
+}
+/// Parameters and speed of one point.
+fn point_params(base: &Params, spec: &SweepSpec, value: f64) -> Result<(Params, f64), SweepError> {
+    let mut p = base.clone();
+    if spec.param == OMEGA {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(SweepError::OutOfRange {
+                name: "omega",
+                value: value.to_string(),
+                allowed: "a speed > 0 rad/s".into(),
+            });
+        }
+        Ok((p, value))
+    } else {
+        p.set_f64(&spec.param, value)?;
+        Ok((p, spec.omega))
+    }
+}

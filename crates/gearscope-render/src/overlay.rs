@@ -1,0 +1,840 @@
+//! Text and axes on top of a rendered scene, with egui + egui-wgpu.
+//!
+//! The overlay runs one egui frame with a transparent central panel (`Frame::NONE`). It can
+//! be painted in two ways:
+//! - [`Overlay::prepare`] + [`Overlay::paint`] inside the scene pass, after the primitives
+//!   (the overlay is then created for the scene's [`PassFormat`], MSAA and depth included).
+//!   On a software adapter this saves a whole extra load/store pass over the target;
+//! - [`Overlay::render`]: its own pass with `LoadOp::Load` on a resolved single-sample
+//!   target (the overlay must then be created for `PassFormat { sample_count: 1, depth:
+//!   None, .. }`).
+//!
+//! For one-shot images use the painter (`ui.painter()`), which draws on the first frame; an
+//! `egui::Window` is invisible on its first frame (sizing pass) and needs a second one.
+
+use std::f32::consts::FRAC_PI_2;
+use std::time::Instant;
+
+use egui::{Align2, Color32, FontId, Pos2, Rect, Stroke, StrokeKind, Vec2};
+use glam::Vec3;
+
+use super::{OrbitCamera, PassFormat, PixelRect, PlotView, RenderError, Viewport};
+
+/// An egui frame ready to paint.
+struct PreparedFrame {
+    primitives: Vec<egui::ClippedPrimitive>,
+    screen: egui_wgpu::ScreenDescriptor,
+}
+
+/// egui context + renderer for overlays in passes of one [`PassFormat`].
+pub struct Overlay {
+    ctx: egui::Context,
+    renderer: egui_wgpu::Renderer,
+    format: PassFormat,
+    frame: Option<PreparedFrame>,
+    /// Textures egui freed in the last frame: destroyed at the start of the next one, after
+    /// the commands that used them were submitted.
+    pending_free: Vec<egui::TextureId>,
+    start: Instant,
+}
+
+impl Overlay {
+    /// `format.color` should be non-sRGB (`Rgba8Unorm`/`Bgra8Unorm`): egui blends in gamma
+    /// space, like the other primitives.
+    pub fn new(device: &wgpu::Device, format: PassFormat) -> Self {
+        let renderer = egui_wgpu::Renderer::new(
+            device,
+            format.color,
+            egui_wgpu::RendererOptions {
+                msaa_samples: format.sample_count,
+                depth_stencil_format: format.depth,
+                // Reproducible figures: no dithering noise.
+                dithering: false,
+                predictable_texture_filtering: false,
+            },
+        );
+        Self {
+            ctx: egui::Context::default(),
+            renderer,
+            format,
+            frame: None,
+            pending_free: Vec::new(),
+            start: Instant::now(),
+        }
+    }
+
+    pub fn context(&self) -> &egui::Context {
+        &self.ctx
+    }
+
+    /// Runs `ui_fn` for one egui frame over a target of `size_px` and uploads its textures
+    /// and buffers (before the pass that paints it begins).
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        size_px: [u32; 2],
+        pixels_per_point: f32,
+        mut ui_fn: impl FnMut(&mut egui::Ui),
+    ) -> Result<(), RenderError> {
+        if !(pixels_per_point > 0.0 && pixels_per_point.is_finite()) {
+            return Err(RenderError::InvalidInput(format!(
+                "pixels_per_point = {pixels_per_point}"
+            )));
+        }
+        for id in self.pending_free.drain(..) {
+            self.renderer.free_texture(&id);
+        }
+        let size_pt = Vec2::new(size_px[0] as f32, size_px[1] as f32) / pixels_per_point;
+        let mut raw = egui::RawInput {
+            screen_rect: Some(Rect::from_min_size(Pos2::ZERO, size_pt)),
+            time: Some(self.start.elapsed().as_secs_f64()),
+            ..Default::default()
+        };
+        raw.viewports
+            .entry(egui::ViewportId::ROOT)
+            .or_default()
+            .native_pixels_per_point = Some(pixels_per_point);
+
+        let mut output = self.ctx.run_ui(raw, |ui| {
+            egui::CentralPanel::no_frame().show(ui, |ui| ui_fn(ui));
+        });
+
+        // Every delta must be applied (egui asserts on dropped deltas in debug builds).
+        for (id, deltas) in output.textures_delta.set.drain() {
+            for delta in &deltas {
+                self.renderer.update_texture(device, queue, id, delta);
+            }
+        }
+        self.pending_free.extend(output.textures_delta.free.drain());
+
+        let shapes = std::mem::take(&mut output.shapes);
+        let primitives = self.ctx.tessellate(shapes, output.pixels_per_point);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: size_px,
+            pixels_per_point: output.pixels_per_point,
+        };
+        super::gpu_scope(device, "uploading the egui overlay", || {
+            let user_cmds =
+                self.renderer
+                    .update_buffers(device, queue, encoder, &primitives, &screen);
+            if !user_cmds.is_empty() {
+                queue.submit(user_cmds);
+            }
+        })?;
+        self.frame = Some(PreparedFrame { primitives, screen });
+        Ok(())
+    }
+
+    /// Paints the prepared frame into `pass` (a pass of this overlay's format; egui-wgpu
+    /// needs it `'static`: use `RenderPass::forget_lifetime`).
+    pub fn paint(&self, pass: &mut wgpu::RenderPass<'static>) {
+        if let Some(f) = &self.frame {
+            self.renderer.render(pass, &f.primitives, &f.screen);
+        }
+    }
+
+    /// [`Self::prepare`] and paint in a pass of its own into `target` (single-sample, already
+    /// holding the scene: loaded, not cleared); recorded into `encoder`, the caller submits.
+    #[allow(clippy::too_many_arguments)]
+    pub fn render(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        size_px: [u32; 2],
+        pixels_per_point: f32,
+        ui_fn: impl FnMut(&mut egui::Ui),
+    ) -> Result<(), RenderError> {
+        if self.format.sample_count != 1 || self.format.depth.is_some() {
+            return Err(RenderError::InvalidInput(format!(
+                "Overlay::render paints a single-sample target without depth; this overlay \
+                 was created for {:?} (use prepare + paint in the scene pass)",
+                self.format
+            )));
+        }
+        self.prepare(device, queue, encoder, size_px, pixels_per_point, ui_fn)?;
+        super::gpu_scope(device, "painting the egui overlay", || {
+            let mut pass = encoder
+                .begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("egui overlay"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: target,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Load,
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    depth_stencil_attachment: None,
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                })
+                // egui-wgpu wants a 'static pass; the encoder is not touched until it ends.
+                .forget_lifetime();
+            self.paint(&mut pass);
+        })
+    }
+}
+
+/// Converts an [`super::Rgba`] (sRGB floats, straight alpha) into an egui colour.
+pub fn color32(c: super::Rgba) -> Color32 {
+    let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+    Color32::from_rgba_unmultiplied(q(c[0]), q(c[1]), q(c[2]), q(c[3]))
+}
+
+/// How an axis maps data to labels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AxisScale {
+    Linear,
+    /// The plotted data are log10 of the values; ticks are labelled with the values
+    /// (decades where the range spans at least one).
+    Log10,
+}
+
+/// Colours and sizes (egui points) of axes, labels and titles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AxesStyle {
+    pub text: Color32,
+    pub axis: Color32,
+    pub grid: Option<Color32>,
+    pub font_size_pt: f32,
+    pub label_size_pt: f32,
+    pub title_size_pt: f32,
+}
+
+impl AxesStyle {
+    /// Dark text on a light background.
+    pub fn light() -> Self {
+        Self {
+            text: Color32::from_gray(25),
+            axis: Color32::from_gray(40),
+            grid: Some(Color32::from_rgba_unmultiplied(0, 0, 0, 28)),
+            font_size_pt: 12.0,
+            label_size_pt: 13.5,
+            title_size_pt: 16.0,
+        }
+    }
+
+    /// Light text on a dark background.
+    pub fn dark() -> Self {
+        Self {
+            text: Color32::from_gray(225),
+            axis: Color32::from_gray(190),
+            grid: Some(Color32::from_rgba_unmultiplied(255, 255, 255, 30)),
+            ..Self::light()
+        }
+    }
+}
+
+/// Titles and scales of a 2-D axes box.
+#[derive(Clone, Copy, Debug)]
+pub struct AxesSpec<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub x_scale: AxisScale,
+    pub y_scale: AxisScale,
+    pub style: AxesStyle,
+}
+
+/// The usual plot area inside a target of `size_px`, leaving margins (egui points scaled by
+/// `pixels_per_point`) for tick labels, axis labels and the title.
+pub fn plot_rect(size_px: [u32; 2], pixels_per_point: f32) -> PixelRect {
+    let s = pixels_per_point;
+    PixelRect::full(size_px).inset(78.0 * s, 40.0 * s, 24.0 * s, 56.0 * s)
+}
+
+/// "Nice" tick positions (1-2-5 × 10^k steps) inside [min, max], about `target_count` of
+/// them; empty for an empty or non-finite range.
+pub fn nice_ticks(min: f64, max: f64, target_count: usize) -> Vec<f64> {
+    let (lo, hi) = if min <= max { (min, max) } else { (max, min) };
+    let span = hi - lo;
+    if !(span > 0.0 && span.is_finite()) {
+        return if lo.is_finite() { vec![lo] } else { Vec::new() };
+    }
+    let step = nice_step(span / target_count.max(1) as f64);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).take(1000).map(|i| i as f64 * step).collect()
+}
+
+fn nice_step(raw: f64) -> f64 {
+    let mag = 10f64.powf(raw.log10().floor());
+    let f = raw / mag;
+    // Round to the nearest of 1, 2, 5, 10 on a log scale (geometric midpoints), so the
+    // count stays close to the target both ways.
+    let nice = if f < 1.5 {
+        1.0
+    } else if f < 3.5 {
+        2.0
+    } else if f < 7.5 {
+        5.0
+    } else {
+        10.0
+    };
+    nice * mag
+}
+
+fn tick_step(ticks: &[f64]) -> f64 {
+    match ticks {
+        [a, b, ..] => (b - a).abs(),
+        [a] => a.abs().max(1.0),
+        [] => 1.0,
+    }
+}
+
+/// Formats a tick value for ticks spaced `step` apart: plain decimals for moderate
+/// magnitudes, otherwise compact scientific notation such as `2.5e-5`.
+pub fn format_tick(value: f64, step: f64) -> String {
+    let step = step.abs();
+    if value.abs() < step * 1e-6 || value == 0.0 {
+        return "0".into();
+    }
+    let mag = value.abs();
+    if !(1e-3..1e5).contains(&mag) {
+        let e = mag.log10().floor();
+        let decimals = (e - step.log10().floor()).clamp(0.0, 6.0) as usize;
+        let mantissa = value / 10f64.powf(e);
+        let m = format!("{mantissa:.decimals$}");
+        let m = if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            m
+        };
+        format!("{m}e{}", e as i32)
+    } else {
+        let decimals = (-(step.log10().floor())).clamp(0.0, 9.0) as usize;
+        format!("{value:.decimals$}")
+    }
+}
+
+/// Ticks for one axis of `range` with `scale`: positions in data units and labels.
+fn axis_ticks(range: [f64; 2], scale: AxisScale, target_count: usize) -> Vec<(f64, String)> {
+    match scale {
+        AxisScale::Linear => {
+            let t = nice_ticks(range[0], range[1], target_count);
+            let step = tick_step(&t);
+            t.iter().map(|&v| (v, format_tick(v, step))).collect()
+        }
+        AxisScale::Log10 => {
+            let (lo, hi) = (range[0].min(range[1]), range[0].max(range[1]));
+            let decades = (lo.ceil() as i64..=hi.floor() as i64).count();
+            let t = if decades >= 2 {
+                // Integer exponents, thinned to about target_count labels.
+                let every = decades.div_ceil(target_count.max(1)).max(1) as i64;
+                (lo.ceil() as i64..=hi.floor() as i64)
+                    .filter(|k| k.rem_euclid(every) == 0)
+                    .map(|k| k as f64)
+                    .collect()
+            } else {
+                nice_ticks(lo, hi, target_count)
+            };
+            t.iter()
+                .map(|&e| {
+                    let v = 10f64.powf(e);
+                    let label = if e.fract() == 0.0 {
+                        if (-3.0..=4.0).contains(&e) {
+                            format_tick(v, v)
+                        } else {
+                            format!("1e{}", e as i32)
+                        }
+                    } else {
+                        let exp = v.log10().floor();
+                        format!("{:.1}e{}", v / 10f64.powf(exp), exp as i32)
+                    };
+                    (e, label)
+                })
+                .collect()
+        }
+    }
+}
+
+fn px_to_pt(ppp: f32, p: [f32; 2]) -> Pos2 {
+    Pos2::new(p[0] / ppp, p[1] / ppp)
+}
+
+/// Text rotated 90° counter-clockwise (reading upwards), centred on `centre`.
+fn vertical_text(painter: &egui::Painter, centre: Pos2, text: &str, font: FontId, color: Color32) {
+    let galley = painter.layout_no_wrap(text.to_string(), font, color);
+    let size = galley.size();
+    // Rotating by −90° about the galley's top-left corner puts the text in
+    // [0, h] × [−w, 0] relative to that corner.
+    let pos = Pos2::new(centre.x - 0.5 * size.y, centre.y + 0.5 * size.x);
+    painter.add(egui::Shape::Text(
+        egui::epaint::TextShape::new(pos, galley, color).with_angle(-FRAC_PI_2),
+    ));
+}
+
+/// Tick length outside the plot frame, in egui points.
+const TICK_LEN_PT: f32 = 5.0;
+
+/// Tick positions of a 2-D axes box, in egui points, with their labels.
+struct AxesLayout {
+    rect: Rect,
+    x_ticks: Vec<(f32, String)>,
+    y_ticks: Vec<(f32, String)>,
+}
+
+fn layout_axes(view: &PlotView, spec: &AxesSpec<'_>, ppp: f32) -> AxesLayout {
+    let r = view.viewport.rect();
+    let rect = Rect::from_min_max(
+        px_to_pt(ppp, [r.x_px, r.y_px]),
+        px_to_pt(ppp, [r.right_px(), r.bottom_px()]),
+    );
+    let x_target = ((rect.width() / 90.0).round() as usize).clamp(2, 12);
+    let y_target = ((rect.height() / 60.0).round() as usize).clamp(2, 10);
+    let x_ticks = axis_ticks(view.x_range, spec.x_scale, x_target)
+        .into_iter()
+        .map(|(v, label)| (px_to_pt(ppp, view.data_to_px(v, view.y_range[0])).x, label))
+        .filter(|(x, _)| *x >= rect.left() - 0.5 && *x <= rect.right() + 0.5)
+        .collect();
+    let x_ticks = thin_x_ticks(x_ticks, spec.style.font_size_pt);
+    let y_ticks = axis_ticks(view.y_range, spec.y_scale, y_target)
+        .into_iter()
+        .map(|(v, label)| (px_to_pt(ppp, view.data_to_px(view.x_range[0], v)).y, label))
+        .filter(|(y, _)| *y >= rect.top() - 0.5 && *y <= rect.bottom() + 0.5)
+        .collect();
+    AxesLayout {
+        rect,
+        x_ticks,
+        y_ticks,
+    }
+}
+
+/// Keeps every k-th x tick (counted from the one nearest zero) so that no two labels overlap
+/// in a narrow plot: label widths are estimated from their length at `font_size_pt`.
+fn thin_x_ticks(ticks: Vec<(f32, String)>, font_size_pt: f32) -> Vec<(f32, String)> {
+    if ticks.len() < 2 {
+        return ticks;
+    }
+    let widest = ticks
+        .iter()
+        .map(|(_, l)| l.chars().count() as f32 * 0.58 * font_size_pt)
+        .fold(0.0f32, f32::max);
+    let spacing = ticks
+        .windows(2)
+        .map(|w| (w[1].0 - w[0].0).abs())
+        .fold(f32::INFINITY, f32::min);
+    let every = ((widest + 0.6 * font_size_pt) / spacing.max(1e-3))
+        .ceil()
+        .max(1.0) as usize;
+    if every <= 1 {
+        return ticks;
+    }
+    let anchor = ticks
+        .iter()
+        .enumerate()
+        .min_by(|a, b| {
+            let za = a.1 .1.trim_start_matches('-') == "0";
+            let zb = b.1 .1.trim_start_matches('-') == "0";
+            zb.cmp(&za).then(a.0.cmp(&b.0))
+        })
+        .map_or(0, |(i, _)| i);
+    ticks
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| i.abs_diff(anchor) % every == 0)
+        .map(|(_, t)| t)
+        .collect()
+}
+
+/// Draws the frame, grid, ticks, tick labels, axis labels and title of a 2-D plot whose
+/// data area is `view` (the same view the line/point renderers used), all with egui.
+///
+/// On a software adapter egui's long grid lines are costly (about 5 ms per 30 full-width
+/// lines at 1280×800); [`axes_lines`] + [`draw_axes_text`] draw the same with the
+/// [`super::LineRenderer`] for the lines.
+pub fn draw_axes(ui: &egui::Ui, view: &PlotView, spec: &AxesSpec<'_>) {
+    let ppp = ui.ctx().pixels_per_point();
+    let layout = layout_axes(view, spec, ppp);
+    let painter = ui.painter();
+    let st = &spec.style;
+    let rect = layout.rect;
+    let axis_stroke = Stroke::new(1.0, st.axis);
+    for (x, _) in &layout.x_ticks {
+        if let Some(grid) = st.grid {
+            painter.vline(*x, rect.y_range(), Stroke::new(1.0, grid));
+        }
+        painter.vline(*x, rect.bottom()..=rect.bottom() + TICK_LEN_PT, axis_stroke);
+    }
+    for (y, _) in &layout.y_ticks {
+        if let Some(grid) = st.grid {
+            painter.hline(rect.x_range(), *y, Stroke::new(1.0, grid));
+        }
+        painter.hline(rect.left() - TICK_LEN_PT..=rect.left(), *y, axis_stroke);
+    }
+    painter.rect_stroke(rect, 0.0, axis_stroke, StrokeKind::Middle);
+    paint_axes_text(painter, &layout, spec);
+}
+
+/// The text of [`draw_axes`] only (tick labels, axis labels, title); pair it with
+/// [`axes_lines`].
+pub fn draw_axes_text(ui: &egui::Ui, view: &PlotView, spec: &AxesSpec<'_>) {
+    let layout = layout_axes(view, spec, ui.ctx().pixels_per_point());
+    paint_axes_text(ui.painter(), &layout, spec);
+}
+
+/// A polyline of an axes box in target pixels (y down), for a [`super::LineRenderer`]
+/// prepared with [`PlotView::pixels`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct PixelPolyline {
+    pub points_px: Vec<[f32; 2]>,
+    pub color: super::Rgba,
+    pub width_px: f32,
+}
+
+/// The lines of [`draw_axes`] as pixel-space polylines, centred on pixel rows/columns so
+/// 1-px lines stay crisp: the grid (draw it under the data) and the frame with its tick
+/// marks (draw it over the data).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct AxesLines {
+    pub grid: Vec<PixelPolyline>,
+    pub frame: Vec<PixelPolyline>,
+}
+
+impl AxesLines {
+    /// As [`super::Polyline`]s for [`super::LineRenderer::prepare`].
+    pub fn polylines(lines: &[PixelPolyline]) -> Vec<super::Polyline<'_>> {
+        lines
+            .iter()
+            .map(|l| super::Polyline {
+                points: &l.points_px,
+                color: l.color,
+                width_px: l.width_px,
+            })
+            .collect()
+    }
+}
+
+/// See [`AxesLines`].
+pub fn axes_lines(view: &PlotView, spec: &AxesSpec<'_>, pixels_per_point: f32) -> AxesLines {
+    let ppp = pixels_per_point;
+    let layout = layout_axes(view, spec, ppp);
+    let st = &spec.style;
+    let rgba = |c: Color32| {
+        let [r, g, b, a] = c.to_srgba_unmultiplied();
+        [r, g, b, a].map(|v| f32::from(v) / 255.0)
+    };
+    let width_px = ppp.round().max(1.0);
+    // Pixel centre for odd widths, pixel edge for even ones.
+    let snap = |v_pt: f32| {
+        let v = v_pt * ppp;
+        if width_px as u32 % 2 == 1 {
+            v.floor() + 0.5
+        } else {
+            v.round()
+        }
+    };
+    let (l, r, t, b) = (
+        snap(layout.rect.left()),
+        snap(layout.rect.right()),
+        snap(layout.rect.top()),
+        snap(layout.rect.bottom()),
+    );
+    let tick = TICK_LEN_PT * ppp;
+    let line = |points_px: Vec<[f32; 2]>, c: Color32| PixelPolyline {
+        points_px,
+        color: rgba(c),
+        width_px,
+    };
+    let mut out = AxesLines::default();
+    if let Some(grid) = st.grid {
+        out.grid.extend(
+            layout
+                .x_ticks
+                .iter()
+                .map(|(x, _)| line(vec![[snap(*x), t], [snap(*x), b]], grid)),
+        );
+        out.grid.extend(
+            layout
+                .y_ticks
+                .iter()
+                .map(|(y, _)| line(vec![[l, snap(*y)], [r, snap(*y)]], grid)),
+        );
+    }
+    out.frame.extend(
+        layout
+            .x_ticks
+            .iter()
+            .map(|(x, _)| line(vec![[snap(*x), b], [snap(*x), b + tick]], st.axis)),
+    );
+    out.frame.extend(
+        layout
+            .y_ticks
+            .iter()
+            .map(|(y, _)| line(vec![[l - tick, snap(*y)], [l, snap(*y)]], st.axis)),
+    );
+    out.frame
+        .push(line(vec![[l, t], [r, t], [r, b], [l, b], [l, t]], st.axis));
+    out
+}
+
+fn paint_axes_text(painter: &egui::Painter, layout: &AxesLayout, spec: &AxesSpec<'_>) {
+    let st = &spec.style;
+    let rect = layout.rect;
+    let font = FontId::proportional(st.font_size_pt);
+    for (x, label) in &layout.x_ticks {
+        painter.text(
+            Pos2::new(*x, rect.bottom() + TICK_LEN_PT + 2.0),
+            Align2::CENTER_TOP,
+            label,
+            font.clone(),
+            st.text,
+        );
+    }
+    let mut y_label_width: f32 = 0.0;
+    for (y, label) in &layout.y_ticks {
+        let r = painter.text(
+            Pos2::new(rect.left() - TICK_LEN_PT - 3.0, *y),
+            Align2::RIGHT_CENTER,
+            label,
+            font.clone(),
+            st.text,
+        );
+        y_label_width = y_label_width.max(r.width());
+    }
+    let label_font = FontId::proportional(st.label_size_pt);
+    if !spec.x_label.is_empty() {
+        let y = rect.bottom() + TICK_LEN_PT + 4.0 + st.font_size_pt + 6.0;
+        painter.text(
+            Pos2::new(rect.center().x, y),
+            Align2::CENTER_TOP,
+            spec.x_label,
+            label_font.clone(),
+            st.text,
+        );
+    }
+    if !spec.y_label.is_empty() {
+        let x = rect.left() - TICK_LEN_PT - 6.0 - y_label_width - 4.0 - 0.5 * st.label_size_pt;
+        vertical_text(
+            painter,
+            Pos2::new(x, rect.center().y),
+            spec.y_label,
+            label_font,
+            st.text,
+        );
+    }
+    if !spec.title.is_empty() {
+        painter.text(
+            Pos2::new(rect.center().x, rect.top() - 8.0),
+            Align2::CENTER_BOTTOM,
+            spec.title,
+            FontId::proportional(st.title_size_pt),
+            st.text,
+        );
+    }
+}
+
+/// Labels of the 3-D waterfall axes: real data ranges of the unit box's x (frequency),
+/// y (amplitude) and z (parameter) edges.
+#[derive(Clone, Copy, Debug)]
+pub struct Axes3dSpec<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub z_label: &'a str,
+    pub x_range: [f64; 2],
+    pub y_range: [f64; 2],
+    pub z_range: [f64; 2],
+    pub y_scale: AxisScale,
+    pub style: AxesStyle,
+}
+
+/// Tick labels and axis names along the unit-box edges nearest the viewer, projected with
+/// the same camera and viewport as the [`super::SurfaceRenderer`].
+pub fn draw_axes_3d(
+    ui: &egui::Ui,
+    camera: &OrbitCamera,
+    viewport: &Viewport,
+    spec: &Axes3dSpec<'_>,
+) {
+    let ppp = ui.ctx().pixels_per_point();
+    let painter = ui.painter();
+    let st = &spec.style;
+    let font = FontId::proportional(st.font_size_pt);
+    let label_font = FontId::proportional(st.label_size_pt);
+    let stroke = Stroke::new(1.0, st.axis);
+    let eye = camera.eye();
+    // Edges on the viewer's side: the front (z towards the eye) and the side (x towards it).
+    let z_front = if eye.z >= 0.5 { 1.0 } else { 0.0 };
+    let x_side = if eye.x >= 0.5 { 1.0 } else { 0.0 };
+    let project = |p: Vec3| camera.project(viewport, p).map(|q| px_to_pt(ppp, q));
+    let Some(centre) = project(Vec3::splat(0.5)) else {
+        return;
+    };
+
+    // (axis direction, fixed point of the edge, data range, scale, label, corner): ticks
+    // within 4 % of `corner` (in 0..1 along the edge) are left out, because the edge meets
+    // another labelled edge there and the labels would collide.
+    let axes = [
+        (
+            Vec3::X,
+            Vec3::new(0.0, 0.0, z_front),
+            spec.x_range,
+            AxisScale::Linear,
+            spec.x_label,
+            None,
+        ),
+        (
+            Vec3::Z,
+            Vec3::new(x_side, 0.0, 0.0),
+            spec.z_range,
+            AxisScale::Linear,
+            spec.z_label,
+            Some(z_front),
+        ),
+        (
+            Vec3::Y,
+            Vec3::new(x_side, 0.0, 1.0 - z_front),
+            spec.y_range,
+            spec.y_scale,
+            spec.y_label,
+            Some(0.0),
+        ),
+    ];
+    for (dir, origin, range, scale, label, corner) in axes {
+        let span = range[1] - range[0];
+        if !(span.abs() > 0.0 && span.is_finite()) {
+            continue;
+        }
+        let (Some(a), Some(b)) = (project(origin), project(origin + dir)) else {
+            continue;
+        };
+        let mid = Pos2::new(0.5 * (a.x + b.x), 0.5 * (a.y + b.y));
+        // Outward in screen space: away from the box centre, perpendicular to the edge.
+        let along = (b - a).normalized();
+        let mut out = Vec2::new(-along.y, along.x);
+        if out.dot(mid - centre) < 0.0 {
+            out = -out;
+        }
+        let edge_len = (b - a).length();
+        let target = ((edge_len / 80.0).round() as usize).clamp(2, 8);
+        for (v, text) in axis_ticks(range, scale, target) {
+            let u = ((v - range[0]) / span) as f32;
+            if !(-1e-4..=1.0001).contains(&u) || corner.is_some_and(|c| (u - c).abs() < 0.04) {
+                continue;
+            }
+            let Some(p) = project(origin + dir * u) else {
+                continue;
+            };
+            painter.line_segment([p, p + out * 5.0], stroke);
+            let anchor = anchor_for(out);
+            painter.text(p + out * 8.0, anchor, text, font.clone(), st.text);
+        }
+        if !label.is_empty() {
+            // The vertical axis is named above its top end (beside it, the name would run
+            // into the tick labels or off the view); the others beside their middle.
+            // (Above the end nothing is beside it, so it may shift rather than wrap.)
+            let (pos, anchor, wrap) = if dir == Vec3::Y {
+                (b - Vec2::new(0.0, 8.0), Align2::CENTER_BOTTOM, false)
+            } else {
+                (mid + out * (22.0 + st.font_size_pt), anchor_for(out), true)
+            };
+            text_inside(
+                painter,
+                pos,
+                anchor,
+                label,
+                label_font.clone(),
+                st.text,
+                wrap,
+            );
+        }
+    }
+    if !spec.title.is_empty() {
+        // Above the viewport when the margin has room, else inside its top edge.
+        let r = viewport.rect();
+        let room = r.y_px / ppp >= st.title_size_pt + 12.0;
+        let (y_px, anchor) = if room {
+            (r.y_px - 8.0 * ppp, Align2::CENTER_BOTTOM)
+        } else {
+            (r.y_px + 8.0 * ppp, Align2::CENTER_TOP)
+        };
+        painter.text(
+            px_to_pt(ppp, [r.x_px + 0.5 * r.width_px, y_px]),
+            anchor,
+            spec.title,
+            FontId::proportional(st.title_size_pt),
+            st.text,
+        );
+    }
+}
+
+/// Like `painter.text`, but kept inside the painter's clip rectangle (axis names of a rotated
+/// 3-D box would otherwise run off the view): wrapped into the room at its side if `wrap`,
+/// then shifted as little as needed.
+fn text_inside(
+    painter: &egui::Painter,
+    pos: Pos2,
+    anchor: Align2,
+    text: &str,
+    font: FontId,
+    color: egui::Color32,
+    wrap: bool,
+) {
+    let clip = painter.clip_rect().shrink(2.0);
+    let mut galley = painter.layout_no_wrap(text.to_owned(), font.clone(), color);
+    let mut rect = anchor.anchor_size(pos, galley.size());
+    // Where it would run off the side, wrap it into the room it has (a shift alone would push
+    // it onto the tick labels beside it), then shift what still does not fit.
+    let room = if rect.right() > clip.right() {
+        clip.right() - rect.left().max(clip.left())
+    } else if rect.left() < clip.left() {
+        rect.right().min(clip.right()) - clip.left()
+    } else {
+        f32::INFINITY
+    };
+    if wrap && room.is_finite() && text.contains(' ') {
+        let wrapped = painter.layout(text.to_owned(), font, color, room.max(30.0));
+        let wrapped_rect = anchor.anchor_size(pos, wrapped.size());
+        if wrapped.size().x < galley.size().x {
+            galley = wrapped;
+            rect = wrapped_rect;
+        }
+    }
+    let dx = (clip.left() - rect.left()).max(0.0) + (clip.right() - rect.right()).min(0.0);
+    let dy = (clip.top() - rect.top()).max(0.0) + (clip.bottom() - rect.bottom()).min(0.0);
+    painter.galley(rect.min + Vec2::new(dx, dy), galley, color);
+}
+
+/// Text anchor so that text placed at `p + out·d` extends away from the axis.
+fn anchor_for(out: Vec2) -> Align2 {
+    let h = if out.x > 0.5 {
+        egui::Align::Min
+    } else if out.x < -0.5 {
+        egui::Align::Max
+    } else {
+        egui::Align::Center
+    };
+    let v = if out.y > 0.5 {
+        egui::Align::Min
+    } else if out.y < -0.5 {
+        egui::Align::Max
+    } else {
+        egui::Align::Center
+    };
+    Align2([h, v])
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn narrow_axes_thin_their_labels() {
+        let ticks: Vec<(f32, String)> = [-0.001, 0.0, 0.001]
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (i as f32 * 25.0, super::format_tick(*v, 0.001)))
+            .collect();
+        // 25 pt apart, labels of up to 6 characters at 12 pt (~42 pt): only zero stays.
+        let kept = super::thin_x_ticks(ticks.clone(), 12.0);
+        assert_eq!(kept.iter().map(|t| t.1.as_str()).collect::<Vec<_>>(), ["0"]);
+        // 100 pt apart: all stay.
+        let wide: Vec<(f32, String)> = ticks.into_iter().map(|(x, l)| (x * 4.0, l)).collect();
+        assert_eq!(super::thin_x_ticks(wide, 12.0).len(), 3);
+    }
+}

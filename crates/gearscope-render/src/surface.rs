@@ -1,0 +1,409 @@
+//! 3-D waterfall: a colour-mapped, lit height field in the unit box plus depth-tested 3-D
+//! polylines, seen through an orbit camera.
+//!
+//! World coordinates are the unit box [0,1]^3: x = frequency, y = amplitude (the caller
+//! normalises, linear or log, to 0..1), z = parameter.
+
+use glam::{Mat4, Vec3};
+
+use super::gpu_buffer::{GrowBuffer, UniformBlock};
+use super::pipeline::{self, PipelineSpec};
+use super::{pack_rgba, PassFormat, RenderError, Rgba, Viewport};
+
+/// Heights of the waterfall, row-major `[param][freq]`, each normalised to 0..1 (values
+/// outside are clamped, non-finite ones drawn at 0).
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceGrid<'a> {
+    pub n_params: usize,
+    pub n_freqs: usize,
+    pub heights: &'a [f32],
+}
+
+/// A 3-D polyline in unit-box coordinates.
+#[derive(Clone, Copy, Debug)]
+pub struct Line3d<'a> {
+    pub points: &'a [[f32; 3]],
+    pub color: Rgba,
+    pub width_px: f32,
+}
+
+/// The 12 edges of the unit box as 2-point polylines (for a frame around the waterfall).
+pub fn unit_box_edges() -> Vec<[[f32; 3]; 2]> {
+    let mut edges = Vec::with_capacity(12);
+    for a in [0.0, 1.0] {
+        for b in [0.0, 1.0] {
+            edges.push([[0.0, a, b], [1.0, a, b]]);
+            edges.push([[a, 0.0, b], [a, 1.0, b]]);
+            edges.push([[a, b, 0.0], [a, b, 1.0]]);
+        }
+    }
+    edges
+}
+
+/// Orbit camera around `target`: yaw about +y (0 = looking from +z towards −z, positive
+/// turns the eye towards +x), pitch above the x–z plane, distance in box units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitCamera {
+    pub target: Vec3,
+    pub yaw_rad: f32,
+    pub pitch_rad: f32,
+    pub distance: f32,
+    pub fov_y_rad: f32,
+}
+
+impl Default for OrbitCamera {
+    /// A view from the front-right and above that shows the whole unit box, frequency
+    /// increasing to the right and the last parameter row in front (the classic waterfall).
+    fn default() -> Self {
+        Self {
+            target: Vec3::new(0.5, 0.3, 0.5),
+            yaw_rad: 30.0f32.to_radians(),
+            pitch_rad: 30.0f32.to_radians(),
+            distance: 2.75,
+            fov_y_rad: 35.0f32.to_radians(),
+        }
+    }
+}
+
+impl OrbitCamera {
+    pub fn eye(&self) -> Vec3 {
+        let (sy, cy) = self.yaw_rad.sin_cos();
+        let (sp, cp) = self.pitch_rad.clamp(-1.55, 1.55).sin_cos();
+        self.target + self.distance.max(1e-3) * Vec3::new(cp * sy, sp, cp * cy)
+    }
+
+    /// Projection × view for a viewport of the given aspect (width / height); depth 0..1.
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        let d = self.distance.max(1e-3);
+        let proj = Mat4::perspective_rh(self.fov_y_rad, aspect, 0.02 * d, 10.0 * d);
+        proj * Mat4::look_at_rh(self.eye(), self.target, Vec3::Y)
+    }
+
+    /// Unit-box point → target pixel (y down) inside `viewport`; None behind the camera.
+    pub fn project(&self, viewport: &Viewport, point: Vec3) -> Option<[f32; 2]> {
+        let clip = self.view_proj(viewport.aspect()) * point.extend(1.0);
+        if clip.w <= 1e-6 {
+            return None;
+        }
+        let ndc = clip.truncate() / clip.w;
+        let r = viewport.rect();
+        Some([
+            r.x_px + (ndc.x * 0.5 + 0.5) * r.width_px,
+            r.y_px + (0.5 - ndc.y * 0.5) * r.height_px,
+        ])
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct CameraUniform {
+    view_proj: [[f32; 4]; 4],
+    eye: [f32; 4],
+    light_dir: [f32; 4],
+    viewport_px: [f32; 2],
+    depth_bias_ndc: f32,
+    _pad: f32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct SurfaceVertex {
+    pos: [f32; 3],
+    normal: [f32; 3],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct Segment3d {
+    p0: [f32; 3],
+    p1: [f32; 3],
+    color: u32,
+    width_px: f32,
+}
+
+const VERTEX_ATTRS: [wgpu::VertexAttribute; 2] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+const SEGMENT_ATTRS: [wgpu::VertexAttribute; 4] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Unorm8x4, 3 => Float32];
+
+/// Depth bias of the 3-D lines towards the camera, in NDC depth (lines lying exactly on the
+/// surface would otherwise z-fight with it).
+const LINE_DEPTH_BIAS_NDC: f32 = 2e-4;
+
+/// The waterfall: [`Self::set_grid`] (mesh, when the data change), [`Self::set_lines`]
+/// (3-D polylines, e.g. [`Self::row_lines`] and [`unit_box_edges`]), [`Self::prepare`] (camera
+/// and viewport, per frame), [`Self::paint`]. Depth-tested when the pass has depth.
+pub struct SurfaceRenderer {
+    surface_pipeline: wgpu::RenderPipeline,
+    line_pipeline: wgpu::RenderPipeline,
+    camera: UniformBlock,
+    vertices: GrowBuffer,
+    indices: GrowBuffer,
+    segments: GrowBuffer,
+    n_vertices: u32,
+    n_indices: u32,
+    n_segments: u32,
+    viewport: Option<Viewport>,
+    max_columns: usize,
+    /// Vertex positions of the mesh, per parameter row.
+    mesh_rows: Vec<Vec<[f32; 3]>>,
+}
+
+impl SurfaceRenderer {
+    /// Works in passes without depth too, but then lines are simply drawn over the surface.
+    pub fn new(device: &wgpu::Device, format: PassFormat) -> Result<Self, RenderError> {
+        super::gpu_scope(device, "creating the surface pipelines", || {
+            let layout = UniformBlock::layout(device, "surface camera layout");
+            let surface_shader = pipeline::shader(
+                device,
+                "surface.wgsl",
+                include_str!("../../../shaders/surface.wgsl"),
+            );
+            let line_shader = pipeline::shader(
+                device,
+                "lines3d.wgsl",
+                include_str!("../../../shaders/lines3d.wgsl"),
+            );
+            let surface_pipeline = pipeline::build(
+                device,
+                format,
+                &PipelineSpec {
+                    label: "surface",
+                    shader: &surface_shader,
+                    bind_group_layout: &layout,
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<SurfaceVertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &VERTEX_ATTRS,
+                    })],
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    depth_test: true,
+                    depth_write: true,
+                    blend: false,
+                },
+            );
+            // Lines test against the surface but do not write depth, so overlapping
+            // anti-aliased edges blend instead of cutting each other.
+            let line_pipeline = pipeline::build(
+                device,
+                format,
+                &PipelineSpec {
+                    label: "lines3d",
+                    shader: &line_shader,
+                    bind_group_layout: &layout,
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<Segment3d>() as u64,
+                        step_mode: wgpu::VertexStepMode::Instance,
+                        attributes: &SEGMENT_ATTRS,
+                    })],
+                    topology: wgpu::PrimitiveTopology::TriangleStrip,
+                    depth_test: true,
+                    depth_write: false,
+                    blend: true,
+                },
+            );
+            Self {
+                surface_pipeline,
+                line_pipeline,
+                camera: UniformBlock::new(
+                    device,
+                    &layout,
+                    "surface camera",
+                    std::mem::size_of::<CameraUniform>() as u64,
+                ),
+                vertices: GrowBuffer::new(device, "surface vertices", wgpu::BufferUsages::VERTEX),
+                indices: GrowBuffer::new(device, "surface indices", wgpu::BufferUsages::INDEX),
+                segments: GrowBuffer::new(device, "surface lines", wgpu::BufferUsages::VERTEX),
+                n_vertices: 0,
+                n_indices: 0,
+                n_segments: 0,
+                viewport: None,
+                max_columns: Self::DEFAULT_MAX_COLUMNS,
+                mesh_rows: Vec::new(),
+            }
+        })
+    }
+
+    /// Frequency columns kept by [`Self::set_grid`] unless changed with
+    /// [`Self::set_max_columns`]: about one per 2–3 pixels of a typical view. A triangle
+    /// costs about a microsecond on a software rasteriser, so this bounds the frame time.
+    pub const DEFAULT_MAX_COLUMNS: usize = 256;
+
+    /// Limits the frequency resolution of the mesh (max-pooled); applies at the next
+    /// [`Self::set_grid`].
+    pub fn set_max_columns(&mut self, columns: usize) {
+        self.max_columns = columns.max(2);
+    }
+
+    /// Builds and uploads the triangle mesh of the height field (when the data change).
+    pub fn set_grid(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        grid: &SurfaceGrid<'_>,
+    ) -> Result<(), RenderError> {
+        let (np, nf) = (grid.n_params, grid.n_freqs);
+        if np < 2 || nf < 2 || grid.heights.len() != np * nf {
+            return Err(RenderError::InvalidInput(format!(
+                "surface grid {np}×{nf} needs ≥ 2×2 points and {} heights, got {}",
+                np * nf,
+                grid.heights.len()
+            )));
+        }
+        // More frequency columns than pixels only cost triangles: max-pool them (keeps the
+        // peaks) into at most `max_columns`, each at the centre of the bins it covers.
+        let clean = |v: f32| {
+            if v.is_finite() {
+                v.clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        let nc = nf.min(self.max_columns.max(2));
+        let mut heights = Vec::with_capacity(np * nc);
+        let mut xs = Vec::with_capacity(nc);
+        for c in 0..nc {
+            let (j0, j1) = (c * nf / nc, ((c + 1) * nf / nc).max(c * nf / nc + 1));
+            xs.push(0.5 * (j0 + j1 - 1) as f32 / (nf - 1) as f32);
+        }
+        for i in 0..np {
+            let row = &grid.heights[i * nf..(i + 1) * nf];
+            for c in 0..nc {
+                let (j0, j1) = (c * nf / nc, ((c + 1) * nf / nc).max(c * nf / nc + 1));
+                heights.push(row[j0..j1].iter().map(|&v| clean(v)).fold(0.0, f32::max));
+            }
+        }
+        let nf = nc;
+        let n_vertices = u32::try_from(np * nf)
+            .map_err(|_| RenderError::InvalidInput(format!("surface grid {np}×{nf} too large")))?;
+        let h = |i: usize, j: usize| heights[i * nf + j];
+        let dz = 1.0 / (np - 1) as f32;
+        let mut vertices = Vec::with_capacity(np * nf);
+        for i in 0..np {
+            for j in 0..nf {
+                // Central differences (one-sided at the border) for the normal.
+                let (j0, j1) = (j.saturating_sub(1), (j + 1).min(nf - 1));
+                let (i0, i1) = (i.saturating_sub(1), (i + 1).min(np - 1));
+                let dhdx = (h(i, j1) - h(i, j0)) / (xs[j1] - xs[j0]).max(1e-9);
+                let dhdz = (h(i1, j) - h(i0, j)) / ((i1 - i0) as f32 * dz);
+                let n = Vec3::new(-dhdx, 1.0, -dhdz).normalize_or(Vec3::Y);
+                vertices.push(SurfaceVertex {
+                    pos: [xs[j], h(i, j), i as f32 * dz],
+                    normal: n.to_array(),
+                });
+            }
+        }
+        let mut indices = Vec::with_capacity((np - 1) * (nf - 1) * 6);
+        for i in 0..np - 1 {
+            for j in 0..nf - 1 {
+                // Vertex ids fit in u32: checked above.
+                let v = |ii: usize, jj: usize| (ii * nf + jj) as u32;
+                indices.extend_from_slice(&[
+                    v(i, j),
+                    v(i, j + 1),
+                    v(i + 1, j),
+                    v(i + 1, j),
+                    v(i, j + 1),
+                    v(i + 1, j + 1),
+                ]);
+            }
+        }
+        self.vertices
+            .write(device, queue, bytemuck::cast_slice(&vertices))?;
+        self.indices
+            .write(device, queue, bytemuck::cast_slice(&indices))?;
+        self.n_vertices = n_vertices;
+        self.n_indices = indices.len() as u32;
+        self.mesh_rows = vertices
+            .chunks_exact(nf)
+            .map(|row| row.iter().map(|v| v.pos).collect())
+            .collect();
+        Ok(())
+    }
+
+    /// Every `step`-th row of the mesh (as decimated by [`Self::set_grid`]) and the last one,
+    /// as 3-D polylines: spectrum lines that lie exactly on the surface's edges, for
+    /// [`Self::set_lines`].
+    pub fn row_lines(&self, step: usize) -> Vec<Vec<[f32; 3]>> {
+        let n = self.mesh_rows.len();
+        let step = step.max(1);
+        (0..n)
+            .filter(|i| i % step == 0 || *i + 1 == n)
+            .map(|i| self.mesh_rows[i].clone())
+            .collect()
+    }
+
+    /// Uploads the 3-D polylines drawn over the surface (e.g. one spectrum per parameter,
+    /// the box frame); non-finite points break a line.
+    pub fn set_lines(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        lines: &[Line3d<'_>],
+    ) -> Result<(), RenderError> {
+        let mut segs = Vec::new();
+        for line in lines {
+            let color = pack_rgba(line.color);
+            for w in line.points.windows(2) {
+                if w.iter().flatten().all(|v| v.is_finite()) {
+                    segs.push(Segment3d {
+                        p0: w[0],
+                        p1: w[1],
+                        color,
+                        width_px: line.width_px.max(0.0),
+                    });
+                }
+            }
+        }
+        self.n_segments = u32::try_from(segs.len()).map_err(|_| {
+            RenderError::InvalidInput(format!("{} 3-D segments is too many", segs.len()))
+        })?;
+        self.segments
+            .write(device, queue, bytemuck::cast_slice(&segs))?;
+        Ok(())
+    }
+
+    /// Per-frame camera and viewport (cheap).
+    pub fn prepare(&mut self, queue: &wgpu::Queue, viewport: &Viewport, camera: &OrbitCamera) {
+        let light = Vec3::new(-0.35, 1.0, 0.55).normalize();
+        let u = CameraUniform {
+            view_proj: camera.view_proj(viewport.aspect()).to_cols_array_2d(),
+            eye: camera.eye().extend(1.0).to_array(),
+            light_dir: light.extend(0.0).to_array(),
+            viewport_px: [
+                viewport.width_px.max(1) as f32,
+                viewport.height_px.max(1) as f32,
+            ],
+            depth_bias_ndc: LINE_DEPTH_BIAS_NDC,
+            _pad: 0.0,
+        };
+        queue.write_buffer(&self.camera.buffer, 0, bytemuck::bytes_of(&u));
+        self.viewport = Some(*viewport);
+    }
+
+    pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
+        let Some(viewport) = self.viewport else {
+            return;
+        };
+        if !viewport.apply(pass) {
+            return;
+        }
+        pass.set_bind_group(0, &self.camera.bind_group, &[]);
+        if self.n_indices > 0 {
+            pass.set_pipeline(&self.surface_pipeline);
+            let vb = u64::from(self.n_vertices) * std::mem::size_of::<SurfaceVertex>() as u64;
+            pass.set_vertex_buffer(0, self.vertices.slice(vb));
+            pass.set_index_buffer(
+                self.indices.slice(u64::from(self.n_indices) * 4),
+                wgpu::IndexFormat::Uint32,
+            );
+            pass.draw_indexed(0..self.n_indices, 0, 0..1);
+        }
+        if self.n_segments > 0 {
+            pass.set_pipeline(&self.line_pipeline);
+            let sb = u64::from(self.n_segments) * std::mem::size_of::<Segment3d>() as u64;
+            pass.set_vertex_buffer(0, self.segments.slice(sb));
+            pass.draw(0..4, 0..self.n_segments);
+        }
+    }
+}

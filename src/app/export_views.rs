@@ -1,0 +1,139 @@
+//! Exports from the window: a view, the whole window, the waterfall, the trajectory, each
+//! rendered offscreen (the headless figure path) and written under a fresh name.
+
+use super::export;
+use super::scenes;
+use super::session::Core;
+use super::state::{fresh_export_set, fresh_path, ExportRequest, Layout, ViewKind};
+use super::views::build_view_scene;
+use super::window::Gfx;
+use anyhow::{anyhow, Context as _, Result};
+use gearscope_render::scene::{render_scene, Scene, SceneRenderer};
+use gearscope_render::{save_png_atomic, PassFormat};
+use std::path::{Path, PathBuf};
+
+// --- exports ----------------------------------------------------------------------------------
+
+/// The layout of the visible views as [x0, y0, x1, y1] fractions (for the whole-window export).
+pub(super) fn view_rects(layout: &Layout, visible: &[ViewKind]) -> Vec<(ViewKind, [f32; 4])> {
+    let (top, bottom) = Layout::rows(visible);
+    let split = if bottom.is_empty() {
+        1.0
+    } else {
+        layout.row_split
+    };
+    let mut out = Vec::new();
+    for (row, (y0, y1)) in [(top, (0.0, split)), (bottom, (split, 1.0))] {
+        let total: f32 = row.iter().map(|v| layout.weights[v.index()]).sum();
+        let mut x = 0.0;
+        for v in row {
+            let w = layout.weights[v.index()] / total.max(1e-6);
+            out.push((v, [x, y0, x + w, y1]));
+            x += w;
+        }
+    }
+    out
+}
+
+pub(super) fn process_exports(gfx: &mut Gfx, core: &mut Core) {
+    let requests = std::mem::take(&mut core.exports);
+    for r in requests {
+        match export_one(gfx, core, r) {
+            Ok(paths) => core.push_message(format!(
+                "exported {}",
+                paths
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )),
+            Err(e) => core.push_message(format!("export failed: {e:#}")),
+        }
+    }
+}
+
+pub(super) fn write_text(path: &Path, text: &str) -> Result<()> {
+    gearscope_core::output::write_atomic(path, |w| w.write_all(text.as_bytes()))
+        .with_context(|| format!("writing {}", path.display()))
+}
+
+pub(super) fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Result<Vec<PathBuf>> {
+    core.state.export.validate()?;
+    let dir = core.state.export.dir.clone();
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let size = [core.state.export.width_px, core.state.export.height_px];
+    let snap = core.snapshot.clone();
+    let renderer = match gfx.export_renderer.as_mut() {
+        Some(r) => r,
+        None => {
+            let format = PassFormat::figure(gfx.gpu.recommended_sample_count());
+            gfx.export_renderer
+                .insert(SceneRenderer::new(&gfx.gpu, format, 12)?)
+        }
+    };
+    let mut render_png = |scene: &Scene, path: &Path| -> Result<()> {
+        let img = render_scene(&gfx.gpu, renderer, scene, size)?;
+        save_png_atomic(&img, path)?;
+        Ok(())
+    };
+    match r {
+        ExportRequest::View(kind) => {
+            let view_px = size.map(|v| v as f32);
+            let scene =
+                build_view_scene(core, kind, snap.as_deref(), view_px).ok_or_else(|| {
+                    anyhow!("nothing to export yet: the simulation has not published")
+                })?;
+            let path = fresh_path(&dir, kind.file_stem(), "png");
+            render_png(&scene, &path)?;
+            Ok(vec![path])
+        }
+        ExportRequest::Window => {
+            let visible = core.state.visible_views();
+            let mut parts = Vec::new();
+            for (kind, rect) in view_rects(&core.state.layout, &visible) {
+                let view_px = [
+                    (rect[2] - rect[0]) * size[0] as f32,
+                    (rect[3] - rect[1]) * size[1] as f32,
+                ];
+                if let Some(scene) = build_view_scene(core, kind, snap.as_deref(), view_px) {
+                    parts.push((kind, scene, rect));
+                }
+            }
+            let (title, note) = match snap.as_deref() {
+                Some(s) => (
+                    format!(
+                        "gearscope · ω = {:.0} rad/s · {}",
+                        s.omega,
+                        scenes::status_line(s)
+                    ),
+                    format!(
+                        "b = {:.3e} m · e_r = {:.3e} m · {}",
+                        s.params.mesh.b,
+                        s.params.mesh.er,
+                        scenes::integrator_note(&s.integrator)
+                    ),
+                ),
+                None => ("gearscope".into(), String::new()),
+            };
+            let scene = scenes::compose(title, note, &parts);
+            let path = fresh_path(&dir, "window", "png");
+            render_png(&scene, &path)?;
+            Ok(vec![path])
+        }
+        ExportRequest::WaterfallPngCsv => {
+            let s = snap.ok_or_else(|| anyhow!("no waterfall yet"))?;
+            let paths = fresh_export_set(&dir, "waterfall", &["png", "csv"]);
+            let scene = scenes::waterfall_scene(&s.waterfall, core.camera);
+            render_png(&scene, &paths[0])?;
+            write_text(&paths[1], &export::waterfall_csv(&s.waterfall))?;
+            Ok(paths)
+        }
+        ExportRequest::TrajectoryCsv => {
+            let s = snap.ok_or_else(|| anyhow!("no trajectory yet"))?;
+            let paths = fresh_export_set(&dir, "trajectory", &["csv", "spectrum.csv"]);
+            write_text(&paths[0], &export::trajectory_csv(&s))?;
+            write_text(&paths[1], &export::spectrum_csv(&s))?;
+            Ok(paths)
+        }
+    }
+}

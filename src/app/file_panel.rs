@@ -1,0 +1,116 @@
+//! The export and file panels: export size and folder, parameter files open/save.
+
+use super::session::Core;
+use super::side_panel::{field_error, value_field};
+use super::state::{save_params, ExportRequest};
+use gearscope_core::params::Params;
+use std::path::PathBuf;
+
+pub(super) fn export_panel(core: &mut Core, ui: &mut egui::Ui) {
+    ui.horizontal(|ui| {
+        ui.label("folder");
+        let mut dir = core.state.export.dir.display().to_string();
+        if ui
+            .add(egui::TextEdit::singleline(&mut dir).desired_width(150.0))
+            .changed()
+        {
+            core.state.export.dir = PathBuf::from(dir);
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.label("size");
+        value_field(
+            core,
+            ui,
+            "export-w",
+            core.state.export.width_px.to_string(),
+            50.0,
+            &mut |c, t| {
+                c.state.export.width_px = t
+                    .trim()
+                    .parse()
+                    .map_err(|_| format!("`{t}` is not a whole number"))?;
+                c.state.export.validate().map_err(|e| e.to_string())
+            },
+        );
+        ui.label("×");
+        value_field(
+            core,
+            ui,
+            "export-h",
+            core.state.export.height_px.to_string(),
+            50.0,
+            &mut |c, t| {
+                c.state.export.height_px = t
+                    .trim()
+                    .parse()
+                    .map_err(|_| format!("`{t}` is not a whole number"))?;
+                c.state.export.validate().map_err(|e| e.to_string())
+            },
+        );
+        ui.label("px");
+    });
+    field_error(core, ui, "export-w");
+    field_error(core, ui, "export-h");
+    if ui.button("whole window (PNG)").on_hover_text("E").clicked() {
+        core.exports.push(ExportRequest::Window);
+    }
+    if ui.button("waterfall (PNG + CSV)").clicked() {
+        core.exports.push(ExportRequest::WaterfallPngCsv);
+    }
+    if ui.button("trajectory + spectrum (CSV)").clicked() {
+        core.exports.push(ExportRequest::TrajectoryCsv);
+    }
+    ui.label(egui::RichText::new("each view: the PNG button in its corner; files get a fresh numbered name, nothing is overwritten").small());
+}
+
+pub(super) fn file_panel(core: &mut Core, ui: &mut egui::Ui) {
+    ui.add(egui::TextEdit::singleline(&mut core.params_path_text).desired_width(220.0));
+    ui.horizontal(|ui| {
+        let path = PathBuf::from(core.params_path_text.trim());
+        if ui.button("open").clicked() {
+            match Params::from_file(&path) {
+                Ok(p) => {
+                    core.state.params = p;
+                    core.state.last_params_file = Some(path.clone());
+                    core.apply_params();
+                    core.push_message(format!("opened {}", path.display()));
+                }
+                Err(e) => core.push_message(format!("open failed: {e}")),
+            }
+        }
+        if ui.button("save").clicked() {
+            match save_params(&path, &core.state.params, false) {
+                Ok(()) => {
+                    core.state.last_params_file = Some(path.clone());
+                    core.push_message(format!("saved {}", path.display()));
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    core.confirm_overwrite = Some(path.clone());
+                }
+                Err(e) => core.push_message(format!("save failed: {e}")),
+            }
+        }
+    });
+    if let Some(path) = core.confirm_overwrite.clone() {
+        ui.colored_label(
+            egui::Color32::from_rgb(160, 90, 0),
+            format!("{} exists: overwrite?", path.display()),
+        );
+        ui.horizontal(|ui| {
+            if ui.button("overwrite").clicked() {
+                match save_params(&path, &core.state.params, true) {
+                    Ok(()) => {
+                        core.state.last_params_file = Some(path.clone());
+                        core.push_message(format!("saved {}", path.display()));
+                    }
+                    Err(e) => core.push_message(format!("save failed: {e}")),
+                }
+                core.confirm_overwrite = None;
+            }
+            if ui.button("keep the file").clicked() {
+                core.confirm_overwrite = None;
+            }
+        });
+    }
+}

@@ -1,0 +1,411 @@
+//! The side panel: sliders with typed fields, every parameter, the integrator, play/pause
+//! and the read-outs.
+
+use super::file_panel::{export_panel, file_panel};
+use super::live::Command;
+use super::session::Core;
+use super::state::{
+    is_bool_key, param_groups, param_text, parse_number, presets, AppState, ExportRequest,
+    SliderKey, ViewKind, DILATION_RANGE, EXAGGERATION_RANGE,
+};
+use super::sweep_panel::sweep_panel;
+use super::views_area::views_area;
+use anyhow::Result;
+use gearscope_core::solver::Method;
+
+// --- the UI -----------------------------------------------------------------------------------
+
+pub(super) fn ui_root(core: &mut Core, ui: &mut egui::Ui) {
+    for slot in &mut core.views {
+        slot.laid_out = false;
+    }
+    shortcuts(core, ui);
+    let width = core.state.layout.side_panel_width;
+    let mut side_frame = egui::Frame::side_top_panel(&ui.ctx().global_style());
+    if core.direct_views {
+        // The swapchain is cleared to the panel colour: the panel itself needs no fill
+        // (a third of a megapixel less to blend on a software rasteriser).
+        side_frame = side_frame.fill(egui::Color32::TRANSPARENT);
+    }
+    let side = egui::Panel::left("controls")
+        .frame(side_frame)
+        .resizable(true)
+        .default_size(width)
+        .min_size(220.0)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| side_panel(core, ui));
+        });
+    core.state.layout.side_panel_width = side.response.rect.width();
+    // No background fill: the views cover the area (every full-window fill costs a few ms
+    // on a software rasteriser).
+    egui::CentralPanel::no_frame().show(ui, |ui| views_area(core, ui));
+}
+
+pub(super) fn shortcuts(core: &mut Core, ui: &mut egui::Ui) {
+    let ctx = ui.ctx().clone();
+    // Keys act only while no text field has the keyboard.
+    if ctx.memory(|m| m.focused().is_some()) {
+        return;
+    }
+    let (space, r, e) = ctx.input(|i| {
+        (
+            i.key_pressed(egui::Key::Space),
+            i.key_pressed(egui::Key::R),
+            i.key_pressed(egui::Key::E),
+        )
+    });
+    if space {
+        core.toggle_pause();
+    }
+    if r {
+        core.restart();
+    }
+    if e {
+        core.exports.push(ExportRequest::Window);
+    }
+}
+
+/// A typed value field: shows the current value unless being edited; Enter or leaving the
+/// field applies `set`, whose error is shown in red below.
+pub(super) fn value_field(
+    core: &mut Core,
+    ui: &mut egui::Ui,
+    id: &str,
+    current: String,
+    width: f32,
+    set: &mut dyn FnMut(&mut Core, &str) -> Result<(), String>,
+) -> bool {
+    let mut text = core
+        .edits
+        .get(id)
+        .cloned()
+        .unwrap_or_else(|| current.clone());
+    let resp = ui.add(egui::TextEdit::singleline(&mut text).desired_width(width));
+    let mut applied = false;
+    if resp.has_focus() {
+        core.edits.insert(id.to_string(), text.clone());
+    }
+    if resp.lost_focus() {
+        match set(core, &text) {
+            Ok(()) => {
+                core.field_errors.remove(id);
+                applied = true;
+            }
+            Err(e) => {
+                core.field_errors.insert(id.to_string(), e);
+            }
+        }
+        core.edits.remove(id);
+    } else if !resp.has_focus() {
+        core.edits.remove(id);
+    }
+    applied
+}
+
+pub(super) fn field_error(core: &Core, ui: &mut egui::Ui, id: &str) {
+    if let Some(e) = core.field_errors.get(id) {
+        ui.colored_label(egui::Color32::from_rgb(190, 20, 20), e);
+    }
+}
+
+pub(super) fn slider_row(core: &mut Core, ui: &mut egui::Ui, key: SliderKey) {
+    let spec = key.spec();
+    let id = format!("slider-{key:?}");
+    ui.horizontal(|ui| {
+        ui.label(egui::RichText::new(spec.label).strong());
+        let mut u = spec.to_position(core.state.slider_value(key));
+        let resp = ui.add(egui::Slider::new(&mut u, 0.0..=1.0).show_value(false));
+        if resp.changed() {
+            match core.state.set_slider_position(key, u) {
+                Ok(()) => {
+                    core.field_errors.remove(&id);
+                    core.apply_params();
+                }
+                Err(e) => {
+                    core.field_errors.insert(id.clone(), e.to_string());
+                }
+            }
+        }
+        let current = if key == SliderKey::Omega {
+            format!("{:.1}", core.state.omega)
+        } else {
+            format!("{:.3e}", core.state.slider_value(key))
+        };
+        let applied = value_field(core, ui, &id, current, 70.0, &mut |c, t| {
+            let v = parse_number(t).map_err(|e| e.to_string())?;
+            c.state.set_slider(key, v).map_err(|e| e.to_string())
+        });
+        if applied {
+            core.apply_params();
+        }
+        ui.label(spec.unit);
+    });
+    field_error(core, ui, &id);
+}
+
+pub(super) fn log_factor_row(
+    core: &mut Core,
+    ui: &mut egui::Ui,
+    label: &str,
+    id: &str,
+    value: f64,
+    range: (f64, f64),
+    set: fn(&mut AppState, f64) -> Result<(), super::state::StateError>,
+) {
+    ui.horizontal(|ui| {
+        ui.label(label);
+        let mut v = value;
+        if ui
+            .add(
+                egui::Slider::new(&mut v, range.0..=range.1)
+                    .logarithmic(true)
+                    .show_value(false),
+            )
+            .changed()
+        {
+            let _ = set(&mut core.state, v);
+        }
+        value_field(core, ui, id, format!("{value:.0}"), 60.0, &mut |c, t| {
+            let v = parse_number(t).map_err(|e| e.to_string())?;
+            set(&mut c.state, v).map_err(|e| e.to_string())
+        });
+        ui.label("×");
+    });
+    field_error(core, ui, id);
+}
+
+pub(super) fn side_panel(core: &mut Core, ui: &mut egui::Ui) {
+    ui.heading("gearscope");
+    readouts(core, ui);
+    ui.separator();
+    for key in SliderKey::ALL {
+        slider_row(core, ui, key);
+    }
+    ui.horizontal(|ui| {
+        let play = if core.paused { "play" } else { "pause" };
+        if ui.button(play).on_hover_text("Space").clicked() {
+            core.toggle_pause();
+        }
+        if ui
+            .button("step")
+            .on_hover_text("one driving-gear revolution")
+            .clicked()
+        {
+            core.paused = true;
+            core.sim.send(Command::Step);
+        }
+        if ui.button("restart from rest").on_hover_text("R").clicked() {
+            core.restart();
+        }
+    });
+    log_factor_row(
+        core,
+        ui,
+        "time dilation",
+        "dilation",
+        core.state.time_dilation,
+        DILATION_RANGE,
+        AppState::set_time_dilation,
+    );
+    log_factor_row(
+        core,
+        ui,
+        "exaggeration",
+        "exaggeration",
+        core.state.exaggeration,
+        EXAGGERATION_RANGE,
+        AppState::set_exaggeration,
+    );
+    integrator_rows(core, ui);
+
+    egui::CollapsingHeader::new("presets (paper's figures)").show(ui, |ui| {
+        for p in presets() {
+            if ui.button(p.name).clicked() {
+                match core.state.apply_preset(&p) {
+                    Ok(()) => core.apply_params(),
+                    Err(e) => core.push_message(format!("preset: {e}")),
+                }
+            }
+        }
+    });
+    egui::CollapsingHeader::new("views").show(ui, |ui| {
+        for v in ViewKind::ALL {
+            ui.checkbox(&mut core.state.views[v.index()], v.title());
+        }
+    });
+    egui::CollapsingHeader::new("sweep (background)").show(ui, |ui| sweep_panel(core, ui));
+    egui::CollapsingHeader::new("export").show(ui, |ui| export_panel(core, ui));
+    egui::CollapsingHeader::new("parameter file").show(ui, |ui| file_panel(core, ui));
+    for (section, fields) in param_groups() {
+        egui::CollapsingHeader::new(format!("[{section}]")).show(ui, |ui| {
+            egui::Grid::new(format!("grid-{section}"))
+                .num_columns(2)
+                .show(ui, |ui| {
+                    for f in fields {
+                        let name = f.path.split('.').nth(1).unwrap_or(f.path);
+                        ui.label(name).on_hover_text(f.doc);
+                        if is_bool_key(f.path) {
+                            let mut b = matches!(
+                                core.state.params.get(f.path),
+                                Some(gearscope_core::params::Value::Bool(true))
+                            );
+                            if ui.checkbox(&mut b, "").changed()
+                                && core
+                                    .state
+                                    .set_param_text(f.path, if b { "true" } else { "false" })
+                                    .is_ok()
+                            {
+                                core.apply_params();
+                            }
+                        } else {
+                            let id = format!("param-{}", f.path);
+                            let path = f.path;
+                            let current = param_text(&core.state.params, path);
+                            let applied =
+                                value_field(core, ui, &id, current, 110.0, &mut |c, t| {
+                                    c.state.set_param_text(path, t).map_err(|e| e.to_string())
+                                });
+                            if applied {
+                                core.apply_params();
+                            }
+                        }
+                        ui.end_row();
+                        if let Some(e) =
+                            core.field_errors.get(&format!("param-{}", f.path)).cloned()
+                        {
+                            ui.label("");
+                            ui.colored_label(egui::Color32::from_rgb(190, 20, 20), e);
+                            ui.end_row();
+                        }
+                    }
+                });
+        });
+    }
+    ui.separator();
+    ui.label(egui::RichText::new("Space play/pause · R restart · E export window").small());
+    for m in &core.messages {
+        ui.label(egui::RichText::new(m).small());
+    }
+}
+
+pub(super) fn readouts(core: &mut Core, ui: &mut egui::Ui) {
+    let Some(s) = core.snapshot.clone() else {
+        ui.label("starting the simulation…");
+        return;
+    };
+    if let Some(d) = &s.diverged {
+        ui.colored_label(egui::Color32::from_rgb(190, 20, 20), d.clone());
+        if ui.button("restart from rest").clicked() {
+            core.restart();
+        }
+    }
+    let (text, color) = match s.impact {
+        Some(i) => {
+            let c = crate::figures::impact_color(i);
+            (i.describe().to_string(), gearscope_render::color32(c))
+        }
+        None => ("settling…".into(), egui::Color32::GRAY),
+    };
+    egui::Grid::new("readouts").num_columns(2).show(ui, |ui| {
+        ui.label("impact");
+        ui.colored_label(color, egui::RichText::new(text).strong());
+        ui.end_row();
+        ui.label("motion");
+        ui.label(&s.motion_text);
+        ui.end_row();
+        ui.label("f_r, f_m");
+        ui.label(format!("{:.2} Hz, {:.1} Hz", s.f_r, s.f_m));
+        ui.end_row();
+        ui.label("T_c");
+        ui.label(format!(
+            "{:.3} ms ({} rev)",
+            s.common_period_s * 1e3,
+            s.revs_per_common_period
+        ));
+        ui.end_row();
+        if let Some(st) = &s.stats {
+            ui.label("δ min…max");
+            ui.label(format!("{:.2e} … {:.2e} m", st.delta_min, st.delta_max));
+            ui.end_row();
+        }
+        ui.label("simulation");
+        ui.label(format!(
+            "{:.2}× real time{}",
+            s.realtime_ratio,
+            if s.paused { " (paused)" } else { "" }
+        ));
+        ui.end_row();
+        let ft = &core.frame_times_ms;
+        if !ft.is_empty() {
+            ui.label("frame");
+            ui.label(format!(
+                "{:.1} ms",
+                ft.iter().sum::<f64>() / ft.len() as f64
+            ));
+            ui.end_row();
+        }
+    });
+}
+
+/// A typed number applied through one of the state's validating setters.
+pub(super) fn number_field(
+    core: &mut Core,
+    ui: &mut egui::Ui,
+    id: &str,
+    current: String,
+    set: fn(&mut AppState, f64) -> Result<(), super::state::StateError>,
+) -> bool {
+    value_field(core, ui, id, current, 80.0, &mut |c, t| {
+        let v = parse_number(t).map_err(|e| e.to_string())?;
+        set(&mut c.state, v).map_err(|e| e.to_string())
+    })
+}
+
+/// Integrator choice, step and (adaptive) tolerance; a change continues from the current state.
+pub(super) fn integrator_rows(core: &mut Core, ui: &mut egui::Ui) {
+    let name = |m: Method| match m {
+        Method::Newmark => "Newmark-β (paper's)",
+        Method::Rk4 => "RK4, fixed step",
+        Method::Adaptive => "adaptive DOPRI5",
+    };
+    let before = core.state.method;
+    ui.horizontal(|ui| {
+        ui.label("integrator");
+        egui::ComboBox::from_id_salt("integrator")
+            .selected_text(name(before))
+            .width(150.0)
+            .show_ui(ui, |ui| {
+                for m in [Method::Newmark, Method::Rk4, Method::Adaptive] {
+                    ui.selectable_value(&mut core.state.method, m, name(m));
+                }
+            });
+    });
+    let mut changed = core.state.method != before;
+    ui.horizontal(|ui| {
+        let step_label = if core.state.method == Method::Adaptive {
+            "output step"
+        } else {
+            "step"
+        };
+        ui.label(step_label);
+        let dt_text = format!("{:.3e}", core.state.dt_s);
+        changed |= number_field(core, ui, "dt", dt_text, AppState::set_dt);
+        ui.label("s (whole steps per rev.)");
+    });
+    field_error(core, ui, "dt");
+    if core.state.method == Method::Adaptive {
+        ui.horizontal(|ui| {
+            ui.label("relative tolerance");
+            let rtol_text = format!("{:.1e}", core.state.rtol);
+            changed |= number_field(core, ui, "rtol", rtol_text, AppState::set_rtol);
+        });
+        field_error(core, ui, "rtol");
+    }
+    if changed {
+        core.generation += 1;
+        core.sim.send(Command::SetIntegrator {
+            settings: core.state.integrator(),
+            generation: core.generation,
+        });
+    }
+}

@@ -1,0 +1,206 @@
+//! `gui --bench-ui`: a scripted run that measures frame times, the response to a slider
+//! change and frames during a background sweep, and reports them.
+
+use super::session::Core;
+use super::state::{SliderKey, SweepParam, ViewKind};
+use super::window::VIEW_MIN_INTERVAL;
+use std::time::{Duration, Instant};
+
+/// Measurements of `--bench-ui`.
+#[derive(Default)]
+pub(super) struct Bench {
+    pub(super) enabled: bool,
+    pub(super) phase: BenchPhase,
+    pub(super) phase_frames: u64,
+    pub(super) run_frames_ms: Vec<f64>,
+    pub(super) change_at: Option<Instant>,
+    pub(super) change_generation: u64,
+    pub(super) first_visible_ms: Option<f64>,
+    pub(super) steady_visible_ms: Option<f64>,
+    pub(super) steady_sim_s: Option<f64>,
+    pub(super) sweep_frames_ms: Vec<f64>,
+    pub(super) sweep_started: Option<Instant>,
+    pub(super) sweep_s: Option<f64>,
+    /// Points done of all when the sweep phase ended (to tell a slow sweep from a stuck one).
+    pub(super) sweep_done: Option<(usize, usize)>,
+    pub(super) report: Option<String>,
+}
+
+#[derive(Default, Clone, Copy, PartialEq, Eq, Debug)]
+pub(super) enum BenchPhase {
+    #[default]
+    Warmup,
+    Run,
+    Change,
+    Sweep,
+    Done,
+}
+
+// --- bench ------------------------------------------------------------------------------------
+
+pub(super) const BENCH_WARMUP_FRAMES: u64 = 30;
+pub(super) const BENCH_RUN_FRAMES: u64 = 150;
+pub(super) const BENCH_CHANGE_TIMEOUT: Duration = Duration::from_secs(10);
+pub(super) const BENCH_SWEEP_TIMEOUT: Duration = Duration::from_secs(60);
+
+pub(super) fn bench_before_frame(core: &mut Core) {
+    if !core.bench.enabled {
+        return;
+    }
+    let b = &mut core.bench;
+    b.phase_frames += 1;
+    match b.phase {
+        BenchPhase::Warmup if b.phase_frames > BENCH_WARMUP_FRAMES => {
+            b.phase = BenchPhase::Run;
+            b.phase_frames = 0;
+        }
+        BenchPhase::Run if b.phase_frames > BENCH_RUN_FRAMES => {
+            b.phase = BenchPhase::Change;
+            b.phase_frames = 0;
+            // The scripted slider change: ω from its value to 1.5× (within the range).
+            let from = core.state.omega;
+            let to = if from * 1.5 <= 6000.0 {
+                from * 1.5
+            } else {
+                from / 1.5
+            };
+            if core.state.set_slider(SliderKey::Omega, to).is_ok() {
+                core.apply_params();
+            }
+            core.bench.change_at = Some(Instant::now());
+            core.bench.change_generation = core.generation;
+        }
+        BenchPhase::Change => {
+            let timed_out = b
+                .change_at
+                .is_some_and(|t| t.elapsed() > BENCH_CHANGE_TIMEOUT);
+            if (b.steady_visible_ms.is_some() && b.first_visible_ms.is_some()) || timed_out {
+                b.phase = BenchPhase::Sweep;
+                b.phase_frames = 0;
+                core.state.sweep = super::state::SweepSettings {
+                    param: SweepParam::Omega,
+                    from: 200.0,
+                    to: 6000.0,
+                    points: 40,
+                    ..Default::default()
+                };
+                core.start_sweep();
+                core.bench.sweep_started = Some(Instant::now());
+            }
+        }
+        BenchPhase::Sweep => {
+            let timed_out = b
+                .sweep_started
+                .is_some_and(|t| t.elapsed() > BENCH_SWEEP_TIMEOUT);
+            if core.sweep_job.is_none() || timed_out {
+                b.sweep_s = b.sweep_started.map(|t| t.elapsed().as_secs_f64());
+                b.sweep_done = core.sweep_job.as_ref().map(|j| j.progress());
+                b.phase = BenchPhase::Done;
+                let report = bench_report(core);
+                core.bench.report = Some(report);
+            }
+        }
+        _ => {}
+    }
+}
+
+pub(super) fn core_after_frame(core: &mut Core, frame_ms: f64) {
+    core.frame_times_ms.push(frame_ms);
+    if core.frame_times_ms.len() > 120 {
+        core.frame_times_ms.remove(0);
+    }
+    if !core.bench.enabled {
+        return;
+    }
+    let g = core.bench.change_generation;
+    let delta_view = &core.views[ViewKind::Delta.index()];
+    let spectrum_view = &core.views[ViewKind::Spectrum.index()];
+    let b = &mut core.bench;
+    match b.phase {
+        BenchPhase::Run => b.run_frames_ms.push(frame_ms),
+        BenchPhase::Change => {
+            if let Some(t0) = b.change_at {
+                let ms = t0.elapsed().as_secs_f64() * 1e3;
+                if b.first_visible_ms.is_none() && delta_view.shown_generation == g {
+                    b.first_visible_ms = Some(ms);
+                }
+                if b.steady_visible_ms.is_none()
+                    && spectrum_view.shown_generation == g
+                    && spectrum_view.shown_steady
+                {
+                    b.steady_visible_ms = Some(ms);
+                    b.steady_sim_s = core.snapshot.as_ref().map(|s| s.t_since_change_s);
+                }
+            }
+        }
+        BenchPhase::Sweep => b.sweep_frames_ms.push(frame_ms),
+        _ => {}
+    }
+}
+
+pub(super) fn stats_line(name: &str, v: &[f64]) -> String {
+    if v.is_empty() {
+        return format!("{name}: no frames");
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let pct = |p: f64| s[((s.len() - 1) as f64 * p).round() as usize];
+    let mean = s.iter().sum::<f64>() / s.len() as f64;
+    format!(
+        "{name}: {} frames, mean {mean:.1} ms, median {:.1} ms, p95 {:.1} ms, max {:.1} ms, >33 ms: {}, >100 ms: {}",
+        s.len(),
+        pct(0.5),
+        pct(0.95),
+        s[s.len() - 1],
+        s.iter().filter(|&&x| x > 33.0).count(),
+        s.iter().filter(|&&x| x > 100.0).count()
+    )
+}
+
+pub(super) fn bench_report(core: &Core) -> String {
+    let b = &core.bench;
+    let snap = core.snapshot.as_deref();
+    let mut out = String::new();
+    let size = core.state.layout.window_size_px;
+    out.push_str(&format!(
+        "gearscope gui --bench-ui (window {}×{} px, views re-rendered at most every {} ms)\n",
+        size[0],
+        size[1],
+        VIEW_MIN_INTERVAL.as_millis()
+    ));
+    if let Some(s) = snap {
+        out.push_str(&format!(
+            "simulation: {:.2e} steps/s, {:.2} simulated s per wall s at ω = {:.0} rad/s\n",
+            s.steps_per_s, s.realtime_ratio, s.omega
+        ));
+    }
+    out.push_str(&stats_line(
+        "frame time while the simulation runs",
+        &b.run_frames_ms,
+    ));
+    out.push('\n');
+    out.push_str(&format!(
+        "slider change (ω ×1.5): first frame showing the new setting (δ(t) view of the new generation) after {}\n",
+        b.first_visible_ms.map_or("—".into(), |m| format!("{m:.1} ms"))
+    ));
+    out.push_str(&format!(
+        "slider change: first frame showing the new steady state (spectrum view of a window that starts after the settling time) after {}{}\n",
+        b.steady_visible_ms.map_or("— (timed out)".into(), |m| format!("{m:.1} ms")),
+        b.steady_sim_s.map_or(String::new(), |t| format!(" ({:.0} ms simulated)", t * 1e3))
+    ));
+    out.push_str(&stats_line(
+        "frame time while a 40-point ω sweep runs",
+        &b.sweep_frames_ms,
+    ));
+    out.push('\n');
+    out.push_str(&format!(
+        "sweep wall time: {}\n",
+        b.sweep_s.map_or("—".into(), |s| format!("{s:.1} s"))
+    ));
+    if let Some((done, total)) = b.sweep_done {
+        out.push_str(&format!(
+            "sweep timed out with {done} of {total} points done\n"
+        ));
+    }
+    out
+}

@@ -1,0 +1,367 @@
+//! The views' offscreen targets and what they last showed: which views are stale, rendering
+//! them within the frame's budget, and copying them into the swapchain.
+
+use super::live::Snapshot;
+use super::scenes;
+use super::session::Core;
+use super::state::ViewKind;
+use super::window::{Gfx, VIEWS_PER_FRAME, VIEW_BUDGET, VIEW_MIN_INTERVAL};
+use anyhow::Result;
+use gearscope_render::scene::{Scene, SceneRenderer};
+use gearscope_render::{OffscreenTarget, PassFormat};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// One view's offscreen target and what it last showed.
+pub(super) struct ViewSlot {
+    pub(super) kind: ViewKind,
+    pub(super) renderer: Option<SceneRenderer>,
+    pub(super) target: Option<OffscreenTarget>,
+    pub(super) texture: Option<egui::TextureId>,
+    /// Size the layout asks for [px] and size of the target [px].
+    pub(super) want_px: [u32; 2],
+    /// Top-left corner of the view in the window [px], where its target is copied.
+    pub(super) origin_px: [u32; 2],
+    /// Laid out in this frame's UI pass (hidden or squeezed-out views are not copied).
+    pub(super) laid_out: bool,
+    pub(super) have_px: [u32; 2],
+    /// What the texture shows: snapshot seq, generation and steadiness, and an extra key
+    /// (camera, animation frame, sweep) that also forces a re-render.
+    pub(super) shown_seq: u64,
+    pub(super) shown_generation: u64,
+    pub(super) shown_steady: bool,
+    pub(super) shown_key: u64,
+    pub(super) last_render: Option<Instant>,
+    pub(super) last_render_ms: f64,
+}
+
+impl ViewSlot {
+    pub(super) fn new(kind: ViewKind) -> Self {
+        ViewSlot {
+            kind,
+            renderer: None,
+            target: None,
+            texture: None,
+            want_px: [0, 0],
+            origin_px: [0, 0],
+            laid_out: false,
+            have_px: [0, 0],
+            shown_seq: 0,
+            shown_generation: u64::MAX,
+            shown_steady: false,
+            shown_key: u64::MAX,
+            last_render: None,
+            last_render_ms: 0.0,
+        }
+    }
+}
+
+// --- views ------------------------------------------------------------------------------------
+
+/// A key of everything besides the snapshot that a view's picture depends on.
+pub(super) fn view_key(core: &Core, kind: ViewKind) -> u64 {
+    match kind {
+        ViewKind::Gears => {
+            // The animation advances with wall time: a new frame of it per render interval.
+            let t = core.anim_start.elapsed().as_secs_f64();
+            (t / VIEW_MIN_INTERVAL.as_secs_f64()) as u64
+                ^ (core.state.exaggeration.to_bits().rotate_left(7))
+                ^ (core.state.time_dilation.to_bits().rotate_left(13))
+        }
+        ViewKind::Waterfall => core.camera_key,
+        ViewKind::Bifurcation => {
+            core.sweep_key * 1_000_003
+                + core.sweep_job.as_ref().map_or(0, |j| {
+                    // Progress, and the points published so far (they lag the counter).
+                    let shown = j.partial().map_or(0, |o| o.points.len() as u64);
+                    (j.progress().0 as u64 + 1) * 1009 + shown
+                })
+        }
+        _ => 0,
+    }
+}
+
+/// Whether the view shows data of the snapshot (the bifurcation shows the sweep).
+pub(super) fn depends_on_snapshot(kind: ViewKind) -> bool {
+    !matches!(kind, ViewKind::Bifurcation | ViewKind::Waterfall)
+}
+
+/// The scene of one view drawn at `size_px` (its aspect decides the phase portraits' layout).
+pub(super) fn build_view_scene(
+    core: &Core,
+    kind: ViewKind,
+    snap: Option<&Snapshot>,
+    size_px: [f32; 2],
+) -> Option<Scene> {
+    let aspect = size_px[0] / size_px[1].max(1.0);
+    match kind {
+        ViewKind::Bifurcation => {
+            let progress = core.sweep_job.as_ref().map(|j| j.progress());
+            // While a sweep runs, the points it has finished (none yet: a progress message)
+            // over the last sweep; else the last sweep over the one before.
+            let running = core.sweep_job.as_ref().map(|j| j.partial());
+            let (shown, previous) = match &running {
+                Some(partial) => (partial.as_deref(), core.sweep_outcome.as_deref()),
+                None => (
+                    core.sweep_outcome.as_deref(),
+                    core.sweep_previous.as_deref(),
+                ),
+            };
+            Some(scenes::bifurcation_scene(shown, previous, progress, aspect))
+        }
+        ViewKind::Waterfall => {
+            let rows = snap.map(|s| s.waterfall.clone()).unwrap_or_default();
+            Some(scenes::waterfall_scene(&rows, core.camera))
+        }
+        _ => {
+            let s = snap?;
+            Some(match kind {
+                ViewKind::Gears => {
+                    let t = core.anim_start.elapsed().as_secs_f64();
+                    let smp = scenes::animation_sample(s, t, core.state.time_dilation);
+                    scenes::gears_scene(s, smp, core.state.exaggeration, core.state.time_dilation)
+                }
+                ViewKind::Delta => scenes::delta_scene(s),
+                ViewKind::Phase => scenes::phase_scene(s, aspect),
+                ViewKind::Spectrum => scenes::spectrum_scene(s),
+                _ => return None,
+            })
+        }
+    }
+}
+
+/// Renders the stale views (oldest first) within [`VIEW_BUDGET`].
+pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
+    let snap = core.snapshot.clone();
+    let now = Instant::now();
+    let visible = core.state.visible_views();
+    let mut stale: Vec<usize> = Vec::new();
+    for kind in &visible {
+        let i = kind.index();
+        let key = view_key(core, *kind);
+        let slot = &core.views[i];
+        if slot.want_px[0] < 16 || slot.want_px[1] < 16 {
+            continue;
+        }
+        let resized = slot.want_px != slot.have_px;
+        let data_changed =
+            depends_on_snapshot(*kind) && snap.as_ref().is_some_and(|s| s.seq != slot.shown_seq);
+        let waterfall_changed = *kind == ViewKind::Waterfall
+            && snap
+                .as_ref()
+                .is_some_and(|s| Arc::as_ptr(&s.waterfall) as u64 != slot.shown_seq);
+        let key_changed = key != slot.shown_key;
+        let too_soon = slot
+            .last_render
+            .is_some_and(|t| now.duration_since(t) < VIEW_MIN_INTERVAL);
+        // A parameter change shows at once; ordinary data updates at most every interval.
+        let new_generation = depends_on_snapshot(*kind)
+            && snap
+                .as_ref()
+                .is_some_and(|s| s.generation != slot.shown_generation);
+        if resized
+            || new_generation
+            || ((data_changed || waterfall_changed || key_changed) && !too_soon)
+        {
+            stale.push(i);
+        }
+    }
+    // Views still showing an older parameter generation first, then the oldest.
+    let generation = snap.as_ref().map_or(u64::MAX, |s| s.generation);
+    // δ(t) shows a change first, then the gears and the spectrum.
+    let urgency = |k: ViewKind| match k {
+        ViewKind::Delta => 0,
+        ViewKind::Gears => 1,
+        ViewKind::Spectrum => 2,
+        _ => 3,
+    };
+    stale.sort_by_key(|&i| {
+        let v = &core.views[i];
+        let current = v.shown_generation == generation;
+        (
+            current,
+            if current { 0 } else { urgency(v.kind) },
+            v.last_render,
+        )
+    });
+    let budget_start = Instant::now();
+    for i in stale.into_iter().take(VIEWS_PER_FRAME) {
+        if budget_start.elapsed() > VIEW_BUDGET {
+            break;
+        }
+        let kind = core.views[i].kind;
+        let key = view_key(core, kind);
+        let want = core.views[i].want_px;
+        let Some(scene) = build_view_scene(core, kind, snap.as_deref(), want.map(|v| v as f32))
+        else {
+            continue;
+        };
+        let t0 = Instant::now();
+        let slot = &mut core.views[i];
+        if slot.renderer.is_none() {
+            let mut format = PassFormat::figure(gfx.gpu.recommended_sample_count());
+            if gfx.direct_views {
+                format = format.with_color(gfx.config.format);
+            }
+            slot.renderer = Some(SceneRenderer::new(&gfx.gpu, format, 2)?);
+        }
+        let Some(renderer) = slot.renderer.as_mut() else {
+            continue;
+        };
+        if slot.want_px != slot.have_px || slot.target.is_none() {
+            let target = OffscreenTarget::with_format(&gfx.gpu, slot.want_px, renderer.format())?;
+            match slot.texture {
+                _ if gfx.direct_views => {}
+                Some(id) => gfx.egui_renderer.update_egui_texture_from_wgpu_texture(
+                    &gfx.gpu.device,
+                    target.view(),
+                    wgpu::FilterMode::Nearest,
+                    id,
+                ),
+                None => {
+                    slot.texture = Some(gfx.egui_renderer.register_native_texture(
+                        &gfx.gpu.device,
+                        target.view(),
+                        wgpu::FilterMode::Nearest,
+                    ))
+                }
+            }
+            slot.target = Some(target);
+            slot.have_px = slot.want_px;
+        }
+        let Some(target) = slot.target.as_ref() else {
+            continue;
+        };
+        renderer.render_to_target(&gfx.gpu, target, &scene)?;
+        slot.shown_seq = if kind == ViewKind::Waterfall {
+            snap.as_ref()
+                .map_or(0, |s| Arc::as_ptr(&s.waterfall) as u64)
+        } else {
+            snap.as_ref().map_or(0, |s| s.seq)
+        };
+        slot.shown_generation = snap.as_ref().map_or(u64::MAX, |s| s.generation);
+        slot.shown_steady = snap.as_ref().is_some_and(|s| s.steady);
+        slot.shown_key = key;
+        slot.last_render = Some(Instant::now());
+        slot.last_render_ms = t0.elapsed().as_secs_f64() * 1e3;
+    }
+    Ok(())
+}
+
+/// Where a view's target goes in the swapchain: (origin, extent) [px], or None when the view
+/// was not laid out this frame (hidden, or squeezed out) or nothing of it is inside the window.
+/// A view resized since its last render is copied at the smaller of its old and new size.
+pub(super) fn copy_region(
+    laid_out: bool,
+    origin_px: [u32; 2],
+    want_px: [u32; 2],
+    target_px: [u32; 2],
+    surface_px: [u32; 2],
+) -> Option<([u32; 2], [u32; 2])> {
+    if !laid_out {
+        return None;
+    }
+    let extent: [u32; 2] = std::array::from_fn(|i| {
+        target_px[i]
+            .min(want_px[i])
+            .min(surface_px[i].saturating_sub(origin_px[i]))
+    });
+    (extent[0] > 0 && extent[1] > 0).then_some((origin_px, extent))
+}
+
+/// Clears the swapchain image and copies every rendered view into its place (clipped to the
+/// window): the egui pass then draws only the controls and overlays on top.
+pub(super) fn clear_and_copy_views(
+    encoder: &mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    surface: &wgpu::Texture,
+    slots: &[ViewSlot],
+    clear: egui::Color32,
+) {
+    // The swapchain is a non-sRGB format holding gamma-encoded values, as egui writes them.
+    let [r, g, b, a] = clear.to_array().map(|c| f64::from(c) / 255.0);
+    drop(encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("window clear"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    }));
+    let surface_px = [surface.width(), surface.height()];
+    for slot in slots {
+        let Some(target) = slot.target.as_ref() else {
+            continue;
+        };
+        let Some(([x, y], [w, h])) = copy_region(
+            slot.laid_out,
+            slot.origin_px,
+            slot.want_px,
+            target.size_px(),
+            surface_px,
+        ) else {
+            continue;
+        };
+        encoder.copy_texture_to_texture(
+            target.texture().as_image_copy(),
+            wgpu::TexelCopyTextureInfo {
+                texture: surface,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x, y, z: 0 },
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::copy_region;
+
+    /// A view that is no longer laid out (hidden, or its row squeezed out) must not be copied:
+    /// its last image would cover whatever now occupies its old place.
+    #[test]
+    pub(super) fn views_not_laid_out_are_not_copied() {
+        assert_eq!(
+            copy_region(false, [300, 0], [400, 300], [400, 300], [1280, 800]),
+            None
+        );
+        assert_eq!(
+            copy_region(true, [300, 0], [400, 300], [400, 300], [1280, 800]),
+            Some(([300, 0], [400, 300]))
+        );
+    }
+
+    /// Copies stay inside the window and within both the old and the new size of a view.
+    #[test]
+    pub(super) fn copies_are_clipped() {
+        // Window shrank under the view.
+        assert_eq!(
+            copy_region(true, [1000, 600], [400, 300], [400, 300], [1280, 800]),
+            Some(([1000, 600], [280, 200]))
+        );
+        // Resized since its last render: the smaller of the two.
+        assert_eq!(
+            copy_region(true, [0, 0], [200, 500], [400, 300], [1280, 800]),
+            Some(([0, 0], [200, 300]))
+        );
+        // Entirely outside.
+        assert_eq!(
+            copy_region(true, [1280, 0], [400, 300], [400, 300], [1280, 800]),
+            None
+        );
+    }
+}
