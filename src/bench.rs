@@ -70,7 +70,6 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
         let stats = integrate(
             &model,
             &settings,
-            &p,
             &mut s,
             a.t_sim,
             1_000_000_000,

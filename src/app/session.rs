@@ -29,13 +29,13 @@ pub(super) struct Core {
     /// false where the surface cannot be a copy destination of the views' format.
     pub(super) direct_views: bool,
     pub(super) camera: OrbitCamera,
-    pub(super) camera_key: u64,
+    pub(super) camera_generation: u64,
     pub(super) anim_start: Instant,
     pub(super) sweep_job: Option<SweepJob>,
     pub(super) sweep_outcome: Option<Arc<SweepOutcome>>,
     /// The sweep before it (drawn under it when it swept the same parameter).
     pub(super) sweep_previous: Option<Arc<SweepOutcome>>,
-    pub(super) sweep_key: u64,
+    pub(super) sweep_generation: u64,
     pub(super) sweep_message: String,
     /// Typed text of the value fields (kept while a field is being edited).
     pub(super) edits: HashMap<String, String>,
@@ -197,7 +197,7 @@ impl Core {
             SweepStatus::Finished(o) => {
                 self.sweep_message = format!("{} points in {:.1} s", o.points.len(), o.elapsed_s);
                 self.sweep_previous = self.sweep_outcome.replace(o);
-                self.sweep_key += 1;
+                self.sweep_generation += 1;
                 self.sweep_job = None;
             }
             SweepStatus::Cancelled => {

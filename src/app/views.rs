@@ -9,7 +9,6 @@ use super::window::{Gfx, VIEWS_PER_FRAME, VIEW_BUDGET, VIEW_MIN_INTERVAL};
 use anyhow::Result;
 use gearscope_render::scene::{Scene, SceneRenderer};
 use gearscope_render::{OffscreenTarget, PassFormat};
-use std::sync::Arc;
 use std::time::Instant;
 
 /// One view's offscreen target and what it last showed.
@@ -30,7 +29,7 @@ pub(super) struct ViewSlot {
     pub(super) shown_seq: u64,
     pub(super) shown_generation: u64,
     pub(super) shown_steady: bool,
-    pub(super) shown_key: u64,
+    pub(super) shown_key: Option<ViewKey>,
     pub(super) last_render: Option<Instant>,
     pub(super) last_render_ms: f64,
 }
@@ -49,7 +48,7 @@ impl ViewSlot {
             shown_seq: 0,
             shown_generation: u64::MAX,
             shown_steady: false,
-            shown_key: u64::MAX,
+            shown_key: None,
             last_render: None,
             last_render_ms: 0.0,
         }
@@ -58,26 +57,55 @@ impl ViewSlot {
 
 // --- views ------------------------------------------------------------------------------------
 
-/// A key of everything besides the snapshot that a view's picture depends on.
-pub(super) fn view_key(core: &Core, kind: ViewKind) -> u64 {
+/// Everything besides the snapshot that a view's picture depends on, compared field by field:
+/// a view is stale when its key differs from the one it was drawn with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum ViewKey {
+    /// The gear animation: its frame (one per render interval of wall time) and its style.
+    Gears {
+        anim_frame: u64,
+        exaggeration: f64,
+        time_dilation: f64,
+    },
+    /// The live waterfall: its rows (the snapshot's waterfall generation) and the camera.
+    Waterfall {
+        rows_generation: u64,
+        camera_generation: u64,
+    },
+    /// The bifurcation: which sweep, its progress and the points published so far (they lag
+    /// the progress counter).
+    Bifurcation {
+        sweep_generation: u64,
+        points_done: usize,
+        points_shown: usize,
+    },
+    /// The other views depend on the snapshot alone.
+    SnapshotOnly,
+}
+
+pub(super) fn view_key(core: &Core, kind: ViewKind) -> ViewKey {
     match kind {
-        ViewKind::Gears => {
-            // The animation advances with wall time: a new frame of it per render interval.
-            let t = core.anim_start.elapsed().as_secs_f64();
-            (t / VIEW_MIN_INTERVAL.as_secs_f64()) as u64
-                ^ (core.state.exaggeration.to_bits().rotate_left(7))
-                ^ (core.state.time_dilation.to_bits().rotate_left(13))
-        }
-        ViewKind::Waterfall => core.camera_key,
+        ViewKind::Gears => ViewKey::Gears {
+            anim_frame: (core.anim_start.elapsed().as_secs_f64() / VIEW_MIN_INTERVAL.as_secs_f64())
+                as u64,
+            exaggeration: core.state.exaggeration,
+            time_dilation: core.state.time_dilation,
+        },
+        ViewKind::Waterfall => ViewKey::Waterfall {
+            rows_generation: core.snapshot.as_ref().map_or(0, |s| s.waterfall_generation),
+            camera_generation: core.camera_generation,
+        },
         ViewKind::Bifurcation => {
-            core.sweep_key * 1_000_003
-                + core.sweep_job.as_ref().map_or(0, |j| {
-                    // Progress, and the points published so far (they lag the counter).
-                    let shown = j.partial().map_or(0, |o| o.points.len() as u64);
-                    (j.progress().0 as u64 + 1) * 1009 + shown
-                })
+            let (points_done, points_shown) = core.sweep_job.as_ref().map_or((0, 0), |j| {
+                (j.progress().0, j.partial().map_or(0, |o| o.points.len()))
+            });
+            ViewKey::Bifurcation {
+                sweep_generation: core.sweep_generation,
+                points_done,
+                points_shown,
+            }
         }
-        _ => 0,
+        _ => ViewKey::SnapshotOnly,
     }
 }
 
@@ -146,11 +174,7 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         let resized = slot.want_px != slot.have_px;
         let data_changed =
             depends_on_snapshot(*kind) && snap.as_ref().is_some_and(|s| s.seq != slot.shown_seq);
-        let waterfall_changed = *kind == ViewKind::Waterfall
-            && snap
-                .as_ref()
-                .is_some_and(|s| Arc::as_ptr(&s.waterfall) as u64 != slot.shown_seq);
-        let key_changed = key != slot.shown_key;
+        let key_changed = slot.shown_key != Some(key);
         let too_soon = slot
             .last_render
             .is_some_and(|t| now.duration_since(t) < VIEW_MIN_INTERVAL);
@@ -159,10 +183,7 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
             && snap
                 .as_ref()
                 .is_some_and(|s| s.generation != slot.shown_generation);
-        if resized
-            || new_generation
-            || ((data_changed || waterfall_changed || key_changed) && !too_soon)
-        {
+        if resized || new_generation || ((data_changed || key_changed) && !too_soon) {
             stale.push(i);
         }
     }
@@ -233,15 +254,10 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
             continue;
         };
         renderer.render_to_target(&gfx.gpu, target, &scene)?;
-        slot.shown_seq = if kind == ViewKind::Waterfall {
-            snap.as_ref()
-                .map_or(0, |s| Arc::as_ptr(&s.waterfall) as u64)
-        } else {
-            snap.as_ref().map_or(0, |s| s.seq)
-        };
+        slot.shown_seq = snap.as_ref().map_or(0, |s| s.seq);
         slot.shown_generation = snap.as_ref().map_or(u64::MAX, |s| s.generation);
         slot.shown_steady = snap.as_ref().is_some_and(|s| s.steady);
-        slot.shown_key = key;
+        slot.shown_key = Some(key);
         slot.last_render = Some(Instant::now());
         slot.last_render_ms = t0.elapsed().as_secs_f64() * 1e3;
     }

@@ -137,19 +137,19 @@ pub(super) fn view_widget(
             let d = resp.drag_delta();
             core.camera.yaw_rad -= d.x * 0.01;
             core.camera.pitch_rad = (core.camera.pitch_rad + d.y * 0.01).clamp(-0.2, 1.5);
-            core.camera_key += 1;
+            core.camera_generation += 1;
         }
         if resp.hovered() {
             let scroll = ui.ctx().input(|i| i.smooth_scroll_delta.y);
             if scroll != 0.0 {
                 core.camera.distance =
                     (core.camera.distance * (-scroll * 0.003).exp()).clamp(1.2, 10.0);
-                core.camera_key += 1;
+                core.camera_generation += 1;
             }
         }
         if resp.double_clicked() {
             core.camera = scenes::default_waterfall_camera();
-            core.camera_key += 1;
+            core.camera_generation += 1;
         }
     }
     // In the corner the scene keeps free of its title.

@@ -66,6 +66,8 @@ pub struct Snapshot {
     pub motion: Option<Motion>,
     pub motion_text: String,
     pub waterfall: Arc<Vec<WaterfallRow>>,
+    /// Counts changes of `waterfall` (a view re-renders when it changes).
+    pub waterfall_generation: u64,
     /// Why the run stopped, if it diverged.
     pub diverged: Option<String>,
     pub paused: bool,
@@ -111,6 +113,7 @@ pub struct LiveRun {
     diverged: Option<String>,
     paused: bool,
     waterfall: Arc<Vec<WaterfallRow>>,
+    waterfall_generation: u64,
     /// Simulated time (since the change) at which the last waterfall row ended.
     last_row_end_s: Option<f64>,
     last_row_wall: Option<Instant>,
@@ -163,6 +166,7 @@ impl LiveRun {
             diverged: None,
             paused: false,
             waterfall: Arc::new(Vec::new()),
+            waterfall_generation: 0,
             last_row_end_s: None,
             last_row_wall: None,
             seq: 0,
@@ -405,6 +409,7 @@ impl LiveRun {
                     t_s: self.t_since_change,
                 });
                 self.waterfall = Arc::new(rows);
+                self.waterfall_generation += 1;
                 self.last_row_end_s = Some(self.t_since_change);
                 self.last_row_wall = Some(Instant::now());
             }
@@ -446,6 +451,7 @@ impl LiveRun {
             motion,
             spectrum: analysis.map(|a| a.spectrum),
             waterfall: self.waterfall.clone(),
+            waterfall_generation: self.waterfall_generation,
             diverged: self.diverged.clone(),
             paused: self.paused,
             steps_per_s: self.steps_per_s,
@@ -494,13 +500,7 @@ fn new_stepper(
         dt: grid.dt,
         ..*integrator
     };
-    GridStepper::new(
-        model,
-        params,
-        &settings,
-        start,
-        grid.dt * grid.stride as f64,
-    )
+    GridStepper::new(model, &settings, start, grid.dt * grid.stride as f64)
 }
 
 /// The time grid of the live run: the requested step shortened so a revolution is whole steps.

@@ -4,7 +4,7 @@
 //! Coordinates q = [y1, θ1, y2, θ2] (m, rad, m, rad), velocities v = q̇. Both models share this
 //! layout; the 2-DOF model keeps y1 = y2 = 0.
 
-use crate::newmark::ModelLanes;
+use crate::newmark::{ModelLanes, NewmarkModel};
 use crate::params::Params;
 
 /// Contact state of the tooth pair, from the mesh deflection δ and the half backlash b.
@@ -177,6 +177,31 @@ pub struct Evaluation {
 
 pub type Mat4 = [[f64; 4]; 4];
 
+/// The scales of a case that the integrators need besides the equations: they come from the
+/// parameters once, with the model, so a solver needs nothing but the model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelScales {
+    /// Length scale of the mesh deflection [m] (adaptive error norm).
+    pub length_m: f64,
+    /// Base radii [m] (angles in the error norm are lengths on the base circles).
+    pub rb_m: [f64; 2],
+    /// Mesh-mode frequency estimate [rad/s] (the adaptive method's first step).
+    pub mesh_mode_rad_s: f64,
+    /// |δ| beyond this [m] counts as diverged.
+    pub divergence_bound_m: f64,
+}
+
+impl ModelScales {
+    pub fn of(p: &Params) -> ModelScales {
+        ModelScales {
+            length_m: crate::solver::length_scale(p),
+            rb_m: [p.gear.rb1, p.gear.rb2],
+            mesh_mode_rad_s: crate::solver::mesh_mode_estimate(p),
+            divergence_bound_m: crate::solver::divergence_bound(p),
+        }
+    }
+}
+
 /// A gear-pair model in the shared coordinate layout.
 pub trait GearDynamics: Send + Sync {
     fn forcing(&self) -> &Forcing;
@@ -194,8 +219,8 @@ pub trait GearDynamics: Send + Sync {
     ) -> Evaluation;
     /// Mesh deflection δ alone.
     fn mesh_deflection(&self, ex: &Excitation, ang: &Angles, q: &[f64; 4]) -> f64;
-    /// The model's constants in the layout of the lockstep Newmark kernel.
-    fn newmark_lanes(&self) -> ModelLanes<1>;
+    /// Scales of the case for the integrators' norms and divergence check.
+    fn scales(&self) -> &ModelScales;
     /// True for the 4-DOF model (lateral coordinates are live).
     fn has_lateral(&self) -> bool;
 
@@ -228,6 +253,7 @@ pub trait GearDynamics: Send + Sync {
 #[derive(Debug, Clone)]
 pub struct LateralTorsionalModel {
     pub forcing: Forcing,
+    scales: ModelScales,
     /// Reciprocal masses and inertias (the hot loop multiplies instead of dividing).
     inv_m1: f64,
     inv_m2: f64,
@@ -259,6 +285,7 @@ impl LateralTorsionalModel {
     pub fn new(p: &Params, omega1: f64) -> Self {
         LateralTorsionalModel {
             forcing: Forcing::new(p, omega1),
+            scales: ModelScales::of(p),
             inv_m1: 1.0 / p.gear.m1,
             inv_m2: 1.0 / p.gear.m2,
             inv_j1: 1.0 / p.gear.j1,
@@ -392,7 +419,13 @@ impl GearDynamics for LateralTorsionalModel {
         }
     }
 
-    fn newmark_lanes(&self) -> ModelLanes<1> {
+    fn scales(&self) -> &ModelScales {
+        &self.scales
+    }
+}
+
+impl NewmarkModel for LateralTorsionalModel {
+    fn kernel_constants(&self) -> ModelLanes<1> {
         let f = &self.forcing;
         ModelLanes {
             inv_m1: [self.inv_m1],
@@ -451,6 +484,7 @@ impl GearDynamics for LateralTorsionalModel {
 #[derive(Debug, Clone)]
 pub struct TorsionalModel {
     pub forcing: Forcing,
+    scales: ModelScales,
     j1: f64,
     j2: f64,
     rb1: f64,
@@ -465,6 +499,7 @@ impl TorsionalModel {
     pub fn new(p: &Params, omega1: f64) -> Self {
         TorsionalModel {
             forcing: Forcing::new(p, omega1),
+            scales: ModelScales::of(p),
             j1: p.gear.j1,
             j2: p.gear.j2,
             rb1: p.gear.rb1,
@@ -531,7 +566,13 @@ impl GearDynamics for TorsionalModel {
         }
     }
 
-    fn newmark_lanes(&self) -> ModelLanes<1> {
+    fn scales(&self) -> &ModelScales {
+        &self.scales
+    }
+}
+
+impl NewmarkModel for TorsionalModel {
+    fn kernel_constants(&self) -> ModelLanes<1> {
         // Eq. 16 is the 4-DOF kernel with the lateral coordinates frozen, ρ = 0 and no shaft springs.
         let f = &self.forcing;
         ModelLanes {

@@ -75,6 +75,13 @@ lanes_struct!(
     }
 );
 
+/// A model that the lockstep kernel can step: its constants in the kernel's layout. The
+/// kernel keeps its own form of the equations for speed; `tests/equations_agree.rs` holds the
+/// two forms against each other.
+pub trait NewmarkModel: crate::model::GearDynamics {
+    fn kernel_constants(&self) -> ModelLanes<1>;
+}
+
 /// State of L cases.
 #[derive(Debug, Clone, Copy)]
 pub struct StateLanes<const L: usize> {
@@ -832,7 +839,7 @@ impl<const L: usize> NewmarkLanes<L> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{GearDynamics, LateralTorsionalModel, TorsionalModel};
+    use crate::model::{LateralTorsionalModel, TorsionalModel};
     use crate::params::Params;
 
     /// Solves S x = r by Gaussian elimination with partial pivoting (the reference).
@@ -885,8 +892,8 @@ mod tests {
     fn sherman_morrison_solve_matches_dense_solve() {
         let p = Params::default_set();
         let lanes = [
-            LateralTorsionalModel::new(&p, 3000.0).newmark_lanes(),
-            TorsionalModel::new(&p, 3000.0).newmark_lanes(),
+            LateralTorsionalModel::new(&p, 3000.0).kernel_constants(),
+            TorsionalModel::new(&p, 3000.0).kernel_constants(),
         ];
         let r = [3.0e3, -7.0e5, 1.0e3, 2.0e5];
         for k in &lanes {

@@ -1,7 +1,8 @@
 //! One simulated case, start to summary: model + integrator + steady-window analysis.
 
 use crate::analysis::{Impact, Peak, Spectrum, SteadyAnalysis, SteadyWindow, TimeGrid};
-use crate::model::{Forcing, GearDynamics, LateralTorsionalModel, ModelKind, TorsionalModel};
+use crate::model::{Forcing, LateralTorsionalModel, ModelKind, TorsionalModel};
+use crate::newmark::NewmarkModel;
 use crate::params::Params;
 use crate::solver::{
     integrate, run_newmark_batch, Divergence, IntegratorSettings, Method, NewmarkJob, RunStats,
@@ -109,7 +110,7 @@ impl CaseSpec {
 }
 
 /// The model of a case, boxed behind the common trait.
-pub fn build_model(kind: ModelKind, p: &Params, omega: f64) -> Box<dyn GearDynamics> {
+pub fn build_model(kind: ModelKind, p: &Params, omega: f64) -> Box<dyn NewmarkModel> {
     match kind {
         ModelKind::LateralTorsional => Box::new(LateralTorsionalModel::new(p, omega)),
         ModelKind::Torsional => Box::new(TorsionalModel::new(p, omega)),
@@ -117,10 +118,9 @@ pub fn build_model(kind: ModelKind, p: &Params, omega: f64) -> Box<dyn GearDynam
 }
 
 /// Runs one monomorphised model (the hot loop is generic, not dynamic).
-fn run_model<M: GearDynamics>(
+fn run_model<M: NewmarkModel>(
     model: &M,
     spec: &CaseSpec,
-    p: &Params,
     grid: &TimeGrid,
     window: &SteadyWindow,
     extra: &mut dyn FnMut(u64, &Sample),
@@ -135,21 +135,13 @@ fn run_model<M: GearDynamics>(
     let mut steady = Vec::with_capacity((window.steps() / grid.stride + 1) as usize);
     let start_sample = window.start_step / grid.stride;
     let mut k: u64 = 0;
-    let result = integrate(
-        model,
-        &settings,
-        p,
-        &mut state,
-        t_end,
-        grid.stride,
-        &mut |s| {
-            extra(k, s);
-            if k >= start_sample {
-                steady.push(*s);
-            }
-            k += 1;
-        },
-    );
+    let result = integrate(model, &settings, &mut state, t_end, grid.stride, &mut |s| {
+        extra(k, s);
+        if k >= start_sample {
+            steady.push(*s);
+        }
+        k += 1;
+    });
     (state, result, steady)
 }
 
@@ -182,11 +174,11 @@ pub fn run_case(
     let (final_state, result, steady) = match spec.model {
         ModelKind::LateralTorsional => {
             let m = LateralTorsionalModel::new(p, spec.omega);
-            run_model(&m, spec, p, &grid, &window, extra)
+            run_model(&m, spec, &grid, &window, extra)
         }
         ModelKind::Torsional => {
             let m = TorsionalModel::new(p, spec.omega);
-            run_model(&m, spec, p, &grid, &window, extra)
+            run_model(&m, spec, &grid, &window, extra)
         }
     };
     Ok(finish(p, spec, grid, window, final_state, result, steady))
@@ -290,7 +282,7 @@ fn run_newmark_queued(
         .iter()
         .map(|(i, _)| {
             let (p, spec) = &cases[*i];
-            build_model(spec.model, p, spec.omega).newmark_lanes()
+            build_model(spec.model, p, spec.omega).kernel_constants()
         })
         .collect();
     let dt: Vec<f64> = queue.iter().map(|(_, (g, _))| g.dt).collect();

@@ -9,7 +9,9 @@
 //!   exactly on each and restarts on the new branch: the project's accuracy reference.
 
 use crate::model::{Contact, Evaluation, GearDynamics};
-use crate::newmark::{evaluate_exact, ModelLanes, NewmarkLanes, StateLanes, StepReport};
+use crate::newmark::{
+    evaluate_exact, ModelLanes, NewmarkLanes, NewmarkModel, StateLanes, StepReport,
+};
 use serde::{Deserialize, Serialize};
 
 /// Physical state at time t: positions q and velocities v (layout of [`crate::model`]).
@@ -419,8 +421,8 @@ pub struct Newmark {
 }
 
 impl Newmark {
-    pub fn new<M: GearDynamics + ?Sized>(model: &M, dt: f64, s: &State) -> Newmark {
-        let m = model.newmark_lanes();
+    pub fn new<M: NewmarkModel + ?Sized>(model: &M, dt: f64, s: &State) -> Newmark {
+        let m = model.kernel_constants();
         let state = StateLanes {
             t: [s.t],
             q: s.q.map(|x| [x]),
@@ -933,17 +935,17 @@ pub struct IntegratorSettings {
 /// Integrates `model` from `state` to `t_end`. Fixed-step methods hand every
 /// `sample_every`-th step to `observe`; the adaptive method samples its dense output on the grid
 /// t = state.t + k · dt · sample_every. Returns the counters, or how the run diverged.
-pub fn integrate<M: GearDynamics + ?Sized>(
+pub fn integrate<M: NewmarkModel + ?Sized>(
     model: &M,
     settings: &IntegratorSettings,
-    params: &crate::params::Params,
     state: &mut State,
     t_end: f64,
     sample_every: u64,
     observe: &mut dyn FnMut(&Sample),
 ) -> Result<RunStats, Divergence> {
     let mut stats = RunStats::default();
-    let bound = divergence_bound(params);
+    let scales = *model.scales();
+    let bound = scales.divergence_bound_m;
     let sample_every = sample_every.max(1);
     let dt = settings.dt;
     let n_steps = ((t_end - state.t) / dt).round().max(0.0) as u64;
@@ -960,7 +962,7 @@ pub fn integrate<M: GearDynamics + ?Sized>(
                 on_end: &|| {},
             }];
             let mut out =
-                run_newmark_queue::<1>(&[model.newmark_lanes()], &[dt], &mut jobs, |n, m, s| {
+                run_newmark_queue::<1>(&[model.kernel_constants()], &[dt], &mut jobs, |n, m, s| {
                     n.step(m, s)
                 });
             *state = jobs[0].final_state;
@@ -982,14 +984,11 @@ pub fn integrate<M: GearDynamics + ?Sized>(
             }
         }
         Method::Adaptive => {
-            let rb = [params.gear.rb1, params.gear.rb2];
-            let length = length_scale(params);
-            let omega_scale = mesh_mode_estimate(params);
             let mut solver = Dopri5::new(
                 settings.rtol,
-                length,
-                rb,
-                omega_scale,
+                scales.length_m,
+                scales.rb_m,
+                scales.mesh_mode_rad_s,
                 dt * sample_every as f64,
             );
             let ds = dt * sample_every as f64;
@@ -1024,7 +1023,7 @@ pub fn mesh_mode_estimate(p: &crate::params::Params) -> f64 {
 /// as somebody watches has no t_end). The fixed-step methods step on the grid; the adaptive
 /// method takes its own steps, locates the contact events, and hands its dense output at the
 /// grid points asked for.
-pub struct GridStepper<M: GearDynamics> {
+pub struct GridStepper<M: NewmarkModel> {
     model: M,
     dt: f64,
     t0: f64,
@@ -1041,25 +1040,25 @@ enum GridKind {
     Adaptive(Dopri5),
 }
 
-impl<M: GearDynamics> GridStepper<M> {
+impl<M: NewmarkModel> GridStepper<M> {
     /// From `state` (its t is the grid origin) on the grid of `settings.dt` [s];
     /// `max_step_s` bounds the adaptive method's steps (the fixed-step methods ignore it).
     pub fn new(
         model: M,
-        params: &crate::params::Params,
         settings: &IntegratorSettings,
         state: &State,
         max_step_s: f64,
     ) -> GridStepper<M> {
         let dt = settings.dt;
+        let scales = *model.scales();
         let kind = match settings.method {
             Method::Newmark => GridKind::Newmark(Box::new(Newmark::new(&model, dt, state))),
             Method::Rk4 => GridKind::Rk4(Rk4 { dt }),
             Method::Adaptive => GridKind::Adaptive(Dopri5::new(
                 settings.rtol,
-                length_scale(params),
-                [params.gear.rb1, params.gear.rb2],
-                mesh_mode_estimate(params),
+                scales.length_m,
+                scales.rb_m,
+                scales.mesh_mode_rad_s,
                 max_step_s,
             )),
         };
@@ -1068,7 +1067,7 @@ impl<M: GearDynamics> GridStepper<M> {
             dt,
             t0: state.t,
             k: 0,
-            bound: divergence_bound(params),
+            bound: scales.divergence_bound_m,
             state: *state,
             kind,
         }

@@ -17,7 +17,7 @@ fn final_delta(method: Method, dt: f64) -> f64 {
         dt,
         rtol: 1e-13,
     };
-    integrate(&model, &settings, &p, &mut s, 2e-3, u64::MAX, &mut |_| {}).expect("smooth run");
+    integrate(&model, &settings, &mut s, 2e-3, u64::MAX, &mut |_| {}).expect("smooth run");
     model.delta_at(s.t, &s.q)
 }
 
@@ -56,7 +56,7 @@ fn adaptive_error_follows_tolerance() {
             dt: 1e-6,
             rtol,
         };
-        integrate(&model, &settings, &p, &mut s, 2e-3, u64::MAX, &mut |_| {}).expect("run");
+        integrate(&model, &settings, &mut s, 2e-3, u64::MAX, &mut |_| {}).expect("run");
         model.delta_at(s.t, &s.q)
     };
     let reference = run(1e-13);

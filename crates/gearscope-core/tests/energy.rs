@@ -50,7 +50,7 @@ fn drift(method: Method, dt: f64, rtol: f64, t_end: f64) -> (f64, usize) {
     let mut impacts = 0;
     let mut last = Contact::Separated;
     let settings = IntegratorSettings { method, dt, rtol };
-    integrate(&model, &settings, &p, &mut s, t_end, 4, &mut |smp| {
+    integrate(&model, &settings, &mut s, t_end, 4, &mut |smp| {
         let e = mechanical_energy(&p, omega, smp.t, &smp.q, &smp.v);
         worst = worst.max((e - e0).abs() / e_vib);
         let c = Contact::of(smp.delta, p.mesh.b);

@@ -33,7 +33,6 @@ fn whole_run(method: Method, rtol: f64) -> (Vec<(f64, f64)>, u64) {
     let stats = integrate(
         &model,
         &settings(method, rtol),
-        &p,
         &mut s,
         STEPS as f64 * DT,
         EVERY,
@@ -50,7 +49,6 @@ fn chunked(method: Method) -> (Vec<(f64, f64)>, u64, u64) {
     let model = LateralTorsionalModel::new(&p, OMEGA);
     let mut g = GridStepper::new(
         model,
-        &p,
         &settings(method, RTOL),
         &State::rest(),
         DT * EVERY as f64,

@@ -5,13 +5,13 @@
 //! trajectories: from the same state both rules must give the same next state to far below TOL,
 //! while the bound saves iterations. (Whole trajectories are not compared: these responses are
 //! chaotic, and any two valid step rules part exponentially.)
-use gearscope_core::model::{GearDynamics, LateralTorsionalModel, TorsionalModel};
-use gearscope_core::newmark::{evaluate_exact, NewmarkLanes, StateLanes, TOL};
+use gearscope_core::model::{LateralTorsionalModel, TorsionalModel};
+use gearscope_core::newmark::{evaluate_exact, NewmarkLanes, NewmarkModel, StateLanes, TOL};
 use gearscope_core::params::Params;
 
-fn compare(name: &str, model: &dyn GearDynamics, rb: [f64; 2]) {
+fn compare(name: &str, model: &dyn NewmarkModel, rb: [f64; 2]) {
     let (dt, steps) = (2.5e-7, 40_000); // 10 ms from rest: many mesh cycles and impacts
-    let k = model.newmark_lanes();
+    let k = model.kernel_constants();
     let mut s = StateLanes::<1> {
         t: [0.0],
         q: [[0.0]; 4],
