@@ -10,6 +10,10 @@
 //! or apart): diagonal plus the rank-one mesh term, solved by Sherman–Morrison. The
 //! trigonometry of φ_i = ω_i t + θ_i is advanced by small-angle rotations and re-synchronised
 //! with the library every [`RESYNC`] steps.
+//!
+//! This file is longer than the project's ~800 lines on purpose: the lane types, the lane
+//! vector helpers, the trigonometry and the step are one kernel whose parts are tuned together
+//! (README "Speed"), and splitting them would hide which code the hot loop inlines.
 
 /// Steps between exact re-synchronisations of the rotated sines and cosines.
 pub const RESYNC: u64 = 1024;

@@ -119,7 +119,7 @@ impl GpuContext {
     }
 
     /// MSAA samples worth their cost here: 4 on a GPU; 1 on a software adapter, which shades
-    /// every sample (4× costs about twice the frame time at 1280×800 on lavapipe) while
+    /// every sample (on lavapipe 4× MSAA roughly doubles the frame time) while
     /// lines, points, gear outlines and text are anti-aliased analytically anyway; only the
     /// waterfall's silhouette and filled-polygon edges without outline get jaggier.
     pub fn recommended_sample_count(&self) -> u32 {

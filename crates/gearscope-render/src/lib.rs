@@ -16,6 +16,7 @@
 //! - Every primitive splits `prepare` (CPU work, buffer uploads; needs device/queue) from
 //!   `paint` (records draws into an existing `RenderPass`), as egui-wgpu callbacks require.
 
+mod axes3d;
 mod context;
 mod gears;
 mod gpu_buffer;
@@ -27,12 +28,13 @@ pub mod scene;
 mod surface;
 mod target;
 
+pub use axes3d::{draw_axes_3d, Axes3dSpec};
 pub use context::GpuContext;
 pub use gears::{GearGeometry, GearPair, GearPose, GearRenderer, GearStyle, LineOfAction};
 pub use lines::{LineRenderer, Polyline};
 pub use overlay::{
-    axes_lines, color32, draw_axes, draw_axes_3d, draw_axes_text, format_tick, nice_ticks,
-    plot_rect, Axes3dSpec, AxesLines, AxesSpec, AxesStyle, AxisScale, Overlay, PixelPolyline,
+    axes_lines, color32, draw_axes, draw_axes_text, format_tick, nice_ticks, plot_rect, AxesLines,
+    AxesSpec, AxesStyle, AxisScale, Overlay, PixelPolyline,
 };
 pub use points::{PointCloud, PointColors, PointRenderer};
 pub use surface::{unit_box_edges, Line3d, OrbitCamera, SurfaceGrid, SurfaceRenderer};

@@ -97,8 +97,8 @@ struct DensityPath {
     active: bool,
     colors: DensityColors,
     /// Splat on the CPU and upload the sums: on a software adapter the "GPU" is the same
-    /// CPU, and plain Rust beats compute-shader atomics there several times over (10^6
-    /// points: ~10 ms against ~40 ms on lavapipe).
+    /// CPU, and plain Rust beats compute-shader atomics there several times over (measured on
+    /// lavapipe when this was written; `gearscope bench --figures` measures the views today).
     cpu_splat: bool,
     cpu_sums: Vec<u32>,
 }

@@ -1,0 +1,244 @@
+//! Time integrators: problem (a [`GearDynamics`] model) → solver (its own reusable state) →
+//! solution (samples handed to an observer).
+//!
+//! - [`Newmark`]: average-acceleration Newmark-β (γ = ½, β = ¼), the paper's method, with a
+//!   simplified Newton iteration (Jacobian of the ρ = 0 model, frozen per contact state).
+//! - [`Rk4`]: classic fixed-step Runge–Kutta.
+//! - [`Dopri5`]: adaptive Dormand–Prince 5(4) with dense output. It integrates one smooth branch
+//!   of the backlash function at a time, locates the crossings δ = ±b as events, lands a step
+//!   exactly on each and restarts on the new branch: the project's accuracy reference.
+
+use crate::model::{Contact, Evaluation, GearDynamics};
+use crate::newmark::{
+    evaluate_exact, ModelLanes, NewmarkLanes, NewmarkModel, StateLanes, StepReport,
+};
+use serde::{Deserialize, Serialize};
+
+mod dopri5;
+mod grid;
+mod newmark;
+mod rk4;
+
+pub use dopri5::Dopri5;
+pub use grid::GridStepper;
+pub use newmark::{run_newmark_batch, run_newmark_queue, Newmark, NewmarkJob, BATCH_LANES};
+pub use rk4::Rk4;
+
+/// Physical state at time t: positions q and velocities v (layout of [`crate::model`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct State {
+    pub t: f64,
+    pub q: [f64; 4],
+    pub v: [f64; 4],
+}
+
+impl State {
+    pub fn rest() -> State {
+        State::default()
+    }
+}
+
+/// One output sample.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample {
+    pub t: f64,
+    pub q: [f64; 4],
+    pub v: [f64; 4],
+    pub delta: f64,
+    pub delta_dot: f64,
+    pub mesh_force: f64,
+}
+
+impl Sample {
+    pub fn from_eval(t: f64, q: [f64; 4], v: [f64; 4], e: &Evaluation) -> Sample {
+        Sample {
+            t,
+            q,
+            v,
+            delta: e.delta,
+            delta_dot: e.delta_dot,
+            mesh_force: e.mesh_force,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Newmark-β average acceleration with Newton iterations (the paper's method).
+    Newmark,
+    /// Classic 4th-order Runge–Kutta, fixed step.
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4) with event location at δ = ±b.
+    Adaptive,
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Method::Newmark => "newmark",
+            Method::Rk4 => "rk4",
+            Method::Adaptive => "adaptive",
+        })
+    }
+}
+
+impl Method {
+    /// Every method, in the order menus list them.
+    pub const ALL: [Method; 3] = [Method::Newmark, Method::Rk4, Method::Adaptive];
+
+    /// The method of a name as the command line writes it (`newmark`, `rk4`, `adaptive`;
+    /// case-insensitive).
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.to_string().eq_ignore_ascii_case(name.trim()))
+    }
+}
+
+/// Why a run stopped early.
+#[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize)]
+pub enum Divergence {
+    #[error("diverged at t = {t:e} s: the state is no longer finite")]
+    NonFinite { t: f64 },
+    #[error("diverged at t = {t:e} s: |delta| = {delta:e} m exceeds the bound {bound:e} m")]
+    DeflectionBound { t: f64, delta: f64, bound: f64 },
+    #[error("adaptive step size underflow at t = {t:e} s (h = {h:e} s)")]
+    StepUnderflow { t: f64, h: f64 },
+}
+
+/// Counters of one run.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct RunStats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Right-hand-side evaluations.
+    pub evaluations: u64,
+    /// Rejected adaptive steps.
+    pub rejected: u64,
+    /// Contact-boundary events located (adaptive only).
+    pub events: u64,
+    /// Newton iterations (Newmark only) and steps whose iteration hit the cap.
+    pub newton_iterations: u64,
+    pub newton_unconverged: u64,
+}
+
+/// Bound on |δ| beyond which a run counts as diverged: far outside any physical tooth
+/// deflection (1000× the backlash plus error plus static deflection, and at least 1 cm).
+pub fn divergence_bound(p: &crate::params::Params) -> f64 {
+    let static_deflection = (p.load.tdm / p.gear.rb1).abs() / p.mesh.km;
+    (1000.0 * (p.mesh.b + p.mesh.er + p.mesh.e0.abs() + static_deflection)).max(1e-2)
+}
+
+#[inline(always)]
+fn check(t: f64, s: &Sample, bound: f64) -> Result<(), Divergence> {
+    let finite = s.q.iter().chain(s.v.iter()).all(|x| x.is_finite()) && s.delta.is_finite();
+    if !finite {
+        return Err(Divergence::NonFinite { t });
+    }
+    if s.delta.abs() > bound {
+        return Err(Divergence::DeflectionBound {
+            t,
+            delta: s.delta,
+            bound,
+        });
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// One interface for all three methods.
+
+/// Settings of one integration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct IntegratorSettings {
+    pub method: Method,
+    /// Fixed step [s] (Newmark, RK4).
+    pub dt: f64,
+    /// Relative tolerance (adaptive).
+    pub rtol: f64,
+}
+
+/// Integrates `model` from `state` to `t_end`. Fixed-step methods hand every
+/// `sample_every`-th step to `observe`; the adaptive method samples its dense output on the grid
+/// t = state.t + k · dt · sample_every. Returns the counters, or how the run diverged.
+pub fn integrate<M: NewmarkModel + ?Sized>(
+    model: &M,
+    settings: &IntegratorSettings,
+    state: &mut State,
+    t_end: f64,
+    sample_every: u64,
+    observe: &mut dyn FnMut(&Sample),
+) -> Result<RunStats, Divergence> {
+    let mut stats = RunStats::default();
+    let scales = *model.scales();
+    let bound = scales.divergence_bound_m;
+    let sample_every = sample_every.max(1);
+    let dt = settings.dt;
+    let n_steps = ((t_end - state.t) / dt).round().max(0.0) as u64;
+    let t0 = state.t;
+    match settings.method {
+        Method::Newmark => {
+            let mut jobs = [NewmarkJob {
+                initial: *state,
+                steps: n_steps,
+                sample_every,
+                bound,
+                observe,
+                final_state: *state,
+                on_end: &|| {},
+            }];
+            let mut out =
+                run_newmark_queue::<1>(&[model.kernel_constants()], &[dt], &mut jobs, |n, m, s| {
+                    n.step(m, s)
+                });
+            *state = jobs[0].final_state;
+            return out.pop().unwrap_or(Ok(stats));
+        }
+        Method::Rk4 => {
+            let first = model.evaluate_at(state.t, &state.q, &state.v, None);
+            observe(&Sample::from_eval(state.t, state.q, state.v, &first));
+            let mut rk4 = Rk4 { dt };
+            for k in 1..=n_steps {
+                let e = rk4.step(model, state, &mut stats);
+                // Exact time grid (no accumulated round-off in t).
+                state.t = t0 + k as f64 * dt;
+                let smp = Sample::from_eval(state.t, state.q, state.v, &e);
+                check(state.t, &smp, bound)?;
+                if k % sample_every == 0 {
+                    observe(&smp);
+                }
+            }
+        }
+        Method::Adaptive => {
+            let mut solver = Dopri5::new(
+                settings.rtol,
+                scales.length_m,
+                scales.rb_m,
+                scales.mesh_mode_rad_s,
+                dt * sample_every as f64,
+            );
+            let ds = dt * sample_every as f64;
+            let mut times = (0..=n_steps / sample_every).map(move |k| t0 + k as f64 * ds);
+            let t_final = t0 + n_steps as f64 * dt;
+            solver.integrate(
+                model, state, t_final, &mut times, bound, &mut stats, observe,
+            )?;
+        }
+    }
+    Ok(stats)
+}
+
+/// Length scale of the mesh deflection [m]: backlash + error amplitude + static deflection.
+pub fn length_scale(p: &crate::params::Params) -> f64 {
+    let static_deflection = (p.load.tdm / p.gear.rb1).abs() / p.mesh.km;
+    (p.mesh.b + p.mesh.er + p.mesh.e0.abs() + static_deflection).max(1e-9)
+}
+
+/// Mesh-mode frequency estimate √(k_m / m_e) [rad/s] with the torsional equivalent mass.
+pub fn mesh_mode_estimate(p: &crate::params::Params) -> f64 {
+    let g = &p.gear;
+    let inv_me = g.rb1 * g.rb1 / g.j1 + g.rb2 * g.rb2 / g.j2 + 1.0 / g.m1 + 1.0 / g.m2;
+    (p.mesh.km * inv_me).sqrt()
+}

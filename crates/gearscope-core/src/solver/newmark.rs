@@ -1,0 +1,330 @@
+//! Newmark-β runs: lockstep batches of independent cases (the sweep path) and one case
+//! stepped by the caller; the kernel itself is [`crate::newmark`].
+
+use super::*;
+
+/// One lane's run in a lockstep Newmark batch.
+pub struct NewmarkJob<'a> {
+    pub initial: State,
+    /// Steps to take (the lane idles, reset to rest, once they are done).
+    pub steps: u64,
+    /// Hand every `sample_every`-th step (and the initial state) to `observe`.
+    pub sample_every: u64,
+    pub bound: f64,
+    pub observe: &'a mut dyn FnMut(&Sample),
+    /// Set by the run: the state after the last step (or where the lane diverged).
+    pub final_state: State,
+    /// Called once when the job ends (finished or diverged), e.g. to advance a progress bar.
+    pub on_end: &'a (dyn Fn() + Sync),
+}
+
+/// Runs any number of Newmark cases through L lockstep lanes: each lane takes the next case as
+/// soon as its current one ends, so lanes never idle while cases are left. Case c's result
+/// equals a single run of it bit for bit (lane-local arithmetic and re-synchronisation clock).
+pub fn run_newmark_queue<const L: usize>(
+    cases: &[ModelLanes<1>],
+    dt: &[f64],
+    jobs: &mut [NewmarkJob<'_>],
+    step: fn(&mut NewmarkLanes<L>, &ModelLanes<L>, &mut StateLanes<L>) -> StepReport<L>,
+) -> Vec<Result<RunStats, Divergence>> {
+    let n = jobs.len();
+    assert!(
+        n > 0 && cases.len() == n && dt.len() == n,
+        "one model and one step per job"
+    );
+    let mut results: Vec<Option<Result<RunStats, Divergence>>> = (0..n).map(|_| None).collect();
+    // Lane l starts with job l; spare lanes idle on a copy of job 0.
+    let mut lane_job: [Option<usize>; L] = std::array::from_fn(|l| (l < n).then_some(l));
+    let pick = |l: usize| lane_job[l].unwrap_or(0);
+    let lane_models: Vec<ModelLanes<1>> = (0..L).map(|l| cases[pick(l)]).collect();
+    let mut models = ModelLanes::<L>::gather(&lane_models);
+    let lane_dt: [f64; L] = std::array::from_fn(|l| dt[pick(l)]);
+    let mut state = StateLanes {
+        t: std::array::from_fn(|l| jobs[pick(l)].initial.t),
+        q: std::array::from_fn(|i| {
+            std::array::from_fn(|l| {
+                if lane_job[l].is_some() {
+                    jobs[pick(l)].initial.q[i]
+                } else {
+                    0.0
+                }
+            })
+        }),
+        v: std::array::from_fn(|i| {
+            std::array::from_fn(|l| {
+                if lane_job[l].is_some() {
+                    jobs[pick(l)].initial.v[i]
+                } else {
+                    0.0
+                }
+            })
+        }),
+    };
+    let mut solver = NewmarkLanes::new(&models, lane_dt, &state);
+    let mut next_job = L.min(n);
+    // Per-lane bookkeeping kept in flat arrays so the per-step pass is a few vector operations;
+    // lanes are visited one by one only when one of them reaches a sample or its end.
+    let mut t0 = [0.0f64; L];
+    let mut k_f = [0.0f64; L];
+    // Step counters as f64 (exact below 2^53) so the per-step pass is plain vector arithmetic.
+    let mut until_sample = [f64::INFINITY; L];
+    let mut remaining = [f64::INFINITY; L];
+    let mut iterations = [0.0f64; L];
+    let mut unconverged = [0.0f64; L];
+
+    // Hands a lane's initial sample to its job; true if the job is already complete (0 steps).
+    let start = |l: usize,
+                 job: &mut NewmarkJob<'_>,
+                 models: &ModelLanes<L>,
+                 state: &StateLanes<L>|
+     -> bool {
+        let first = evaluate_exact(models, state);
+        job.final_state = job.initial;
+        (job.observe)(&Sample {
+            t: job.initial.t,
+            q: job.initial.q,
+            v: job.initial.v,
+            delta: first.delta[l],
+            delta_dot: first.delta_dot[l],
+            mesh_force: first.mesh_force[l],
+        });
+        job.steps == 0
+    };
+    let mut pending_finish = [false; L];
+    for l in 0..L {
+        if let Some(j) = lane_job[l] {
+            t0[l] = jobs[j].initial.t;
+            until_sample[l] = jobs[j].sample_every.max(1) as f64;
+            remaining[l] = jobs[j].steps as f64;
+            pending_finish[l] = start(l, &mut jobs[j], &models, &state);
+        }
+    }
+    let stats_of = |k: f64, it: f64, un: f64| RunStats {
+        steps: k as u64,
+        evaluations: it as u64,
+        newton_iterations: it as u64,
+        newton_unconverged: un as u64,
+        ..RunStats::default()
+    };
+    loop {
+        // Retire finished lanes and load the next cases.
+        for l in 0..L {
+            while pending_finish[l] {
+                pending_finish[l] = false;
+                if let Some(j) = lane_job[l] {
+                    if results[j].is_none() {
+                        // A job of zero steps ends at its start.
+                        results[j] = Some(Ok(stats_of(k_f[l], iterations[l], unconverged[l])));
+                        (jobs[j].on_end)();
+                    }
+                }
+                (k_f[l], iterations[l], unconverged[l]) = (0.0, 0.0, 0.0);
+                if next_job < n {
+                    let j = next_job;
+                    next_job += 1;
+                    lane_job[l] = Some(j);
+                    models.set_lane(l, &cases[j]);
+                    state.t[l] = jobs[j].initial.t;
+                    for i in 0..4 {
+                        state.q[i][l] = jobs[j].initial.q[i];
+                        state.v[i][l] = jobs[j].initial.v[i];
+                    }
+                    solver.load_lane(&models, l, dt[j], &state);
+                    t0[l] = jobs[j].initial.t;
+                    until_sample[l] = jobs[j].sample_every.max(1) as f64;
+                    remaining[l] = jobs[j].steps as f64;
+                    pending_finish[l] = start(l, &mut jobs[j], &models, &state);
+                } else {
+                    // Idle from rest: finite and cheap for the Newton iteration.
+                    lane_job[l] = None;
+                    (until_sample[l], remaining[l]) = (f64::INFINITY, f64::INFINITY);
+                    for i in 0..4 {
+                        state.q[i][l] = 0.0;
+                        state.v[i][l] = 0.0;
+                    }
+                    let mut which = [false; L];
+                    which[l] = true;
+                    solver.restart(&models, &state, &which);
+                }
+            }
+        }
+        if lane_job.iter().all(|j| j.is_none()) {
+            break;
+        }
+        let rep = step(&mut solver, &models, &mut state);
+        let mut any_event = false;
+        for l in 0..L {
+            k_f[l] += 1.0;
+            // Exact time grid (no accumulated round-off in t).
+            state.t[l] = t0[l] + k_f[l] * solver.dt[l];
+            iterations[l] += rep.iterations[l] as f64;
+            unconverged[l] += rep.unconverged[l] as u8 as f64;
+            until_sample[l] -= 1.0;
+            remaining[l] -= 1.0;
+            any_event |= (until_sample[l] == 0.0) | (remaining[l] == 0.0);
+        }
+        if !any_event {
+            continue;
+        }
+        for l in 0..L {
+            let Some(j) = lane_job[l] else { continue };
+            let sampled = until_sample[l] == 0.0;
+            let last = remaining[l] == 0.0;
+            if !(sampled || last) {
+                continue;
+            }
+            let job = &mut jobs[j];
+            if sampled {
+                until_sample[l] = job.sample_every.max(1) as f64;
+            }
+            // Divergence is checked where the run is observed: nothing non-finite or out of
+            // bounds is ever handed on (a blown-up state stays blown up until the next sample).
+            let smp = Sample {
+                t: state.t[l],
+                q: std::array::from_fn(|i| state.q[i][l]),
+                v: std::array::from_fn(|i| state.v[i][l]),
+                delta: rep.delta[l],
+                delta_dot: rep.delta_dot[l],
+                mesh_force: rep.mesh_force[l],
+            };
+            let diverged = check(smp.t, &smp, job.bound);
+            if diverged.is_ok() && sampled {
+                (job.observe)(&smp);
+            }
+            if diverged.is_err() || last {
+                job.final_state = State {
+                    t: smp.t,
+                    q: smp.q,
+                    v: smp.v,
+                };
+                let st = stats_of(k_f[l], iterations[l], unconverged[l]);
+                results[j] = Some(diverged.map(|_| st));
+                (job.on_end)();
+                pending_finish[l] = true;
+            }
+        }
+    }
+    results
+        .into_iter()
+        .map(|r| r.unwrap_or(Ok(RunStats::default())))
+        .collect()
+}
+
+/// Lockstep batches of [`BATCH_LANES`] cases, compiled for the widest vector unit present.
+pub const BATCH_LANES: usize = 8;
+
+pub fn run_newmark_batch(
+    cases: &[ModelLanes<1>],
+    dt: &[f64],
+    jobs: &mut [NewmarkJob<'_>],
+) -> Vec<Result<RunStats, Divergence>> {
+    run_newmark_queue::<BATCH_LANES>(cases, dt, jobs, step_batch())
+}
+
+type BatchStep = fn(
+    &mut NewmarkLanes<BATCH_LANES>,
+    &ModelLanes<BATCH_LANES>,
+    &mut StateLanes<BATCH_LANES>,
+) -> StepReport<BATCH_LANES>;
+
+/// The batch step compiled for the widest vector unit of this CPU (results are identical on
+/// every path: IEEE arithmetic lane by lane, no contraction).
+fn step_batch() -> BatchStep {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::env::var_os("GEARSCOPE_NO_AVX512").is_none()
+            && std::arch::is_x86_feature_detected!("avx512f")
+        {
+            return |n, m, s| {
+                // SAFETY: the CPU supports AVX-512F (checked when this step was chosen).
+                unsafe { step_avx512(n, m, s) }
+            };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return |n, m, s| {
+                // SAFETY: the CPU supports AVX2 (checked when this step was chosen).
+                unsafe { step_avx2(n, m, s) }
+            };
+        }
+    }
+    |n, m, s| n.step(m, s)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn step_avx512(
+    n: &mut NewmarkLanes<BATCH_LANES>,
+    m: &ModelLanes<BATCH_LANES>,
+    s: &mut StateLanes<BATCH_LANES>,
+) -> StepReport<BATCH_LANES> {
+    n.step(m, s)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn step_avx2(
+    n: &mut NewmarkLanes<BATCH_LANES>,
+    m: &ModelLanes<BATCH_LANES>,
+    s: &mut StateLanes<BATCH_LANES>,
+) -> StepReport<BATCH_LANES> {
+    n.step(m, s)
+}
+
+/// Newmark-β for one case, stepped by the caller (e.g. a live simulation thread).
+#[derive(Debug, Clone)]
+pub struct Newmark {
+    pub dt: f64,
+    model: ModelLanes<1>,
+    lanes: NewmarkLanes<1>,
+    state: StateLanes<1>,
+    /// Time origin and steps taken: t = t0 + k·dt exactly, as in [`run_newmark_queue`], so
+    /// that stepping one case by hand gives the batch's numbers bit for bit.
+    t0: f64,
+    k: f64,
+}
+
+impl Newmark {
+    pub fn new<M: NewmarkModel + ?Sized>(model: &M, dt: f64, s: &State) -> Newmark {
+        let m = model.kernel_constants();
+        let state = StateLanes {
+            t: [s.t],
+            q: s.q.map(|x| [x]),
+            v: s.v.map(|x| [x]),
+        };
+        Newmark {
+            dt,
+            lanes: NewmarkLanes::new(&m, [dt], &state),
+            model: m,
+            state,
+            t0: s.t,
+            k: 0.0,
+        }
+    }
+
+    /// One step; returns the new state and its sample.
+    pub fn step(&mut self, stats: &mut RunStats) -> Sample {
+        let rep = self.lanes.step(&self.model, &mut self.state);
+        self.k += 1.0;
+        self.state.t[0] = self.t0 + self.k * self.lanes.dt[0];
+        stats.steps += 1;
+        stats.evaluations += rep.iterations[0] as u64;
+        stats.newton_iterations += rep.iterations[0] as u64;
+        stats.newton_unconverged += rep.unconverged[0] as u64;
+        Sample {
+            t: self.state.t[0],
+            q: self.state.q.map(|x| x[0]),
+            v: self.state.v.map(|x| x[0]),
+            delta: rep.delta[0],
+            delta_dot: rep.delta_dot[0],
+            mesh_force: rep.mesh_force[0],
+        }
+    }
+
+    pub fn state(&self) -> State {
+        State {
+            t: self.state.t[0],
+            q: self.state.q.map(|x| x[0]),
+            v: self.state.v.map(|x| x[0]),
+        }
+    }
+}
