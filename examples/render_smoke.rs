@@ -759,7 +759,7 @@ fn run_scene(
     times.sort_by(f64::total_cmp);
 
     if let Some(path) = save_as {
-        save_png_atomic(&img, path)?;
+        std::fs::write(path, encode_png(&img)?)?;
         println!("  wrote {}", path.display());
     }
     Ok(Timing {

@@ -2,17 +2,26 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
+use gearscope_core::files::{check_distinct, check_writable, write_file, AtomicFile, WritePolicy};
 use gearscope_core::model::ModelKind;
-use gearscope_core::output::{trajectory_row, write_atomic, TRAJECTORY_HEADER};
+use gearscope_core::output::{write_trajectory_row, TRAJECTORY_HEADER};
 use gearscope_core::params::{Params, DEFAULT_PARAMS_TOML};
-use gearscope_core::sim::{run_case, CaseSpec};
+use gearscope_core::sim::{run_case, CaseLimits, CaseSpec};
 use gearscope_core::solver::{IntegratorSettings, Method, State};
 use gearscope_core::sweep::{run_sweep, SweepSpec, OMEGA};
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 mod bench;
+
+/// Exit codes (README "Exit codes"): 0 done, 1 bad input or a refused/failed write, 2 a usage
+/// error of the command line, 3 a run diverged (its outputs hold no numbers for it), 130
+/// interrupted.
+const EXIT_BAD_INPUT: u8 = 1;
+const EXIT_USAGE: u8 = 2;
+const EXIT_DIVERGED: u8 = 3;
+const EXIT_INTERRUPTED: u8 = 130;
 
 #[derive(Parser)]
 #[command(
@@ -44,6 +53,53 @@ impl ParamArgs {
         };
         p.apply_overrides(&self.set)?;
         Ok(p)
+    }
+}
+
+/// What may happen to existing outputs (one policy for every command; README "Files").
+#[derive(Args, Clone, Copy, Default)]
+struct OutputArgs {
+    /// Replace existing output files and directories (without it, an existing output is an
+    /// error before any work starts).
+    #[arg(long)]
+    force: bool,
+}
+
+impl OutputArgs {
+    fn policy(self) -> WritePolicy {
+        WritePolicy { force: self.force }
+    }
+}
+
+/// How much one case may take before it is refused (checked before any work starts).
+#[derive(Args, Clone, Copy)]
+struct LimitArgs {
+    /// Most integration steps of one case.
+    #[arg(long, default_value_t = CaseLimits::DEFAULT_MAX_STEPS)]
+    max_steps: f64,
+    /// Most memory [GB] of one case's steady-window samples.
+    #[arg(long, default_value_t = CaseLimits::DEFAULT_MAX_MEMORY_BYTES / 1e9)]
+    max_memory_gb: f64,
+}
+
+impl LimitArgs {
+    fn limits(self) -> Result<CaseLimits> {
+        if !(self.max_steps.is_finite() && self.max_steps >= 1.0) {
+            bail!(
+                "--max-steps = {} is out of range: allowed a finite number >= 1",
+                self.max_steps
+            );
+        }
+        if !(self.max_memory_gb.is_finite() && self.max_memory_gb > 0.0) {
+            bail!(
+                "--max-memory-gb = {} is out of range: allowed a finite number > 0",
+                self.max_memory_gb
+            );
+        }
+        Ok(CaseLimits {
+            max_steps: self.max_steps,
+            max_memory_bytes: self.max_memory_gb * 1e9,
+        })
     }
 }
 
@@ -88,6 +144,8 @@ struct GuiArgs {
     /// Neither read nor write the remembered window state.
     #[arg(long)]
     no_state: bool,
+    #[command(flatten)]
+    output: OutputArgs,
 }
 
 #[derive(Args)]
@@ -125,6 +183,8 @@ struct FigureArgs {
     /// Print the adapter and per-figure timings.
     #[arg(long)]
     verbose: bool,
+    #[command(flatten)]
+    output: OutputArgs,
 }
 
 #[derive(Args)]
@@ -163,6 +223,10 @@ struct SimulateArgs {
     /// Summary JSON (steady-window statistics, impact classes, spectral peaks).
     #[arg(long)]
     summary: Option<PathBuf>,
+    #[command(flatten)]
+    output: OutputArgs,
+    #[command(flatten)]
+    limits: LimitArgs,
 }
 
 #[derive(Args)]
@@ -206,9 +270,13 @@ struct SweepArgs {
     /// Highest waterfall frequency in mesh orders f/f_m.
     #[arg(long, default_value_t = SweepSpec::DEFAULT_MAX_MESH_ORDER)]
     max_mesh_order: f64,
-    /// Output directory.
+    /// Output directory (written as one set: complete or not at all).
     #[arg(long)]
     out: PathBuf,
+    #[command(flatten)]
+    output: OutputArgs,
+    #[command(flatten)]
+    limits: LimitArgs,
 }
 
 #[derive(Args)]
@@ -223,13 +291,33 @@ struct ModesArgs {
     json: bool,
 }
 
+/// A message of at most a few lines: a value echoed from a huge input is cut, not printed whole.
+fn clip_message(m: &str) -> String {
+    const MAX: usize = 2000;
+    if m.len() <= MAX {
+        return m.to_string();
+    }
+    let mut end = MAX;
+    while !m.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{} … ({} more bytes)", &m[..end], m.len() - end)
+}
+
 fn main() -> ExitCode {
+    // Ctrl-C or a termination signal: remove the temporary files of unfinished outputs (the
+    // targets keep what they held), then exit.
+    let _ = ctrlc::set_handler(|| {
+        gearscope_core::files::remove_temporaries();
+        eprintln!("gearscope: interrupted; unfinished outputs removed");
+        std::process::exit(i32::from(EXIT_INTERRUPTED));
+    });
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();
             return if e.use_stderr() {
-                ExitCode::from(2)
+                ExitCode::from(EXIT_USAGE)
             } else {
                 ExitCode::SUCCESS
             };
@@ -252,8 +340,8 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(1)
+            eprintln!("error: {}", clip_message(&format!("{e:#}")));
+            ExitCode::from(EXIT_BAD_INPUT)
         }
     }
 }
@@ -295,7 +383,7 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
     if a.every == 0 {
         bail!("--every = 0 is out of range: allowed an integer >= 1");
     }
-    let spec = CaseSpec {
+    let mut spec = CaseSpec {
         model: a.model,
         omega: a.omega,
         t_end: a.t_end,
@@ -310,29 +398,67 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
             None => State::rest(),
         },
         sample_every_step: true,
+        limits: CaseLimits::default(),
     };
-    spec.validate()?;
-    // Rows are kept in memory only as text of the decimated trajectory, then written atomically.
-    let mut rows: Vec<u8> = Vec::new();
-    let want_csv = a.out.is_some();
+    spec.limits = a.limits.limits()?;
+    // Every check before any work: the run's size, then the outputs.
+    spec.plan(&p)?;
+    let policy = a.output.policy();
+    let mut outputs: Vec<(&str, &Path)> = Vec::new();
+    if let Some(out) = &a.out {
+        outputs.push(("--out", out));
+    }
+    if let Some(summary) = &a.summary {
+        outputs.push(("--summary", summary));
+    }
+    check_distinct(&outputs)?;
+    for (_, path) in &outputs {
+        check_writable(path, policy)?;
+    }
+    // The trajectory streams into its file as it is computed (nothing of it is held).
+    let mut csv = match &a.out {
+        Some(out) => {
+            let mut f = AtomicFile::create(out, policy)?;
+            writeln!(f, "{TRAJECTORY_HEADER}")
+                .with_context(|| format!("writing {}", out.display()))?;
+            Some(f)
+        }
+        None => None,
+    };
     let every = a.every;
+    let mut write_error: Option<std::io::Error> = None;
     let result = run_case(&p, &spec, &mut |k, s| {
-        if want_csv && k % every == 0 {
-            let _ = writeln!(rows, "{}", trajectory_row(s));
+        if let Some(f) = csv.as_mut() {
+            if k % every == 0 && write_error.is_none() {
+                if let Err(e) = write_trajectory_row(f, s) {
+                    write_error = Some(e);
+                }
+            }
         }
     })?;
-    if let Some(out) = &a.out {
-        write_atomic(out, |w| {
-            writeln!(w, "{TRAJECTORY_HEADER}")?;
-            w.write_all(&rows)
-        })
-        .with_context(|| format!("writing {}", out.display()))?;
+    if let (Some(e), Some(out)) = (write_error, &a.out) {
+        bail!("writing {}: {e}", out.display());
+    }
+    if let Some(f) = csv {
+        f.commit()?;
     }
     let summary = result.summary(8);
     if let Some(path) = &a.summary {
-        let json = serde_json::to_string_pretty(&summary)?;
-        write_atomic(path, |w| w.write_all(json.as_bytes()))
-            .with_context(|| format!("writing {}", path.display()))?;
+        let json = serde_json::to_string_pretty(&summary.to_json())?;
+        write_file(path, policy, |w| w.write_all(json.as_bytes()))?;
+    }
+    if let Some(d) = &result.diverged {
+        eprintln!(
+            "omega = {} rad/s, dt = {:e} s: the run diverged ({d}); no statistics are reported{}",
+            a.omega,
+            summary.dt,
+            if a.out.is_some() {
+                "; the trajectory holds the rows up to the last finite state"
+            } else {
+                ""
+            }
+        );
+        return Ok(ExitCode::from(EXIT_DIVERGED));
     }
     eprintln!(
         "omega = {} rad/s, dt = {:e} s, {} steps; steady window {:.4}..{:.4} s ({} Tc): delta {:e}..{:e} m, impact {} (paper's definition: {}), {}",
@@ -348,10 +474,6 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
         summary.impact_paper.as_str(),
         summary.motion
     );
-    if let Some(d) = &result.diverged {
-        eprintln!("error: run {d}");
-        return Ok(ExitCode::from(3));
-    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -371,10 +493,15 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
         periods: a.periods,
         transient_fraction: a.transient,
         waterfall_max_mesh_order: a.max_mesh_order,
+        limits: a.limits.limits()?,
         ..SweepSpec::new(&a.param, a.from, a.to, a.points)
     };
+    // Every check before any work (and before anything is created on disk).
     spec.validate(&p)?;
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let policy = a.output.policy();
+    if a.out.is_dir() && !policy.force {
+        bail!("{} exists: pass --force to replace it", a.out.display());
+    }
     let bar = indicatif::ProgressBar::new(spec.points as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -385,7 +512,7 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
     let start = std::time::Instant::now();
     let points = run_sweep(&p, &spec, None, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    gearscope_core::output::write_sweep(&a.out, &spec, &points)?;
+    gearscope_core::output::write_sweep(&a.out, policy, &spec, &points)?;
     let diverged = points.iter().filter(|x| x.diverged.is_some()).count();
     eprintln!(
         "{} points of {} in {:.2} s -> {}{}",
@@ -394,12 +521,16 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
         start.elapsed().as_secs_f64(),
         a.out.display(),
         if diverged > 0 {
-            format!(" ({diverged} diverged)")
+            format!(" ({diverged} diverged: marked in points.csv, without statistics, and left out of the other files)")
         } else {
             String::new()
         }
     );
-    Ok(ExitCode::SUCCESS)
+    Ok(if diverged > 0 {
+        ExitCode::from(EXIT_DIVERGED)
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 fn print_params(a: ParamArgs) -> Result<ExitCode> {
@@ -470,7 +601,8 @@ fn modes(a: ModesArgs) -> Result<ExitCode> {
 
 fn figure(a: FigureArgs) -> Result<ExitCode> {
     use gearscope::figures::{
-        build, scene::SceneRenderer, write_figure, FigureData, FigureKind, FigureSettings,
+        build, render_figure, scene::SceneRenderer, FigureData, FigureFiles, FigureKind,
+        FigureSettings,
     };
     let p = a.params.load()?;
     let kinds: Vec<FigureKind> = if a.name == "all" {
@@ -509,20 +641,43 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
             a.time
         );
     }
-    let paths: Vec<PathBuf> = if a.name == "all" {
-        std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-        kinds
-            .iter()
-            .map(|k| a.out.join(format!("{}.png", k.name())))
-            .collect()
-    } else if a.out.is_dir() {
-        // An existing directory: the figure goes in as NAME.png, as with `all`.
-        vec![a.out.join(format!("{}.png", a.name))]
-    } else {
-        if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let policy = a.output.policy();
+    // Where the files go, checked before any work: `all` writes one set (a directory, complete
+    // or not at all); one figure writes NAME.png with NAME.csv and NAME.json beside it.
+    let single_png: Option<PathBuf> = if a.name == "all" {
+        if a.out.is_dir() && !policy.force {
+            bail!("{} exists: pass --force to replace it", a.out.display());
         }
-        vec![a.out.clone()]
+        if a.out.exists() && !a.out.is_dir() {
+            bail!(
+                "--out {} is not a directory (figure all writes one)",
+                a.out.display()
+            );
+        }
+        None
+    } else {
+        let png = if a.out.is_dir() {
+            // An existing directory: the figure goes in as NAME.png.
+            a.out.join(format!("{}.png", a.name))
+        } else {
+            if a.out.extension().and_then(|e| e.to_str()) != Some("png") {
+                bail!(
+                    "--out {}: a figure is written as a .png file (its .csv and .json go beside it) or into a directory",
+                    a.out.display()
+                );
+            }
+            if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("creating {}", dir.display()))?;
+            }
+            a.out.clone()
+        };
+        let [p, c, j] = FigureFiles::paths(&png);
+        check_distinct(&[("the PNG", &p), ("the CSV", &c), ("the JSON", &j)])?;
+        for f in [&p, &c, &j] {
+            check_writable(f, policy)?;
+        }
+        Some(png)
     };
     if !(a.exaggeration.is_finite() && (1.0..=1000.0).contains(&a.exaggeration)) {
         bail!(
@@ -548,21 +703,37 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
     };
     let mut data = FigureData::new(&p, settings);
     let start = std::time::Instant::now();
-    for (kind, path) in kinds.iter().zip(&paths) {
+    let mut set = match single_png {
+        None => Some(gearscope_core::files::OutputSet::create(&a.out, policy)?),
+        Some(_) => None,
+    };
+    for kind in &kinds {
         let t0 = std::time::Instant::now();
         let fig =
             build(*kind, &mut data).with_context(|| format!("computing figure {}", kind.name()))?;
         let compute = t0.elapsed().as_secs_f64();
-        let render = write_figure(&gpu, &mut renderer, &fig, &data, path, [a.width, a.height])
+        let files = render_figure(&gpu, &mut renderer, &fig, &data, [a.width, a.height])
             .with_context(|| format!("rendering figure {}", kind.name()))?;
+        match (&mut set, &single_png) {
+            (Some(set), _) => files.write_into(set, kind.name())?,
+            (None, Some(png)) => files.write(png, policy)?,
+            (None, None) => unreachable!("either a set or one file"),
+        }
         if a.verbose {
             eprintln!(
-                "{:<18} compute {compute:7.2} s  render {:6.1} ms  -> {}",
+                "{:<18} compute {compute:7.2} s  render {:6.1} ms",
                 kind.name(),
-                render * 1e3,
-                path.display()
+                files.render_s * 1e3,
             );
         }
+    }
+    if let Some(set) = set {
+        let manifest = serde_json::json!({
+            "figures": kinds.iter().map(|k| k.name()).collect::<Vec<_>>(),
+            "version": env!("CARGO_PKG_VERSION"),
+            "commit": gearscope::figures::COMMIT,
+        });
+        set.commit("figures.json", manifest)?;
     }
     eprintln!(
         "{} figure(s) in {:.1} s -> {}",
@@ -629,6 +800,19 @@ fn gui(a: GuiArgs) -> Result<ExitCode> {
         .map(|s| parse_script(s))
         .collect::<Result<Vec<_>, _>>()?;
     check_script(&state, &script).context("--script")?;
+    if let Some(frames) = a.frames {
+        if let Some(late) = script.iter().find(|s| s.frame >= frames) {
+            bail!(
+                "--script: frame={} is never reached: --frames {frames} runs frames 0 to {}",
+                late.frame,
+                frames.saturating_sub(1)
+            );
+        }
+    }
+    let write_policy = a.output.policy();
+    if let Some(path) = &a.screenshot {
+        check_writable(path, write_policy)?;
+    }
     quiet_xdg_runtime_dir();
     let opts = gearscope::app::GuiOptions {
         state,
@@ -638,6 +822,7 @@ fn gui(a: GuiArgs) -> Result<ExitCode> {
         script,
         bench: a.bench_ui,
         messages,
+        write_policy,
     };
     if let Some(report) = gearscope::app::run(opts)? {
         print!("{report}");

@@ -68,7 +68,8 @@ fn simulate_writes_trajectory_and_summary() {
 
 #[test]
 fn sweep_writes_its_tables() {
-    let d = tmpdir("sweep");
+    // A sweep writes a directory of its own (it must not exist yet, or --force).
+    let d = tmpdir("sweep").join("out");
     let (code, _, err) = gearscope(&[
         "sweep",
         "--param",

@@ -134,17 +134,20 @@ fn presets_are_valid_settings() {
 #[test]
 fn export_paths_never_overwrite() {
     let d = temp_dir("paths");
-    let first = fresh_path(&d, "gears", "png");
+    // Each name is reserved (created) when chosen, so the next choice is the next name.
+    let first = fresh_path(&d, "gears", "png").unwrap();
     assert_eq!(first, d.join("gears.png"));
-    std::fs::write(&first, b"x").unwrap();
-    let second = fresh_path(&d, "gears", "png");
+    assert!(first.exists());
+    let second = fresh_path(&d, "gears", "png").unwrap();
     assert_eq!(second, d.join("gears-1.png"));
-    std::fs::write(&second, b"x").unwrap();
-    assert_eq!(fresh_path(&d, "gears", "png"), d.join("gears-2.png"));
+    assert_eq!(
+        fresh_path(&d, "gears", "png").unwrap(),
+        d.join("gears-2.png")
+    );
 
     // A PNG + CSV set gets one number that is free for both files.
     std::fs::write(d.join("waterfall.csv"), b"x").unwrap();
-    let set = fresh_export_set(&d, "waterfall", &["png", "csv"]);
+    let set = fresh_export_set(&d, "waterfall", &["png", "csv"]).unwrap();
     assert_eq!(
         set,
         vec![d.join("waterfall-1.png"), d.join("waterfall-1.csv")]
@@ -154,7 +157,10 @@ fn export_paths_never_overwrite() {
     let p = d.join("params.toml");
     save_params(&p, &Params::default_set(), false).unwrap();
     let e = save_params(&p, &Params::default_set(), false).unwrap_err();
-    assert_eq!(e.kind(), std::io::ErrorKind::AlreadyExists);
+    assert!(
+        matches!(e, gearscope_core::files::FileError::Exists { .. }),
+        "{e}"
+    );
     save_params(&p, &Params::default_set(), true).unwrap();
     assert_eq!(Params::from_file(&p).unwrap(), Params::default_set());
 }

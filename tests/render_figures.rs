@@ -7,7 +7,8 @@
 //! deliberate change, run with `GEARSCOPE_BLESS=1` and look at the new references.
 mod common;
 
-use gearscope::figures::{build, write_figure, FigureData, FigureKind, FigureSettings};
+use gearscope::figures::{build, render_figure, FigureData, FigureKind, FigureSettings};
+use gearscope_core::files::WritePolicy;
 use gearscope_render::scene::{
     Band, Cloud, GearsView, Line, Marker, Panel, PanelKind, Plot2d, Scene, SceneRenderer,
     Waterfall3d,
@@ -68,7 +69,8 @@ fn every_figure_renders_at_draft_quality() {
     for kind in FigureKind::ALL {
         let fig = build(kind, &mut data).unwrap_or_else(|e| panic!("{}: {e}", kind.name()));
         let png = dir.join(format!("{}.png", kind.name()));
-        write_figure(&gpu, &mut r, &fig, &data, &png, size)
+        render_figure(&gpu, &mut r, &fig, &data, size)
+            .and_then(|files| files.write(&png, WritePolicy { force: true }))
             .unwrap_or_else(|e| panic!("{}: {e}", kind.name()));
         let img = image::open(&png).expect("png").to_rgba8();
         assert_eq!([img.width(), img.height()], size, "{}", kind.name());

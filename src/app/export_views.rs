@@ -4,12 +4,13 @@
 use super::export;
 use super::scenes;
 use super::session::Core;
-use super::state::{fresh_export_set, fresh_path, ExportRequest, Layout, ViewKind};
+use super::state::{fresh_export_set, ExportRequest, Layout, ViewKind};
 use super::views::build_view_scene;
 use super::window::Gfx;
 use anyhow::{anyhow, Context as _, Result};
+use gearscope_core::files::{write_file, WritePolicy};
 use gearscope_render::scene::{render_scene, Scene, SceneRenderer};
-use gearscope_render::{save_png_atomic, PassFormat};
+use gearscope_render::{encode_png, PassFormat};
 use std::path::{Path, PathBuf};
 
 // --- exports ----------------------------------------------------------------------------------
@@ -36,6 +37,21 @@ pub(super) fn view_rects(layout: &Layout, visible: &[ViewKind]) -> Vec<(ViewKind
 }
 
 pub(super) fn process_exports(gfx: &mut Gfx, core: &mut Core) {
+    let scripted = std::mem::take(&mut core.scripted_exports);
+    for r in scripted {
+        match export_one(gfx, core, r) {
+            Ok(paths) => {
+                for p in &paths {
+                    eprintln!("gearscope gui: exported {}", p.display());
+                }
+            }
+            Err(e) => {
+                let why = format!("frame {}: export failed: {e:#}", core.frame);
+                core.push_message(why.clone());
+                core.script_failures.push(why);
+            }
+        }
+    }
     let requests = std::mem::take(&mut core.exports);
     for r in requests {
         match export_one(gfx, core, r) {
@@ -52,9 +68,24 @@ pub(super) fn process_exports(gfx: &mut Gfx, core: &mut Core) {
     }
 }
 
-pub(super) fn write_text(path: &Path, text: &str) -> Result<()> {
-    gearscope_core::output::write_atomic(path, |w| w.write_all(text.as_bytes()))
-        .with_context(|| format!("writing {}", path.display()))
+/// Writes one export set `dir/STEM[-N].EXT` under fresh names (reserved exclusively, so two
+/// windows exporting at once never write one file); on an error no placeholder is left.
+pub(super) fn save_export(
+    dir: &Path,
+    stem: &str,
+    files: &[(&str, Vec<u8>)],
+) -> Result<Vec<PathBuf>> {
+    let exts: Vec<&str> = files.iter().map(|(e, _)| *e).collect();
+    let paths = fresh_export_set(dir, stem, &exts)?;
+    for (path, (_, bytes)) in paths.iter().zip(files) {
+        if let Err(e) = write_file(path, WritePolicy { force: true }, |w| w.write_all(bytes)) {
+            for p in &paths {
+                let _ = std::fs::remove_file(p);
+            }
+            return Err(e.into());
+        }
+    }
+    Ok(paths)
 }
 
 pub(super) fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Result<Vec<PathBuf>> {
@@ -71,10 +102,9 @@ pub(super) fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Re
                 .insert(SceneRenderer::new(&gfx.gpu, format, 12)?)
         }
     };
-    let mut render_png = |scene: &Scene, path: &Path| -> Result<()> {
+    let mut render_png = |scene: &Scene| -> Result<Vec<u8>> {
         let img = render_scene(&gfx.gpu, renderer, scene, size)?;
-        save_png_atomic(&img, path)?;
-        Ok(())
+        Ok(encode_png(&img)?)
     };
     match r {
         ExportRequest::View(kind) => {
@@ -83,9 +113,8 @@ pub(super) fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Re
                 build_view_scene(core, kind, snap.as_deref(), view_px).ok_or_else(|| {
                     anyhow!("nothing to export yet: the simulation has not published")
                 })?;
-            let path = fresh_path(&dir, kind.file_stem(), "png");
-            render_png(&scene, &path)?;
-            Ok(vec![path])
+            let png = render_png(&scene)?;
+            save_export(&dir, kind.file_stem(), &[("png", png)])
         }
         ExportRequest::Window => {
             let visible = core.state.visible_views();
@@ -116,24 +145,23 @@ pub(super) fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Re
                 None => ("gearscope".into(), String::new()),
             };
             let scene = scenes::compose(title, note, &parts);
-            let path = fresh_path(&dir, "window", "png");
-            render_png(&scene, &path)?;
-            Ok(vec![path])
+            let png = render_png(&scene)?;
+            save_export(&dir, "window", &[("png", png)])
         }
         ExportRequest::WaterfallPngCsv => {
             let s = snap.ok_or_else(|| anyhow!("no waterfall yet"))?;
-            let paths = fresh_export_set(&dir, "waterfall", &["png", "csv"]);
             let scene = scenes::waterfall_scene(&s.waterfall, core.camera);
-            render_png(&scene, &paths[0])?;
-            write_text(&paths[1], &export::waterfall_csv(&s.waterfall))?;
-            Ok(paths)
+            let png = render_png(&scene)?;
+            let csv = export::waterfall_csv(&s.waterfall).into_bytes();
+            save_export(&dir, "waterfall", &[("png", png), ("csv", csv)])
         }
         ExportRequest::TrajectoryCsv => {
             let s = snap.ok_or_else(|| anyhow!("no trajectory yet"))?;
-            let paths = fresh_export_set(&dir, "trajectory", &["csv", "spectrum.csv"]);
-            write_text(&paths[0], &export::trajectory_csv(&s))?;
-            write_text(&paths[1], &export::spectrum_csv(&s))?;
-            Ok(paths)
+            let files = [
+                ("csv", export::trajectory_csv(&s).into_bytes()),
+                ("spectrum.csv", export::spectrum_csv(&s).into_bytes()),
+            ];
+            save_export(&dir, "trajectory", &files)
         }
     }
 }

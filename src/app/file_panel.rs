@@ -85,7 +85,7 @@ pub(super) fn file_panel(core: &mut Core, ui: &mut egui::Ui) {
                     core.state.last_params_file = Some(path.clone());
                     core.push_message(format!("saved {}", path.display()));
                 }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                Err(gearscope_core::files::FileError::Exists { .. }) => {
                     core.confirm_overwrite = Some(path.clone());
                 }
                 Err(e) => core.push_message(format!("save failed: {e}")),

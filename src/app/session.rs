@@ -46,6 +46,10 @@ pub(super) struct Core {
     pub(super) confirm_overwrite: Option<PathBuf>,
     /// Exports asked for, done after the UI pass with the GPU at hand.
     pub(super) exports: Vec<ExportRequest>,
+    /// Exports a script asked for, done after the UI pass (a failure fails the run).
+    pub(super) scripted_exports: Vec<ExportRequest>,
+    /// What a script asked for and could not get (exit non-zero at the end).
+    pub(super) script_failures: Vec<String>,
     pub(super) frame: u64,
     pub(super) frame_times_ms: Vec<f64>,
     pub(super) bench: Bench,
@@ -135,12 +139,16 @@ impl Core {
                     if self.start_sweep() {
                         eprintln!("gearscope gui: frame {}: started the sweep", self.frame);
                     } else {
-                        let why = self.sweep_message.clone();
-                        self.push_message(format!("script: the sweep did not start: {why}"));
+                        let why = format!(
+                            "frame {}: the sweep did not start: {}",
+                            self.frame, self.sweep_message
+                        );
+                        self.push_message(format!("script: {why}"));
+                        self.script_failures.push(why);
                     }
                 }
                 ScriptCommand::Export(r) => {
-                    self.exports.push(*r);
+                    self.scripted_exports.push(*r);
                     eprintln!("gearscope gui: frame {}: {item}", self.frame);
                 }
                 ScriptCommand::Pause | ScriptCommand::Play => {
@@ -151,7 +159,11 @@ impl Core {
                 }
                 ScriptCommand::Assign(a) => match self.state.apply_assignment(a) {
                     Ok(()) => eprintln!("gearscope gui: frame {}: applied {a}", self.frame),
-                    Err(e) => self.push_message(format!("script: {e}")),
+                    Err(e) => {
+                        self.push_message(format!("script: {e}"));
+                        self.script_failures
+                            .push(format!("frame {}: {item}: {e}", self.frame));
+                    }
                 },
             }
         }

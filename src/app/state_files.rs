@@ -2,38 +2,22 @@
 //! parameter files.
 
 use super::state::*;
+use gearscope_core::files::{reserve_fresh, write_file, FileError, WritePolicy};
 use gearscope_core::params::Params;
 use std::path::{Path, PathBuf};
 
-/// `dir/stem.ext` if free, else the first free `dir/stem-N.ext` (N = 1, 2, …): exports never
-/// overwrite a file.
-pub fn fresh_path(dir: &Path, stem: &str, ext: &str) -> PathBuf {
-    let first = dir.join(format!("{stem}.{ext}"));
-    if !first.exists() {
-        return first;
-    }
-    (1u32..)
-        .map(|n| dir.join(format!("{stem}-{n}.{ext}")))
-        .find(|p| !p.exists())
-        .unwrap_or(first)
+/// `dir/stem.ext` if free, else the first free `dir/stem-N.ext` (N = 1, 2, …), reserved by
+/// creating it exclusively: exports never overwrite a file, even with two windows exporting
+/// into one folder at once.
+pub fn fresh_path(dir: &Path, stem: &str, ext: &str) -> Result<PathBuf, FileError> {
+    let mut set = reserve_fresh(dir, stem, &[ext])?;
+    Ok(set.remove(0))
 }
 
-/// Paths of one export set sharing one stem (PNG plus CSV beside it), all free: the number is
-/// chosen so that none of the files exists.
-pub fn fresh_export_set(dir: &Path, stem: &str, exts: &[&str]) -> Vec<PathBuf> {
-    let names =
-        |s: &str| -> Vec<PathBuf> { exts.iter().map(|e| dir.join(format!("{s}.{e}"))).collect() };
-    let first = names(stem);
-    if first.iter().all(|p| !p.exists()) {
-        return first;
-    }
-    for n in 1u32.. {
-        let set = names(&format!("{stem}-{n}"));
-        if set.iter().all(|p| !p.exists()) {
-            return set;
-        }
-    }
-    first
+/// Paths of one export set sharing one stem (PNG plus CSV beside it), all reserved: the number
+/// is chosen so that none of the files existed.
+pub fn fresh_export_set(dir: &Path, stem: &str, exts: &[&str]) -> Result<Vec<PathBuf>, FileError> {
+    reserve_fresh(dir, stem, exts)
 }
 
 /// Where the window state lives: `$XDG_CONFIG_HOME/gearscope/window-state.json`, else
@@ -91,18 +75,18 @@ pub fn save_state(path: &Path, state: &AppState) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
     }
     let text = serde_json::to_string_pretty(state).map_err(std::io::Error::other)?;
-    gearscope_core::output::write_atomic(path, |w| w.write_all(text.as_bytes()))
+    // The app's own state file: replaced on every save.
+    write_file(path, WritePolicy { force: true }, |w| {
+        w.write_all(text.as_bytes())
+    })
+    .map_err(std::io::Error::other)
 }
 
 /// Saves the parameter file atomically. Refuses to replace an existing file unless
 /// `overwrite` (the UI asks first).
-pub fn save_params(path: &Path, params: &Params, overwrite: bool) -> std::io::Result<()> {
-    if path.exists() && !overwrite {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::AlreadyExists,
-            format!("{} exists (confirm to overwrite)", path.display()),
-        ));
-    }
+pub fn save_params(path: &Path, params: &Params, overwrite: bool) -> Result<(), FileError> {
     let text = params.to_toml_string();
-    gearscope_core::output::write_atomic(path, |w| w.write_all(text.as_bytes()))
+    write_file(path, WritePolicy { force: overwrite }, |w| {
+        w.write_all(text.as_bytes())
+    })
 }

@@ -14,8 +14,9 @@ use super::state::{AppState, ViewKind};
 use super::ui_bench::{bench_before_frame, core_after_frame, Bench, BenchPhase};
 use super::views::{clear_and_copy_views, render_views, ViewSlot};
 use anyhow::{anyhow, Context as _, Result};
+use gearscope_core::files::write_file;
 use gearscope_render::scene::SceneRenderer;
-use gearscope_render::{save_png_atomic, GpuContext, TextureReadback};
+use gearscope_render::{encode_png, GpuContext, TextureReadback};
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -39,6 +40,8 @@ pub struct GuiOptions {
     pub bench: bool,
     /// Messages to show at start (e.g. a corrupt state file).
     pub messages: Vec<String>,
+    /// What the screenshot may replace.
+    pub write_policy: gearscope_core::files::WritePolicy,
 }
 
 /// A view's data is re-rendered at most this often (the gear animation included).
@@ -67,6 +70,12 @@ pub fn run(opts: GuiOptions) -> Result<Option<String>> {
         return Err(e);
     }
     app.core.save_state();
+    if !app.core.script_failures.is_empty() {
+        return Err(anyhow!(
+            "the script did not run as written: {}",
+            app.core.script_failures.join("; ")
+        ));
+    }
     Ok(app.core.bench.report.take())
 }
 
@@ -126,6 +135,8 @@ impl App {
             params_path_text,
             confirm_overwrite: None,
             exports: Vec::new(),
+            scripted_exports: Vec::new(),
+            script_failures: Vec::new(),
             frame: 0,
             frame_times_ms: Vec::new(),
             bench: Bench {
@@ -440,7 +451,8 @@ impl App {
                 std::fs::create_dir_all(dir)
                     .with_context(|| format!("creating {}", dir.display()))?;
             }
-            save_png_atomic(&img, path)?;
+            let png = encode_png(&img)?;
+            write_file(path, self.opts.write_policy, |w| w.write_all(&png))?;
             eprintln!(
                 "gearscope gui: screenshot {}×{} -> {}",
                 img.width(),

@@ -16,6 +16,7 @@ pub use waterfall::{waterfall_columns, waterfall_heights, WATERFALL_COLUMNS, WAT
 
 pub use data::{FigureData, FigureKind, FigureSettings, Quality, SweepAxis};
 use gearscope_core::analysis::{Impact, IMPACT_DEFINITION_NOTE};
+use gearscope_core::files::{check_writable, write_file, OutputSet, WritePolicy};
 use gearscope_core::model::Contact;
 use gearscope_core::sim::{run_case, CaseResult, CaseSpec, Signal};
 use gearscope_core::solver::Sample;
@@ -34,11 +35,8 @@ pub enum FigureError {
     Param(#[from] gearscope_core::params::ParamError),
     #[error(transparent)]
     Render(#[from] RenderError),
-    #[error("writing {path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    File(#[from] gearscope_core::files::FileError),
     #[error("{0}")]
     Invalid(String),
 }
@@ -574,24 +572,62 @@ pub const COMMIT: &str = match option_env!("GEARSCOPE_COMMIT") {
     None => "unknown",
 };
 
-/// Renders `fig` at `size` and writes FILE.png, FILE.csv and FILE.json atomically.
-pub fn write_figure(
+/// A figure's three files: the PNG, the CSV of the plotted data and the JSON sidecar.
+pub struct FigureFiles {
+    pub png: Vec<u8>,
+    pub csv: String,
+    pub json: String,
+    /// Time to render the PNG [s].
+    pub render_s: f64,
+}
+
+impl FigureFiles {
+    /// `NAME.png`, `NAME.csv` and `NAME.json` for a PNG path `NAME.png`.
+    pub fn paths(png: &Path) -> [PathBuf; 3] {
+        [
+            png.to_path_buf(),
+            png.with_extension("csv"),
+            png.with_extension("json"),
+        ]
+    }
+
+    /// Writes the three files beside each other under `policy`, after checking all three
+    /// (nothing is written when one of them may not be).
+    pub fn write(&self, png: &Path, policy: WritePolicy) -> Result<(), FigureError> {
+        let paths = Self::paths(png);
+        for p in &paths {
+            check_writable(p, policy)?;
+        }
+        write_file(&paths[0], policy, |w| w.write_all(&self.png))?;
+        write_file(&paths[1], policy, |w| w.write_all(self.csv.as_bytes()))?;
+        write_file(&paths[2], policy, |w| w.write_all(self.json.as_bytes()))?;
+        Ok(())
+    }
+
+    /// Writes the three files as `STEM.png`, `STEM.csv`, `STEM.json` of a set.
+    pub fn write_into(&self, set: &mut OutputSet, stem: &str) -> Result<(), FigureError> {
+        set.write(&format!("{stem}.png"), |w| w.write_all(&self.png))?;
+        set.write(&format!("{stem}.csv"), |w| w.write_all(self.csv.as_bytes()))?;
+        set.write(&format!("{stem}.json"), |w| {
+            w.write_all(self.json.as_bytes())
+        })?;
+        Ok(())
+    }
+}
+
+/// Renders `fig` at `size`: the PNG, the CSV and the JSON sidecar (parameters, settings,
+/// commit, adapter) as bytes, for the caller to write.
+pub fn render_figure(
     gpu: &GpuContext,
     renderer: &mut scene::SceneRenderer,
     fig: &Figure,
     d: &FigureData<'_>,
-    png: &Path,
     size: [u32; 2],
-) -> Result<f64, FigureError> {
+) -> Result<FigureFiles, FigureError> {
     let t0 = std::time::Instant::now();
     let img = scene::render_scene(gpu, renderer, &fig.scene, size)?;
     let render_s = t0.elapsed().as_secs_f64();
-    gearscope_render::save_png_atomic(&img, png)?;
-    let io = |path: PathBuf, text: &str| {
-        gearscope_core::output::write_atomic(&path, |w| w.write_all(text.as_bytes()))
-            .map_err(|source| FigureError::Io { path, source })
-    };
-    io(png.with_extension("csv"), &fig.csv)?;
+    let png = gearscope_render::encode_png(&img)?;
     let meta = serde_json::json!({
         "figure": fig.kind.name(),
         "version": env!("CARGO_PKG_VERSION"),
@@ -605,8 +641,12 @@ pub fn write_figure(
         "render_seconds": render_s,
         "facts": fig.facts,
     });
-    let text =
+    let json =
         serde_json::to_string_pretty(&meta).map_err(|e| FigureError::Invalid(e.to_string()))?;
-    io(png.with_extension("json"), &text)?;
-    Ok(render_s)
+    Ok(FigureFiles {
+        png,
+        csv: fig.csv.clone(),
+        json,
+        render_s,
+    })
 }

@@ -8,12 +8,14 @@
 //! - [`linear`]: the linear limit (modes, exact harmonic steady state);
 //! - [`analysis`], [`sim`], [`sweep`]: steady windows, spectra, impact classes, sweeps;
 //! - [`live`]: one case stepped without end, whose parameters change while it runs;
-//! - [`output`]: CSV/JSON writers (atomic files).
+//! - [`files`]: how every output is written (atomic files, sets of files, the --force policy);
+//! - [`output`]: the trajectory and sweep writers.
 //!
 //! No GPU, window or command-line crate is a dependency (`clap` only behind the `clap`
 //! feature, for the binary's argument types).
 
 pub mod analysis;
+pub mod files;
 pub mod linear;
 pub mod live;
 pub mod model;

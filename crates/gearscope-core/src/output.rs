@@ -1,42 +1,10 @@
-//! File output: every file is written to a temporary sibling and renamed into place, so a
-//! reader never sees a half-written file.
+//! What gearscope writes: trajectory rows and a sweep's files (through [`crate::files`], so
+//! nothing is half-written or mixed).
 
+use crate::files::{FileError, OutputSet, WritePolicy};
 use crate::sweep::{SweepPoint, SweepSpec};
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
-
-/// Writes `path` atomically: `fill` writes into a buffered temporary file that replaces `path`
-/// only once everything succeeded.
-pub fn write_atomic<F>(path: &Path, fill: F) -> std::io::Result<()>
-where
-    F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
-{
-    let tmp = temp_sibling(path);
-    let result = (|| {
-        let file = std::fs::File::create(&tmp)?;
-        let mut w = BufWriter::new(file);
-        fill(&mut w)?;
-        let file = w.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
-
-fn temp_sibling(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp_name = format!(".{name}.tmp-{}", std::process::id());
-    match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir.join(tmp_name),
-        _ => PathBuf::from(tmp_name),
-    }
-}
+use std::io::Write;
+use std::path::Path;
 
 /// Formats a float for CSV: shortest representation that round-trips.
 pub fn num(x: f64) -> String {
@@ -45,6 +13,30 @@ pub fn num(x: f64) -> String {
 
 /// Header of the trajectory CSV (`gearscope simulate --out`, the app's trajectory export).
 pub const TRAJECTORY_HEADER: &str = "t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta,Fm";
+
+/// Writes one trajectory CSV row with its newline (no allocation: trajectories are streamed).
+pub fn write_trajectory_row(w: &mut dyn Write, s: &crate::solver::Sample) -> std::io::Result<()> {
+    let cols = [
+        s.t,
+        s.q[0],
+        s.q[1],
+        s.q[2],
+        s.q[3],
+        s.v[0],
+        s.v[1],
+        s.v[2],
+        s.v[3],
+        s.delta,
+        s.mesh_force,
+    ];
+    for (i, x) in cols.iter().enumerate() {
+        if i > 0 {
+            w.write_all(b",")?;
+        }
+        write!(w, "{x:e}")?;
+    }
+    w.write_all(b"\n")
+}
 
 /// One trajectory CSV row (no newline) in the column order of [`TRAJECTORY_HEADER`].
 pub fn trajectory_row(s: &crate::solver::Sample) -> String {
@@ -64,25 +56,48 @@ pub fn trajectory_row(s: &crate::solver::Sample) -> String {
     cols.map(num).join(",")
 }
 
-/// Writes points.csv, bifurcation.csv, waterfall_<signal>.csv and sweep.json.
-pub fn write_sweep(dir: &Path, spec: &SweepSpec, points: &[SweepPoint]) -> std::io::Result<()> {
+/// Writes a sweep's files as one [`OutputSet`] into `dir`: points.csv, bifurcation.csv,
+/// waterfall_<signal>.csv, and last sweep.json (the spec and every file with its size and
+/// checksum). A diverged point is a row with `diverged = true` and empty statistics; it has no
+/// Poincaré or spectrum rows.
+pub fn write_sweep(
+    dir: &Path,
+    policy: WritePolicy,
+    spec: &SweepSpec,
+    points: &[SweepPoint],
+) -> Result<(), FileError> {
+    let mut set = OutputSet::create(dir, policy)?;
     let name = &spec.param;
-    write_atomic(&dir.join("points.csv"), |w| {
+    // The swept key names the first column; ω follows unless it is the swept one.
+    let omega_column = name != crate::sweep::OMEGA;
+    set.write("points.csv", |w| {
         writeln!(
             w,
-            "{name},omega,f_r,f_m,b,dt,delta_max,delta_min,delta_mean,delta_rms,separated_fraction,back_contact_fraction,impact,impact_paper,motion,poincare_clusters,diverged"
+            "{name}{},f_r,f_m,b,dt,delta_max,delta_min,delta_mean,delta_rms,separated_fraction,back_contact_fraction,impact,impact_paper,motion,poincare_clusters,diverged",
+            if omega_column { ",omega" } else { "" }
         )?;
         for pt in points {
-            let s = &pt.stats;
-            writeln!(
+            write!(w, "{}", num(pt.value))?;
+            if omega_column {
+                write!(w, ",{}", num(pt.omega))?;
+            }
+            write!(
                 w,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                num(pt.value),
-                num(pt.omega),
+                ",{},{},{},{}",
                 num(pt.f_r),
                 num(pt.f_m),
                 num(pt.b),
-                num(pt.dt),
+                num(pt.dt)
+            )?;
+            if pt.diverged.is_some() {
+                // No numbers for a run that blew up: the statistics are empty, not 0 or ±inf.
+                writeln!(w, ",,,,,,,,,,,true")?;
+                continue;
+            }
+            let s = &pt.stats;
+            writeln!(
+                w,
+                ",{},{},{},{},{},{},{},{},{},{},false",
                 num(s.delta_max),
                 num(s.delta_min),
                 num(s.delta_mean),
@@ -93,12 +108,11 @@ pub fn write_sweep(dir: &Path, spec: &SweepSpec, points: &[SweepPoint]) -> std::
                 pt.impact_paper.as_str(),
                 pt.motion_description,
                 pt.clusters,
-                pt.diverged.is_some()
             )?;
         }
         Ok(())
     })?;
-    write_atomic(&dir.join("bifurcation.csv"), |w| {
+    set.write("bifurcation.csv", |w| {
         writeln!(
             w,
             "{name},revolution,t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta"
@@ -125,8 +139,7 @@ pub fn write_sweep(dir: &Path, spec: &SweepSpec, points: &[SweepPoint]) -> std::
         Ok(())
     })?;
     for sig in &spec.waterfall_signals {
-        let file = dir.join(format!("waterfall_{}.csv", sig.name()));
-        write_atomic(&file, |w| {
+        set.write(&format!("waterfall_{}.csv", sig.name()), |w| {
             writeln!(w, "{name},frequency_hz,order_fr,amplitude_{}", sig.unit())?;
             for pt in points.iter().filter(|p| p.diverged.is_none()) {
                 if let Some((_, sp)) = pt.spectra.iter().find(|(s, _)| s == sig) {
@@ -146,13 +159,21 @@ pub fn write_sweep(dir: &Path, spec: &SweepSpec, points: &[SweepPoint]) -> std::
             Ok(())
         })?;
     }
+    let diverged: Vec<serde_json::Value> = points
+        .iter()
+        .filter_map(|p| {
+            p.diverged
+                .as_ref()
+                .map(|d| serde_json::json!({ "value": p.value, "reason": d }))
+        })
+        .collect();
     let meta = serde_json::json!({
         "spec": spec,
+        "points": points.len(),
+        "diverged": diverged,
         "impact_definition": crate::analysis::IMPACT_DEFINITION_NOTE,
         "poincare_section": "once per driving-gear revolution 2*pi/omega1",
         "version": env!("CARGO_PKG_VERSION"),
     });
-    let text = serde_json::to_string_pretty(&meta).map_err(std::io::Error::other)?;
-    write_atomic(&dir.join("sweep.json"), |w| w.write_all(text.as_bytes()))?;
-    Ok(())
+    set.commit("sweep.json", meta)
 }

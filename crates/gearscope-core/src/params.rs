@@ -11,6 +11,41 @@ pub const DEFAULT_PARAMS_TOML: &str = include_str!("../../../assets/default-para
 
 /// Relative tolerance on the base-circle consistency rb1·z2 = rb2·z1.
 pub const BASE_RADIUS_REL_TOL: f64 = 1e-9;
+/// Largest parameter file read [bytes].
+pub const MAX_FILE_BYTES: u64 = 1_000_000;
+/// Longest value echoed in a message [characters]: a huge input is cut, not printed whole.
+const MAX_ECHO_CHARS: usize = 120;
+
+/// `text` cut to [`MAX_ECHO_CHARS`] for a message.
+fn clip(text: &str) -> String {
+    if text.chars().count() <= MAX_ECHO_CHARS {
+        return text.to_string();
+    }
+    let cut: String = text.chars().take(MAX_ECHO_CHARS).collect();
+    format!("{cut}… ({} characters)", text.chars().count())
+}
+
+/// Parses a number as written, refusing what an f64 cannot hold: a literal that overflows to
+/// ±inf, or one with a non-zero digit that underflows to 0 (`1e-400` is not 0 unless it is
+/// written 0).
+pub fn parse_f64_exact(raw: &str) -> Result<f64, &'static str> {
+    let t = raw.trim().replace('_', "");
+    let x: f64 = t.parse().map_err(|_| "not a number")?;
+    let is_literal_inf = {
+        let l = t.trim_start_matches(['+', '-']).to_ascii_lowercase();
+        l == "inf" || l == "infinity"
+    };
+    if x.is_infinite() && !is_literal_inf {
+        return Err("too large for a 64-bit float (it overflows to infinity)");
+    }
+    if x == 0.0 {
+        let mantissa = t.split(['e', 'E']).next().unwrap_or("");
+        if mantissa.chars().any(|c| c.is_ascii_digit() && c != '0') {
+            return Err("too small for a 64-bit float (it underflows to 0; write 0 for zero)");
+        }
+    }
+    Ok(x)
+}
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Gear {
@@ -113,11 +148,8 @@ pub struct Params {
 /// What went wrong with a parameter set. Every message names the key, the value and what is allowed.
 #[derive(Debug, thiserror::Error)]
 pub enum ParamError {
-    #[error("cannot read parameter file {path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    #[error("cannot read parameter file {path}: {reason}")]
+    Io { path: String, reason: String },
     #[error("parameter file is not valid TOML: {0}")]
     Toml(String),
     #[error(
@@ -388,10 +420,33 @@ impl Params {
         Params::from_toml_str(DEFAULT_PARAMS_TOML).expect("embedded default parameters are valid")
     }
 
+    /// Reads a parameter file of at most [`MAX_FILE_BYTES`] (whatever it is: a FIFO or a
+    /// device is read only that far).
     pub fn from_file(path: &std::path::Path) -> Result<Params, ParamError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ParamError::Io {
+        use std::io::Read;
+        let io = |reason: String| ParamError::Io {
             path: path.display().to_string(),
-            source,
+            reason,
+        };
+        let file = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
+        if file.metadata().is_ok_and(|m| m.is_dir()) {
+            return Err(io("it is a directory".into()));
+        }
+        let mut bytes = Vec::new();
+        file.take(MAX_FILE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(|e| io(e.to_string()))?;
+        if bytes.len() as u64 > MAX_FILE_BYTES {
+            return Err(io(format!(
+                "it is larger than {} kB; a parameter file is a few lines",
+                MAX_FILE_BYTES / 1000
+            )));
+        }
+        let text = String::from_utf8(bytes).map_err(|e| {
+            io(format!(
+                "it is not UTF-8 text (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ))
         })?;
         Params::from_toml_str(&text)
     }
@@ -400,19 +455,20 @@ impl Params {
     pub fn from_toml_str(text: &str) -> Result<Params, ParamError> {
         let table: toml::Table = text
             .parse()
-            .map_err(|e: toml::de::Error| ParamError::Toml(e.to_string()))?;
+            .map_err(|e: toml::de::Error| ParamError::Toml(clip_lines(&e.to_string())))?;
+        check_float_literals(text)?;
         // Start from a placeholder and fill every field; missing ones are reported below.
         let mut p = Params::zeroed();
         let mut seen = vec![false; FIELDS.len()];
         for (section, body) in &table {
             if !SECTIONS.contains(&section.as_str()) {
                 return Err(ParamError::UnknownSection {
-                    section: section.clone(),
+                    section: clip(section),
                 });
             }
             let body = body.as_table().ok_or_else(|| ParamError::WrongType {
-                key: section.clone(),
-                value: body.to_string(),
+                key: clip(section),
+                value: clip(&body.to_string()),
                 expected: "a [section] table".into(),
             })?;
             for (key, value) in body {
@@ -423,7 +479,7 @@ impl Params {
                         .filter_map(|s| s.path.strip_prefix(&format!("{section}.")))
                         .collect();
                     return Err(ParamError::UnknownKey {
-                        key: path,
+                        key: clip(&path),
                         section: section.clone(),
                         allowed: allowed.join(", "),
                     });
@@ -634,14 +690,25 @@ impl Params {
                     "false" => Value::Bool(false),
                     _ => return Err(wrong_type(spec, raw)),
                 },
+                // An integer key takes the integers a file takes: `50`, not `50.0` or `5e1`.
                 Rule::PositiveInt => {
-                    let x: f64 = raw.parse().map_err(|_| wrong_type(spec, raw))?;
-                    if !spec.rule.admits(x) {
+                    let x: u64 = raw.parse().map_err(|_| wrong_type(spec, raw))?;
+                    if !(1..=100_000).contains(&x) {
                         return Err(out_of_range(spec, raw));
                     }
                     Value::Int(x as u32)
                 }
-                _ => Value::Float(raw.parse().map_err(|_| wrong_type(spec, raw))?),
+                _ => {
+                    let x = parse_f64_exact(raw).map_err(|why| ParamError::WrongType {
+                        key: spec.path.into(),
+                        value: clip(raw),
+                        expected: format!("{} ({why})", spec.rule.describe()),
+                    })?;
+                    if !spec.rule.admits(x) {
+                        return Err(out_of_range(spec, raw));
+                    }
+                    Value::Float(x)
+                }
             };
             self.set_value(path, value)?;
         }
@@ -658,7 +725,10 @@ impl Params {
         let g = &self.gear;
         let lhs = g.rb1 * g.z2 as f64;
         let rhs = g.rb2 * g.z1 as f64;
-        if ((lhs - rhs) / rhs).abs() > BASE_RADIUS_REL_TOL {
+        // Compared as rb/z, which cannot overflow (rb1·z2 can, and NaN would pass a `>` test).
+        let (a, b) = (g.rb1 / g.z1 as f64, g.rb2 / g.z2 as f64);
+        let rel = ((a - b) / b).abs();
+        if !(rel <= BASE_RADIUS_REL_TOL) {
             return Err(ParamError::Inconsistent(format!(
                 "rb1*z2 = {lhs:e} m but rb2*z1 = {rhs:e} m: the base radii must be in the tooth ratio \
                  (rb1/rb2 = z1/z2 within a relative {BASE_RADIUS_REL_TOL:e}) so that rb1*omega1 = rb2*omega2"
@@ -705,7 +775,7 @@ fn unknown_key(path: &str) -> ParamError {
 fn wrong_type(spec: &FieldSpec, raw: &str) -> ParamError {
     ParamError::WrongType {
         key: spec.path.into(),
-        value: raw.into(),
+        value: clip(raw),
         expected: spec.rule.describe(),
     }
 }
@@ -713,7 +783,7 @@ fn wrong_type(spec: &FieldSpec, raw: &str) -> ParamError {
 fn out_of_range(spec: &FieldSpec, raw: &str) -> ParamError {
     ParamError::OutOfRange {
         key: spec.path.into(),
-        value: raw.into(),
+        value: clip(raw),
         allowed: spec.rule.describe(),
     }
 }
@@ -751,4 +821,47 @@ fn toml_value(spec: &FieldSpec, value: &toml::Value) -> Result<Value, ParamError
             _ => Err(err()),
         },
     }
+}
+
+/// A parser message with every line cut to [`MAX_ECHO_CHARS`] (it quotes the offending line).
+fn clip_lines(text: &str) -> String {
+    text.lines().map(clip).collect::<Vec<_>>().join("\n")
+}
+
+/// Refuses float literals of a parameter file that an f64 cannot hold (the TOML reader turns
+/// `1e-400` into 0 and gives no way to tell): every `key = number` line is read as written.
+fn check_float_literals(text: &str) -> Result<(), ParamError> {
+    let mut section = String::new();
+    for line in text.lines() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if let Some(name) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+            section = name.trim().to_string();
+            continue;
+        }
+        let Some((key, value)) = line.split_once('=') else {
+            continue;
+        };
+        let value = value.trim();
+        let numeric = value
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_digit() || c == '+' || c == '-' || c == '.');
+        if !numeric
+            || !value
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "+-._".contains(c))
+        {
+            continue;
+        }
+        if let Err(why) = parse_f64_exact(value) {
+            if why != "not a number" {
+                return Err(ParamError::OutOfRange {
+                    key: clip(&format!("{section}.{}", key.trim())),
+                    value: clip(value),
+                    allowed: format!("a number a 64-bit float can hold: this one is {why}"),
+                });
+            }
+        }
+    }
+    Ok(())
 }

@@ -25,6 +25,45 @@ pub struct CaseSpec {
     /// Analyse (and hand to the observer) every step rather than the decimated analysis rate.
     #[serde(default)]
     pub sample_every_step: bool,
+    /// The work and memory the case may take (checked before it starts).
+    #[serde(default)]
+    pub limits: CaseLimits,
+}
+
+/// How much work and memory one case may take before it is refused, checked from the step
+/// actually used (after its shortening to whole steps per revolution) before anything is
+/// allocated. The command line overrides both (`--max-steps`, `--max-memory-gb`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CaseLimits {
+    /// Integration steps.
+    pub max_steps: f64,
+    /// Memory of the kept steady-window samples [bytes].
+    pub max_memory_bytes: f64,
+}
+
+impl CaseLimits {
+    pub const DEFAULT_MAX_STEPS: f64 = 1e10;
+    pub const DEFAULT_MAX_MEMORY_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
+}
+
+impl Default for CaseLimits {
+    fn default() -> Self {
+        CaseLimits {
+            max_steps: Self::DEFAULT_MAX_STEPS,
+            max_memory_bytes: Self::DEFAULT_MAX_MEMORY_BYTES,
+        }
+    }
+}
+
+/// What a case will take, known before it runs.
+#[derive(Debug, Clone, Copy)]
+pub struct CasePlan {
+    pub grid: TimeGrid,
+    pub window: SteadyWindow,
+    /// Integration steps of the whole run.
+    pub steps: u64,
+    /// Memory of the steady-window samples kept for the analysis [bytes].
+    pub memory_bytes: u64,
 }
 
 impl CaseSpec {
@@ -41,6 +80,7 @@ impl CaseSpec {
             transient_fraction: 0.6,
             initial: State::rest(),
             sample_every_step: false,
+            limits: CaseLimits::default(),
         }
     }
 }
@@ -53,6 +93,16 @@ pub enum CaseError {
         name: &'static str,
         value: String,
         allowed: &'static str,
+    },
+    #[error(
+        "the run is too large: {what} would take {estimate}, beyond the limit of {limit} \
+         ({hint})"
+    )]
+    TooLarge {
+        what: String,
+        estimate: String,
+        limit: String,
+        hint: &'static str,
     },
 }
 
@@ -81,9 +131,6 @@ impl CaseSpec {
                 "a finite step > 0 s and shorter than t_end",
             );
         }
-        if self.t_end / self.integrator.dt > 1e10 {
-            return bad("t_end", self.t_end, "at most 1e10 steps of dt");
-        }
         if !(self.integrator.rtol.is_finite()
             && self.integrator.rtol >= 1e-14
             && self.integrator.rtol <= 1e-2)
@@ -106,6 +153,72 @@ impl CaseSpec {
             );
         }
         Ok(())
+    }
+}
+
+impl CaseSpec {
+    /// Validates the spec and works out the time grid, the steady window, the steps and the
+    /// memory of the run from the step actually used, refusing a run beyond `self.limits`
+    /// before anything is allocated. Nothing is converted to an integer before it is known to
+    /// fit.
+    pub fn plan(&self, p: &Params) -> Result<CasePlan, CaseError> {
+        self.validate()?;
+        let limits = self.limits;
+        let t_rev = std::f64::consts::TAU / self.omega;
+        // At least this many steps per revolution (the grid may take a few more).
+        let steps_per_rev = (t_rev / self.integrator.dt).ceil().max(1.0);
+        let revolutions = (self.t_end / t_rev).ceil().max(1.0);
+        let estimate = steps_per_rev * revolutions;
+        let too_many = |steps: f64| CaseError::TooLarge {
+            what: format!(
+                "t_end = {} s at ω = {} rad/s with a step of at most {:e} s (whole steps per \
+                 revolution of {:e} s)",
+                self.t_end,
+                self.omega,
+                t_rev / steps_per_rev,
+                t_rev
+            ),
+            estimate: format!("{steps:.3e} steps"),
+            limit: format!("{:e} steps", limits.max_steps),
+            hint: "shorten --t-end, or raise --max-steps",
+        };
+        if !(estimate <= limits.max_steps && estimate < 1e18) {
+            return Err(too_many(estimate));
+        }
+        let grid = TimeGrid::new(
+            self.omega,
+            self.integrator.dt,
+            p.gear.z1,
+            p.gear.z2,
+            crate::solver::mesh_mode_estimate(p),
+            self.sample_every_step,
+        );
+        let window = SteadyWindow::new(&grid, self.t_end, self.transient_fraction);
+        let steps = window.total_steps;
+        if steps as f64 > limits.max_steps {
+            return Err(too_many(steps as f64));
+        }
+        let samples = window.steps() / grid.stride.max(1) + 1;
+        let memory = samples as f64 * std::mem::size_of::<Sample>() as f64;
+        if !(memory <= limits.max_memory_bytes) {
+            return Err(CaseError::TooLarge {
+                what: format!(
+                    "keeping the steady window ({} samples of the last {:.0} % of t_end = {} s)",
+                    samples,
+                    100.0 * (1.0 - self.transient_fraction),
+                    self.t_end
+                ),
+                estimate: format!("{:.2} GB of memory", memory / 1e9),
+                limit: format!("{:.2} GB", limits.max_memory_bytes / 1e9),
+                hint: "shorten --t-end, raise --transient, or raise --max-memory-gb",
+            });
+        }
+        Ok(CasePlan {
+            grid,
+            window,
+            steps,
+            memory_bytes: memory as u64,
+        })
     }
 }
 
@@ -185,17 +298,8 @@ pub fn run_case(
 }
 
 fn prepare(p: &Params, spec: &CaseSpec) -> Result<(TimeGrid, SteadyWindow), CaseError> {
-    spec.validate()?;
-    let grid = TimeGrid::new(
-        spec.omega,
-        spec.integrator.dt,
-        p.gear.z1,
-        p.gear.z2,
-        crate::solver::mesh_mode_estimate(p),
-        spec.sample_every_step,
-    );
-    let window = SteadyWindow::new(&grid, spec.t_end, spec.transient_fraction);
-    Ok((grid, window))
+    let plan = spec.plan(p)?;
+    Ok((plan.grid, plan.window))
 }
 
 fn finish(
@@ -482,6 +586,7 @@ impl CaseResult {
             window_start: self.window.start_step as f64 * self.grid.dt,
             window_common_periods: self.window.common_periods,
             diverged: self.diverged.as_ref().map(|d| d.to_string()),
+            diverged_at_s: self.diverged.as_ref().map(|d| d.t()),
             delta_max: st.delta_max,
             delta_min: st.delta_min,
             delta_mean: st.delta_mean,
@@ -497,6 +602,41 @@ impl CaseResult {
             stats: self.stats,
             peaks,
         }
+    }
+}
+
+impl Summary {
+    /// Keys that hold results of the steady window: null for a run that diverged.
+    pub const RESULT_KEYS: [&'static str; 12] = [
+        "delta_max",
+        "delta_min",
+        "delta_mean",
+        "delta_rms",
+        "separated_fraction",
+        "back_contact_fraction",
+        "impact",
+        "impact_paper",
+        "motion",
+        "poincare_clusters",
+        "peaks",
+        "window_common_periods",
+    ];
+
+    /// The summary JSON. A run that diverged says so (`diverged` with `t_s` and `reason`) and
+    /// its results are null: no statistic of a blown-up state is written as if it were one.
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut v = serde_json::to_value(self).unwrap_or_default();
+        if let (Some(reason), Some(obj)) = (&self.diverged, v.as_object_mut()) {
+            for k in Self::RESULT_KEYS {
+                obj.insert(k.into(), serde_json::Value::Null);
+            }
+            obj.insert(
+                "diverged".into(),
+                serde_json::json!({ "t_s": self.diverged_at_s, "reason": reason }),
+            );
+            obj.remove("diverged_at_s");
+        }
+        v
     }
 }
 
@@ -522,6 +662,8 @@ pub struct Summary {
     pub window_start: f64,
     pub window_common_periods: u64,
     pub diverged: Option<String>,
+    /// When the run diverged [s] (time since its start).
+    pub diverged_at_s: Option<f64>,
     pub delta_max: f64,
     pub delta_min: f64,
     pub delta_mean: f64,

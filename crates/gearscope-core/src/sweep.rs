@@ -7,7 +7,9 @@
 use crate::analysis::{DeltaStats, Impact, Motion, Spectrum};
 use crate::model::ModelKind;
 use crate::params::{ParamError, Params};
-use crate::sim::{run_case, run_cases_with_progress, CaseError, CaseResult, CaseSpec, Signal};
+use crate::sim::{
+    run_case, run_cases_with_progress, CaseError, CaseLimits, CaseResult, CaseSpec, Signal,
+};
 use crate::solver::BATCH_LANES;
 use crate::solver::{IntegratorSettings, Method, Sample, State};
 use rayon::prelude::*;
@@ -40,6 +42,9 @@ pub struct SweepSpec {
     pub waterfall_signals: Vec<Signal>,
     /// Highest frequency kept in the waterfall, in mesh orders (f / f_m).
     pub waterfall_max_mesh_order: f64,
+    /// Work and memory of each point (checked for every point before the sweep starts).
+    #[serde(default)]
+    pub limits: CaseLimits,
 }
 
 impl SweepSpec {
@@ -81,6 +86,7 @@ impl SweepSpec {
             transient_fraction: Self::DEFAULT_TRANSIENT,
             waterfall_signals: vec![Signal::Y1, Signal::Theta1, Signal::Delta],
             waterfall_max_mesh_order: Self::DEFAULT_MAX_MESH_ORDER,
+            limits: CaseLimits::default(),
         }
     }
 
@@ -119,6 +125,15 @@ impl SweepSpec {
                 "finite values",
             );
         }
+        // One rule for the direction: from <= to always, and `down` runs the points from `to`
+        // to `from`.
+        if self.from > self.to {
+            return bad(
+                "from/to",
+                format!("{} .. {}", self.from, self.to),
+                "from <= to (the range is given low to high; --down runs it from `to` down to `from`)",
+            );
+        }
         if !(self.periods.is_finite()
             && self.periods >= 0.0
             && self.t_min.is_finite()
@@ -150,7 +165,7 @@ impl SweepSpec {
         }
         for &v in &self.values() {
             let (p, omega) = point_params(base, self, v)?;
-            self.case_spec(&p, omega, State::rest()).validate()?;
+            self.case_spec(&p, omega, State::rest()).plan(&p)?;
         }
         Ok(())
     }
@@ -167,6 +182,7 @@ impl SweepSpec {
             transient_fraction: self.transient_fraction,
             initial,
             sample_every_step: false,
+            limits: self.limits,
         }
     }
 

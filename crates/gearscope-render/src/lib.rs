@@ -38,7 +38,7 @@ pub use overlay::{
 };
 pub use points::{PointCloud, PointColors, PointRenderer};
 pub use surface::{unit_box_edges, Line3d, OrbitCamera, SurfaceGrid, SurfaceRenderer};
-pub use target::{save_png_atomic, FrameAttachments, OffscreenTarget, PassFormat, TextureReadback};
+pub use target::{encode_png, FrameAttachments, OffscreenTarget, PassFormat, TextureReadback};
 
 use std::path::PathBuf;
 
@@ -72,7 +72,7 @@ pub enum RenderError {
     ReadbackLost,
     #[error("invalid render input: {0}")]
     InvalidInput(String),
-    #[error("encoding PNG {path}: {source}")]
+    #[error("encoding PNG: {source}")]
     Png {
         path: PathBuf,
         #[source]

@@ -1,7 +1,7 @@
 //! Render targets: the MSAA/depth attachments of a scene pass, and an offscreen texture with
 //! PNG readback.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::mpsc;
 
 use super::{GpuContext, RenderError, Rgba};
@@ -303,52 +303,20 @@ impl OffscreenTarget {
         gpu.queue.submit([encoder.finish()]);
         copy.finish(gpu)
     }
-
-    /// Reads the target back and writes it as a PNG, atomically (see [`save_png_atomic`]).
-    pub fn save_png_atomic(
-        &self,
-        gpu: &GpuContext,
-        path: &Path,
-    ) -> Result<image::RgbaImage, RenderError> {
-        let img = self.read_rgba(gpu)?;
-        save_png_atomic(&img, path)?;
-        Ok(img)
-    }
 }
 
-/// Writes `img` to a temporary file in the destination directory, then renames it over
-/// `path`, so readers never see a half-written PNG.
-pub fn save_png_atomic(img: &image::RgbaImage, path: &Path) -> Result<(), RenderError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| RenderError::InvalidInput(format!("{} has no file name", path.display())))?;
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = img
-        .save_with_format(&tmp, image::ImageFormat::Png)
-        .map_err(|source| RenderError::Png {
-            path: tmp.clone(),
-            source,
-        })
-        .and_then(|()| {
-            std::fs::rename(&tmp, path).map_err(|source| RenderError::Io {
-                action: "renaming the temporary PNG to",
-                path: path.to_path_buf(),
-                source,
-            })
-        });
-    if result.is_err() {
-        // Best effort: the temporary file is garbage either way.
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+/// `img` encoded as PNG (the caller writes the bytes: files are the application's business).
+pub fn encode_png(img: &image::RgbaImage) -> Result<Vec<u8>, RenderError> {
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .map_err(|source| RenderError::Png {
+        path: PathBuf::from("(in memory)"),
+        source,
+    })?;
+    Ok(bytes)
 }
 
 /// A texture copied into a mappable buffer and read back as RGBA8 once the copy has run: the

@@ -102,10 +102,21 @@ impl Method {
 pub enum Divergence {
     #[error("diverged at t = {t:e} s: the state is no longer finite")]
     NonFinite { t: f64 },
-    #[error("diverged at t = {t:e} s: |delta| = {delta:e} m exceeds the bound {bound:e} m")]
+    #[error("diverged at t = {t:e} s: delta = {delta:e} m is beyond ±{bound:e} m")]
     DeflectionBound { t: f64, delta: f64, bound: f64 },
     #[error("adaptive step size underflow at t = {t:e} s (h = {h:e} s)")]
     StepUnderflow { t: f64, h: f64 },
+}
+
+impl Divergence {
+    /// When the run stopped [s].
+    pub fn t(&self) -> f64 {
+        match *self {
+            Divergence::NonFinite { t }
+            | Divergence::DeflectionBound { t, .. }
+            | Divergence::StepUnderflow { t, .. } => t,
+        }
+    }
 }
 
 /// Counters of one run.

@@ -1,0 +1,672 @@
+//! Writing outputs so that nothing is lost and nothing wrong is written.
+//!
+//! One policy for every command ([`WritePolicy`]):
+//! - a regular file is written to a temporary sibling, flushed, fsynced and renamed over the
+//!   target, so a reader sees the old file or the new one, never a half-written one;
+//! - an existing regular file is replaced only with `--force`; without it the write is refused
+//!   before any work, naming the file;
+//! - a target that exists and is not a regular file (a FIFO, a character device, a socket) is
+//!   written in place, never replaced; a directory is refused;
+//! - a symbolic link is followed: the file it points to is written (atomically, beside it);
+//! - the outputs of one command must be distinct files ([`check_distinct`]);
+//! - a set of files that belongs together (a sweep's directory) is an [`OutputSet`]: written
+//!   into a fresh temporary directory beside the target, a manifest with every file's size and
+//!   checksum written last, then renamed into place; a lock file with the owner's pid refuses a
+//!   second writer; what a killed run leaves behind is removed by the next run.
+//!
+//! Every temporary file and directory is registered while it exists, so an interrupted
+//! command (Ctrl-C) removes them: [`remove_temporaries`].
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, Write};
+use std::path::{Component, Path, PathBuf};
+use std::sync::Mutex;
+
+/// What may happen to existing outputs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct WritePolicy {
+    /// Replace existing regular files and output directories.
+    pub force: bool,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum FileError {
+    #[error("{path} exists: pass --force to replace it")]
+    Exists { path: String },
+    #[error("{path} is a directory, not a file")]
+    IsDirectory { path: String },
+    #[error("{path} exists and is not a directory")]
+    NotADirectory { path: String },
+    #[error("{path}: the directory {dir} does not exist")]
+    NoParent { path: String, dir: String },
+    #[error("{first} and {second} are the same file ({path}): give them different paths")]
+    Collision {
+        first: String,
+        second: String,
+        path: String,
+    },
+    #[error(
+        "{path} is being written by another gearscope (pid {pid}, lock {lock}); wait for it, or \
+         remove the lock if that process is gone"
+    )]
+    Locked {
+        path: String,
+        pid: String,
+        lock: String,
+    },
+    #[error("{action} {path}: {reason}")]
+    Io {
+        action: &'static str,
+        path: String,
+        reason: String,
+    },
+}
+
+impl FileError {
+    fn io(action: &'static str, path: &Path, e: std::io::Error) -> FileError {
+        FileError::Io {
+            action,
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        }
+    }
+}
+
+// --- temporaries removed on interruption ------------------------------------------------------
+
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn register(p: &Path) {
+    if let Ok(mut t) = TEMPORARIES.lock() {
+        t.push(p.to_path_buf());
+    }
+}
+
+fn unregister(p: &Path) {
+    if let Ok(mut t) = TEMPORARIES.lock() {
+        t.retain(|x| x != p);
+    }
+}
+
+/// Removes every temporary file and directory that is still registered (for an interrupt
+/// handler: the command is about to exit without finishing its outputs).
+pub fn remove_temporaries() {
+    let list = match TEMPORARIES.lock() {
+        Ok(mut t) => std::mem::take(&mut *t),
+        Err(_) => return,
+    };
+    for p in list {
+        if p.is_dir() {
+            let _ = std::fs::remove_dir_all(&p);
+        } else {
+            let _ = std::fs::remove_file(&p);
+        }
+    }
+}
+
+// --- targets ------------------------------------------------------------------------------------
+
+/// Where a write lands once links are followed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Target {
+    /// A regular file (or none yet): written atomically.
+    Regular(PathBuf),
+    /// A FIFO, device or socket: written in place.
+    Special(PathBuf),
+}
+
+/// `path` with symbolic links followed to the file they name (which need not exist yet).
+fn follow_links(path: &Path) -> Result<PathBuf, FileError> {
+    let mut p = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let to =
+                    std::fs::read_link(&p).map_err(|e| FileError::io("reading link", &p, e))?;
+                p = match p.parent() {
+                    Some(dir) if to.is_relative() => dir.join(to),
+                    _ => to,
+                };
+            }
+            _ => return Ok(p),
+        }
+    }
+    Err(FileError::Io {
+        action: "following links of",
+        path: path.display().to_string(),
+        reason: "too many levels of symbolic links".into(),
+    })
+}
+
+fn parent_of(p: &Path) -> PathBuf {
+    match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+fn classify(path: &Path, policy: WritePolicy) -> Result<Target, FileError> {
+    let real = follow_links(path)?;
+    match std::fs::metadata(&real) {
+        Ok(m) if m.is_dir() => Err(FileError::IsDirectory {
+            path: path.display().to_string(),
+        }),
+        Ok(m) if m.is_file() => {
+            if policy.force {
+                Ok(Target::Regular(real))
+            } else {
+                Err(FileError::Exists {
+                    path: path.display().to_string(),
+                })
+            }
+        }
+        Ok(_) => Ok(Target::Special(real)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            let dir = parent_of(&real);
+            if dir.is_dir() {
+                Ok(Target::Regular(real))
+            } else {
+                Err(FileError::NoParent {
+                    path: path.display().to_string(),
+                    dir: dir.display().to_string(),
+                })
+            }
+        }
+        Err(e) => Err(FileError::io("looking at", path, e)),
+    }
+}
+
+/// Checks, before any work, that `path` may be written under `policy` (the same checks as
+/// [`AtomicFile::create`], without creating anything).
+pub fn check_writable(path: &Path, policy: WritePolicy) -> Result<(), FileError> {
+    classify(path, policy).map(|_| ())
+}
+
+/// `path` made absolute and lexically normal (`.` and `..` resolved), links followed.
+fn identity(path: &Path) -> PathBuf {
+    let p = follow_links(path).unwrap_or_else(|_| path.to_path_buf());
+    let abs = if p.is_absolute() {
+        p
+    } else {
+        std::env::current_dir().unwrap_or_default().join(p)
+    };
+    let mut out = PathBuf::new();
+    for c in abs.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    // Two names of one existing directory (links above the file) are one directory.
+    match (out.parent(), out.file_name()) {
+        (Some(dir), Some(name)) => std::fs::canonicalize(dir)
+            .map(|d| d.join(name))
+            .unwrap_or(out),
+        _ => out,
+    }
+}
+
+/// The outputs of one command, each `(what, path)` such as `("--out", ...)`, must be distinct
+/// files: refuses the first pair that names one file twice.
+pub fn check_distinct(outputs: &[(&str, &Path)]) -> Result<(), FileError> {
+    for (i, (a, pa)) in outputs.iter().enumerate() {
+        for (b, pb) in &outputs[i + 1..] {
+            let id = identity(pa);
+            if id == identity(pb) {
+                return Err(FileError::Collision {
+                    first: format!("{a} {}", pa.display()),
+                    second: format!("{b} {}", pb.display()),
+                    path: id.display().to_string(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+// --- one file -----------------------------------------------------------------------------------
+
+/// An output file being written: into a registered temporary sibling that [`commit`] renames
+/// over the target (or, for a FIFO or device, straight into it). Dropped without `commit`, it
+/// leaves the target as it was and removes the temporary file.
+///
+/// [`commit`]: AtomicFile::commit
+pub struct AtomicFile {
+    target: PathBuf,
+    tmp: Option<PathBuf>,
+    writer: Option<BufWriter<File>>,
+}
+
+impl AtomicFile {
+    pub fn create(path: &Path, policy: WritePolicy) -> Result<AtomicFile, FileError> {
+        match classify(path, policy)? {
+            Target::Special(real) => {
+                let file = OpenOptions::new()
+                    .write(true)
+                    .open(&real)
+                    .map_err(|e| FileError::io("opening", path, e))?;
+                Ok(AtomicFile {
+                    target: path.to_path_buf(),
+                    tmp: None,
+                    writer: Some(BufWriter::with_capacity(1 << 16, file)),
+                })
+            }
+            Target::Regular(real) => {
+                let name = real
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                remove_stale_temporaries(&parent_of(&real), &name);
+                let tmp = parent_of(&real).join(format!(".{name}.tmp-{}", std::process::id()));
+                let file = OpenOptions::new()
+                    .write(true)
+                    .create(true)
+                    .truncate(true)
+                    .open(&tmp)
+                    .map_err(|e| FileError::io("creating a temporary file for", path, e))?;
+                register(&tmp);
+                Ok(AtomicFile {
+                    target: real,
+                    tmp: Some(tmp),
+                    writer: Some(BufWriter::with_capacity(1 << 16, file)),
+                })
+            }
+        }
+    }
+
+    fn writer(&mut self) -> std::io::Result<&mut BufWriter<File>> {
+        self.writer
+            .as_mut()
+            .ok_or_else(|| std::io::Error::other("the file was already committed"))
+    }
+
+    /// Flushes and fsyncs the data and renames it into place.
+    pub fn commit(mut self) -> Result<(), FileError> {
+        let writer = self.writer.take();
+        let target = self.target.clone();
+        let finish = || -> std::io::Result<()> {
+            if let Some(w) = writer {
+                let file = w.into_inner().map_err(|e| e.into_error())?;
+                if self.tmp.is_some() {
+                    file.sync_all()?;
+                }
+            }
+            if let Some(tmp) = &self.tmp {
+                std::fs::rename(tmp, &target)?;
+            }
+            Ok(())
+        };
+        let result = finish().map_err(|e| FileError::io("writing", &target, e));
+        if let Some(tmp) = self.tmp.take() {
+            if result.is_err() {
+                let _ = std::fs::remove_file(&tmp);
+            }
+            unregister(&tmp);
+        }
+        result
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.writer()?.write(buf)
+    }
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        self.writer()?.write_all(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.writer()?.flush()
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        self.writer = None;
+        if let Some(tmp) = self.tmp.take() {
+            let _ = std::fs::remove_file(&tmp);
+            unregister(&tmp);
+        }
+    }
+}
+
+/// Writes `path` under `policy`: `fill` writes the content; on any error the target is left as
+/// it was.
+pub fn write_file<F>(path: &Path, policy: WritePolicy, fill: F) -> Result<(), FileError>
+where
+    F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
+{
+    let mut f = AtomicFile::create(path, policy)?;
+    fill(&mut f).map_err(|e| FileError::io("writing", path, e))?;
+    f.commit()
+}
+
+// --- sets of files --------------------------------------------------------------------------
+
+/// FNV-1a, 64 bits: the manifest's checksum (tells a torn or mixed set from a complete one; not
+/// a cryptographic hash).
+#[derive(Clone, Copy)]
+pub struct Fnv1a64(pub u64);
+
+impl Default for Fnv1a64 {
+    fn default() -> Self {
+        Fnv1a64(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv1a64 {
+    pub fn update(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= u64::from(b);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    pub fn of(bytes: &[u8]) -> u64 {
+        let mut h = Fnv1a64::default();
+        h.update(bytes);
+        h.0
+    }
+}
+
+/// One file of a set, as the manifest lists it.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct ManifestEntry {
+    pub name: String,
+    pub bytes: u64,
+    /// FNV-1a 64 of the content, 16 hex digits.
+    pub fnv1a64: String,
+}
+
+struct Hashing<W: Write> {
+    inner: W,
+    hash: Fnv1a64,
+    bytes: u64,
+}
+
+impl<W: Write> Write for Hashing<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.hash.update(&buf[..n]);
+        self.bytes += n as u64;
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+fn pid_alive(pid: &str) -> bool {
+    pid.parse::<u32>()
+        .is_ok_and(|p| p == std::process::id() || Path::new(&format!("/proc/{p}")).exists())
+}
+
+/// A directory of outputs written as one unit. Its files go into `.NAME.tmp-PID` beside the
+/// target; [`OutputSet::commit`] writes the manifest last and renames the directory into place
+/// (an existing target, allowed by `--force`, is moved aside first and removed after). While
+/// the set is open, `.NAME.lock` holds the writer's pid.
+pub struct OutputSet {
+    target: PathBuf,
+    tmp_dir: PathBuf,
+    lock: PathBuf,
+    entries: Vec<ManifestEntry>,
+    done: bool,
+}
+
+impl OutputSet {
+    /// Opens the set for `dir` (creating its parent directories), after the checks of
+    /// `policy` and the lock; removes what earlier killed runs into `dir` left behind.
+    pub fn create(dir: &Path, policy: WritePolicy) -> Result<OutputSet, FileError> {
+        let target = follow_links(dir)?;
+        match std::fs::metadata(&target) {
+            Ok(m) if !m.is_dir() => {
+                return Err(FileError::NotADirectory {
+                    path: dir.display().to_string(),
+                })
+            }
+            Ok(_) if !policy.force => {
+                return Err(FileError::Exists {
+                    path: dir.display().to_string(),
+                })
+            }
+            _ => {}
+        }
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .ok_or_else(|| FileError::Io {
+                action: "writing into",
+                path: dir.display().to_string(),
+                reason: "the path has no final directory name".into(),
+            })?;
+        let parent = parent_of(&target);
+        std::fs::create_dir_all(&parent).map_err(|e| FileError::io("creating", &parent, e))?;
+        let lock = parent.join(format!(".{name}.lock"));
+        take_lock(&lock, dir)?;
+        // From here on the lock is ours: remove it on every error path.
+        let opened = (|| {
+            remove_leftovers(&parent, &name);
+            let tmp_dir = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+            std::fs::create_dir(&tmp_dir)
+                .map_err(|e| FileError::io("creating a temporary directory for", dir, e))?;
+            register(&tmp_dir);
+            Ok(tmp_dir)
+        })();
+        match opened {
+            Ok(tmp_dir) => Ok(OutputSet {
+                target,
+                tmp_dir,
+                lock,
+                entries: Vec::new(),
+                done: false,
+            }),
+            Err(e) => {
+                let _ = std::fs::remove_file(&lock);
+                Err(e)
+            }
+        }
+    }
+
+    /// The directory the set will have once committed.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Writes the file `name` of the set.
+    pub fn write<F>(&mut self, name: &str, fill: F) -> Result<(), FileError>
+    where
+        F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
+    {
+        let path = self.tmp_dir.join(name);
+        let shown = self.target.join(name);
+        let result = (|| -> std::io::Result<(u64, u64)> {
+            let file = File::create(&path)?;
+            let mut w = Hashing {
+                inner: BufWriter::with_capacity(1 << 16, file),
+                hash: Fnv1a64::default(),
+                bytes: 0,
+            };
+            fill(&mut w)?;
+            let file = w.inner.into_inner().map_err(|e| e.into_error())?;
+            file.sync_all()?;
+            Ok((w.bytes, w.hash.0))
+        })();
+        let (bytes, hash) = result.map_err(|e| FileError::io("writing", &shown, e))?;
+        self.entries.retain(|e| e.name != name);
+        self.entries.push(ManifestEntry {
+            name: name.into(),
+            bytes,
+            fnv1a64: format!("{hash:016x}"),
+        });
+        Ok(())
+    }
+
+    /// The files written so far.
+    pub fn entries(&self) -> &[ManifestEntry] {
+        &self.entries
+    }
+
+    /// Writes `manifest_name` last (the caller's JSON with `"files"` added: every file with its
+    /// size and checksum) and moves the set into place.
+    pub fn commit(
+        mut self,
+        manifest_name: &str,
+        mut manifest: serde_json::Value,
+    ) -> Result<(), FileError> {
+        let files = serde_json::to_value(&self.entries).unwrap_or_default();
+        if let Some(obj) = manifest.as_object_mut() {
+            obj.insert("files".into(), files);
+        }
+        let text = serde_json::to_string_pretty(&manifest).map_err(|e| FileError::Io {
+            action: "writing",
+            path: self.target.join(manifest_name).display().to_string(),
+            reason: e.to_string(),
+        })?;
+        self.write(manifest_name, |w| w.write_all(text.as_bytes()))?;
+        let parent = parent_of(&self.target);
+        let name = self
+            .target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+        let moved_old = if self.target.exists() {
+            std::fs::rename(&self.target, &old)
+                .map_err(|e| FileError::io("moving aside", &self.target, e))?;
+            register(&old);
+            true
+        } else {
+            false
+        };
+        std::fs::rename(&self.tmp_dir, &self.target)
+            .map_err(|e| FileError::io("moving into place", &self.target, e))?;
+        unregister(&self.tmp_dir);
+        if moved_old {
+            let _ = std::fs::remove_dir_all(&old);
+            unregister(&old);
+        }
+        if let Ok(d) = File::open(&parent) {
+            let _ = d.sync_all();
+        }
+        self.done = true;
+        let _ = std::fs::remove_file(&self.lock);
+        Ok(())
+    }
+}
+
+impl Drop for OutputSet {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = std::fs::remove_dir_all(&self.tmp_dir);
+            unregister(&self.tmp_dir);
+            let _ = std::fs::remove_file(&self.lock);
+        }
+    }
+}
+
+/// Creates `lock` holding this process's pid; a lock of a process that is gone is taken over.
+fn take_lock(lock: &Path, dir: &Path) -> Result<(), FileError> {
+    for _ in 0..2 {
+        match OpenOptions::new().write(true).create_new(true).open(lock) {
+            Ok(mut f) => {
+                let _ = write!(f, "{}", std::process::id());
+                return Ok(());
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                let pid = std::fs::read_to_string(lock).unwrap_or_default();
+                let pid = pid.trim().to_string();
+                // An empty lock may be one being written this instant: treat it as held.
+                if pid.is_empty() || pid_alive(&pid) {
+                    return Err(FileError::Locked {
+                        path: dir.display().to_string(),
+                        pid: if pid.is_empty() { "?".into() } else { pid },
+                        lock: lock.display().to_string(),
+                    });
+                }
+                let _ = std::fs::remove_file(lock);
+            }
+            Err(e) => return Err(FileError::io("creating the lock", lock, e)),
+        }
+    }
+    Err(FileError::Locked {
+        path: dir.display().to_string(),
+        pid: "?".into(),
+        lock: lock.display().to_string(),
+    })
+}
+
+/// Removes `.NAME.tmp-PID` files of processes that are gone (what a killed run left).
+fn remove_stale_temporaries(parent: &Path, name: &str) {
+    let Ok(list) = std::fs::read_dir(parent) else {
+        return;
+    };
+    let prefix = format!(".{name}.tmp-");
+    for entry in list.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        if let Some(pid) = file.strip_prefix(&prefix) {
+            if !pid_alive(pid) && entry.path().is_file() {
+                let _ = std::fs::remove_file(entry.path());
+            }
+        }
+    }
+}
+
+/// Removes `.NAME.tmp-PID` and `.NAME.old-PID` of processes that are gone (a killed run's).
+fn remove_leftovers(parent: &Path, name: &str) {
+    let Ok(list) = std::fs::read_dir(parent) else {
+        return;
+    };
+    for entry in list.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        for kind in ["tmp", "old"] {
+            if let Some(pid) = file.strip_prefix(&format!(".{name}.{kind}-")) {
+                if !pid_alive(pid) {
+                    let _ = std::fs::remove_dir_all(entry.path());
+                }
+            }
+        }
+    }
+}
+
+/// Reserves a fresh set of names `dir/STEM.EXT` for every ext (else `dir/STEM-N.EXT`, N = 1,
+/// 2, …): each file is created exclusively (empty), so two writers choosing at once never
+/// choose the same name. Write them with `force` (over the reserved placeholders).
+pub fn reserve_fresh(dir: &Path, stem: &str, exts: &[&str]) -> Result<Vec<PathBuf>, FileError> {
+    for n in 0u32..100_000 {
+        let stem_n = if n == 0 {
+            stem.to_string()
+        } else {
+            format!("{stem}-{n}")
+        };
+        let mut created = Vec::new();
+        let mut taken = false;
+        for ext in exts {
+            let path = dir.join(format!("{stem_n}.{ext}"));
+            match OpenOptions::new().write(true).create_new(true).open(&path) {
+                Ok(_) => created.push(path),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    taken = true;
+                    break;
+                }
+                Err(e) => {
+                    for p in &created {
+                        let _ = std::fs::remove_file(p);
+                    }
+                    return Err(FileError::io("creating", &path, e));
+                }
+            }
+        }
+        if !taken {
+            return Ok(created);
+        }
+        for p in &created {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+    Err(FileError::Io {
+        action: "choosing a fresh name in",
+        path: dir.display().to_string(),
+        reason: format!("{stem}-1 … {stem}-99999 are all taken"),
+    })
+}
