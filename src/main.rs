@@ -498,10 +498,9 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
     };
     // Every check before any work (and before anything is created on disk).
     spec.validate(&p)?;
-    let policy = a.output.policy();
-    if a.out.is_dir() && !policy.force {
-        bail!("{} exists: pass --force to replace it", a.out.display());
-    }
+    // The output set is opened (and locked) before the work, so a second sweep into the same
+    // directory is refused at once.
+    let set = gearscope_core::files::OutputSet::create(&a.out, a.output.policy())?;
     let bar = indicatif::ProgressBar::new(spec.points as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -512,7 +511,7 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
     let start = std::time::Instant::now();
     let points = run_sweep(&p, &spec, None, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    gearscope_core::output::write_sweep(&a.out, policy, &spec, &points)?;
+    gearscope_core::output::write_sweep(set, &spec, &points)?;
     let diverged = points.iter().filter(|x| x.diverged.is_some()).count();
     eprintln!(
         "{} points of {} in {:.2} s -> {}{}",

@@ -39,3 +39,68 @@ pub fn private_runtime_dir() {
         }
     });
 }
+
+/// A fresh, empty directory of this test process under the system temp dir.
+pub fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("gearscope-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("creating a temporary directory");
+    d
+}
+
+/// Runs the `gearscope` binary with `args`: (exit code, stdout, stderr). A signal counts as -1.
+pub fn gearscope(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_gearscope"))
+        .args(args)
+        .env(
+            "XDG_CONFIG_HOME",
+            std::env::temp_dir().join("gearscope-test-config"),
+        )
+        .output()
+        .expect("runs gearscope");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// `path` as a str (test paths are UTF-8).
+pub fn s(path: &std::path::Path) -> &str {
+    path.to_str().expect("UTF-8 test path")
+}
+
+/// Makes a FIFO at `path` (with mkfifo(1), as a user would).
+pub fn mkfifo(path: &std::path::Path) {
+    let ok = std::process::Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .expect("mkfifo runs")
+        .success();
+    assert!(ok, "mkfifo {}", path.display());
+}
+
+/// Runs `gearscope gui ARGS` under `xvfb-run -a` (or a display the caller already has), with
+/// its configuration and runtime directories in `dir`.
+pub fn run_gui(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    let bin = env!("CARGO_BIN_EXE_gearscope");
+    let xvfb = std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .map(|d| d.join("xvfb-run"))
+            .find(|p| p.is_file())
+    });
+    let mut cmd = match xvfb {
+        Some(xvfb) => {
+            let mut c = std::process::Command::new(xvfb);
+            c.args(["-a", "-s", "-screen 0 1400x900x24", bin]);
+            c
+        }
+        None if std::env::var_os("DISPLAY").is_some() => std::process::Command::new(bin),
+        None => panic!("no X server for the window test: install xvfb or set DISPLAY"),
+    };
+    cmd.arg("gui")
+        .args(args)
+        .env("XDG_CONFIG_HOME", dir.join("config"))
+        .env("XDG_RUNTIME_DIR", dir);
+    cmd.output().expect("running gearscope gui")
+}

@@ -463,6 +463,7 @@ impl OutputSet {
             }),
             Err(e) => {
                 let _ = std::fs::remove_file(&lock);
+                unregister(&lock);
                 Err(e)
             }
         }
@@ -551,6 +552,7 @@ impl OutputSet {
         }
         self.done = true;
         let _ = std::fs::remove_file(&self.lock);
+        unregister(&self.lock);
         Ok(())
     }
 }
@@ -561,6 +563,7 @@ impl Drop for OutputSet {
             let _ = std::fs::remove_dir_all(&self.tmp_dir);
             unregister(&self.tmp_dir);
             let _ = std::fs::remove_file(&self.lock);
+            unregister(&self.lock);
         }
     }
 }
@@ -571,6 +574,7 @@ fn take_lock(lock: &Path, dir: &Path) -> Result<(), FileError> {
         match OpenOptions::new().write(true).create_new(true).open(lock) {
             Ok(mut f) => {
                 let _ = write!(f, "{}", std::process::id());
+                register(lock);
                 return Ok(());
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {

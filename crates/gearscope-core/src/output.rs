@@ -1,10 +1,9 @@
 //! What gearscope writes: trajectory rows and a sweep's files (through [`crate::files`], so
 //! nothing is half-written or mixed).
 
-use crate::files::{FileError, OutputSet, WritePolicy};
+use crate::files::{FileError, OutputSet};
 use crate::sweep::{SweepPoint, SweepSpec};
 use std::io::Write;
-use std::path::Path;
 
 /// Formats a float for CSV: shortest representation that round-trips.
 pub fn num(x: f64) -> String {
@@ -14,7 +13,8 @@ pub fn num(x: f64) -> String {
 /// Header of the trajectory CSV (`gearscope simulate --out`, the app's trajectory export).
 pub const TRAJECTORY_HEADER: &str = "t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta,Fm";
 
-/// Writes one trajectory CSV row with its newline (no allocation: trajectories are streamed).
+/// Writes one trajectory CSV row with its newline: the shortest decimal that round-trips, per
+/// column (ryu), and no allocation, so a trajectory of 10^8 rows streams at disk speed.
 pub fn write_trajectory_row(w: &mut dyn Write, s: &crate::solver::Sample) -> std::io::Result<()> {
     let cols = [
         s.t,
@@ -29,13 +29,22 @@ pub fn write_trajectory_row(w: &mut dyn Write, s: &crate::solver::Sample) -> std
         s.delta,
         s.mesh_force,
     ];
+    let mut line = [0u8; 11 * 26];
+    let mut n = 0;
+    let mut buf = ryu::Buffer::new();
     for (i, x) in cols.iter().enumerate() {
         if i > 0 {
-            w.write_all(b",")?;
+            line[n] = b',';
+            n += 1;
         }
-        write!(w, "{x:e}")?;
+        // Non-finite values never reach a trajectory (a diverged run stops before them);
+        // ryu writes them as NaN/inf all the same.
+        let text = buf.format(*x).as_bytes();
+        line[n..n + text.len()].copy_from_slice(text);
+        n += text.len();
     }
-    w.write_all(b"\n")
+    line[n] = b'\n';
+    w.write_all(&line[..=n])
 }
 
 /// One trajectory CSV row (no newline) in the column order of [`TRAJECTORY_HEADER`].
@@ -56,17 +65,16 @@ pub fn trajectory_row(s: &crate::solver::Sample) -> String {
     cols.map(num).join(",")
 }
 
-/// Writes a sweep's files as one [`OutputSet`] into `dir`: points.csv, bifurcation.csv,
+/// Writes a sweep's files as one [`OutputSet`] (open it with [`OutputSet::create`] before the
+/// sweep runs, so a second writer is refused at once): points.csv, bifurcation.csv,
 /// waterfall_<signal>.csv, and last sweep.json (the spec and every file with its size and
 /// checksum). A diverged point is a row with `diverged = true` and empty statistics; it has no
 /// Poincaré or spectrum rows.
 pub fn write_sweep(
-    dir: &Path,
-    policy: WritePolicy,
+    mut set: OutputSet,
     spec: &SweepSpec,
     points: &[SweepPoint],
 ) -> Result<(), FileError> {
-    let mut set = OutputSet::create(dir, policy)?;
     let name = &spec.param;
     // The swept key names the first column; ω follows unless it is the swept one.
     let omega_column = name != crate::sweep::OMEGA;
