@@ -233,3 +233,38 @@ fn a_killed_rerun_leaves_the_old_set_the_new_set_or_nothing() {
         outcomes[0], outcomes[1], outcomes[2]
     );
 }
+
+#[test]
+fn an_interrupted_sweep_removes_its_temporaries_and_exits_130() {
+    let d = temp_dir("interrupt");
+    let out = d.join("o");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gearscope"))
+        .args(sweep_args(&out, "400", false))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Once the set is open (its temporary directory exists), interrupt as Ctrl-C would.
+    let t0 = Instant::now();
+    while !std::fs::read_dir(&d)
+        .unwrap()
+        .flatten()
+        .any(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+    {
+        assert!(
+            t0.elapsed().as_secs() < 20,
+            "the sweep never opened its set"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let ok = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok);
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{status:?}");
+    assert!(!out.exists());
+    no_leftovers(&d);
+}

@@ -160,7 +160,8 @@ impl SweepSpec {
                 "a finite number of mesh orders > 0",
             );
         }
-        if self.param != OMEGA && !(self.omega.is_finite() && self.omega > 0.0) {
+        // Checked even when ω is the swept name: the spec is written whole into sweep.json.
+        if !(self.omega.is_finite() && self.omega > 0.0) {
             return bad("omega", self.omega.to_string(), "a finite speed > 0 rad/s");
         }
         for &v in &self.values() {
