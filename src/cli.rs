@@ -1,0 +1,280 @@
+//! The command line's arguments: one struct per command, and the groups they share (the
+//! parameter set, the output policy, the size limits).
+
+use anyhow::{bail, Result};
+use clap::{Args, Parser, Subcommand};
+use gearscope_core::files::WritePolicy;
+use gearscope_core::model::ModelKind;
+use gearscope_core::params::Params;
+use gearscope_core::sim::CaseLimits;
+use gearscope_core::solver::Method;
+use gearscope_core::sweep::{SweepSpec, OMEGA};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    name = "gearscope",
+    version,
+    about = "Nonlinear dynamics of a 4-DOF lateral-torsional spur-gear pair"
+)]
+pub(crate) struct Cli {
+    /// Without a subcommand the interactive window opens (`gearscope gui`).
+    #[command(subcommand)]
+    pub(crate) command: Option<Command>,
+}
+
+#[derive(Args, Clone, Default)]
+pub(crate) struct ParamArgs {
+    /// Parameter file (TOML, the sections and keys of `gearscope params`); default: built-in set.
+    #[arg(long)]
+    pub(crate) params: Option<PathBuf>,
+    /// Override one key, e.g. --set mesh.b=3e-5 (repeatable, applied in order).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub(crate) set: Vec<String>,
+}
+
+impl ParamArgs {
+    pub(crate) fn load(&self) -> Result<Params> {
+        let mut p = match &self.params {
+            Some(path) => Params::from_file(path)?,
+            None => Params::default_set(),
+        };
+        p.apply_overrides(&self.set)?;
+        Ok(p)
+    }
+}
+
+/// What may happen to existing outputs (one policy for every command; README "Files").
+#[derive(Args, Clone, Copy, Default)]
+pub(crate) struct OutputArgs {
+    /// Replace existing output files and directories (without it, an existing output is an
+    /// error before any work starts).
+    #[arg(long)]
+    pub(crate) force: bool,
+}
+
+impl OutputArgs {
+    pub(crate) fn policy(self) -> WritePolicy {
+        WritePolicy { force: self.force }
+    }
+}
+
+/// How much one case may take before it is refused (checked before any work starts).
+#[derive(Args, Clone, Copy)]
+pub(crate) struct LimitArgs {
+    /// Most integration steps of one case.
+    #[arg(long, default_value_t = CaseLimits::DEFAULT_MAX_STEPS)]
+    pub(crate) max_steps: f64,
+    /// Most memory [GB] of one case's steady-window samples.
+    #[arg(long, default_value_t = CaseLimits::DEFAULT_MAX_MEMORY_BYTES / 1e9)]
+    pub(crate) max_memory_gb: f64,
+}
+
+impl LimitArgs {
+    pub(crate) fn limits(self) -> Result<CaseLimits> {
+        if !(self.max_steps.is_finite() && self.max_steps >= 1.0) {
+            bail!(
+                "--max-steps = {} is out of range: allowed a finite number >= 1",
+                self.max_steps
+            );
+        }
+        if !(self.max_memory_gb.is_finite() && self.max_memory_gb > 0.0) {
+            bail!(
+                "--max-memory-gb = {} is out of range: allowed a finite number > 0",
+                self.max_memory_gb
+            );
+        }
+        Ok(CaseLimits {
+            max_steps: self.max_steps,
+            max_memory_bytes: self.max_memory_gb * 1e9,
+        })
+    }
+}
+
+#[derive(Subcommand)]
+pub(crate) enum Command {
+    /// Simulate one case and write the trajectory CSV and a summary JSON.
+    Simulate(SimulateArgs),
+    /// Sweep ω or any parameter: bifurcation, waterfall and impact-regime data.
+    Sweep(SweepArgs),
+    /// Print the parameter file (the built-in default, or the one given, validated).
+    Params(ParamArgs),
+    /// Derived quantities: speeds, frequencies, common period, static mesh force, linear modes.
+    Modes(ModesArgs),
+    /// Benchmark the integrators and the 200-point ω sweep.
+    Bench(crate::bench::BenchArgs),
+    /// Render one of the paper's figures (or `all`) headlessly to PNG, with CSV and JSON beside it.
+    Figure(FigureArgs),
+    /// The interactive window (the default): sliders, live views, sweeps, exports.
+    Gui(GuiArgs),
+}
+
+#[derive(Args, Default)]
+pub(crate) struct GuiArgs {
+    #[command(flatten)]
+    pub(crate) params: ParamArgs,
+    /// Driving-gear speed ω [rad/s] to start at (default: the remembered one, else 2000).
+    #[arg(long)]
+    pub(crate) omega: Option<f64>,
+    /// Run this many frames, then exit (automation).
+    #[arg(long)]
+    pub(crate) frames: Option<u64>,
+    /// Save the whole window as PNG after the last frame (needs --frames).
+    #[arg(long, value_name = "FILE.png")]
+    pub(crate) screenshot: Option<PathBuf>,
+    /// A scripted change, e.g. --script "frame=30:mesh.b=3e-5,omega=3000" (repeatable).
+    #[arg(long, value_name = "frame=N:KEY=VALUE[,KEY=VALUE]")]
+    pub(crate) script: Vec<String>,
+    /// Measure responsiveness (frame times, slider change to new steady state, frames while
+    /// a sweep runs) at 1280×800, print it and exit.
+    #[arg(long)]
+    pub(crate) bench_ui: bool,
+    /// Neither read nor write the remembered window state.
+    #[arg(long)]
+    pub(crate) no_state: bool,
+    #[command(flatten)]
+    pub(crate) output: OutputArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct FigureArgs {
+    /// validation, waterfall-omega, bifurcation-omega, impact-omega, waterfall-b, bifurcation-b,
+    /// impact-b, waterfall-er, bifurcation-er, impact-er, phase, gears, or all.
+    pub(crate) name: String,
+    #[command(flatten)]
+    pub(crate) params: ParamArgs,
+    /// Output PNG (one figure; an existing directory takes NAME.png) or directory (`all`).
+    #[arg(long)]
+    pub(crate) out: PathBuf,
+    #[arg(long, default_value_t = 1280)]
+    pub(crate) width: u32,
+    #[arg(long, default_value_t = 800)]
+    pub(crate) height: u32,
+    #[arg(long, value_enum, default_value_t = gearscope::figures::Quality::Draft)]
+    pub(crate) quality: gearscope::figures::Quality,
+    /// Speed [rad/s] of the b and e_r sweeps and of the phase, gears and validation figures.
+    #[arg(long, default_value_t = 2000.0)]
+    pub(crate) omega: f64,
+    /// Time [s] of the gears still (default: the end of the run).
+    #[arg(long, default_value_t = 0.0)]
+    pub(crate) time: f64,
+    #[arg(long, value_enum, default_value_t = Method::Newmark)]
+    pub(crate) method: Method,
+    #[arg(long, default_value_t = 2.5e-7)]
+    pub(crate) dt: f64,
+    /// Factor on the dynamic displacements in the gears view (1: true scale).
+    #[arg(long, default_value_t = 1.0)]
+    pub(crate) exaggeration: f64,
+    /// Waterfall amplitudes on a log scale (4 decades below the peak) instead of linear.
+    #[arg(long)]
+    pub(crate) log_amplitude: bool,
+    /// Print the adapter and per-figure timings.
+    #[arg(long)]
+    pub(crate) verbose: bool,
+    #[command(flatten)]
+    pub(crate) output: OutputArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct SimulateArgs {
+    #[command(flatten)]
+    pub(crate) params: ParamArgs,
+    /// Driving-gear speed ω1 [rad/s].
+    #[arg(long)]
+    pub(crate) omega: f64,
+    /// Run length [s].
+    #[arg(long)]
+    pub(crate) t_end: f64,
+    /// Step [s] (Newmark, RK4), or output sampling interval (adaptive). Shortened slightly so
+    /// that a revolution is a whole number of steps.
+    #[arg(long, default_value_t = 2.5e-7)]
+    pub(crate) dt: f64,
+    #[arg(long, value_enum, default_value_t = Method::Newmark)]
+    pub(crate) method: Method,
+    /// Relative tolerance of the adaptive method.
+    #[arg(long, default_value_t = 1e-9)]
+    pub(crate) rtol: f64,
+    #[arg(long, value_enum, default_value_t = ModelKind::LateralTorsional)]
+    pub(crate) model: ModelKind,
+    /// Initial state, e.g. y1=1e-6,theta1=0,dy1=0 (keys y1 theta1 y2 theta2 dy1 dtheta1 dy2 dtheta2); default rest.
+    #[arg(long)]
+    pub(crate) initial: Option<String>,
+    /// Share of the run discarded as transient.
+    #[arg(long, default_value_t = 0.6)]
+    pub(crate) transient: f64,
+    /// Trajectory CSV.
+    #[arg(long)]
+    pub(crate) out: Option<PathBuf>,
+    /// Write every N-th step to the trajectory CSV.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) every: u64,
+    /// Summary JSON (steady-window statistics, impact classes, spectral peaks).
+    #[arg(long)]
+    pub(crate) summary: Option<PathBuf>,
+    #[command(flatten)]
+    pub(crate) output: OutputArgs,
+    #[command(flatten)]
+    pub(crate) limits: LimitArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct SweepArgs {
+    #[command(flatten)]
+    pub(crate) params: ParamArgs,
+    /// `omega` or a parameter key (mesh.b, mesh.er, …).
+    #[arg(long, default_value = OMEGA)]
+    pub(crate) param: String,
+    #[arg(long)]
+    pub(crate) from: f64,
+    #[arg(long)]
+    pub(crate) to: f64,
+    #[arg(long, default_value_t = 100)]
+    pub(crate) points: usize,
+    /// Run from `to` down to `from`.
+    #[arg(long)]
+    pub(crate) down: bool,
+    /// Start each point from the previous point's final state (sequential).
+    #[arg(long)]
+    pub(crate) continue_state: bool,
+    /// Speed [rad/s] when the swept parameter is not ω.
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_OMEGA)]
+    pub(crate) omega: f64,
+    #[arg(long, value_enum, default_value_t = Method::Newmark)]
+    pub(crate) method: Method,
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_DT_S)]
+    pub(crate) dt: f64,
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_RTOL)]
+    pub(crate) rtol: f64,
+    #[arg(long, value_enum, default_value_t = ModelKind::LateralTorsional)]
+    pub(crate) model: ModelKind,
+    /// Minimum run length per point [s].
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_T_MIN_S)]
+    pub(crate) t_min: f64,
+    /// Minimum run length per point in common periods Tc.
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_PERIODS)]
+    pub(crate) periods: f64,
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_TRANSIENT)]
+    pub(crate) transient: f64,
+    /// Highest waterfall frequency in mesh orders f/f_m.
+    #[arg(long, default_value_t = SweepSpec::DEFAULT_MAX_MESH_ORDER)]
+    pub(crate) max_mesh_order: f64,
+    /// Output directory (written as one set: complete or not at all).
+    #[arg(long)]
+    pub(crate) out: PathBuf,
+    #[command(flatten)]
+    pub(crate) output: OutputArgs,
+    #[command(flatten)]
+    pub(crate) limits: LimitArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct ModesArgs {
+    #[command(flatten)]
+    pub(crate) params: ParamArgs,
+    /// Driving-gear speed [rad/s] for the speed-dependent quantities.
+    #[arg(long, default_value_t = 1000.0)]
+    pub(crate) omega: f64,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
