@@ -18,6 +18,7 @@ pub mod analysis;
 pub mod files;
 pub mod linear;
 pub mod live;
+pub mod lyapunov;
 pub mod model;
 pub mod newmark;
 pub mod output;
