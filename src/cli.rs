@@ -4,12 +4,19 @@
 use anyhow::{bail, Result};
 use clap::{Args, Parser, Subcommand};
 use gearscope_core::files::WritePolicy;
+use gearscope_core::lyapunov::LyapunovMethod;
 use gearscope_core::model::ModelKind;
 use gearscope_core::params::Params;
 use gearscope_core::sim::CaseLimits;
 use gearscope_core::solver::Method;
 use gearscope_core::sweep::{SweepSpec, OMEGA};
 use std::path::PathBuf;
+
+/// A number flag as written: one that an f64 cannot hold (`1e-400`, `1e309`) is an error, not
+/// 0 or infinity.
+fn exact_f64(text: &str) -> Result<f64, String> {
+    gearscope_core::params::parse_f64_exact(text).map_err(|why| format!("`{text}`: {why}"))
+}
 
 #[derive(Parser)]
 #[command(
@@ -63,10 +70,10 @@ impl OutputArgs {
 #[derive(Args, Clone, Copy)]
 pub(crate) struct LimitArgs {
     /// Most integration steps of one case.
-    #[arg(long, default_value_t = CaseLimits::DEFAULT_MAX_STEPS)]
+    #[arg(value_parser = exact_f64, long, default_value_t = CaseLimits::DEFAULT_MAX_STEPS)]
     pub(crate) max_steps: f64,
     /// Most memory [GB] of one case's steady-window samples.
-    #[arg(long, default_value_t = CaseLimits::DEFAULT_MAX_MEMORY_BYTES / 1e9)]
+    #[arg(value_parser = exact_f64, long, default_value_t = CaseLimits::DEFAULT_MAX_MEMORY_BYTES / 1e9)]
     pub(crate) max_memory_gb: f64,
 }
 
@@ -114,7 +121,7 @@ pub(crate) struct GuiArgs {
     #[command(flatten)]
     pub(crate) params: ParamArgs,
     /// Driving-gear speed ω [rad/s] to start at (default: the remembered one, else 2000).
-    #[arg(long)]
+    #[arg(value_parser = exact_f64, long)]
     pub(crate) omega: Option<f64>,
     /// Run this many frames, then exit (automation).
     #[arg(long)]
@@ -153,17 +160,17 @@ pub(crate) struct FigureArgs {
     #[arg(long, value_enum, default_value_t = gearscope::figures::Quality::Draft)]
     pub(crate) quality: gearscope::figures::Quality,
     /// Speed [rad/s] of the b and e_r sweeps and of the phase, gears and validation figures.
-    #[arg(long, default_value_t = 2000.0)]
+    #[arg(value_parser = exact_f64, long, default_value_t = 2000.0)]
     pub(crate) omega: f64,
     /// Time [s] of the gears still (default: the end of the run).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(value_parser = exact_f64, long, default_value_t = 0.0)]
     pub(crate) time: f64,
     #[arg(long, value_enum, default_value_t = Method::Newmark)]
     pub(crate) method: Method,
-    #[arg(long, default_value_t = 2.5e-7)]
+    #[arg(value_parser = exact_f64, long, default_value_t = 2.5e-7)]
     pub(crate) dt: f64,
     /// Factor on the dynamic displacements in the gears view (1: true scale).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(value_parser = exact_f64, long, default_value_t = 1.0)]
     pub(crate) exaggeration: f64,
     /// Waterfall amplitudes on a log scale (4 decades below the peak) instead of linear.
     #[arg(long)]
@@ -180,19 +187,19 @@ pub(crate) struct SimulateArgs {
     #[command(flatten)]
     pub(crate) params: ParamArgs,
     /// Driving-gear speed ω1 [rad/s].
-    #[arg(long)]
+    #[arg(value_parser = exact_f64, long)]
     pub(crate) omega: f64,
     /// Run length [s].
-    #[arg(long)]
+    #[arg(value_parser = exact_f64, long)]
     pub(crate) t_end: f64,
     /// Step [s] (Newmark, RK4), or output sampling interval (adaptive). Shortened slightly so
     /// that a revolution is a whole number of steps.
-    #[arg(long, default_value_t = 2.5e-7)]
+    #[arg(value_parser = exact_f64, long, default_value_t = 2.5e-7)]
     pub(crate) dt: f64,
     #[arg(long, value_enum, default_value_t = Method::Newmark)]
     pub(crate) method: Method,
     /// Relative tolerance of the adaptive method.
-    #[arg(long, default_value_t = 1e-9)]
+    #[arg(value_parser = exact_f64, long, default_value_t = 1e-9)]
     pub(crate) rtol: f64,
     #[arg(long, value_enum, default_value_t = ModelKind::LateralTorsional)]
     pub(crate) model: ModelKind,
@@ -200,7 +207,7 @@ pub(crate) struct SimulateArgs {
     #[arg(long)]
     pub(crate) initial: Option<String>,
     /// Share of the run discarded as transient.
-    #[arg(long, default_value_t = 0.6)]
+    #[arg(value_parser = exact_f64, long, default_value_t = 0.6)]
     pub(crate) transient: f64,
     /// Trajectory CSV.
     #[arg(long)]
@@ -211,6 +218,21 @@ pub(crate) struct SimulateArgs {
     /// Summary JSON (steady-window statistics, impact classes, spectral peaks).
     #[arg(long)]
     pub(crate) summary: Option<PathBuf>,
+    /// Measure the Lyapunov exponents along the run (after its transient) and classify the
+    /// motion: the summary gains a `lyapunov` object (Newmark only).
+    #[arg(long, overrides_with = "no_lyapunov")]
+    pub(crate) lyapunov: bool,
+    /// Do not measure them (the default for `simulate`).
+    #[arg(long)]
+    pub(crate) no_lyapunov: bool,
+    /// Time measured for the exponents after the transient [s] (default: the length of the
+    /// steady window).
+    #[arg(value_parser = exact_f64, long)]
+    pub(crate) lyapunov_time: Option<f64>,
+    /// `tangent` (every exponent, from the Newmark step's tangent map) or `two-trajectories`
+    /// (λ1 alone, Benettin's estimate).
+    #[arg(long, value_enum, default_value_t = LyapunovMethod::Tangent)]
+    pub(crate) lyapunov_method: LyapunovMethod,
     #[command(flatten)]
     pub(crate) output: OutputArgs,
     #[command(flatten)]
@@ -224,9 +246,9 @@ pub(crate) struct SweepArgs {
     /// `omega` or a parameter key (mesh.b, mesh.er, …).
     #[arg(long, default_value = OMEGA)]
     pub(crate) param: String,
-    #[arg(long)]
+    #[arg(value_parser = exact_f64, long)]
     pub(crate) from: f64,
-    #[arg(long)]
+    #[arg(value_parser = exact_f64, long)]
     pub(crate) to: f64,
     #[arg(long, default_value_t = 100)]
     pub(crate) points: usize,
@@ -237,26 +259,26 @@ pub(crate) struct SweepArgs {
     #[arg(long)]
     pub(crate) continue_state: bool,
     /// Speed [rad/s] when the swept parameter is not ω.
-    #[arg(long, default_value_t = SweepSpec::DEFAULT_OMEGA)]
+    #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_OMEGA)]
     pub(crate) omega: f64,
     #[arg(long, value_enum, default_value_t = Method::Newmark)]
     pub(crate) method: Method,
-    #[arg(long, default_value_t = SweepSpec::DEFAULT_DT_S)]
+    #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_DT_S)]
     pub(crate) dt: f64,
-    #[arg(long, default_value_t = SweepSpec::DEFAULT_RTOL)]
+    #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_RTOL)]
     pub(crate) rtol: f64,
     #[arg(long, value_enum, default_value_t = ModelKind::LateralTorsional)]
     pub(crate) model: ModelKind,
     /// Minimum run length per point [s].
-    #[arg(long, default_value_t = SweepSpec::DEFAULT_T_MIN_S)]
+    #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_T_MIN_S)]
     pub(crate) t_min: f64,
     /// Minimum run length per point in common periods Tc.
-    #[arg(long, default_value_t = SweepSpec::DEFAULT_PERIODS)]
+    #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_PERIODS)]
     pub(crate) periods: f64,
-    #[arg(long, default_value_t = SweepSpec::DEFAULT_TRANSIENT)]
+    #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_TRANSIENT)]
     pub(crate) transient: f64,
     /// Highest waterfall frequency in mesh orders f/f_m.
-    #[arg(long, default_value_t = SweepSpec::DEFAULT_MAX_MESH_ORDER)]
+    #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_MAX_MESH_ORDER)]
     pub(crate) max_mesh_order: f64,
     /// Output directory (written as one set: complete or not at all).
     #[arg(long)]
@@ -272,7 +294,7 @@ pub(crate) struct ModesArgs {
     #[command(flatten)]
     pub(crate) params: ParamArgs,
     /// Driving-gear speed [rad/s] for the speed-dependent quantities.
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(value_parser = exact_f64, long, default_value_t = 1000.0)]
     pub(crate) omega: f64,
     /// Print JSON instead of text.
     #[arg(long)]

@@ -2,11 +2,12 @@
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
-use gearscope_core::files::{check_distinct, check_writable, write_file, AtomicFile};
+use gearscope_core::files::{check_distinct, check_writable, commit_all, AtomicFile};
+use gearscope_core::lyapunov::{measure_case, LyapunovSettings};
 use gearscope_core::output::{write_trajectory_row, TRAJECTORY_HEADER};
 use gearscope_core::params::DEFAULT_PARAMS_TOML;
 use gearscope_core::sim::{run_case, CaseLimits, CaseSpec};
-use gearscope_core::solver::{IntegratorSettings, State};
+use gearscope_core::solver::{IntegratorSettings, Method, State};
 use gearscope_core::sweep::{run_sweep, SweepSpec};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -50,7 +51,11 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();
-            return if e.use_stderr() {
+            // A value that does not parse is bad input (1), like an out-of-range one; a flag
+            // that does not exist or is missing is a usage error (2).
+            return if e.kind() == clap::error::ErrorKind::ValueValidation {
+                ExitCode::from(EXIT_BAD_INPUT)
+            } else if e.use_stderr() {
                 ExitCode::from(EXIT_USAGE)
             } else {
                 ExitCode::SUCCESS
@@ -86,10 +91,8 @@ fn parse_initial(text: &str) -> Result<State> {
         let (k, v) = part
             .split_once('=')
             .with_context(|| format!("--initial: `{part}` is not key=value"))?;
-        let x: f64 = v
-            .trim()
-            .parse()
-            .with_context(|| format!("--initial: `{}` = `{v}` is not a number", k.trim()))?;
+        let x = gearscope_core::params::parse_f64_exact(v)
+            .map_err(|why| anyhow::anyhow!("--initial: `{}` = `{v}`: {why}", k.trim()))?;
         if !x.is_finite() {
             bail!(
                 "--initial: `{}` = {x} is out of range: allowed a finite number",
@@ -135,8 +138,26 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
         limits: CaseLimits::default(),
     };
     spec.limits = a.limits.limits()?;
-    // Every check before any work: the run's size, then the outputs.
+    // Every check before any work: the run's size, the exponents' settings, then the outputs.
     spec.plan(&p)?;
+    let lyapunov = (a.lyapunov && !a.no_lyapunov).then_some(LyapunovSettings {
+        method: a.lyapunov_method,
+        measure_s: a.lyapunov_time,
+        ..LyapunovSettings::default()
+    });
+    if lyapunov.is_some() {
+        if spec.integrator.method != Method::Newmark {
+            bail!("--lyapunov measures the exponents of the Newmark trajectory: use --method newmark (not {})", spec.integrator.method);
+        }
+        if !p.options.mesh_damping_in_backlash {
+            bail!("--lyapunov needs options.mesh_damping_in_backlash = true: without mesh damping in the gap the vector field jumps at δ = ±b, and the exponents would need saltation matrices, which gearscope does not apply");
+        }
+        if let Some(t) = a.lyapunov_time {
+            if !(t.is_finite() && t > 0.0 && t / spec.integrator.dt <= spec.limits.max_steps) {
+                bail!("--lyapunov-time = {t} is out of range: allowed a finite time > 0 s of at most --max-steps steps");
+            }
+        }
+    }
     let policy = a.output.policy();
     let mut outputs: Vec<(&str, &Path)> = Vec::new();
     if let Some(out) = &a.out {
@@ -149,7 +170,9 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
     for (_, path) in &outputs {
         check_writable(path, policy)?;
     }
-    // The trajectory streams into its file as it is computed (nothing of it is held).
+    // Both outputs are opened before the work (their temporaries exist from the start) and
+    // moved into place together at the end; the trajectory streams into its file as it is
+    // computed (nothing of it is held).
     let mut csv = match &a.out {
         Some(out) => {
             let mut f = AtomicFile::create(out, policy)?;
@@ -157,6 +180,10 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
                 .with_context(|| format!("writing {}", out.display()))?;
             Some(f)
         }
+        None => None,
+    };
+    let mut summary_file = match &a.summary {
+        Some(path) => Some(AtomicFile::create(path, policy)?),
         None => None,
     };
     let every = a.every;
@@ -173,14 +200,21 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
     if let (Some(e), Some(out)) = (write_error, &a.out) {
         bail!("writing {}: {e}", out.display());
     }
-    if let Some(f) = csv {
-        f.commit()?;
-    }
     let summary = result.summary(8);
-    if let Some(path) = &a.summary {
-        let json = serde_json::to_string_pretty(&summary.to_json())?;
-        write_file(path, policy, |w| w.write_all(json.as_bytes()))?;
+    let exponents = match (&lyapunov, &result.diverged) {
+        (Some(settings), None) => Some(measure_case(&p, &spec, &result, settings)?),
+        _ => None,
+    };
+    if let (Some(f), Some(path)) = (summary_file.as_mut(), &a.summary) {
+        let mut json = summary.to_json();
+        if let (Some(l), Some(obj)) = (&exponents, json.as_object_mut()) {
+            obj.insert("lyapunov".into(), l.to_json());
+        }
+        let json = serde_json::to_string_pretty(&json)?;
+        f.write_all(json.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?;
     }
+    commit_all(csv.into_iter().chain(summary_file).collect())?;
     if let Some(d) = &result.diverged {
         eprintln!(
             "omega = {} rad/s, dt = {:e} s: the run diverged ({d}); no statistics are reported{}",
@@ -208,6 +242,17 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
         summary.impact_paper.as_str(),
         summary.motion
     );
+    if let Some(l) = &exponents {
+        eprintln!(
+            "Lyapunov ({:?}, {:.4} s measured): λ1 = {:.4e} ± {:.1e} 1/s ({:.4} per Tc); motion {}",
+            l.method,
+            l.measured_s,
+            l.exponents_per_s[0],
+            l.uncertainty_per_s[0],
+            l.exponents_per_s[0] * l.common_period_s,
+            l.motion.name()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -234,7 +279,7 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
     spec.validate(&p)?;
     // The output set is opened (and locked) before the work, so a second sweep into the same
     // directory is refused at once.
-    let set = gearscope_core::files::OutputSet::create(&a.out, a.output.policy())?;
+    let set = gearscope_core::files::OutputSet::create(&a.out, a.output.policy(), "sweep.json")?;
     let bar = indicatif::ProgressBar::new(spec.points as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -374,6 +419,18 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
             a.time
         );
     }
+    if !(a.exaggeration.is_finite() && (1.0..=1000.0).contains(&a.exaggeration)) {
+        bail!(
+            "--exaggeration = {} is out of range: allowed 1 to 1000",
+            a.exaggeration
+        );
+    }
+    if !(a.dt.is_finite() && a.dt > 0.0) {
+        bail!(
+            "--dt = {} is out of range: allowed a finite step > 0 s",
+            a.dt
+        );
+    }
     let policy = a.output.policy();
     // Where the files go, checked before any work: `all` writes one set (a directory, complete
     // or not at all); one figure writes NAME.png with NAME.csv and NAME.json beside it.
@@ -399,6 +456,7 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
                     a.out.display()
                 );
             }
+            // Every other check has passed: the folder may be created now.
             if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir)
                     .with_context(|| format!("creating {}", dir.display()))?;
@@ -412,12 +470,6 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
         }
         Some(png)
     };
-    if !(a.exaggeration.is_finite() && (1.0..=1000.0).contains(&a.exaggeration)) {
-        bail!(
-            "--exaggeration = {} is out of range: allowed 1 to 1000",
-            a.exaggeration
-        );
-    }
     quiet_xdg_runtime_dir();
     let gpu = gearscope_render::GpuContext::new_headless()?;
     if a.verbose {
@@ -437,7 +489,11 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
     let mut data = FigureData::new(&p, settings);
     let start = std::time::Instant::now();
     let mut set = match single_png {
-        None => Some(gearscope_core::files::OutputSet::create(&a.out, policy)?),
+        None => Some(gearscope_core::files::OutputSet::create(
+            &a.out,
+            policy,
+            "figures.json",
+        )?),
         Some(_) => None,
     };
     for kind in &kinds {
@@ -466,7 +522,7 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
             "version": env!("CARGO_PKG_VERSION"),
             "commit": gearscope::figures::COMMIT,
         });
-        set.commit("figures.json", manifest)?;
+        set.commit(manifest)?;
     }
     eprintln!(
         "{} figure(s) in {:.1} s -> {}",
@@ -544,6 +600,9 @@ fn gui(a: GuiArgs) -> Result<ExitCode> {
     }
     let write_policy = a.output.policy();
     if let Some(path) = &a.screenshot {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
         check_writable(path, write_policy)?;
     }
     quiet_xdg_runtime_dir();

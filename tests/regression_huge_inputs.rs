@@ -112,3 +112,49 @@ fn a_parameter_file_that_is_too_large_is_refused() {
     refused(&["params", "--params", s(&fifo)], &["larger than"]);
     writer.join().unwrap();
 }
+
+/// Review of #12: a sweep's points are kept together until their queues end, so the memory
+/// limit holds for their sum, not only for each point.
+#[test]
+fn a_sweep_whose_points_do_not_fit_together_is_refused() {
+    let d = temp_dir("sweep-total");
+    refused(
+        &[
+            "sweep",
+            "--from",
+            "100",
+            "--to",
+            "200",
+            "--points",
+            "20000",
+            "--out",
+            s(&d.join("o")),
+        ],
+        &["20000 points", "memory"],
+    );
+}
+
+/// Review of #12: number flags are read as written, like parameters.
+#[test]
+fn number_flags_that_an_f64_cannot_hold_are_refused() {
+    refused(
+        &["simulate", "--omega", "1e-400", "--t-end", "0.01"],
+        &["1e-400", "underflows"],
+    );
+    refused(
+        &["simulate", "--omega", "1000", "--t-end", "1e309"],
+        &["1e309"],
+    );
+    refused(
+        &[
+            "simulate",
+            "--omega",
+            "1000",
+            "--t-end",
+            "0.01",
+            "--initial",
+            "y1=1e-400",
+        ],
+        &["y1", "underflows"],
+    );
+}

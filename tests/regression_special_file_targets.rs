@@ -41,6 +41,39 @@ fn a_fifo_given_as_summary_is_written_into_and_stays_a_fifo() {
     assert!(kind.is_fifo(), "the FIFO was replaced by {kind:?}");
 }
 
+/// Review of #12: a link to a FIFO (as /dev/stdout is a link to a pipe) is written through.
+#[test]
+fn a_link_to_a_fifo_is_written_through() {
+    let d = temp_dir("link-fifo");
+    let fifo = d.join("pipe");
+    mkfifo(&fifo);
+    let link = d.join("out.json");
+    std::os::unix::fs::symlink(&fifo, &link).unwrap();
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || {
+            let mut text = String::new();
+            let _ = std::fs::File::open(&fifo).and_then(|mut f| f.read_to_string(&mut text));
+            text
+        })
+    };
+    let (code, _, err) = gearscope(&[
+        "simulate",
+        "--omega",
+        "1000",
+        "--t-end",
+        "0.005",
+        "--summary",
+        s(&link),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(reader.join().unwrap().contains("delta_max"));
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+}
+
 #[test]
 fn a_symlink_given_as_out_is_followed_not_replaced() {
     let d = temp_dir("symlink-out");

@@ -268,3 +268,40 @@ fn an_interrupted_sweep_removes_its_temporaries_and_exits_130() {
     assert!(!out.exists());
     no_leftovers(&d);
 }
+
+/// Review of #12: `--force` must not delete a directory that is not an earlier output (a
+/// home directory given as `--out` by mistake).
+#[test]
+fn force_replaces_only_an_earlier_set() {
+    let d = temp_dir("force-foreign");
+    let out = d.join("precious");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("thesis.tex"), "keep").unwrap();
+    let args = sweep_args(&out, "4", true);
+    let (code, _, err) = gearscope(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("not an earlier output"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("thesis.tex")).unwrap(),
+        "keep"
+    );
+    no_leftovers(&d);
+    // An earlier set with a stray file in it is not replaced either.
+    let set = d.join("set");
+    let (code, _, err) = gearscope(
+        &sweep_args(&set, "4", false)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(code, 0, "{err}");
+    std::fs::write(set.join("notes.txt"), "mine").unwrap();
+    let (code, _, err) = gearscope(
+        &sweep_args(&set, "5", true)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(code, 1, "{err}");
+    assert!(set.join("notes.txt").exists());
+}

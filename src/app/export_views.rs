@@ -8,7 +8,7 @@ use super::state::{fresh_export_set, ExportRequest, Layout, ViewKind};
 use super::views::build_view_scene;
 use super::window::Gfx;
 use anyhow::{anyhow, Context as _, Result};
-use gearscope_core::files::{write_file, WritePolicy};
+use gearscope_core::files::{forget_temporary, write_file, WritePolicy};
 use gearscope_render::scene::{render_scene, Scene, SceneRenderer};
 use gearscope_render::{encode_png, PassFormat};
 use std::path::{Path, PathBuf};
@@ -81,9 +81,13 @@ pub(super) fn save_export(
         if let Err(e) = write_file(path, WritePolicy { force: true }, |w| w.write_all(bytes)) {
             for p in &paths {
                 let _ = std::fs::remove_file(p);
+                forget_temporary(p);
             }
             return Err(e.into());
         }
+    }
+    for p in &paths {
+        forget_temporary(p);
     }
     Ok(paths)
 }

@@ -16,7 +16,9 @@ pub use waterfall::{waterfall_columns, waterfall_heights, WATERFALL_COLUMNS, WAT
 
 pub use data::{FigureData, FigureKind, FigureSettings, Quality, SweepAxis};
 use gearscope_core::analysis::{Impact, IMPACT_DEFINITION_NOTE};
-use gearscope_core::files::{check_writable, write_file, OutputSet, WritePolicy};
+use gearscope_core::files::{
+    check_writable, commit_all, AtomicFile, FileError, OutputSet, WritePolicy,
+};
 use gearscope_core::model::Contact;
 use gearscope_core::sim::{run_case, CaseResult, CaseSpec, Signal};
 use gearscope_core::solver::Sample;
@@ -598,9 +600,22 @@ impl FigureFiles {
         for p in &paths {
             check_writable(p, policy)?;
         }
-        write_file(&paths[0], policy, |w| w.write_all(&self.png))?;
-        write_file(&paths[1], policy, |w| w.write_all(self.csv.as_bytes()))?;
-        write_file(&paths[2], policy, |w| w.write_all(self.json.as_bytes()))?;
+        // All three complete under temporary names first, then moved into place together.
+        let mut files = Vec::new();
+        for (path, bytes) in
+            paths
+                .iter()
+                .zip([&self.png[..], self.csv.as_bytes(), self.json.as_bytes()])
+        {
+            let mut f = AtomicFile::create(path, policy)?;
+            std::io::Write::write_all(&mut f, bytes).map_err(|e| FileError::Io {
+                action: "writing",
+                path: path.display().to_string(),
+                reason: e.to_string(),
+            })?;
+            files.push(f);
+        }
+        commit_all(files)?;
         Ok(())
     }
 

@@ -37,6 +37,15 @@ pub enum FileError {
     IsDirectory { path: String },
     #[error("{path} exists and is not a directory")]
     NotADirectory { path: String },
+    #[error(
+        "{path} is not an earlier output of this command (no {manifest} lists `{example}`), so \
+         --force does not replace it: choose a new directory, or empty it yourself"
+    )]
+    NotASet {
+        path: String,
+        manifest: String,
+        example: String,
+    },
     #[error("{path}: the directory {dir} does not exist")]
     NoParent { path: String, dir: String },
     #[error("{first} and {second} are the same file ({path}): give them different paths")]
@@ -86,6 +95,17 @@ fn unregister(p: &Path) {
     if let Ok(mut t) = TEMPORARIES.lock() {
         t.retain(|x| x != p);
     }
+}
+
+/// Registers a file that is removed if the command is interrupted before
+/// [`forget_temporary`] (e.g. a reserved export name not yet written).
+pub fn register_temporary(p: &Path) {
+    register(p);
+}
+
+/// The file is finished: an interrupt leaves it.
+pub fn forget_temporary(p: &Path) {
+    unregister(p);
 }
 
 /// Removes every temporary file and directory that is still registered (for an interrupt
@@ -146,6 +166,13 @@ fn parent_of(p: &Path) -> PathBuf {
 }
 
 fn classify(path: &Path, policy: WritePolicy) -> Result<Target, FileError> {
+    // A pipe, device or socket (also behind a link, as /dev/stdout is) is written as named:
+    // its link target may be no path at all (`pipe:[N]`).
+    if let Ok(m) = std::fs::metadata(path) {
+        if !m.is_dir() && !m.is_file() {
+            return Ok(Target::Special(path.to_path_buf()));
+        }
+    }
     let real = follow_links(path)?;
     match std::fs::metadata(&real) {
         Ok(m) if m.is_dir() => Err(FileError::IsDirectory {
@@ -238,6 +265,9 @@ pub struct AtomicFile {
     target: PathBuf,
     tmp: Option<PathBuf>,
     writer: Option<BufWriter<File>>,
+    /// Replace an existing target at commit (else a target that appeared meanwhile, e.g. from
+    /// a concurrent run, is refused, not replaced).
+    replace: bool,
 }
 
 impl AtomicFile {
@@ -252,6 +282,7 @@ impl AtomicFile {
                     target: path.to_path_buf(),
                     tmp: None,
                     writer: Some(BufWriter::with_capacity(1 << 16, file)),
+                    replace: true,
                 })
             }
             Target::Regular(real) => {
@@ -272,6 +303,7 @@ impl AtomicFile {
                     target: real,
                     tmp: Some(tmp),
                     writer: Some(BufWriter::with_capacity(1 << 16, file)),
+                    replace: policy.force,
                 })
             }
         }
@@ -283,31 +315,76 @@ impl AtomicFile {
             .ok_or_else(|| std::io::Error::other("the file was already committed"))
     }
 
-    /// Flushes and fsyncs the data and renames it into place.
-    pub fn commit(mut self) -> Result<(), FileError> {
-        let writer = self.writer.take();
-        let target = self.target.clone();
-        let finish = || -> std::io::Result<()> {
-            if let Some(w) = writer {
-                let file = w.into_inner().map_err(|e| e.into_error())?;
+    /// Flushes and fsyncs the data (still under its temporary name).
+    fn finish_data(&mut self) -> Result<(), FileError> {
+        if let Some(w) = self.writer.take() {
+            let done = w.into_inner().map_err(|e| e.into_error()).and_then(|file| {
                 if self.tmp.is_some() {
-                    file.sync_all()?;
+                    file.sync_all()
+                } else {
+                    Ok(())
                 }
-            }
-            if let Some(tmp) = &self.tmp {
-                std::fs::rename(tmp, &target)?;
-            }
-            Ok(())
-        };
-        let result = finish().map_err(|e| FileError::io("writing", &target, e));
-        if let Some(tmp) = self.tmp.take() {
-            if result.is_err() {
-                let _ = std::fs::remove_file(&tmp);
-            }
-            unregister(&tmp);
+            });
+            done.map_err(|e| FileError::io("writing", &self.target, e))?;
         }
-        result
+        Ok(())
     }
+
+    /// Moves the finished data into place: replacing the target only when `--force` allowed
+    /// it (a hard link, which fails on an existing name, when it did not). Holds the registry
+    /// of temporaries meanwhile, so an interrupt does not remove a file being moved.
+    fn move_into_place(&mut self) -> Result<(), FileError> {
+        let Some(tmp) = self.tmp.take() else {
+            return Ok(());
+        };
+        let mut registry = TEMPORARIES.lock().ok();
+        let moved = if self.replace {
+            std::fs::rename(&tmp, &self.target)
+        } else {
+            match std::fs::hard_link(&tmp, &self.target) {
+                Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => {
+                    // A file system without hard links: check, then rename (a narrow race).
+                    if self.target.exists() {
+                        Err(std::io::Error::from(std::io::ErrorKind::AlreadyExists))
+                    } else {
+                        std::fs::rename(&tmp, &self.target)
+                    }
+                }
+                other => other,
+            }
+        };
+        let _ = std::fs::remove_file(&tmp);
+        if let Some(r) = registry.as_mut() {
+            r.retain(|x| x != &tmp);
+        }
+        moved.map_err(|e| {
+            if e.kind() == std::io::ErrorKind::AlreadyExists {
+                FileError::Exists {
+                    path: self.target.display().to_string(),
+                }
+            } else {
+                FileError::io("moving into place", &self.target, e)
+            }
+        })
+    }
+
+    /// Flushes and fsyncs the data and moves it into place.
+    pub fn commit(mut self) -> Result<(), FileError> {
+        self.finish_data()?;
+        self.move_into_place()
+    }
+}
+
+/// Commits several files as nearly one unit as files allow: every one is flushed and fsynced
+/// first, and only when all are complete are they moved into place.
+pub fn commit_all(mut files: Vec<AtomicFile>) -> Result<(), FileError> {
+    for f in &mut files {
+        f.finish_data()?;
+    }
+    for f in &mut files {
+        f.move_into_place()?;
+    }
+    Ok(())
 }
 
 impl Write for AtomicFile {
@@ -410,14 +487,55 @@ pub struct OutputSet {
     target: PathBuf,
     tmp_dir: PathBuf,
     lock: PathBuf,
+    manifest_name: String,
+    force: bool,
     entries: Vec<ManifestEntry>,
     done: bool,
+}
+
+/// With `--force`, only a directory that is a previous set (its manifest lists every file in
+/// it) or an empty one is replaced: `--out $HOME --force` must not delete a home directory.
+fn replaceable(dir: &Path, manifest_name: &str) -> Result<(), FileError> {
+    let present: Vec<String> = std::fs::read_dir(dir)
+        .map_err(|e| FileError::io("reading", dir, e))?
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    if present.is_empty() {
+        return Ok(());
+    }
+    let listed: Vec<String> = std::fs::read_to_string(dir.join(manifest_name))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| {
+            v["files"].as_array().map(|f| {
+                f.iter()
+                    .filter_map(|e| e["name"].as_str().map(String::from))
+                    .collect()
+            })
+        })
+        .unwrap_or_default();
+    match present
+        .iter()
+        .find(|n| *n != manifest_name && !listed.contains(n))
+    {
+        None if !listed.is_empty() => Ok(()),
+        other => Err(FileError::NotASet {
+            path: dir.display().to_string(),
+            manifest: manifest_name.into(),
+            example: other.cloned().unwrap_or_else(|| manifest_name.into()),
+        }),
+    }
 }
 
 impl OutputSet {
     /// Opens the set for `dir` (creating its parent directories), after the checks of
     /// `policy` and the lock; removes what earlier killed runs into `dir` left behind.
-    pub fn create(dir: &Path, policy: WritePolicy) -> Result<OutputSet, FileError> {
+    pub fn create(
+        dir: &Path,
+        policy: WritePolicy,
+        manifest_name: &str,
+    ) -> Result<OutputSet, FileError> {
         let target = follow_links(dir)?;
         match std::fs::metadata(&target) {
             Ok(m) if !m.is_dir() => {
@@ -430,6 +548,7 @@ impl OutputSet {
                     path: dir.display().to_string(),
                 })
             }
+            Ok(_) => replaceable(&target, manifest_name)?,
             _ => {}
         }
         let name = target
@@ -458,6 +577,8 @@ impl OutputSet {
                 target,
                 tmp_dir,
                 lock,
+                manifest_name: manifest_name.into(),
+                force: policy.force,
                 entries: Vec::new(),
                 done: false,
             }),
@@ -508,23 +629,22 @@ impl OutputSet {
         &self.entries
     }
 
-    /// Writes `manifest_name` last (the caller's JSON with `"files"` added: every file with its
-    /// size and checksum) and moves the set into place.
-    pub fn commit(
-        mut self,
-        manifest_name: &str,
-        mut manifest: serde_json::Value,
-    ) -> Result<(), FileError> {
+    /// Writes the manifest last (the caller's JSON with `"files"` added: every file with its
+    /// size and checksum) and moves the set into place. Under the lock, a target that appeared
+    /// meanwhile is refused without `--force`; with it, the old set is moved aside, the new one
+    /// in, the old one removed (put back if the move fails).
+    pub fn commit(mut self, mut manifest: serde_json::Value) -> Result<(), FileError> {
+        let manifest_name = self.manifest_name.clone();
         let files = serde_json::to_value(&self.entries).unwrap_or_default();
         if let Some(obj) = manifest.as_object_mut() {
             obj.insert("files".into(), files);
         }
         let text = serde_json::to_string_pretty(&manifest).map_err(|e| FileError::Io {
             action: "writing",
-            path: self.target.join(manifest_name).display().to_string(),
+            path: self.target.join(&manifest_name).display().to_string(),
             reason: e.to_string(),
         })?;
-        self.write(manifest_name, |w| w.write_all(text.as_bytes()))?;
+        self.write(&manifest_name, |w| w.write_all(text.as_bytes()))?;
         let parent = parent_of(&self.target);
         let name = self
             .target
@@ -532,27 +652,37 @@ impl OutputSet {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
         let old = parent.join(format!(".{name}.old-{}", std::process::id()));
-        let moved_old = if self.target.exists() {
+        // The renames happen with the registry held: an interrupt waits for them.
+        let mut registry = TEMPORARIES.lock().ok();
+        let exists = self.target.exists();
+        if exists && !self.force {
+            return Err(FileError::Exists {
+                path: self.target.display().to_string(),
+            });
+        }
+        if exists {
+            replaceable(&self.target, &manifest_name)?;
             std::fs::rename(&self.target, &old)
                 .map_err(|e| FileError::io("moving aside", &self.target, e))?;
-            register(&old);
-            true
-        } else {
-            false
-        };
-        std::fs::rename(&self.tmp_dir, &self.target)
-            .map_err(|e| FileError::io("moving into place", &self.target, e))?;
-        unregister(&self.tmp_dir);
-        if moved_old {
+        }
+        if let Err(e) = std::fs::rename(&self.tmp_dir, &self.target) {
+            if exists {
+                let _ = std::fs::rename(&old, &self.target);
+            }
+            return Err(FileError::io("moving into place", &self.target, e));
+        }
+        if let Some(r) = registry.as_mut() {
+            r.retain(|x| x != &self.tmp_dir && x != &self.lock);
+        }
+        drop(registry);
+        if exists {
             let _ = std::fs::remove_dir_all(&old);
-            unregister(&old);
         }
         if let Ok(d) = File::open(&parent) {
             let _ = d.sync_all();
         }
         self.done = true;
         let _ = std::fs::remove_file(&self.lock);
-        unregister(&self.lock);
         Ok(())
     }
 }
@@ -588,7 +718,12 @@ fn take_lock(lock: &Path, dir: &Path) -> Result<(), FileError> {
                         lock: lock.display().to_string(),
                     });
                 }
-                let _ = std::fs::remove_file(lock);
+                // A dead owner's lock is taken over by renaming it away: of two runs that
+                // found it, only one rename succeeds; the other finds the new lock.
+                let stale = lock.with_extension(format!("stale-{}", std::process::id()));
+                if std::fs::rename(lock, &stale).is_ok() {
+                    let _ = std::fs::remove_file(&stale);
+                }
             }
             Err(e) => return Err(FileError::io("creating the lock", lock, e)),
         }
@@ -616,18 +751,31 @@ fn remove_stale_temporaries(parent: &Path, name: &str) {
     }
 }
 
-/// Removes `.NAME.tmp-PID` and `.NAME.old-PID` of processes that are gone (a killed run's).
+/// Removes `.NAME.tmp-PID` and `.NAME.old-PID` of processes that are gone (a killed run's);
+/// an old set whose replacement never arrived (killed between the two renames) is put back.
 fn remove_leftovers(parent: &Path, name: &str) {
     let Ok(list) = std::fs::read_dir(parent) else {
         return;
     };
+    let target = parent.join(name);
     for entry in list.flatten() {
         let file = entry.file_name().to_string_lossy().into_owned();
-        for kind in ["tmp", "old"] {
-            if let Some(pid) = file.strip_prefix(&format!(".{name}.{kind}-")) {
-                if !pid_alive(pid) {
-                    let _ = std::fs::remove_dir_all(entry.path());
+        if let Some(pid) = file.strip_prefix(&format!(".{name}.old-")) {
+            if !pid_alive(pid) {
+                if !target.exists() && std::fs::rename(entry.path(), &target).is_ok() {
+                    continue;
                 }
+                let _ = std::fs::remove_dir_all(entry.path());
+            }
+        }
+        if let Some(pid) = file.strip_prefix(&format!(".{name}.tmp-")) {
+            if !pid_alive(pid) {
+                let _ = std::fs::remove_dir_all(entry.path());
+            }
+        }
+        if let Some(rest) = file.strip_prefix(&format!(".{name}.stale-")) {
+            if !pid_alive(rest) {
+                let _ = std::fs::remove_file(entry.path());
             }
         }
     }
@@ -635,7 +783,8 @@ fn remove_leftovers(parent: &Path, name: &str) {
 
 /// Reserves a fresh set of names `dir/STEM.EXT` for every ext (else `dir/STEM-N.EXT`, N = 1,
 /// 2, …): each file is created exclusively (empty), so two writers choosing at once never
-/// choose the same name. Write them with `force` (over the reserved placeholders).
+/// choose the same name. Write them with `force` (over the reserved placeholders), then
+/// [`forget_temporary`] each: until then an interrupt removes the placeholders.
 pub fn reserve_fresh(dir: &Path, stem: &str, exts: &[&str]) -> Result<Vec<PathBuf>, FileError> {
     for n in 0u32..100_000 {
         let stem_n = if n == 0 {
@@ -648,7 +797,10 @@ pub fn reserve_fresh(dir: &Path, stem: &str, exts: &[&str]) -> Result<Vec<PathBu
         for ext in exts {
             let path = dir.join(format!("{stem_n}.{ext}"));
             match OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(_) => created.push(path),
+                Ok(_) => {
+                    register(&path);
+                    created.push(path);
+                }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
                     taken = true;
                     break;
@@ -656,6 +808,7 @@ pub fn reserve_fresh(dir: &Path, stem: &str, exts: &[&str]) -> Result<Vec<PathBu
                 Err(e) => {
                     for p in &created {
                         let _ = std::fs::remove_file(p);
+                        unregister(p);
                     }
                     return Err(FileError::io("creating", &path, e));
                 }
@@ -666,6 +819,7 @@ pub fn reserve_fresh(dir: &Path, stem: &str, exts: &[&str]) -> Result<Vec<PathBu
         }
         for p in &created {
             let _ = std::fs::remove_file(p);
+            unregister(p);
         }
     }
     Err(FileError::Io {

@@ -594,3 +594,343 @@ pub fn largest_two_trajectories<M: NewmarkModel + Clone>(
 pub fn contact_of<M: GearDynamics + ?Sized>(model: &M, s: &State) -> Contact {
     model.evaluate_at(s.t, &s.q, &s.v, None).contact
 }
+
+// --- the motion type ------------------------------------------------------------------------
+
+/// The motion the paper names: periodic with period n common periods Tc, quasi-periodic,
+/// chaotic, or not decided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MotionClass {
+    Periodic(u32),
+    QuasiPeriodic,
+    Chaotic,
+    Undetermined,
+}
+
+impl MotionClass {
+    /// `period-N`, `quasi-periodic`, `chaotic` or `undetermined` (the names scripts read).
+    pub fn name(&self) -> String {
+        match self {
+            MotionClass::Periodic(n) => format!("period-{n}"),
+            MotionClass::QuasiPeriodic => "quasi-periodic".into(),
+            MotionClass::Chaotic => "chaotic".into(),
+            MotionClass::Undetermined => "undetermined".into(),
+        }
+    }
+    /// The period in common periods Tc, for periodic motion.
+    pub fn period(&self) -> Option<u32> {
+        match self {
+            MotionClass::Periodic(n) => Some(*n),
+            _ => None,
+        }
+    }
+}
+
+/// What the classification rests on.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct MotionEvidence {
+    /// λ1 and its uncertainty [1/s].
+    pub lle_per_s: f64,
+    pub lle_uncertainty_per_s: f64,
+    /// The smallest rate the measurement resolves, 1/T [1/s].
+    pub resolution_per_s: f64,
+    /// Period of the Poincaré section in driving-gear revolutions (None: it does not close
+    /// within the detector's longest period), and its distinct clusters.
+    pub section_period_revs: Option<u32>,
+    pub poincare_clusters: usize,
+    /// Revolutions per common period.
+    pub revs_per_common_period: u32,
+    /// Share of the δ spectrum's power (mean excluded) away from the harmonics of 1/Tc: near 0
+    /// for a period-1 line spectrum, large for a broadband one (reported, not decided on).
+    pub broadband_fraction: f64,
+}
+
+/// How many uncertainties λ1 must lie from zero to count as positive or negative.
+pub const SIGNIFICANCE: f64 = 3.0;
+
+/// Classifies from λ1 first, the Poincaré section second:
+/// - λ1 > 3σ: chaotic (σ: the larger of λ1's uncertainty and the resolution 1/T);
+/// - λ1 < −3σ: periodic, period n = lcm(section period, revolutions per Tc) / (revolutions
+///   per Tc) common periods — or undetermined when the section has not closed yet (the run
+///   is still converging onto the orbit);
+/// - |λ1| ≤ 3σ: quasi-periodic when the section does not close (a torus: zero exponent), else
+///   undetermined (a periodic orbit at a bifurcation, where λ1 passes through zero).
+pub fn classify(e: &MotionEvidence) -> MotionClass {
+    let sigma = e.lle_uncertainty_per_s.max(e.resolution_per_s);
+    let r = u64::from(e.revs_per_common_period.max(1));
+    if !(e.lle_per_s.is_finite() && sigma.is_finite()) {
+        return MotionClass::Undetermined;
+    }
+    if e.lle_per_s > SIGNIFICANCE * sigma {
+        return MotionClass::Chaotic;
+    }
+    let periodic_section = e.section_period_revs.map(|p| {
+        let p = u64::from(p.max(1));
+        let lcm = p / gcd(p, r) * r;
+        (lcm / r) as u32
+    });
+    if e.lle_per_s < -SIGNIFICANCE * sigma {
+        return periodic_section.map_or(MotionClass::Undetermined, MotionClass::Periodic);
+    }
+    match periodic_section {
+        None => MotionClass::QuasiPeriodic,
+        Some(_) => MotionClass::Undetermined,
+    }
+}
+
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+/// Share of `amplitude`'s power (bin 0 excluded) away from every `harmonic_every`-th bin (the
+/// harmonics of 1/Tc when the window holds `harmonic_every` common periods).
+pub fn broadband_fraction(amplitude: &[f64], harmonic_every: usize) -> f64 {
+    let every = harmonic_every.max(1);
+    // Bins beside a harmonic hold its leakage when the window is long enough to tell them.
+    let leak = usize::from(every >= 4);
+    let (mut total, mut off) = (0.0, 0.0);
+    for (k, a) in amplitude.iter().enumerate().skip(1) {
+        let p = a * a;
+        total += p;
+        let near = k % every;
+        if near > leak && near < every - leak {
+            off += p;
+        }
+    }
+    if total > 0.0 {
+        off / total
+    } else {
+        0.0
+    }
+}
+
+// --- one case -------------------------------------------------------------------------------
+
+/// How the exponents of a case are measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum LyapunovMethod {
+    /// The whole spectrum from the tangent map of the Newmark step.
+    Tangent,
+    /// λ1 alone from two nearby trajectories (Benettin), the independent cross-check.
+    TwoTrajectories,
+}
+
+/// Settings of a case's measurement.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LyapunovSettings {
+    pub method: LyapunovMethod,
+    /// Time measured after the case's transient [s]; None: the length of its steady window.
+    pub measure_s: Option<f64>,
+    /// Steps between re-orthonormalisations.
+    pub reorthonormalise_every: u64,
+}
+
+impl Default for LyapunovSettings {
+    fn default() -> Self {
+        LyapunovSettings {
+            method: LyapunovMethod::Tangent,
+            measure_s: None,
+            reorthonormalise_every: 20,
+        }
+    }
+}
+
+/// The exponents of one case and the motion they, the Poincaré section and the spectrum say.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseLyapunov {
+    pub method: LyapunovMethod,
+    /// Exponents [1/s], largest first (λ1 alone for the two-trajectory method), and their
+    /// uncertainties.
+    pub exponents_per_s: Vec<f64>,
+    pub uncertainty_per_s: Vec<f64>,
+    /// The common period Tc [s] (exponents per Tc are λ·Tc).
+    pub common_period_s: f64,
+    /// Σλ and the time-averaged divergence (tangent method; NaN for two trajectories).
+    pub sum_per_s: f64,
+    pub divergence_mean_per_s: f64,
+    pub measured_s: f64,
+    pub running_largest: Vec<(f64, f64)>,
+    pub evidence: MotionEvidence,
+    pub motion: MotionClass,
+}
+
+impl CaseLyapunov {
+    /// The `lyapunov` object of a summary (names that scripts read).
+    pub fn to_json(&self) -> serde_json::Value {
+        let per_tc: Vec<f64> = self
+            .exponents_per_s
+            .iter()
+            .map(|l| l * self.common_period_s)
+            .collect();
+        let finite = |x: f64| if x.is_finite() { Some(x) } else { None };
+        serde_json::json!({
+            "method": self.method,
+            "exponents_per_s": self.exponents_per_s,
+            "exponents_per_tc": per_tc,
+            "uncertainty_per_s": self.uncertainty_per_s,
+            "sum_per_s": finite(self.sum_per_s),
+            "divergence_mean_per_s": finite(self.divergence_mean_per_s),
+            "measured_s": self.measured_s,
+            "motion": self.motion.name(),
+            "period": self.motion.period(),
+            "evidence": self.evidence,
+            "classification": "chaotic if λ1 > 3σ, periodic (period from the Poincaré section, in Tc) if λ1 < -3σ, quasi-periodic if |λ1| <= 3σ and the section does not close, else undetermined; σ = max(uncertainty of λ1, 1/measured time)",
+        })
+    }
+}
+
+/// Measures the exponents along the trajectory of a finished case `r` of `spec` (the same
+/// Newmark steps from the same start, so the exponents belong to it): the transient is the
+/// case's own, the measurement follows it.
+pub fn measure_case(
+    p: &crate::params::Params,
+    spec: &crate::sim::CaseSpec,
+    r: &crate::sim::CaseResult,
+    settings: &LyapunovSettings,
+) -> Result<CaseLyapunov, LyapunovError> {
+    use crate::model::LateralTorsionalModel;
+    use crate::model::{ModelKind, TorsionalModel};
+    if spec.integrator.method != crate::solver::Method::Newmark {
+        return Err(LyapunovError::Unsupported(format!(
+            "Lyapunov exponents are measured on the Newmark trajectory (the paper's method); \
+             this run uses {}: use --method newmark",
+            spec.integrator.method
+        )));
+    }
+    let dt = r.grid.dt;
+    let measure_s = settings.measure_s.unwrap_or(r.window.steps() as f64 * dt);
+    if !(measure_s.is_finite() && measure_s > 0.0) {
+        return Err(LyapunovError::OutOfRange {
+            name: "lyapunov-time",
+            value: measure_s.to_string(),
+            allowed: "a finite time > 0 s",
+        });
+    }
+    let steps = (measure_s / dt).round().max(2.0);
+    if steps > spec.limits.max_steps {
+        return Err(LyapunovError::OutOfRange {
+            name: "lyapunov-time",
+            value: measure_s.to_string(),
+            allowed: "at most --max-steps steps of the run's step",
+        });
+    }
+    let opts = SpectrumOptions {
+        transient_steps: r.window.start_step,
+        steps: steps as u64,
+        reorthonormalise_every: settings.reorthonormalise_every.max(1),
+        count: 8,
+    };
+    let start = State {
+        t: 0.0,
+        ..spec.initial
+    };
+    let damping_in_gap = p.options.mesh_damping_in_backlash;
+    let measured = match spec.model {
+        ModelKind::LateralTorsional => measure_model(
+            LateralTorsionalModel::new(p, spec.omega),
+            settings.method,
+            dt,
+            &start,
+            damping_in_gap,
+            &opts,
+        ),
+        ModelKind::Torsional => measure_model(
+            TorsionalModel::new(p, spec.omega),
+            settings.method,
+            dt,
+            &start,
+            damping_in_gap,
+            &opts,
+        ),
+    }?;
+    let Measured {
+        exponents,
+        uncertainty,
+        sum,
+        divergence,
+        measured_time,
+        running,
+    } = measured;
+    let steady = r.steady();
+    let evidence = MotionEvidence {
+        lle_per_s: exponents[0],
+        lle_uncertainty_per_s: uncertainty[0],
+        resolution_per_s: 1.0 / measured_time,
+        section_period_revs: match steady.motion {
+            crate::analysis::Motion::Periodic(n) => Some(n),
+            _ => None,
+        },
+        poincare_clusters: steady.poincare_clusters,
+        revs_per_common_period: r.grid.revs_per_common_period as u32,
+        broadband_fraction: broadband_fraction(
+            &steady.delta_spectrum.amplitude,
+            r.window.common_periods.max(1) as usize,
+        ),
+    };
+    Ok(CaseLyapunov {
+        method: settings.method,
+        exponents_per_s: exponents,
+        uncertainty_per_s: uncertainty,
+        common_period_s: r.grid.common_period(),
+        sum_per_s: sum,
+        divergence_mean_per_s: divergence,
+        measured_s: measured_time,
+        running_largest: running,
+        motion: classify(&evidence),
+        evidence,
+    })
+}
+
+/// What one measurement gives, whichever the method.
+struct Measured {
+    exponents: Vec<f64>,
+    uncertainty: Vec<f64>,
+    sum: f64,
+    divergence: f64,
+    measured_time: f64,
+    running: Vec<(f64, f64)>,
+}
+
+fn measure_model<M: NewmarkModel + Clone>(
+    m: M,
+    method: LyapunovMethod,
+    dt: f64,
+    start: &State,
+    damping_in_gap: bool,
+    opts: &SpectrumOptions,
+) -> Result<Measured, LyapunovError> {
+    match method {
+        LyapunovMethod::Tangent => {
+            let l = spectrum(&mut GearTangent::new(m, dt, start, damping_in_gap)?, opts)?;
+            Ok(Measured {
+                exponents: l.exponents,
+                uncertainty: l.uncertainty,
+                sum: l.sum,
+                divergence: l.divergence_mean,
+                measured_time: l.measured_time,
+                running: l.running_largest,
+            })
+        }
+        LyapunovMethod::TwoTrajectories => {
+            if !damping_in_gap {
+                // The same refusal as the tangent method: one rule for both.
+                GearTangent::new(m.clone(), dt, start, damping_in_gap)?;
+            }
+            let (l, u) = largest_two_trajectories(m, dt, start, opts, 1e-6)?;
+            Ok(Measured {
+                exponents: vec![l],
+                uncertainty: vec![u],
+                sum: f64::NAN,
+                divergence: f64::NAN,
+                measured_time: opts.steps as f64 * dt,
+                running: vec![],
+            })
+        }
+    }
+}

@@ -183,5 +183,5 @@ pub fn write_sweep(
         "poincare_section": "once per driving-gear revolution 2*pi/omega1",
         "version": env!("CARGO_PKG_VERSION"),
     });
-    set.commit("sweep.json", meta)
+    set.commit(meta)
 }

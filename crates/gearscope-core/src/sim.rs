@@ -55,6 +55,10 @@ impl Default for CaseLimits {
     }
 }
 
+/// Peak memory per kept steady-window sample [bytes]: the sample itself, and the series, complex
+/// buffer and scratch of the spectra computed from it.
+pub const BYTES_PER_KEPT_SAMPLE: f64 = std::mem::size_of::<Sample>() as f64 + 8.0 + 16.0 + 16.0;
+
 /// What a case will take, known before it runs.
 #[derive(Debug, Clone, Copy)]
 pub struct CasePlan {
@@ -182,8 +186,11 @@ impl CaseSpec {
             limit: format!("{:e} steps", limits.max_steps),
             hint: "shorten --t-end, or raise --max-steps",
         };
-        if !(estimate <= limits.max_steps && estimate < 1e18) {
-            return Err(too_many(estimate));
+        // A common period must fit in the integer step counters too (z2 / gcd revolutions).
+        let revs_per_tc = f64::from(p.gear.z2 / crate::analysis::gcd(p.gear.z1, p.gear.z2));
+        if !(estimate <= limits.max_steps && estimate < 1e18 && steps_per_rev * revs_per_tc < 1e18)
+        {
+            return Err(too_many(estimate.max(steps_per_rev * revs_per_tc)));
         }
         let grid = TimeGrid::new(
             self.omega,
@@ -199,7 +206,7 @@ impl CaseSpec {
             return Err(too_many(steps as f64));
         }
         let samples = window.steps() / grid.stride.max(1) + 1;
-        let memory = samples as f64 * std::mem::size_of::<Sample>() as f64;
+        let memory = samples as f64 * BYTES_PER_KEPT_SAMPLE;
         if !(memory <= limits.max_memory_bytes) {
             return Err(CaseError::TooLarge {
                 what: format!(

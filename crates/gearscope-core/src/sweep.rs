@@ -164,9 +164,26 @@ impl SweepSpec {
         if !(self.omega.is_finite() && self.omega > 0.0) {
             return bad("omega", self.omega.to_string(), "a finite speed > 0 rad/s");
         }
+        // Each point alone, then all together: the lockstep queues keep every point's steady
+        // samples until their queue ends, so the sweep's peak is their sum.
+        let mut total_bytes = 0.0;
         for &v in &self.values() {
             let (p, omega) = point_params(base, self, v)?;
-            self.case_spec(&p, omega, State::rest()).plan(&p)?;
+            total_bytes += self
+                .case_spec(&p, omega, State::rest())
+                .plan(&p)?
+                .memory_bytes as f64;
+        }
+        if total_bytes > self.limits.max_memory_bytes {
+            return Err(SweepError::Case(CaseError::TooLarge {
+                what: format!(
+                    "keeping the steady windows of {} points at once",
+                    self.points
+                ),
+                estimate: format!("{:.2} GB of memory", total_bytes / 1e9),
+                limit: format!("{:.2} GB", self.limits.max_memory_bytes / 1e9),
+                hint: "fewer --points, a shorter --t-min/--periods, or raise --max-memory-gb",
+            }));
         }
         Ok(())
     }

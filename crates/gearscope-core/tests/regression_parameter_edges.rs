@@ -105,3 +105,31 @@ fn sweep_options_are_checked_like_parameters() {
     let s = SweepSpec::new("options.gravity_at_mass_center", 0.0, 1.0, 2);
     assert!(s.validate(&p).is_err(), "a boolean key is not swept");
 }
+
+/// Review of #12: an inline table is read as written too.
+#[test]
+fn inline_tables_are_checked_like_lines() {
+    let text = DEFAULT_PARAMS_TOML.replacen("rho1 = 1.0e-5", "rho1 = 1e-400", 1);
+    assert!(Params::from_toml_str(&text).is_err());
+    let start = DEFAULT_PARAMS_TOML.find("[gear]").unwrap();
+    let end = DEFAULT_PARAMS_TOML.find("[mesh]").unwrap();
+    let inline = "[gear]\n".to_string();
+    let body: Vec<String> = DEFAULT_PARAMS_TOML[start + 6..end]
+        .lines()
+        .filter_map(|l| l.split('#').next())
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .map(|l| l.replace("rho1 = 1.0e-5", "rho1 = 1e-400"))
+        .collect();
+    let text = format!(
+        "{}gear2 = {{ {} }}\n{}",
+        &DEFAULT_PARAMS_TOML[..start],
+        body.join(", "),
+        &DEFAULT_PARAMS_TOML[end..]
+    );
+    let e = Params::from_toml_str(&text)
+        .expect_err("inline table with 1e-400")
+        .to_string();
+    assert!(e.contains("1e-400"), "{e}");
+    let _ = inline;
+}

@@ -56,26 +56,42 @@ pub(super) fn check_float_literals(text: &str) -> Result<(), ParamError> {
             continue;
         };
         let value = value.trim();
-        let numeric = value
-            .chars()
-            .next()
-            .is_some_and(|c| c.is_ascii_digit() || c == '+' || c == '-' || c == '.');
-        if !numeric
-            || !value
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || "+-._".contains(c))
+        // An inline table `gear = { z1 = 50, rho1 = 1e-5 }`: each of its pairs.
+        if let Some(inner) = value
+            .strip_prefix('{')
+            .and_then(|v| v.trim_end().strip_suffix('}'))
         {
+            for pair in inner.split(',') {
+                if let Some((k, v)) = pair.split_once('=') {
+                    check_literal(&format!("{}.{}", key.trim(), k.trim()), v.trim())?;
+                }
+            }
             continue;
         }
-        if let Err(why) = parse_f64_exact(value) {
-            if why != "not a number" {
-                return Err(ParamError::OutOfRange {
-                    key: clip(&format!("{section}.{}", key.trim())),
-                    value: clip(value),
-                    allowed: format!("a number a 64-bit float can hold: this one is {why}"),
-                });
-            }
-        }
+        check_literal(&format!("{section}.{}", key.trim()), value)?;
     }
     Ok(())
+}
+
+/// One `key = value` of a file: a number literal an f64 cannot hold is refused.
+fn check_literal(key: &str, value: &str) -> Result<(), ParamError> {
+    let numeric = value
+        .chars()
+        .next()
+        .is_some_and(|c| c.is_ascii_digit() || c == '+' || c == '-' || c == '.');
+    if !numeric
+        || !value
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "+-._".contains(c))
+    {
+        return Ok(());
+    }
+    match parse_f64_exact(value) {
+        Err(why) if why != "not a number" => Err(ParamError::OutOfRange {
+            key: clip(key),
+            value: clip(value),
+            allowed: format!("a number a 64-bit float can hold: this one is {why}"),
+        }),
+        _ => Ok(()),
+    }
 }
