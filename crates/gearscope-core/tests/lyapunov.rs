@@ -6,6 +6,7 @@ use gearscope_core::lyapunov::{
 use gearscope_core::model::LateralTorsionalModel;
 use gearscope_core::params::Params;
 use gearscope_core::solver::State;
+use rustfft::num_complex::Complex64;
 
 /// Lorenz (σ = 10, ρ = 28, β = 8/3): λ ≈ (0.9056, 0, −14.5723) (Sprott, "Chaos and
 /// Time-Series Analysis", 2003, table A.1), and Σλ = −(σ + 1 + β) exactly.
@@ -157,4 +158,201 @@ fn a_jump_in_the_vector_field_is_refused_not_measured() {
     let (m, _, s, dt) = gear_case(3000.0);
     let e = GearTangent::new(m, dt, &s, false).err().expect("refused");
     assert!(e.to_string().contains("mesh_damping_in_backlash"), "{e}");
+}
+
+/// det(s²M + sC + K) of the linear model in contact, by complex Gaussian elimination.
+fn det_quadratic(p: &Params, s: Complex64) -> Complex64 {
+    let (m, c, k) = gearscope_core::linear::matrices(p);
+    let mut a = [[Complex64::new(0.0, 0.0); 4]; 4];
+    for i in 0..4 {
+        for j in 0..4 {
+            a[i][j] = s * s * m[i][j] + s * c[i][j] + k[i][j];
+        }
+    }
+    let mut det = Complex64::new(1.0, 0.0);
+    for col in 0..4 {
+        let piv = (col..4)
+            .max_by(|&x, &y| a[x][col].norm().total_cmp(&a[y][col].norm()))
+            .unwrap();
+        if piv != col {
+            a.swap(piv, col);
+            det = -det;
+        }
+        det *= a[col][col];
+        for r in col + 1..4 {
+            let f = a[r][col] / a[col][col];
+            for j in col..4 {
+                let v = a[col][j];
+                a[r][j] -= f * v;
+            }
+        }
+    }
+    det
+}
+
+/// The damped eigenvalues of the linear model, each found by Newton's method on
+/// det(s²M + sC + K) = 0 from its undamped mode (independent of the time integration).
+fn damped_eigenvalues(p: &Params) -> Vec<Complex64> {
+    gearscope_core::linear::natural_modes(p)
+        .iter()
+        .map(|mode| {
+            let mut s = Complex64::new(-0.01 * mode.omega, mode.omega);
+            for _ in 0..60 {
+                let h = s * 1e-7;
+                let d = (det_quadratic(p, s + h) - det_quadratic(p, s - h)) / (h * 2.0);
+                let step = det_quadratic(p, s) / d;
+                s -= step;
+                if step.norm() < 1e-13 * s.norm() {
+                    break;
+                }
+            }
+            s
+        })
+        .collect()
+}
+
+/// Linear limit (b = 0, ρ = 0, teeth always in contact): the Lyapunov exponents are the real
+/// parts of the damped system's eigenvalues, each complex pair giving two equal exponents.
+#[test]
+fn linear_limit_exponents_are_the_real_parts_of_the_eigenvalues() {
+    let mut p = Params::default_set();
+    p.apply_overrides(&["mesh.b=0", "gear.rho1=0", "gear.rho2=0"])
+        .unwrap();
+    let omega = 1000.0;
+    let grid = gearscope_core::analysis::TimeGrid::new(
+        omega,
+        2.5e-7,
+        p.gear.z1,
+        p.gear.z2,
+        gearscope_core::solver::mesh_mode_estimate(&p),
+        false,
+    );
+    let model = LateralTorsionalModel::new(&p, omega);
+    let mut sys = GearTangent::new(model, grid.dt, &State::rest(), true).unwrap();
+    let l = spectrum(
+        &mut sys,
+        &SpectrumOptions {
+            transient_steps: 400_000,
+            steps: 2_000_000,
+            reorthonormalise_every: 10,
+            count: 8,
+        },
+    )
+    .unwrap();
+    let mut expected: Vec<f64> = damped_eigenvalues(&p)
+        .iter()
+        .flat_map(|s| [s.re, s.re])
+        .collect();
+    expected.sort_by(|a, b| b.total_cmp(a));
+    eprintln!(
+        "exponents {:?} ± {:?}\neigenvalue real parts {expected:?}",
+        l.exponents, l.uncertainty
+    );
+    // The two exponents of a complex pair share one decay rate; over a finite time T they
+    // scatter about it by ~ln(amplitude ratio)/T, while their mean converges fast. Newmark's
+    // average acceleration changes a mode's decay by a relative O((ω dt)²) ≈ 2.5e-3 at most.
+    // Two modes of close decay rates separate slowly: the routine's own uncertainty says how
+    // far it got, and the comparison allows three of it.
+    for k in 0..4 {
+        let mean = 0.5 * (l.exponents[2 * k] + l.exponents[2 * k + 1]);
+        let sigma = l.uncertainty[2 * k].max(l.uncertainty[2 * k + 1]);
+        let want = expected[2 * k];
+        assert!(
+            (mean - want).abs() < 3.0 * sigma + 5e-3 * want.abs(),
+            "pair {k}: {mean} ± {sigma} against {want}"
+        );
+    }
+    // All together they are the trace of the first-order system: exactly, up to the method.
+    let trace: f64 = expected.iter().sum();
+    assert!(
+        ((l.sum - trace) / trace).abs() < 1e-3,
+        "{} against {trace}",
+        l.sum
+    );
+}
+
+/// A periodic case's λ1 is the decay rate of its least-damped perturbation: the same for half
+/// the step; and the classifier names the motions the bifurcation diagram shows.
+#[test]
+fn the_step_does_not_change_lambda1_and_the_motions_are_named() {
+    use gearscope_core::lyapunov::{measure_case, LyapunovSettings, MotionClass};
+    use gearscope_core::sim::{run_case, CaseSpec};
+    use gearscope_core::solver::Method;
+    let p = Params::default_set();
+    let mut l1 = Vec::new();
+    for dt in [2.5e-7, 1.25e-7] {
+        let spec = CaseSpec::new(6000.0, 0.3, Method::Newmark, dt);
+        let r = run_case(&p, &spec, &mut |_, _| {}).unwrap();
+        let l = measure_case(&p, &spec, &r, &LyapunovSettings::default()).unwrap();
+        eprintln!(
+            "dt = {dt}: λ1 = {} ± {}, {}",
+            l.exponents_per_s[0],
+            l.uncertainty_per_s[0],
+            l.motion.name()
+        );
+        assert_eq!(l.motion, MotionClass::Periodic(1));
+        l1.push((l.exponents_per_s[0], l.uncertainty_per_s[0]));
+    }
+    let sigma = l1[0].1.max(l1[1].1);
+    assert!(
+        (l1[0].0 - l1[1].0).abs() <= 3.0 * sigma + 0.01 * l1[0].0.abs(),
+        "{l1:?}"
+    );
+    let spec = CaseSpec::new(3850.0, 0.2, Method::Newmark, 2.5e-7);
+    let r = run_case(&p, &spec, &mut |_, _| {}).unwrap();
+    let l = measure_case(&p, &spec, &r, &LyapunovSettings::default()).unwrap();
+    assert_eq!(l.motion, MotionClass::Chaotic, "{:?}", l.evidence);
+}
+
+/// The classifier's rules, on evidence made up for each branch.
+#[test]
+fn the_classifier_follows_its_documented_rules() {
+    use gearscope_core::lyapunov::{classify, MotionClass, MotionEvidence};
+    let base = MotionEvidence {
+        lle_per_s: -100.0,
+        lle_uncertainty_per_s: 1.0,
+        resolution_per_s: 5.0,
+        section_period_revs: Some(3),
+        poincare_clusters: 3,
+        revs_per_common_period: 3,
+        broadband_fraction: 0.0,
+    };
+    assert_eq!(classify(&base), MotionClass::Periodic(1));
+    let p2 = MotionEvidence {
+        section_period_revs: Some(2),
+        ..base
+    };
+    assert_eq!(
+        classify(&p2),
+        MotionClass::Periodic(2),
+        "lcm(2, 3) revolutions = 2 Tc"
+    );
+    let p6 = MotionEvidence {
+        section_period_revs: Some(6),
+        ..base
+    };
+    assert_eq!(classify(&p6), MotionClass::Periodic(2));
+    let chaos = MotionEvidence {
+        lle_per_s: 100.0,
+        section_period_revs: None,
+        ..base
+    };
+    assert_eq!(classify(&chaos), MotionClass::Chaotic);
+    // Within 3σ of zero (σ is the resolution 5 here): a torus if the section does not close.
+    let torus = MotionEvidence {
+        lle_per_s: 10.0,
+        section_period_revs: None,
+        ..base
+    };
+    assert_eq!(classify(&torus), MotionClass::QuasiPeriodic);
+    let marginal = MotionEvidence {
+        lle_per_s: -10.0,
+        ..base
+    };
+    assert_eq!(classify(&marginal), MotionClass::Undetermined);
+    let converging = MotionEvidence {
+        section_period_revs: None,
+        ..base
+    };
+    assert_eq!(classify(&converging), MotionClass::Undetermined);
 }
