@@ -280,6 +280,18 @@ pub(crate) struct SweepArgs {
     /// Highest waterfall frequency in mesh orders f/f_m.
     #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_MAX_MESH_ORDER)]
     pub(crate) max_mesh_order: f64,
+    /// Measure λ1 at every point and classify its motion (periodic, quasi-periodic, chaotic);
+    /// points.csv fills `lle`, `lle_uncertainty`, `motion`, `period`. Off by default: it costs
+    /// several times the sweep itself today (README "Lyapunov exponents").
+    #[arg(long, overrides_with = "no_lyapunov")]
+    pub(crate) lyapunov: bool,
+    #[arg(long)]
+    pub(crate) no_lyapunov: bool,
+    /// Time measured per point after its transient [s] (default: its steady window).
+    #[arg(value_parser = exact_f64, long)]
+    pub(crate) lyapunov_time: Option<f64>,
+    #[arg(long, value_enum, default_value_t = LyapunovMethod::Tangent)]
+    pub(crate) lyapunov_method: LyapunovMethod,
     /// Output directory (written as one set: complete or not at all).
     #[arg(long)]
     pub(crate) out: PathBuf,

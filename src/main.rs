@@ -5,7 +5,7 @@ use clap::Parser;
 use gearscope_core::files::{check_distinct, check_writable, commit_all, AtomicFile};
 use gearscope_core::lyapunov::{measure_case, LyapunovSettings};
 use gearscope_core::output::{write_trajectory_row, TRAJECTORY_HEADER};
-use gearscope_core::params::DEFAULT_PARAMS_TOML;
+use gearscope_core::params::{Params, DEFAULT_PARAMS_TOML};
 use gearscope_core::sim::{run_case, CaseLimits, CaseSpec};
 use gearscope_core::solver::{IntegratorSettings, Method, State};
 use gearscope_core::sweep::{run_sweep, SweepSpec};
@@ -140,24 +140,14 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
     spec.limits = a.limits.limits()?;
     // Every check before any work: the run's size, the exponents' settings, then the outputs.
     spec.plan(&p)?;
-    let lyapunov = (a.lyapunov && !a.no_lyapunov).then_some(LyapunovSettings {
-        method: a.lyapunov_method,
-        measure_s: a.lyapunov_time,
-        ..LyapunovSettings::default()
-    });
-    if lyapunov.is_some() {
-        if spec.integrator.method != Method::Newmark {
-            bail!("--lyapunov measures the exponents of the Newmark trajectory: use --method newmark (not {})", spec.integrator.method);
-        }
-        if !p.options.mesh_damping_in_backlash {
-            bail!("--lyapunov needs options.mesh_damping_in_backlash = true: without mesh damping in the gap the vector field jumps at δ = ±b, and the exponents would need saltation matrices, which gearscope does not apply");
-        }
-        if let Some(t) = a.lyapunov_time {
-            if !(t.is_finite() && t > 0.0 && t / spec.integrator.dt <= spec.limits.max_steps) {
-                bail!("--lyapunov-time = {t} is out of range: allowed a finite time > 0 s of at most --max-steps steps");
-            }
-        }
-    }
+    let lyapunov = lyapunov_settings(
+        a.lyapunov && !a.no_lyapunov,
+        a.lyapunov_method,
+        a.lyapunov_time,
+        &spec.integrator,
+        &p,
+        &spec.limits,
+    )?;
     let policy = a.output.policy();
     let mut outputs: Vec<(&str, &Path)> = Vec::new();
     if let Some(out) = &a.out {
@@ -256,6 +246,39 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The exponents' settings of `--lyapunov …`, checked before any work (None without it).
+fn lyapunov_settings(
+    on: bool,
+    method: gearscope_core::lyapunov::LyapunovMethod,
+    time: Option<f64>,
+    integrator: &IntegratorSettings,
+    p: &Params,
+    limits: &CaseLimits,
+) -> Result<Option<LyapunovSettings>> {
+    if !on {
+        return Ok(None);
+    }
+    if integrator.method != Method::Newmark {
+        bail!(
+            "--lyapunov measures the exponents of the Newmark trajectory: use --method newmark (not {})",
+            integrator.method
+        );
+    }
+    if !p.options.mesh_damping_in_backlash {
+        bail!("--lyapunov needs options.mesh_damping_in_backlash = true: without mesh damping in the gap the vector field jumps at δ = ±b, and the exponents would need saltation matrices, which gearscope does not apply");
+    }
+    if let Some(t) = time {
+        if !(t.is_finite() && t > 0.0 && t / integrator.dt <= limits.max_steps) {
+            bail!("--lyapunov-time = {t} is out of range: allowed a finite time > 0 s of at most --max-steps steps");
+        }
+    }
+    Ok(Some(LyapunovSettings {
+        method,
+        measure_s: time,
+        ..LyapunovSettings::default()
+    }))
+}
+
 fn sweep(a: SweepArgs) -> Result<ExitCode> {
     let p = a.params.load()?;
     let spec = SweepSpec {
@@ -274,6 +297,17 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
         waterfall_max_mesh_order: a.max_mesh_order,
         limits: a.limits.limits()?,
         ..SweepSpec::new(&a.param, a.from, a.to, a.points)
+    };
+    let spec = SweepSpec {
+        lyapunov: lyapunov_settings(
+            a.lyapunov && !a.no_lyapunov,
+            a.lyapunov_method,
+            a.lyapunov_time,
+            &spec.integrator,
+            &p,
+            &spec.limits,
+        )?,
+        ..spec
     };
     // Every check before any work (and before anything is created on disk).
     spec.validate(&p)?;

@@ -220,3 +220,78 @@ fn figure_into_an_existing_directory() {
         d.display()
     );
 }
+
+#[test]
+fn sweep_and_simulate_report_lyapunov_exponents_and_motion() {
+    let d = tmpdir("lyapunov").join("out");
+    let (code, _, err) = gearscope(&[
+        "sweep",
+        "--from",
+        "3850",
+        "--to",
+        "6000",
+        "--points",
+        "2",
+        "--t-min",
+        "0.05",
+        "--lyapunov",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let points = std::fs::read_to_string(d.join("points.csv")).expect("points");
+    let header: Vec<&str> = points.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("{name}"))
+    };
+    let (lle, motion) = (col("lle"), col("motion"));
+    let rows: Vec<Vec<&str>> = points
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows[0][motion], "chaotic", "{points}");
+    assert!(rows[0][lle].parse::<f64>().unwrap() > 0.0);
+    assert!(
+        ["period-1", "undetermined"].contains(&rows[1][motion]),
+        "a still converging periodic point is named at most what it is: {points}"
+    );
+    let s = tmpdir("lyapunov-sim").join("s.json");
+    let (code, _, err) = gearscope(&[
+        "simulate",
+        "--omega",
+        "6000",
+        "--t-end",
+        "0.3",
+        "--lyapunov",
+        "--summary",
+        s.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&s).unwrap()).unwrap();
+    let l = &j["lyapunov"];
+    assert_eq!(l["exponents_per_s"].as_array().map(Vec::len), Some(8));
+    assert_eq!(l["motion"], "period-1");
+    assert_eq!(l["period"], 1);
+    let (sum, div) = (
+        l["sum_per_s"].as_f64().unwrap(),
+        l["divergence_mean_per_s"].as_f64().unwrap(),
+    );
+    assert!(((sum - div) / div).abs() < 1e-3, "{sum} vs {div}");
+    // Lyapunov exponents of another integrator's trajectory are refused, not computed.
+    let (code, _, err) = gearscope(&[
+        "simulate",
+        "--omega",
+        "6000",
+        "--t-end",
+        "0.05",
+        "--method",
+        "rk4",
+        "--lyapunov",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("--method newmark"), "{err}");
+}

@@ -632,6 +632,10 @@ pub struct MotionEvidence {
     /// λ1 and its uncertainty [1/s].
     pub lle_per_s: f64,
     pub lle_uncertainty_per_s: f64,
+    /// The second exponent and its uncertainty [1/s] (tangent method; None for two
+    /// trajectories): a torus attracts, so beside its zero λ1 its λ2 is clearly negative.
+    pub second_per_s: Option<f64>,
+    pub second_uncertainty_per_s: Option<f64>,
     /// The smallest rate the measurement resolves, 1/T [1/s].
     pub resolution_per_s: f64,
     /// Period of the Poincaré section in driving-gear revolutions (None: it does not close
@@ -653,29 +657,46 @@ pub const SIGNIFICANCE: f64 = 3.0;
 /// - λ1 < −3σ: periodic, period n = lcm(section period, revolutions per Tc) / (revolutions
 ///   per Tc) common periods — or undetermined when the section has not closed yet (the run
 ///   is still converging onto the orbit);
-/// - |λ1| ≤ 3σ: quasi-periodic when the section does not close (a torus: zero exponent), else
-///   undetermined (a periodic orbit at a bifurcation, where λ1 passes through zero).
+/// - |λ1| ≤ 3σ: quasi-periodic when the section does not close, λ2 < −3σ2 and λ1 − λ2 > 3(σ + σ2)
+///   (an attracting torus: one zero exponent told apart from the negative ones), else
+///   undetermined (a periodic orbit at a
+///   bifurcation, where λ1 passes through zero, or a run too short to converge — then λ2 is
+///   not clearly negative either).
 pub fn classify(e: &MotionEvidence) -> MotionClass {
     let sigma = e.lle_uncertainty_per_s.max(e.resolution_per_s);
-    let r = u64::from(e.revs_per_common_period.max(1));
+    let r = e.revs_per_common_period.max(1);
     if !(e.lle_per_s.is_finite() && sigma.is_finite()) {
         return MotionClass::Undetermined;
     }
     if e.lle_per_s > SIGNIFICANCE * sigma {
         return MotionClass::Chaotic;
     }
-    let periodic_section = e.section_period_revs.map(|p| {
-        let p = u64::from(p.max(1));
-        let lcm = p / gcd(p, r) * r;
-        (lcm / r) as u32
-    });
+    let periodic_section = e
+        .section_period_revs
+        .map(|p| period_in_common_periods(p, r));
     if e.lle_per_s < -SIGNIFICANCE * sigma {
         return periodic_section.map_or(MotionClass::Undetermined, MotionClass::Periodic);
     }
+    // A torus: λ1 zero, and the negative λ2 told apart from it (a run still converging onto
+    // a periodic orbit has a λ1 that is zero only within an uncertainty as wide as λ2's gap).
+    let torus_attracts = match (e.second_per_s, e.second_uncertainty_per_s) {
+        (Some(l2), Some(u2)) => {
+            let s2 = u2.max(e.resolution_per_s);
+            l2 < -SIGNIFICANCE * s2 && e.lle_per_s - l2 > SIGNIFICANCE * (sigma + s2)
+        }
+        _ => false,
+    };
     match periodic_section {
-        None => MotionClass::QuasiPeriodic,
-        Some(_) => MotionClass::Undetermined,
+        None if torus_attracts => MotionClass::QuasiPeriodic,
+        _ => MotionClass::Undetermined,
     }
+}
+
+/// A section that repeats every `period_revs` revolutions, with `revs_per_tc` revolutions in a
+/// common period Tc, is periodic with lcm(period_revs, revs_per_tc) / revs_per_tc periods Tc.
+pub fn period_in_common_periods(period_revs: u32, revs_per_tc: u32) -> u32 {
+    let (p, r) = (u64::from(period_revs.max(1)), u64::from(revs_per_tc.max(1)));
+    (p / gcd(p, r)) as u32
 }
 
 fn gcd(a: u64, b: u64) -> u64 {
@@ -722,7 +743,7 @@ pub enum LyapunovMethod {
 }
 
 /// Settings of a case's measurement.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LyapunovSettings {
     pub method: LyapunovMethod,
     /// Time measured after the case's transient [s]; None: the length of its steady window.
@@ -861,6 +882,8 @@ pub fn measure_case(
     let evidence = MotionEvidence {
         lle_per_s: exponents[0],
         lle_uncertainty_per_s: uncertainty[0],
+        second_per_s: exponents.get(1).copied(),
+        second_uncertainty_per_s: uncertainty.get(1).copied(),
         resolution_per_s: 1.0 / measured_time,
         section_period_revs: match steady.motion {
             crate::analysis::Motion::Periodic(n) => Some(n),

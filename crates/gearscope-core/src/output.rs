@@ -81,7 +81,7 @@ pub fn write_sweep(
     set.write("points.csv", |w| {
         writeln!(
             w,
-            "{name}{},f_r,f_m,b,dt,delta_max,delta_min,delta_mean,delta_rms,separated_fraction,back_contact_fraction,impact,impact_paper,motion,poincare_clusters,diverged",
+            "{name}{},f_r,f_m,b,dt,delta_max,delta_min,delta_mean,delta_rms,separated_fraction,back_contact_fraction,impact,impact_paper,section_motion,poincare_clusters,lle,lle_uncertainty,motion,period,diverged",
             if omega_column { ",omega" } else { "" }
         )?;
         for pt in points {
@@ -99,13 +99,17 @@ pub fn write_sweep(
             )?;
             if pt.diverged.is_some() {
                 // No numbers for a run that blew up: the statistics are empty, not 0 or ±inf.
-                writeln!(w, ",,,,,,,,,,,true")?;
+                writeln!(w, ",,,,,,,,,,,,,,,true")?;
                 continue;
             }
             let s = &pt.stats;
+            let (lle, lle_u) = match &pt.lyapunov {
+                Some(Ok(l)) => (num(l.exponents_per_s[0]), num(l.uncertainty_per_s[0])),
+                _ => (String::new(), String::new()),
+            };
             writeln!(
                 w,
-                ",{},{},{},{},{},{},{},{},{},{},false",
+                ",{},{},{},{},{},{},{},{},{},{},{lle},{lle_u},{},{},false",
                 num(s.delta_max),
                 num(s.delta_min),
                 num(s.delta_mean),
@@ -116,6 +120,8 @@ pub fn write_sweep(
                 pt.impact_paper.as_str(),
                 pt.motion_description,
                 pt.clusters,
+                pt.motion_class.name(),
+                pt.motion_class.period().map_or(String::new(), |p| p.to_string()),
             )?;
         }
         Ok(())

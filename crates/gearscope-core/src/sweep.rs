@@ -5,6 +5,9 @@
 //! final state (to show jumps and hysteresis); that chain is sequential by nature.
 
 use crate::analysis::{DeltaStats, Impact, Motion, Spectrum};
+use crate::lyapunov::{
+    measure_case, period_in_common_periods, CaseLyapunov, LyapunovSettings, MotionClass,
+};
 use crate::model::ModelKind;
 use crate::params::{ParamError, Params};
 use crate::sim::{
@@ -45,6 +48,10 @@ pub struct SweepSpec {
     /// Work and memory of each point (checked for every point before the sweep starts).
     #[serde(default)]
     pub limits: CaseLimits,
+    /// Measure λ1 (and the motion type) at every point (Newmark only); None: the motion is
+    /// told from the Poincaré section alone (periodic or undetermined).
+    #[serde(default)]
+    pub lyapunov: Option<LyapunovSettings>,
 }
 
 impl SweepSpec {
@@ -87,6 +94,7 @@ impl SweepSpec {
             waterfall_signals: vec![Signal::Y1, Signal::Theta1, Signal::Delta],
             waterfall_max_mesh_order: Self::DEFAULT_MAX_MESH_ORDER,
             limits: CaseLimits::default(),
+            lyapunov: None,
         }
     }
 
@@ -259,6 +267,11 @@ pub struct SweepPoint {
     pub motion_description: String,
     /// Distinct clusters among the Poincaré points.
     pub clusters: usize,
+    /// The exponents and motion type, when measured (an error says why not).
+    pub lyapunov: Option<Result<CaseLyapunov, String>>,
+    /// The motion type: from λ1 and the section when measured, else period-n from the
+    /// section or undetermined.
+    pub motion_class: MotionClass,
     /// Once-per-revolution samples of the steady window.
     pub poincare: Vec<Sample>,
     /// Spectra of `waterfall_signals`, cut at the waterfall's highest frequency.
@@ -296,6 +309,23 @@ pub fn run_sweep_observed(
     let case_spec = |(p, omega): &(Params, f64), initial: State| spec.case_spec(p, *omega, initial);
     let point_of = |p: &Params, value: f64, r: CaseResult| -> SweepPoint {
         let a = r.steady();
+        let lyapunov = match (&spec.lyapunov, &r.diverged) {
+            (Some(settings), None) => {
+                Some(measure_case(p, &r.spec, &r, settings).map_err(|e| e.to_string()))
+            }
+            _ => None,
+        };
+        let motion_class = match &lyapunov {
+            Some(Ok(l)) => l.motion,
+            _ => match a.motion {
+                // Without λ1 a closed section is taken as periodic (as before).
+                Motion::Periodic(n) => MotionClass::Periodic(period_in_common_periods(
+                    n,
+                    r.grid.revs_per_common_period as u32,
+                )),
+                _ => MotionClass::Undetermined,
+            },
+        };
         let f_max = spec.waterfall_max_mesh_order * r.f_m();
         let spectra = spec
             .waterfall_signals
@@ -323,6 +353,8 @@ pub fn run_sweep_observed(
             motion: a.motion,
             motion_description: a.motion.describe_with(r.grid.revs_per_common_period),
             clusters: a.poincare_clusters,
+            lyapunov,
+            motion_class,
             poincare: r.poincare(),
             spectra,
             final_state: r.final_state,
@@ -360,8 +392,13 @@ pub fn run_sweep_observed(
             .iter()
             .map(|c| (c.0.clone(), case_spec(c, State::rest())))
             .collect();
-        let n_queues =
-            (2 * rayon::current_num_threads()).clamp(1, specs.len().div_ceil(BATCH_LANES).max(1));
+        // With λ1 measured per point (single-case tangent steps that dominate the cost), one
+        // queue a point, so the measurements spread over every thread.
+        let n_queues = if spec.lyapunov.is_some() {
+            specs.len().max(1)
+        } else {
+            (2 * rayon::current_num_threads()).clamp(1, specs.len().div_ceil(BATCH_LANES).max(1))
+        };
         let queues: Vec<Vec<usize>> = (0..n_queues)
             .map(|q| (q..specs.len()).step_by(n_queues).collect())
             .collect();

@@ -311,6 +311,8 @@ fn the_classifier_follows_its_documented_rules() {
     let base = MotionEvidence {
         lle_per_s: -100.0,
         lle_uncertainty_per_s: 1.0,
+        second_per_s: Some(-200.0),
+        second_uncertainty_per_s: Some(2.0),
         resolution_per_s: 5.0,
         section_period_revs: Some(3),
         poincare_clusters: 3,
