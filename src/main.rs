@@ -299,6 +299,7 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
         ..SweepSpec::new(&a.param, a.from, a.to, a.points)
     };
     let spec = SweepSpec {
+        // λ1 and λ2: what the classifier needs.
         lyapunov: lyapunov_settings(
             a.lyapunov && !a.no_lyapunov,
             a.lyapunov_method,
@@ -306,7 +307,8 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
             &spec.integrator,
             &p,
             &spec.limits,
-        )?,
+        )?
+        .map(|l| LyapunovSettings { exponents: 2, ..l }),
         ..spec
     };
     // Every check before any work (and before anything is created on disk).

@@ -264,50 +264,16 @@ where
 const BETA: f64 = 0.25;
 const GAMMA: f64 = 0.5;
 
-/// ∂q̈/∂q and ∂q̈/∂q̇ (4×4 each) at one state, by central differences of the model's own
-/// equations (steps of 1e-7 of each coordinate's scale: truncation and round-off both near
-/// 1e-9 relative, far below what the exponents resolve).
+/// ∂q̈/∂q and ∂q̈/∂q̇ at one state on the branch of the backlash function of that state (the
+/// model's own derivative of its equations).
 fn jacobian<M: GearDynamics + ?Sized>(
     model: &M,
     t: f64,
     q: &[f64; 4],
     v: &[f64; 4],
-    q_scale: &[f64; 4],
-    v_scale: &[f64; 4],
-    live: &[bool; 4],
 ) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
-    let mut a = [[0.0; 4]; 4];
-    let mut b = [[0.0; 4]; 4];
-    // The branch of the backlash function of the unperturbed state: a difference that
-    // straddles δ = ±b would average two branches.
-    let branch = Some(model.evaluate_at(t, q, v, None).contact);
-    for j in 0..4 {
-        if !live[j] {
-            continue;
-        }
-        for (which, scale) in [(0, q_scale[j]), (1, v_scale[j])] {
-            let h = 1e-7 * scale;
-            let (mut qp, mut vp, mut qm, mut vm) = (*q, *v, *q, *v);
-            if which == 0 {
-                qp[j] += h;
-                qm[j] -= h;
-            } else {
-                vp[j] += h;
-                vm[j] -= h;
-            }
-            let ep = model.evaluate_at(t, &qp, &vp, branch);
-            let em = model.evaluate_at(t, &qm, &vm, branch);
-            for i in 0..4 {
-                let d = (ep.accel[i] - em.accel[i]) / (2.0 * h);
-                if which == 0 {
-                    a[i][j] = d;
-                } else {
-                    b[i][j] = d;
-                }
-            }
-        }
-    }
-    (a, b)
+    let j = model.jacobian(t, q, v, None);
+    (j.dq, j.dv)
 }
 
 /// Solves the 4×4 system m x = r (Gaussian elimination with partial pivoting).
@@ -407,9 +373,7 @@ impl<M: NewmarkModel> GearTangent<M> {
         };
         let index = (0..8).filter(|&i| live[i % 4]).collect();
         let stepper = Newmark::new(&model, dt, state);
-        let jac = jacobian(
-            &model, state.t, &state.q, &state.v, &q_scale, &v_scale, &live,
-        );
+        let jac = jacobian(&model, state.t, &state.q, &state.v);
         Ok(GearTangent {
             model,
             stepper,
@@ -444,15 +408,7 @@ impl<M: NewmarkModel> TangentSystem for GearTangent<M> {
         }
         let s1 = self.stepper.state();
         let (a0, b0) = self.jac;
-        let (a1, b1) = jacobian(
-            &self.model,
-            s1.t,
-            &s1.q,
-            &s1.v,
-            &self.q_scale,
-            &self.v_scale,
-            &self.live,
-        );
+        let (a1, b1) = jacobian(&self.model, s1.t, &s1.q, &s1.v);
         let dt = self.dt;
         let mut m = [[0.0; 4]; 4];
         for i in 0..4 {
@@ -750,6 +706,9 @@ pub struct LyapunovSettings {
     pub measure_s: Option<f64>,
     /// Steps between re-orthonormalisations.
     pub reorthonormalise_every: u64,
+    /// How many exponents (largest first): all (8 for the 4-DOF model) for one case; a sweep
+    /// takes 2, what the classifier needs (λ1, and λ2 to tell a torus).
+    pub exponents: usize,
 }
 
 impl Default for LyapunovSettings {
@@ -758,6 +717,7 @@ impl Default for LyapunovSettings {
             method: LyapunovMethod::Tangent,
             measure_s: None,
             reorthonormalise_every: 20,
+            exponents: 8,
         }
     }
 }
@@ -845,7 +805,7 @@ pub fn measure_case(
         transient_steps: r.window.start_step,
         steps: steps as u64,
         reorthonormalise_every: settings.reorthonormalise_every.max(1),
-        count: 8,
+        count: settings.exponents.clamp(1, 8),
     };
     let start = State {
         t: 0.0,

@@ -3,7 +3,7 @@
 //! whole-lane vector arithmetic for speed). Both are evaluated here at many random states in
 //! contact, in the gap and on the back flank, for both models and every option, and must agree
 //! to 1e-13 of each quantity's typical size: a term written differently in one of them fails.
-use gearscope_core::model::{Contact, LateralTorsionalModel, TorsionalModel};
+use gearscope_core::model::{Contact, GearDynamics, LateralTorsionalModel, TorsionalModel};
 use gearscope_core::newmark::{evaluate_exact, NewmarkModel, StateLanes};
 use gearscope_core::params::Params;
 
@@ -142,5 +142,115 @@ fn torsional_model_and_kernel_agree() {
         let p = params(overrides);
         let m = TorsionalModel::new(&p, 2000.0);
         check(&format!("2-DOF {overrides:?}"), &m, &p, 0x51ed_270b);
+    }
+}
+
+/// The models' Jacobians (the derivative of their equations, written out) against central
+/// differences of the equations themselves (the trait's default), at random states on every
+/// branch, for every option: agreement to the differences' own accuracy. Without eccentricity
+/// that is ~2e-7 of each row's size. With it, the terms in sin(ωt + θ) are differenced at
+/// ωt ≈ 400 rad, where the angle is resolved to ~1e-13 rad against steps of ~5e-10 rad, so
+/// the differences themselves are good to ~1e-5 there.
+#[test]
+fn jacobians_match_differences_of_the_equations() {
+    struct Differences<'a, M: GearDynamics>(&'a M);
+    impl<M: GearDynamics> GearDynamics for Differences<'_, M> {
+        fn forcing(&self) -> &gearscope_core::model::Forcing {
+            self.0.forcing()
+        }
+        fn backlash(&self) -> f64 {
+            self.0.backlash()
+        }
+        fn evaluate(
+            &self,
+            ex: &gearscope_core::model::Excitation,
+            ang: &gearscope_core::model::Angles,
+            q: &[f64; 4],
+            v: &[f64; 4],
+            branch: Option<Contact>,
+        ) -> gearscope_core::model::Evaluation {
+            self.0.evaluate(ex, ang, q, v, branch)
+        }
+        fn mesh_deflection(
+            &self,
+            ex: &gearscope_core::model::Excitation,
+            ang: &gearscope_core::model::Angles,
+            q: &[f64; 4],
+        ) -> f64 {
+            self.0.mesh_deflection(ex, ang, q)
+        }
+        fn scales(&self) -> &gearscope_core::model::ModelScales {
+            self.0.scales()
+        }
+        fn has_lateral(&self) -> bool {
+            self.0.has_lateral()
+        }
+    }
+    fn compare<M: GearDynamics>(name: &str, m: &M, p: &Params) {
+        let tolerance = if p.gear.rho1 == 0.0 && p.gear.rho2 == 0.0 {
+            1e-6
+        } else {
+            2e-5
+        };
+        let fd = Differences(m);
+        let mut rng = Rng(0x1234_5678);
+        let (len, vel) = (4.0 * p.mesh.b, 0.2);
+        let (rb1, rb2) = (p.gear.rb1, p.gear.rb2);
+        let mut worst = 0.0f64;
+        for _ in 0..2000 {
+            let t = 0.05 * (rng.next() + 1.0);
+            let q = [
+                len * rng.next(),
+                len / rb1 * rng.next(),
+                len * rng.next(),
+                len / rb2 * rng.next(),
+            ];
+            let v = [
+                vel * rng.next(),
+                vel / rb1 * rng.next(),
+                vel * rng.next(),
+                vel / rb2 * rng.next(),
+            ];
+            let branch = Some(m.evaluate_at(t, &q, &v, None).contact);
+            let (a, b) = (
+                m.jacobian(t, &q, &v, branch),
+                fd.jacobian(t, &q, &v, branch),
+            );
+            for (ma, mb) in [(a.dq, b.dq), (a.dv, b.dv)] {
+                for i in 0..4 {
+                    let scale = (0..4)
+                        .fold(0.0f64, |s, j| s.max(ma[i][j].abs()))
+                        .max(f64::MIN_POSITIVE);
+                    for j in 0..4 {
+                        worst = worst.max((ma[i][j] - mb[i][j]).abs() / scale);
+                    }
+                }
+            }
+        }
+        eprintln!("{name}: worst relative difference {worst:.2e}");
+        assert!(
+            worst < tolerance,
+            "{name}: {worst:e} (allowed {tolerance:e})"
+        );
+    }
+    for overrides in [
+        &[][..],
+        &["options.gravity_at_mass_center=true"][..],
+        &["options.mesh_damping_in_backlash=false"][..],
+        &["gear.rho1=2e-4", "gear.rho2=1.5e-4"][..],
+        &["gear.rho1=0", "gear.rho2=0"][..],
+        &["gear.rho1=0", "gear.rho2=0", "support.ct1=0"][..],
+    ] {
+        let p = params(overrides);
+        compare(
+            &format!("4-DOF {overrides:?}"),
+            &LateralTorsionalModel::new(&p, 3850.0),
+            &p,
+        );
+        compare(
+            &format!("2-DOF {overrides:?}"),
+            &TorsionalModel::new(&p, 3850.0),
+            &p,
+        );
     }
 }
