@@ -175,6 +175,10 @@ pub(crate) struct FigureArgs {
     /// Waterfall amplitudes on a log scale (4 decades below the peak) instead of linear.
     #[arg(long)]
     pub(crate) log_amplitude: bool,
+    /// Measure λ1 at every sweep point (Newmark): the bifurcation figures gain a strip of λ1
+    /// coloured by motion type (slower: see README "Lyapunov exponents").
+    #[arg(long)]
+    pub(crate) lyapunov: bool,
     /// Print the adapter and per-figure timings.
     #[arg(long)]
     pub(crate) verbose: bool,

@@ -521,6 +521,7 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
         dt: a.dt,
         exaggeration: a.exaggeration,
         log_amplitude: a.log_amplitude,
+        lyapunov: a.lyapunov,
     };
     let mut data = FigureData::new(&p, settings);
     let start = std::time::Instant::now();

@@ -296,3 +296,26 @@ fn invalid_target_size_is_an_error() {
     let r = renderer(&gpu);
     assert!(OffscreenTarget::with_format(&gpu, [0, 10], r.format()).is_err());
 }
+
+/// With λ1 measured, the bifurcation figure gains its strip: a third panel of λ1 per Tc with
+/// one point per sweep point, coloured by motion type, and the exponents in the sidecar facts.
+#[test]
+fn bifurcation_figure_gains_a_lyapunov_strip() {
+    let p = common::defaults();
+    let settings = FigureSettings {
+        lyapunov: true,
+        ..FigureSettings::default()
+    };
+    let mut data = FigureData::new(&p, settings);
+    let fig = build(FigureKind::BifurcationOmega, &mut data).expect("figure");
+    assert_eq!(fig.scene.panels.len(), 3, "two diagrams and the strip");
+    let facts = fig.facts["lyapunov"]
+        .as_array()
+        .expect("exponents in the facts");
+    assert!(facts.len() > 10, "{} points with λ1", facts.len());
+    // The chaotic band of the default set (README, docs/MOTION-RANGES.md) shows as λ1 > 0.
+    assert!(facts.iter().any(|f| f["value"]
+        .as_f64()
+        .is_some_and(|w| (2600.0..4900.0).contains(&w))
+        && f["motion"] == "chaotic"));
+}

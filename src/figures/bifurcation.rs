@@ -1,6 +1,8 @@
-//! Bifurcation diagrams (Figs. 4, 7, 10): Poincaré points of a sweep, coloured by impact.
+//! Bifurcation diagrams (Figs. 4, 7, 10): Poincaré points of a sweep, coloured by impact, and
+//! (with λ1 measured) a strip of λ1 under them, coloured by motion type.
 
 use super::*;
+use gearscope_core::lyapunov::MotionClass;
 
 pub(super) fn bifurcation(
     kind: FigureKind,
@@ -23,6 +25,9 @@ pub(super) fn bifurcation(
             ));
         }
     }
+    let strip = lyapunov_strip(&pts, axis);
+    // With the strip, the diagrams take the upper two thirds.
+    let diagram_bottom = if strip.is_some() { 0.66 } else { 1.0 };
     let mut panels = Vec::new();
     for (i, (idx, label)) in [(0usize, "lateral y1 [m]"), (1usize, "torsional θ1 [rad]")]
         .into_iter()
@@ -35,7 +40,7 @@ pub(super) fn bifurcation(
                 .flat_map(|p| p.poincare.iter().map(move |s| s.q[idx])),
         );
         panels.push(Panel {
-            area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 1.0],
+            area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, diagram_bottom],
             kind: PanelKind::Plot(Plot2d {
                 title: format!(
                     "({}) Poincaré points, {}",
@@ -55,6 +60,25 @@ pub(super) fn bifurcation(
             }),
         });
     }
+    let lyapunov_facts: Vec<serde_json::Value> = pts
+        .iter()
+        .filter_map(|p| match &p.lyapunov {
+            Some(Ok(l)) => Some(serde_json::json!({
+                "value": p.value,
+                "lle_per_s": l.exponents_per_s[0],
+                "lle_uncertainty_per_s": l.uncertainty_per_s[0],
+                "lle_per_tc": l.exponents_per_s[0] * l.common_period_s,
+                "motion": l.motion.name(),
+            })),
+            _ => None,
+        })
+        .collect();
+    if let Some(strip) = strip {
+        panels.push(Panel {
+            area: [0.0, 0.7, 1.0, 1.0],
+            kind: PanelKind::Plot(strip),
+        });
+    }
     Ok(Figure {
         kind,
         scene: Scene {
@@ -67,7 +91,7 @@ pub(super) fn bifurcation(
             panels,
         },
         csv,
-        facts: serde_json::json!({ "points": pts.len() }),
+        facts: serde_json::json!({ "points": pts.len(), "lyapunov": lyapunov_facts }),
     })
 }
 
@@ -93,4 +117,94 @@ pub fn poincare_clouds(pts: &[SweepPoint], idx: usize) -> Vec<Cloud> {
             })
         })
         .collect()
+}
+
+/// The colour of a motion type in the λ1 strip.
+fn motion_color(m: MotionClass) -> Rgba {
+    match m {
+        MotionClass::Periodic(_) => BLUE,
+        MotionClass::QuasiPeriodic => GREEN,
+        MotionClass::Chaotic => RED,
+        MotionClass::Undetermined => GREY,
+    }
+}
+
+/// λ1·Tc on the signed log scale s(x) = sign(x)·log10(1 + |x|): the strip must show both a
+/// chaotic +100 per Tc and a periodic −0.4 per Tc, and above all their sign.
+fn signed_log(x: f64) -> f64 {
+    x.signum() * (1.0 + x.abs()).log10()
+}
+
+/// The strip of λ1 against the swept value, one cloud per motion type (None when no point
+/// has λ1).
+fn lyapunov_strip(pts: &[SweepPoint], axis: SweepAxis) -> Option<Plot2d> {
+    let measured: Vec<(f64, f64, MotionClass)> = pts
+        .iter()
+        .filter_map(|p| match &p.lyapunov {
+            Some(Ok(l)) => Some((
+                p.value,
+                signed_log(l.exponents_per_s[0] * l.common_period_s),
+                l.motion,
+            )),
+            _ => None,
+        })
+        .collect();
+    if measured.is_empty() {
+        return None;
+    }
+    let (v0, v1) = axis.range();
+    let classes = [
+        (MotionClass::Periodic(1), "periodic (nT)"),
+        (MotionClass::QuasiPeriodic, "quasi-periodic"),
+        (MotionClass::Chaotic, "chaotic"),
+        (MotionClass::Undetermined, "undetermined"),
+    ];
+    let same =
+        |a: MotionClass, b: MotionClass| std::mem::discriminant(&a) == std::mem::discriminant(&b);
+    let clouds = classes
+        .iter()
+        .filter_map(|(class, _)| {
+            let points: Vec<[f32; 2]> = measured
+                .iter()
+                .filter(|(_, _, m)| same(*m, *class))
+                .map(|(v, y, _)| [*v as f32, *y as f32])
+                .collect();
+            (!points.is_empty()).then(|| Cloud {
+                points,
+                color: motion_color(*class),
+                diameter_px: 5.0,
+            })
+        })
+        .collect();
+    let y_range = padded_range(measured.iter().map(|m| m.1).chain([0.0]));
+    Some(Plot2d {
+        title: "(c) largest Lyapunov exponent λ1 per forcing period Tc".into(),
+        x_label: axis.label().into(),
+        y_label: "sign(λ1) log10(1 + |λ1 Tc|)".into(),
+        x_range: [v0, v1],
+        y_range,
+        y_log: false,
+        bands: vec![],
+        lines: vec![
+            Line {
+                points: vec![[v0 as f32, 0.0], [v1 as f32, 0.0]],
+                color: GREY,
+                width_px: 1.0,
+            },
+            Line {
+                points: measured
+                    .iter()
+                    .map(|(v, y, _)| [*v as f32, *y as f32])
+                    .collect(),
+                color: [0.7, 0.7, 0.72, 1.0],
+                width_px: 1.0,
+            },
+        ],
+        clouds,
+        markers: vec![],
+        legend: classes
+            .iter()
+            .map(|(c, name)| (format!("o {name}"), motion_color(*c)))
+            .collect(),
+    })
 }

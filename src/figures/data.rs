@@ -168,6 +168,10 @@ pub struct FigureSettings {
     /// Waterfall amplitude on a log scale (4 decades) instead of linear.
     #[serde(default)]
     pub log_amplitude: bool,
+    /// Measure λ1 at every point of the sweeps: the bifurcation diagrams gain a λ1 strip
+    /// coloured by motion type.
+    #[serde(default)]
+    pub lyapunov: bool,
 }
 
 impl Default for FigureSettings {
@@ -180,6 +184,7 @@ impl Default for FigureSettings {
             dt: 2.5e-7,
             exaggeration: 1.0,
             log_amplitude: false,
+            lyapunov: false,
         }
     }
 }
@@ -235,6 +240,12 @@ impl<'a> FigureData<'a> {
             spec.periods = periods;
             spec.waterfall_signals = vec![Signal::Y1, Signal::Theta1];
             spec.waterfall_max_mesh_order = 3.0;
+            if self.settings.lyapunov && spec.integrator.method == Method::Newmark {
+                spec.lyapunov = Some(gearscope_core::lyapunov::LyapunovSettings {
+                    exponents: 2,
+                    ..Default::default()
+                });
+            }
             let pts = run_sweep(self.params, &spec, None, &|| {})?;
             self.sweeps.insert(axis, pts);
         }
