@@ -34,6 +34,8 @@ pub enum Command {
         settings: IntegratorSettings,
         generation: u64,
     },
+    /// Measure λ1 along the run (or stop measuring it).
+    SetLyapunov(bool),
     Shutdown,
 }
 
@@ -136,6 +138,7 @@ fn handle(run: &mut LiveRun, c: Command) -> bool {
             settings,
             generation,
         } => run.set_integrator(settings, generation),
+        Command::SetLyapunov(on) => run.set_lyapunov(on),
         Command::Shutdown => return false,
     }
     true

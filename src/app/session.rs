@@ -94,12 +94,18 @@ impl Core {
                      restarted it from rest",
                 );
                 self.restart();
+                self.apply_lyapunov();
             }
             Err(e) => self.push_message(format!("the simulation thread stopped: {e}")),
         }
         if self.sim_respawns == SIM_RESPAWNS && self.sim.has_stopped() {
             self.push_message("the simulation thread keeps stopping; not restarting it again");
         }
+    }
+
+    /// Switches the live λ1 on or off as the state says.
+    pub(super) fn apply_lyapunov(&mut self) {
+        self.sim.send(Command::SetLyapunov(self.state.lyapunov));
     }
 
     pub(super) fn restart(&mut self) {
@@ -133,6 +139,7 @@ impl Core {
     pub(super) fn apply_script(&mut self, step: &ScriptStep) {
         let integrator_before = self.state.integrator();
         let (params_before, omega_before) = (self.state.params.clone(), self.state.omega);
+        let lyapunov_before = self.state.lyapunov;
         for (command, item) in step.commands.iter().zip(&step.items) {
             match command {
                 ScriptCommand::StartSweep => {
@@ -166,6 +173,9 @@ impl Core {
                     }
                 },
             }
+        }
+        if self.state.lyapunov != lyapunov_before {
+            self.apply_lyapunov();
         }
         // Only what the simulation runs restarts its analysis (not sweep or export settings).
         let integrator = self.state.integrator();

@@ -311,8 +311,34 @@ pub(super) fn readouts(core: &mut Core, ui: &mut egui::Ui) {
         ui.colored_label(color, egui::RichText::new(text).strong());
         ui.end_row();
         ui.label("motion");
-        ui.label(&s.motion_text);
+        match &s.lyapunov {
+            // With λ1 the classifier names the motion; the section alone cannot tell
+            // quasi-periodic from chaotic.
+            Some(l) => ui.label(format!("{} (λ1 and section)", l.motion.name())),
+            None => ui.label(&s.motion_text),
+        };
         ui.end_row();
+        if let Some(l) = &s.lyapunov {
+            ui.label("λ1");
+            ui.label(format!(
+                "{:.3e} ± {:.1e} 1/s · {}",
+                l.lle_per_s,
+                l.uncertainty_per_s,
+                l.motion.name()
+            ))
+            .on_hover_text(format!(
+                "{:.3} per T_c, measured over {:.3} s",
+                l.lle_per_tc, l.measured_s
+            ));
+            ui.end_row();
+            ui.label("");
+            lyapunov_sparkline(ui, &l.running);
+            ui.end_row();
+        } else if let Some(note) = &s.lyapunov_note {
+            ui.label("λ1");
+            ui.label(note);
+            ui.end_row();
+        }
         ui.label("f_r, f_m");
         ui.label(format!("{:.2} Hz, {:.1} Hz", s.f_r, s.f_m));
         ui.end_row();
@@ -345,6 +371,45 @@ pub(super) fn readouts(core: &mut Core, ui: &mut egui::Ui) {
             ui.end_row();
         }
     });
+}
+
+/// λ1 as it converged: a small running plot (estimate against measured time) with the zero
+/// line, so a reader sees whether the value has settled and on which side of zero.
+fn lyapunov_sparkline(ui: &mut egui::Ui, running: &[(f64, f64)]) {
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(170.0, 36.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    painter.rect_stroke(
+        rect,
+        0.0,
+        egui::Stroke::new(1.0, egui::Color32::from_gray(200)),
+        egui::StrokeKind::Inside,
+    );
+    if running.len() < 2 {
+        return;
+    }
+    let t_max = running.last().map_or(1.0, |p| p.0).max(f64::MIN_POSITIVE);
+    // The later half sets the scale: the start of a running estimate swings widely.
+    let tail = &running[running.len() / 2..];
+    let span = tail
+        .iter()
+        .fold(0.0f64, |m, p| m.max(p.1.abs()))
+        .max(f64::MIN_POSITIVE)
+        * 1.5;
+    let to_screen = |t: f64, l: f64| {
+        egui::pos2(
+            rect.left() + (t / t_max) as f32 * rect.width(),
+            rect.center().y - (l / span).clamp(-1.0, 1.0) as f32 * rect.height() * 0.5,
+        )
+    };
+    painter.line_segment(
+        [to_screen(0.0, 0.0), to_screen(t_max, 0.0)],
+        egui::Stroke::new(1.0, egui::Color32::from_gray(150)),
+    );
+    let points: Vec<egui::Pos2> = running.iter().map(|&(t, l)| to_screen(t, l)).collect();
+    painter.add(egui::Shape::line(
+        points,
+        egui::Stroke::new(1.5, egui::Color32::from_rgb(31, 97, 184)),
+    ));
 }
 
 /// A typed number applied through one of the state's validating setters.
@@ -407,5 +472,15 @@ pub(super) fn integrator_rows(core: &mut Core, ui: &mut egui::Ui) {
             settings: core.state.integrator(),
             generation: core.generation,
         });
+    }
+    if ui
+        .checkbox(&mut core.state.lyapunov, "live λ1 (Newmark; runs slower)")
+        .on_hover_text(
+            "Measure the largest Lyapunov exponent along the run: λ1 > 0 chaotic, < 0 periodic, \
+             ≈ 0 quasi-periodic (README \"Lyapunov exponents\")",
+        )
+        .changed()
+    {
+        core.apply_lyapunov();
     }
 }

@@ -449,6 +449,8 @@ pub struct AppState {
     pub last_params_file: Option<PathBuf>,
     pub export: ExportSettings,
     pub sweep: SweepSettings,
+    /// Measure λ1 live (Newmark; the simulation runs a few times slower).
+    pub lyapunov: bool,
 }
 
 impl Default for AppState {
@@ -466,6 +468,7 @@ impl Default for AppState {
             last_params_file: None,
             export: ExportSettings::default(),
             sweep: SweepSettings::default(),
+            lyapunov: false,
         }
     }
 }
@@ -562,6 +565,20 @@ impl AppState {
                 Ok(())
             }
             "dt" => self.set_dt(parse_number(value)?),
+            "lyapunov" => {
+                self.lyapunov = match value.trim() {
+                    "true" => true,
+                    "false" => false,
+                    other => {
+                        return Err(StateError::OutOfRange {
+                            name: "lyapunov".into(),
+                            value: other.into(),
+                            allowed: "true or false".into(),
+                        })
+                    }
+                };
+                Ok(())
+            }
             "rtol" => self.set_rtol(parse_number(value)?),
             "method" => {
                 self.method = Method::from_name(value).ok_or_else(|| StateError::OutOfRange {

@@ -147,6 +147,9 @@ impl App {
         for m in &opts.messages {
             core.push_message(m.clone());
         }
+        if core.state.lyapunov {
+            core.apply_lyapunov();
+        }
 
         Ok(App {
             gfx: None,

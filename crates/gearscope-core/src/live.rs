@@ -6,6 +6,7 @@
 //! The window's simulation thread owns one; tests step it synchronously.
 
 use crate::analysis::{DeltaStats, Impact, Motion, Spectrum, SteadyAnalysis, TimeGrid};
+use crate::lyapunov::{classify, GearTangent, MotionClass, MotionEvidence, RunningLyapunov};
 use crate::model::{Forcing, LateralTorsionalModel};
 use crate::params::Params;
 use crate::solver::{mesh_mode_estimate, GridStepper, IntegratorSettings, RunStats, Sample, State};
@@ -26,6 +27,19 @@ pub struct WaterfallRow {
     pub amplitude: Vec<f64>,
     /// Simulated time since the last change when the row was taken [s].
     pub t_s: f64,
+}
+
+/// The live λ1: its estimate so far and the motion it says.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiveLyapunov {
+    pub lle_per_s: f64,
+    pub uncertainty_per_s: f64,
+    pub lle_per_tc: f64,
+    /// Time measured since the settling time [s].
+    pub measured_s: f64,
+    /// λ1 as it converged: (time into the measurement [s], estimate [1/s]).
+    pub running: Vec<(f64, f64)>,
+    pub motion: MotionClass,
 }
 
 /// What the UI draws: the newest state of the simulation and its analysis.
@@ -68,6 +82,10 @@ pub struct Snapshot {
     pub waterfall: Arc<Vec<WaterfallRow>>,
     /// Counts changes of `waterfall` (a view re-renders when it changes).
     pub waterfall_generation: u64,
+    /// The live λ1 (when switched on and measurable).
+    pub lyapunov: Option<LiveLyapunov>,
+    /// Why λ1 is not shown when it is switched on (settling, or not measurable here).
+    pub lyapunov_note: Option<String>,
     /// Why the run stopped, if it diverged.
     pub diverged: Option<String>,
     pub paused: bool,
@@ -126,6 +144,10 @@ pub struct LiveRun {
     q_static: [f64; 4],
     cached_analysis: Option<(u64, Analysis)>,
     samples_total: u64,
+    /// λ1 measured along the run (Newmark only), when switched on.
+    lyapunov_on: bool,
+    lyapunov: Option<RunningLyapunov<GearTangent<LateralTorsionalModel>>>,
+    lyapunov_note: Option<String>,
 }
 
 #[derive(Clone)]
@@ -178,6 +200,9 @@ impl LiveRun {
             q_static,
             cached_analysis: None,
             samples_total: 0,
+            lyapunov_on: false,
+            lyapunov: None,
+            lyapunov_note: None,
         };
         run.reset_analysis();
         run
@@ -214,6 +239,38 @@ impl LiveRun {
         let at_now = (per_rev - to_next % per_rev) % per_rev;
         let k = self.stepper.index() % per_rev;
         self.phase_offset = (at_now + per_rev - k) % per_rev;
+        self.restart_lyapunov();
+    }
+
+    /// λ1 measured along the run from now on (or not): two tangent vectors follow the same
+    /// Newmark steps, so the live speed drops by a factor of a few.
+    pub fn set_lyapunov(&mut self, on: bool) {
+        self.lyapunov_on = on;
+        self.restart_lyapunov();
+    }
+
+    /// A fresh measurement from the stepper's current state (after every change).
+    fn restart_lyapunov(&mut self) {
+        self.lyapunov = None;
+        self.lyapunov_note = None;
+        if !self.lyapunov_on {
+            return;
+        }
+        if self.integrator.method != crate::solver::Method::Newmark {
+            self.lyapunov_note = Some("λ1 needs the Newmark integrator".into());
+            return;
+        }
+        let (_, settle, _) = self.timing();
+        let model = LateralTorsionalModel::new(&self.params, self.omega).with_forcing(self.forcing);
+        match GearTangent::new(
+            model,
+            self.grid.dt,
+            &self.stepper.state(),
+            self.params.options.mesh_damping_in_backlash,
+        ) {
+            Ok(sys) => self.lyapunov = Some(RunningLyapunov::new(sys, 2, 20, settle)),
+            Err(e) => self.lyapunov_note = Some(e.to_string()),
+        }
     }
 
     /// Applies new parameters, continuing from the current (q, v) with the forcing re-phased
@@ -305,9 +362,16 @@ impl LiveRun {
                 poincare.push_back(*s);
             }
         });
-        self.steps_total += self.stepper.index() - k_before;
+        let taken = self.stepper.index() - k_before;
+        self.steps_total += taken;
         if let Err(d) = result {
             self.diverged = Some(format!("{d} (time since the last change)"));
+        }
+        if let Some(l) = self.lyapunov.as_mut() {
+            if let Err(e) = l.advance(taken) {
+                self.lyapunov = None;
+                self.lyapunov_note = Some(e.to_string());
+            }
         }
     }
 
@@ -450,6 +514,17 @@ impl LiveRun {
                 .unwrap_or_else(|| "settling…".into()),
             motion,
             spectrum: analysis.map(|a| a.spectrum),
+            lyapunov: self.live_lyapunov(motion),
+            lyapunov_note: if self.lyapunov_on
+                && self
+                    .lyapunov
+                    .as_ref()
+                    .is_some_and(|l| l.estimate().is_none())
+            {
+                Some("λ1: settling…".into())
+            } else {
+                self.lyapunov_note.clone()
+            },
             waterfall: self.waterfall.clone(),
             waterfall_generation: self.waterfall_generation,
             diverged: self.diverged.clone(),
@@ -462,6 +537,34 @@ impl LiveRun {
 
     pub fn generation(&self) -> u64 {
         self.generation
+    }
+
+    /// The live λ1 and the motion it says with the section's `motion` (None while settling).
+    fn live_lyapunov(&self, section: Option<Motion>) -> Option<LiveLyapunov> {
+        let e = self.lyapunov.as_ref()?.estimate()?;
+        let tc = self.grid.common_period();
+        let evidence = MotionEvidence {
+            lle_per_s: e.exponents[0],
+            lle_uncertainty_per_s: e.uncertainty[0],
+            second_per_s: e.exponents.get(1).copied(),
+            second_uncertainty_per_s: e.uncertainty.get(1).copied(),
+            resolution_per_s: 1.0 / e.measured_time,
+            section_period_revs: match section {
+                Some(Motion::Periodic(n)) => Some(n),
+                _ => None,
+            },
+            poincare_clusters: 0,
+            revs_per_common_period: self.grid.revs_per_common_period as u32,
+            broadband_fraction: 0.0,
+        };
+        Some(LiveLyapunov {
+            lle_per_s: e.exponents[0],
+            uncertainty_per_s: e.uncertainty[0],
+            lle_per_tc: e.exponents[0] * tc,
+            measured_s: e.measured_time,
+            running: e.running_largest,
+            motion: classify(&evidence),
+        })
     }
 
     /// Paused runs only step on [`LiveRun::advance_revolution`] (the caller's choice; the

@@ -358,3 +358,46 @@ fn the_classifier_follows_its_documented_rules() {
     };
     assert_eq!(classify(&converging), MotionClass::Undetermined);
 }
+
+/// The window's live λ1 (a running measurement along the live run) agrees with the finished
+/// case's, keeps its whole convergence history, and names the motion.
+#[test]
+fn the_live_lambda1_agrees_with_the_case_measurement() {
+    use gearscope_core::live::LiveRun;
+    use gearscope_core::lyapunov::{measure_case, LyapunovSettings, MotionClass};
+    use gearscope_core::sim::{run_case, CaseSpec};
+    use gearscope_core::solver::{IntegratorSettings, Method};
+    let p = Params::default_set();
+    let settings = IntegratorSettings {
+        method: Method::Newmark,
+        dt: 2.5e-7,
+        rtol: 1e-9,
+    };
+    let mut live = LiveRun::new(p.clone(), 3850.0, settings, 0);
+    live.set_lyapunov(true);
+    for _ in 0..400 {
+        live.advance(2000);
+    }
+    let l = live.snapshot().lyapunov.expect("measured");
+    let spec = CaseSpec::new(3850.0, 0.2, Method::Newmark, 2.5e-7);
+    let r = run_case(&p, &spec, &mut |_, _| {}).unwrap();
+    let c = measure_case(&p, &spec, &r, &LyapunovSettings::default()).unwrap();
+    eprintln!(
+        "live {} ± {} over {} s; case {} ± {}",
+        l.lle_per_s,
+        l.uncertainty_per_s,
+        l.measured_s,
+        c.exponents_per_s[0],
+        c.uncertainty_per_s[0]
+    );
+    assert_eq!(l.motion, MotionClass::Chaotic);
+    let allowed = 3.0 * (l.uncertainty_per_s + c.uncertainty_per_s[0]);
+    assert!((l.lle_per_s - c.exponents_per_s[0]).abs() <= allowed);
+    // The running estimate starts near the start of the measurement and ends at its value.
+    assert!(
+        l.running.first().is_some_and(|p| p.0 < 0.01 * l.measured_s),
+        "{:?}",
+        &l.running[..2]
+    );
+    assert_eq!(l.running.last().map(|p| p.1), Some(l.lle_per_s));
+}
