@@ -766,9 +766,10 @@ impl CaseLyapunov {
     }
 }
 
-/// Measures the exponents along the trajectory of a finished case `r` of `spec` (the same
-/// Newmark steps from the same start, so the exponents belong to it): the transient is the
-/// case's own, the measurement follows it.
+/// Measures the exponents along the trajectory of a finished case `r` of `spec`: from the
+/// state it reached after its transient (the first sample of its steady window), with the same
+/// Newmark steps on the same time grid, so the exponents belong to it. The tangent vectors
+/// align over a quarter of the window first.
 pub fn measure_case(
     p: &crate::params::Params,
     spec: &crate::sim::CaseSpec,
@@ -801,15 +802,31 @@ pub fn measure_case(
             allowed: "at most --max-steps steps of the run's step",
         });
     }
+    // The tangent vectors start where the run's steady window starts (its first kept sample:
+    // the state the run reached after its transient, on its time grid), align for a quarter of
+    // the window, then measure. Running the transient again would double the work.
+    let (start, transient_steps) = match r.steady.first() {
+        Some(s0) => (
+            State {
+                t: s0.t,
+                q: s0.q,
+                v: s0.v,
+            },
+            r.window.steps() / 4,
+        ),
+        None => (
+            State {
+                t: 0.0,
+                ..spec.initial
+            },
+            r.window.start_step,
+        ),
+    };
     let opts = SpectrumOptions {
-        transient_steps: r.window.start_step,
+        transient_steps,
         steps: steps as u64,
         reorthonormalise_every: settings.reorthonormalise_every.max(1),
         count: settings.exponents.clamp(1, 8),
-    };
-    let start = State {
-        t: 0.0,
-        ..spec.initial
     };
     let damping_in_gap = p.options.mesh_damping_in_backlash;
     let measured = match spec.model {

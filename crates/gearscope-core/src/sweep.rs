@@ -392,10 +392,11 @@ pub fn run_sweep_observed(
             .iter()
             .map(|c| (c.0.clone(), case_spec(c, State::rest())))
             .collect();
-        // With λ1 measured per point (single-case tangent steps that dominate the cost), one
-        // queue a point, so the measurements spread over every thread.
+        // With λ1 measured per point (single-case tangent steps, after each queue's lockstep
+        // runs), at least two queues a thread even for a few points, so the measurements
+        // spread over every thread.
         let n_queues = if spec.lyapunov.is_some() {
-            specs.len().max(1)
+            (2 * rayon::current_num_threads()).clamp(1, specs.len().max(1))
         } else {
             (2 * rayon::current_num_threads()).clamp(1, specs.len().div_ceil(BATCH_LANES).max(1))
         };
