@@ -617,3 +617,38 @@ fn previous_sweep_is_overlaid_only_when_comparable() {
         .iter()
         .any(|l| l.starts_with("previous")));
 }
+
+/// A sweep with λ1 at every point (the sweep panel's checkbox) gives the bifurcation view its
+/// λ1 strip under the diagrams.
+#[test]
+fn bifurcation_view_gains_the_lyapunov_strip() {
+    use gearscope::app::scenes::bifurcation_scene;
+    use gearscope::app::sweep_worker::SweepOutcome;
+    use gearscope_core::sweep::run_sweep;
+    let mut s = AppState::default();
+    s.apply_assignment("sweep.lyapunov=true").unwrap();
+    s.apply_assignment("sweep.points=3").unwrap();
+    s.apply_assignment("sweep.from=3000").unwrap();
+    s.apply_assignment("sweep.to=4000").unwrap();
+    s.check_sweep().unwrap();
+    let spec = s.sweep_spec();
+    assert!(spec.lyapunov.is_some());
+    let spec = gearscope_core::sweep::SweepSpec {
+        t_min: 0.02,
+        ..spec
+    };
+    let points = run_sweep(&s.params, &spec, None, &|| {}).expect("runs");
+    assert!(points.iter().all(|p| matches!(p.lyapunov, Some(Ok(_)))));
+    let outcome = SweepOutcome {
+        spec,
+        params: s.params.clone(),
+        points,
+        elapsed_s: 0.0,
+    };
+    let scene = bifurcation_scene(Some(&outcome), None, None, 1.6);
+    assert_eq!(scene.panels.len(), 3, "two diagrams and the λ1 strip");
+    // The diagrams stay above the strip.
+    assert!(scene.panels[..2]
+        .iter()
+        .all(|p| p.area[3] <= scene.panels[2].area[1]));
+}

@@ -558,6 +558,9 @@ pub fn bifurcation_scene(
     } else {
         [v0 - 1.0, v0 + 1.0]
     };
+    let strip = crate::figures::lyapunov_strip(&o.points, x_label, (x_range[0], x_range[1]));
+    // With λ1 measured the diagrams take the upper two thirds, the strip the rest.
+    let squeeze = if strip.is_some() { 0.64 } else { 1.0 };
     let mut panels = Vec::new();
     for (i, (idx, label)) in [(0usize, "lateral y1 [m]"), (1usize, "torsional θ1 [rad]")]
         .into_iter()
@@ -586,8 +589,9 @@ pub fn bifurcation_scene(
             let dir = if p.spec.down { "down" } else { "up" };
             legend.push((format!("previous sweep ({dir})"), PREVIOUS_SWEEP));
         }
+        let [x0, y0, x1, y1] = half_area(i, aspect / squeeze);
         panels.push(Panel {
-            area: half_area(i, aspect),
+            area: [x0, y0 * squeeze, x1, y1 * squeeze],
             kind: PanelKind::Plot(Plot2d {
                 title: label.split(" [").next().unwrap_or(label).into(),
                 x_label: x_label.into(),
@@ -605,6 +609,14 @@ pub fn bifurcation_scene(
                 markers: vec![],
                 legend,
             }),
+        });
+    }
+    if let Some(mut strip) = strip {
+        strip.title = "λ1 per Tc".into();
+        strip.y_label = "λ1 Tc (signed log)".into();
+        panels.push(Panel {
+            area: [0.0, 0.68, 1.0, 1.0],
+            kind: PanelKind::Plot(strip),
         });
     }
     Scene {

@@ -352,6 +352,8 @@ pub struct SweepSettings {
     /// Each point starts from the previous point's final state (jumps and hysteresis show;
     /// the points then run one after another).
     pub continue_state: bool,
+    /// Measure λ1 at every point (the bifurcation view gains its λ1 strip; slower).
+    pub lyapunov: bool,
 }
 
 impl Default for SweepSettings {
@@ -364,6 +366,7 @@ impl Default for SweepSettings {
             t_min_s: 0.05,
             down: false,
             continue_state: false,
+            lyapunov: false,
         }
     }
 }
@@ -532,7 +535,9 @@ impl AppState {
         match key {
             "omega" => self.set_slider(SliderKey::Omega, parse_number(value)?),
             "sweep.param" | "sweep.from" | "sweep.to" | "sweep.points" | "sweep.t_min"
-            | "sweep.down" | "sweep.continue" => self.set_sweep_text(key, value.trim()),
+            | "sweep.down" | "sweep.continue" | "sweep.lyapunov" => {
+                self.set_sweep_text(key, value.trim())
+            }
             "export.dir" => {
                 if value.trim().is_empty() {
                     return Err(StateError::OutOfRange {
@@ -627,6 +632,7 @@ impl AppState {
                 })?
             }
             "sweep.down" => sw.down = flag(value)?,
+            "sweep.lyapunov" => sw.lyapunov = flag(value)?,
             _ => sw.continue_state = flag(value)?,
         }
         Ok(())
@@ -644,6 +650,12 @@ impl AppState {
             continue_state: s.continue_state,
             integrator: self.integrator(),
             waterfall_signals: vec![gearscope_core::sim::Signal::Delta],
+            lyapunov: (s.lyapunov && self.method == Method::Newmark).then(|| {
+                gearscope_core::lyapunov::LyapunovSettings {
+                    exponents: 2,
+                    ..Default::default()
+                }
+            }),
             ..SweepSpec::new(s.param.key(), s.from, s.to, s.points)
         }
     }

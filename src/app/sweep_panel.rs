@@ -79,6 +79,11 @@ pub(super) fn sweep_panel(core: &mut Core, ui: &mut egui::Ui) {
                  (sweep up, then down); the points run one after another",
         );
     });
+    ui.checkbox(&mut core.state.sweep.lyapunov, "λ1 at every point (slower)")
+        .on_hover_text(
+            "measure the largest Lyapunov exponent of every point (Newmark): the bifurcation \
+             view gains a λ1 strip coloured by motion type",
+        );
     ui.horizontal(|ui| {
         let running = core.sweep_job.is_some();
         if ui

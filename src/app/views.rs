@@ -224,7 +224,8 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
             if gfx.direct_views {
                 format = format.with_color(gfx.config.format);
             }
-            slot.renderer = Some(SceneRenderer::new(&gfx.gpu, format, 2)?);
+            // Three panels at most: the bifurcation view's two diagrams and its λ1 strip.
+            slot.renderer = Some(SceneRenderer::new(&gfx.gpu, format, 3)?);
         }
         let Some(renderer) = slot.renderer.as_mut() else {
             continue;

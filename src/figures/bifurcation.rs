@@ -25,7 +25,7 @@ pub(super) fn bifurcation(
             ));
         }
     }
-    let strip = lyapunov_strip(&pts, axis);
+    let strip = lyapunov_strip(&pts, axis.label(), axis.range());
     // With the strip, the diagrams take the upper two thirds.
     let diagram_bottom = if strip.is_some() { 0.66 } else { 1.0 };
     let mut panels = Vec::new();
@@ -135,9 +135,9 @@ fn signed_log(x: f64) -> f64 {
     x.signum() * (1.0 + x.abs()).log10()
 }
 
-/// The strip of λ1 against the swept value, one cloud per motion type (None when no point
-/// has λ1).
-fn lyapunov_strip(pts: &[SweepPoint], axis: SweepAxis) -> Option<Plot2d> {
+/// The strip of λ1 against the swept value over `x_range`, one cloud per motion type (None
+/// when no point has λ1): the figures' and the window's bifurcation views.
+pub fn lyapunov_strip(pts: &[SweepPoint], x_label: &str, x_range: (f64, f64)) -> Option<Plot2d> {
     let measured: Vec<(f64, f64, MotionClass)> = pts
         .iter()
         .filter_map(|p| match &p.lyapunov {
@@ -152,7 +152,7 @@ fn lyapunov_strip(pts: &[SweepPoint], axis: SweepAxis) -> Option<Plot2d> {
     if measured.is_empty() {
         return None;
     }
-    let (v0, v1) = axis.range();
+    let (v0, v1) = x_range;
     let classes = [
         (MotionClass::Periodic(1), "periodic (nT)"),
         (MotionClass::QuasiPeriodic, "quasi-periodic"),
@@ -179,7 +179,7 @@ fn lyapunov_strip(pts: &[SweepPoint], axis: SweepAxis) -> Option<Plot2d> {
     let y_range = padded_range(measured.iter().map(|m| m.1).chain([0.0]));
     Some(Plot2d {
         title: "(c) largest Lyapunov exponent λ1 per forcing period Tc".into(),
-        x_label: axis.label().into(),
+        x_label: x_label.into(),
         y_label: "sign(λ1) log10(1 + |λ1 Tc|)".into(),
         x_range: [v0, v1],
         y_range,
@@ -202,8 +202,10 @@ fn lyapunov_strip(pts: &[SweepPoint], axis: SweepAxis) -> Option<Plot2d> {
         ],
         clouds,
         markers: vec![],
+        // The classes present, so a small view is not covered by its legend.
         legend: classes
             .iter()
+            .filter(|(c, _)| measured.iter().any(|(_, _, m)| same(*m, *c)))
             .map(|(c, name)| (format!("o {name}"), motion_color(*c)))
             .collect(),
     })

@@ -7,7 +7,7 @@ mod impact;
 mod waterfall;
 
 use bifurcation::bifurcation;
-pub use bifurcation::poincare_clouds;
+pub use bifurcation::{lyapunov_strip, poincare_clouds};
 pub use gearscope_render::scene;
 use impact::impact;
 pub use impact::{delta_band_plot, DeltaPlotStyle};
