@@ -1,0 +1,251 @@
+//! The exponents of one finished case (simulate, sweeps, figures).
+
+use super::*;
+
+/// How the exponents of a case are measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum LyapunovMethod {
+    /// The whole spectrum from the tangent map of the Newmark step.
+    Tangent,
+    /// λ1 alone from two nearby trajectories (Benettin), the independent cross-check.
+    TwoTrajectories,
+}
+
+/// Settings of a case's measurement.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LyapunovSettings {
+    pub method: LyapunovMethod,
+    /// Time measured after the case's transient [s]; None: the length of its steady window.
+    pub measure_s: Option<f64>,
+    /// Steps between re-orthonormalisations.
+    pub reorthonormalise_every: u64,
+    /// How many exponents (largest first): all (8 for the 4-DOF model) for one case; a sweep
+    /// takes 2, what the classifier needs (λ1, and λ2 to tell a torus).
+    pub exponents: usize,
+}
+
+impl Default for LyapunovSettings {
+    fn default() -> Self {
+        LyapunovSettings {
+            method: LyapunovMethod::Tangent,
+            measure_s: None,
+            reorthonormalise_every: 20,
+            exponents: 8,
+        }
+    }
+}
+
+/// The exponents of one case and the motion they, the Poincaré section and the spectrum say.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseLyapunov {
+    pub method: LyapunovMethod,
+    /// Exponents [1/s], largest first (λ1 alone for the two-trajectory method), and their
+    /// uncertainties.
+    pub exponents_per_s: Vec<f64>,
+    pub uncertainty_per_s: Vec<f64>,
+    /// The common period Tc [s] (exponents per Tc are λ·Tc).
+    pub common_period_s: f64,
+    /// Σλ and the time-averaged divergence (tangent method; NaN for two trajectories).
+    pub sum_per_s: f64,
+    pub divergence_mean_per_s: f64,
+    pub measured_s: f64,
+    pub running_largest: Vec<(f64, f64)>,
+    pub evidence: MotionEvidence,
+    pub motion: MotionClass,
+}
+
+impl CaseLyapunov {
+    /// The `lyapunov` object of a summary (names that scripts read).
+    pub fn to_json(&self) -> serde_json::Value {
+        let per_tc: Vec<f64> = self
+            .exponents_per_s
+            .iter()
+            .map(|l| l * self.common_period_s)
+            .collect();
+        let finite = |x: f64| if x.is_finite() { Some(x) } else { None };
+        serde_json::json!({
+            "method": self.method,
+            "exponents_per_s": self.exponents_per_s,
+            "exponents_per_tc": per_tc,
+            "uncertainty_per_s": self.uncertainty_per_s,
+            "sum_per_s": finite(self.sum_per_s),
+            "divergence_mean_per_s": finite(self.divergence_mean_per_s),
+            "measured_s": self.measured_s,
+            "motion": self.motion.name(),
+            "period": self.motion.period(),
+            "evidence": self.evidence,
+            "classification": "chaotic if λ1 > 3σ, periodic (period from the Poincaré section, in Tc) if λ1 < -3σ, quasi-periodic if |λ1| <= 3σ and the section does not close, else undetermined; σ = max(uncertainty of λ1, 1/measured time)",
+        })
+    }
+}
+
+/// Measures the exponents along the trajectory of a finished case `r` of `spec`: from the
+/// state it reached after its transient (the first sample of its steady window), with the same
+/// Newmark steps on the same time grid, so the exponents belong to it. The tangent vectors
+/// align over a quarter of the window first.
+pub fn measure_case(
+    p: &crate::params::Params,
+    spec: &crate::sim::CaseSpec,
+    r: &crate::sim::CaseResult,
+    settings: &LyapunovSettings,
+) -> Result<CaseLyapunov, LyapunovError> {
+    use crate::model::LateralTorsionalModel;
+    use crate::model::{ModelKind, TorsionalModel};
+    if spec.integrator.method != crate::solver::Method::Newmark {
+        return Err(LyapunovError::Unsupported(format!(
+            "Lyapunov exponents are measured on the Newmark trajectory (the paper's method); \
+             this run uses {}: use --method newmark",
+            spec.integrator.method
+        )));
+    }
+    let dt = r.grid.dt;
+    let measure_s = settings.measure_s.unwrap_or(r.window.steps() as f64 * dt);
+    if !(measure_s.is_finite() && measure_s > 0.0) {
+        return Err(LyapunovError::OutOfRange {
+            name: "lyapunov-time",
+            value: measure_s.to_string(),
+            allowed: "a finite time > 0 s",
+        });
+    }
+    let steps = (measure_s / dt).round().max(2.0);
+    if steps > spec.limits.max_steps {
+        return Err(LyapunovError::OutOfRange {
+            name: "lyapunov-time",
+            value: measure_s.to_string(),
+            allowed: "at most --max-steps steps of the run's step",
+        });
+    }
+    // The tangent vectors start where the run's steady window starts (its first kept sample:
+    // the state the run reached after its transient, on its time grid), align for a quarter of
+    // the window, then measure. Running the transient again would double the work.
+    let (start, transient_steps) = match r.steady.first() {
+        Some(s0) => (
+            State {
+                t: s0.t,
+                q: s0.q,
+                v: s0.v,
+            },
+            r.window.steps() / 4,
+        ),
+        None => (
+            State {
+                t: 0.0,
+                ..spec.initial
+            },
+            r.window.start_step,
+        ),
+    };
+    let opts = SpectrumOptions {
+        transient_steps,
+        steps: steps as u64,
+        reorthonormalise_every: settings.reorthonormalise_every.max(1),
+        count: settings.exponents.clamp(1, 8),
+    };
+    let damping_in_gap = p.options.mesh_damping_in_backlash;
+    let measured = match spec.model {
+        ModelKind::LateralTorsional => measure_model(
+            LateralTorsionalModel::new(p, spec.omega),
+            settings.method,
+            dt,
+            &start,
+            damping_in_gap,
+            &opts,
+        ),
+        ModelKind::Torsional => measure_model(
+            TorsionalModel::new(p, spec.omega),
+            settings.method,
+            dt,
+            &start,
+            damping_in_gap,
+            &opts,
+        ),
+    }?;
+    let Measured {
+        exponents,
+        uncertainty,
+        sum,
+        divergence,
+        measured_time,
+        running,
+    } = measured;
+    let steady = r.steady();
+    let evidence = MotionEvidence {
+        lle_per_s: exponents[0],
+        lle_uncertainty_per_s: uncertainty[0],
+        second_per_s: exponents.get(1).copied(),
+        second_uncertainty_per_s: uncertainty.get(1).copied(),
+        resolution_per_s: 1.0 / measured_time,
+        section_period_revs: match steady.motion {
+            crate::analysis::Motion::Periodic(n) => Some(n),
+            _ => None,
+        },
+        poincare_clusters: steady.poincare_clusters,
+        revs_per_common_period: r.grid.revs_per_common_period as u32,
+        broadband_fraction: broadband_fraction(
+            &steady.delta_spectrum.amplitude,
+            r.window.common_periods.max(1) as usize,
+        ),
+    };
+    Ok(CaseLyapunov {
+        method: settings.method,
+        exponents_per_s: exponents,
+        uncertainty_per_s: uncertainty,
+        common_period_s: r.grid.common_period(),
+        sum_per_s: sum,
+        divergence_mean_per_s: divergence,
+        measured_s: measured_time,
+        running_largest: running,
+        motion: classify(&evidence),
+        evidence,
+    })
+}
+
+/// What one measurement gives, whichever the method.
+struct Measured {
+    exponents: Vec<f64>,
+    uncertainty: Vec<f64>,
+    sum: f64,
+    divergence: f64,
+    measured_time: f64,
+    running: Vec<(f64, f64)>,
+}
+
+fn measure_model<M: NewmarkModel + Clone>(
+    m: M,
+    method: LyapunovMethod,
+    dt: f64,
+    start: &State,
+    damping_in_gap: bool,
+    opts: &SpectrumOptions,
+) -> Result<Measured, LyapunovError> {
+    match method {
+        LyapunovMethod::Tangent => {
+            let l = spectrum(&mut GearTangent::new(m, dt, start, damping_in_gap)?, opts)?;
+            Ok(Measured {
+                exponents: l.exponents,
+                uncertainty: l.uncertainty,
+                sum: l.sum,
+                divergence: l.divergence_mean,
+                measured_time: l.measured_time,
+                running: l.running_largest,
+            })
+        }
+        LyapunovMethod::TwoTrajectories => {
+            if !damping_in_gap {
+                // The same refusal as the tangent method: one rule for both.
+                GearTangent::new(m.clone(), dt, start, damping_in_gap)?;
+            }
+            let (l, u) = largest_two_trajectories(m, dt, start, opts, 1e-6)?;
+            Ok(Measured {
+                exponents: vec![l],
+                uncertainty: vec![u],
+                sum: f64::NAN,
+                divergence: f64::NAN,
+                measured_time: opts.steps as f64 * dt,
+                running: vec![],
+            })
+        }
+    }
+}

@@ -1,0 +1,133 @@
+//! The motion type from λ1, λ2 and the Poincaré section.
+
+/// The motion the paper names: periodic with period n common periods Tc, quasi-periodic,
+/// chaotic, or not decided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MotionClass {
+    Periodic(u32),
+    QuasiPeriodic,
+    Chaotic,
+    Undetermined,
+}
+
+impl MotionClass {
+    /// `period-N`, `quasi-periodic`, `chaotic` or `undetermined` (the names scripts read).
+    pub fn name(&self) -> String {
+        match self {
+            MotionClass::Periodic(n) => format!("period-{n}"),
+            MotionClass::QuasiPeriodic => "quasi-periodic".into(),
+            MotionClass::Chaotic => "chaotic".into(),
+            MotionClass::Undetermined => "undetermined".into(),
+        }
+    }
+    /// The period in common periods Tc, for periodic motion.
+    pub fn period(&self) -> Option<u32> {
+        match self {
+            MotionClass::Periodic(n) => Some(*n),
+            _ => None,
+        }
+    }
+}
+
+/// What the classification rests on.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct MotionEvidence {
+    /// λ1 and its uncertainty [1/s].
+    pub lle_per_s: f64,
+    pub lle_uncertainty_per_s: f64,
+    /// The second exponent and its uncertainty [1/s] (tangent method; None for two
+    /// trajectories): a torus attracts, so beside its zero λ1 its λ2 is clearly negative.
+    pub second_per_s: Option<f64>,
+    pub second_uncertainty_per_s: Option<f64>,
+    /// The smallest rate the measurement resolves, 1/T [1/s].
+    pub resolution_per_s: f64,
+    /// Period of the Poincaré section in driving-gear revolutions (None: it does not close
+    /// within the detector's longest period), and its distinct clusters.
+    pub section_period_revs: Option<u32>,
+    pub poincare_clusters: usize,
+    /// Revolutions per common period.
+    pub revs_per_common_period: u32,
+    /// Share of the δ spectrum's power (mean excluded) away from the harmonics of 1/Tc: near 0
+    /// for a period-1 line spectrum, large for a broadband one (reported, not decided on).
+    pub broadband_fraction: f64,
+}
+
+/// How many uncertainties λ1 must lie from zero to count as positive or negative.
+pub const SIGNIFICANCE: f64 = 3.0;
+
+/// Classifies from λ1 first, the Poincaré section second:
+/// - λ1 > 3σ: chaotic (σ: the larger of λ1's uncertainty and the resolution 1/T);
+/// - λ1 < −3σ: periodic, period n = lcm(section period, revolutions per Tc) / (revolutions
+///   per Tc) common periods — or undetermined when the section has not closed yet (the run
+///   is still converging onto the orbit);
+/// - |λ1| ≤ 3σ: quasi-periodic when the section does not close, λ2 < −3σ2 and λ1 − λ2 > 3(σ + σ2)
+///   (an attracting torus: one zero exponent told apart from the negative ones), else
+///   undetermined (a periodic orbit at a
+///   bifurcation, where λ1 passes through zero, or a run too short to converge — then λ2 is
+///   not clearly negative either).
+pub fn classify(e: &MotionEvidence) -> MotionClass {
+    let sigma = e.lle_uncertainty_per_s.max(e.resolution_per_s);
+    let r = e.revs_per_common_period.max(1);
+    if !(e.lle_per_s.is_finite() && sigma.is_finite()) {
+        return MotionClass::Undetermined;
+    }
+    if e.lle_per_s > SIGNIFICANCE * sigma {
+        return MotionClass::Chaotic;
+    }
+    let periodic_section = e
+        .section_period_revs
+        .map(|p| period_in_common_periods(p, r));
+    if e.lle_per_s < -SIGNIFICANCE * sigma {
+        return periodic_section.map_or(MotionClass::Undetermined, MotionClass::Periodic);
+    }
+    // A torus: λ1 zero, and the negative λ2 told apart from it (a run still converging onto
+    // a periodic orbit has a λ1 that is zero only within an uncertainty as wide as λ2's gap).
+    let torus_attracts = match (e.second_per_s, e.second_uncertainty_per_s) {
+        (Some(l2), Some(u2)) => {
+            let s2 = u2.max(e.resolution_per_s);
+            l2 < -SIGNIFICANCE * s2 && e.lle_per_s - l2 > SIGNIFICANCE * (sigma + s2)
+        }
+        _ => false,
+    };
+    match periodic_section {
+        None if torus_attracts => MotionClass::QuasiPeriodic,
+        _ => MotionClass::Undetermined,
+    }
+}
+
+/// A section that repeats every `period_revs` revolutions, with `revs_per_tc` revolutions in a
+/// common period Tc, is periodic with lcm(period_revs, revs_per_tc) / revs_per_tc periods Tc.
+pub fn period_in_common_periods(period_revs: u32, revs_per_tc: u32) -> u32 {
+    let (p, r) = (u64::from(period_revs.max(1)), u64::from(revs_per_tc.max(1)));
+    (p / gcd(p, r)) as u32
+}
+
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+/// Share of `amplitude`'s power (bin 0 excluded) away from every `harmonic_every`-th bin (the
+/// harmonics of 1/Tc when the window holds `harmonic_every` common periods).
+pub fn broadband_fraction(amplitude: &[f64], harmonic_every: usize) -> f64 {
+    let every = harmonic_every.max(1);
+    // Bins beside a harmonic hold its leakage when the window is long enough to tell them.
+    let leak = usize::from(every >= 4);
+    let (mut total, mut off) = (0.0, 0.0);
+    for (k, a) in amplitude.iter().enumerate().skip(1) {
+        let p = a * a;
+        total += p;
+        let near = k % every;
+        if near > leak && near < every - leak {
+            off += p;
+        }
+    }
+    if total > 0.0 {
+        off / total
+    } else {
+        0.0
+    }
+}
