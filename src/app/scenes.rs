@@ -77,7 +77,13 @@ pub fn status_line(s: &Snapshot) -> String {
         return format!("DIVERGED: {d}");
     }
     match s.impact {
-        Some(i) => format!("{} · {}", i.describe(), s.motion_text),
+        Some(i) => format!(
+            "{} · {}",
+            i.describe(),
+            s.lyapunov
+                .as_ref()
+                .map_or(s.motion_text.clone(), |l| l.motion.name())
+        ),
         None => format!(
             "settling ({:.0} of {:.0} ms)",
             s.t_since_change_s * 1e3,
@@ -91,17 +97,11 @@ pub fn short_status(s: &Snapshot) -> String {
     if s.diverged.is_some() {
         return "DIVERGED".into();
     }
-    let motion = match s.motion {
-        Some(gearscope_core::analysis::Motion::Periodic(n)) => {
-            let r = s.revs_per_common_period.max(1);
-            if (n as u64).is_multiple_of(r) {
-                format!("period-{}", n as u64 / r)
-            } else {
-                format!("{n}-rev period")
-            }
-        }
-        Some(gearscope_core::analysis::Motion::Aperiodic) => "aperiodic".into(),
-        _ => String::new(),
+    // With the live λ1 the classifier names the motion (the section alone says "aperiodic"
+    // for quasi-periodic and chaotic motion alike).
+    let motion = match (&s.lyapunov, s.motion) {
+        (Some(l), _) => l.motion.name(),
+        (None, m) => section_words(m, s.revs_per_common_period),
     };
     let Some(impact) = s.impact.map(|i| i.short_name()) else {
         return "settling".into();
@@ -110,6 +110,22 @@ pub fn short_status(s: &Snapshot) -> String {
         impact.into()
     } else {
         format!("{impact} · {motion}")
+    }
+}
+
+/// The section's motion in a word or two (empty while undecided).
+fn section_words(m: Option<gearscope_core::analysis::Motion>, revs_per_tc: u64) -> String {
+    match m {
+        Some(gearscope_core::analysis::Motion::Periodic(n)) => {
+            let r = revs_per_tc.max(1);
+            if (n as u64).is_multiple_of(r) {
+                format!("period-{}", n as u64 / r)
+            } else {
+                format!("{n}-rev period")
+            }
+        }
+        Some(gearscope_core::analysis::Motion::Aperiodic) => "aperiodic".into(),
+        _ => String::new(),
     }
 }
 
