@@ -257,12 +257,11 @@ fn an_interrupted_sweep_removes_its_temporaries_and_exits_130() {
         );
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
-    let ok = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap()
-        .success();
-    assert!(ok);
+    // SIGINT, as Ctrl-C sends it (libc: no kill(1) needed on the machine).
+    let pid = libc::pid_t::try_from(child.id()).expect("a pid");
+    // SAFETY: kill(2) with a valid signal number on our own child's pid has no memory effects.
+    let sent = unsafe { libc::kill(pid, libc::SIGINT) };
+    assert_eq!(sent, 0, "kill(SIGINT)");
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130), "{status:?}");
     assert!(!out.exists());
