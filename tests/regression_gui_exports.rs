@@ -68,9 +68,13 @@ fn a_failed_scripted_export_fails_the_run() {
         ],
     );
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
+    // gearscope exits 1; xvfb-run passes that on, or a code of its own when its cleanup of
+    // its temporary directory fails at the same time (seen: 5).
+    assert!(!out.status.success(), "{err}");
     assert!(
-        err.contains("export failed") && err.contains("frame 10"),
+        err.contains("error: the script did not run as written")
+            && err.contains("export failed")
+            && err.contains("frame 10"),
         "{err}"
     );
 }
