@@ -102,5 +102,15 @@ pub fn run_gui(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
         .args(args)
         .env("XDG_CONFIG_HOME", dir.join("config"))
         .env("XDG_RUNTIME_DIR", dir);
-    cmd.output().expect("running gearscope gui")
+    // Two `xvfb-run -a` started at once can pick the same display number, and one X server
+    // then fails to start: that is the harness, not the app, so it is tried again.
+    let mut out = cmd.output().expect("running gearscope gui");
+    for _ in 0..3 {
+        if !String::from_utf8_lossy(&out.stderr).contains("Xvfb failed to start") {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        out = cmd.output().expect("running gearscope gui");
+    }
+    out
 }
