@@ -13,10 +13,9 @@ pub fn num(x: f64) -> String {
 /// Header of the trajectory CSV (`gearscope simulate --out`, the app's trajectory export).
 pub const TRAJECTORY_HEADER: &str = "t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta,Fm";
 
-/// Writes one trajectory CSV row with its newline: the shortest decimal that round-trips, per
-/// column (ryu), and no allocation, so a trajectory of 10^8 rows streams at disk speed.
-pub fn write_trajectory_row(w: &mut dyn Write, s: &crate::solver::Sample) -> std::io::Result<()> {
-    let cols = [
+/// A sample's values in the column order of [`TRAJECTORY_HEADER`].
+fn trajectory_columns(s: &crate::solver::Sample) -> [f64; 11] {
+    [
         s.t,
         s.q[0],
         s.q[1],
@@ -28,7 +27,13 @@ pub fn write_trajectory_row(w: &mut dyn Write, s: &crate::solver::Sample) -> std
         s.v[3],
         s.delta,
         s.mesh_force,
-    ];
+    ]
+}
+
+/// Writes one trajectory CSV row with its newline: the shortest decimal that round-trips, per
+/// column (ryu), and no allocation, so a trajectory of 10^8 rows streams at disk speed.
+pub fn write_trajectory_row(w: &mut dyn Write, s: &crate::solver::Sample) -> std::io::Result<()> {
+    let cols = trajectory_columns(s);
     let mut line = [0u8; 11 * 26];
     let mut n = 0;
     let mut buf = ryu::Buffer::new();
@@ -49,19 +54,7 @@ pub fn write_trajectory_row(w: &mut dyn Write, s: &crate::solver::Sample) -> std
 
 /// One trajectory CSV row (no newline) in the column order of [`TRAJECTORY_HEADER`].
 pub fn trajectory_row(s: &crate::solver::Sample) -> String {
-    let cols = [
-        s.t,
-        s.q[0],
-        s.q[1],
-        s.q[2],
-        s.q[3],
-        s.v[0],
-        s.v[1],
-        s.v[2],
-        s.v[3],
-        s.delta,
-        s.mesh_force,
-    ];
+    let cols = trajectory_columns(s);
     cols.map(num).join(",")
 }
 

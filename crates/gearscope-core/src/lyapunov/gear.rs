@@ -18,6 +18,25 @@ fn jacobian<M: GearDynamics + ?Sized>(
     (j.dq, j.dv)
 }
 
+/// The scale of each coordinate and velocity of the scaled tangent coordinates (see the
+/// module's design), and which coordinates move (the 2-DOF model's lateral ones are frozen).
+fn tangent_coordinates<M: GearDynamics + ?Sized>(model: &M) -> ([f64; 4], [f64; 4], [bool; 4]) {
+    let ModelScales {
+        length_m,
+        rb_m,
+        mesh_mode_rad_s,
+        ..
+    } = *model.scales();
+    let q_scale = [length_m, length_m / rb_m[0], length_m, length_m / rb_m[1]];
+    let v_scale = q_scale.map(|s| s * mesh_mode_rad_s);
+    let live = if model.has_lateral() {
+        [true; 4]
+    } else {
+        [false, true, false, true]
+    };
+    (q_scale, v_scale, live)
+}
+
 /// Solves the 4×4 system m x = r (Gaussian elimination with partial pivoting).
 fn solve4(mut m: [[f64; 4]; 4], mut r: [f64; 4]) -> [f64; 4] {
     for c in 0..4 {
@@ -100,19 +119,8 @@ impl<M: NewmarkModel> GearTangent<M> {
                     .into(),
             ));
         }
-        let ModelScales {
-            length_m,
-            rb_m,
-            mesh_mode_rad_s,
-            divergence_bound_m,
-        } = *model.scales();
-        let q_scale = [length_m, length_m / rb_m[0], length_m, length_m / rb_m[1]];
-        let v_scale = q_scale.map(|s| s * mesh_mode_rad_s);
-        let live = if model.has_lateral() {
-            [true; 4]
-        } else {
-            [false, true, false, true]
-        };
+        let (q_scale, v_scale, live) = tangent_coordinates(&model);
+        let divergence_bound_m = model.scales().divergence_bound_m;
         let index = (0..8).filter(|&i| live[i % 4]).collect();
         let stepper = Newmark::new(&model, dt, state);
         let jac = jacobian(&model, state.t, &state.q, &state.v);
@@ -216,19 +224,8 @@ pub fn largest_two_trajectories<M: NewmarkModel + Clone>(
     opts: &SpectrumOptions,
     d0: f64,
 ) -> Result<(f64, f64), LyapunovError> {
-    let ModelScales {
-        length_m,
-        rb_m,
-        mesh_mode_rad_s,
-        divergence_bound_m,
-    } = *model.scales();
-    let q_scale = [length_m, length_m / rb_m[0], length_m, length_m / rb_m[1]];
-    let v_scale = q_scale.map(|s| s * mesh_mode_rad_s);
-    let live: [bool; 4] = if model.has_lateral() {
-        [true; 4]
-    } else {
-        [false, true, false, true]
-    };
+    let (q_scale, v_scale, live) = tangent_coordinates(&model);
+    let divergence_bound_m = model.scales().divergence_bound_m;
     let mut stats = RunStats::default();
     let mut a = Newmark::new(&model, dt, state);
     for _ in 0..opts.transient_steps {
@@ -286,9 +283,4 @@ pub fn largest_two_trajectories<M: NewmarkModel + Clone>(
     let lambda = (logs[0] + logs[1]) / (t_end - t0);
     let unc = 0.5 * (logs[0] / (t_half - t0) - logs[1] / (t_end - t_half)).abs();
     Ok((lambda, unc))
-}
-
-/// Contact state of a gear state (for callers that report where the trajectory spent its time).
-pub fn contact_of<M: GearDynamics + ?Sized>(model: &M, s: &State) -> Contact {
-    model.evaluate_at(s.t, &s.q, &s.v, None).contact
 }

@@ -21,7 +21,7 @@
 //! scale, angles as arc lengths on the base circles, velocities also over the mesh-mode
 //! frequency), so Gram–Schmidt compares like with like. Exponents do not depend on the norm.
 
-use crate::model::{Contact, GearDynamics, ModelScales};
+use crate::model::{GearDynamics, ModelScales};
 use crate::newmark::NewmarkModel;
 use crate::solver::{Newmark, RunStats, State};
 
@@ -36,7 +36,7 @@ pub use classify::{
     broadband_fraction, classify, period_in_common_periods, MotionClass, MotionEvidence,
     SIGNIFICANCE,
 };
-pub use gear::{contact_of, largest_two_trajectories, GearTangent};
+pub use gear::{largest_two_trajectories, GearTangent};
 pub use ode::OdeTangent;
 pub use running::{RunningEstimate, RunningLyapunov};
 
