@@ -15,6 +15,9 @@
 //! vector helpers, the trigonometry and the step are one kernel whose parts are tuned together
 //! (README "Speed"), and splitting them would hide which code the hot loop inlines.
 
+mod tangent;
+pub use tangent::{TangentFrame, TangentLanes};
+
 /// Steps between exact re-synchronisations of the rotated sines and cosines.
 pub const RESYNC: u64 = 1024;
 const BETA: f64 = 0.25;
@@ -327,6 +330,7 @@ macro_rules! lane_op {
 lane_op!(Add, add, +);
 lane_op!(Sub, sub, -);
 lane_op!(Mul, mul, *);
+lane_op!(Div, div, /);
 
 impl<const L: usize> std::ops::Neg for V<L> {
     type Output = V<L>;

@@ -6,7 +6,7 @@
 
 use crate::analysis::{DeltaStats, Impact, Motion, Spectrum};
 use crate::lyapunov::{
-    measure_case, period_in_common_periods, CaseLyapunov, LyapunovSettings, MotionClass,
+    measure_cases, period_in_common_periods, CaseLyapunov, LyapunovSettings, MotionClass,
 };
 use crate::model::ModelKind;
 use crate::params::{ParamError, Params};
@@ -307,14 +307,35 @@ pub fn run_sweep_observed(
         .map(|&v| point_params(base, spec, v))
         .collect::<Result<_, _>>()?;
     let case_spec = |(p, omega): &(Params, f64), initial: State| spec.case_spec(p, *omega, initial);
-    let point_of = |p: &Params, value: f64, r: CaseResult| -> SweepPoint {
-        let a = r.steady();
-        let lyapunov = match (&spec.lyapunov, &r.diverged) {
-            (Some(settings), None) => {
-                Some(measure_case(p, &r.spec, &r, settings).map_err(|e| e.to_string()))
-            }
-            _ => None,
+    // λ of the cases that did not diverge, when asked for (many at once: the lockstep kernel).
+    let lyapunov_of =
+        |items: &[(&Params, &CaseResult)]| -> Vec<Option<Result<CaseLyapunov, String>>> {
+            let Some(settings) = &spec.lyapunov else {
+                return items.iter().map(|_| None).collect();
+            };
+            let live: Vec<(&Params, &CaseSpec, &CaseResult)> = items
+                .iter()
+                .filter(|(_, r)| r.diverged.is_none())
+                .map(|(p, r)| (*p, &r.spec, *r))
+                .collect();
+            let mut measured = measure_cases(&live, settings).into_iter();
+            items
+                .iter()
+                .map(|(_, r)| {
+                    r.diverged
+                        .is_none()
+                        .then(|| measured.next())
+                        .flatten()
+                        .map(|m| m.map_err(|e| e.to_string()))
+                })
+                .collect()
         };
+    let point_of = |p: &Params,
+                    value: f64,
+                    r: CaseResult,
+                    lyapunov: Option<Result<CaseLyapunov, String>>|
+     -> SweepPoint {
+        let a = r.steady();
         let motion_class = match &lyapunov {
             Some(Ok(l)) => l.motion,
             _ => match a.motion {
@@ -370,7 +391,8 @@ pub fn run_sweep_observed(
                 return Err(SweepError::Cancelled);
             }
             let r = run_case(&case.0, &case_spec(case, state), &mut |_, _| {})?;
-            let pt = point_of(&case.0, v, r);
+            let lyapunov = lyapunov_of(&[(&case.0, &r)]).pop().flatten();
+            let pt = point_of(&case.0, v, r, lyapunov);
             progress();
             // A diverged point hands on rest, not its blown-up state.
             state = if pt.diverged.is_some() {
@@ -392,14 +414,8 @@ pub fn run_sweep_observed(
             .iter()
             .map(|c| (c.0.clone(), case_spec(c, State::rest())))
             .collect();
-        // With λ1 measured per point (single-case tangent steps, after each queue's lockstep
-        // runs), at least two queues a thread even for a few points, so the measurements
-        // spread over every thread.
-        let n_queues = if spec.lyapunov.is_some() {
-            (2 * rayon::current_num_threads()).clamp(1, specs.len().max(1))
-        } else {
-            (2 * rayon::current_num_threads()).clamp(1, specs.len().div_ceil(BATCH_LANES).max(1))
-        };
+        let n_queues =
+            (2 * rayon::current_num_threads()).clamp(1, specs.len().div_ceil(BATCH_LANES).max(1));
         let queues: Vec<Vec<usize>> = (0..n_queues)
             .map(|q| (q..specs.len()).step_by(n_queues).collect())
             .collect();
@@ -413,14 +429,22 @@ pub fn run_sweep_observed(
                         .collect();
                 }
                 let mine: Vec<(Params, CaseSpec)> = idx.iter().map(|&i| specs[i].clone()).collect();
-                run_cases_with_progress(&mine, progress)
-                    .into_iter()
+                let runs = run_cases_with_progress(&mine, progress);
+                let finished: Vec<(&Params, &CaseResult)> = runs
+                    .iter()
+                    .zip(idx)
+                    .filter_map(|(r, &i)| r.as_ref().ok().map(|r| (&specs[i].0, r)))
+                    .collect();
+                let mut lyapunov = lyapunov_of(&finished).into_iter();
+                runs.into_iter()
                     .zip(idx)
                     .map(|(r, &i)| {
                         (
                             i,
-                            r.map_err(SweepError::from)
-                                .map(|r| point_of(&specs[i].0, values[i], r)),
+                            r.map_err(SweepError::from).map(|r| {
+                                let l = lyapunov.next().flatten();
+                                point_of(&specs[i].0, values[i], r, l)
+                            }),
                         )
                     })
                     .collect()

@@ -51,7 +51,6 @@ pub struct CaseLyapunov {
     pub sum_per_s: f64,
     pub divergence_mean_per_s: f64,
     pub measured_s: f64,
-    pub running_largest: Vec<(f64, f64)>,
     pub evidence: MotionEvidence,
     pub motion: MotionClass,
 }
@@ -91,14 +90,133 @@ pub fn measure_case(
     r: &crate::sim::CaseResult,
     settings: &LyapunovSettings,
 ) -> Result<CaseLyapunov, LyapunovError> {
-    use crate::model::LateralTorsionalModel;
-    use crate::model::{ModelKind, TorsionalModel};
+    measure_cases(&[(p, spec, r)], settings)
+        .pop()
+        .unwrap_or(Err(LyapunovError::Diverged { t: f64::NAN }))
+}
+
+/// [`measure_case`] for many cases at once: the tangent method runs them through the lockstep
+/// kernel, eight at a time. Each case's numbers are those of [`measure_case`] alone, bit for
+/// bit (lane-local arithmetic).
+pub fn measure_cases(
+    items: &[(
+        &crate::params::Params,
+        &crate::sim::CaseSpec,
+        &crate::sim::CaseResult,
+    )],
+    settings: &LyapunovSettings,
+) -> Vec<Result<CaseLyapunov, LyapunovError>> {
+    let plans: Vec<Result<Plan, LyapunovError>> = items
+        .iter()
+        .map(|(p, spec, r)| plan(p, spec, r, settings))
+        .collect();
+    let mut measured: Vec<Option<Result<Measured, LyapunovError>>> =
+        (0..items.len()).map(|_| None).collect();
+    match settings.method {
+        LyapunovMethod::Tangent => {
+            let mut jobs = Vec::new();
+            let mut which = Vec::new();
+            for (i, pl) in plans.iter().enumerate() {
+                match pl {
+                    Ok(pl) => {
+                        jobs.push(pl.tangent_job());
+                        which.push(i);
+                    }
+                    Err(e) => measured[i] = Some(Err(e.clone())),
+                }
+            }
+            let few = settings.exponents <= 2;
+            let spectra = match (jobs.len() > 1, few) {
+                (true, true) => run_tangent_queue::<8, 2>(&jobs),
+                (true, false) => run_tangent_queue::<8, 8>(&jobs),
+                (false, true) => run_tangent_queue::<1, 2>(&jobs),
+                (false, false) => run_tangent_queue::<1, 8>(&jobs),
+            };
+            for (i, l) in which.into_iter().zip(spectra) {
+                measured[i] = Some(l.map(|l| Measured {
+                    exponents: l.exponents,
+                    uncertainty: l.uncertainty,
+                    sum: l.sum,
+                    divergence: l.divergence_mean,
+                    measured_time: l.measured_time,
+                }));
+            }
+        }
+        LyapunovMethod::TwoTrajectories => {
+            for (i, pl) in plans.iter().enumerate() {
+                measured[i] = Some(pl.clone().and_then(|pl| pl.two_trajectories()));
+            }
+        }
+    }
+    items
+        .iter()
+        .zip(measured)
+        .map(|((_, _, r), m)| {
+            let m = m.unwrap_or(Err(LyapunovError::Diverged { t: f64::NAN }))?;
+            Ok(conclude(r, settings.method, m))
+        })
+        .collect()
+}
+
+/// One case's measurement, planned: its model, start and steps.
+#[derive(Clone)]
+struct Plan {
+    model: PlanModel,
+    dt: f64,
+    start: State,
+    opts: SpectrumOptions,
+}
+
+#[derive(Clone)]
+enum PlanModel {
+    LateralTorsional(crate::model::LateralTorsionalModel),
+    Torsional(crate::model::TorsionalModel),
+}
+
+impl Plan {
+    fn tangent_job(&self) -> TangentJob {
+        match &self.model {
+            PlanModel::LateralTorsional(m) => TangentJob::new(m, self.dt, &self.start, self.opts),
+            PlanModel::Torsional(m) => TangentJob::new(m, self.dt, &self.start, self.opts),
+        }
+    }
+
+    fn two_trajectories(self) -> Result<Measured, LyapunovError> {
+        let (l, u) = match self.model {
+            PlanModel::LateralTorsional(m) => {
+                largest_two_trajectories(m, self.dt, &self.start, &self.opts, 1e-6)
+            }
+            PlanModel::Torsional(m) => {
+                largest_two_trajectories(m, self.dt, &self.start, &self.opts, 1e-6)
+            }
+        }?;
+        Ok(Measured {
+            exponents: vec![l],
+            uncertainty: vec![u],
+            sum: f64::NAN,
+            divergence: f64::NAN,
+            measured_time: self.opts.steps as f64 * self.dt,
+        })
+    }
+}
+
+/// Checks a case's measurement and plans it.
+fn plan(
+    p: &crate::params::Params,
+    spec: &crate::sim::CaseSpec,
+    r: &crate::sim::CaseResult,
+    settings: &LyapunovSettings,
+) -> Result<Plan, LyapunovError> {
+    use crate::model::{LateralTorsionalModel, ModelKind, TorsionalModel};
     if spec.integrator.method != crate::solver::Method::Newmark {
         return Err(LyapunovError::Unsupported(format!(
             "Lyapunov exponents are measured on the Newmark trajectory (the paper's method); \
              this run uses {}: use --method newmark",
             spec.integrator.method
         )));
+    }
+    if !p.options.mesh_damping_in_backlash {
+        return Err(LyapunovError::Unsupported(DISCONTINUOUS_FIELD.into()));
     }
     let dt = r.grid.dt;
     let measure_s = settings.measure_s.unwrap_or(r.window.steps() as f64 * dt);
@@ -143,33 +261,36 @@ pub fn measure_case(
         reorthonormalise_every: settings.reorthonormalise_every.max(1),
         count: settings.exponents.clamp(1, 8),
     };
-    let damping_in_gap = p.options.mesh_damping_in_backlash;
-    let measured = match spec.model {
-        ModelKind::LateralTorsional => measure_model(
-            LateralTorsionalModel::new(p, spec.omega),
-            settings.method,
-            dt,
-            &start,
-            damping_in_gap,
-            &opts,
-        ),
-        ModelKind::Torsional => measure_model(
-            TorsionalModel::new(p, spec.omega),
-            settings.method,
-            dt,
-            &start,
-            damping_in_gap,
-            &opts,
-        ),
-    }?;
+    let model = match spec.model {
+        ModelKind::LateralTorsional => {
+            PlanModel::LateralTorsional(LateralTorsionalModel::new(p, spec.omega))
+        }
+        ModelKind::Torsional => PlanModel::Torsional(TorsionalModel::new(p, spec.omega)),
+    };
+    Ok(Plan {
+        model,
+        dt,
+        start,
+        opts,
+    })
+}
+
+/// The refusal of the model option that makes the vector field jump at δ = ±b.
+pub(super) const DISCONTINUOUS_FIELD: &str =
+    "Lyapunov exponents need a vector field that is continuous at δ = ±b: with \
+     options.mesh_damping_in_backlash = false the damping force jumps there and the \
+     tangent vectors would need saltation matrices, which gearscope does not apply; \
+     set options.mesh_damping_in_backlash = true";
+
+/// The evidence and the motion class of a measured case.
+fn conclude(r: &crate::sim::CaseResult, method: LyapunovMethod, m: Measured) -> CaseLyapunov {
     let Measured {
         exponents,
         uncertainty,
         sum,
         divergence,
         measured_time,
-        running,
-    } = measured;
+    } = m;
     let steady = r.steady();
     let evidence = MotionEvidence {
         lle_per_s: exponents[0],
@@ -188,18 +309,17 @@ pub fn measure_case(
             r.window.common_periods.max(1) as usize,
         ),
     };
-    Ok(CaseLyapunov {
-        method: settings.method,
+    CaseLyapunov {
+        method,
         exponents_per_s: exponents,
         uncertainty_per_s: uncertainty,
         common_period_s: r.grid.common_period(),
         sum_per_s: sum,
         divergence_mean_per_s: divergence,
         measured_s: measured_time,
-        running_largest: running,
         motion: classify(&evidence),
         evidence,
-    })
+    }
 }
 
 /// What one measurement gives, whichever the method.
@@ -209,43 +329,4 @@ struct Measured {
     sum: f64,
     divergence: f64,
     measured_time: f64,
-    running: Vec<(f64, f64)>,
-}
-
-fn measure_model<M: NewmarkModel + Clone>(
-    m: M,
-    method: LyapunovMethod,
-    dt: f64,
-    start: &State,
-    damping_in_gap: bool,
-    opts: &SpectrumOptions,
-) -> Result<Measured, LyapunovError> {
-    match method {
-        LyapunovMethod::Tangent => {
-            let l = spectrum(&mut GearTangent::new(m, dt, start, damping_in_gap)?, opts)?;
-            Ok(Measured {
-                exponents: l.exponents,
-                uncertainty: l.uncertainty,
-                sum: l.sum,
-                divergence: l.divergence_mean,
-                measured_time: l.measured_time,
-                running: l.running_largest,
-            })
-        }
-        LyapunovMethod::TwoTrajectories => {
-            if !damping_in_gap {
-                // The same refusal as the tangent method: one rule for both.
-                GearTangent::new(m.clone(), dt, start, damping_in_gap)?;
-            }
-            let (l, u) = largest_two_trajectories(m, dt, start, opts, 1e-6)?;
-            Ok(Measured {
-                exponents: vec![l],
-                uncertainty: vec![u],
-                sum: f64::NAN,
-                divergence: f64::NAN,
-                measured_time: opts.steps as f64 * dt,
-                running: vec![],
-            })
-        }
-    }
 }

@@ -20,7 +20,9 @@ fn jacobian<M: GearDynamics + ?Sized>(
 
 /// The scale of each coordinate and velocity of the scaled tangent coordinates (see the
 /// module's design), and which coordinates move (the 2-DOF model's lateral ones are frozen).
-fn tangent_coordinates<M: GearDynamics + ?Sized>(model: &M) -> ([f64; 4], [f64; 4], [bool; 4]) {
+pub(super) fn tangent_coordinates<M: GearDynamics + ?Sized>(
+    model: &M,
+) -> ([f64; 4], [f64; 4], [bool; 4]) {
     let ModelScales {
         length_m,
         rb_m,
@@ -112,11 +114,7 @@ impl<M: NewmarkModel> GearTangent<M> {
     ) -> Result<GearTangent<M>, LyapunovError> {
         if !mesh_damping_in_backlash {
             return Err(LyapunovError::Unsupported(
-                "Lyapunov exponents need a vector field that is continuous at δ = ±b: with \
-                 options.mesh_damping_in_backlash = false the damping force jumps there and the \
-                 tangent vectors would need saltation matrices, which gearscope does not apply; \
-                 set options.mesh_damping_in_backlash = true"
-                    .into(),
+                super::case::DISCONTINUOUS_FIELD.into(),
             ));
         }
         let (q_scale, v_scale, live) = tangent_coordinates(&model);

@@ -28,15 +28,17 @@ use crate::solver::{Newmark, RunStats, State};
 mod case;
 mod classify;
 mod gear;
+mod lanes;
 mod ode;
 mod running;
 
-pub use case::{measure_case, CaseLyapunov, LyapunovMethod, LyapunovSettings};
+pub use case::{measure_case, measure_cases, CaseLyapunov, LyapunovMethod, LyapunovSettings};
 pub use classify::{
     broadband_fraction, classify, period_in_common_periods, MotionClass, MotionEvidence,
     SIGNIFICANCE,
 };
 pub use gear::{largest_two_trajectories, GearTangent};
+pub use lanes::{run_tangent_queue, TangentJob};
 pub use ode::OdeTangent;
 pub use running::{RunningEstimate, RunningLyapunov};
 

@@ -1,0 +1,146 @@
+//! The lockstep tangent kernel (`newmark::TangentLanes`, run by `lyapunov::run_tangent_queue`)
+//! against the reference tangent map (`lyapunov::GearTangent`: the model's own Jacobian and a
+//! pivoted dense solve), and its independence of the lane count and of its neighbours.
+use gearscope_core::lyapunov::{
+    run_tangent_queue, spectrum, GearTangent, LyapunovSpectrum, SpectrumOptions, TangentJob,
+};
+use gearscope_core::model::{LateralTorsionalModel, TorsionalModel};
+use gearscope_core::newmark::NewmarkModel;
+use gearscope_core::params::Params;
+use gearscope_core::solver::{Newmark, RunStats, State};
+
+/// The state after `tc` common periods from rest, on the run's time grid step.
+fn settled<M: NewmarkModel>(m: &M, omega: f64, tc: f64) -> (State, f64) {
+    let p = Params::default_set();
+    let grid = gearscope_core::analysis::TimeGrid::new(
+        omega,
+        2.5e-7,
+        p.gear.z1,
+        p.gear.z2,
+        gearscope_core::solver::mesh_mode_estimate(&p),
+        false,
+    );
+    let mut n = Newmark::new(m, grid.dt, &State::rest());
+    let mut stats = RunStats::default();
+    for _ in 0..steps_of(omega, grid.dt, tc) {
+        n.step(&mut stats);
+    }
+    (n.state(), grid.dt)
+}
+
+fn steps_of(omega: f64, dt: f64, tc: f64) -> u64 {
+    (tc * std::f64::consts::TAU / omega * 3.0 / dt) as u64
+}
+
+fn options(omega: f64, dt: f64, count: usize) -> SpectrumOptions {
+    SpectrumOptions {
+        transient_steps: steps_of(omega, dt, 3.0),
+        steps: steps_of(omega, dt, 12.0),
+        reorthonormalise_every: 20,
+        count,
+    }
+}
+
+fn reference<M: NewmarkModel>(m: M, dt: f64, s: &State, o: &SpectrumOptions) -> LyapunovSpectrum {
+    spectrum(&mut GearTangent::new(m, dt, s, true).unwrap(), o).unwrap()
+}
+
+fn assert_close(what: &str, lanes: &LyapunovSpectrum, reference: &LyapunovSpectrum) {
+    eprintln!(
+        "{what}: lanes {:?}\n{what}: reference {:?}",
+        lanes.exponents, reference.exponents
+    );
+    assert_eq!(lanes.exponents.len(), reference.exponents.len(), "{what}");
+    // Rounding differences only: far below each exponent's own measurement uncertainty, and
+    // 1e-6 of the spectrum's scale.
+    let scale = reference
+        .exponents
+        .iter()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    for i in 0..lanes.exponents.len() {
+        let d = (lanes.exponents[i] - reference.exponents[i]).abs();
+        assert!(
+            d <= 1e-6 * scale && d <= 0.01 * reference.uncertainty[i].max(1e-3),
+            "{what}: exponent {i}: {} vs {} (scale {scale})",
+            lanes.exponents[i],
+            reference.exponents[i]
+        );
+    }
+    let (a, b) = (lanes.divergence_mean, reference.divergence_mean);
+    assert!(
+        (a - b).abs() <= 1e-9 * b.abs(),
+        "{what}: divergence {a} vs {b}"
+    );
+}
+
+/// The whole spectrum of the 4-DOF model at a chaotic and a periodic speed, and of the
+/// torsional model, as the reference tangent map gives it.
+#[test]
+fn lane_tangent_map_matches_the_reference_tangent_map() {
+    let p = Params::default_set();
+    for omega in [3850.0, 6000.0] {
+        let m = LateralTorsionalModel::new(&p, omega);
+        let (s, dt) = settled(&m, omega, 20.0);
+        let o = options(omega, dt, 8);
+        let lanes = run_tangent_queue::<1, 8>(&[TangentJob::new(&m, dt, &s, o)])
+            .pop()
+            .unwrap()
+            .unwrap();
+        assert_close(
+            &format!("4-DOF at {omega} rad/s"),
+            &lanes,
+            &reference(m, dt, &s, &o),
+        );
+    }
+    let omega = 3850.0;
+    let m = TorsionalModel::new(&p, omega);
+    let (s, dt) = settled(&m, omega, 20.0);
+    let o = options(omega, dt, 4);
+    let lanes = run_tangent_queue::<1, 8>(&[TangentJob::new(&m, dt, &s, o)])
+        .pop()
+        .unwrap()
+        .unwrap();
+    assert_close("2-DOF at 3850 rad/s", &lanes, &reference(m, dt, &s, &o));
+}
+
+/// A case's exponents are the same bit for bit alone, in a lane of eight beside other cases
+/// (and after them, in a refilled lane), and with 2 or 8 vectors (Gram–Schmidt takes the
+/// vectors in order, so the first two never see the others).
+#[test]
+fn a_case_measures_the_same_alone_and_among_others() {
+    let p = Params::default_set();
+    let omegas = [
+        3850.0, 6000.0, 2000.0, 4500.0, 3000.0, 5200.0, 2600.0, 3300.0, 4100.0, 5600.0,
+    ];
+    let jobs: Vec<TangentJob> = omegas
+        .iter()
+        .map(|&w| {
+            let m = LateralTorsionalModel::new(&p, w);
+            let (s, dt) = settled(&m, w, 5.0);
+            let mut o = options(w, dt, 2);
+            // Unequal lengths, so lanes are refilled at different steps.
+            o.steps = o.steps / 3 + (w as u64 % 7) * 1000;
+            TangentJob::new(&m, dt, &s, o)
+        })
+        .collect();
+    let together = run_tangent_queue::<8, 2>(&jobs);
+    for (i, job) in jobs.iter().enumerate() {
+        let alone = run_tangent_queue::<1, 2>(std::slice::from_ref(job));
+        let wide = run_tangent_queue::<1, 8>(std::slice::from_ref(job));
+        let (t, a, w) = (
+            together[i].as_ref().unwrap(),
+            alone[0].as_ref().unwrap(),
+            wide[0].as_ref().unwrap(),
+        );
+        assert_eq!(t.exponents, a.exponents, "case {i}: 8 lanes vs 1");
+        assert_eq!(t.uncertainty, a.uncertainty, "case {i}");
+        assert_eq!(t.divergence_mean, a.divergence_mean, "case {i}");
+        for x in &a.exponents {
+            assert!(
+                w.exponents.contains(x),
+                "case {i}: {x} of 2 vectors not among 8: {:?}",
+                w.exponents
+            );
+        }
+    }
+}
