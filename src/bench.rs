@@ -134,9 +134,25 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
             spec.to = 200.0 + 5800.0 * last as f64 / (a.points - 1) as f64;
             spec.points = last / n + 1;
         }
+        // The same sweep with λ1, λ2 and the motion type at every point, run right after the
+        // plain one (same sitting, same machine), and their ratio.
+        let with_lyapunov = SweepSpec {
+            lyapunov: Some(gearscope_core::lyapunov::LyapunovSettings {
+                exponents: 2,
+                ..Default::default()
+            }),
+            ..spec.clone()
+        };
         let t0 = Instant::now();
         let pts = run_sweep(&p, &spec, None, &|| {})?;
         let wall = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let classified = run_sweep(&p, &with_lyapunov, None, &|| {})?;
+        let wall_lyapunov = t1.elapsed().as_secs_f64();
+        let undetermined = classified
+            .iter()
+            .filter(|pt| pt.motion_class == gearscope_core::lyapunov::MotionClass::Undetermined)
+            .count();
         let steps: f64 = pts
             .iter()
             .map(|pt| {
@@ -152,6 +168,13 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
             steps,
             steps / wall,
             rayon::current_num_threads()
+        );
+        println!(
+            "sweep with λ1, λ2 and the motion type at every point: {:.2} s wall, {:.2}× the plain sweep; {} of {} points undetermined",
+            wall_lyapunov,
+            wall_lyapunov / wall,
+            undetermined,
+            classified.len()
         );
     }
     Ok(ExitCode::SUCCESS)

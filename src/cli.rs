@@ -284,13 +284,20 @@ pub(crate) struct SweepArgs {
     /// Highest waterfall frequency in mesh orders f/f_m.
     #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_MAX_MESH_ORDER)]
     pub(crate) max_mesh_order: f64,
-    /// Measure λ1 at every point and classify its motion (periodic, quasi-periodic, chaotic);
-    /// points.csv fills `lle`, `lle_uncertainty`, `motion`, `period`. Off by default: it costs
-    /// several times the sweep itself today (README "Lyapunov exponents").
+    /// Measure λ1 and λ2 at every point and classify its motion (periodic, quasi-periodic,
+    /// chaotic); points.csv fills `lle`, `lle_uncertainty`, `motion`, `period`. On by default
+    /// for Newmark sweeps with mesh damping in the gap (the model the exponents are defined
+    /// for); it costs about 1.5× the plain sweep (README "Lyapunov exponents").
     #[arg(long, overrides_with = "no_lyapunov")]
     pub(crate) lyapunov: bool,
+    /// The motion from the Poincaré section alone (period-N or undetermined).
     #[arg(long)]
     pub(crate) no_lyapunov: bool,
+    /// A point that ends still converging onto its orbit (λ1 < 0, section not closed) is run
+    /// again as long as its measured decay rate says, when that is at most this many times
+    /// its run length (1: never).
+    #[arg(value_parser = exact_f64, long, default_value_t = gearscope_core::lyapunov::LyapunovSettings::DEFAULT_SETTLE_LIMIT)]
+    pub(crate) settle_limit: f64,
     /// Time measured per point after its transient [s] (default: its steady window).
     #[arg(value_parser = exact_f64, long)]
     pub(crate) lyapunov_time: Option<f64>,

@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::Parser;
 use gearscope_core::files::{check_distinct, check_writable, commit_all, AtomicFile};
-use gearscope_core::lyapunov::{measure_case, LyapunovSettings};
+use gearscope_core::lyapunov::{measure_case, settled_run_length, LyapunovSettings};
 use gearscope_core::output::{write_trajectory_row, TRAJECTORY_HEADER};
 use gearscope_core::params::{Params, DEFAULT_PARAMS_TOML};
 use gearscope_core::sim::{run_case, CaseLimits, CaseSpec};
@@ -198,7 +198,12 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
     if let (Some(f), Some(path)) = (summary_file.as_mut(), &a.summary) {
         let mut json = summary.to_json();
         if let (Some(l), Some(obj)) = (&exponents, json.as_object_mut()) {
-            obj.insert("lyapunov".into(), l.to_json());
+            let mut lj = l.to_json();
+            // A run that ended still converging onto its orbit says how long it should be.
+            if let (Some(t), Some(o)) = (settled_run_length(&result, l), lj.as_object_mut()) {
+                o.insert("too_short_needs_t_end_s".into(), t.into());
+            }
+            obj.insert("lyapunov".into(), lj);
         }
         let json = serde_json::to_string_pretty(&json)?;
         f.write_all(json.as_bytes())
@@ -242,6 +247,11 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
             l.exponents_per_s[0] * l.common_period_s,
             l.motion.name()
         );
+        if let Some(t) = settled_run_length(&result, l) {
+            eprintln!(
+                "the run ended still converging onto its orbit (λ1 < 0, section not closed): run it with --t-end {t:.4} or longer to classify it"
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -300,15 +310,24 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
     };
     let spec = SweepSpec {
         // λ1 and λ2: what the classifier needs.
+        // On unless turned off, for the model and method the exponents are defined for; asked
+        // for explicitly elsewhere, it is refused with the reason.
         lyapunov: lyapunov_settings(
-            a.lyapunov && !a.no_lyapunov,
+            !a.no_lyapunov
+                && (a.lyapunov
+                    || (spec.integrator.method == Method::Newmark
+                        && p.options.mesh_damping_in_backlash)),
             a.lyapunov_method,
             a.lyapunov_time,
             &spec.integrator,
             &p,
             &spec.limits,
         )?
-        .map(|l| LyapunovSettings { exponents: 2, ..l }),
+        .map(|l| LyapunovSettings {
+            exponents: 2,
+            settle_limit: a.settle_limit,
+            ..l
+        }),
         ..spec
     };
     // Every check before any work (and before anything is created on disk).

@@ -501,6 +501,29 @@ pub fn section_motion(section: &[Sample], range_over: &[Sample]) -> (Motion, usi
     (motion, clusters)
 }
 
+/// How far the Poincaré points `section` are from closing: for the period p (1 to
+/// [`MAX_SECTION_PERIOD`] points) that the last points come closest to repeating with, the
+/// largest mismatch |P_(i+p) − P_i| over the first p points and over the last p points, in units
+/// of the section's tolerance (as [`section_motion`] scales it): (start, end). A section
+/// converging onto a periodic orbit has start > 1 ≥ end. None with fewer than two periods.
+pub fn section_mismatch(section: &[Sample], range_over: &[Sample]) -> Option<(f64, f64)> {
+    let scale = section_scale(range_over);
+    let vecs: Vec<[f64; 5]> = section.iter().map(section_vector).collect();
+    let n = vecs.len();
+    let over = |p: usize, from: usize| -> f64 {
+        (from..from + p)
+            .flat_map(|i| (0..5).map(move |c| (i, c)))
+            .map(|(i, c)| {
+                (vecs[i + p][c] - vecs[i][c]).abs()
+                    / (SECTION_REL_TOL * scale[c].max(f64::MIN_POSITIVE))
+            })
+            .fold(0.0f64, f64::max)
+    };
+    (1..=MAX_SECTION_PERIOD.min(n / 2))
+        .map(|p| (over(p, 0), over(p, n - 2 * p)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+}
+
 /// The analysis of one steady window: what a finished case, a sweep point, the live run and
 /// the figures all report, computed in one place.
 #[derive(Debug, Clone)]

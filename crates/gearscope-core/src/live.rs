@@ -548,6 +548,7 @@ impl LiveRun {
             lle_uncertainty_per_s: e.uncertainty[0],
             second_per_s: e.exponents.get(1).copied(),
             second_uncertainty_per_s: e.uncertainty.get(1).copied(),
+            pair_uncertainty_per_s: e.pair_uncertainty,
             resolution_per_s: 1.0 / e.measured_time,
             section_period_revs: match section {
                 Some(Motion::Periodic(n)) => Some(n),

@@ -548,6 +548,11 @@ impl CaseResult {
             self.sample_interval(),
         )
     }
+    /// How far the section is from closing at the end of the window
+    /// ([`crate::analysis::section_mismatch`]).
+    pub fn section_mismatch(&self) -> Option<(f64, f64)> {
+        crate::analysis::section_mismatch(&self.poincare(), self.window_samples())
+    }
     /// Poincaré points: the steady samples at whole driving-gear revolutions.
     pub fn poincare(&self) -> Vec<Sample> {
         let per_rev = self.grid.samples_per_rev as usize;

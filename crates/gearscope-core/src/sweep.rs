@@ -6,7 +6,8 @@
 
 use crate::analysis::{DeltaStats, Impact, Motion, Spectrum};
 use crate::lyapunov::{
-    measure_cases, period_in_common_periods, CaseLyapunov, LyapunovSettings, MotionClass,
+    measure_cases, period_in_common_periods, settled_run_length, CaseLyapunov, LyapunovSettings,
+    MotionClass,
 };
 use crate::model::ModelKind;
 use crate::params::{ParamError, Params};
@@ -125,6 +126,15 @@ impl SweepSpec {
         }
         if self.points == 0 || self.points > Self::MAX_POINTS {
             return bad("points", self.points.to_string(), "1 to 100000");
+        }
+        if let Some(l) = &self.lyapunov {
+            if !(l.settle_limit.is_finite() && (1.0..=1000.0).contains(&l.settle_limit)) {
+                return bad(
+                    "settle-limit",
+                    l.settle_limit.to_string(),
+                    "1 to 1000 (times a point's run length; 1: never rerun)",
+                );
+            }
         }
         if !(self.from.is_finite() && self.to.is_finite()) {
             return bad(
@@ -330,6 +340,21 @@ pub fn run_sweep_observed(
                 })
                 .collect()
         };
+    // The longer run a point needs when it ended still converging onto a periodic orbit
+    // (within the settings' `settle_limit`), with the same steady window at its end.
+    let longer_run =
+        |r: &CaseResult, l: &Option<Result<CaseLyapunov, String>>| -> Option<CaseSpec> {
+            let limit = spec.lyapunov.as_ref()?.settle_limit;
+            let t_end = settled_run_length(r, l.as_ref()?.as_ref().ok()?)?;
+            (t_end <= limit * r.spec.t_end).then(|| {
+                let window = r.window.steps() as f64 * r.grid.dt;
+                CaseSpec {
+                    t_end,
+                    transient_fraction: ((t_end - window) / t_end).clamp(0.0, 0.99),
+                    ..r.spec.clone()
+                }
+            })
+        };
     let point_of = |p: &Params,
                     value: f64,
                     r: CaseResult,
@@ -390,8 +415,15 @@ pub fn run_sweep_observed(
             if cancelled() {
                 return Err(SweepError::Cancelled);
             }
-            let r = run_case(&case.0, &case_spec(case, state), &mut |_, _| {})?;
-            let lyapunov = lyapunov_of(&[(&case.0, &r)]).pop().flatten();
+            let mut r = run_case(&case.0, &case_spec(case, state), &mut |_, _| {})?;
+            let mut lyapunov = lyapunov_of(&[(&case.0, &r)]).pop().flatten();
+            if let Some(longer) = longer_run(&r, &lyapunov) {
+                // Still converging onto its orbit: once more with the run it needs.
+                if let Ok(r2) = run_case(&case.0, &longer, &mut |_, _| {}) {
+                    lyapunov = lyapunov_of(&[(&case.0, &r2)]).pop().flatten();
+                    r = r2;
+                }
+            }
             let pt = point_of(&case.0, v, r, lyapunov);
             progress();
             // A diverged point hands on rest, not its blown-up state.
@@ -414,45 +446,83 @@ pub fn run_sweep_observed(
             .iter()
             .map(|c| (c.0.clone(), case_spec(c, State::rest())))
             .collect();
-        let n_queues =
-            (2 * rayon::current_num_threads()).clamp(1, specs.len().div_ceil(BATCH_LANES).max(1));
-        let queues: Vec<Vec<usize>> = (0..n_queues)
-            .map(|q| (q..specs.len()).step_by(n_queues).collect())
-            .collect();
-        let per_queue: Vec<Vec<(usize, Result<SweepPoint, SweepError>)>> = queues
-            .par_iter()
-            .map(|idx| {
-                if cancelled() {
-                    return idx
-                        .iter()
-                        .map(|&i| (i, Err(SweepError::Cancelled)))
-                        .collect();
-                }
-                let mine: Vec<(Params, CaseSpec)> = idx.iter().map(|&i| specs[i].clone()).collect();
-                let runs = run_cases_with_progress(&mine, progress);
-                let finished: Vec<(&Params, &CaseResult)> = runs
-                    .iter()
-                    .zip(idx)
-                    .filter_map(|(r, &i)| r.as_ref().ok().map(|r| (&specs[i].0, r)))
-                    .collect();
-                let mut lyapunov = lyapunov_of(&finished).into_iter();
-                runs.into_iter()
-                    .zip(idx)
-                    .map(|(r, &i)| {
-                        (
-                            i,
-                            r.map_err(SweepError::from).map(|r| {
-                                let l = lyapunov.next().flatten();
-                                point_of(&specs[i].0, values[i], r, l)
-                            }),
-                        )
+        // One round: the cases `todo` (indices into `specs`) in interleaved queues, two per
+        // thread; each point comes with the longer run it needs when it ended still converging
+        // onto its orbit.
+        let round = |specs: &[(Params, CaseSpec)],
+                     todo: &[usize],
+                     progress: &(dyn Fn() + Sync)|
+         -> Vec<(usize, Result<(SweepPoint, Option<CaseSpec>), SweepError>)> {
+            let n_queues = (2 * rayon::current_num_threads())
+                .clamp(1, todo.len().div_ceil(BATCH_LANES).max(1));
+            let queues: Vec<Vec<usize>> = (0..n_queues)
+                .map(|q| todo.iter().copied().skip(q).step_by(n_queues).collect())
+                .collect();
+            let per_queue: Vec<Vec<(usize, Result<(SweepPoint, Option<CaseSpec>), SweepError>)>> =
+                queues
+                    .par_iter()
+                    .map(|idx| {
+                        if cancelled() {
+                            return idx
+                                .iter()
+                                .map(|&i| (i, Err(SweepError::Cancelled)))
+                                .collect();
+                        }
+                        let mine: Vec<(Params, CaseSpec)> =
+                            idx.iter().map(|&i| specs[i].clone()).collect();
+                        let runs = run_cases_with_progress(&mine, progress);
+                        let finished: Vec<(&Params, &CaseResult)> = runs
+                            .iter()
+                            .zip(idx)
+                            .filter_map(|(r, &i)| r.as_ref().ok().map(|r| (&specs[i].0, r)))
+                            .collect();
+                        let mut lyapunov = lyapunov_of(&finished).into_iter();
+                        runs.into_iter()
+                            .zip(idx)
+                            .map(|(r, &i)| {
+                                let r = r.map_err(SweepError::from).map(|r| {
+                                    let l = lyapunov.next().flatten();
+                                    let longer = longer_run(&r, &l);
+                                    (point_of(&specs[i].0, values[i], r, l), longer)
+                                });
+                                (i, r)
+                            })
+                            .collect()
                     })
-                    .collect()
-            })
-            .collect();
+                    .collect();
+            per_queue.into_iter().flatten().collect()
+        };
+        let mut specs: Vec<(Params, CaseSpec)> = specs;
+        let all: Vec<usize> = (0..specs.len()).collect();
+        let mut per_queue: Vec<(usize, Result<SweepPoint, SweepError>)> = Vec::new();
+        let mut longer: Vec<usize> = Vec::new();
+        for (i, r) in round(&specs, &all, progress) {
+            match r {
+                Ok((pt, Some(spec))) => {
+                    specs[i].1 = spec;
+                    longer.push(i);
+                    per_queue.push((i, Ok(pt)));
+                }
+                Ok((pt, None)) => per_queue.push((i, Ok(pt))),
+                Err(e) => per_queue.push((i, Err(e))),
+            }
+        }
+        // The points that ended still converging, once more with the run they need (their
+        // first result stands if the longer run fails).
+        longer.sort_unstable();
+        let mut redone: Vec<Option<SweepPoint>> = (0..specs.len()).map(|_| None).collect();
+        for (i, r) in round(&specs, &longer, &|| {}) {
+            if let Ok((pt, _)) = r {
+                redone[i] = Some(pt);
+            }
+        }
+        let per_queue = per_queue.into_iter().map(|(i, r)| match redone[i].take() {
+            Some(pt) => (i, Ok(pt)),
+            None => (i, r),
+        });
         let mut chunks: Vec<Option<Result<SweepPoint, SweepError>>> =
             (0..specs.len()).map(|_| None).collect();
-        for (i, r) in per_queue.into_iter().flatten() {
+        for (i, r) in per_queue {
             chunks[i] = Some(r);
         }
         let chunks: Vec<Result<SweepPoint, SweepError>> = chunks

@@ -313,6 +313,7 @@ fn the_classifier_follows_its_documented_rules() {
         lle_uncertainty_per_s: 1.0,
         second_per_s: Some(-200.0),
         second_uncertainty_per_s: Some(2.0),
+        pair_uncertainty_per_s: Some(1.0),
         resolution_per_s: 5.0,
         section_period_revs: Some(3),
         poincare_clusters: 3,
@@ -357,6 +358,94 @@ fn the_classifier_follows_its_documented_rules() {
         ..base
     };
     assert_eq!(classify(&converging), MotionClass::Undetermined);
+    // A complex Floquet pair: λ1, λ2 not told apart and each wide, their mean sharp.
+    let pair = MotionEvidence {
+        lle_per_s: -100.0,
+        lle_uncertainty_per_s: 60.0,
+        second_per_s: Some(-110.0),
+        second_uncertainty_per_s: Some(50.0),
+        pair_uncertainty_per_s: Some(4.0),
+        ..base
+    };
+    assert_eq!(classify(&pair), MotionClass::Periodic(1));
+    let wide_pair = MotionEvidence {
+        pair_uncertainty_per_s: Some(40.0),
+        ..pair
+    };
+    assert_eq!(classify(&wide_pair), MotionClass::Undetermined);
+    // Told apart, λ1's own uncertainty decides.
+    let apart = MotionEvidence {
+        second_per_s: Some(-900.0),
+        ..pair
+    };
+    assert_eq!(classify(&apart), MotionClass::Undetermined);
+}
+
+/// At 6000 rad/s a 0.1 s run ends still converging onto its period-1 orbit: λ1 < 0 but the
+/// section has not closed over the window. The measured decay rate says how much longer it
+/// must run, and the sweep reruns it that long and finds period-1 (issue #9: the transient
+/// ended by the decay rate, not a fixed 60 %).
+#[test]
+fn a_run_still_converging_is_lengthened_by_its_decay_rate() {
+    use gearscope_core::lyapunov::{settled_run_length, LyapunovSettings, MotionClass};
+    use gearscope_core::sim::run_case;
+    use gearscope_core::sweep::{run_sweep, SweepSpec};
+    let p = Params::default_set();
+    let mut spec = SweepSpec::omega_default(5970.0, 6000.0, 2);
+    spec.lyapunov = Some(LyapunovSettings {
+        exponents: 2,
+        settle_limit: 1.0,
+        ..Default::default()
+    });
+    let once = run_sweep(&p, &spec, None, &|| {}).unwrap();
+    let last = &once[1];
+    assert_eq!(
+        last.motion_class,
+        MotionClass::Undetermined,
+        "{:?}",
+        last.lyapunov
+    );
+    // The same case by hand: its settled length is a little longer than 0.1 s.
+    let r = {
+        let mut c = gearscope_core::sim::CaseSpec::new(
+            6000.0,
+            0.1,
+            gearscope_core::solver::Method::Newmark,
+            2.5e-7,
+        );
+        c.transient_fraction = spec.transient_fraction;
+        run_case(&p, &c, &mut |_, _| {}).unwrap()
+    };
+    let l = gearscope_core::lyapunov::measure_case(
+        &p,
+        &r.spec,
+        &r,
+        &LyapunovSettings {
+            exponents: 2,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let needed = settled_run_length(&r, &l).expect("a length for a converging run");
+    eprintln!(
+        "6000 rad/s: λ1 = {} ± {}, needs t_end = {needed} s",
+        l.exponents_per_s[0], l.uncertainty_per_s[0]
+    );
+    assert!(needed > 0.1 && needed < 0.2, "needs {needed} s");
+    spec.lyapunov = Some(LyapunovSettings {
+        exponents: 2,
+        ..Default::default()
+    });
+    let settled = run_sweep(&p, &spec, None, &|| {}).unwrap();
+    for pt in &settled {
+        assert_eq!(
+            pt.motion_class,
+            MotionClass::Periodic(1),
+            "{} rad/s: {:?}",
+            pt.omega,
+            pt.lyapunov
+        );
+    }
 }
 
 /// The window's live λ1 (a running measurement along the live run) agrees with the finished

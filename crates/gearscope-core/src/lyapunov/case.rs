@@ -24,6 +24,18 @@ pub struct LyapunovSettings {
     /// How many exponents (largest first): all (8 for the 4-DOF model) for one case; a sweep
     /// takes 2, what the classifier needs (λ1, and λ2 to tell a torus).
     pub exponents: usize,
+    /// A sweep point that ended still converging onto its orbit (λ1 < 0, section open) is run
+    /// again, as long as [`settled_run_length`] says, when that is at most this many times its
+    /// run length (1: never).
+    #[serde(default = "LyapunovSettings::default_settle_limit")]
+    pub settle_limit: f64,
+}
+
+impl LyapunovSettings {
+    pub const DEFAULT_SETTLE_LIMIT: f64 = 8.0;
+    fn default_settle_limit() -> f64 {
+        Self::DEFAULT_SETTLE_LIMIT
+    }
 }
 
 impl Default for LyapunovSettings {
@@ -33,6 +45,7 @@ impl Default for LyapunovSettings {
             measure_s: None,
             reorthonormalise_every: 20,
             exponents: 8,
+            settle_limit: Self::DEFAULT_SETTLE_LIMIT,
         }
     }
 }
@@ -78,6 +91,24 @@ impl CaseLyapunov {
             "classification": "chaotic if λ1 > 3σ, periodic (period from the Poincaré section, in Tc) if λ1 < -3σ, quasi-periodic if |λ1| <= 3σ and the section does not close, else undetermined; σ = max(uncertainty of λ1, 1/measured time)",
         })
     }
+}
+
+/// The run length [s] that would let a case which ended still converging onto a periodic
+/// orbit classify: None unless it is undetermined with λ1 < 0 and an open section. The distance
+/// to the orbit shrinks like e^(λ1 t), and the section shows it at the start of the steady
+/// window as a mismatch m (in units of the section's tolerance,
+/// [`crate::analysis::section_mismatch`]), so ln(2m)/|λ1| later it is half the tolerance: the
+/// window starts that much later, and the run is that much longer.
+pub fn settled_run_length(r: &crate::sim::CaseResult, l: &CaseLyapunov) -> Option<f64> {
+    if l.motion != MotionClass::Undetermined || l.evidence.section_period_revs.is_some() {
+        return None;
+    }
+    let rate = -l.evidence.lle_per_s;
+    let (m, _) = r.section_mismatch()?;
+    if !(rate > 0.0 && m.is_finite() && m > 1.0) {
+        return None;
+    }
+    Some(r.spec.t_end + (2.0 * m).ln() / rate)
 }
 
 /// Measures the exponents along the trajectory of a finished case `r` of `spec`: from the
@@ -139,6 +170,7 @@ pub fn measure_cases(
                     sum: l.sum,
                     divergence: l.divergence_mean,
                     measured_time: l.measured_time,
+                    pair_uncertainty: l.pair_uncertainty,
                 }));
             }
         }
@@ -196,6 +228,7 @@ impl Plan {
             sum: f64::NAN,
             divergence: f64::NAN,
             measured_time: self.opts.steps as f64 * self.dt,
+            pair_uncertainty: None,
         })
     }
 }
@@ -290,6 +323,7 @@ fn conclude(r: &crate::sim::CaseResult, method: LyapunovMethod, m: Measured) -> 
         sum,
         divergence,
         measured_time,
+        pair_uncertainty,
     } = m;
     let steady = r.steady();
     let evidence = MotionEvidence {
@@ -297,6 +331,7 @@ fn conclude(r: &crate::sim::CaseResult, method: LyapunovMethod, m: Measured) -> 
         lle_uncertainty_per_s: uncertainty[0],
         second_per_s: exponents.get(1).copied(),
         second_uncertainty_per_s: uncertainty.get(1).copied(),
+        pair_uncertainty_per_s: pair_uncertainty,
         resolution_per_s: 1.0 / measured_time,
         section_period_revs: match steady.motion {
             crate::analysis::Motion::Periodic(n) => Some(n),
@@ -329,4 +364,5 @@ struct Measured {
     sum: f64,
     divergence: f64,
     measured_time: f64,
+    pair_uncertainty: Option<f64>,
 }

@@ -39,6 +39,9 @@ pub struct MotionEvidence {
     /// trajectories): a torus attracts, so beside its zero λ1 its λ2 is clearly negative.
     pub second_per_s: Option<f64>,
     pub second_uncertainty_per_s: Option<f64>,
+    /// Uncertainty of (λ1 + λ2)/2 (tangent method): the pair's area growth rate, steady
+    /// where the separate estimates of a complex Floquet pair oscillate.
+    pub pair_uncertainty_per_s: Option<f64>,
     /// The smallest rate the measurement resolves, 1/T [1/s].
     pub resolution_per_s: f64,
     /// Period of the Poincaré section in driving-gear revolutions (None: it does not close
@@ -59,7 +62,11 @@ pub const SIGNIFICANCE: f64 = 3.0;
 /// - λ1 > 3σ: chaotic (σ: the larger of λ1's uncertainty and the resolution 1/T);
 /// - λ1 < −3σ: periodic, period n = lcm(section period, revolutions per Tc) / (revolutions
 ///   per Tc) common periods — or undetermined when the section has not closed yet (the run
-///   is still converging onto the orbit);
+///   is still converging onto the orbit). The least-damped perturbation of a periodic orbit
+///   is usually an oscillation: λ1 = λ2 form a complex Floquet pair whose separate estimates
+///   oscillate with the pair's rotation, so σ is wide. When λ1 and λ2 are not told apart
+///   (λ1 − λ2 ≤ 3(σ + σ2)), the pair's mean (λ1 + λ2)/2 < −3σ_pair with λ1 < 0 counts as
+///   negative too (σ_pair: its own uncertainty, at least 1/T);
 /// - |λ1| ≤ 3σ: quasi-periodic when the section does not close, λ2 < −3σ2 and λ1 − λ2 > 3(σ + σ2)
 ///   (an attracting torus: one zero exponent told apart from the negative ones), else
 ///   undetermined (a periodic orbit at a
@@ -77,7 +84,21 @@ pub fn classify(e: &MotionEvidence) -> MotionClass {
     let periodic_section = e
         .section_period_revs
         .map(|p| period_in_common_periods(p, r));
-    if e.lle_per_s < -SIGNIFICANCE * sigma {
+    let negative_pair = match (
+        e.second_per_s,
+        e.second_uncertainty_per_s,
+        e.pair_uncertainty_per_s,
+    ) {
+        (Some(l2), Some(u2), Some(up)) => {
+            let s2 = u2.max(e.resolution_per_s);
+            let sp = up.max(e.resolution_per_s);
+            e.lle_per_s < 0.0
+                && e.lle_per_s - l2 <= SIGNIFICANCE * (sigma + s2)
+                && 0.5 * (e.lle_per_s + l2) < -SIGNIFICANCE * sp
+        }
+        _ => false,
+    };
+    if e.lle_per_s < -SIGNIFICANCE * sigma || negative_pair {
         return periodic_section.map_or(MotionClass::Undetermined, MotionClass::Periodic);
     }
     // A torus: λ1 zero, and the negative λ2 told apart from it (a run still converging onto

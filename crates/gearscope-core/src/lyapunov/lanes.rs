@@ -311,8 +311,17 @@ fn finish<const L: usize, const K: usize>(
             (lambda, 0.5 * (a - b).abs())
         })
         .collect();
+    let firsts = |part: usize| (count >= 2).then(|| [logs[part][0][l], logs[part][1][l]]);
+    let (a, b) = (firsts(0), firsts(1));
+    let pair_uncertainty = super::pair_uncertainty(
+        a.as_ref().map(|x| &x[..]),
+        b.as_ref().map(|x| &x[..]),
+        ta,
+        tb,
+    );
     pairs.sort_by(|x, y| y.0.total_cmp(&x.0));
     LyapunovSpectrum {
+        pair_uncertainty,
         sum: pairs.iter().map(|p| p.0).sum(),
         exponents: pairs.iter().map(|p| p.0).collect(),
         uncertainty: pairs.iter().map(|p| p.1).collect(),

@@ -32,7 +32,9 @@ mod lanes;
 mod ode;
 mod running;
 
-pub use case::{measure_case, measure_cases, CaseLyapunov, LyapunovMethod, LyapunovSettings};
+pub use case::{
+    measure_case, measure_cases, settled_run_length, CaseLyapunov, LyapunovMethod, LyapunovSettings,
+};
 pub use classify::{
     broadband_fraction, classify, period_in_common_periods, MotionClass, MotionEvidence,
     SIGNIFICANCE,
@@ -92,10 +94,25 @@ pub struct LyapunovSpectrum {
     pub sum: f64,
     /// Time average of the divergence of the vector field over the same steps.
     pub divergence_mean: f64,
+    /// Uncertainty of (λ1 + λ2)/2 (two vectors or more), as for each exponent: the growth
+    /// rate of the area the first two vectors span, which does not oscillate when λ1, λ2 are
+    /// a complex Floquet pair (their separate estimates do).
+    pub pair_uncertainty: Option<f64>,
     /// Time measured.
     pub measured_time: f64,
     /// λ1 as it converged: (time into the measurement, running estimate).
     pub running_largest: Vec<(f64, f64)>,
+}
+
+/// Half the difference of the two halves' estimates of (λ1 + λ2)/2, from the first two
+/// vectors' accumulated logs over each half (lasting `ta` and `tb`).
+fn pair_uncertainty(a: Option<&[f64]>, b: Option<&[f64]>, ta: f64, tb: f64) -> Option<f64> {
+    match (a, b) {
+        (Some(&[a0, a1]), Some(&[b0, b1])) => {
+            Some(0.5 * ((a0 + a1) / (2.0 * ta) - (b0 + b1) / (2.0 * tb)).abs())
+        }
+        _ => None,
+    }
 }
 
 /// Modified Gram–Schmidt on `v` in order; returns the norms before normalisation (R_ii).
@@ -177,8 +194,10 @@ pub fn spectrum<S: TangentSystem>(
             (lambda, 0.5 * (a - b).abs())
         })
         .collect();
+    let pair_uncertainty = pair_uncertainty(logs[0].get(..2), logs[1].get(..2), ta, tb);
     pairs.sort_by(|x, y| y.0.total_cmp(&x.0));
     Ok(LyapunovSpectrum {
+        pair_uncertainty,
         sum: pairs.iter().map(|p| p.0).sum(),
         exponents: pairs.iter().map(|p| p.0).collect(),
         uncertainty: pairs.iter().map(|p| p.1).collect(),

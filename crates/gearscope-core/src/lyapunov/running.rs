@@ -8,6 +8,8 @@ pub struct RunningEstimate {
     /// Exponents (largest first) and their uncertainties (the two halves, as [`spectrum`]).
     pub exponents: Vec<f64>,
     pub uncertainty: Vec<f64>,
+    /// Uncertainty of (λ1 + λ2)/2, as [`LyapunovSpectrum::pair_uncertainty`].
+    pub pair_uncertainty: Option<f64>,
     /// Time measured so far (after the settling time).
     pub measured_time: f64,
     /// λ1 as it converged: (time into the measurement, estimate).
@@ -114,8 +116,19 @@ impl<S: TangentSystem> RunningLyapunov<S> {
                 (lambda, 0.5 * (a - b).abs())
             })
             .collect();
+        // The first two vectors' logs over each half.
+        let two = logs.len() >= 2;
+        let first = two.then(|| [lh[0], lh[1]]);
+        let second = two.then(|| [logs[0] - lh[0], logs[1] - lh[1]]);
+        let pair_uncertainty = super::pair_uncertainty(
+            first.as_ref().map(|x| &x[..]),
+            second.as_ref().map(|x| &x[..]),
+            th.max(f64::MIN_POSITIVE),
+            (total - th).max(f64::MIN_POSITIVE),
+        );
         pairs.sort_by(|x, y| y.0.total_cmp(&x.0));
         Some(RunningEstimate {
+            pair_uncertainty,
             exponents: pairs.iter().map(|p| p.0).collect(),
             uncertainty: pairs.iter().map(|p| p.1).collect(),
             measured_time: total,
