@@ -494,42 +494,28 @@ pub fn run_sweep_observed(
         };
         let mut specs: Vec<(Params, CaseSpec)> = specs;
         let all: Vec<usize> = (0..specs.len()).collect();
-        let mut per_queue: Vec<(usize, Result<SweepPoint, SweepError>)> = Vec::new();
+        let mut points: Vec<Result<SweepPoint, SweepError>> = (0..specs.len())
+            .map(|_| Err(SweepError::Cancelled))
+            .collect();
         let mut longer: Vec<usize> = Vec::new();
         for (i, r) in round(&specs, &all, progress) {
-            match r {
-                Ok((pt, Some(spec))) => {
+            points[i] = r.map(|(pt, spec)| {
+                if let Some(spec) = spec {
                     specs[i].1 = spec;
                     longer.push(i);
-                    per_queue.push((i, Ok(pt)));
                 }
-                Ok((pt, None)) => per_queue.push((i, Ok(pt))),
-                Err(e) => per_queue.push((i, Err(e))),
-            }
+                pt
+            });
         }
         // The points that ended still converging, once more with the run they need (their
         // first result stands if the longer run fails).
         longer.sort_unstable();
-        let mut redone: Vec<Option<SweepPoint>> = (0..specs.len()).map(|_| None).collect();
         for (i, r) in round(&specs, &longer, &|| {}) {
             if let Ok((pt, _)) = r {
-                redone[i] = Some(pt);
+                points[i] = Ok(pt);
             }
         }
-        let per_queue = per_queue.into_iter().map(|(i, r)| match redone[i].take() {
-            Some(pt) => (i, Ok(pt)),
-            None => (i, r),
-        });
-        let mut chunks: Vec<Option<Result<SweepPoint, SweepError>>> =
-            (0..specs.len()).map(|_| None).collect();
-        for (i, r) in per_queue {
-            chunks[i] = Some(r);
-        }
-        let chunks: Vec<Result<SweepPoint, SweepError>> = chunks
-            .into_iter()
-            .map(|r| r.unwrap_or(Err(SweepError::Cancelled)))
-            .collect();
-        chunks.into_iter().collect()
+        points.into_iter().collect()
     }
 }
 /// Parameters and speed of one point.
