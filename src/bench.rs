@@ -149,6 +149,13 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
         let t1 = Instant::now();
         let classified = run_sweep(&p, &with_lyapunov, None, &|| {})?;
         let wall_lyapunov = t1.elapsed().as_secs_f64();
+        if std::env::var_os("GS_SETTLE1").is_some() {
+            let mut w = with_lyapunov.clone();
+            w.lyapunov.as_mut().unwrap().settle_limit = 1.0;
+            let t2 = Instant::now();
+            let _ = run_sweep(&p, &w, None, &|| {})?;
+            println!("no settle: {:.2}", t2.elapsed().as_secs_f64());
+        }
         let undetermined = classified
             .iter()
             .filter(|pt| pt.motion_class == gearscope_core::lyapunov::MotionClass::Undetermined)

@@ -545,6 +545,20 @@ pub struct NewmarkLanes<const L: usize> {
     steps: [u64; L],
 }
 
+/// A lane's run between two steps, apart from its state: what [`NewmarkLanes::continue_lane`]
+/// needs to go on with it in another batch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneContinuation {
+    /// a_n, a_{n-1}, a_{n-2} (the quadratic predictor's history).
+    accel: [[f64; 4]; 3],
+    /// sin/cos of the mesh, drive and load phases.
+    rotors: [(f64, f64); 3],
+    /// sin/cos of φ1, φ2.
+    phi: [(f64, f64); 2],
+    /// Steps since the lane was loaded (its re-synchronisation clock).
+    steps: u64,
+}
+
 impl<const L: usize> NewmarkLanes<L> {
     /// Sets up the runs of `models` from `state` with steps `dt`.
     pub fn new(models: &ModelLanes<L>, dt: [f64; L], state: &StateLanes<L>) -> Self {
@@ -635,6 +649,53 @@ impl<const L: usize> NewmarkLanes<L> {
         let mut which = [false; L];
         which[l] = true;
         self.restart(models, state, &which);
+    }
+
+    /// What lane l's next step needs besides its state: predictor history, rotated
+    /// trigonometry and re-synchronisation clock.
+    pub fn continuation(&self, l: usize) -> LaneContinuation {
+        let hist = |a: &[[f64; L]; 4]| std::array::from_fn(|i| a[i][l]);
+        LaneContinuation {
+            accel: [
+                hist(&self.accel),
+                hist(&self.accel_prev),
+                hist(&self.accel_prev2),
+            ],
+            rotors: [&self.mesh, &self.drive, &self.load].map(|r| (r.sin[l], r.cos[l])),
+            phi: [
+                (self.phi1.0[l], self.phi1.1[l]),
+                (self.phi2.0[l], self.phi2.1[l]),
+            ],
+            steps: self.steps[l],
+        }
+    }
+
+    /// Puts a run taken from another batch into lane l: its constants (already in lane l of
+    /// `models`), its step, its state (already in lane l of `state`) and its
+    /// [`Self::continuation`]. The run goes on bit for bit as if it had not moved.
+    pub fn continue_lane(
+        &mut self,
+        models: &ModelLanes<L>,
+        l: usize,
+        dt: f64,
+        state: &StateLanes<L>,
+        c: &LaneContinuation,
+    ) {
+        self.load_lane(models, l, dt, state);
+        for i in 0..4 {
+            self.accel[i][l] = c.accel[0][i];
+            self.accel_prev[i][l] = c.accel[1][i];
+            self.accel_prev2[i][l] = c.accel[2][i];
+        }
+        for (r, (s, co)) in [&mut self.mesh, &mut self.drive, &mut self.load]
+            .into_iter()
+            .zip(c.rotors)
+        {
+            (r.sin[l], r.cos[l]) = (s, co);
+        }
+        (self.phi1.0[l], self.phi1.1[l]) = c.phi[0];
+        (self.phi2.0[l], self.phi2.1[l]) = c.phi[1];
+        self.steps[l] = c.steps;
     }
 
     /// Re-initialises the lanes in `which` from `state` (acceleration from the equations of

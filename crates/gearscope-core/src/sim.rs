@@ -348,6 +348,28 @@ pub fn run_cases_with_progress(
     cases: &[(Params, CaseSpec)],
     progress: &(dyn Fn() + Sync),
 ) -> Vec<Result<CaseResult, CaseError>> {
+    run_cases_handing_over(cases, progress, None)
+}
+
+/// A second stage that takes Newmark runs over part-way and carries them to their ends (the
+/// Lyapunov measurement: the last part of each run with its tangent vectors riding along).
+pub trait HandOver {
+    /// The step at which case `case` (an index into the cases) is handed over, below the
+    /// window's total; None: the case runs to its end in the plain queue.
+    fn at_step(&mut self, case: usize, grid: &TimeGrid, window: &SteadyWindow) -> Option<u64>;
+    /// Carries every run of `runs` on to its end (`runs[k]` belongs to case `cases[k]`; its
+    /// `final_state` is, on the way in, the state at its `from_step`) and fills in its outcome.
+    fn carry(&mut self, cases: &[usize], runs: &mut [Option<crate::lyapunov::RunOn<'_>>]);
+}
+
+/// [`run_cases_with_progress`] where `hand_over` may take each Newmark case over part-way.
+/// The results are those of the plain runs bit for bit: a handed-over run goes on exactly as it
+/// would have ([`crate::newmark::NewmarkLanes::continue_lane`]).
+pub fn run_cases_handing_over(
+    cases: &[(Params, CaseSpec)],
+    progress: &(dyn Fn() + Sync),
+    hand_over: Option<&mut dyn HandOver>,
+) -> Vec<Result<CaseResult, CaseError>> {
     let mut out: Vec<Option<Result<CaseResult, CaseError>>> =
         (0..cases.len()).map(|_| None).collect();
     let mut queue = Vec::new();
@@ -368,7 +390,7 @@ pub fn run_cases_with_progress(
     if !queue.is_empty() {
         for ((i, _), r) in queue
             .iter()
-            .zip(run_newmark_queued(cases, &queue, progress))
+            .zip(run_newmark_queued(cases, &queue, progress, hand_over))
         {
             out[*i] = Some(Ok(r));
         }
@@ -388,6 +410,7 @@ fn run_newmark_queued(
     cases: &[(Params, CaseSpec)],
     queue: &[(usize, (TimeGrid, SteadyWindow))],
     progress: &(dyn Fn() + Sync),
+    mut hand_over: Option<&mut dyn HandOver>,
 ) -> Vec<CaseResult> {
     let models: Vec<crate::newmark::ModelLanes<1>> = queue
         .iter()
@@ -397,6 +420,13 @@ fn run_newmark_queued(
         })
         .collect();
     let dt: Vec<f64> = queue.iter().map(|(_, (g, _))| g.dt).collect();
+    let hand_at: Vec<Option<u64>> = queue
+        .iter()
+        .map(|(i, (g, w))| {
+            let at = hand_over.as_mut()?.at_step(*i, g, w)?;
+            (at < w.total_steps).then_some(at)
+        })
+        .collect();
     let mut steady: Vec<Vec<Sample>> = queue
         .iter()
         .map(|(_, (g, w))| Vec::with_capacity((w.steps() / g.stride + 1) as usize))
@@ -417,27 +447,80 @@ fn run_newmark_queued(
                 }) as Box<dyn FnMut(&Sample)>
             })
             .collect();
+        let quiet = || {};
         let mut jobs: Vec<NewmarkJob<'_>> = observers
             .iter_mut()
             .zip(queue.iter())
-            .map(|(obs, (i, (g, w)))| {
+            .zip(&hand_at)
+            .map(|((obs, (i, (g, w))), at)| {
                 let (p, spec) = &cases[*i];
                 let mut initial = spec.initial;
                 initial.t = 0.0;
                 NewmarkJob {
                     initial,
-                    steps: w.total_steps,
+                    steps: at.unwrap_or(w.total_steps),
                     sample_every: g.stride,
                     bound: crate::solver::divergence_bound(p),
                     observe: obs.as_mut(),
                     final_state: initial,
-                    on_end: progress,
+                    // A handed-over case ends in the second stage.
+                    on_end: if at.is_some() { &quiet } else { progress },
+                    continuation: None,
                 }
             })
             .collect();
-        let r = run_newmark_batch(&models, &dt, &mut jobs);
-        let finals: Vec<State> = jobs.iter().map(|j| j.final_state).collect();
-        (r, finals)
+        let mut results = run_newmark_batch(&models, &dt, &mut jobs);
+        let mut finals: Vec<State> = jobs.iter().map(|j| j.final_state).collect();
+        let continuations: Vec<_> = jobs.iter().map(|j| j.continuation).collect();
+        drop(jobs);
+        if let Some(h) = hand_over {
+            // The runs that reached their hand-over step go on in the second stage.
+            let mut handed = Vec::new();
+            let mut runs = Vec::new();
+            for (((k, obs), (i, (g, w))), at) in observers
+                .iter_mut()
+                .enumerate()
+                .zip(queue.iter())
+                .zip(&hand_at)
+            {
+                let (Some(at), Ok(first_part), Some(continuation)) =
+                    (*at, &results[k], continuations[k])
+                else {
+                    continue;
+                };
+                handed.push((k, *i));
+                runs.push(Some(crate::lyapunov::RunOn {
+                    from_step: at,
+                    total_steps: w.total_steps,
+                    time_origin: 0.0,
+                    sample_every: g.stride,
+                    bound: crate::solver::divergence_bound(&cases[*i].0),
+                    continuation,
+                    observe: obs.as_mut(),
+                    first_part: *first_part,
+                    outcome: None,
+                    final_state: finals[k],
+                }));
+            }
+            let which: Vec<usize> = handed.iter().map(|&(_, i)| i).collect();
+            h.carry(&which, &mut runs);
+            let mut carried = vec![false; queue.len()];
+            for ((k, _), run) in handed.into_iter().zip(runs) {
+                let Some(run) = run else { continue };
+                results[k] = run.outcome.unwrap_or(Err(Divergence::NonFinite {
+                    t: run.final_state.t,
+                }));
+                finals[k] = run.final_state;
+                carried[k] = true;
+            }
+            // Every handed-over case has ended now, carried on or diverged before its turn.
+            for (k, at) in hand_at.iter().enumerate() {
+                if at.is_some() || carried[k] {
+                    progress();
+                }
+            }
+        }
+        (results, finals)
     };
     results
         .into_iter()

@@ -6,13 +6,13 @@
 
 use crate::analysis::{DeltaStats, Impact, Motion, Spectrum};
 use crate::lyapunov::{
-    measure_cases, period_in_common_periods, settled_run_length, CaseLyapunov, LyapunovSettings,
+    period_in_common_periods, run_cases_measured, settled_run_length, CaseLyapunov, LyapunovSettings,
     MotionClass,
 };
 use crate::model::ModelKind;
 use crate::params::{ParamError, Params};
 use crate::sim::{
-    run_case, run_cases_with_progress, CaseError, CaseLimits, CaseResult, CaseSpec, Signal,
+    run_cases_with_progress, CaseError, CaseLimits, CaseResult, CaseSpec, Signal,
 };
 use crate::solver::BATCH_LANES;
 use crate::solver::{IntegratorSettings, Method, Sample, State};
@@ -317,29 +317,24 @@ pub fn run_sweep_observed(
         .map(|&v| point_params(base, spec, v))
         .collect::<Result<_, _>>()?;
     let case_spec = |(p, omega): &(Params, f64), initial: State| spec.case_spec(p, *omega, initial);
-    // λ of the cases that did not diverge, when asked for (many at once: the lockstep kernel).
-    let lyapunov_of =
-        |items: &[(&Params, &CaseResult)]| -> Vec<Option<Result<CaseLyapunov, String>>> {
-            let Some(settings) = &spec.lyapunov else {
-                return items.iter().map(|_| None).collect();
-            };
-            let live: Vec<(&Params, &CaseSpec, &CaseResult)> = items
-                .iter()
-                .filter(|(_, r)| r.diverged.is_none())
-                .map(|(p, r)| (*p, &r.spec, *r))
-                .collect();
-            let mut measured = measure_cases(&live, settings).into_iter();
-            items
-                .iter()
-                .map(|(_, r)| {
-                    r.diverged
-                        .is_none()
-                        .then(|| measured.next())
-                        .flatten()
-                        .map(|m| m.map_err(|e| e.to_string()))
-                })
-                .collect()
-        };
+    // Runs cases, with λ measured along each run when asked for (many at once: the lockstep
+    // kernel carries the tangent vectors along the runs); λ is None for a diverged case.
+    type Run = (
+        Result<CaseResult, CaseError>,
+        Option<Result<CaseLyapunov, String>>,
+    );
+    let run_all = |cases: &[(Params, CaseSpec)], progress: &(dyn Fn() + Sync)| -> Vec<Run> {
+        match &spec.lyapunov {
+            Some(settings) => run_cases_measured(cases, settings, progress)
+                .into_iter()
+                .map(|(r, l)| (r, l.map(|l| l.map_err(|e| e.to_string()))))
+                .collect(),
+            None => run_cases_with_progress(cases, progress)
+                .into_iter()
+                .map(|r| (r, None))
+                .collect(),
+        }
+    };
     // The longer run a point needs when it ended still converging onto a periodic orbit
     // (within the settings' `settle_limit`), with the same steady window at its end.
     let longer_run =
@@ -415,12 +410,17 @@ pub fn run_sweep_observed(
             if cancelled() {
                 return Err(SweepError::Cancelled);
             }
-            let mut r = run_case(&case.0, &case_spec(case, state), &mut |_, _| {})?;
-            let mut lyapunov = lyapunov_of(&[(&case.0, &r)]).pop().flatten();
+            let one = |spec: CaseSpec| -> Result<(CaseResult, Option<_>), SweepError> {
+                let (r, l) = run_all(&[(case.0.clone(), spec)], &|| {})
+                    .pop()
+                    .ok_or(SweepError::Cancelled)?;
+                Ok((r?, l))
+            };
+            let (mut r, mut lyapunov) = one(case_spec(case, state))?;
             if let Some(longer) = longer_run(&r, &lyapunov) {
                 // Still converging onto its orbit: once more with the run it needs.
-                if let Ok(r2) = run_case(&case.0, &longer, &mut |_, _| {}) {
-                    lyapunov = lyapunov_of(&[(&case.0, &r2)]).pop().flatten();
+                if let Ok((r2, l2)) = one(longer) {
+                    lyapunov = l2;
                     r = r2;
                 }
             }
@@ -470,18 +470,11 @@ pub fn run_sweep_observed(
                         }
                         let mine: Vec<(Params, CaseSpec)> =
                             idx.iter().map(|&i| specs[i].clone()).collect();
-                        let runs = run_cases_with_progress(&mine, progress);
-                        let finished: Vec<(&Params, &CaseResult)> = runs
-                            .iter()
+                        run_all(&mine, progress)
+                            .into_iter()
                             .zip(idx)
-                            .filter_map(|(r, &i)| r.as_ref().ok().map(|r| (&specs[i].0, r)))
-                            .collect();
-                        let mut lyapunov = lyapunov_of(&finished).into_iter();
-                        runs.into_iter()
-                            .zip(idx)
-                            .map(|(r, &i)| {
+                            .map(|((r, l), &i)| {
                                 let r = r.map_err(SweepError::from).map(|r| {
-                                    let l = lyapunov.next().flatten();
                                     let longer = longer_run(&r, &l);
                                     (point_of(&specs[i].0, values[i], r, l), longer)
                                 });

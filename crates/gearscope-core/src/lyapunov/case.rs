@@ -233,14 +233,14 @@ impl Plan {
     }
 }
 
-/// Checks a case's measurement and plans it.
-fn plan(
+/// Checks that a case's exponents can be measured; returns the steps measured.
+fn measured_steps(
     p: &crate::params::Params,
     spec: &crate::sim::CaseSpec,
-    r: &crate::sim::CaseResult,
+    dt: f64,
+    window: &crate::analysis::SteadyWindow,
     settings: &LyapunovSettings,
-) -> Result<Plan, LyapunovError> {
-    use crate::model::{LateralTorsionalModel, ModelKind, TorsionalModel};
+) -> Result<u64, LyapunovError> {
     if spec.integrator.method != crate::solver::Method::Newmark {
         return Err(LyapunovError::Unsupported(format!(
             "Lyapunov exponents are measured on the Newmark trajectory (the paper's method); \
@@ -251,8 +251,7 @@ fn plan(
     if !p.options.mesh_damping_in_backlash {
         return Err(LyapunovError::Unsupported(DISCONTINUOUS_FIELD.into()));
     }
-    let dt = r.grid.dt;
-    let measure_s = settings.measure_s.unwrap_or(r.window.steps() as f64 * dt);
+    let measure_s = settings.measure_s.unwrap_or(window.steps() as f64 * dt);
     if !(measure_s.is_finite() && measure_s > 0.0) {
         return Err(LyapunovError::OutOfRange {
             name: "lyapunov-time",
@@ -268,6 +267,37 @@ fn plan(
             allowed: "at most --max-steps steps of the run's step",
         });
     }
+    Ok(steps as u64)
+}
+
+fn spectrum_options(settings: &LyapunovSettings, transient_steps: u64, steps: u64) -> SpectrumOptions {
+    SpectrumOptions {
+        transient_steps,
+        steps,
+        reorthonormalise_every: settings.reorthonormalise_every.max(1),
+        count: settings.exponents.clamp(1, 8),
+    }
+}
+
+fn plan_model(p: &crate::params::Params, spec: &crate::sim::CaseSpec) -> PlanModel {
+    use crate::model::{LateralTorsionalModel, ModelKind, TorsionalModel};
+    match spec.model {
+        ModelKind::LateralTorsional => {
+            PlanModel::LateralTorsional(LateralTorsionalModel::new(p, spec.omega))
+        }
+        ModelKind::Torsional => PlanModel::Torsional(TorsionalModel::new(p, spec.omega)),
+    }
+}
+
+/// Checks a finished case's measurement and plans it.
+fn plan(
+    p: &crate::params::Params,
+    spec: &crate::sim::CaseSpec,
+    r: &crate::sim::CaseResult,
+    settings: &LyapunovSettings,
+) -> Result<Plan, LyapunovError> {
+    let dt = r.grid.dt;
+    let steps = measured_steps(p, spec, dt, &r.window, settings)?;
     // The tangent vectors start where the run's steady window starts (its first kept sample:
     // the state the run reached after its transient, on its time grid), align for a quarter of
     // the window, then measure. Running the transient again would double the work.
@@ -288,24 +318,147 @@ fn plan(
             r.window.start_step,
         ),
     };
-    let opts = SpectrumOptions {
-        transient_steps,
-        steps: steps as u64,
-        reorthonormalise_every: settings.reorthonormalise_every.max(1),
-        count: settings.exponents.clamp(1, 8),
-    };
-    let model = match spec.model {
-        ModelKind::LateralTorsional => {
-            PlanModel::LateralTorsional(LateralTorsionalModel::new(p, spec.omega))
-        }
-        ModelKind::Torsional => PlanModel::Torsional(TorsionalModel::new(p, spec.omega)),
-    };
     Ok(Plan {
-        model,
+        model: plan_model(p, spec),
         dt,
         start,
-        opts,
+        opts: spectrum_options(settings, transient_steps, steps),
     })
+}
+
+/// A case run with its exponents, or why it has none (None: it diverged before they could be
+/// measured, or they were not asked for).
+pub type MeasuredRun = (
+    Result<crate::sim::CaseResult, crate::sim::CaseError>,
+    Option<Result<CaseLyapunov, LyapunovError>>,
+);
+
+/// Runs the cases and measures each one's exponents along the run itself (the sweep path).
+///
+/// With the tangent method the tangent vectors ride along the last part of each run in the
+/// lockstep kernel: a run is handed over to [`run_tangent_queue_carrying`] a quarter window
+/// before its steady window (the vectors align there) and carried to its end while they
+/// measure over the steady window itself, so the trajectory is integrated once. The runs'
+/// results are those of [`crate::sim::run_cases`] bit for bit. The two-trajectory method runs
+/// the cases, then [`measure_cases`].
+pub fn run_cases_measured(
+    cases: &[(crate::params::Params, crate::sim::CaseSpec)],
+    settings: &LyapunovSettings,
+    progress: &(dyn Fn() + Sync),
+) -> Vec<MeasuredRun> {
+    if settings.method != LyapunovMethod::Tangent {
+        let runs = crate::sim::run_cases_with_progress(cases, progress);
+        let live: Vec<_> = runs
+            .iter()
+            .zip(cases)
+            .filter_map(|(r, (p, _))| r.as_ref().ok().filter(|r| r.diverged.is_none()).map(|r| (p, &r.spec, r)))
+            .collect();
+        let mut measured = measure_cases(&live, settings).into_iter();
+        return runs
+            .into_iter()
+            .map(|r| {
+                let l = match &r {
+                    Ok(r) if r.diverged.is_none() => measured.next(),
+                    _ => None,
+                };
+                (r, l)
+            })
+            .collect();
+    }
+    let mut carrier = Carrier {
+        cases,
+        settings,
+        plans: (0..cases.len()).map(|_| None).collect(),
+        spectra: (0..cases.len()).map(|_| None).collect(),
+    };
+    let runs = crate::sim::run_cases_handing_over(cases, progress, Some(&mut carrier));
+    runs.into_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let l = match (&r, carrier.plans[i].take()) {
+                (Ok(r), _) if r.diverged.is_some() => None,
+                (Ok(_), Some(Err(e))) => Some(Err(e)),
+                (Ok(r), Some(Ok(_))) => carrier.spectra[i].take().map(|m| {
+                    m.map(|l| {
+                        conclude(
+                            r,
+                            LyapunovMethod::Tangent,
+                            Measured {
+                                exponents: l.exponents,
+                                uncertainty: l.uncertainty,
+                                sum: l.sum,
+                                divergence: l.divergence_mean,
+                                measured_time: l.measured_time,
+                                pair_uncertainty: l.pair_uncertainty,
+                            },
+                        )
+                    })
+                }),
+                _ => None,
+            };
+            (r, l)
+        })
+        .collect()
+}
+
+/// The second stage of [`run_cases_measured`]: plans each case's hand-over and carries the
+/// runs on with their tangent vectors.
+struct Carrier<'c> {
+    cases: &'c [(crate::params::Params, crate::sim::CaseSpec)],
+    settings: &'c LyapunovSettings,
+    /// Per case: (steps the vectors align, steps measured, step [s]), or why there is no
+    /// measurement.
+    plans: Vec<Option<Result<(u64, u64, f64), LyapunovError>>>,
+    spectra: Vec<Option<Result<LyapunovSpectrum, LyapunovError>>>,
+}
+
+impl crate::sim::HandOver for Carrier<'_> {
+    fn at_step(
+        &mut self,
+        case: usize,
+        grid: &crate::analysis::TimeGrid,
+        window: &crate::analysis::SteadyWindow,
+    ) -> Option<u64> {
+        let (p, spec) = &self.cases[case];
+        // The vectors align over the last quarter window of the transient (less if the
+        // transient is shorter), then measure over the steady window.
+        let plan = measured_steps(p, spec, grid.dt, window, self.settings)
+            .map(|steps| ((window.steps() / 4).min(window.start_step), steps, grid.dt));
+        let at = plan.as_ref().ok().map(|(align, _, _)| window.start_step - align);
+        self.plans[case] = Some(plan);
+        at
+    }
+
+    fn carry(&mut self, cases: &[usize], runs: &mut [Option<RunOn<'_>>]) {
+        let jobs: Vec<TangentJob> = cases
+            .iter()
+            .zip(runs.iter())
+            .map(|(&i, run)| {
+                let (p, spec) = &self.cases[i];
+                // at_step handed over planned cases only.
+                let (align, steps, dt) = match &self.plans[i] {
+                    Some(Ok(a)) => *a,
+                    _ => (0, 0, spec.integrator.dt),
+                };
+                Plan {
+                    model: plan_model(p, spec),
+                    dt,
+                    start: run.as_ref().map_or(State::rest(), |r| r.final_state),
+                    opts: spectrum_options(self.settings, align, steps),
+                }
+                .tangent_job()
+            })
+            .collect();
+        let spectra = match (jobs.len() > 1, self.settings.exponents <= 2) {
+            (true, true) => run_tangent_queue_carrying::<8, 2>(&jobs, runs),
+            (true, false) => run_tangent_queue_carrying::<8, 8>(&jobs, runs),
+            (false, true) => run_tangent_queue_carrying::<1, 2>(&jobs, runs),
+            (false, false) => run_tangent_queue_carrying::<1, 8>(&jobs, runs),
+        };
+        for (&i, l) in cases.iter().zip(spectra) {
+            self.spectra[i] = Some(l);
+        }
+    }
 }
 
 /// The refusal of the model option that makes the vector field jump at δ = ±b.

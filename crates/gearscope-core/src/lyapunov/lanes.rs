@@ -6,8 +6,10 @@
 
 use super::*;
 use crate::newmark::{
-    ModelLanes, NewmarkLanes, StateLanes, StepReport, TangentFrame, TangentLanes,
+    LaneContinuation, ModelLanes, NewmarkLanes, StateLanes, StepReport, TangentFrame,
+    TangentLanes,
 };
+use crate::solver::{Divergence, Sample};
 
 /// One case's measurement.
 #[derive(Debug, Clone)]
@@ -51,14 +53,44 @@ impl TangentJob {
     }
 }
 
+/// The rest of a plain Newmark run that a measurement carries on (the sweep's fused path): the
+/// lane goes on with the run bit for bit from where [`crate::solver::run_newmark_queue`] left
+/// it, hands on its samples and checks it for divergence exactly as that queue would, while
+/// the tangent vectors ride along. So the trajectory is integrated once, not once for the
+/// case and again for its exponents.
+pub struct RunOn<'a> {
+    /// Steps the run has taken (the job's start is its state after them; fewer than the
+    /// total) and its total.
+    pub from_step: u64,
+    pub total_steps: u64,
+    /// The run's time origin [s]: t = origin + k·dt exactly, as in the first part.
+    pub time_origin: f64,
+    pub sample_every: u64,
+    /// |δ| bound of the run [m] (as its first part's).
+    pub bound: f64,
+    pub continuation: LaneContinuation,
+    pub observe: &'a mut dyn FnMut(&Sample),
+    /// In: the first part's statistics.
+    pub first_part: RunStats,
+    /// Out: the whole run's result. `final_state`: in, the state at `from_step`; out, the
+    /// last state (as the plain queue reports them).
+    pub outcome: Option<Result<RunStats, Divergence>>,
+    pub final_state: State,
+}
+
 /// Per-lane progress of a measurement.
 #[derive(Debug, Clone, Copy, Default)]
 struct LaneClock {
     job: Option<usize>,
     steps: u64,
+    /// Steps of a carried-on run before this lane took it (0 otherwise): t = t0 + (offset +
+    /// steps)·dt.
+    offset: u64,
     t0: f64,
     t_measure0: f64,
     t_half: f64,
+    tangent_done: bool,
+    run_done: bool,
 }
 
 type LaneStep<const L: usize, const K: usize> = fn(
@@ -124,7 +156,22 @@ fn lane_step<const L: usize, const K: usize>() -> LaneStep<L, K> {
 pub fn run_tangent_queue<const L: usize, const K: usize>(
     jobs: &[TangentJob],
 ) -> Vec<Result<LyapunovSpectrum, LyapunovError>> {
+    run_tangent_queue_carrying::<L, K>(jobs, &mut [])
+}
+
+/// [`run_tangent_queue`] where job j may carry on the rest of a plain run, `runs[j]` (`runs`
+/// is empty or one entry a job). A lane is free for the next job when both its measurement
+/// and its run have ended; a run that diverges ends its measurement too.
+pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
+    jobs: &[TangentJob],
+    runs: &mut [Option<RunOn<'_>>],
+) -> Vec<Result<LyapunovSpectrum, LyapunovError>> {
     let n = jobs.len();
+    assert!(runs.is_empty() || runs.len() == n, "one run entry a job");
+    assert!(
+        runs.iter().flatten().all(|r| r.from_step < r.total_steps),
+        "a carried-on run has steps left"
+    );
     let mut results: Vec<Option<Result<LyapunovSpectrum, LyapunovError>>> =
         (0..n).map(|_| None).collect();
     for (j, job) in jobs.iter().enumerate() {
@@ -137,7 +184,9 @@ pub fn run_tangent_queue<const L: usize, const K: usize>(
             }));
         }
     }
-    let runnable: Vec<usize> = (0..n).filter(|&j| results[j].is_none()).collect();
+    let runnable: Vec<usize> = (0..n)
+        .filter(|&j| results[j].is_none() || runs.get(j).is_some_and(|r| r.is_some()))
+        .collect();
     let mut pending = runnable.into_iter();
     let first: Vec<Option<usize>> = (0..L).map(|_| pending.next()).collect();
     let Some(any) = first.iter().flatten().next().copied() else {
@@ -157,17 +206,27 @@ pub fn run_tangent_queue<const L: usize, const K: usize>(
     let mut clock = [LaneClock::default(); L];
     let mut logs = [[[0.0f64; L]; K]; 2];
     let mut div = [0.0f64; L];
+    // Carried-on runs: steps to the next sample and to the end (f64 counters, as the plain
+    // queue keeps them), Newton iterations and unconverged steps of this part.
+    let mut until_sample = [f64::INFINITY; L];
+    let mut remaining = [f64::INFINITY; L];
+    let mut iterations = [0.0f64; L];
+    let mut unconverged = [0.0f64; L];
     let step = lane_step::<L, K>();
 
     // Puts job `j` (or rest, for an idle lane) into lane l.
     let load = |l: usize,
                 j: Option<usize>,
+                runs: &[Option<RunOn<'_>>],
                 models: &mut ModelLanes<L>,
                 state: &mut StateLanes<L>,
                 solver: &mut NewmarkLanes<L>,
                 tangents: &mut TangentLanes<L, K>,
-                clock: &mut [LaneClock; L]| {
+                clock: &mut [LaneClock; L],
+                counters: [&mut [f64; L]; 4],
+                refused: bool| {
         let job = &jobs[j.unwrap_or(any)];
+        let run = j.and_then(|j| runs.get(j)).and_then(|r| r.as_ref());
         models.set_lane(l, &job.model);
         let start = if j.is_some() {
             job.start
@@ -179,41 +238,81 @@ pub fn run_tangent_queue<const L: usize, const K: usize>(
             state.q[i][l] = start.q[i];
             state.v[i][l] = start.v[i];
         }
-        solver.load_lane(models, l, job.dt, state);
+        match run {
+            Some(r) => solver.continue_lane(models, l, job.dt, state, &r.continuation),
+            None => solver.load_lane(models, l, job.dt, state),
+        }
         tangents.load_lane(models, state, l, &job.frame);
+        let [until_sample, remaining, iterations, unconverged] = counters;
+        (iterations[l], unconverged[l]) = (0.0, 0.0);
+        (until_sample[l], remaining[l]) = match run {
+            Some(r) => {
+                let every = r.sample_every.max(1);
+                (
+                    (every - r.from_step % every) as f64,
+                    r.total_steps.saturating_sub(r.from_step) as f64,
+                )
+            }
+            None => (f64::INFINITY, f64::INFINITY),
+        };
         clock[l] = LaneClock {
             job: j,
             steps: 0,
-            t0: start.t,
+            offset: run.map_or(0, |r| r.from_step),
+            t0: run.map_or(start.t, |r| r.time_origin),
             t_measure0: start.t,
             t_half: start.t,
+            // A job refused before it started only carries its run.
+            tangent_done: refused,
+            run_done: run.is_none(),
         };
     };
     for l in 0..L {
+        let refused = first[l].is_some_and(|j| results[j].is_some());
         load(
             l,
             first[l],
+            runs,
             &mut models,
             &mut state,
             &mut solver,
             &mut tangents,
             &mut clock,
+            [
+                &mut until_sample,
+                &mut remaining,
+                &mut iterations,
+                &mut unconverged,
+            ],
+            refused,
         );
     }
     while clock.iter().any(|c| c.job.is_some()) {
         let (rep, step_div) = step(&mut solver, &mut tangents, &models, &mut state);
         let mut gs = [false; L];
         let mut any_gs = false;
+        let mut any_run_event = false;
         for l in 0..L {
             let c = &mut clock[l];
             c.steps += 1;
-            state.t[l] = c.t0 + c.steps as f64 * solver.dt[l];
+            state.t[l] = c.t0 + (c.offset + c.steps) as f64 * solver.dt[l];
+            iterations[l] += rep.iterations[l] as f64;
+            unconverged[l] += rep.unconverged[l] as u8 as f64;
+            until_sample[l] -= 1.0;
+            remaining[l] -= 1.0;
+            any_run_event |= (until_sample[l] == 0.0) | (remaining[l] == 0.0);
             let Some(j) = c.job else {
                 // Idle lanes are kept normalised too, so they never overflow or go subnormal.
                 gs[l] = c.steps.is_multiple_of(32);
                 any_gs |= gs[l];
                 continue;
             };
+            if c.tangent_done {
+                // A measurement that ended while its run goes on: normalised like an idle lane.
+                gs[l] = c.steps.is_multiple_of(32);
+                any_gs |= gs[l];
+                continue;
+            }
             let o = &jobs[j].opts;
             let every = o.reorthonormalise_every;
             if c.steps <= o.transient_steps {
@@ -225,65 +324,143 @@ pub fn run_tangent_queue<const L: usize, const K: usize>(
             }
             any_gs |= gs[l];
         }
-        if !any_gs {
-            continue;
+        let mut any_end = false;
+        if any_run_event {
+            // The carried-on runs' samples, divergence checks and ends, as the plain queue.
+            for l in 0..L {
+                let sampled = until_sample[l] == 0.0;
+                let last = remaining[l] == 0.0;
+                if !(sampled || last) {
+                    continue;
+                }
+                let c = &mut clock[l];
+                let Some(Some(run)) = c.job.and_then(|j| runs.get_mut(j)) else {
+                    continue;
+                };
+                if c.run_done {
+                    continue;
+                }
+                if sampled {
+                    until_sample[l] = run.sample_every.max(1) as f64;
+                }
+                let smp = Sample {
+                    t: state.t[l],
+                    q: std::array::from_fn(|i| state.q[i][l]),
+                    v: std::array::from_fn(|i| state.v[i][l]),
+                    delta: rep.delta[l],
+                    delta_dot: rep.delta_dot[l],
+                    mesh_force: rep.mesh_force[l],
+                };
+                let diverged = crate::solver::check(smp.t, &smp, run.bound);
+                if diverged.is_ok() && sampled {
+                    (run.observe)(&smp);
+                }
+                if diverged.is_err() || last {
+                    run.final_state = State {
+                        t: smp.t,
+                        q: smp.q,
+                        v: smp.v,
+                    };
+                    let a = run.first_part;
+                    let stats = RunStats {
+                        steps: c.offset + c.steps,
+                        evaluations: a.evaluations + iterations[l] as u64,
+                        newton_iterations: a.newton_iterations + iterations[l] as u64,
+                        newton_unconverged: a.newton_unconverged + unconverged[l] as u64,
+                        ..RunStats::default()
+                    };
+                    if diverged.is_err() && !c.tangent_done {
+                        c.tangent_done = true;
+                        if let Some(j) = c.job {
+                            results[j] = Some(Err(LyapunovError::Diverged { t: smp.t }));
+                        }
+                    }
+                    run.outcome = Some(diverged.map(|_| stats));
+                    c.run_done = true;
+                    (until_sample[l], remaining[l]) = (f64::INFINITY, f64::INFINITY);
+                    any_end = true;
+                }
+            }
         }
-        let r = tangents.orthonormalise(&gs);
-        for l in 0..L {
-            if !gs[l] {
-                continue;
-            }
-            let Some(j) = clock[l].job else { continue };
-            let job = &jobs[j];
-            let o = &job.opts;
-            let c = clock[l];
-            let finite = (0..4).all(|i| state.q[i][l].is_finite() && state.v[i][l].is_finite())
-                && (0..K).all(|kk| r[kk][l].is_finite());
-            let diverged = !(rep.delta[l].abs() <= job.bound_m) || !finite;
-            let mut done = None;
-            if diverged {
-                done = Some(Err(LyapunovError::Diverged { t: state.t[l] }));
-            } else if c.steps == o.transient_steps {
-                clock[l].t_measure0 = state.t[l];
-            } else if c.steps > o.transient_steps {
-                let m = c.steps - o.transient_steps;
-                let part = usize::from(m > o.steps / 2);
-                for kk in 0..K {
-                    logs[part][kk][l] += r[kk][l].max(f64::MIN_POSITIVE).ln();
+        if any_gs {
+            let r = tangents.orthonormalise(&gs);
+            for l in 0..L {
+                if !gs[l] || clock[l].tangent_done {
+                    continue;
                 }
-                if m == o.steps / 2 {
-                    clock[l].t_half = state.t[l];
-                }
-                if m == o.steps {
-                    done = Some(Ok(finish(
-                        &clock[l],
-                        state.t[l],
-                        &logs,
-                        div[l],
-                        l,
-                        o.count.min(K).min(job.dim()),
-                    )));
-                }
-            }
-            if let Some(res) = done {
-                results[j] = Some(res);
-                for part in logs.iter_mut() {
-                    for v in part.iter_mut() {
-                        v[l] = 0.0;
+                let Some(j) = clock[l].job else { continue };
+                let job = &jobs[j];
+                let o = &job.opts;
+                let c = clock[l];
+                let finite = (0..4)
+                    .all(|i| state.q[i][l].is_finite() && state.v[i][l].is_finite())
+                    && (0..K).all(|kk| r[kk][l].is_finite());
+                let diverged = !(rep.delta[l].abs() <= job.bound_m) || !finite;
+                let mut done = None;
+                if diverged {
+                    done = Some(Err(LyapunovError::Diverged { t: state.t[l] }));
+                } else if c.steps == o.transient_steps {
+                    clock[l].t_measure0 = state.t[l];
+                } else if c.steps > o.transient_steps {
+                    let m = c.steps - o.transient_steps;
+                    let part = usize::from(m > o.steps / 2);
+                    for kk in 0..K {
+                        logs[part][kk][l] += r[kk][l].max(f64::MIN_POSITIVE).ln();
+                    }
+                    if m == o.steps / 2 {
+                        clock[l].t_half = state.t[l];
+                    }
+                    if m == o.steps {
+                        done = Some(Ok(finish(
+                            &clock[l],
+                            state.t[l],
+                            &logs,
+                            div[l],
+                            l,
+                            o.count.min(K).min(job.dim()),
+                        )));
                     }
                 }
-                div[l] = 0.0;
-                let next = pending.next();
-                load(
-                    l,
-                    next,
-                    &mut models,
-                    &mut state,
-                    &mut solver,
-                    &mut tangents,
-                    &mut clock,
-                );
+                if let Some(res) = done {
+                    results[j] = Some(res);
+                    clock[l].tangent_done = true;
+                    any_end = true;
+                }
             }
+        }
+        if !any_end {
+            continue;
+        }
+        for l in 0..L {
+            let c = clock[l];
+            if !(c.job.is_some() && c.tangent_done && c.run_done) {
+                continue;
+            }
+            for part in logs.iter_mut() {
+                for v in part.iter_mut() {
+                    v[l] = 0.0;
+                }
+            }
+            div[l] = 0.0;
+            let next = pending.next();
+            let refused = next.is_some_and(|j| results[j].is_some());
+            load(
+                l,
+                next,
+                runs,
+                &mut models,
+                &mut state,
+                &mut solver,
+                &mut tangents,
+                &mut clock,
+                [
+                    &mut until_sample,
+                    &mut remaining,
+                    &mut iterations,
+                    &mut unconverged,
+                ],
+                refused,
+            );
         }
     }
     results

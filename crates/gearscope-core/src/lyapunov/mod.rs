@@ -33,14 +33,15 @@ mod ode;
 mod running;
 
 pub use case::{
-    measure_case, measure_cases, settled_run_length, CaseLyapunov, LyapunovMethod, LyapunovSettings,
+    measure_case, measure_cases, run_cases_measured, settled_run_length, CaseLyapunov, LyapunovMethod,
+    LyapunovSettings, MeasuredRun,
 };
 pub use classify::{
     broadband_fraction, classify, period_in_common_periods, MotionClass, MotionEvidence,
     SIGNIFICANCE,
 };
 pub use gear::{largest_two_trajectories, GearTangent};
-pub use lanes::{run_tangent_queue, TangentJob};
+pub use lanes::{run_tangent_queue, run_tangent_queue_carrying, RunOn, TangentJob};
 pub use ode::OdeTangent;
 pub use running::{RunningEstimate, RunningLyapunov};
 

@@ -10,7 +10,8 @@
 
 use crate::model::{Contact, Evaluation, GearDynamics};
 use crate::newmark::{
-    evaluate_exact, ModelLanes, NewmarkLanes, NewmarkModel, StateLanes, StepReport,
+    evaluate_exact, LaneContinuation, ModelLanes, NewmarkLanes, NewmarkModel, StateLanes,
+    StepReport,
 };
 use serde::{Deserialize, Serialize};
 
@@ -143,7 +144,7 @@ pub fn divergence_bound(p: &crate::params::Params) -> f64 {
 }
 
 #[inline(always)]
-fn check(t: f64, s: &Sample, bound: f64) -> Result<(), Divergence> {
+pub(crate) fn check(t: f64, s: &Sample, bound: f64) -> Result<(), Divergence> {
     let finite = s.q.iter().chain(s.v.iter()).all(|x| x.is_finite()) && s.delta.is_finite();
     if !finite {
         return Err(Divergence::NonFinite { t });
@@ -199,6 +200,7 @@ pub fn integrate<M: NewmarkModel + ?Sized>(
                 observe,
                 final_state: *state,
                 on_end: &|| {},
+                continuation: None,
             }];
             let mut out =
                 run_newmark_queue::<1>(&[model.kernel_constants()], &[dt], &mut jobs, |n, m, s| {

@@ -16,6 +16,9 @@ pub struct NewmarkJob<'a> {
     pub final_state: State,
     /// Called once when the job ends (finished or diverged), e.g. to advance a progress bar.
     pub on_end: &'a (dyn Fn() + Sync),
+    /// Set by the run when it finished (not diverged): what another batch needs to go on with
+    /// it bit for bit ([`NewmarkLanes::continue_lane`]).
+    pub continuation: Option<LaneContinuation>,
 }
 
 /// Runs any number of Newmark cases through L lockstep lanes: each lane takes the next case as
@@ -115,6 +118,7 @@ pub fn run_newmark_queue<const L: usize>(
                     if results[j].is_none() {
                         // A job of zero steps ends at its start.
                         results[j] = Some(Ok(stats_of(k_f[l], iterations[l], unconverged[l])));
+                        jobs[j].continuation = Some(solver.continuation(l));
                         (jobs[j].on_end)();
                     }
                 }
@@ -197,6 +201,7 @@ pub fn run_newmark_queue<const L: usize>(
                     q: smp.q,
                     v: smp.v,
                 };
+                job.continuation = diverged.is_ok().then(|| solver.continuation(l));
                 let st = stats_of(k_f[l], iterations[l], unconverged[l]);
                 results[j] = Some(diverged.map(|_| st));
                 (job.on_end)();
