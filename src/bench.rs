@@ -21,6 +21,10 @@ pub struct BenchArgs {
     /// Skip the sweep (integrator throughput only).
     #[arg(long)]
     no_sweep: bool,
+    /// Time the plain and the λ sweep this many times, alternately (the machine's load drifts:
+    /// each pair's ratio is taken side by side, and the median pair is reported).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=99))]
+    repeat: u64,
     /// Simulated time per integrator measurement [s].
     #[arg(long, default_value_t = 0.02)]
     t_sim: f64,
@@ -143,19 +147,19 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
             }),
             ..spec.clone()
         };
-        let t0 = Instant::now();
-        let pts = run_sweep(&p, &spec, None, &|| {})?;
-        let wall = t0.elapsed().as_secs_f64();
-        let t1 = Instant::now();
-        let classified = run_sweep(&p, &with_lyapunov, None, &|| {})?;
-        let wall_lyapunov = t1.elapsed().as_secs_f64();
-        if std::env::var_os("GS_SETTLE1").is_some() {
-            let mut w = with_lyapunov.clone();
-            w.lyapunov.as_mut().unwrap().settle_limit = 1.0;
-            let t2 = Instant::now();
-            let _ = run_sweep(&p, &w, None, &|| {})?;
-            println!("no settle: {:.2}", t2.elapsed().as_secs_f64());
+        let mut pairs = Vec::new();
+        let (mut pts, mut classified) = (Vec::new(), Vec::new());
+        for _ in 0..a.repeat {
+            let t0 = Instant::now();
+            pts = run_sweep(&p, &spec, None, &|| {})?;
+            let wall = t0.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            classified = run_sweep(&p, &with_lyapunov, None, &|| {})?;
+            pairs.push((wall, t1.elapsed().as_secs_f64()));
         }
+        let ratios: Vec<String> = pairs.iter().map(|(w, l)| format!("{:.2}", l / w)).collect();
+        pairs.sort_by(|x, y| (x.1 / x.0).total_cmp(&(y.1 / y.0)));
+        let (wall, wall_lyapunov) = pairs[pairs.len() / 2];
         let undetermined = classified
             .iter()
             .filter(|pt| pt.motion_class == gearscope_core::lyapunov::MotionClass::Undetermined)
@@ -177,9 +181,11 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
             rayon::current_num_threads()
         );
         println!(
-            "sweep with λ1, λ2 and the motion type at every point: {:.2} s wall, {:.2}× the plain sweep; {} of {} points undetermined",
+            "sweep with λ1, λ2 and the motion type at every point: {:.2} s wall, {:.2}× the plain sweep (median of {} pairs; ratios {}); {} of {} points undetermined",
             wall_lyapunov,
             wall_lyapunov / wall,
+            pairs.len(),
+            ratios.join(", "),
             undetermined,
             classified.len()
         );

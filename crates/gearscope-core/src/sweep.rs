@@ -6,14 +6,12 @@
 
 use crate::analysis::{DeltaStats, Impact, Motion, Spectrum};
 use crate::lyapunov::{
-    period_in_common_periods, run_cases_measured, settled_run_length, CaseLyapunov, LyapunovSettings,
-    MotionClass,
+    period_in_common_periods, run_cases_measured, settled_run_length, CaseLyapunov,
+    LyapunovSettings, MotionClass,
 };
 use crate::model::ModelKind;
 use crate::params::{ParamError, Params};
-use crate::sim::{
-    run_cases_with_progress, CaseError, CaseLimits, CaseResult, CaseSpec, Signal,
-};
+use crate::sim::{run_cases_with_progress, CaseError, CaseLimits, CaseResult, CaseSpec, Signal};
 use crate::solver::BATCH_LANES;
 use crate::solver::{IntegratorSettings, Method, Sample, State};
 use rayon::prelude::*;

@@ -43,7 +43,7 @@ impl Default for LyapunovSettings {
         LyapunovSettings {
             method: LyapunovMethod::Tangent,
             measure_s: None,
-            reorthonormalise_every: 20,
+            reorthonormalise_every: 50,
             exponents: 8,
             settle_limit: Self::DEFAULT_SETTLE_LIMIT,
         }
@@ -270,7 +270,11 @@ fn measured_steps(
     Ok(steps as u64)
 }
 
-fn spectrum_options(settings: &LyapunovSettings, transient_steps: u64, steps: u64) -> SpectrumOptions {
+fn spectrum_options(
+    settings: &LyapunovSettings,
+    transient_steps: u64,
+    steps: u64,
+) -> SpectrumOptions {
     SpectrumOptions {
         transient_steps,
         steps,
@@ -351,7 +355,12 @@ pub fn run_cases_measured(
         let live: Vec<_> = runs
             .iter()
             .zip(cases)
-            .filter_map(|(r, (p, _))| r.as_ref().ok().filter(|r| r.diverged.is_none()).map(|r| (p, &r.spec, r)))
+            .filter_map(|(r, (p, _))| {
+                r.as_ref()
+                    .ok()
+                    .filter(|r| r.diverged.is_none())
+                    .map(|r| (p, &r.spec, r))
+            })
             .collect();
         let mut measured = measure_cases(&live, settings).into_iter();
         return runs
@@ -424,7 +433,10 @@ impl crate::sim::HandOver for Carrier<'_> {
         // transient is shorter), then measure over the steady window.
         let plan = measured_steps(p, spec, grid.dt, window, self.settings)
             .map(|steps| ((window.steps() / 4).min(window.start_step), steps, grid.dt));
-        let at = plan.as_ref().ok().map(|(align, _, _)| window.start_step - align);
+        let at = plan
+            .as_ref()
+            .ok()
+            .map(|(align, _, _)| window.start_step - align);
         self.plans[case] = Some(plan);
         at
     }

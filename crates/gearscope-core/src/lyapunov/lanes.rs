@@ -6,8 +6,7 @@
 
 use super::*;
 use crate::newmark::{
-    LaneContinuation, ModelLanes, NewmarkLanes, StateLanes, StepReport, TangentFrame,
-    TangentLanes,
+    LaneContinuation, ModelLanes, NewmarkLanes, StateLanes, StepReport, TangentFrame, TangentLanes,
 };
 use crate::solver::{Divergence, Sample};
 
@@ -91,6 +90,30 @@ struct LaneClock {
     t_half: f64,
     tangent_done: bool,
     run_done: bool,
+    /// The next step at which the lane's vectors are re-orthonormalised.
+    next_gs: u64,
+}
+
+/// The first step after `steps` at which a lane re-orthonormalises: for a measurement `o`,
+/// every `reorthonormalise_every` steps of its transient and at its end, then every as many
+/// steps of the measurement, at its half and at its end ([`spectrum`]'s schedule); every 32
+/// steps for an idle lane (None).
+fn next_orthonormalisation(steps: u64, o: Option<&SpectrumOptions>) -> u64 {
+    let after = |from: u64, every: u64| (from + 1).div_ceil(every) * every;
+    let Some(o) = o else {
+        return after(steps, 32);
+    };
+    let every = o.reorthonormalise_every.max(1);
+    let t = o.transient_steps;
+    if steps < t {
+        return after(steps, every).min(t);
+    }
+    let m = steps - t;
+    let mut next = after(m, every).min(o.steps.max(m + 1));
+    if o.steps / 2 > m {
+        next = next.min(o.steps / 2);
+    }
+    t + next
 }
 
 type LaneStep<const L: usize, const K: usize> = fn(
@@ -265,7 +288,10 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
             // A job refused before it started only carries its run.
             tangent_done: refused,
             run_done: run.is_none(),
+            next_gs: 0,
         };
+        let o = (j.is_some() && !refused).then_some(&job.opts);
+        clock[l].next_gs = next_orthonormalisation(0, o);
     };
     for l in 0..L {
         let refused = first[l].is_some_and(|j| results[j].is_some());
@@ -301,28 +327,26 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
             until_sample[l] -= 1.0;
             remaining[l] -= 1.0;
             any_run_event |= (until_sample[l] == 0.0) | (remaining[l] == 0.0);
-            let Some(j) = c.job else {
-                // Idle lanes are kept normalised too, so they never overflow or go subnormal.
-                gs[l] = c.steps.is_multiple_of(32);
-                any_gs |= gs[l];
-                continue;
-            };
-            if c.tangent_done {
-                // A measurement that ended while its run goes on: normalised like an idle lane.
-                gs[l] = c.steps.is_multiple_of(32);
-                any_gs |= gs[l];
-                continue;
-            }
-            let o = &jobs[j].opts;
-            let every = o.reorthonormalise_every;
-            if c.steps <= o.transient_steps {
-                gs[l] = c.steps.is_multiple_of(every) || c.steps == o.transient_steps;
-            } else {
-                let m = c.steps - o.transient_steps;
-                div[l] += step_div[l];
-                gs[l] = m.is_multiple_of(every) || m == o.steps / 2 || m == o.steps;
-            }
+            // Re-orthonormalisation steps come from a per-lane schedule worked out at each of
+            // them (no integer division in the per-step pass).
+            gs[l] = c.steps == c.next_gs;
             any_gs |= gs[l];
+            let Some(j) = c.job else { continue };
+            let o = &jobs[j].opts;
+            if !c.tangent_done && c.steps > o.transient_steps {
+                div[l] += step_div[l];
+            }
+            if gs[l] {
+                c.next_gs = next_orthonormalisation(c.steps, (!c.tangent_done).then_some(o));
+            }
+        }
+        for l in 0..L {
+            // Idle lanes (and measurements that ended while their run goes on) are kept
+            // normalised too, so they never overflow or go subnormal.
+            let c = &mut clock[l];
+            if gs[l] && c.job.is_none() {
+                c.next_gs = next_orthonormalisation(c.steps, None);
+            }
         }
         let mut any_end = false;
         if any_run_event {
@@ -392,8 +416,7 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
                 let job = &jobs[j];
                 let o = &job.opts;
                 let c = clock[l];
-                let finite = (0..4)
-                    .all(|i| state.q[i][l].is_finite() && state.v[i][l].is_finite())
+                let finite = (0..4).all(|i| state.q[i][l].is_finite() && state.v[i][l].is_finite())
                     && (0..K).all(|kk| r[kk][l].is_finite());
                 let diverged = !(rep.delta[l].abs() <= job.bound_m) || !finite;
                 let mut done = None;
@@ -424,6 +447,7 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
                 if let Some(res) = done {
                     results[j] = Some(res);
                     clock[l].tangent_done = true;
+                    clock[l].next_gs = next_orthonormalisation(clock[l].steps, None);
                     any_end = true;
                 }
             }

@@ -33,8 +33,8 @@ mod ode;
 mod running;
 
 pub use case::{
-    measure_case, measure_cases, run_cases_measured, settled_run_length, CaseLyapunov, LyapunovMethod,
-    LyapunovSettings, MeasuredRun,
+    measure_case, measure_cases, run_cases_measured, settled_run_length, CaseLyapunov,
+    LyapunovMethod, LyapunovSettings, MeasuredRun,
 };
 pub use classify::{
     broadband_fraction, classify, period_in_common_periods, MotionClass, MotionEvidence,

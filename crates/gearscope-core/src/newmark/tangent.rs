@@ -152,6 +152,24 @@ fn jacobian_lanes<const L: usize>(k: &ModelLanes<L>, p: &PointLanes<'_, L>) -> J
     }
 }
 
+/// (I − β dt² A_b − γ dt B_b)⁻¹ of one 2×2 block, [row][column]. Written out element by
+/// element: loops over the block's indices made the compiler mix lanes and indices.
+#[inline(always)]
+fn block_inverse<const L: usize>(
+    a_s: &[[V<L>; 2]; 2],
+    b_s: &[[V<L>; 2]; 2],
+    bdt2: V<L>,
+    gdt: V<L>,
+) -> [[V<L>; 2]; 2] {
+    let (one, zero) = (V::splat(1.0), V::splat(0.0));
+    let a = one - bdt2 * a_s[0][0] - gdt * b_s[0][0];
+    let b = zero - bdt2 * a_s[0][1] - gdt * b_s[0][1];
+    let cc = zero - bdt2 * a_s[1][0] - gdt * b_s[1][0];
+    let d = one - bdt2 * a_s[1][1] - gdt * b_s[1][1];
+    let inv_det = one / (a * d - b * cc);
+    [[d * inv_det, -b * inv_det], [-cc * inv_det, a * inv_det]]
+}
+
 /// S_s⁻¹ r for the block-diagonal S_s, [block][row][column] of its inverse.
 #[inline(always)]
 fn block_solve<const L: usize>(inv: &[[[V<L>; 2]; 2]; 2], r: &[V<L>; 4]) -> [V<L>; 4] {
@@ -165,7 +183,11 @@ fn block_solve<const L: usize>(inv: &[[[V<L>; 2]; 2]; 2], r: &[V<L>; 4]) -> [V<L
 
 #[inline(always)]
 fn dot4<const L: usize>(x: &[V<L>; 4], y: &[V<L>; 4]) -> V<L> {
-    x[0] * y[0] + x[1] * y[1] + (x[2] * y[2] + x[3] * y[3])
+    // Kept in memory: otherwise the compiler vectorises each lane's four products (two at a
+    // time, with horizontal adds) instead of the lanes, several times slower (measured).
+    V(std::hint::black_box(
+        (x[0] * y[0] + x[1] * y[1] + (x[2] * y[2] + x[3] * y[3])).0,
+    ))
 }
 
 /// K tangent vectors of L lockstep cases.
@@ -295,19 +317,10 @@ impl<const L: usize, const K: usize> TangentLanes<L, K> {
         // (block-diagonal) and g = β dt² ∂F_m/∂q + γ dt ∂F_m/∂q̇. S_s⁻¹ blockwise, then
         // S⁻¹ r = z + u (g·z)/(1 − g·u) with z = S_s⁻¹ r, u = S_s⁻¹ c (Sherman–Morrison; the
         // mesh term makes 1 − g·u > 1).
-        let mut ss_inv = [[[V::splat(0.0); 2]; 2]; 2];
-        for blk in 0..2 {
-            let mut e = [[V::splat(0.0); 2]; 2];
-            for r in 0..2 {
-                for m in 0..2 {
-                    let one = V::splat(if r == m { 1.0 } else { 0.0 });
-                    e[r][m] = one - bdt2 * j.a_s[blk][r][m] - gdt * j.b_s[blk][r][m];
-                }
-            }
-            let [[a, b], [cc, d]] = e;
-            let inv_det = V::splat(1.0) / (a * d - b * cc);
-            ss_inv[blk] = [[d * inv_det, -b * inv_det], [-cc * inv_det, a * inv_det]];
-        }
+        let ss_inv = [
+            block_inverse(&j.a_s[0], &j.b_s[0], bdt2, gdt),
+            block_inverse(&j.a_s[1], &j.b_s[1], bdt2, gdt),
+        ];
         let mut g = [V::splat(0.0); 4];
         for i in 0..4 {
             g[i] = bdt2 * j.fq[i] + gdt * j.fv[i];
