@@ -149,15 +149,20 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
         };
         let mut pairs = Vec::new();
         let (mut pts, mut classified) = (Vec::new(), Vec::new());
+        let mut cpu_ratios = Vec::new();
         for _ in 0..a.repeat {
-            let t0 = Instant::now();
+            let (t0, c0) = (Instant::now(), process_cpu_s());
             pts = run_sweep(&p, &spec, None, &|| {})?;
-            let wall = t0.elapsed().as_secs_f64();
+            let (wall, c1) = (t0.elapsed().as_secs_f64(), process_cpu_s());
             let t1 = Instant::now();
             classified = run_sweep(&p, &with_lyapunov, None, &|| {})?;
             pairs.push((wall, t1.elapsed().as_secs_f64()));
+            if let (Some(c0), Some(c1), Some(c2)) = (c0, c1, process_cpu_s()) {
+                cpu_ratios.push((c2 - c1) / (c1 - c0));
+            }
         }
         let ratios: Vec<String> = pairs.iter().map(|(w, l)| format!("{:.2}", l / w)).collect();
+        cpu_ratios.sort_by(f64::total_cmp);
         pairs.sort_by(|x, y| (x.1 / x.0).total_cmp(&(y.1 / y.0)));
         let (wall, wall_lyapunov) = pairs[pairs.len() / 2];
         let undetermined = classified
@@ -189,8 +194,31 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
             undetermined,
             classified.len()
         );
+        if let Some(r) = cpu_ratios.get(cpu_ratios.len() / 2) {
+            // CPU time is what each sweep costs, whatever else the machine runs meanwhile.
+            println!(
+                "CPU time, λ sweep / plain sweep: {r:.2}× (median of {}; {})",
+                cpu_ratios.len(),
+                cpu_ratios
+                    .iter()
+                    .map(|r| format!("{r:.2}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// CPU time of this process so far [s] (user + system, all threads), where /proc says it.
+fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name (which is in parentheses and may hold spaces).
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let (utime, stime): (f64, f64) = (f.get(11)?.parse().ok()?, f.get(12)?.parse().ok()?);
+    // Linux reports clock ticks of 1/100 s (USER_HZ) on every architecture it runs on.
+    Some((utime + stime) / 100.0)
 }
 
 /// Median render + readback time of each figure view at 1280×800 (draft data, 7 frames).

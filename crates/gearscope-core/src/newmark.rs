@@ -45,6 +45,8 @@ macro_rules! lanes_struct {
     ($(#[$meta:meta])* $name:ident { $($(#[$fmeta:meta])* $f:ident),* $(,)? }) => {
         $(#[$meta])*
         #[derive(Debug, Clone, Copy)]
+        // Aligned so that every [f64; 8] field starts a cache line (no split vector loads).
+        #[repr(C, align(64))]
         pub struct $name<const L: usize> {
             $($(#[$fmeta])* pub $f: [f64; L],)*
         }
@@ -91,6 +93,8 @@ pub trait NewmarkModel: crate::model::GearDynamics {
 
 /// State of L cases.
 #[derive(Debug, Clone, Copy)]
+// Aligned so that every [f64; 8] field starts a cache line (no split vector loads).
+#[repr(C, align(64))]
 pub struct StateLanes<const L: usize> {
     pub t: [f64; L],
     pub q: [[f64; L]; 4],
@@ -99,6 +103,8 @@ pub struct StateLanes<const L: usize> {
 
 /// What one step reports per lane.
 #[derive(Debug, Clone, Copy)]
+// Aligned so that every [f64; 8] field starts a cache line (no split vector loads).
+#[repr(C, align(64))]
 pub struct StepReport<const L: usize> {
     pub delta: [f64; L],
     pub delta_dot: [f64; L],
@@ -148,6 +154,8 @@ fn sin_cos_fallback<const L: usize>(x: &[f64; L], s: &mut [f64; L], c: &mut [f64
 
 /// A phase ω t + φ0 whose sine and cosine advance by an exact rotation each step.
 #[derive(Debug, Clone, Copy)]
+// Aligned so that every [f64; 8] field starts a cache line (no split vector loads).
+#[repr(C, align(64))]
 struct RotorLanes<const L: usize> {
     sin: [f64; L],
     cos: [f64; L],
@@ -517,6 +525,8 @@ pub fn evaluate_exact<const L: usize>(
 
 /// Solver state of L lockstep Newmark runs: reusable, separate from the model.
 #[derive(Debug, Clone)]
+// Aligned so that every [f64; 8] field starts a cache line (no split vector loads).
+#[repr(C, align(64))]
 pub struct NewmarkLanes<const L: usize> {
     pub dt: [f64; L],
     /// Newton matrix factors (see [`NewtonFactors`]), [coordinate][lane].
@@ -530,8 +540,6 @@ pub struct NewmarkLanes<const L: usize> {
     accept_far: [f64; L],
     /// Distance of δ from ±b [m] beyond which a correction of `accept_far` cannot cross it.
     boundary_margin: [f64; L],
-    /// Forces the contraction bound (1 = accept only corrections below TOL); for checks.
-    contraction_override: Option<f64>,
     accel: [[f64; L]; 4],
     accel_prev: [[f64; L]; 4],
     accel_prev2: [[f64; L]; 4],
@@ -543,6 +551,8 @@ pub struct NewmarkLanes<const L: usize> {
     phi2: ([f64; L], [f64; L]),
     /// Steps since each lane was (re)loaded: the re-synchronisation clock of that lane.
     steps: [u64; L],
+    /// Forces the contraction bound (1 = accept only corrections below TOL); for checks.
+    contraction_override: Option<f64>,
 }
 
 /// A lane's run between two steps, apart from its state: what [`NewmarkLanes::continue_lane`]

@@ -94,6 +94,26 @@ struct LaneClock {
     next_gs: u64,
 }
 
+/// Per-lane counters of the per-step pass, in flat f64 arrays (step counts are exact in f64
+/// below 2^53) so that the pass is a few vector operations; lanes are visited one by one only
+/// at their events.
+struct Counters<const L: usize> {
+    /// Tangent steps since the lane was loaded, and the step of its next re-orthonormalisation.
+    steps: [f64; L],
+    next_gs: [f64; L],
+    /// The run's steps from its origin (t = t0 + k·dt, as in the plain queue).
+    k: [f64; L],
+    t0: [f64; L],
+    /// 1 while the lane's divergence integral accumulates (its measurement), else 0.
+    measuring: [f64; L],
+    /// Carried-on runs: steps to the next sample and to the end, Newton iterations and
+    /// unconverged steps of this part.
+    until_sample: [f64; L],
+    remaining: [f64; L],
+    iterations: [f64; L],
+    unconverged: [f64; L],
+}
+
 /// The first step after `steps` at which a lane re-orthonormalises: for a measurement `o`,
 /// every `reorthonormalise_every` steps of its transient and at its end, then every as many
 /// steps of the measurement, at its half and at its end ([`spectrum`]'s schedule); every 32
@@ -229,12 +249,17 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
     let mut clock = [LaneClock::default(); L];
     let mut logs = [[[0.0f64; L]; K]; 2];
     let mut div = [0.0f64; L];
-    // Carried-on runs: steps to the next sample and to the end (f64 counters, as the plain
-    // queue keeps them), Newton iterations and unconverged steps of this part.
-    let mut until_sample = [f64::INFINITY; L];
-    let mut remaining = [f64::INFINITY; L];
-    let mut iterations = [0.0f64; L];
-    let mut unconverged = [0.0f64; L];
+    let mut ctr = Counters {
+        steps: [0.0; L],
+        next_gs: [0.0; L],
+        k: [0.0; L],
+        t0: [0.0; L],
+        measuring: [0.0; L],
+        until_sample: [f64::INFINITY; L],
+        remaining: [f64::INFINITY; L],
+        iterations: [0.0; L],
+        unconverged: [0.0; L],
+    };
     let step = lane_step::<L, K>();
 
     // Puts job `j` (or rest, for an idle lane) into lane l.
@@ -246,7 +271,7 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
                 solver: &mut NewmarkLanes<L>,
                 tangents: &mut TangentLanes<L, K>,
                 clock: &mut [LaneClock; L],
-                counters: [&mut [f64; L]; 4],
+                ctr: &mut Counters<L>,
                 refused: bool| {
         let job = &jobs[j.unwrap_or(any)];
         let run = j.and_then(|j| runs.get(j)).and_then(|r| r.as_ref());
@@ -266,9 +291,8 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
             None => solver.load_lane(models, l, job.dt, state),
         }
         tangents.load_lane(models, state, l, &job.frame);
-        let [until_sample, remaining, iterations, unconverged] = counters;
-        (iterations[l], unconverged[l]) = (0.0, 0.0);
-        (until_sample[l], remaining[l]) = match run {
+        (ctr.iterations[l], ctr.unconverged[l]) = (0.0, 0.0);
+        (ctr.until_sample[l], ctr.remaining[l]) = match run {
             Some(r) => {
                 let every = r.sample_every.max(1);
                 (
@@ -292,6 +316,15 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
         };
         let o = (j.is_some() && !refused).then_some(&job.opts);
         clock[l].next_gs = next_orthonormalisation(0, o);
+        ctr.steps[l] = 0.0;
+        ctr.next_gs[l] = clock[l].next_gs as f64;
+        ctr.k[l] = clock[l].offset as f64;
+        ctr.t0[l] = clock[l].t0;
+        ctr.measuring[l] = if o.is_some_and(|o| o.transient_steps == 0) {
+            1.0
+        } else {
+            0.0
+        };
     };
     for l in 0..L {
         let refused = first[l].is_some_and(|j| results[j].is_some());
@@ -304,56 +337,60 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
             &mut solver,
             &mut tangents,
             &mut clock,
-            [
-                &mut until_sample,
-                &mut remaining,
-                &mut iterations,
-                &mut unconverged,
-            ],
+            &mut ctr,
             refused,
         );
     }
     while clock.iter().any(|c| c.job.is_some()) {
         let (rep, step_div) = step(&mut solver, &mut tangents, &models, &mut state);
         let mut gs = [false; L];
-        let mut any_gs = false;
-        let mut any_run_event = false;
+        let mut events = [false; L];
         for l in 0..L {
-            let c = &mut clock[l];
-            c.steps += 1;
-            state.t[l] = c.t0 + (c.offset + c.steps) as f64 * solver.dt[l];
-            iterations[l] += rep.iterations[l] as f64;
-            unconverged[l] += rep.unconverged[l] as u8 as f64;
-            until_sample[l] -= 1.0;
-            remaining[l] -= 1.0;
-            any_run_event |= (until_sample[l] == 0.0) | (remaining[l] == 0.0);
-            // Re-orthonormalisation steps come from a per-lane schedule worked out at each of
-            // them (no integer division in the per-step pass).
-            gs[l] = c.steps == c.next_gs;
-            any_gs |= gs[l];
-            let Some(j) = c.job else { continue };
-            let o = &jobs[j].opts;
-            if !c.tangent_done && c.steps > o.transient_steps {
-                div[l] += step_div[l];
-            }
-            if gs[l] {
-                c.next_gs = next_orthonormalisation(c.steps, (!c.tangent_done).then_some(o));
-            }
+            ctr.steps[l] += 1.0;
+            ctr.k[l] += 1.0;
+            state.t[l] = ctr.t0[l] + ctr.k[l] * solver.dt[l];
+            ctr.iterations[l] += rep.iterations[l] as f64;
+            ctr.unconverged[l] += rep.unconverged[l] as u8 as f64;
+            ctr.until_sample[l] -= 1.0;
+            ctr.remaining[l] -= 1.0;
+            div[l] += if ctr.measuring[l] != 0.0 {
+                step_div[l]
+            } else {
+                0.0
+            };
+            events[l] = (ctr.until_sample[l] == 0.0) | (ctr.remaining[l] == 0.0);
+            gs[l] = ctr.steps[l] == ctr.next_gs[l];
+        }
+        let any_run_event = events.iter().any(|&e| e);
+        let any_gs = gs.iter().any(|&g| g);
+        if !(any_run_event || any_gs) {
+            continue;
         }
         for l in 0..L {
-            // Idle lanes (and measurements that ended while their run goes on) are kept
-            // normalised too, so they never overflow or go subnormal.
-            let c = &mut clock[l];
-            if gs[l] && c.job.is_none() {
-                c.next_gs = next_orthonormalisation(c.steps, None);
+            clock[l].steps = ctr.steps[l] as u64;
+        }
+        for l in 0..L {
+            // Re-orthonormalisation steps come from a per-lane schedule worked out at each of
+            // them (no integer division in the per-step pass). Idle lanes (and measurements
+            // that ended while their run goes on) are kept normalised too, so they never
+            // overflow or go subnormal.
+            if !gs[l] {
+                continue;
             }
+            let c = &mut clock[l];
+            let o = c.job.filter(|_| !c.tangent_done).map(|j| &jobs[j].opts);
+            if o.is_some_and(|o| c.steps == o.transient_steps) {
+                ctr.measuring[l] = 1.0;
+            }
+            c.next_gs = next_orthonormalisation(c.steps, o);
+            ctr.next_gs[l] = c.next_gs as f64;
         }
         let mut any_end = false;
         if any_run_event {
             // The carried-on runs' samples, divergence checks and ends, as the plain queue.
             for l in 0..L {
-                let sampled = until_sample[l] == 0.0;
-                let last = remaining[l] == 0.0;
+                let sampled = ctr.until_sample[l] == 0.0;
+                let last = ctr.remaining[l] == 0.0;
                 if !(sampled || last) {
                     continue;
                 }
@@ -365,7 +402,7 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
                     continue;
                 }
                 if sampled {
-                    until_sample[l] = run.sample_every.max(1) as f64;
+                    ctr.until_sample[l] = run.sample_every.max(1) as f64;
                 }
                 let smp = Sample {
                     t: state.t[l],
@@ -388,9 +425,9 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
                     let a = run.first_part;
                     let stats = RunStats {
                         steps: c.offset + c.steps,
-                        evaluations: a.evaluations + iterations[l] as u64,
-                        newton_iterations: a.newton_iterations + iterations[l] as u64,
-                        newton_unconverged: a.newton_unconverged + unconverged[l] as u64,
+                        evaluations: a.evaluations + ctr.iterations[l] as u64,
+                        newton_iterations: a.newton_iterations + ctr.iterations[l] as u64,
+                        newton_unconverged: a.newton_unconverged + ctr.unconverged[l] as u64,
                         ..RunStats::default()
                     };
                     if diverged.is_err() && !c.tangent_done {
@@ -401,7 +438,7 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
                     }
                     run.outcome = Some(diverged.map(|_| stats));
                     c.run_done = true;
-                    (until_sample[l], remaining[l]) = (f64::INFINITY, f64::INFINITY);
+                    (ctr.until_sample[l], ctr.remaining[l]) = (f64::INFINITY, f64::INFINITY);
                     any_end = true;
                 }
             }
@@ -448,6 +485,8 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
                     results[j] = Some(res);
                     clock[l].tangent_done = true;
                     clock[l].next_gs = next_orthonormalisation(clock[l].steps, None);
+                    ctr.next_gs[l] = clock[l].next_gs as f64;
+                    ctr.measuring[l] = 0.0;
                     any_end = true;
                 }
             }
@@ -477,12 +516,7 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
                 &mut solver,
                 &mut tangents,
                 &mut clock,
-                [
-                    &mut until_sample,
-                    &mut remaining,
-                    &mut iterations,
-                    &mut unconverged,
-                ],
+                &mut ctr,
                 refused,
             );
         }

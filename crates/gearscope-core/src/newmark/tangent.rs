@@ -192,6 +192,8 @@ fn dot4<const L: usize>(x: &[V<L>; 4], y: &[V<L>; 4]) -> V<L> {
 
 /// K tangent vectors of L lockstep cases.
 #[derive(Debug, Clone)]
+// Aligned so that every [f64; 8] field starts a cache line (no split vector loads).
+#[repr(C, align(64))]
 pub struct TangentLanes<const L: usize, const K: usize> {
     /// Physical tangent components [vector][coordinate][lane].
     dq: [[[f64; L]; 4]; K],
