@@ -143,6 +143,7 @@ fn plot_scene() -> Scene {
                     label: "mid".into(),
                     color: [0.4, 0.4, 0.4, 1.0],
                 }],
+                cells: None,
                 legend: vec![("legend".into(), [0.1, 0.3, 0.8, 1.0])],
             }),
         }],

@@ -37,6 +37,7 @@ fn empty_plot(title: String, x_label: &str, y_label: &str, message: &str) -> Plo
         lines: vec![],
         clouds: vec![],
         markers: vec![],
+        cells: None,
         legend: vec![(message.into(), GREY)],
     }
 }
@@ -339,6 +340,7 @@ pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
                     diameter_px: 6.0,
                 }],
                 markers,
+                cells: None,
                 legend: vec![(format!("{} Poincaré points", settled.len()), RED)],
             }),
         });
@@ -404,6 +406,7 @@ pub fn spectrum_scene(s: &Snapshot) -> Scene {
             }],
             clouds: vec![],
             markers,
+            cells: None,
             legend: vec![],
         }),
     )
@@ -623,6 +626,7 @@ pub fn bifurcation_scene(
                 lines: vec![],
                 clouds,
                 markers: vec![],
+                cells: None,
                 legend,
             }),
         });

@@ -56,6 +56,7 @@ pub(super) fn bifurcation(
                 lines: vec![],
                 clouds,
                 markers: vec![],
+                cells: None,
                 legend: impact_legend(),
             }),
         });
@@ -203,6 +204,7 @@ pub fn lyapunov_strip(pts: &[SweepPoint], x_label: &str, x_range: (f64, f64)) ->
         clouds,
         markers: vec![],
         // The classes present, so a small view is not covered by its legend.
+        cells: None,
         legend: classes
             .iter()
             .filter(|(c, _)| measured.iter().any(|(_, _, m)| same(*m, *c)))

@@ -91,6 +91,7 @@ pub fn delta_band_plot(
         ],
         clouds,
         markers: vec![],
+        cells: None,
         legend,
     }
 }

@@ -240,6 +240,7 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
                 lines: vec![line],
                 clouds: vec![cloud],
                 markers,
+                cells: None,
                 legend: vec![("Poincaré points (once per revolution)".into(), RED)],
             }),
         });
@@ -414,6 +415,7 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
                 lines: vec![line],
                 clouds: vec![],
                 markers,
+                cells: None,
                 legend: vec![],
             }),
         });

@@ -19,6 +19,7 @@ pub mod files;
 pub mod linear;
 pub mod live;
 pub mod lyapunov;
+pub mod map;
 pub mod model;
 pub mod newmark;
 pub mod output;

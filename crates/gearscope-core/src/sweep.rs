@@ -44,6 +44,9 @@ pub struct SweepSpec {
     pub waterfall_signals: Vec<Signal>,
     /// Highest frequency kept in the waterfall, in mesh orders (f / f_m).
     pub waterfall_max_mesh_order: f64,
+    /// Signals whose RMS is kept per point (the regime maps' `rms_*` columns).
+    #[serde(default)]
+    pub rms_signals: Vec<Signal>,
     /// Work and memory of each point (checked for every point before the sweep starts).
     #[serde(default)]
     pub limits: CaseLimits,
@@ -92,6 +95,7 @@ impl SweepSpec {
             transient_fraction: Self::DEFAULT_TRANSIENT,
             waterfall_signals: vec![Signal::Y1, Signal::Theta1, Signal::Delta],
             waterfall_max_mesh_order: Self::DEFAULT_MAX_MESH_ORDER,
+            rms_signals: Vec::new(),
             limits: CaseLimits::default(),
             lyapunov: None,
         }
@@ -284,6 +288,13 @@ pub struct SweepPoint {
     pub poincare: Vec<Sample>,
     /// Spectra of `waterfall_signals`, cut at the waterfall's highest frequency.
     pub spectra: Vec<(Signal, Spectrum)>,
+    /// RMS about the mean of each of `rms_signals` over the steady window (in the signal's
+    /// unit).
+    pub rms: Vec<(Signal, f64)>,
+    /// Amplitude of δ [m] at the mesh frequency f_m and at the rotation frequency f_r (the
+    /// window holds whole common periods, so both are bins of its spectrum; NaN if not).
+    pub delta_amplitude_fm: f64,
+    pub delta_amplitude_fr: f64,
     pub final_state: State,
     pub dt: f64,
 }
@@ -310,19 +321,188 @@ pub fn run_sweep_observed(
     spec.validate(base)?;
     // Check every point's parameters before any work starts.
     let values = spec.values();
-    let cases: Vec<(Params, f64)> = values
+    let cases: Vec<PointCase> = values
         .iter()
-        .map(|&v| point_params(base, spec, v))
+        .map(|&v| {
+            point_params(base, spec, v).map(|(params, omega)| PointCase {
+                params,
+                omega,
+                value: v,
+            })
+        })
         .collect::<Result<_, _>>()?;
-    let case_spec = |(p, omega): &(Params, f64), initial: State| spec.case_spec(p, *omega, initial);
-    // Runs cases, with λ measured along each run when asked for (many at once: the lockstep
-    // kernel carries the tangent vectors along the runs); λ is None for a diverged case.
-    type Run = (
-        Result<CaseResult, CaseError>,
-        Option<Result<CaseLyapunov, String>>,
-    );
-    let run_all = |cases: &[(Params, CaseSpec)], progress: &(dyn Fn() + Sync)| -> Vec<Run> {
-        match &spec.lyapunov {
+    if spec.continue_state {
+        run_chain(spec, &cases, cancel, progress, chain_so_far)
+    } else {
+        run_independent(spec, &cases, cancel, progress)
+            .into_iter()
+            .collect()
+    }
+}
+
+/// One point of a sweep or a cell of a map: its parameters, its speed ω [rad/s] and the value
+/// it is reported under.
+#[derive(Debug, Clone)]
+pub struct PointCase {
+    pub params: Params,
+    pub omega: f64,
+    pub value: f64,
+}
+
+/// Runs `cases` with the run rules of `spec` (its run length, integrator, λ settings and
+/// analysis; its swept name and range are not used), each from rest, in interleaved queues
+/// through the lockstep kernel, two per thread. Every case's result is bitwise independent of
+/// its queue, so the thread count and the other cases change nothing. A point that ended
+/// still converging onto its orbit is run again with the run it needs.
+pub fn run_independent(
+    spec: &SweepSpec,
+    cases: &[PointCase],
+    cancel: Option<&AtomicBool>,
+    progress: &(dyn Fn() + Sync),
+) -> Vec<Result<SweepPoint, SweepError>> {
+    let r = PointRunner { spec };
+    let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    let mut specs: Vec<(Params, CaseSpec)> = cases
+        .iter()
+        .map(|c| {
+            (
+                c.params.clone(),
+                spec.case_spec(&c.params, c.omega, State::rest()),
+            )
+        })
+        .collect();
+    // One round: the cases `todo` (indices into `specs`) in interleaved queues, two per
+    // thread; each point comes with the longer run it needs when it ended still converging
+    // onto its orbit.
+    let round = |specs: &[(Params, CaseSpec)],
+                 todo: &[usize],
+                 progress: &(dyn Fn() + Sync)|
+     -> Vec<(usize, Result<(SweepPoint, Option<CaseSpec>), SweepError>)> {
+        let n_queues =
+            (2 * rayon::current_num_threads()).clamp(1, todo.len().div_ceil(BATCH_LANES).max(1));
+        let queues: Vec<Vec<usize>> = (0..n_queues)
+            .map(|q| todo.iter().copied().skip(q).step_by(n_queues).collect())
+            .collect();
+        let per_queue: Vec<Vec<(usize, Result<(SweepPoint, Option<CaseSpec>), SweepError>)>> =
+            queues
+                .par_iter()
+                .map(|idx| {
+                    if cancelled() {
+                        return idx
+                            .iter()
+                            .map(|&i| (i, Err(SweepError::Cancelled)))
+                            .collect();
+                    }
+                    let mine: Vec<(Params, CaseSpec)> =
+                        idx.iter().map(|&i| specs[i].clone()).collect();
+                    r.run_all(&mine, progress)
+                        .into_iter()
+                        .zip(idx)
+                        .map(|((res, l), &i)| {
+                            let res = res.map_err(SweepError::from).map(|res| {
+                                let longer = r.longer_run(&res, &l);
+                                (r.point_of(&specs[i].0, cases[i].value, res, l), longer)
+                            });
+                            (i, res)
+                        })
+                        .collect()
+                })
+                .collect();
+        per_queue.into_iter().flatten().collect()
+    };
+    let all: Vec<usize> = (0..specs.len()).collect();
+    let mut points: Vec<Result<SweepPoint, SweepError>> = (0..specs.len())
+        .map(|_| Err(SweepError::Cancelled))
+        .collect();
+    let mut longer: Vec<usize> = Vec::new();
+    for (i, res) in round(&specs, &all, progress) {
+        points[i] = res.map(|(pt, spec)| {
+            if let Some(spec) = spec {
+                specs[i].1 = spec;
+                longer.push(i);
+            }
+            pt
+        });
+    }
+    // The points that ended still converging, once more with the run they need (their first
+    // result stands if the longer run fails).
+    longer.sort_unstable();
+    for (i, res) in round(&specs, &longer, &|| {}) {
+        if let Ok((pt, _)) = res {
+            points[i] = Ok(pt);
+        }
+    }
+    points
+}
+
+/// Runs `cases` in order, each from the previous one's final state (the first from rest),
+/// handing the points finished so far to `chain_so_far` after each one.
+pub fn run_chain(
+    spec: &SweepSpec,
+    cases: &[PointCase],
+    cancel: Option<&AtomicBool>,
+    progress: &(dyn Fn() + Sync),
+    chain_so_far: &mut dyn FnMut(&[SweepPoint]),
+) -> Result<Vec<SweepPoint>, SweepError> {
+    let r = PointRunner { spec };
+    let mut out = Vec::with_capacity(cases.len());
+    let mut state = State::rest();
+    for case in cases {
+        if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Err(SweepError::Cancelled);
+        }
+        let one = |spec: CaseSpec| -> Result<(CaseResult, Option<_>), SweepError> {
+            let (res, l) = r
+                .run_all(&[(case.params.clone(), spec)], &|| {})
+                .pop()
+                .ok_or(SweepError::Cancelled)?;
+            Ok((res?, l))
+        };
+        let (mut res, mut lyapunov) = one(spec.case_spec(&case.params, case.omega, state))?;
+        if let Some(longer) = r.longer_run(&res, &lyapunov) {
+            // Still converging onto its orbit: once more with the run it needs.
+            if let Ok((r2, l2)) = one(longer) {
+                lyapunov = l2;
+                res = r2;
+            }
+        }
+        let pt = r.point_of(&case.params, case.value, res, lyapunov);
+        progress();
+        // A diverged point hands on rest, not its blown-up state.
+        state = if pt.diverged.is_some() {
+            State::rest()
+        } else {
+            State {
+                t: 0.0,
+                ..pt.final_state
+            }
+        };
+        out.push(pt);
+        chain_so_far(&out);
+    }
+    Ok(out)
+}
+
+/// A case run with its exponents when the spec asks for them (None: not asked, or diverged).
+type MeasuredPoint = (
+    Result<CaseResult, CaseError>,
+    Option<Result<CaseLyapunov, String>>,
+);
+
+/// How the points of one spec are run and summarised.
+struct PointRunner<'s> {
+    spec: &'s SweepSpec,
+}
+
+impl PointRunner<'_> {
+    /// Runs cases, with λ measured along each run when asked for (many at once: the lockstep
+    /// kernel carries the tangent vectors along the runs).
+    fn run_all(
+        &self,
+        cases: &[(Params, CaseSpec)],
+        progress: &(dyn Fn() + Sync),
+    ) -> Vec<MeasuredPoint> {
+        match &self.spec.lyapunov {
             Some(settings) => run_cases_measured(cases, settings, progress)
                 .into_iter()
                 .map(|(r, l)| (r, l.map(|l| l.map_err(|e| e.to_string()))))
@@ -332,27 +512,35 @@ pub fn run_sweep_observed(
                 .map(|r| (r, None))
                 .collect(),
         }
-    };
-    // The longer run a point needs when it ended still converging onto a periodic orbit
-    // (within the settings' `settle_limit`), with the same steady window at its end.
-    let longer_run =
-        |r: &CaseResult, l: &Option<Result<CaseLyapunov, String>>| -> Option<CaseSpec> {
-            let limit = spec.lyapunov.as_ref()?.settle_limit;
-            let t_end = settled_run_length(r, l.as_ref()?.as_ref().ok()?)?;
-            (t_end <= limit * r.spec.t_end).then(|| {
-                let window = r.window.steps() as f64 * r.grid.dt;
-                CaseSpec {
-                    t_end,
-                    transient_fraction: ((t_end - window) / t_end).clamp(0.0, 0.99),
-                    ..r.spec.clone()
-                }
-            })
-        };
-    let point_of = |p: &Params,
-                    value: f64,
-                    r: CaseResult,
-                    lyapunov: Option<Result<CaseLyapunov, String>>|
-     -> SweepPoint {
+    }
+
+    /// The longer run a point needs when it ended still converging onto a periodic orbit
+    /// (within the settings' `settle_limit`), with the same steady window at its end.
+    fn longer_run(
+        &self,
+        r: &CaseResult,
+        l: &Option<Result<CaseLyapunov, String>>,
+    ) -> Option<CaseSpec> {
+        let limit = self.spec.lyapunov.as_ref()?.settle_limit;
+        let t_end = settled_run_length(r, l.as_ref()?.as_ref().ok()?)?;
+        (t_end <= limit * r.spec.t_end).then(|| {
+            let window = r.window.steps() as f64 * r.grid.dt;
+            CaseSpec {
+                t_end,
+                transient_fraction: ((t_end - window) / t_end).clamp(0.0, 0.99),
+                ..r.spec.clone()
+            }
+        })
+    }
+
+    fn point_of(
+        &self,
+        p: &Params,
+        value: f64,
+        r: CaseResult,
+        lyapunov: Option<Result<CaseLyapunov, String>>,
+    ) -> SweepPoint {
+        let spec = self.spec;
         let a = r.steady();
         let motion_class = match &lyapunov {
             Some(Ok(l)) => l.motion,
@@ -379,6 +567,11 @@ pub fn run_sweep_observed(
                 (*s, sp)
             })
             .collect();
+        let rms = spec
+            .rms_signals
+            .iter()
+            .map(|s| (*s, rms_about_mean(&r.series(*s))))
+            .collect();
         SweepPoint {
             value,
             omega: r.spec.omega,
@@ -396,119 +589,35 @@ pub fn run_sweep_observed(
             motion_class,
             poincare: r.poincare(),
             spectra,
+            rms,
+            delta_amplitude_fm: amplitude_at(&a.delta_spectrum, r.f_m()),
+            delta_amplitude_fr: amplitude_at(&a.delta_spectrum, r.f_r()),
             final_state: r.final_state,
             dt: r.grid.dt,
         }
-    };
-    let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-    if spec.continue_state {
-        let mut out = Vec::with_capacity(values.len());
-        let mut state = State::rest();
-        for (case, &v) in cases.iter().zip(&values) {
-            if cancelled() {
-                return Err(SweepError::Cancelled);
-            }
-            let one = |spec: CaseSpec| -> Result<(CaseResult, Option<_>), SweepError> {
-                let (r, l) = run_all(&[(case.0.clone(), spec)], &|| {})
-                    .pop()
-                    .ok_or(SweepError::Cancelled)?;
-                Ok((r?, l))
-            };
-            let (mut r, mut lyapunov) = one(case_spec(case, state))?;
-            if let Some(longer) = longer_run(&r, &lyapunov) {
-                // Still converging onto its orbit: once more with the run it needs.
-                if let Ok((r2, l2)) = one(longer) {
-                    lyapunov = l2;
-                    r = r2;
-                }
-            }
-            let pt = point_of(&case.0, v, r, lyapunov);
-            progress();
-            // A diverged point hands on rest, not its blown-up state.
-            state = if pt.diverged.is_some() {
-                State::rest()
-            } else {
-                State {
-                    t: 0.0,
-                    ..pt.final_state
-                }
-            };
-            out.push(pt);
-            chain_so_far(&out);
-        }
-        Ok(out)
-    } else {
-        // Interleaved queues, two per thread, each fed through the lockstep kernel. Every case's
-        // result is bitwise independent of its queue, so the thread count changes nothing.
-        let specs: Vec<(Params, CaseSpec)> = cases
-            .iter()
-            .map(|c| (c.0.clone(), case_spec(c, State::rest())))
-            .collect();
-        // One round: the cases `todo` (indices into `specs`) in interleaved queues, two per
-        // thread; each point comes with the longer run it needs when it ended still converging
-        // onto its orbit.
-        let round = |specs: &[(Params, CaseSpec)],
-                     todo: &[usize],
-                     progress: &(dyn Fn() + Sync)|
-         -> Vec<(usize, Result<(SweepPoint, Option<CaseSpec>), SweepError>)> {
-            let n_queues = (2 * rayon::current_num_threads())
-                .clamp(1, todo.len().div_ceil(BATCH_LANES).max(1));
-            let queues: Vec<Vec<usize>> = (0..n_queues)
-                .map(|q| todo.iter().copied().skip(q).step_by(n_queues).collect())
-                .collect();
-            let per_queue: Vec<Vec<(usize, Result<(SweepPoint, Option<CaseSpec>), SweepError>)>> =
-                queues
-                    .par_iter()
-                    .map(|idx| {
-                        if cancelled() {
-                            return idx
-                                .iter()
-                                .map(|&i| (i, Err(SweepError::Cancelled)))
-                                .collect();
-                        }
-                        let mine: Vec<(Params, CaseSpec)> =
-                            idx.iter().map(|&i| specs[i].clone()).collect();
-                        run_all(&mine, progress)
-                            .into_iter()
-                            .zip(idx)
-                            .map(|((r, l), &i)| {
-                                let r = r.map_err(SweepError::from).map(|r| {
-                                    let longer = longer_run(&r, &l);
-                                    (point_of(&specs[i].0, values[i], r, l), longer)
-                                });
-                                (i, r)
-                            })
-                            .collect()
-                    })
-                    .collect();
-            per_queue.into_iter().flatten().collect()
-        };
-        let mut specs: Vec<(Params, CaseSpec)> = specs;
-        let all: Vec<usize> = (0..specs.len()).collect();
-        let mut points: Vec<Result<SweepPoint, SweepError>> = (0..specs.len())
-            .map(|_| Err(SweepError::Cancelled))
-            .collect();
-        let mut longer: Vec<usize> = Vec::new();
-        for (i, r) in round(&specs, &all, progress) {
-            points[i] = r.map(|(pt, spec)| {
-                if let Some(spec) = spec {
-                    specs[i].1 = spec;
-                    longer.push(i);
-                }
-                pt
-            });
-        }
-        // The points that ended still converging, once more with the run they need (their
-        // first result stands if the longer run fails).
-        longer.sort_unstable();
-        for (i, r) in round(&specs, &longer, &|| {}) {
-            if let Ok((pt, _)) = r {
-                points[i] = Ok(pt);
-            }
-        }
-        points.into_iter().collect()
     }
 }
+
+/// RMS of `x` about its mean (NaN if empty).
+fn rms_about_mean(x: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    (x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n).sqrt()
+}
+
+/// The amplitude of `sp` at `f` [Hz] when f is one of its bins (to 1e-6 of a bin), else NaN.
+fn amplitude_at(sp: &Spectrum, f: f64) -> f64 {
+    if !(sp.df > 0.0) {
+        return f64::NAN;
+    }
+    let k = f / sp.df;
+    let bin = k.round();
+    if (k - bin).abs() > 1e-6 || bin < 1.0 {
+        return f64::NAN;
+    }
+    sp.amplitude.get(bin as usize).copied().unwrap_or(f64::NAN)
+}
+
 /// Parameters and speed of one point.
 fn point_params(base: &Params, spec: &SweepSpec, value: f64) -> Result<(Params, f64), SweepError> {
     let mut p = base.clone();

@@ -45,6 +45,16 @@ pub struct Marker {
     pub color: Rgba,
 }
 
+/// A grid of filled cells in data coordinates (a regime map): cell (i, j) spans
+/// x_edges[i]..x_edges[i+1] by y_edges[j]..y_edges[j+1]; `colors` is row-major (j, then i);
+/// a colour with alpha 0 leaves its cell empty.
+#[derive(Debug, Clone)]
+pub struct CellGrid {
+    pub x_edges: Vec<f64>,
+    pub y_edges: Vec<f64>,
+    pub colors: Vec<Rgba>,
+}
+
 #[derive(Debug, Clone)]
 pub struct Plot2d {
     pub title: String,
@@ -58,6 +68,8 @@ pub struct Plot2d {
     pub clouds: Vec<Cloud>,
     pub markers: Vec<Marker>,
     pub legend: Vec<(String, Rgba)>,
+    /// Filled cells under everything else (regime maps).
+    pub cells: Option<CellGrid>,
 }
 
 #[derive(Debug, Clone)]
@@ -331,6 +343,52 @@ fn axes_spec<'a>(title: &'a str, x: &'a str, y: &'a str, y_log: bool) -> AxesSpe
     }
 }
 
+/// A cell grid as horizontal 1-px lines, one per pixel row and run of equal colour (the line
+/// renderer has round caps, so wide lines would bulge past their cells).
+fn cell_lines(
+    view: &PlotView,
+    vr: PixelRect,
+    grid: &CellGrid,
+    out: &mut Vec<(Vec<[f32; 2]>, Rgba, f32)>,
+) {
+    let nx = grid.x_edges.len().saturating_sub(1);
+    let ny = grid.y_edges.len().saturating_sub(1);
+    if nx == 0 || ny == 0 || grid.colors.len() != nx * ny {
+        return;
+    }
+    let (x0, y0) = (grid.x_edges[0], grid.y_edges[0]);
+    let x_px: Vec<f32> = grid
+        .x_edges
+        .iter()
+        .map(|&x| view.data_to_px(x, y0)[0].clamp(vr.x_px, vr.right_px()))
+        .collect();
+    for j in 0..ny {
+        let ya = view.data_to_px(x0, grid.y_edges[j])[1].clamp(vr.y_px, vr.bottom_px());
+        let yb = view.data_to_px(x0, grid.y_edges[j + 1])[1].clamp(vr.y_px, vr.bottom_px());
+        let (lo, hi) = (ya.min(yb), ya.max(yb));
+        // Runs of equal colour along the row.
+        let mut runs: Vec<(f32, f32, Rgba)> = Vec::new();
+        for i in 0..nx {
+            let c = grid.colors[j * nx + i];
+            if c[3] <= 0.0 {
+                continue;
+            }
+            match runs.last_mut() {
+                Some(r) if r.2 == c && (r.1 - x_px[i]).abs() < 0.01 => r.1 = x_px[i + 1],
+                _ => runs.push((x_px[i], x_px[i + 1], c)),
+            }
+        }
+        let mut y = lo + 0.5;
+        while y < hi {
+            for &(a, b, c) in &runs {
+                let (a, b) = (a.min(b) + 0.5, a.max(b) - 0.5);
+                out.push((vec![[a, y], [b.max(a), y]], c, 1.2));
+            }
+            y += 1.0;
+        }
+    }
+}
+
 /// The plot area of a panel: room for tick labels and axis titles.
 fn plot_area(rect: PixelRect, ppp: f32) -> PixelRect {
     rect.inset(78.0 * ppp, 26.0 * ppp, 14.0 * ppp, 46.0 * ppp)
@@ -374,6 +432,9 @@ fn prepare_panel(
                     ));
                     y += 1.0;
                 }
+            }
+            if let Some(grid) = &p.cells {
+                cell_lines(&view, vr, grid, &mut band_lines);
             }
             for m in &p.markers {
                 let x = view.data_to_px(m.x, p.y_range[0])[0];

@@ -24,7 +24,7 @@ use std::sync::Mutex;
 
 mod set;
 
-pub use set::{Fnv1a64, ManifestEntry, OutputSet};
+pub use set::{take_lock, Fnv1a64, ManifestEntry, OutputSet};
 
 /// What may happen to existing outputs.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

@@ -275,7 +275,9 @@ impl Drop for OutputSet {
 }
 
 /// Creates `lock` holding this process's pid; a lock of a process that is gone is taken over.
-fn take_lock(lock: &Path, dir: &Path) -> Result<(), FileError> {
+/// Takes the lock file `lock` of `dir` (created exclusively, holding this process's id; a dead
+/// owner's lock is taken over), or says who holds it. Removed with the temporaries.
+pub fn take_lock(lock: &Path, dir: &Path) -> Result<(), FileError> {
     for _ in 0..2 {
         match OpenOptions::new().write(true).create_new(true).open(lock) {
             Ok(mut f) => {

@@ -1,0 +1,134 @@
+#!/usr/bin/env bash
+# Start/stop a throwaway single-node Slurm cluster (Debian 12, Slurm 22.05, as root, no systemd).
+#   scripts/slurm-single-node.sh up DIR    # prints `export SLURM_CONF=DIR/slurm.conf` on stdout
+#   scripts/slurm-single-node.sh down DIR  # never fails if already down
+# Usage from a caller:  eval "$(scripts/slurm-single-node.sh up /tmp/slurm)"
+# Everything lives in DIR except munged and its key (/etc/munge, /run/munge), which need system paths.
+# All diagnostics go to stderr so that stdout stays eval-able.
+set -euo pipefail
+
+die() { echo "slurm-single-node: $*" >&2; exit "${2:-1}"; }
+log() { echo "slurm-single-node: $*" >&2; }
+
+[[ $# -eq 2 && ( $1 == up || $1 == down ) ]] || die "usage: $0 up|down DIR" 2
+cmd=$1
+mkdir -p "$2"
+DIR=$(cd "$2" && pwd -P)   # absolute: the path goes into slurm.conf and SLURM_CONF
+CONF=$DIR/slurm.conf
+
+# Stop one daemon by its pid file; only signal the pid if it really is that daemon (pids get reused).
+stop_daemon() {
+  local name=$1 pidfile=$DIR/$1.pid pid i
+  [[ -f $pidfile ]] || return 0
+  pid=$(cat "$pidfile" 2>/dev/null || true)
+  if [[ $pid =~ ^[0-9]+$ ]] && [[ $(cat "/proc/$pid/comm" 2>/dev/null || true) == "$name" ]]; then
+    kill -TERM "$pid" 2>/dev/null || true
+    for ((i = 0; i < 100; i++)); do          # up to 10 s for a clean shutdown
+      [[ -d /proc/$pid ]] || break
+      sleep 0.1
+    done
+    if [[ -d /proc/$pid ]]; then
+      log "$name (pid $pid) ignored SIGTERM; sending SIGKILL"
+      kill -KILL "$pid" 2>/dev/null || true
+      while [[ -d /proc/$pid ]]; do sleep 0.1; done
+    fi
+  fi
+  rm -f "$pidfile"
+}
+
+down() {
+  stop_daemon slurmd       # node daemon first, so the controller does not mark it DOWN mid-stop
+  stop_daemon slurmctld
+}
+
+if [[ $cmd == down ]]; then
+  down
+  exit 0
+fi
+
+# ---- up ----
+missing=()
+for c in slurmctld slurmd sbatch squeue sinfo scontrol munged munge unmunge; do
+  command -v "$c" >/dev/null 2>&1 || missing+=("$c")
+done
+((${#missing[@]} == 0)) || die "missing ${missing[*]}; install with: apt-get install -y --no-install-recommends slurm-wlm munge" 3
+[[ $(id -u) -eq 0 ]] || die "must run as root (SlurmUser=root, munged key setup)"
+
+down                                    # idempotent: stop a previous cluster from this DIR
+# A fresh controller state each time: stale jobs/node states from an earlier run would
+# otherwise be recovered (and job ids would not restart at 1).
+rm -rf "$DIR/state" "$DIR/spool"
+mkdir -p "$DIR/spool" "$DIR/state" "$DIR/log"
+: >"$DIR/log/slurmctld.log"
+: >"$DIR/log/slurmd.log"
+
+# munge: the Debian package creates the key; make one only if it is absent.
+if ! munge -n 2>/dev/null | unmunge >/dev/null 2>&1; then
+  if [[ ! -f /etc/munge/munge.key ]]; then
+    mkdir -p /etc/munge
+    dd if=/dev/urandom bs=1 count=1024 of=/etc/munge/munge.key status=none
+    chown munge:munge /etc/munge/munge.key && chmod 400 /etc/munge/munge.key
+  fi
+  # munged runs as user munge and needs its socket/pid dir owned by it (no systemd to make it).
+  mkdir -p /run/munge /var/log/munge /var/lib/munge
+  chown munge:munge /run/munge /var/log/munge /var/lib/munge
+  su -s /bin/sh munge -c munged || die "munged failed to start (see /var/log/munge/munged.log)"
+  for ((i = 0; i < 50; i++)); do
+    munge -n 2>/dev/null | unmunge >/dev/null 2>&1 && break
+    sleep 0.1
+  done
+  munge -n 2>/dev/null | unmunge >/dev/null 2>&1 || die "munged is running but 'munge -n | unmunge' fails"
+fi
+
+H=$(hostname -s)
+C=$(nproc)
+M=$(( $(awk '/^MemTotal:/ {print int($2 / 1024)}' /proc/meminfo) - 1024 ))
+((M > 256)) || M=256
+# NodeAddr/SlurmctldHost(addr)=127.0.0.1: no dependence on the hostname resolving.
+cat >"$CONF" <<EOF
+ClusterName=local
+SlurmctldHost=$H(127.0.0.1)
+AuthType=auth/munge
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+SlurmctldPidFile=$DIR/slurmctld.pid
+SlurmdPidFile=$DIR/slurmd.pid
+SlurmdSpoolDir=$DIR/spool
+StateSaveLocation=$DIR/state
+SlurmctldLogFile=$DIR/log/slurmctld.log
+SlurmdLogFile=$DIR/log/slurmd.log
+SlurmUser=root
+ReturnToService=2
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+MpiDefault=none
+NodeName=$H NodeAddr=127.0.0.1 CPUs=$C RealMemory=$M State=UNKNOWN
+PartitionName=main Nodes=$H Default=YES MaxTime=INFINITE State=UP
+EOF
+
+# SLURM_CONF for the daemons (and whatever they spawn) and for our sinfo/scontrol below.
+export SLURM_CONF=$CONF
+slurmctld -i -f "$CONF" || die "slurmctld failed to start; see $DIR/log/slurmctld.log"
+slurmd -f "$CONF" || die "slurmd failed to start; see $DIR/log/slurmd.log"
+
+state=""
+for ((i = 0; i < 60; i++)); do          # ~30 s
+  state=$(sinfo -h -n "$H" -o %t 2>/dev/null || true)
+  case $state in
+    idle*) break ;;
+    down*|drain*) scontrol update nodename="$H" state=resume >/dev/null 2>&1 || true ;;
+  esac
+  sleep 0.5
+done
+if [[ $state != idle* ]]; then
+  {
+    echo "slurm-single-node: node $H not idle after 30 s (state: '${state:-none}'); log tails:"
+    for f in "$DIR/log/slurmctld.log" "$DIR/log/slurmd.log"; do echo "== $f"; tail -n 20 "$f" 2>/dev/null || true; done
+  } >&2
+  down
+  exit 1
+fi
+log "node $H idle (CPUs=$C RealMemory=$M) after ~$((i / 2)) s; config $CONF"
+echo "export SLURM_CONF=$CONF"
