@@ -104,6 +104,10 @@ ReturnToService=2
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
 MpiDefault=none
+# kill_invalid_depend: an afterok job whose dependency failed is cancelled instead of pending
+# forever (a poll on squeue would hang). batch_sched_delay=0: start tasks as soon as CPUs free
+# (array of 4 + dependent job: ~3 s instead of ~7-9 s on 2 CPUs).
+SchedulerParameters=kill_invalid_depend,batch_sched_delay=0
 NodeName=$H NodeAddr=127.0.0.1 CPUs=$C RealMemory=$M State=UNKNOWN
 PartitionName=main Nodes=$H Default=YES MaxTime=INFINITE State=UP
 EOF

@@ -114,6 +114,13 @@ pub(crate) enum Command {
     Figure(FigureArgs),
     /// The interactive window (the default): sliders, live views, sweeps, exports.
     Gui(GuiArgs),
+    /// A regime map over two parameters: impact type, motion type, λ1, RMS per cell.
+    Map(MapArgs),
+    /// Join the shards of a map (`map --shard K/N`) into map.csv, map.json and the figures.
+    Merge(MergeArgs),
+    /// Run a map on a Slurm cluster: a job array of shards and a dependent merge job.
+    #[command(subcommand)]
+    Slurm(SlurmCommand),
 }
 
 #[derive(Args, Default)]
@@ -262,7 +269,22 @@ pub(crate) struct SweepArgs {
     /// Start each point from the previous point's final state (sequential).
     #[arg(long)]
     pub(crate) continue_state: bool,
-    /// Speed [rad/s] when the swept parameter is not ω.
+    /// Highest waterfall frequency in mesh orders f/f_m.
+    #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_MAX_MESH_ORDER)]
+    pub(crate) max_mesh_order: f64,
+    #[command(flatten)]
+    pub(crate) run: RunRuleArgs,
+    /// Output directory (written as one set: complete or not at all).
+    #[arg(long)]
+    pub(crate) out: PathBuf,
+    #[command(flatten)]
+    pub(crate) output: OutputArgs,
+}
+
+/// How each point of a sweep (or cell of a map) is run.
+#[derive(Args)]
+pub(crate) struct RunRuleArgs {
+    /// Speed [rad/s] when ω is not swept.
     #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_OMEGA)]
     pub(crate) omega: f64,
     #[arg(long, value_enum, default_value_t = Method::Newmark)]
@@ -281,13 +303,10 @@ pub(crate) struct SweepArgs {
     pub(crate) periods: f64,
     #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_TRANSIENT)]
     pub(crate) transient: f64,
-    /// Highest waterfall frequency in mesh orders f/f_m.
-    #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_MAX_MESH_ORDER)]
-    pub(crate) max_mesh_order: f64,
     /// Measure λ1 and λ2 at every point and classify its motion (periodic, quasi-periodic,
-    /// chaotic); points.csv fills `lle`, `lle_uncertainty`, `motion`, `period`. On by default
-    /// for Newmark sweeps with mesh damping in the gap (the model the exponents are defined
-    /// for); it costs about 1.5× the plain sweep (README "Lyapunov exponents").
+    /// chaotic); fills `lle`, `lle_uncertainty`, `motion`, `period`. On by default for Newmark
+    /// with mesh damping in the gap (the model the exponents are defined for); it costs about
+    /// 1.5× the plain sweep end to end (README "Lyapunov exponents").
     #[arg(long, overrides_with = "no_lyapunov")]
     pub(crate) lyapunov: bool,
     /// The motion from the Poincaré section alone (period-N or undetermined).
@@ -303,13 +322,95 @@ pub(crate) struct SweepArgs {
     pub(crate) lyapunov_time: Option<f64>,
     #[arg(long, value_enum, default_value_t = LyapunovMethod::Tangent)]
     pub(crate) lyapunov_method: LyapunovMethod,
-    /// Output directory (written as one set: complete or not at all).
-    #[arg(long)]
-    pub(crate) out: PathBuf,
-    #[command(flatten)]
-    pub(crate) output: OutputArgs,
     #[command(flatten)]
     pub(crate) limits: LimitArgs,
+}
+
+/// A regime map over two parameters.
+#[derive(Args)]
+pub(crate) struct MapArgs {
+    #[command(flatten)]
+    pub(crate) params: ParamArgs,
+    /// x axis: `omega` or a numeric parameter key.
+    #[arg(long, default_value = OMEGA)]
+    pub(crate) x: String,
+    #[arg(value_parser = exact_f64, long)]
+    pub(crate) x_from: f64,
+    #[arg(value_parser = exact_f64, long)]
+    pub(crate) x_to: f64,
+    #[arg(long, default_value_t = 64)]
+    pub(crate) nx: usize,
+    /// Geometric spacing of x.
+    #[arg(long)]
+    pub(crate) x_log: bool,
+    /// y axis: `omega` or a numeric parameter key such as mesh.b.
+    #[arg(long)]
+    pub(crate) y: String,
+    #[arg(value_parser = exact_f64, long)]
+    pub(crate) y_from: f64,
+    #[arg(value_parser = exact_f64, long)]
+    pub(crate) y_to: f64,
+    #[arg(long, default_value_t = 64)]
+    pub(crate) ny: usize,
+    /// Geometric spacing of y.
+    #[arg(long)]
+    pub(crate) y_log: bool,
+    /// Start each cell from its neighbour's final state along x (`up`: from lower x, `down`:
+    /// from higher x), following coexisting branches as `sweep --continue-state` does; rows
+    /// then run one after the other, cell by cell.
+    #[arg(long, value_enum, default_value_t = gearscope_core::map::Continuation::None)]
+    pub(crate) continuation: gearscope_core::map::Continuation,
+    #[command(flatten)]
+    pub(crate) run: RunRuleArgs,
+    /// Compute only shard K of N (K from 0): a deterministic share of the cells, balanced by
+    /// expected cost, written to DIR/parts; `gearscope merge DIR` joins the shards.
+    #[arg(long, value_name = "K/N")]
+    pub(crate) shard: Option<String>,
+    /// Leave out the PNG figures (map.csv and map.json only).
+    #[arg(long)]
+    pub(crate) no_figures: bool,
+    /// Output directory. The same command resumes an interrupted map (only missing cells are
+    /// computed); --force starts it over.
+    #[arg(long)]
+    pub(crate) out: PathBuf,
+    /// Start over (drop this shard's finished cells), replace a map of another spec, and
+    /// allow more than 90 000 cells.
+    #[arg(long)]
+    pub(crate) force: bool,
+}
+
+#[derive(Args)]
+pub(crate) struct MergeArgs {
+    /// The map directory the shards wrote into.
+    pub(crate) dir: PathBuf,
+    /// Leave out the PNG figures.
+    #[arg(long)]
+    pub(crate) no_figures: bool,
+}
+
+#[derive(Subcommand)]
+pub(crate) enum SlurmCommand {
+    /// A map as a Slurm job array (`--shard $SLURM_ARRAY_TASK_ID/N`) and a merge job that runs
+    /// after all of them (`--dependency=afterok`).
+    Map(SlurmMapArgs),
+}
+
+#[derive(Args)]
+pub(crate) struct SlurmMapArgs {
+    #[command(flatten)]
+    pub(crate) map: MapArgs,
+    /// Array tasks (shards).
+    #[arg(long, default_value_t = 8)]
+    pub(crate) array: usize,
+    /// Write the scripts into DIR/slurm and print the sbatch commands, without submitting.
+    #[arg(long)]
+    pub(crate) dry_run: bool,
+    /// Submit only the shards that have not finished (and the merge after them).
+    #[arg(long)]
+    pub(crate) missing_only: bool,
+    /// Extra sbatch options for every job (e.g. "--partition=main --time=02:00:00").
+    #[arg(long, default_value = "", allow_hyphen_values = true)]
+    pub(crate) sbatch_options: String,
 }
 
 #[derive(Args)]

@@ -15,6 +15,7 @@ use std::process::ExitCode;
 
 mod bench;
 mod cli;
+mod map_cmd;
 
 use cli::{Cli, Command, FigureArgs, GuiArgs, ModesArgs, ParamArgs, SimulateArgs, SweepArgs};
 
@@ -23,7 +24,7 @@ use cli::{Cli, Command, FigureArgs, GuiArgs, ModesArgs, ParamArgs, SimulateArgs,
 /// interrupted.
 const EXIT_BAD_INPUT: u8 = 1;
 const EXIT_USAGE: u8 = 2;
-const EXIT_DIVERGED: u8 = 3;
+pub(crate) const EXIT_DIVERGED: u8 = 3;
 const EXIT_INTERRUPTED: u8 = 130;
 
 /// A message of at most a few lines: a value echoed from a huge input is cut, not printed whole.
@@ -75,6 +76,9 @@ fn main() -> ExitCode {
             bench::run(a)
         }
         Command::Figure(a) => figure(a),
+        Command::Map(a) => map_cmd::map(a),
+        Command::Merge(a) => map_cmd::merge(a),
+        Command::Slurm(cli::SlurmCommand::Map(a)) => map_cmd::slurm_map(a),
     };
     match result {
         Ok(code) => code,
@@ -257,6 +261,55 @@ fn simulate(a: SimulateArgs) -> Result<ExitCode> {
 }
 
 /// The exponents' settings of `--lyapunov …`, checked before any work (None without it).
+/// The binary's commit (build.rs), for sidecars.
+pub(crate) fn figures_commit() -> &'static str {
+    gearscope::figures::COMMIT
+}
+
+/// `template` with the run rules of the command line: run length, integrator, model, λ.
+pub(crate) fn run_rules(
+    a: &cli::RunRuleArgs,
+    p: &Params,
+    template: SweepSpec,
+) -> Result<SweepSpec> {
+    let spec = SweepSpec {
+        omega: a.omega,
+        model: a.model,
+        integrator: IntegratorSettings {
+            method: a.method,
+            dt: a.dt,
+            rtol: a.rtol,
+        },
+        t_min: a.t_min,
+        periods: a.periods,
+        transient_fraction: a.transient,
+        limits: a.limits.limits()?,
+        ..template
+    };
+    Ok(SweepSpec {
+        // λ1 and λ2: what the classifier needs.
+        // On unless turned off, for the model and method the exponents are defined for; asked
+        // for explicitly elsewhere, it is refused with the reason.
+        lyapunov: lyapunov_settings(
+            !a.no_lyapunov
+                && (a.lyapunov
+                    || (spec.integrator.method == Method::Newmark
+                        && p.options.mesh_damping_in_backlash)),
+            a.lyapunov_method,
+            a.lyapunov_time,
+            &spec.integrator,
+            p,
+            &spec.limits,
+        )?
+        .map(|l| LyapunovSettings {
+            exponents: 2,
+            settle_limit: a.settle_limit,
+            ..l
+        }),
+        ..spec
+    })
+}
+
 fn lyapunov_settings(
     on: bool,
     method: gearscope_core::lyapunov::LyapunovMethod,
@@ -294,41 +347,8 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
     let spec = SweepSpec {
         down: a.down,
         continue_state: a.continue_state,
-        omega: a.omega,
-        model: a.model,
-        integrator: IntegratorSettings {
-            method: a.method,
-            dt: a.dt,
-            rtol: a.rtol,
-        },
-        t_min: a.t_min,
-        periods: a.periods,
-        transient_fraction: a.transient,
         waterfall_max_mesh_order: a.max_mesh_order,
-        limits: a.limits.limits()?,
-        ..SweepSpec::new(&a.param, a.from, a.to, a.points)
-    };
-    let spec = SweepSpec {
-        // λ1 and λ2: what the classifier needs.
-        // On unless turned off, for the model and method the exponents are defined for; asked
-        // for explicitly elsewhere, it is refused with the reason.
-        lyapunov: lyapunov_settings(
-            !a.no_lyapunov
-                && (a.lyapunov
-                    || (spec.integrator.method == Method::Newmark
-                        && p.options.mesh_damping_in_backlash)),
-            a.lyapunov_method,
-            a.lyapunov_time,
-            &spec.integrator,
-            &p,
-            &spec.limits,
-        )?
-        .map(|l| LyapunovSettings {
-            exponents: 2,
-            settle_limit: a.settle_limit,
-            ..l
-        }),
-        ..spec
+        ..run_rules(&a.run, &p, SweepSpec::new(&a.param, a.from, a.to, a.points))?
     };
     // Every check before any work (and before anything is created on disk).
     spec.validate(&p)?;

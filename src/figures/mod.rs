@@ -4,6 +4,7 @@
 mod bifurcation;
 pub mod data;
 mod impact;
+pub mod map;
 mod waterfall;
 
 use bifurcation::bifurcation;

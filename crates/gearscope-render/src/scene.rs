@@ -382,7 +382,9 @@ fn cell_lines(
         while y < hi {
             for &(a, b, c) in &runs {
                 let (a, b) = (a.min(b) + 0.5, a.max(b) - 0.5);
-                out.push((vec![[a, y], [b.max(a), y]], c, 1.2));
+                // 1.6 px: neighbouring rows overlap, so anti-aliasing never shows the
+                // background through a cell.
+                out.push((vec![[a, y], [b.max(a), y]], c, 1.6));
             }
             y += 1.0;
         }

@@ -1,0 +1,603 @@
+//! `gearscope map`, `merge` and `slurm map`: regime maps on one machine, in shards, and as a
+//! Slurm job array.
+//!
+//! A map directory holds `map-spec.json` (the spec, the parameters and their identity),
+//! `parts/` (per shard K of N: `cells-K-of-N.csv`, the journal of finished cells, and
+//! `done-K-of-N.json` once the shard is complete) and, once every shard is done, the results:
+//! `map.csv`, `map.json` and the PNG figures. A single-machine map is shard 0 of 1 followed by
+//! the merge, so both paths write the same bytes.
+
+use crate::cli::{MapArgs, MergeArgs, SlurmMapArgs};
+use anyhow::{bail, Context, Result};
+use gearscope_core::files::{commit_all, AtomicFile, WritePolicy};
+use gearscope_core::map::{self, MapAxis, MapSpec};
+use gearscope_core::params::Params;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+const SPEC_FILE: &str = "map-spec.json";
+
+/// The spec file's content: what makes two runs the same map.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SpecFile {
+    spec: MapSpec,
+    params_toml: String,
+    id: String,
+    version: String,
+}
+
+/// "K/N" with 0 <= K < N.
+fn parse_shard(s: &str) -> Result<(usize, usize)> {
+    let bad = || {
+        anyhow::anyhow!(
+            "`shard` = {s} is out of range: allowed K/N with whole numbers 0 <= K < N <= 100000 (K from 0), e.g. 3/8"
+        )
+    };
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if n == 0 || k >= n || n > 100_000 {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+fn spec_of(a: &MapArgs, p: &Params) -> Result<MapSpec> {
+    let run = crate::run_rules(
+        &a.run,
+        p,
+        gearscope_core::sweep::SweepSpec::new(gearscope_core::sweep::OMEGA, 1.0, 1.0, 1),
+    )?;
+    Ok(MapSpec {
+        x: MapAxis {
+            key: a.x.clone(),
+            from: a.x_from,
+            to: a.x_to,
+            n: a.nx,
+            log: a.x_log,
+        },
+        y: MapAxis {
+            key: a.y.clone(),
+            from: a.y_from,
+            to: a.y_to,
+            n: a.ny,
+            log: a.y_log,
+        },
+        continuation: a.continuation,
+        run,
+    })
+}
+
+fn part_path(dir: &Path, what: &str, k: usize, n: usize, ext: &str) -> PathBuf {
+    dir.join("parts").join(format!("{what}-{k}-of-{n}.{ext}"))
+}
+
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let mut f = AtomicFile::create(path, WritePolicy { force: true })?;
+    f.write_all(bytes)
+        .with_context(|| format!("writing {}", path.display()))?;
+    f.commit()?;
+    Ok(())
+}
+
+/// Reads the directory's spec file, if any.
+fn read_spec_file(dir: &Path) -> Result<Option<SpecFile>> {
+    let path = dir.join(SPEC_FILE);
+    match std::fs::read_to_string(&path) {
+        Ok(text) => Ok(Some(serde_json::from_str(&text).with_context(|| {
+            format!("{} is not a map spec of this version", path.display())
+        })?)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(e).with_context(|| format!("reading {}", path.display())),
+    }
+}
+
+/// Everything a map directory holds (for --force over a map of another spec).
+fn clear_map_dir(dir: &Path) -> Result<()> {
+    let _ = std::fs::remove_dir_all(dir.join("parts"));
+    for name in [
+        SPEC_FILE,
+        "map.csv",
+        "map.json",
+        "map-impact.png",
+        "map-motion.png",
+        "map-lle.png",
+        "map-rms.png",
+    ] {
+        match std::fs::remove_file(dir.join(name)) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => {
+                return Err(e).with_context(|| format!("removing {}", dir.join(name).display()))
+            }
+        }
+    }
+    Ok(())
+}
+
+pub(crate) fn map(a: MapArgs) -> Result<ExitCode> {
+    let p = a.params.load()?;
+    let spec = spec_of(&a, &p)?;
+    let (k, n) = match &a.shard {
+        Some(s) => parse_shard(s)?,
+        None => (0, 1),
+    };
+    // Every check before anything is created on disk.
+    spec.validate(&p, a.force)?;
+    let id = spec.id(&p);
+    let dir = &a.out;
+    if dir.exists() && !dir.is_dir() {
+        bail!("{} exists and is not a directory", dir.display());
+    }
+    if let Some(parent) = dir.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if !parent.is_dir() {
+            bail!(
+                "{}: the directory {} does not exist",
+                dir.display(),
+                parent.display()
+            );
+        }
+    }
+    std::fs::create_dir_all(dir.join("parts"))
+        .with_context(|| format!("creating {}", dir.join("parts").display()))?;
+    match read_spec_file(dir)? {
+        Some(old) if old.id == id => {}
+        Some(old) if a.force => {
+            eprintln!("{} held a map of another spec ({}): replaced", dir.display(), old.id);
+            clear_map_dir(dir)?;
+            std::fs::create_dir_all(dir.join("parts"))?;
+        }
+        Some(old) => bail!(
+            "{} holds a map of another spec (id {}, this one {}): choose a new directory, or pass --force to replace it",
+            dir.display(),
+            old.id,
+            id
+        ),
+        None => {}
+    }
+    if read_spec_file(dir)?.is_none() {
+        let file = SpecFile {
+            spec: spec.clone(),
+            params_toml: p.to_toml_string(),
+            id: id.clone(),
+            version: env!("CARGO_PKG_VERSION").into(),
+        };
+        write_atomic(
+            &dir.join(SPEC_FILE),
+            serde_json::to_string_pretty(&file)?.as_bytes(),
+        )?;
+    }
+    // One process per shard: a second one into the same shard is refused.
+    let lock = part_path(dir, ".lock", k, n, "pid");
+    gearscope_core::files::take_lock(&lock, dir)?;
+    let result = run_shard(&a, &p, &spec, &id, dir, k, n);
+    let _ = std::fs::remove_file(&lock);
+    gearscope_core::files::forget_temporary(&lock);
+    let diverged = result?;
+    if n == 1 {
+        merge_dir(dir, a.no_figures)?;
+    } else {
+        eprintln!(
+            "shard {k}/{n} complete -> {}; when every shard is, run `gearscope merge {}`",
+            part_path(dir, "cells", k, n, "csv").display(),
+            dir.display()
+        );
+    }
+    Ok(if diverged > 0 {
+        ExitCode::from(crate::EXIT_DIVERGED)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// Computes the missing cells of shard k of n; returns the number of diverged cells.
+fn run_shard(
+    a: &MapArgs,
+    p: &Params,
+    spec: &MapSpec,
+    id: &str,
+    dir: &Path,
+    k: usize,
+    n: usize,
+) -> Result<usize> {
+    let journal = part_path(dir, "cells", k, n, "csv");
+    let done_path = part_path(dir, "done", k, n, "json");
+    if a.force {
+        let _ = std::fs::remove_file(&journal);
+        let _ = std::fs::remove_file(&done_path);
+    }
+    let header = spec.header();
+    let existing = match std::fs::read_to_string(&journal) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+        Err(e) => return Err(e).with_context(|| format!("reading {}", journal.display())),
+    };
+    let have = map::journal_rows(spec, &existing);
+    let mut done_cells = vec![false; spec.cells()];
+    for (c, _) in &have {
+        done_cells[*c] = true;
+    }
+    let mine = map::shard_units(spec, p, n).swap_remove(k);
+    let total: usize = mine.iter().map(|u| u.len()).sum();
+    let todo: Vec<Vec<usize>> = mine
+        .into_iter()
+        .filter(|u| !u.iter().all(|&c| done_cells[c]))
+        .collect();
+    let todo_cells: usize = todo.iter().map(|u| u.len()).sum();
+    // The journal again with its whole rows only (a torn last line from a kill dropped), then
+    // appended to batch by batch.
+    {
+        let mut text = String::with_capacity(existing.len());
+        text.push_str(&header);
+        text.push('\n');
+        for (_, r) in &have {
+            text.push_str(r);
+            text.push('\n');
+        }
+        write_atomic(&journal, text.as_bytes())?;
+    }
+    let mut file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&journal)
+        .with_context(|| format!("opening {}", journal.display()))?;
+    if todo_cells < total {
+        eprintln!(
+            "resuming: {} of {} cells of shard {k}/{n} already done",
+            total - todo_cells,
+            total
+        );
+    }
+    let bar = indicatif::ProgressBar::new(todo_cells as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} cells ({per_sec}, {eta} left)",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let start = std::time::Instant::now();
+    let mut diverged = have.iter().filter(|(_, r)| r.ends_with(",true")).count();
+    map::run_units(p, spec, &todo, None, &|| bar.inc(1), &mut |rows| {
+        let mut text = String::new();
+        for (_, r) in rows {
+            text.push_str(r);
+            text.push('\n');
+            diverged += usize::from(r.ends_with(",true"));
+        }
+        file.write_all(text.as_bytes())
+            .and_then(|_| file.sync_data())
+            .map_err(|e| map::MapError::Parts(format!("writing {}: {e}", journal.display())))
+    })?;
+    bar.finish_and_clear();
+    let elapsed = start.elapsed().as_secs_f64();
+    let done = serde_json::json!({
+        "id": id,
+        "shard": k,
+        "of": n,
+        "cells": total,
+        "computed_now": todo_cells,
+        "elapsed_s": elapsed,
+        "threads": rayon::current_num_threads(),
+        "version": env!("CARGO_PKG_VERSION"),
+        "commit": crate::figures_commit(),
+        "host": std::env::var("HOSTNAME").unwrap_or_default(),
+    });
+    write_atomic(&done_path, serde_json::to_string_pretty(&done)?.as_bytes())?;
+    eprintln!(
+        "{todo_cells} cells in {elapsed:.2} s ({:.3} s a cell on {} threads)",
+        elapsed / todo_cells.max(1) as f64,
+        rayon::current_num_threads()
+    );
+    Ok(diverged)
+}
+
+pub(crate) fn merge(a: MergeArgs) -> Result<ExitCode> {
+    let diverged = merge_dir(&a.dir, a.no_figures)?;
+    Ok(if diverged > 0 {
+        ExitCode::from(crate::EXIT_DIVERGED)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// The shards a directory's parts name: Some(N) when they agree on one N.
+fn shard_count(dir: &Path) -> Result<Option<usize>> {
+    let mut ns = std::collections::BTreeSet::new();
+    let parts = dir.join("parts");
+    let entries = match std::fs::read_dir(&parts) {
+        Ok(e) => e,
+        Err(_) => return Ok(None),
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        if let Some(rest) = name
+            .strip_prefix("cells-")
+            .or_else(|| name.strip_prefix("done-"))
+        {
+            let stem = rest.rsplit_once('.').map_or(rest, |(s, _)| s);
+            if let Some((_, n)) = stem.split_once("-of-") {
+                if let Ok(n) = n.parse::<usize>() {
+                    ns.insert(n);
+                }
+            }
+        }
+    }
+    if ns.len() > 1 {
+        bail!(
+            "{} holds parts of different shard counts ({:?}): remove the stale ones",
+            parts.display(),
+            ns
+        );
+    }
+    Ok(ns.into_iter().next())
+}
+
+/// Joins the parts of `dir` into map.csv, map.json and the figures; returns the diverged
+/// cells.
+fn merge_dir(dir: &Path, no_figures: bool) -> Result<usize> {
+    let Some(file) = read_spec_file(dir)? else {
+        bail!("{} holds no map ({} is missing)", dir.display(), SPEC_FILE);
+    };
+    let p = Params::from_toml_str(&file.params_toml)
+        .with_context(|| format!("the parameters in {}", dir.join(SPEC_FILE).display()))?;
+    let spec = file.spec;
+    if spec.id(&p) != file.id || file.version != env!("CARGO_PKG_VERSION") {
+        bail!(
+            "{} was written by gearscope {} (spec id {}); this is {}: rerun the map with this version",
+            dir.join(SPEC_FILE).display(),
+            file.version,
+            file.id,
+            env!("CARGO_PKG_VERSION")
+        );
+    }
+    let Some(n) = shard_count(dir)? else {
+        bail!("{} holds no parts yet", dir.join("parts").display());
+    };
+    let mut missing = Vec::new();
+    let mut unfinished = Vec::new();
+    let mut rows = Vec::new();
+    let mut timings = Vec::new();
+    for k in 0..n {
+        let journal = part_path(dir, "cells", k, n, "csv");
+        let done = part_path(dir, "done", k, n, "json");
+        let done: Option<serde_json::Value> = std::fs::read_to_string(&done)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok());
+        match (&done, std::fs::read_to_string(&journal)) {
+            (Some(d), Ok(text)) if d["id"] == file.id.as_str() => {
+                rows.extend(map::journal_rows(&spec, &text).into_iter().map(|(_, r)| r));
+                timings.push(d.clone());
+            }
+            (Some(d), _) if d["id"] != file.id.as_str() => bail!(
+                "shard {k}/{n} belongs to another map (spec id {}, this one {}): rerun it",
+                d["id"],
+                file.id
+            ),
+            (None, Ok(text)) => unfinished.push(format!(
+                "{k} ({} cells so far)",
+                map::journal_rows(&spec, &text).len()
+            )),
+            _ => missing.push(k.to_string()),
+        }
+    }
+    if !missing.is_empty() || !unfinished.is_empty() {
+        bail!(
+            "the map in {} is not complete: shards missing: [{}]; unfinished or failed: [{}] (of {n}); rerun them with --shard K/{n} (or `gearscope slurm map ... --missing-only`)",
+            dir.display(),
+            missing.join(", "),
+            unfinished.join(", ")
+        );
+    }
+    let csv = map::merge_rows(&spec, rows)?;
+    let (impacts, diverged) = map::impact_counts(&spec, &csv);
+    let meta = serde_json::json!({
+        "spec": spec,
+        "id": file.id,
+        "params": p,
+        "version": env!("CARGO_PKG_VERSION"),
+        "commit": crate::figures_commit(),
+        "cells": spec.cells(),
+        "diverged": diverged,
+        "impact_counts": { "none": impacts[0], "single": impacts[1], "double": impacts[2] },
+        "shards": timings,
+        "cell_seconds_total": timings.iter().filter_map(|t| t["elapsed_s"].as_f64()).sum::<f64>(),
+        "impact_definition": gearscope_core::analysis::IMPACT_DEFINITION_NOTE,
+        "columns": "cell = iy*nx + ix; rms_* about the mean over the steady window; delta_amplitude_* from its spectrum; empty where a cell diverged",
+    });
+    let mut files = Vec::new();
+    let mut add = |name: &str, bytes: &[u8]| -> Result<()> {
+        let path = dir.join(name);
+        let mut f = AtomicFile::create(&path, WritePolicy { force: true })?;
+        f.write_all(bytes)
+            .with_context(|| format!("writing {}", path.display()))?;
+        files.push(f);
+        Ok(())
+    };
+    add("map.csv", csv.as_bytes())?;
+    add("map.json", serde_json::to_string_pretty(&meta)?.as_bytes())?;
+    if !no_figures {
+        for (name, png) in render_map_figures(&spec, &csv)? {
+            add(&format!("{name}.png"), &png)?;
+        }
+    }
+    commit_all(files)?;
+    eprintln!(
+        "{} cells ({} none, {} single, {} double impact{}) -> {}",
+        spec.cells(),
+        impacts[0],
+        impacts[1],
+        impacts[2],
+        if diverged > 0 {
+            format!(", {diverged} diverged")
+        } else {
+            String::new()
+        },
+        dir.join("map.csv").display()
+    );
+    Ok(diverged)
+}
+
+/// The map figures as PNG bytes, at 1280×900.
+fn render_map_figures(spec: &MapSpec, csv: &str) -> Result<Vec<(&'static str, Vec<u8>)>> {
+    use gearscope::figures::scene::{render_scene, SceneRenderer};
+    let gpu = gearscope_render::GpuContext::new_headless()?;
+    let format = gearscope_render::PassFormat::figure(gpu.recommended_sample_count());
+    let mut renderer = SceneRenderer::new(&gpu, format, 1)?;
+    gearscope::figures::map::map_scenes(spec, csv)
+        .into_iter()
+        .map(|(name, scene)| {
+            let img = render_scene(&gpu, &mut renderer, &scene, [1280, 900])?;
+            Ok((name, gearscope_render::encode_png(&img)?))
+        })
+        .collect()
+}
+
+pub(crate) fn slurm_map(a: SlurmMapArgs) -> Result<ExitCode> {
+    let m = &a.map;
+    if m.shard.is_some() {
+        bail!("`slurm map` makes the shards itself: leave out --shard");
+    }
+    if a.array == 0 || a.array > 100_000 {
+        bail!(
+            "`array` = {} is out of range: allowed 1 to 100000 tasks",
+            a.array
+        );
+    }
+    let p = m.params.load()?;
+    let spec = spec_of(m, &p)?;
+    spec.validate(&p, m.force)?;
+    let n = a.array;
+    let dir = std::path::absolute(&m.out).with_context(|| format!("{}", m.out.display()))?;
+    let exe = std::env::current_exe().context("finding the gearscope binary")?;
+    // The shard command: this command line as `map`, without the slurm-only options.
+    let args = map_args_for_shards();
+    let slurm_dir = dir.join("slurm");
+    std::fs::create_dir_all(&slurm_dir)
+        .with_context(|| format!("creating {}", slurm_dir.display()))?;
+    let q = |s: &str| shell_quote(s);
+    let todo: Vec<usize> = (0..n)
+        .filter(|&k| !(a.missing_only && part_path(&dir, "done", k, n, "json").exists()))
+        .collect();
+    if todo.is_empty() {
+        eprintln!("every shard of {n} has finished: merging");
+        merge_dir(&dir, m.no_figures)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let array = todo
+        .iter()
+        .map(|k| k.to_string())
+        .collect::<Vec<_>>()
+        .join(",");
+    let shard_script = format!(
+        "#!/bin/sh\n# gearscope map, one shard per array task (written by `gearscope slurm map`)\n#SBATCH --job-name=gearscope-map\n#SBATCH --output={log}/shard-%a.out\n#SBATCH --cpus-per-task=1\nexec {exe} map {args} --out {out} --shard \"$SLURM_ARRAY_TASK_ID/{n}\"\n",
+        log = q(&slurm_dir.display().to_string()),
+        exe = q(&exe.display().to_string()),
+        args = args.iter().map(|s| q(s)).collect::<Vec<_>>().join(" "),
+        out = q(&dir.display().to_string()),
+    );
+    let merge_script = format!(
+        "#!/bin/sh\n# gearscope merge, after every shard (written by `gearscope slurm map`)\n#SBATCH --job-name=gearscope-merge\n#SBATCH --output={log}/merge.out\nexec {exe} merge {out}{nofig}\n",
+        log = q(&slurm_dir.display().to_string()),
+        exe = q(&exe.display().to_string()),
+        out = q(&dir.display().to_string()),
+        nofig = if m.no_figures { " --no-figures" } else { "" },
+    );
+    let shard_path = slurm_dir.join("shards.sbatch");
+    let merge_path = slurm_dir.join("merge.sbatch");
+    write_atomic(&shard_path, shard_script.as_bytes())?;
+    write_atomic(&merge_path, merge_script.as_bytes())?;
+    let extra: Vec<String> = a
+        .sbatch_options
+        .split_whitespace()
+        .map(String::from)
+        .collect();
+    let submit_shards = format!(
+        "sbatch --parsable --array={array} {} {}",
+        extra.join(" "),
+        shard_path.display()
+    );
+    if a.dry_run {
+        println!("{submit_shards}");
+        println!(
+            "sbatch --parsable --dependency=afterok:JOBID {} {}",
+            extra.join(" "),
+            merge_path.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let run = |args: Vec<String>| -> Result<String> {
+        let out = std::process::Command::new("sbatch")
+            .args(&args)
+            .output()
+            .context("running sbatch (is Slurm installed and on PATH?)")?;
+        if !out.status.success() {
+            bail!(
+                "sbatch {} failed: {}",
+                args.join(" "),
+                String::from_utf8_lossy(&out.stderr).trim()
+            );
+        }
+        // --parsable prints "jobid[;cluster]".
+        let text = String::from_utf8_lossy(&out.stdout);
+        Ok(text.trim().split(';').next().unwrap_or("").to_string())
+    };
+    let mut shard_args = vec!["--parsable".to_string(), format!("--array={array}")];
+    shard_args.extend(extra.iter().cloned());
+    shard_args.push(shard_path.display().to_string());
+    let job = run(shard_args)?;
+    let mut merge_args = vec![
+        "--parsable".to_string(),
+        format!("--dependency=afterok:{job}"),
+    ];
+    merge_args.extend(extra.iter().cloned());
+    merge_args.push(merge_path.display().to_string());
+    let merge_job = run(merge_args)?;
+    println!("{job} {merge_job}");
+    eprintln!(
+        "submitted shards {array} of {n} as job {job} and the merge as job {merge_job} (after all of them); logs in {}",
+        slurm_dir.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The `map` options of this command line (`gearscope slurm map ARGS`), without `--out`,
+/// `--array`, `--dry-run`, `--missing-only` and `--sbatch-options`.
+fn map_args_for_shards() -> Vec<String> {
+    let argv: Vec<String> = std::env::args().collect();
+    let start = argv
+        .iter()
+        .position(|a| a == "map")
+        .map_or(argv.len(), |i| i + 1);
+    let mut out = Vec::new();
+    let mut it = argv[start..].iter();
+    while let Some(a) = it.next() {
+        let (name, inline) = match a.split_once('=') {
+            Some((n, _)) if n.starts_with("--") => (n, true),
+            _ => (a.as_str(), false),
+        };
+        match name {
+            "--out" | "--array" | "--sbatch-options" => {
+                if !inline {
+                    it.next();
+                }
+            }
+            "--dry-run" | "--missing-only" => {}
+            _ => out.push(a.clone()),
+        }
+    }
+    out
+}
+
+/// `s` quoted for sh.
+fn shell_quote(s: &str) -> String {
+    if !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c))
+    {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
