@@ -36,9 +36,26 @@ stop_daemon() {
   rm -f "$pidfile"
 }
 
+alive() { [[ -f $DIR/$1.pid ]] && [[ $(cat "/proc/$(cat "$DIR/$1.pid")/comm" 2>/dev/null || true) == "$1" ]]; }
+
 down() {
+  local i p
+  # Cancel jobs first: slurmstepd outlives slurmd, and a fresh cluster reuses job ids from 1.
+  if alive slurmctld; then
+    SLURM_CONF=$CONF scancel --partition=main >/dev/null 2>&1 || true
+    for ((i = 0; i < 50; i++)); do
+      [[ -z $(SLURM_CONF=$CONF squeue -h 2>/dev/null) ]] && break
+      sleep 0.2
+    done
+  fi
   stop_daemon slurmd       # node daemon first, so the controller does not mark it DOWN mid-stop
   stop_daemon slurmctld
+  # Stray step daemons of this cluster: slurmd passed our SLURM_CONF on to them.
+  for p in /proc/[0-9]*; do
+    [[ $(cat "$p/comm" 2>/dev/null) == slurmstepd ]] || continue
+    tr '\0' '\n' <"$p/environ" 2>/dev/null | grep -qxF "SLURM_CONF=$CONF" && { kill -KILL "${p#/proc/}" 2>/dev/null || true; }
+  done
+  return 0
 }
 
 if [[ $cmd == down ]]; then
@@ -104,10 +121,12 @@ ReturnToService=2
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
 MpiDefault=none
-# kill_invalid_depend: an afterok job whose dependency failed is cancelled instead of pending
-# forever (a poll on squeue would hang). batch_sched_delay=0: start tasks as soon as CPUs free
-# (array of 4 + dependent job: ~3 s instead of ~7-9 s on 2 CPUs).
-SchedulerParameters=kill_invalid_depend,batch_sched_delay=0
+# kill_invalid_depend (a DependencyParameters flag since 21.08, ignored under SchedulerParameters):
+# an afterok job whose dependency failed is cancelled instead of pending forever, which would hang
+# a poll on squeue. batch_sched_delay=0: start tasks as soon as CPUs free (array of 4 + dependent
+# job: ~3 s instead of ~7-9 s on 2 CPUs).
+DependencyParameters=kill_invalid_depend
+SchedulerParameters=batch_sched_delay=0
 NodeName=$H NodeAddr=127.0.0.1 CPUs=$C RealMemory=$M State=UNKNOWN
 PartitionName=main Nodes=$H Default=YES MaxTime=INFINITE State=UP
 EOF

@@ -33,10 +33,13 @@ pub enum FigureKind {
     Phase,
     /// A still of the gear pair.
     Gears,
+    /// Regime maps over ω × b and ω × e_r: impact type and motion type per cell.
+    MapOmegaB,
+    MapOmegaEr,
 }
 
 impl FigureKind {
-    pub const ALL: [FigureKind; 12] = [
+    pub const ALL: [FigureKind; 14] = [
         FigureKind::Validation,
         FigureKind::WaterfallOmega,
         FigureKind::BifurcationOmega,
@@ -49,6 +52,8 @@ impl FigureKind {
         FigureKind::ImpactEr,
         FigureKind::Phase,
         FigureKind::Gears,
+        FigureKind::MapOmegaB,
+        FigureKind::MapOmegaEr,
     ];
 
     pub fn name(&self) -> &'static str {
@@ -65,6 +70,8 @@ impl FigureKind {
             FigureKind::ImpactEr => "impact-er",
             FigureKind::Phase => "phase",
             FigureKind::Gears => "gears",
+            FigureKind::MapOmegaB => "map-omega-b",
+            FigureKind::MapOmegaEr => "map-omega-er",
         }
     }
 

@@ -319,3 +319,95 @@ fn lle_colors(s: &[Option<f64>], diverged: &[bool], m: f64) -> Vec<Rgba> {
         })
         .collect()
 }
+
+/// `figure map-omega-b` / `map-omega-er`: impact type and motion type over ω × `axis` (draft:
+/// 16 × 8 cells; paper: 64 × 48), the cells run as `gearscope map` runs them.
+pub fn preset(
+    kind: super::FigureKind,
+    axis: super::data::SweepAxis,
+    d: &mut super::FigureData<'_>,
+) -> Result<super::Figure, super::FigureError> {
+    use gearscope_core::map::{Continuation, MapAxis};
+    use gearscope_core::sweep::{SweepSpec, OMEGA};
+    let (nx, ny) = match d.settings.quality {
+        super::data::Quality::Draft => (16, 8),
+        super::data::Quality::Paper => (64, 48),
+    };
+    let (y_from, y_to) = axis.range();
+    let mut run = SweepSpec::new(OMEGA, 1.0, 1.0, 1);
+    run.integrator.method = d.settings.method;
+    run.integrator.dt = d.settings.dt;
+    if d.settings.method == gearscope_core::solver::Method::Newmark
+        && d.params.options.mesh_damping_in_backlash
+    {
+        run.lyapunov = Some(gearscope_core::lyapunov::LyapunovSettings {
+            exponents: 2,
+            ..Default::default()
+        });
+    }
+    let spec = MapSpec {
+        x: MapAxis {
+            key: OMEGA.into(),
+            from: 200.0,
+            to: 6000.0,
+            n: nx,
+            log: false,
+        },
+        y: MapAxis {
+            key: axis.key().into(),
+            from: y_from,
+            to: y_to,
+            n: ny,
+            log: false,
+        },
+        continuation: Continuation::None,
+        run,
+    };
+    let csv = gearscope_core::map::run_map(d.params, &spec, None, &|| {})
+        .map_err(|e| super::FigureError::Invalid(e.to_string()))?;
+    let mut scenes = map_scenes(&spec, &csv);
+    let take = |scenes: &mut Vec<(&str, Scene)>, name: &str| {
+        scenes
+            .iter()
+            .position(|(n, _)| *n == name)
+            .map(|i| scenes.remove(i).1)
+    };
+    let note = scenes
+        .first()
+        .map(|(_, s)| s.note.clone())
+        .unwrap_or_default();
+    let (Some(impact), Some(motion)) = (
+        take(&mut scenes, "map-impact"),
+        take(&mut scenes, "map-motion"),
+    ) else {
+        return Err(super::FigureError::Invalid("map scenes missing".into()));
+    };
+    let mut panels = Vec::new();
+    for (i, (scene, title)) in [(impact, "impact type"), (motion, "motion type")]
+        .into_iter()
+        .enumerate()
+    {
+        for mut p in scene.panels {
+            p.area = [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 1.0];
+            if let PanelKind::Plot(plot) = &mut p.kind {
+                plot.title = title.into();
+            }
+            panels.push(p);
+        }
+    }
+    let (counts, diverged) = gearscope_core::map::impact_counts(&spec, &csv);
+    Ok(super::Figure {
+        kind,
+        scene: Scene {
+            title: format!("Regime map over ω and {}", axis.symbol()),
+            note: note.clone(),
+            panels,
+        },
+        csv,
+        facts: serde_json::json!({
+            "map": spec,
+            "impact_counts": { "none": counts[0], "single": counts[1], "double": counts[2] },
+            "diverged": diverged,
+        }),
+    })
+}

@@ -131,6 +131,8 @@ pub fn build(kind: FigureKind, d: &mut FigureData<'_>) -> Result<Figure, FigureE
         FigureKind::Phase => phase(d),
         FigureKind::Validation => validation(d),
         FigureKind::Gears => gears(d),
+        FigureKind::MapOmegaB => map::preset(kind, SweepAxis::Backlash, d),
+        FigureKind::MapOmegaEr => map::preset(kind, SweepAxis::ErrorAmplitude, d),
     }
 }
 
@@ -153,7 +155,9 @@ fn fig_no(kind: FigureKind) -> &'static str {
         FigureKind::WaterfallEr => "9",
         FigureKind::BifurcationEr => "10",
         FigureKind::ImpactEr => "11",
-        FigureKind::Phase | FigureKind::Gears => "-",
+        FigureKind::Phase | FigureKind::Gears | FigureKind::MapOmegaB | FigureKind::MapOmegaEr => {
+            "-"
+        }
     }
 }
 

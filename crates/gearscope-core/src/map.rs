@@ -571,3 +571,20 @@ pub fn impact_counts(spec: &MapSpec, csv: &str) -> ([usize; 3], usize) {
     }
     (counts, diverged)
 }
+
+/// A whole map computed in memory (figures, the window): `map.csv`'s text, the same bytes as
+/// `gearscope map` writes for the spec.
+pub fn run_map(
+    base: &Params,
+    spec: &MapSpec,
+    cancel: Option<&AtomicBool>,
+    progress: &(dyn Fn() + Sync),
+) -> Result<String, MapError> {
+    spec.validate(base, true)?;
+    let mut rows = Vec::with_capacity(spec.cells());
+    run_units(base, spec, &spec.units(), cancel, progress, &mut |batch| {
+        rows.extend(batch.iter().map(|(_, r)| r.clone()));
+        Ok(())
+    })?;
+    merge_rows(spec, rows)
+}
