@@ -491,7 +491,7 @@ pub(crate) fn slurm_map(a: SlurmMapArgs) -> Result<ExitCode> {
         .collect::<Vec<_>>()
         .join(",");
     let shard_script = format!(
-        "#!/bin/sh\n# gearscope map, one shard per array task (written by `gearscope slurm map`)\n#SBATCH --job-name=gearscope-map\n#SBATCH --output={log}/shard-%a.out\n#SBATCH --cpus-per-task=1\nexec {exe} map {args} --out {out} --shard \"$SLURM_ARRAY_TASK_ID/{n}\"\n",
+        "#!/bin/sh\n# gearscope map, one shard per array task (written by `gearscope slurm map`)\n#SBATCH --job-name=gearscope-map\n#SBATCH --output={log}/shard-%a.out\n#SBATCH --cpus-per-task=1\n# As many threads as the task has CPUs.\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\"\nexec {exe} map {args} --out {out} --shard \"$SLURM_ARRAY_TASK_ID/{n}\"\n",
         log = q(&slurm_dir.display().to_string()),
         exe = q(&exe.display().to_string()),
         args = args.iter().map(|s| q(s)).collect::<Vec<_>>().join(" "),
