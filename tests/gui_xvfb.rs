@@ -234,3 +234,26 @@ fn scripted_exports_write_every_kind_at_the_chosen_size() {
         }
     }
 }
+
+/// The regime map starts from a script, fills in in the background while the window keeps
+/// drawing frames, and the window exits cleanly with the map job still running.
+#[test]
+fn the_regime_map_runs_in_the_background_of_the_window() {
+    let dir = temp_dir("map");
+    let out = run_gui(
+        &dir,
+        &[
+            "--no-state",
+            "--frames",
+            "40",
+            "--script",
+            "frame=2:map=start",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "gearscope gui failed:\n{stderr}");
+    assert!(
+        stderr.contains("frame 2: started the map"),
+        "the map did not start:\n{stderr}"
+    );
+}

@@ -10,12 +10,15 @@
 //! - [`script`]: `gui --script` steps as typed commands, checked before the window opens;
 //! - [`window`]: the winit application and the wgpu surface; the window's rooms beside it:
 //!   `session` (the state the panels edit), `views` (offscreen views and their cache),
-//!   `views_area`, `side_panel`, `sweep_panel`, `file_panel`, `export_views`, `ui_bench`.
+//!   `views_area`, `side_panel`, `sweep_panel`, `map_panel` (with [`map_worker`]),
+//!   `file_panel`, `export_views`, `ui_bench`.
 
 pub mod export;
 mod export_views;
 mod file_panel;
 pub mod live;
+mod map_panel;
+pub mod map_worker;
 mod presets;
 pub mod priority;
 pub mod scenes;

@@ -9,6 +9,8 @@ use gearscope_core::params::ParamError;
 pub enum ScriptCommand {
     /// `sweep=start`: start the background sweep of the sweep settings as they stand.
     StartSweep,
+    /// `map=start`: start the background regime map (ω × b, three levels).
+    StartMap,
     /// `sim=pause` / `sim=play`.
     Pause,
     Play,
@@ -30,9 +32,10 @@ impl ScriptCommand {
         })?;
         Ok(match (key.trim(), value.trim()) {
             ("sweep", "start") => ScriptCommand::StartSweep,
+            ("map", "start") => ScriptCommand::StartMap,
             ("sim", "pause") => ScriptCommand::Pause,
             ("sim", "play") => ScriptCommand::Play,
-            ("sim", other) | ("sweep", other) => {
+            ("sim", other) | ("sweep", other) | ("map", other) => {
                 return Err(StateError::OutOfRange {
                     name: key.trim().into(),
                     value: other.into(),
@@ -108,7 +111,10 @@ pub fn check_script(state: &AppState, steps: &[ScriptStep]) -> Result<(), StateE
             let outcome = match command {
                 // The sweep settings as they stand at that frame.
                 ScriptCommand::StartSweep => trial.check_sweep(),
-                ScriptCommand::Pause | ScriptCommand::Play | ScriptCommand::Export(_) => Ok(()),
+                ScriptCommand::Pause
+                | ScriptCommand::Play
+                | ScriptCommand::Export(_)
+                | ScriptCommand::StartMap => Ok(()),
                 ScriptCommand::Assign(a) => trial.apply_assignment(a),
             };
             outcome.map_err(|e| {

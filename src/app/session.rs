@@ -37,6 +37,12 @@ pub(super) struct Core {
     pub(super) sweep_previous: Option<Arc<SweepOutcome>>,
     pub(super) sweep_generation: u64,
     pub(super) sweep_message: String,
+    /// The regime map: its settings, background job, finished and refining levels.
+    pub(super) map: super::map_panel::MapSettings,
+    pub(super) map_job: Option<super::map_worker::MapJob>,
+    pub(super) map_complete: Option<Arc<super::map_worker::MapLevel>>,
+    pub(super) map_running: Option<Arc<super::map_worker::MapLevel>>,
+    pub(super) map_message: String,
     /// Typed text of the value fields (kept while a field is being edited).
     pub(super) edits: HashMap<String, String>,
     /// The last error of each field, shown below it.
@@ -154,6 +160,18 @@ impl Core {
                         self.script_failures.push(why);
                     }
                 }
+                ScriptCommand::StartMap => {
+                    if self.start_map() {
+                        eprintln!("gearscope gui: frame {}: started the map", self.frame);
+                    } else {
+                        let why = format!(
+                            "frame {}: the map did not start: {}",
+                            self.frame, self.map_message
+                        );
+                        self.push_message(format!("script: {why}"));
+                        self.script_failures.push(why);
+                    }
+                }
                 ScriptCommand::Export(r) => {
                     self.scripted_exports.push(*r);
                     eprintln!("gearscope gui: frame {}: {item}", self.frame);
@@ -207,6 +225,27 @@ impl Core {
             }
             Err(e) => {
                 self.sweep_message = format!("cannot start the sweep thread: {e}");
+                false
+            }
+        }
+    }
+
+    /// Starts the background regime map of the map settings; false (with the reason in
+    /// `map_message`) if it cannot.
+    pub(super) fn start_map(&mut self) -> bool {
+        match super::map_worker::MapJob::start(
+            self.state.params.clone(),
+            super::map_panel::levels(self),
+            sweep_threads(),
+        ) {
+            Ok(job) => {
+                self.map_job = Some(job);
+                self.map.open = true;
+                self.map_message = "running…".into();
+                true
+            }
+            Err(e) => {
+                self.map_message = format!("cannot start the map thread: {e}");
                 false
             }
         }

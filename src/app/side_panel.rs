@@ -39,6 +39,9 @@ pub(super) fn ui_root(core: &mut Core, ui: &mut egui::Ui) {
     // No background fill: the views cover the area (every full-window fill costs a few ms
     // on a software rasteriser).
     egui::CentralPanel::no_frame().show(ui, |ui| views_area(core, ui));
+    if core.map.open {
+        super::map_panel::map_window(core, &ui.ctx().clone());
+    }
 }
 
 pub(super) fn shortcuts(core: &mut Core, ui: &mut egui::Ui) {
@@ -234,6 +237,8 @@ pub(super) fn side_panel(core: &mut Core, ui: &mut egui::Ui) {
         }
     });
     egui::CollapsingHeader::new("sweep (background)").show(ui, |ui| sweep_panel(core, ui));
+    egui::CollapsingHeader::new("regime map (background)")
+        .show(ui, |ui| super::map_panel::map_section(core, ui));
     egui::CollapsingHeader::new("export").show(ui, |ui| export_panel(core, ui));
     egui::CollapsingHeader::new("parameter file").show(ui, |ui| file_panel(core, ui));
     for (section, fields) in param_groups() {

@@ -129,6 +129,11 @@ impl App {
             sweep_previous: None,
             sweep_generation: 0,
             sweep_message: String::new(),
+            map: Default::default(),
+            map_job: None,
+            map_complete: None,
+            map_running: None,
+            map_message: String::new(),
             edits: HashMap::new(),
             field_errors: HashMap::new(),
             messages: Vec::new(),
@@ -281,6 +286,7 @@ impl App {
             core.snapshot = Some(s);
         }
         core.poll_sweep();
+        super::map_panel::poll_map(core);
         let frame_no = core.frame;
         let due: Vec<ScriptStep> = self
             .opts

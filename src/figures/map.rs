@@ -120,7 +120,8 @@ fn sequential(t: f64) -> Rgba {
     ]
 }
 
-fn motion_color(m: &str) -> Rgba {
+/// The colour of a motion type (`period-N`, `quasi-periodic`, `chaotic`, `undetermined`).
+pub fn motion_color(m: &str) -> Rgba {
     match m {
         "chaotic" => [0.84, 0.15, 0.16, 1.0],
         "quasi-periodic" => [0.58, 0.40, 0.74, 1.0],

@@ -1,0 +1,295 @@
+//! The regime map in the window: its side-panel section (axis, start, cancel, progress) and
+//! the map itself, a floating window that fills in as the background job refines it. Hovering a
+//! cell shows its values; a click moves the sliders there, so the live views show that motion;
+//! a cross marks where the sliders are.
+
+use super::map_worker::{MapCell, MapLevel};
+use super::session::Core;
+use super::state::SliderKey;
+use gearscope_core::map::{Continuation, MapAxis, MapSpec};
+use gearscope_core::sweep::{SweepSpec, OMEGA};
+
+/// The window's map settings (not saved with the app state).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct MapSettings {
+    /// The y axis: b or e_r (x is ω).
+    pub(super) y: SliderKey,
+    /// The finest grid is 2^(levels-1) times the coarse 8 × 6 one.
+    pub(super) levels: u32,
+    pub(super) colour_by_motion: bool,
+    pub(super) open: bool,
+}
+
+impl Default for MapSettings {
+    fn default() -> Self {
+        MapSettings {
+            y: SliderKey::Backlash,
+            levels: 3,
+            colour_by_motion: false,
+            open: true,
+        }
+    }
+}
+
+/// The refinement levels: ω over its slider range × y over its slider range, 8 × 6 cells
+/// doubling per level, each cell a full case with the sweep's run rules and λ1.
+pub(super) fn levels(core: &Core) -> Vec<MapSpec> {
+    let s = core.state.sweep_spec();
+    let (ws, ys) = (SliderKey::Omega.spec(), core.map.y.spec());
+    let key = core.map.y.param_key().unwrap_or("mesh.b");
+    let y_from = if core.map.y == SliderKey::Backlash {
+        ys.min.max(1e-6)
+    } else {
+        ys.min
+    };
+    (0..core.map.levels.clamp(1, 5))
+        .map(|l| {
+            let k = 1usize << l;
+            MapSpec {
+                x: MapAxis {
+                    key: OMEGA.into(),
+                    from: ws.min,
+                    to: ws.max,
+                    n: 8 * k,
+                    log: false,
+                },
+                y: MapAxis {
+                    key: key.into(),
+                    from: y_from,
+                    to: ys.max,
+                    n: 6 * k,
+                    log: false,
+                },
+                continuation: Continuation::None,
+                run: SweepSpec {
+                    lyapunov: Some(gearscope_core::lyapunov::LyapunovSettings {
+                        exponents: 2,
+                        ..Default::default()
+                    }),
+                    ..s.clone()
+                },
+            }
+        })
+        .collect()
+}
+
+pub(super) fn map_section(core: &mut Core, ui: &mut egui::Ui) {
+    ui.horizontal(|ui| {
+        ui.label("ω ×");
+        for key in [SliderKey::Backlash, SliderKey::ErrorAmplitude] {
+            ui.selectable_value(&mut core.map.y, key, key.spec().label);
+        }
+        ui.label("levels");
+        ui.add(egui::DragValue::new(&mut core.map.levels).range(1..=5))
+            .on_hover_text("coarse 8 × 6 cells first, each level twice as fine");
+    });
+    ui.checkbox(
+        &mut core.map.colour_by_motion,
+        "colour by motion type (else impact type)",
+    );
+    ui.horizontal(|ui| {
+        let running = core.map_job.is_some();
+        if ui
+            .add_enabled(!running, egui::Button::new("start map"))
+            .clicked()
+        {
+            core.start_map();
+        }
+        if ui
+            .add_enabled(running, egui::Button::new("cancel"))
+            .clicked()
+        {
+            core.map_job = None;
+            core.map_message = "cancelled".into();
+        }
+        ui.checkbox(&mut core.map.open, "show");
+    });
+    if let Some(j) = &core.map_job {
+        let (done, total) = j.progress();
+        ui.add(
+            egui::ProgressBar::new(done as f32 / total.max(1) as f32)
+                .text(format!("{done}/{total} cells")),
+        );
+    }
+    if !core.map_message.is_empty() {
+        ui.label(&core.map_message);
+    }
+}
+
+/// Takes the job's latest snapshot (never waits) and ends the job when it is done.
+pub(super) fn poll_map(core: &mut Core) {
+    let Some(job) = &core.map_job else { return };
+    let Some(snap) = job.snapshot() else { return };
+    if let Some(c) = &snap.complete {
+        core.map_complete = Some(c.clone());
+    }
+    core.map_running = snap.running.clone();
+    if snap.done {
+        core.map_message = match snap.error {
+            Some(e) => format!("stopped: {e}"),
+            None => "finished".into(),
+        };
+        core.map_job = None;
+        core.map_running = None;
+    }
+}
+
+fn cell_colour(c: &MapCell, by_motion: bool) -> egui::Color32 {
+    let rgba = |c: gearscope_render::Rgba| {
+        egui::Color32::from_rgb(
+            (c[0] * 255.0) as u8,
+            (c[1] * 255.0) as u8,
+            (c[2] * 255.0) as u8,
+        )
+    };
+    if c.diverged {
+        return egui::Color32::from_gray(40);
+    }
+    if by_motion {
+        rgba(crate::figures::map::motion_color(&c.motion))
+    } else {
+        let i = match c.impact.as_str() {
+            "none" => gearscope_core::analysis::Impact::None,
+            "single" => gearscope_core::analysis::Impact::Single,
+            _ => gearscope_core::analysis::Impact::Double,
+        };
+        rgba(crate::figures::impact_color(i))
+    }
+}
+
+/// The floating map window.
+pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
+    let base = core.map_complete.clone();
+    let running = core.map_running.clone();
+    let Some(shown) = running.clone().or_else(|| base.clone()) else {
+        return;
+    };
+    let mut open = core.map.open;
+    let mut clicked: Option<(f64, f64)> = None;
+    let marker = (
+        core.state.slider_value(SliderKey::Omega),
+        core.state.slider_value(core.map.y),
+    );
+    egui::Window::new("regime map")
+        .open(&mut open)
+        .default_size([420.0, 320.0])
+        // Over the views, clear of the side panel.
+        .default_pos([330.0, 60.0])
+        .show(ctx, |ui| {
+            let spec = &shown.spec;
+            let (xs, ys) = (spec.x.values(), spec.y.values());
+            let (w, h) = (
+                ui.available_width().max(120.0),
+                ui.available_height().max(90.0),
+            );
+            let (rect, resp) =
+                ui.allocate_exact_size(egui::vec2(w, h - 18.0), egui::Sense::click());
+            let (x0, x1) = (spec.x.from, spec.x.to);
+            let (y0, y1) = (spec.y.from, spec.y.to);
+            let to_px = |x: f64, y: f64| {
+                egui::pos2(
+                    rect.left() + ((x - x0) / (x1 - x0)) as f32 * rect.width(),
+                    rect.bottom() - ((y - y0) / (y1 - y0)) as f32 * rect.height(),
+                )
+            };
+            let painter = ui.painter_at(rect);
+            painter.rect_filled(rect, 0.0, egui::Color32::from_gray(235));
+            // The coarser finished level under the cells of the running one.
+            let draw = |level: &MapLevel| {
+                let (lx, ly) = (level.spec.x.values(), level.spec.y.values());
+                let (nx, ny) = (lx.len(), ly.len());
+                let half = |v: &[f64], i: usize, n: usize| {
+                    let lo = if i == 0 {
+                        v[0]
+                    } else {
+                        0.5 * (v[i - 1] + v[i])
+                    };
+                    let hi = if i + 1 == n {
+                        v[n - 1]
+                    } else {
+                        0.5 * (v[i] + v[i + 1])
+                    };
+                    (lo, hi)
+                };
+                for (c, cell) in level.cells.iter().enumerate() {
+                    let Some(cell) = cell else { continue };
+                    let (ix, iy) = (c % nx, c / nx);
+                    let (xa, xb) = half(&lx, ix, nx);
+                    let (ya, yb) = half(&ly, iy, ny);
+                    let r = egui::Rect::from_two_pos(to_px(xa, ya), to_px(xb, yb));
+                    painter.rect_filled(
+                        r.expand(0.5),
+                        0.0,
+                        cell_colour(cell, core.map.colour_by_motion),
+                    );
+                }
+            };
+            if let Some(b) = &base {
+                if running.is_some() {
+                    draw(b);
+                }
+            }
+            draw(&shown);
+            // Where the sliders are.
+            let m = to_px(marker.0, marker.1);
+            let stroke = egui::Stroke::new(2.0, egui::Color32::BLACK);
+            painter.line_segment([m - egui::vec2(7.0, 0.0), m + egui::vec2(7.0, 0.0)], stroke);
+            painter.line_segment([m - egui::vec2(0.0, 7.0), m + egui::vec2(0.0, 7.0)], stroke);
+            // Hover: the nearest cell's values; click: the sliders go there.
+            if let Some(pos) = resp.hover_pos() {
+                let fx = ((pos.x - rect.left()) / rect.width()) as f64;
+                let fy = ((rect.bottom() - pos.y) / rect.height()) as f64;
+                let nearest = |v: &[f64], f: f64, a: f64, b: f64| {
+                    let t = a + f * (b - a);
+                    (0..v.len())
+                        .min_by(|&i, &j| (v[i] - t).abs().total_cmp(&(v[j] - t).abs()))
+                        .unwrap_or(0)
+                };
+                let (ix, iy) = (nearest(&xs, fx, x0, x1), nearest(&ys, fy, y0, y1));
+                if let Some(Some(cell)) = shown.cells.get(iy * xs.len() + ix) {
+                    resp.clone().on_hover_text(format!(
+                        "ω = {:.0} rad/s, {} = {:.3e}\nimpact: {}\nmotion: {}\nλ1 = {}\nRMS δ = {}",
+                        cell.x,
+                        spec.y.key,
+                        cell.y,
+                        if cell.diverged {
+                            "diverged"
+                        } else {
+                            &cell.impact
+                        },
+                        cell.motion,
+                        cell.lle_per_s
+                            .map_or("—".into(), |l| format!("{l:.4e} 1/s")),
+                        cell.rms_delta_m
+                            .map_or("—".into(), |r| format!("{:.3} µm", r * 1e6)),
+                    ));
+                    if resp.clicked() {
+                        clicked = Some((cell.x, cell.y));
+                    }
+                }
+            }
+            ui.label(format!(
+                "{} × {} cells{}; x: ω {:.0}–{:.0} rad/s, y: {} {:.2e}–{:.2e}",
+                spec.x.n,
+                spec.y.n,
+                if running.is_some() { " (refining)" } else { "" },
+                x0,
+                x1,
+                spec.y.key,
+                y0,
+                y1
+            ));
+        });
+    core.map.open = open;
+    if let Some((x, y)) = clicked {
+        let y_key = core.map.y;
+        let set = core
+            .state
+            .set_slider(SliderKey::Omega, x)
+            .and_then(|_| core.state.set_slider(y_key, y));
+        match set {
+            Ok(()) => core.apply_params(),
+            Err(e) => core.push_message(format!("map: {e}")),
+        }
+    }
+}
