@@ -24,8 +24,8 @@ use crate::sweep::{
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::AtomicBool;
 
-/// Cells a map may have without `--force` (a 300 × 300 map at the default run length is
-/// about 10 h on 2 cores) and at all.
+/// Cells a map may have without `--force` (300 × 300: about 11 min on 2 cores at the default
+/// run length without λ1, far more with long runs or small steps) and at all.
 pub const DEFAULT_MAX_CELLS: usize = 90_000;
 pub const MAX_CELLS: usize = 4_000_000;
 
