@@ -170,6 +170,69 @@ fn block_inverse<const L: usize>(
     [[d * inv_det, -b * inv_det], [-cc * inv_det, a * inv_det]]
 }
 
+/// What every tangent vector's step shares, per lane: the Jacobian's parts, the block
+/// inverses, the Sherman–Morrison vectors and the step's factors.
+struct StepFactors<'a, const L: usize> {
+    j: &'a JacobianLanes<L>,
+    ss_inv: &'a [[[V<L>; 2]; 2]; 2],
+    g: &'a [V<L>; 4],
+    u: &'a [V<L>; 4],
+    w: V<L>,
+    dt: V<L>,
+    dt2_half: V<L>,
+    dt_1g: V<L>,
+    bdt2: V<L>,
+    gdt: V<L>,
+}
+
+/// One tangent vector's step (see [`TangentLanes::advance`]), the same arithmetic as its
+/// lane form, in the same order.
+#[inline(always)]
+fn advance_vector<const L: usize>(
+    f: &StepFactors<'_, L>,
+    dq: &mut [[f64; L]; 4],
+    dv: &mut [[f64; L]; 4],
+    da: &mut [[f64; L]; 4],
+) {
+    for l in 0..L {
+        let mut pq = [0.0; 4];
+        let mut pv = [0.0; 4];
+        for i in 0..4 {
+            pq[i] = dq[i][l] + f.dt.0[l] * dv[i][l] + f.dt2_half.0[l] * da[i][l];
+            pv[i] = dv[i][l] + f.dt_1g.0[l] * da[i][l];
+        }
+        // A pq + B pv (JacobianLanes::apply).
+        let mesh = f.j.fq[0].0[l] * pq[0]
+            + f.j.fq[1].0[l] * pq[1]
+            + f.j.fq[2].0[l] * pq[2]
+            + f.j.fq[3].0[l] * pq[3]
+            + (f.j.fv[0].0[l] * pv[0] + f.j.fv[1].0[l] * pv[1] + f.j.fv[2].0[l] * pv[2] + f.j.fv[3].0[l] * pv[3]);
+        let mut r = [0.0; 4];
+        for i in 0..4 {
+            let (blk, row) = (i / 2, i % 2);
+            r[i] = f.j.c[i].0[l] * mesh
+                + (f.j.a_s[blk][row][0].0[l] * pq[2 * blk] + f.j.a_s[blk][row][1].0[l] * pq[2 * blk + 1])
+                + (f.j.b_s[blk][row][0].0[l] * pv[2 * blk] + f.j.b_s[blk][row][1].0[l] * pv[2 * blk + 1]);
+        }
+        // z = S_s⁻¹ r (block_solve).
+        let inv = f.ss_inv;
+        let z = [
+            inv[0][0][0].0[l] * r[0] + inv[0][0][1].0[l] * r[1],
+            inv[0][1][0].0[l] * r[0] + inv[0][1][1].0[l] * r[1],
+            inv[1][0][0].0[l] * r[2] + inv[1][0][1].0[l] * r[3],
+            inv[1][1][0].0[l] * r[2] + inv[1][1][1].0[l] * r[3],
+        ];
+        let gz = (f.g[0].0[l] * z[0] + f.g[1].0[l] * z[1] + (f.g[2].0[l] * z[2] + f.g[3].0[l] * z[3]))
+            * f.w.0[l];
+        for i in 0..4 {
+            let x = z[i] + f.u[i].0[l] * gz;
+            dq[i][l] = pq[i] + f.bdt2.0[l] * x;
+            dv[i][l] = pv[i] + f.gdt.0[l] * x;
+            da[i][l] = x;
+        }
+    }
+}
+
 /// S_s⁻¹ r for the block-diagonal S_s, [block][row][column] of its inverse.
 #[inline(always)]
 fn block_solve<const L: usize>(inv: &[[[V<L>; 2]; 2]; 2], r: &[V<L>; 4]) -> [V<L>; 4] {
@@ -329,22 +392,23 @@ impl<const L: usize, const K: usize> TangentLanes<L, K> {
         }
         let u = block_solve(&ss_inv, &j.c);
         let w = V::splat(1.0) / (V::splat(1.0) - dot4(&g, &u));
+        // The vectors lane by lane in one loop: a body this size is not unrolled, so the
+        // compiler vectorises it across the lanes (written with V, it vectorised each lane's
+        // dot products across their terms instead, several times slower).
+        let f = StepFactors {
+            j: &j,
+            ss_inv: &ss_inv,
+            g: &g,
+            u: &u,
+            w,
+            dt,
+            dt2_half,
+            dt_1g,
+            bdt2,
+            gdt,
+        };
         for kk in 0..K {
-            let mut pq = [V::splat(0.0); 4];
-            let mut pv = [V::splat(0.0); 4];
-            for i in 0..4 {
-                let (dq, dv, da) = (c(&self.dq[kk][i]), c(&self.dv[kk][i]), c(&self.da[kk][i]));
-                pq[i] = dq + dt * dv + dt2_half * da;
-                pv[i] = dv + dt_1g * da;
-            }
-            let z = block_solve(&ss_inv, &j.apply(&pq, &pv));
-            let gz = dot4(&g, &z) * w;
-            for i in 0..4 {
-                let x = z[i] + u[i] * gz;
-                self.dq[kk][i] = (pq[i] + bdt2 * x).0;
-                self.dv[kk][i] = (pv[i] + gdt * x).0;
-                self.da[kk][i] = x.0;
-            }
+            advance_vector(&f, &mut self.dq[kk], &mut self.dv[kk], &mut self.da[kk]);
         }
         let trace = j.trace_b();
         let div = V::splat(0.5) * dt * (c(&self.trace) + trace);
