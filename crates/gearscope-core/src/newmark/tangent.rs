@@ -206,13 +206,18 @@ fn advance_vector<const L: usize>(
             + f.j.fq[1].0[l] * pq[1]
             + f.j.fq[2].0[l] * pq[2]
             + f.j.fq[3].0[l] * pq[3]
-            + (f.j.fv[0].0[l] * pv[0] + f.j.fv[1].0[l] * pv[1] + f.j.fv[2].0[l] * pv[2] + f.j.fv[3].0[l] * pv[3]);
+            + (f.j.fv[0].0[l] * pv[0]
+                + f.j.fv[1].0[l] * pv[1]
+                + f.j.fv[2].0[l] * pv[2]
+                + f.j.fv[3].0[l] * pv[3]);
         let mut r = [0.0; 4];
         for i in 0..4 {
             let (blk, row) = (i / 2, i % 2);
             r[i] = f.j.c[i].0[l] * mesh
-                + (f.j.a_s[blk][row][0].0[l] * pq[2 * blk] + f.j.a_s[blk][row][1].0[l] * pq[2 * blk + 1])
-                + (f.j.b_s[blk][row][0].0[l] * pv[2 * blk] + f.j.b_s[blk][row][1].0[l] * pv[2 * blk + 1]);
+                + (f.j.a_s[blk][row][0].0[l] * pq[2 * blk]
+                    + f.j.a_s[blk][row][1].0[l] * pq[2 * blk + 1])
+                + (f.j.b_s[blk][row][0].0[l] * pv[2 * blk]
+                    + f.j.b_s[blk][row][1].0[l] * pv[2 * blk + 1]);
         }
         // z = S_s⁻¹ r (block_solve).
         let inv = f.ss_inv;
@@ -222,8 +227,9 @@ fn advance_vector<const L: usize>(
             inv[1][0][0].0[l] * r[2] + inv[1][0][1].0[l] * r[3],
             inv[1][1][0].0[l] * r[2] + inv[1][1][1].0[l] * r[3],
         ];
-        let gz = (f.g[0].0[l] * z[0] + f.g[1].0[l] * z[1] + (f.g[2].0[l] * z[2] + f.g[3].0[l] * z[3]))
-            * f.w.0[l];
+        let gz =
+            (f.g[0].0[l] * z[0] + f.g[1].0[l] * z[1] + (f.g[2].0[l] * z[2] + f.g[3].0[l] * z[3]))
+                * f.w.0[l];
         for i in 0..4 {
             let x = z[i] + f.u[i].0[l] * gz;
             dq[i][l] = pq[i] + f.bdt2.0[l] * x;
@@ -246,11 +252,7 @@ fn block_solve<const L: usize>(inv: &[[[V<L>; 2]; 2]; 2], r: &[V<L>; 4]) -> [V<L
 
 #[inline(always)]
 fn dot4<const L: usize>(x: &[V<L>; 4], y: &[V<L>; 4]) -> V<L> {
-    // Kept in memory: otherwise the compiler vectorises each lane's four products (two at a
-    // time, with horizontal adds) instead of the lanes, several times slower (measured).
-    V(std::hint::black_box(
-        (x[0] * y[0] + x[1] * y[1] + (x[2] * y[2] + x[3] * y[3])).0,
-    ))
+    x[0] * y[0] + x[1] * y[1] + (x[2] * y[2] + x[3] * y[3])
 }
 
 /// K tangent vectors of L lockstep cases.
