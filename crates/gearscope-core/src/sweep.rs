@@ -378,6 +378,12 @@ pub fn run_independent(
                  todo: &[usize],
                  progress: &(dyn Fn() + Sync)|
      -> Vec<(usize, Result<(SweepPoint, Option<CaseSpec>), SweepError>)> {
+        // Longest runs first: each queue then ends on short runs, so its lanes idle less
+        // while its last cases finish. The results do not depend on the order.
+        let mut todo = todo.to_vec();
+        let steps = |i: usize| specs[i].1.t_end / specs[i].1.integrator.dt;
+        todo.sort_by(|&a, &b| steps(b).total_cmp(&steps(a)).then(a.cmp(&b)));
+        let todo = &todo[..];
         let n_queues =
             (2 * rayon::current_num_threads()).clamp(1, todo.len().div_ceil(BATCH_LANES).max(1));
         let queues: Vec<Vec<usize>> = (0..n_queues)
