@@ -369,12 +369,12 @@ pub(crate) struct MapArgs {
     /// Leave out the PNG figures (map.csv and map.json only).
     #[arg(long)]
     pub(crate) no_figures: bool,
-    /// Output directory. The same command resumes an interrupted map (only missing cells are
-    /// computed); --force starts it over.
+    /// Output directory. The same command resumes an interrupted map: only missing cells are
+    /// computed (remove the directory to start over).
     #[arg(long)]
     pub(crate) out: PathBuf,
-    /// Start over (drop this shard's finished cells), replace a map of another spec, and
-    /// allow more than 90 000 cells.
+    /// Replace a map of another spec in the output directory, and allow more than 90 000
+    /// cells. Finished cells of this same map are kept.
     #[arg(long)]
     pub(crate) force: bool,
 }

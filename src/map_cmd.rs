@@ -118,6 +118,38 @@ fn clear_map_dir(dir: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Makes `dir` the directory of this map: creates it with its spec file, or checks that the
+/// spec file there is this map's. A map of another spec is refused, or with `force` removed.
+fn claim_dir(dir: &Path, spec: &MapSpec, p: &Params, id: &str, force: bool) -> Result<()> {
+    std::fs::create_dir_all(dir.join("parts"))
+        .with_context(|| format!("creating {}", dir.join("parts").display()))?;
+    match read_spec_file(dir)? {
+        Some(old) if old.id == id => return Ok(()),
+        Some(old) if force => {
+            eprintln!("{} held a map of another spec ({}): replaced", dir.display(), old.id);
+            clear_map_dir(dir)?;
+            std::fs::create_dir_all(dir.join("parts"))?;
+        }
+        Some(old) => bail!(
+            "{} holds a map of another spec (id {}, this one {}): choose a new directory, or pass --force to replace it",
+            dir.display(),
+            old.id,
+            id
+        ),
+        None => {}
+    }
+    let file = SpecFile {
+        spec: spec.clone(),
+        params_toml: p.to_toml_string(),
+        id: id.to_string(),
+        version: env!("CARGO_PKG_VERSION").into(),
+    };
+    write_atomic(
+        &dir.join(SPEC_FILE),
+        serde_json::to_string_pretty(&file)?.as_bytes(),
+    )
+}
+
 pub(crate) fn map(a: MapArgs) -> Result<ExitCode> {
     let p = a.params.load()?;
     let spec = spec_of(&a, &p)?;
@@ -141,39 +173,11 @@ pub(crate) fn map(a: MapArgs) -> Result<ExitCode> {
             );
         }
     }
-    std::fs::create_dir_all(dir.join("parts"))
-        .with_context(|| format!("creating {}", dir.join("parts").display()))?;
-    match read_spec_file(dir)? {
-        Some(old) if old.id == id => {}
-        Some(old) if a.force => {
-            eprintln!("{} held a map of another spec ({}): replaced", dir.display(), old.id);
-            clear_map_dir(dir)?;
-            std::fs::create_dir_all(dir.join("parts"))?;
-        }
-        Some(old) => bail!(
-            "{} holds a map of another spec (id {}, this one {}): choose a new directory, or pass --force to replace it",
-            dir.display(),
-            old.id,
-            id
-        ),
-        None => {}
-    }
-    if read_spec_file(dir)?.is_none() {
-        let file = SpecFile {
-            spec: spec.clone(),
-            params_toml: p.to_toml_string(),
-            id: id.clone(),
-            version: env!("CARGO_PKG_VERSION").into(),
-        };
-        write_atomic(
-            &dir.join(SPEC_FILE),
-            serde_json::to_string_pretty(&file)?.as_bytes(),
-        )?;
-    }
+    claim_dir(dir, &spec, &p, &id, a.force)?;
     // One process per shard: a second one into the same shard is refused.
     let lock = part_path(dir, ".lock", k, n, "pid");
     gearscope_core::files::take_lock(&lock, dir)?;
-    let result = run_shard(&a, &p, &spec, &id, dir, k, n);
+    let result = run_shard(&p, &spec, &id, dir, k, n);
     let _ = std::fs::remove_file(&lock);
     gearscope_core::files::forget_temporary(&lock);
     let diverged = result?;
@@ -195,7 +199,6 @@ pub(crate) fn map(a: MapArgs) -> Result<ExitCode> {
 
 /// Computes the missing cells of shard k of n; returns the number of diverged cells.
 fn run_shard(
-    a: &MapArgs,
     p: &Params,
     spec: &MapSpec,
     id: &str,
@@ -205,10 +208,6 @@ fn run_shard(
 ) -> Result<usize> {
     let journal = part_path(dir, "cells", k, n, "csv");
     let done_path = part_path(dir, "done", k, n, "json");
-    if a.force {
-        let _ = std::fs::remove_file(&journal);
-        let _ = std::fs::remove_file(&done_path);
-    }
     let header = spec.header();
     let existing = match std::fs::read_to_string(&journal) {
         Ok(t) => t,
@@ -470,6 +469,11 @@ pub(crate) fn slurm_map(a: SlurmMapArgs) -> Result<ExitCode> {
     spec.validate(&p, m.force)?;
     let n = a.array;
     let dir = std::path::absolute(&m.out).with_context(|| format!("{}", m.out.display()))?;
+    // The directory is claimed before any task starts, so the tasks never race to replace a
+    // map of another spec.
+    if !a.dry_run {
+        claim_dir(&dir, &spec, &p, &spec.id(&p), m.force)?;
+    }
     let exe = std::env::current_exe().context("finding the gearscope binary")?;
     // The shard command: this command line as `map`, without the slurm-only options.
     let args = map_args_for_shards();
