@@ -116,9 +116,10 @@ pub(crate) enum Command {
     Gui(GuiArgs),
     /// A regime map over two parameters: impact type, motion type, λ1, RMS per cell.
     Map(MapArgs),
-    /// Join the shards of a map (`map --shard K/N`) into map.csv, map.json and the figures.
+    /// Join the shards of a map (`map --shard K/N`) into map.csv, map.json and the figures, or
+    /// those of a sweep (`sweep --shard K/N`) into its files.
     Merge(MergeArgs),
-    /// Run a map on a Slurm cluster: a job array of shards and a dependent merge job.
+    /// Run a map or a sweep on a Slurm cluster: a job array of shards and a dependent merge.
     #[command(subcommand)]
     Slurm(SlurmCommand),
 }
@@ -274,6 +275,11 @@ pub(crate) struct SweepArgs {
     pub(crate) max_mesh_order: f64,
     #[command(flatten)]
     pub(crate) run: RunRuleArgs,
+    /// Compute only shard K of N (K from 0): a deterministic share of the points, balanced by
+    /// their run lengths, written to DIR.shards; `gearscope merge DIR` writes DIR from the
+    /// shards, the same files as one run.
+    #[arg(long, value_name = "K/N")]
+    pub(crate) shard: Option<String>,
     /// Output directory (written as one set: complete or not at all).
     #[arg(long)]
     pub(crate) out: PathBuf,
@@ -393,16 +399,17 @@ pub(crate) enum SlurmCommand {
     /// A map as a Slurm job array (`--shard $SLURM_ARRAY_TASK_ID/N`) and a merge job that runs
     /// after all of them (`--dependency=afterok`).
     Map(SlurmMapArgs),
+    /// A sweep as a Slurm job array (`sweep --shard $SLURM_ARRAY_TASK_ID/N`) and a merge job.
+    Sweep(SlurmSweepArgs),
 }
 
+/// What every Slurm submission takes.
 #[derive(Args)]
-pub(crate) struct SlurmMapArgs {
-    #[command(flatten)]
-    pub(crate) map: MapArgs,
+pub(crate) struct SlurmArgs {
     /// Array tasks (shards).
     #[arg(long, default_value_t = 8)]
     pub(crate) array: usize,
-    /// Write the scripts into DIR/slurm and print the sbatch commands, without submitting.
+    /// Write the scripts and print the sbatch commands, without submitting.
     #[arg(long)]
     pub(crate) dry_run: bool,
     /// Submit only the shards that have not finished (and the merge after them).
@@ -411,6 +418,22 @@ pub(crate) struct SlurmMapArgs {
     /// Extra sbatch options for every job (e.g. "--partition=main --time=02:00:00").
     #[arg(long, default_value = "", allow_hyphen_values = true)]
     pub(crate) sbatch_options: String,
+}
+
+#[derive(Args)]
+pub(crate) struct SlurmSweepArgs {
+    #[command(flatten)]
+    pub(crate) sweep: SweepArgs,
+    #[command(flatten)]
+    pub(crate) slurm: SlurmArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct SlurmMapArgs {
+    #[command(flatten)]
+    pub(crate) map: MapArgs,
+    #[command(flatten)]
+    pub(crate) slurm: SlurmArgs,
 }
 
 #[derive(Args)]

@@ -79,6 +79,7 @@ fn main() -> ExitCode {
         Command::Map(a) => map_cmd::map(a),
         Command::Merge(a) => map_cmd::merge(a),
         Command::Slurm(cli::SlurmCommand::Map(a)) => map_cmd::slurm_map(a),
+        Command::Slurm(cli::SlurmCommand::Sweep(a)) => map_cmd::slurm_sweep(a),
     };
     match result {
         Ok(code) => code,
@@ -352,6 +353,9 @@ fn sweep(a: SweepArgs) -> Result<ExitCode> {
     };
     // Every check before any work (and before anything is created on disk).
     spec.validate(&p)?;
+    if let Some(shard) = &a.shard {
+        return map_cmd::sweep_shard(&a, &p, &spec, shard);
+    }
     // The output set is opened (and locked) before the work, so a second sweep into the same
     // directory is refused at once.
     let set = gearscope_core::files::OutputSet::create(&a.out, a.output.policy(), "sweep.json")?;

@@ -169,3 +169,75 @@ fn bad_map_input_is_refused_before_anything_is_written() {
         assert!(!dir.exists(), "{change:?}: nothing is created");
     }
 }
+
+/// A short ω sweep (`sweep --shard K/N` into DIR.shards, `merge DIR`).
+const SWEEP: &[&str] = &[
+    "sweep",
+    "--param",
+    "omega",
+    "--from",
+    "500",
+    "--to",
+    "6000",
+    "--points",
+    "9",
+    "--t-min",
+    "0.01",
+    "--periods",
+    "0",
+];
+
+fn sweep_into(dir: &Path, extra: &[&str]) -> (i32, String) {
+    let out = dir.display().to_string();
+    let mut args: Vec<&str> = SWEEP.to_vec();
+    args.extend(["--out", &out]);
+    args.extend(extra);
+    gearscope(&args)
+}
+
+#[test]
+fn a_sharded_sweep_merges_to_the_single_runs_files() {
+    let base = tmpdir("sweep");
+    let single = base.join("single");
+    let (code, err) = sweep_into(&single, &[]);
+    assert_eq!(code, 0, "{err}");
+    let sharded = base.join("sharded");
+    for k in 0..3 {
+        let shard = format!("{k}/3");
+        let (code, err) = sweep_into(&sharded, &["--shard", &shard]);
+        assert_eq!(code, 0, "shard {k}: {err}");
+        if k == 1 {
+            let (code, err) = gearscope(&["merge", &sharded.display().to_string()]);
+            assert_eq!(code, 1, "{err}");
+            assert!(err.contains("shards missing: [2]"), "{err}");
+            assert!(
+                !sharded.exists(),
+                "nothing merged before every shard is there"
+            );
+        }
+    }
+    let (code, err) = gearscope(&["merge", &sharded.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    for f in [
+        "points.csv",
+        "bifurcation.csv",
+        "waterfall_y1.csv",
+        "waterfall_theta1.csv",
+        "waterfall_delta.csv",
+        "sweep.json",
+    ] {
+        assert_eq!(read(&sharded.join(f)), read(&single.join(f)), "{f}");
+    }
+    // A chain of continued states cannot be split; a shard beyond N is refused.
+    for (extra, expect) in [
+        (
+            &["--shard", "0/2", "--continue-state"][..],
+            "cannot be split",
+        ),
+        (&["--shard", "3/3"][..], "3/3"),
+    ] {
+        let (code, err) = sweep_into(&base.join("bad"), extra);
+        assert_eq!(code, 1, "{extra:?}: {err}");
+        assert!(err.contains(expect), "{extra:?}: {err}");
+    }
+}

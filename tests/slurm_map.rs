@@ -1,7 +1,7 @@
-//! `gearscope slurm map` on a real Slurm: a single-node cluster started for the test
-//! (`scripts/slurm-single-node.sh`), a map submitted as a job array with a dependent merge
-//! job, compared byte for byte with the single-process run; then a lost shard resubmitted
-//! alone with `--missing-only`.
+//! `gearscope slurm map` and `slurm sweep` on a real Slurm: a single-node cluster started for
+//! the test (`scripts/slurm-single-node.sh`), a map submitted as a job array with a dependent
+//! merge job, compared byte for byte with the single-process run; a lost shard resubmitted
+//! alone with `--missing-only`; and a sweep the same way.
 //!
 //! Where Slurm is not installed (or the test is not root) it says so and passes, unless
 //! GEARSCOPE_REQUIRE_SLURM is set (`.ci/run` sets it): then it fails.
@@ -207,6 +207,46 @@ fn a_map_run_as_a_slurm_job_array_merges_to_the_single_runs_bytes() {
     let jobs: Vec<&str> = out.split_whitespace().collect();
     cluster.wait(&jobs, Duration::from_secs(300));
     assert_eq!(read(&merged), expected, "after resubmitting shard 1");
+
+    // A sweep the same way: shards into OUT.shards, the merge writes OUT.
+    let sweep: &[&str] = &[
+        "--param",
+        "omega",
+        "--from",
+        "500",
+        "--to",
+        "6000",
+        "--points",
+        "7",
+        "--t-min",
+        "0.01",
+        "--periods",
+        "0",
+    ];
+    let single = dir.join("sweep-single");
+    let single_s = single.display().to_string();
+    let mut args = vec!["sweep"];
+    args.extend(sweep);
+    args.extend(["--out", &single_s]);
+    let (code, _, err) = gearscope(None, &args);
+    assert_eq!(code, 0, "{err}");
+    let cl = dir.join("sweep-cluster");
+    let cl_s = cl.display().to_string();
+    let mut args = vec!["slurm", "sweep"];
+    args.extend(sweep);
+    args.extend(["--out", &cl_s, "--array", "3"]);
+    let (code, out, err) = gearscope(Some(&cluster), &args);
+    assert_eq!(code, 0, "{err}");
+    let jobs: Vec<&str> = out.split_whitespace().collect();
+    cluster.wait(&jobs, Duration::from_secs(300));
+    for f in [
+        "points.csv",
+        "bifurcation.csv",
+        "waterfall_delta.csv",
+        "sweep.json",
+    ] {
+        assert_eq!(read(&cl.join(f)), read(&single.join(f)), "Slurm sweep {f}");
+    }
     drop(cluster);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -58,129 +58,207 @@ pub fn trajectory_row(s: &crate::solver::Sample) -> String {
     cols.map(num).join(",")
 }
 
+/// One file of a sweep's set: its name, its header line and each point's rows (in point
+/// order; a point without rows in this file has an empty block).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SweepTable {
+    pub name: String,
+    pub header: String,
+    pub blocks: Vec<String>,
+}
+
 /// Writes a sweep's files as one [`OutputSet`] (open it with [`OutputSet::create`] before the
 /// sweep runs, so a second writer is refused at once): points.csv, bifurcation.csv,
 /// waterfall_<signal>.csv, and last sweep.json (the spec and every file with its size and
 /// checksum). A diverged point is a row with `diverged = true` and empty statistics; it has no
 /// Poincaré or spectrum rows.
 pub fn write_sweep(
-    mut set: OutputSet,
+    set: OutputSet,
     spec: &SweepSpec,
     points: &[SweepPoint],
 ) -> Result<(), FileError> {
-    let name = &spec.param;
-    // The swept key names the first column; ω follows unless it is the swept one.
-    let omega_column = name != crate::sweep::OMEGA;
-    set.write("points.csv", |w| {
-        writeln!(
-            w,
-            "{name}{},f_r,f_m,b,dt,delta_max,delta_min,delta_mean,delta_rms,separated_fraction,back_contact_fraction,impact,impact_paper,section_motion,poincare_clusters,lle,lle_uncertainty,motion,period,diverged",
-            if omega_column { ",omega" } else { "" }
-        )?;
-        for pt in points {
-            write!(w, "{}", num(pt.value))?;
-            if omega_column {
-                write!(w, ",{}", num(pt.omega))?;
-            }
-            write!(
-                w,
-                ",{},{},{},{}",
-                num(pt.f_r),
-                num(pt.f_m),
-                num(pt.b),
-                num(pt.dt)
-            )?;
-            if pt.diverged.is_some() {
-                // No numbers for a run that blew up: the statistics are empty, not 0 or ±inf.
-                writeln!(w, ",,,,,,,,,,,,,,,true")?;
-                continue;
-            }
-            let s = &pt.stats;
-            let (lle, lle_u) = match &pt.lyapunov {
-                Some(Ok(l)) => (num(l.exponents_per_s[0]), num(l.uncertainty_per_s[0])),
-                _ => (String::new(), String::new()),
-            };
-            writeln!(
-                w,
-                ",{},{},{},{},{},{},{},{},{},{},{lle},{lle_u},{},{},false",
-                num(s.delta_max),
-                num(s.delta_min),
-                num(s.delta_mean),
-                num(s.delta_rms),
-                s.separated_fraction,
-                s.back_contact_fraction,
-                pt.impact.as_str(),
-                pt.impact_paper.as_str(),
-                pt.motion_description,
-                pt.clusters,
-                pt.motion_class.name(),
-                pt.motion_class.period().map_or(String::new(), |p| p.to_string()),
-            )?;
-        }
-        Ok(())
+    let tables = sweep_tables(spec, points).map_err(|e| FileError::Io {
+        action: "formatting",
+        path: set.target().display().to_string(),
+        reason: e.to_string(),
     })?;
-    set.write("bifurcation.csv", |w| {
-        writeln!(
-            w,
-            "{name},revolution,t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta"
-        )?;
-        for pt in points.iter().filter(|p| p.diverged.is_none()) {
-            for (i, s) in pt.poincare.iter().enumerate() {
-                writeln!(
-                    w,
-                    "{},{i},{},{},{},{},{},{},{},{},{},{}",
-                    num(pt.value),
-                    num(s.t),
-                    num(s.q[0]),
-                    num(s.q[1]),
-                    num(s.q[2]),
-                    num(s.q[3]),
-                    num(s.v[0]),
-                    num(s.v[1]),
-                    num(s.v[2]),
-                    num(s.v[3]),
-                    num(s.delta)
-                )?;
-            }
-        }
-        Ok(())
-    })?;
-    for sig in &spec.waterfall_signals {
-        set.write(&format!("waterfall_{}.csv", sig.name()), |w| {
-            writeln!(w, "{name},frequency_hz,order_fr,amplitude_{}", sig.unit())?;
-            for pt in points.iter().filter(|p| p.diverged.is_none()) {
-                if let Some((_, sp)) = pt.spectra.iter().find(|(s, _)| s == sig) {
-                    for (k, amp) in sp.amplitude.iter().enumerate().skip(1) {
-                        let f = sp.frequency(k);
-                        writeln!(
-                            w,
-                            "{},{},{},{}",
-                            num(pt.value),
-                            num(f),
-                            num(f / pt.f_r),
-                            num(*amp)
-                        )?;
-                    }
-                }
+    write_sweep_tables(set, spec, &tables, &sweep_diverged(points))
+}
+
+/// The sweep's files from its tables (one block a point, in point order) and its diverged
+/// points: the bytes [`write_sweep`] writes, however the points were computed.
+pub fn write_sweep_tables(
+    mut set: OutputSet,
+    spec: &SweepSpec,
+    tables: &[SweepTable],
+    diverged: &[serde_json::Value],
+) -> Result<(), FileError> {
+    let points = tables.first().map_or(0, |t| t.blocks.len());
+    for t in tables {
+        set.write(&t.name, |w| {
+            writeln!(w, "{}", t.header)?;
+            for b in &t.blocks {
+                w.write_all(b.as_bytes())?;
             }
             Ok(())
         })?;
     }
-    let diverged: Vec<serde_json::Value> = points
-        .iter()
-        .filter_map(|p| {
-            p.diverged
-                .as_ref()
-                .map(|d| serde_json::json!({ "value": p.value, "reason": d }))
-        })
-        .collect();
     let meta = serde_json::json!({
         "spec": spec,
-        "points": points.len(),
+        "points": points,
         "diverged": diverged,
         "impact_definition": crate::analysis::IMPACT_DEFINITION_NOTE,
         "poincare_section": "once per driving-gear revolution 2*pi/omega1",
         "version": env!("CARGO_PKG_VERSION"),
     });
     set.commit(meta)
+}
+
+/// The diverged points of a sweep as sweep.json lists them.
+pub fn sweep_diverged(points: &[SweepPoint]) -> Vec<serde_json::Value> {
+    points
+        .iter()
+        .filter_map(|p| {
+            p.diverged
+                .as_ref()
+                .map(|d| serde_json::json!({ "value": p.value, "reason": d }))
+        })
+        .collect()
+}
+
+/// The tables of a sweep's files, one block of rows a point.
+pub fn sweep_tables(spec: &SweepSpec, points: &[SweepPoint]) -> std::io::Result<Vec<SweepTable>> {
+    let name = &spec.param;
+    // The swept key names the first column; ω follows unless it is the swept one.
+    let omega_column = name != crate::sweep::OMEGA;
+    let block = |f: &dyn Fn(&mut Vec<u8>) -> std::io::Result<()>| -> std::io::Result<String> {
+        let mut w = Vec::new();
+        f(&mut w)?;
+        Ok(String::from_utf8_lossy(&w).into_owned())
+    };
+    let mut tables = Vec::new();
+    let header = format!(
+        "{name}{},f_r,f_m,b,dt,delta_max,delta_min,delta_mean,delta_rms,separated_fraction,back_contact_fraction,impact,impact_paper,section_motion,poincare_clusters,lle,lle_uncertainty,motion,period,diverged",
+        if omega_column { ",omega" } else { "" }
+    );
+    let blocks = points
+        .iter()
+        .map(|pt| block(&|w| points_row(w, pt, omega_column)))
+        .collect::<std::io::Result<_>>()?;
+    tables.push(SweepTable {
+        name: "points.csv".into(),
+        header,
+        blocks,
+    });
+    let blocks = points
+        .iter()
+        .map(|pt| block(&|w| bifurcation_rows(w, pt)))
+        .collect::<std::io::Result<_>>()?;
+    tables.push(SweepTable {
+        name: "bifurcation.csv".into(),
+        header: format!("{name},revolution,t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta"),
+        blocks,
+    });
+    for sig in &spec.waterfall_signals {
+        let blocks = points
+            .iter()
+            .map(|pt| block(&|w| waterfall_rows(w, pt, *sig)))
+            .collect::<std::io::Result<_>>()?;
+        tables.push(SweepTable {
+            name: format!("waterfall_{}.csv", sig.name()),
+            header: format!("{name},frequency_hz,order_fr,amplitude_{}", sig.unit()),
+            blocks,
+        });
+    }
+    Ok(tables)
+}
+
+fn points_row(w: &mut dyn Write, pt: &SweepPoint, omega_column: bool) -> std::io::Result<()> {
+    write!(w, "{}", num(pt.value))?;
+    if omega_column {
+        write!(w, ",{}", num(pt.omega))?;
+    }
+    write!(
+        w,
+        ",{},{},{},{}",
+        num(pt.f_r),
+        num(pt.f_m),
+        num(pt.b),
+        num(pt.dt)
+    )?;
+    if pt.diverged.is_some() {
+        // No numbers for a run that blew up: the statistics are empty, not 0 or ±inf.
+        return writeln!(w, ",,,,,,,,,,,,,,,true");
+    }
+    let s = &pt.stats;
+    let (lle, lle_u) = match &pt.lyapunov {
+        Some(Ok(l)) => (num(l.exponents_per_s[0]), num(l.uncertainty_per_s[0])),
+        _ => (String::new(), String::new()),
+    };
+    writeln!(
+        w,
+        ",{},{},{},{},{},{},{},{},{},{},{lle},{lle_u},{},{},false",
+        num(s.delta_max),
+        num(s.delta_min),
+        num(s.delta_mean),
+        num(s.delta_rms),
+        s.separated_fraction,
+        s.back_contact_fraction,
+        pt.impact.as_str(),
+        pt.impact_paper.as_str(),
+        pt.motion_description,
+        pt.clusters,
+        pt.motion_class.name(),
+        pt.motion_class
+            .period()
+            .map_or(String::new(), |p| p.to_string()),
+    )
+}
+
+fn bifurcation_rows(w: &mut dyn Write, pt: &SweepPoint) -> std::io::Result<()> {
+    if pt.diverged.is_some() {
+        return Ok(());
+    }
+    for (i, s) in pt.poincare.iter().enumerate() {
+        writeln!(
+            w,
+            "{},{i},{},{},{},{},{},{},{},{},{},{}",
+            num(pt.value),
+            num(s.t),
+            num(s.q[0]),
+            num(s.q[1]),
+            num(s.q[2]),
+            num(s.q[3]),
+            num(s.v[0]),
+            num(s.v[1]),
+            num(s.v[2]),
+            num(s.v[3]),
+            num(s.delta)
+        )?;
+    }
+    Ok(())
+}
+
+fn waterfall_rows(
+    w: &mut dyn Write,
+    pt: &SweepPoint,
+    sig: crate::sim::Signal,
+) -> std::io::Result<()> {
+    if pt.diverged.is_some() {
+        return Ok(());
+    }
+    if let Some((_, sp)) = pt.spectra.iter().find(|(s, _)| *s == sig) {
+        for (k, amp) in sp.amplitude.iter().enumerate().skip(1) {
+            let f = sp.frequency(k);
+            writeln!(
+                w,
+                "{},{},{},{}",
+                num(pt.value),
+                num(f),
+                num(f / pt.f_r),
+                num(*amp)
+            )?;
+        }
+    }
+    Ok(())
 }

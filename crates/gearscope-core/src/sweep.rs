@@ -224,6 +224,27 @@ impl SweepSpec {
         }
     }
 
+    /// Every point's case, in run order (each point's parameters checked).
+    pub fn point_cases(&self, base: &Params) -> Result<Vec<PointCase>, SweepError> {
+        self.values()
+            .iter()
+            .map(|&v| {
+                point_params(base, self, v).map(|(params, omega)| PointCase {
+                    params,
+                    omega,
+                    value: v,
+                })
+            })
+            .collect()
+    }
+
+    /// Steps of a point's run (its expected cost).
+    pub fn case_steps(&self, case: &PointCase) -> f64 {
+        self.case_spec(&case.params, case.omega, State::rest())
+            .t_end
+            / self.integrator.dt
+    }
+
     /// Parameter values in run order.
     pub fn values(&self) -> Vec<f64> {
         let n = self.points.max(1);
@@ -319,18 +340,7 @@ pub fn run_sweep_observed(
     chain_so_far: &mut dyn FnMut(&[SweepPoint]),
 ) -> Result<Vec<SweepPoint>, SweepError> {
     spec.validate(base)?;
-    // Check every point's parameters before any work starts.
-    let values = spec.values();
-    let cases: Vec<PointCase> = values
-        .iter()
-        .map(|&v| {
-            point_params(base, spec, v).map(|(params, omega)| PointCase {
-                params,
-                omega,
-                value: v,
-            })
-        })
-        .collect::<Result<_, _>>()?;
+    let cases = spec.point_cases(base)?;
     if spec.continue_state {
         run_chain(spec, &cases, cancel, progress, chain_so_far)
     } else {
