@@ -131,39 +131,37 @@ pub fn sweep_tables(spec: &SweepSpec, points: &[SweepPoint]) -> std::io::Result<
     let name = &spec.param;
     // The swept key names the first column; ω follows unless it is the swept one.
     let omega_column = name != crate::sweep::OMEGA;
-    let block = |f: &dyn Fn(&mut Vec<u8>) -> std::io::Result<()>| -> std::io::Result<String> {
-        let mut w = Vec::new();
-        f(&mut w)?;
-        Ok(String::from_utf8_lossy(&w).into_owned())
+    use rayon::prelude::*;
+    // Each point's rows on any thread (the blocks are independent), collected in order.
+    let blocks_of = |f: &(dyn Fn(&mut Vec<u8>, &SweepPoint) -> std::io::Result<()> + Sync)| {
+        points
+            .par_iter()
+            .map(|pt| {
+                let mut w = Vec::new();
+                f(&mut w, pt)?;
+                String::from_utf8(w).map_err(|e| std::io::Error::other(e.to_string()))
+            })
+            .collect::<std::io::Result<Vec<String>>>()
     };
     let mut tables = Vec::new();
     let header = format!(
         "{name}{},f_r,f_m,b,dt,delta_max,delta_min,delta_mean,delta_rms,separated_fraction,back_contact_fraction,impact,impact_paper,section_motion,poincare_clusters,lle,lle_uncertainty,motion,period,diverged",
         if omega_column { ",omega" } else { "" }
     );
-    let blocks = points
-        .iter()
-        .map(|pt| block(&|w| points_row(w, pt, omega_column)))
-        .collect::<std::io::Result<_>>()?;
+    let blocks = blocks_of(&|w, pt| points_row(w, pt, omega_column))?;
     tables.push(SweepTable {
         name: "points.csv".into(),
         header,
         blocks,
     });
-    let blocks = points
-        .iter()
-        .map(|pt| block(&|w| bifurcation_rows(w, pt)))
-        .collect::<std::io::Result<_>>()?;
+    let blocks = blocks_of(&|w, pt| bifurcation_rows(w, pt))?;
     tables.push(SweepTable {
         name: "bifurcation.csv".into(),
         header: format!("{name},revolution,t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta"),
         blocks,
     });
     for sig in &spec.waterfall_signals {
-        let blocks = points
-            .iter()
-            .map(|pt| block(&|w| waterfall_rows(w, pt, *sig)))
-            .collect::<std::io::Result<_>>()?;
+        let blocks = blocks_of(&|w, pt| waterfall_rows(w, pt, *sig))?;
         tables.push(SweepTable {
             name: format!("waterfall_{}.csv", sig.name()),
             header: format!("{name},frequency_hz,order_fr,amplitude_{}", sig.unit()),
@@ -219,21 +217,12 @@ fn bifurcation_rows(w: &mut dyn Write, pt: &SweepPoint) -> std::io::Result<()> {
     if pt.diverged.is_some() {
         return Ok(());
     }
+    // `{:e}` written straight into the buffer: the text of `num`, without a String a number.
     for (i, s) in pt.poincare.iter().enumerate() {
         writeln!(
             w,
-            "{},{i},{},{},{},{},{},{},{},{},{},{}",
-            num(pt.value),
-            num(s.t),
-            num(s.q[0]),
-            num(s.q[1]),
-            num(s.q[2]),
-            num(s.q[3]),
-            num(s.v[0]),
-            num(s.v[1]),
-            num(s.v[2]),
-            num(s.v[3]),
-            num(s.delta)
+            "{:e},{i},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+            pt.value, s.t, s.q[0], s.q[1], s.q[2], s.q[3], s.v[0], s.v[1], s.v[2], s.v[3], s.delta
         )?;
     }
     Ok(())
@@ -250,14 +239,7 @@ fn waterfall_rows(
     if let Some((_, sp)) = pt.spectra.iter().find(|(s, _)| *s == sig) {
         for (k, amp) in sp.amplitude.iter().enumerate().skip(1) {
             let f = sp.frequency(k);
-            writeln!(
-                w,
-                "{},{},{},{}",
-                num(pt.value),
-                num(f),
-                num(f / pt.f_r),
-                num(*amp)
-            )?;
+            writeln!(w, "{:e},{:e},{:e},{:e}", pt.value, f, f / pt.f_r, *amp)?;
         }
     }
     Ok(())
