@@ -182,10 +182,42 @@ pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
                 ui.available_width().max(120.0),
                 ui.available_height().max(90.0),
             );
-            let (rect, resp) =
-                ui.allocate_exact_size(egui::vec2(w, h - 18.0), egui::Sense::click());
+            let (outer, _) = ui.allocate_exact_size(egui::vec2(w, h - 18.0), egui::Sense::hover());
+            // Room for the tick labels left of and under the cells.
+            let rect = egui::Rect::from_min_max(
+                outer.min + egui::vec2(58.0, 0.0),
+                outer.max - egui::vec2(0.0, 16.0),
+            );
+            let resp = ui.interact(rect, ui.scope_id().with("map-cells"), egui::Sense::click());
             let (x0, x1) = (spec.x.from, spec.x.to);
             let (y0, y1) = (spec.y.from, spec.y.to);
+            let ticks = ui.painter_at(outer);
+            let font = egui::FontId::proportional(11.0);
+            let ink = egui::Color32::from_gray(60);
+            for k in 0..5 {
+                let f = k as f64 / 4.0;
+                let (x, y) = (x0 + f * (x1 - x0), y0 + f * (y1 - y0));
+                // The end labels inside the window.
+                let align = match k {
+                    0 => egui::Align2::LEFT_TOP,
+                    4 => egui::Align2::RIGHT_TOP,
+                    _ => egui::Align2::CENTER_TOP,
+                };
+                ticks.text(
+                    egui::pos2(rect.left() + f as f32 * rect.width(), rect.bottom() + 2.0),
+                    align,
+                    format!("{x:.0}"),
+                    font.clone(),
+                    ink,
+                );
+                ticks.text(
+                    egui::pos2(rect.left() - 4.0, rect.bottom() - f as f32 * rect.height()),
+                    egui::Align2::RIGHT_CENTER,
+                    format!("{y:.1e}"),
+                    font.clone(),
+                    ink,
+                );
+            }
             let to_px = |x: f64, y: f64| {
                 egui::pos2(
                     rect.left() + ((x - x0) / (x1 - x0)) as f32 * rect.width(),
@@ -269,15 +301,11 @@ pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
                 }
             }
             ui.label(format!(
-                "{} × {} cells{}; x: ω {:.0}–{:.0} rad/s, y: {} {:.2e}–{:.2e}",
+                "{} × {} cells{}; x: ω [rad/s], y: {} [m]; hover: values, click: go there",
                 spec.x.n,
                 spec.y.n,
                 if running.is_some() { " (refining)" } else { "" },
-                x0,
-                x1,
                 spec.y.key,
-                y0,
-                y1
             ));
         });
     core.map.open = open;
