@@ -131,7 +131,7 @@ fn claim_dir(dir: &Path, spec: &MapSpec, p: &Params, id: &str, force: bool) -> R
             std::fs::create_dir_all(dir.join("parts"))?;
         }
         Some(old) => bail!(
-            "{} holds a map of another spec (id {}, this one {}): choose a new directory, or pass --force to replace it",
+            "{} holds a map of another spec (id {}, this one {}; have the spec or the parameters changed?): choose a new directory, or replace it with `map --force` (without --shard) or `slurm map --force`",
             dir.display(),
             old.id,
             id
@@ -173,7 +173,16 @@ pub(crate) fn map(a: MapArgs) -> Result<ExitCode> {
             );
         }
     }
-    claim_dir(dir, &spec, &p, &id, a.force)?;
+    // A shard never replaces what is there: its siblings may be writing into the directory
+    // (`slurm map` and a single run claim it before any work).
+    claim_dir(dir, &spec, &p, &id, a.force && n == 1)?;
+    if let Some(m) = shard_count(dir)?.filter(|&m| m != n) {
+        bail!(
+            "{} holds the parts of a map in {m} shards: run this one as --shard K/{m}, or remove {}",
+            dir.display(),
+            dir.join("parts").display()
+        );
+    }
     // One process per shard: a second one into the same shard is refused.
     let lock = part_path(dir, ".lock", k, n, "pid");
     gearscope_core::files::take_lock(&lock, dir)?;
@@ -181,15 +190,18 @@ pub(crate) fn map(a: MapArgs) -> Result<ExitCode> {
     let _ = std::fs::remove_file(&lock);
     gearscope_core::files::forget_temporary(&lock);
     let diverged = result?;
-    if n == 1 {
-        merge_dir(dir, a.no_figures)?;
-    } else {
+    if n > 1 {
+        // A complete shard succeeded, diverged cells or not (they are results of the map):
+        // its job must count as done so that a dependent merge runs, and the merge reports
+        // them.
         eprintln!(
-            "shard {k}/{n} complete -> {}; when every shard is, run `gearscope merge {}`",
+            "shard {k}/{n} complete ({diverged} diverged cells) -> {}; when every shard is, run `gearscope merge {}`",
             part_path(dir, "cells", k, n, "csv").display(),
             dir.display()
         );
+        return Ok(ExitCode::SUCCESS);
     }
+    merge_dir(dir, a.no_figures)?;
     Ok(if diverged > 0 {
         ExitCode::from(crate::EXIT_DIVERGED)
     } else {
@@ -417,23 +429,32 @@ fn merge_dir(dir: &Path, no_figures: bool) -> Result<usize> {
         "impact_definition": gearscope_core::analysis::IMPACT_DEFINITION_NOTE,
         "columns": "cell = iy*nx + ix; rms_* about the mean over the steady window; delta_amplitude_* from its spectrum; empty where a cell diverged",
     });
-    let mut files = Vec::new();
-    let mut add = |name: &str, bytes: &[u8]| -> Result<()> {
+    let file = |name: &str, bytes: &[u8]| -> Result<AtomicFile> {
         let path = dir.join(name);
         let mut f = AtomicFile::create(&path, WritePolicy { force: true })?;
         f.write_all(bytes)
             .with_context(|| format!("writing {}", path.display()))?;
-        files.push(f);
-        Ok(())
+        Ok(f)
     };
-    add("map.csv", csv.as_bytes())?;
-    add("map.json", serde_json::to_string_pretty(&meta)?.as_bytes())?;
+    commit_all(vec![
+        file("map.csv", csv.as_bytes())?,
+        file("map.json", serde_json::to_string_pretty(&meta)?.as_bytes())?,
+    ])?;
+    // The figures after the results are on disk: a renderer that fails loses no cell.
     if !no_figures {
-        for (name, png) in render_map_figures(&spec, &csv)? {
-            add(&format!("{name}.png"), &png)?;
-        }
+        let figures = render_map_figures(&spec, &csv).with_context(|| {
+            format!(
+                "{} and map.json are written; rendering the figures failed (rerun `gearscope merge {}` where a renderer works, or pass --no-figures)",
+                dir.join("map.csv").display(),
+                dir.display()
+            )
+        })?;
+        let pngs = figures
+            .iter()
+            .map(|(name, png)| file(&format!("{name}.png"), png))
+            .collect::<Result<Vec<_>>>()?;
+        commit_all(pngs)?;
     }
-    commit_all(files)?;
     eprintln!(
         "{} cells ({} none, {} single, {} double impact{}) -> {}",
         spec.cells(),
@@ -648,7 +669,11 @@ fn submit_array(
 /// The options of this command line (`gearscope slurm COMMAND ARGS`) for the shard command,
 /// without `--out` and the slurm-only options.
 fn args_for_shards(command: &str) -> Vec<String> {
-    let argv: Vec<String> = std::env::args().collect();
+    // A non-UTF-8 argument goes through lossily here, and is then refused by the shard's own
+    // parsing, loudly, rather than panicking now.
+    let argv: Vec<String> = std::env::args_os()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
     let start = argv
         .iter()
         .position(|a| a == "slurm")
@@ -703,8 +728,11 @@ struct SweepSpecFile {
     params_toml: String,
     id: String,
     version: String,
-    /// The sweep's output directory (written by the merge).
+    /// The sweep's output directory (written by the merge), and whether it may replace one
+    /// there (the `--force` of the command that claimed the shards).
     out: PathBuf,
+    #[serde(default)]
+    replace_out: bool,
 }
 
 /// One shard's points: each file's rows of these points, and their diverged points.
@@ -777,6 +805,7 @@ fn claim_sweep_dir(
         id,
         version: env!("CARGO_PKG_VERSION").into(),
         out: out.to_path_buf(),
+        replace_out: force,
     };
     write_atomic(&path, serde_json::to_string_pretty(&file)?.as_bytes())
 }
@@ -803,7 +832,10 @@ pub(crate) fn sweep_shard(
         }
     }
     let dir = shards_dir(&out);
-    claim_sweep_dir(&dir, &out, spec, p, a.output.force)?;
+    // A shard never replaces the shards of another sweep (its siblings may be writing);
+    // `slurm sweep --force` claims the directory before any shard starts.
+    let claimed = dir.join(SWEEP_SPEC_FILE).exists();
+    claim_sweep_dir(&dir, &out, spec, p, a.output.force && !claimed)?;
     let cases = spec.point_cases(p)?;
     // Longest run first to the least loaded shard (ties: lower index), the same everywhere.
     let cost: Vec<f64> = cases.iter().map(|c| spec.case_steps(c)).collect();
@@ -965,12 +997,24 @@ fn merge_sweep(dir: &Path) -> Result<usize> {
     }
     diverged.sort_by_key(|(i, _)| *i);
     let diverged: Vec<serde_json::Value> = diverged.into_iter().map(|(_, d)| d).collect();
+    // An output the shards' own earlier merge wrote is replaced; anything else only with the
+    // --force the shards were claimed with.
+    let marker = dir.join("merged.json");
+    let earlier = std::fs::read_to_string(&marker).is_ok_and(|t| t.contains(&file.id));
     let set = gearscope_core::files::OutputSet::create(
         &file.out,
-        WritePolicy { force: true },
+        WritePolicy {
+            force: file.replace_out || earlier,
+        },
         "sweep.json",
     )?;
     gearscope_core::output::write_sweep_tables(set, &file.spec, &tables, &diverged)?;
+    write_atomic(
+        &marker,
+        serde_json::json!({ "id": file.id, "out": file.out })
+            .to_string()
+            .as_bytes(),
+    )?;
     eprintln!("{points} points from {n} shards -> {}", file.out.display());
     Ok(diverged.len())
 }

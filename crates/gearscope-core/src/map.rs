@@ -230,6 +230,18 @@ impl MapSpec {
         Ok(())
     }
 
+    /// Cells run at once: [`BATCH_CELLS`], fewer if their steady windows, all held until
+    /// their queues end, would pass the memory limit (at least one: a cell alone is checked
+    /// by [`MapSpec::validate`]).
+    pub fn batch_cells(&self, base: &Params) -> Result<usize, MapError> {
+        let mut largest = 0.0f64;
+        for c in 0..self.cells() {
+            largest = largest.max(self.run.case_memory_bytes(&self.case(base, c)?)?);
+        }
+        let fit = (self.run.limits.max_memory_bytes / largest.max(1.0)).floor() as usize;
+        Ok(fit.clamp(1, BATCH_CELLS))
+    }
+
     /// The case of cell `c`.
     pub fn case(&self, base: &Params, c: usize) -> Result<PointCase, MapError> {
         let (ix, iy) = self.cell_xy(c);
@@ -351,8 +363,8 @@ fn cell_rules(spec: &MapSpec) -> SweepSpec {
     }
 }
 
-/// Cells run between two journal writes (independent cells): enough to keep every lane of
-/// every queue busy, few enough that a kill loses little.
+/// Cells run between two journal writes (independent cells), at most: enough to keep every
+/// lane of every queue busy, few enough that a kill loses little.
 pub const BATCH_CELLS: usize = 512;
 
 /// Runs the `units` of `spec` in batches, handing each batch's finished cells to `done` as
@@ -375,7 +387,7 @@ pub fn run_units(
     let cancelled = || cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
     if spec.continuation == Continuation::None {
         let cells: Vec<usize> = units.iter().flatten().copied().collect();
-        for batch in cells.chunks(BATCH_CELLS) {
+        for batch in cells.chunks(spec.batch_cells(base)?) {
             if cancelled() {
                 return Err(SweepError::Cancelled.into());
             }
@@ -544,6 +556,8 @@ pub fn journal_rows(spec: &MapSpec, text: &str) -> Vec<(usize, String)> {
         .filter(|l| l.ends_with('\n'))
         .map(|l| l.trim_end_matches('\n'))
         .filter_map(|l| row_cell(l, fields).map(|c| (c, l.to_string())))
+        // A row of a cell this grid does not have is not this map's.
+        .filter(|(c, _)| *c < spec.cells())
         .collect()
 }
 

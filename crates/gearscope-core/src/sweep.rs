@@ -238,6 +238,14 @@ impl SweepSpec {
             .collect()
     }
 
+    /// Memory a point's steady window holds while its queue runs [bytes].
+    pub fn case_memory_bytes(&self, case: &PointCase) -> Result<f64, SweepError> {
+        Ok(self
+            .case_spec(&case.params, case.omega, State::rest())
+            .plan(&case.params)?
+            .memory_bytes as f64)
+    }
+
     /// Steps of a point's run (its expected cost).
     pub fn case_steps(&self, case: &PointCase) -> f64 {
         self.case_spec(&case.params, case.omega, State::rest())
