@@ -177,7 +177,6 @@ pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
         .default_pos([330.0, 60.0])
         .show(ctx, |ui| {
             let spec = &shown.spec;
-            let (xs, ys) = (spec.x.values(), spec.y.values());
             let (w, h) = (
                 ui.available_width().max(120.0),
                 ui.available_height().max(90.0),
@@ -277,8 +276,14 @@ pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
                         .min_by(|&i, &j| (v[i] - t).abs().total_cmp(&(v[j] - t).abs()))
                         .unwrap_or(0)
                 };
-                let (ix, iy) = (nearest(&xs, fx, x0, x1), nearest(&ys, fy, y0, y1));
-                if let Some(Some(cell)) = shown.cells.get(iy * xs.len() + ix) {
+                // The refining level's cell, or, until it is done, the coarser one drawn there.
+                let at = |level: &MapLevel| {
+                    let (lx, ly) = (level.spec.x.values(), level.spec.y.values());
+                    let (ix, iy) = (nearest(&lx, fx, x0, x1), nearest(&ly, fy, y0, y1));
+                    level.cells.get(iy * lx.len() + ix).cloned().flatten()
+                };
+                let found = at(&shown).or_else(|| base.as_deref().and_then(at));
+                if let Some(cell) = &found {
                     resp.clone().on_hover_text(format!(
                         "ω = {:.0} rad/s, {} = {:.3e}\nimpact: {}\nmotion: {}\nλ1 = {}\nRMS δ = {}",
                         cell.x,
