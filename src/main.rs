@@ -16,6 +16,8 @@ use std::process::ExitCode;
 mod bench;
 mod cli;
 mod map_cmd;
+mod slurm_cmd;
+mod sweep_shards;
 
 use cli::{Cli, Command, FigureArgs, GuiArgs, ModesArgs, ParamArgs, SimulateArgs, SweepArgs};
 
@@ -78,8 +80,8 @@ fn main() -> ExitCode {
         Command::Figure(a) => figure(a),
         Command::Map(a) => map_cmd::map(a),
         Command::Merge(a) => map_cmd::merge(a),
-        Command::Slurm(cli::SlurmCommand::Map(a)) => map_cmd::slurm_map(a),
-        Command::Slurm(cli::SlurmCommand::Sweep(a)) => map_cmd::slurm_sweep(a),
+        Command::Slurm(cli::SlurmCommand::Map(a)) => slurm_cmd::slurm_map(a),
+        Command::Slurm(cli::SlurmCommand::Sweep(a)) => slurm_cmd::slurm_sweep(a),
     };
     match result {
         Ok(code) => code,
@@ -345,16 +347,11 @@ fn lyapunov_settings(
 
 fn sweep(a: SweepArgs) -> Result<ExitCode> {
     let p = a.params.load()?;
-    let spec = SweepSpec {
-        down: a.down,
-        continue_state: a.continue_state,
-        waterfall_max_mesh_order: a.max_mesh_order,
-        ..run_rules(&a.run, &p, SweepSpec::new(&a.param, a.from, a.to, a.points))?
-    };
+    let spec = sweep_shards::sweep_spec_of(&a, &p)?;
     // Every check before any work (and before anything is created on disk).
     spec.validate(&p)?;
     if let Some(shard) = &a.shard {
-        return map_cmd::sweep_shard(&a, &p, &spec, shard);
+        return sweep_shards::sweep_shard(&a, &p, &spec, shard);
     }
     // The output set is opened (and locked) before the work, so a second sweep into the same
     // directory is refused at once.

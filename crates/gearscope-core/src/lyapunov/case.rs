@@ -164,14 +164,7 @@ pub fn measure_cases(
                 (false, false) => run_tangent_queue::<1, 8>(&jobs),
             };
             for (i, l) in which.into_iter().zip(spectra) {
-                measured[i] = Some(l.map(|l| Measured {
-                    exponents: l.exponents,
-                    uncertainty: l.uncertainty,
-                    sum: l.sum,
-                    divergence: l.divergence_mean,
-                    measured_time: l.measured_time,
-                    pair_uncertainty: l.pair_uncertainty,
-                }));
+                measured[i] = Some(l.map(Measured::from));
             }
         }
         LyapunovMethod::TwoTrajectories => {
@@ -387,22 +380,9 @@ pub fn run_cases_measured(
             let l = match (&r, carrier.plans[i].take()) {
                 (Ok(r), _) if r.diverged.is_some() => None,
                 (Ok(_), Some(Err(e))) => Some(Err(e)),
-                (Ok(r), Some(Ok(_))) => carrier.spectra[i].take().map(|m| {
-                    m.map(|l| {
-                        conclude(
-                            r,
-                            LyapunovMethod::Tangent,
-                            Measured {
-                                exponents: l.exponents,
-                                uncertainty: l.uncertainty,
-                                sum: l.sum,
-                                divergence: l.divergence_mean,
-                                measured_time: l.measured_time,
-                                pair_uncertainty: l.pair_uncertainty,
-                            },
-                        )
-                    })
-                }),
+                (Ok(r), Some(Ok(_))) => carrier.spectra[i]
+                    .take()
+                    .map(|m| m.map(|l| conclude(r, LyapunovMethod::Tangent, Measured::from(l)))),
                 _ => None,
             };
             (r, l)
@@ -530,4 +510,18 @@ struct Measured {
     divergence: f64,
     measured_time: f64,
     pair_uncertainty: Option<f64>,
+}
+
+impl From<LyapunovSpectrum> for Measured {
+    /// The tangent method's spectrum.
+    fn from(l: LyapunovSpectrum) -> Measured {
+        Measured {
+            exponents: l.exponents,
+            uncertainty: l.uncertainty,
+            sum: l.sum,
+            divergence: l.divergence_mean,
+            measured_time: l.measured_time,
+            pair_uncertainty: l.pair_uncertainty,
+        }
+    }
 }

@@ -404,14 +404,7 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
                 if sampled {
                     ctr.until_sample[l] = run.sample_every.max(1) as f64;
                 }
-                let smp = Sample {
-                    t: state.t[l],
-                    q: std::array::from_fn(|i| state.q[i][l]),
-                    v: std::array::from_fn(|i| state.v[i][l]),
-                    delta: rep.delta[l],
-                    delta_dot: rep.delta_dot[l],
-                    mesh_force: rep.mesh_force[l],
-                };
+                let smp = crate::solver::lane_sample(&state, &rep, l);
                 let diverged = crate::solver::check(smp.t, &smp, run.bound);
                 if diverged.is_ok() && sampled {
                     (run.observe)(&smp);

@@ -22,6 +22,7 @@ mod rk4;
 
 pub use dopri5::Dopri5;
 pub use grid::GridStepper;
+pub(crate) use newmark::lane_sample;
 pub use newmark::{run_newmark_batch, run_newmark_queue, Newmark, NewmarkJob, BATCH_LANES};
 pub use rk4::Rk4;
 

@@ -183,14 +183,7 @@ pub fn run_newmark_queue<const L: usize>(
             }
             // Divergence is checked where the run is observed: nothing non-finite or out of
             // bounds is ever handed on (a blown-up state stays blown up until the next sample).
-            let smp = Sample {
-                t: state.t[l],
-                q: std::array::from_fn(|i| state.q[i][l]),
-                v: std::array::from_fn(|i| state.v[i][l]),
-                delta: rep.delta[l],
-                delta_dot: rep.delta_dot[l],
-                mesh_force: rep.mesh_force[l],
-            };
+            let smp = lane_sample(&state, &rep, l);
             let diverged = check(smp.t, &smp, job.bound);
             if diverged.is_ok() && sampled {
                 (job.observe)(&smp);
@@ -213,6 +206,22 @@ pub fn run_newmark_queue<const L: usize>(
         .into_iter()
         .map(|r| r.unwrap_or(Ok(RunStats::default())))
         .collect()
+}
+
+/// Lane l's sample after a step: its state and the step's report.
+pub(crate) fn lane_sample<const L: usize>(
+    state: &StateLanes<L>,
+    rep: &StepReport<L>,
+    l: usize,
+) -> Sample {
+    Sample {
+        t: state.t[l],
+        q: std::array::from_fn(|i| state.q[i][l]),
+        v: std::array::from_fn(|i| state.v[i][l]),
+        delta: rep.delta[l],
+        delta_dot: rep.delta_dot[l],
+        mesh_force: rep.mesh_force[l],
+    }
 }
 
 /// Lockstep batches of [`BATCH_LANES`] cases, compiled for the widest vector unit present.
