@@ -11,7 +11,11 @@ It integrates the equations of docs/MODEL.md §2 (as src/newmark.rs evaluates th
 Newmark-β average acceleration, the same simplified Newton iteration (the rho = 0 matrix per
 contact state, inverted once) and the same tolerance, from rest, for t_end = max(0.1 s, 10 Tc)
 at dt = 2.5e-7 s, recording delta's extremes over the last 40 %. Points run in parallel
-(numba prange, all cores). It is not part of the tests.
+(numba prange, all cores). By default the loop is written tightly (every state in scalars, no
+array in the loop, gearscope's quadratic acceleration predictor): the strongest numba code we
+could write; `--simple` runs the straightforward array version. With all 200 points it also
+times `gearscope sweep` end to end (all analysis and files) in the same run. It is not part of
+the tests.
 """
 import argparse
 import math
@@ -19,6 +23,7 @@ import os
 import re
 import subprocess
 import sys
+import tempfile
 import time
 import tomllib
 
@@ -47,7 +52,8 @@ def constants(p):
 
 
 @njit(cache=True, fastmath=False)
-def accel(k, w1, t, q, v, out):
+def accel_s(k, w1, t, q0, q1, q2, q3, v0, v1, v2, v3):
+    """`accel` with the state in scalars: returns (a0, a1, a2, a3, delta, contact)."""
     m1, m2, J1, J2, rb1, rb2, rho1, rho2 = k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7]
     km, cm, cm_gap, b = k[8], k[9], k[10], k[11]
     ks1, ks2, kt1, kt2, cs1, cs2, ct1, ct2 = k[12], k[13], k[14], k[15], k[16], k[17], k[18], k[19]
@@ -60,24 +66,30 @@ def accel(k, w1, t, q, v, out):
     e_dot = er * wm * math.cos(wm * t + phie)
     td = tdm + tdr * math.sin(w1 * t + phid)
     tl = tlm + tlr * math.sin(w2 * t + phil)
-    s1, c1 = math.sin(w1 * t + q[1]), math.cos(w1 * t + q[1])
-    s2, c2 = math.sin(w2 * t + q[3]), math.cos(w2 * t + q[3])
-    pd1 = w1 + v[1]
-    pd2 = w2 + v[3]
-    delta = (q[0] + rb1 * q[1] - rho1 * s1) - (q[2] + rb2 * q[3] - rho2 * s2) - e
-    delta_dot = (v[0] + rb1 * v[1] - rho1 * pd1 * c1) - (v[2] + rb2 * v[3] - rho2 * pd2 * c2) - e_dot
+    s1, c1 = math.sin(w1 * t + q1), math.cos(w1 * t + q1)
+    s2, c2 = math.sin(w2 * t + q3), math.cos(w2 * t + q3)
+    pd1 = w1 + v1
+    pd2 = w2 + v3
+    delta = (q0 + rb1 * q1 - rho1 * s1) - (q2 + rb2 * q3 - rho2 * s2) - e
+    delta_dot = (v0 + rb1 * v1 - rho1 * pd1 * c1) - (v2 + rb2 * v3 - rho2 * pd2 * c2) - e_dot
     contact = delta > b or delta < -b
     f = max(delta - b, 0.0) + min(delta + b, 0.0)
     fm = (cm if contact else cm_gap) * delta_dot + km * f
-    p1 = -cs1 * v[0] - ks1 * q[0] - fm - m1 * g
-    p2 = -cs2 * v[2] - ks2 * q[2] + fm - m2 * g
+    p1 = -cs1 * v0 - ks1 * q0 - fm - m1 * g
+    p2 = -cs2 * v2 - ks2 * q2 + fm - m2 * g
     rc1, rc2 = rho1 * c1, rho2 * c2
-    th1 = (td - ct1 * v[1] - kt1 * q[1] - (rb1 - rc1) * fm + grav * m1 * g * rc1 + rc1 * p1) / J1
-    th2 = (-tl - ct2 * v[3] - kt2 * q[3] + (rb2 - rc2) * fm + grav * m2 * g * rc2 + rc2 * p2) / J2
-    out[0] = p1 / m1 + rc1 * th1 - rho1 * s1 * pd1 * pd1
-    out[1] = th1
-    out[2] = p2 / m2 + rc2 * th2 - rho2 * s2 * pd2 * pd2
-    out[3] = th2
+    th1 = (td - ct1 * v1 - kt1 * q1 - (rb1 - rc1) * fm + grav * m1 * g * rc1 + rc1 * p1) / J1
+    th2 = (-tl - ct2 * v3 - kt2 * q3 + (rb2 - rc2) * fm + grav * m2 * g * rc2 + rc2 * p2) / J2
+    return (p1 / m1 + rc1 * th1 - rho1 * s1 * pd1 * pd1, th1,
+            p2 / m2 + rc2 * th2 - rho2 * s2 * pd2 * pd2, th2, delta, contact)
+
+
+
+@njit(cache=True, fastmath=False)
+def accel(k, w1, t, q, v, out):
+    """Accelerations into `out`; returns (delta, contact)."""
+    out[0], out[1], out[2], out[3], delta, contact = accel_s(
+        k, w1, t, q[0], q[1], q[2], q[3], v[0], v[1], v[2], v[3])
     return delta, contact
 
 
@@ -151,8 +163,65 @@ def run_point(k, inv, w1, dt, t_end, tol):
     return dmax, dmin, n, iters
 
 
+@njit(cache=True)
+def run_point_tight(k, inv, w1, dt, t_end, tol):
+    """`run_point` written tightly: every state in scalars, no array in the loop, and the
+    quadratic acceleration predictor 3a_n - 3a_(n-1) + a_(n-2) that gearscope uses."""
+    n = int(round(t_end / dt))
+    start = int(0.6 * n)
+    q0 = q1 = q2 = q3 = 0.0
+    v0 = v1 = v2 = v3 = 0.0
+    a0, a1, a2, a3, _, _ = accel_s(k, w1, 0.0, q0, q1, q2, q3, v0, v1, v2, v3)
+    p0, p1, p2, p3 = a0, a1, a2, a3  # a_(n-1)
+    r0, r1, r2, r3 = a0, a1, a2, a3  # a_(n-2)
+    rb1, rb2 = k[4], k[5]
+    dmax, dmin = -1e300, 1e300
+    iters = 0
+    h = 0.5 * dt
+    bdt2 = 0.25 * dt * dt
+    delta = 0.0
+    for step in range(1, n + 1):
+        t = step * dt
+        qb0 = q0 + dt * v0 + bdt2 * a0
+        qb1 = q1 + dt * v1 + bdt2 * a1
+        qb2 = q2 + dt * v2 + bdt2 * a2
+        qb3 = q3 + dt * v3 + bdt2 * a3
+        vb0, vb1, vb2, vb3 = v0 + h * a0, v1 + h * a1, v2 + h * a2, v3 + h * a3
+        n0 = 3.0 * (a0 - p0) + r0
+        n1 = 3.0 * (a1 - p1) + r1
+        n2 = 3.0 * (a2 - p2) + r2
+        n3 = 3.0 * (a3 - p3) + r3
+        for it in range(30):
+            e0, e1, e2, e3, delta, contact = accel_s(
+                k, w1, t, qb0 + bdt2 * n0, qb1 + bdt2 * n1, qb2 + bdt2 * n2, qb3 + bdt2 * n3,
+                vb0 + h * n0, vb1 + h * n1, vb2 + h * n2, vb3 + h * n3)
+            iters += 1
+            c = 1 if contact else 0
+            r_0, r_1, r_2, r_3 = n0 - e0, n1 - e1, n2 - e2, n3 - e3
+            d0 = inv[c, 0, 0] * r_0 + inv[c, 0, 1] * r_1 + inv[c, 0, 2] * r_2 + inv[c, 0, 3] * r_3
+            d1 = inv[c, 1, 0] * r_0 + inv[c, 1, 1] * r_1 + inv[c, 1, 2] * r_2 + inv[c, 1, 3] * r_3
+            d2 = inv[c, 2, 0] * r_0 + inv[c, 2, 1] * r_1 + inv[c, 2, 2] * r_2 + inv[c, 2, 3] * r_3
+            d3 = inv[c, 3, 0] * r_0 + inv[c, 3, 1] * r_1 + inv[c, 3, 2] * r_2 + inv[c, 3, 3] * r_3
+            n0 -= d0
+            n1 -= d1
+            n2 -= d2
+            n3 -= d3
+            err = max(abs(d0), abs(rb1 * d1), abs(d2), abs(rb2 * d3)) * bdt2
+            if err <= tol:
+                break
+        q0, q1, q2, q3 = qb0 + bdt2 * n0, qb1 + bdt2 * n1, qb2 + bdt2 * n2, qb3 + bdt2 * n3
+        v0, v1, v2, v3 = vb0 + h * n0, vb1 + h * n1, vb2 + h * n2, vb3 + h * n3
+        r0, r1, r2, r3 = p0, p1, p2, p3
+        p0, p1, p2, p3 = a0, a1, a2, a3
+        a0, a1, a2, a3 = n0, n1, n2, n3
+        if step >= start:
+            dmax = max(dmax, delta)
+            dmin = min(dmin, delta)
+    return dmax, dmin, n, iters
+
+
 @njit(parallel=True, cache=True)
-def sweep(k, inv, omegas, dt, tol):
+def sweep(k, inv, omegas, dt, tol, tight):
     npt = omegas.shape[0]
     out = np.zeros((npt, 4))
     z1, z2 = int(k[31]), int(k[32])
@@ -161,7 +230,10 @@ def sweep(k, inv, omegas, dt, tol):
         w1 = omegas[i]
         tc = 2.0 * math.pi / w1 * z2 / gcd
         t_end = max(0.1, 10.0 * tc)
-        dmax, dmin, n, it = run_point(k, inv, w1, dt, t_end, tol)
+        if tight:
+            dmax, dmin, n, it = run_point_tight(k, inv, w1, dt, t_end, tol)
+        else:
+            dmax, dmin, n, it = run_point(k, inv, w1, dt, t_end, tol)
         out[i, 0], out[i, 1], out[i, 2], out[i, 3] = dmax, dmin, n, it
     return out
 
@@ -169,6 +241,9 @@ def sweep(k, inv, omegas, dt, tol):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--every", type=int, default=1, help="run every n-th of the 200 points")
+    ap.add_argument("--simple", action="store_true",
+                    help="the straightforward numba code (arrays, previous acceleration as "
+                         "predictor) instead of the tight one")
     ap.add_argument("--gearscope", default=os.path.join(ROOT, "target", "release", "gearscope"))
     args = ap.parse_args()
     p = load_params(os.path.join(ROOT, "assets", "default-params.toml"))
@@ -176,18 +251,19 @@ def main():
     all_omegas = np.array([200.0 + 5800.0 * i / 199 for i in range(200)])
     omegas = all_omegas[:: args.every].copy()
     dt, tol = 2.5e-7, 1e-11
+    tight = not args.simple
     inv = newton_inverses(k, dt)
-    sweep(k, inv, omegas[:2].copy(), dt, tol)  # compile (cached) outside the timing
+    sweep(k, inv, omegas[:2].copy(), dt, tol, tight)  # compile (cached) outside the timing
     t0 = time.perf_counter()
-    res = sweep(k, inv, omegas, dt, tol)
+    res = sweep(k, inv, omegas, dt, tol, tight)
     numba_s = time.perf_counter() - t0
     steps = res[:, 2].sum()
     for i in range(0, len(omegas), max(1, len(omegas) // 4)):
         print(f"  omega {omegas[i]:8.2f} rad/s: delta_max {res[i, 0]:.6e} m, delta_min {res[i, 1]:.6e} m")
-    print(f"numba: {len(omegas)} points, {steps:.3e} steps, {numba_s:.2f} s "
+    kind = "tight" if tight else "simple"
+    print(f"numba ({kind}): {len(omegas)} points, {steps:.3e} steps, {numba_s:.2f} s "
           f"({steps / numba_s:.3e} steps/s, {res[:, 3].sum() / steps:.2f} evaluations/step)")
-    # gearscope on the same points, in the same run.
-    t0 = time.perf_counter()
+    # gearscope on the same points, in the same run: the kernel alone (bench) ...
     out = subprocess.run(
         [args.gearscope, "bench", "--method", "newmark", "--t-sim", "0.0001",
          "--points", str(len(all_omegas)), "--every", str(args.every)],
@@ -195,10 +271,22 @@ def main():
     m = re.search(r"([0-9.]+) s wall", out)
     gs = float(m.group(1)) if m else float("nan")
     print(out.strip().splitlines()[-1])
-    print(f"ratio numba / gearscope on the same {len(omegas)} points: {numba_s / gs:.0f}x")
-    if args.every == 1:
-        print(f"full 200-point sweep: numba {numba_s:.1f} s, gearscope {gs:.2f} s")
-
+    print(f"ratio numba / gearscope bench on the same {len(omegas)} points: {numba_s / gs:.1f}x")
+    if args.every != 1:
+        return 0
+    # ... and the whole `gearscope sweep`, its analysis and files, as a user runs it.
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, extra in (("plain", ["--no-lyapunov"]), ("with lambda", [])):
+            outdir = os.path.join(tmp, label.replace(" ", "_"))
+            t0 = time.perf_counter()
+            subprocess.run(
+                [args.gearscope, "sweep", "--from", "200", "--to", "6000", "--points", "200",
+                 "--out", outdir] + extra, capture_output=True, check=True)
+            e2e = time.perf_counter() - t0
+            size = sum(os.path.getsize(os.path.join(outdir, f)) for f in os.listdir(outdir))
+            print(f"gearscope sweep end to end ({label}): {e2e:.2f} s, {size / 1e6:.1f} MB of "
+                  f"files; numba / it = {numba_s / e2e:.1f}x")
+    return 0
 
 if __name__ == "__main__":
     sys.exit(main())

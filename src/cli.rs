@@ -270,9 +270,14 @@ pub(crate) struct SweepArgs {
     /// Start each point from the previous point's final state (sequential).
     #[arg(long)]
     pub(crate) continue_state: bool,
-    /// Highest waterfall frequency in mesh orders f/f_m.
+    /// Highest frequency of the spectra in mesh orders f/f_m (waterfall.csv keeps what the
+    /// waterfall figure plots; --full-spectra writes them whole).
     #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_MAX_MESH_ORDER)]
     pub(crate) max_mesh_order: f64,
+    /// Also write every point's full spectra as Arrow IPC (spectra.arrow: pandas
+    /// `read_feather`, polars `read_ipc`).
+    #[arg(long)]
+    pub(crate) full_spectra: bool,
     #[command(flatten)]
     pub(crate) run: RunRuleArgs,
     /// Compute only shard K of N (K from 0): a deterministic share of the points, balanced by

@@ -46,6 +46,9 @@ struct SweepPart {
     of: usize,
     indices: Vec<usize>,
     tables: Vec<gearscope_core::output::SweepTable>,
+    /// The points' full spectra, in `indices` order, when the spec asks for them.
+    #[serde(default)]
+    spectra: Option<Vec<gearscope_core::output::PointSpectra>>,
     diverged: Vec<(usize, serde_json::Value)>,
     elapsed_s: f64,
 }
@@ -72,6 +75,7 @@ pub(crate) fn sweep_spec_of(
         down: a.down,
         continue_state: a.continue_state,
         waterfall_max_mesh_order: a.max_mesh_order,
+        full_spectra: a.full_spectra,
         ..crate::run_rules(&a.run, p, SweepSpec::new(&a.param, a.from, a.to, a.points))?
     })
 }
@@ -183,6 +187,7 @@ pub(crate) fn sweep_shard(
             of: n,
             indices: mine.clone(),
             tables,
+            spectra: gearscope_core::output::sweep_spectra(spec, &points),
             diverged,
             elapsed_s: start.elapsed().as_secs_f64(),
         };
@@ -242,6 +247,7 @@ pub(crate) fn merge_sweep(dir: &Path) -> Result<usize> {
     let mut tables: Vec<gearscope_core::output::SweepTable> = Vec::new();
     let mut filled = vec![false; points];
     let mut diverged: Vec<(usize, serde_json::Value)> = Vec::new();
+    let mut spectra: Vec<Option<gearscope_core::output::PointSpectra>> = vec![None; points];
     let mut missing = Vec::new();
     for k in 0..n {
         let Ok(text) = std::fs::read(sweep_part_path(dir, k, n)) else {
@@ -281,6 +287,17 @@ pub(crate) fn merge_sweep(dir: &Path) -> Result<usize> {
                 }
             }
         }
+        if file.spec.full_spectra {
+            let blocks = part.spectra.unwrap_or_default();
+            if blocks.len() != part.indices.len() {
+                bail!("shard {k}/{n} lacks its points' spectra: rerun it");
+            }
+            for (&i, b) in part.indices.iter().zip(blocks) {
+                if let Some(slot) = spectra.get_mut(i) {
+                    *slot = Some(b);
+                }
+            }
+        }
         for &i in &part.indices {
             if let Some(f) = filled.get_mut(i) {
                 *f = true;
@@ -311,7 +328,18 @@ pub(crate) fn merge_sweep(dir: &Path) -> Result<usize> {
         },
         "sweep.json",
     )?;
-    gearscope_core::output::write_sweep_tables(set, &file.spec, &tables, &diverged)?;
+    let spectra: Option<Vec<_>> = if file.spec.full_spectra {
+        spectra.into_iter().collect()
+    } else {
+        None
+    };
+    gearscope_core::output::write_sweep_tables(
+        set,
+        &file.spec,
+        &tables,
+        spectra.as_deref(),
+        &diverged,
+    )?;
     write_atomic(
         &marker,
         serde_json::json!({ "id": file.id, "out": file.out })

@@ -93,12 +93,7 @@ fn sweep_writes_its_tables() {
     let points = std::fs::read_to_string(d.join("points.csv")).expect("points");
     assert_eq!(points.lines().count(), 4);
     assert!(points.starts_with("mesh.b,omega,"));
-    for f in [
-        "bifurcation.csv",
-        "waterfall_y1.csv",
-        "waterfall_theta1.csv",
-        "sweep.json",
-    ] {
+    for f in ["bifurcation.csv", "waterfall.csv", "sweep.json"] {
         assert!(d.join(f).exists(), "{f}");
     }
 }

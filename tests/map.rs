@@ -199,12 +199,12 @@ fn sweep_into(dir: &Path, extra: &[&str]) -> (i32, String) {
 fn a_sharded_sweep_merges_to_the_single_runs_files() {
     let base = tmpdir("sweep");
     let single = base.join("single");
-    let (code, err) = sweep_into(&single, &[]);
+    let (code, err) = sweep_into(&single, &["--full-spectra"]);
     assert_eq!(code, 0, "{err}");
     let sharded = base.join("sharded");
     for k in 0..3 {
         let shard = format!("{k}/3");
-        let (code, err) = sweep_into(&sharded, &["--shard", &shard]);
+        let (code, err) = sweep_into(&sharded, &["--shard", &shard, "--full-spectra"]);
         assert_eq!(code, 0, "shard {k}: {err}");
         if k == 1 {
             let (code, err) = gearscope(&["merge", &sharded.display().to_string()]);
@@ -221,9 +221,8 @@ fn a_sharded_sweep_merges_to_the_single_runs_files() {
     for f in [
         "points.csv",
         "bifurcation.csv",
-        "waterfall_y1.csv",
-        "waterfall_theta1.csv",
-        "waterfall_delta.csv",
+        "waterfall.csv",
+        "spectra.arrow",
         "sweep.json",
     ] {
         assert_eq!(read(&sharded.join(f)), read(&single.join(f)), "{f}");

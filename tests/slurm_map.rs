@@ -242,7 +242,7 @@ fn a_map_run_as_a_slurm_job_array_merges_to_the_single_runs_bytes() {
     for f in [
         "points.csv",
         "bifurcation.csv",
-        "waterfall_delta.csv",
+        "waterfall.csv",
         "sweep.json",
     ] {
         assert_eq!(read(&cl.join(f)), read(&single.join(f)), "Slurm sweep {f}");

@@ -60,8 +60,13 @@ pub(super) fn waterfall(
     if ok.is_empty() {
         return Err(FigureError::Invalid("every sweep point diverged".into()));
     }
+    // The frequency range the sweep's waterfall.csv keeps (the core's one rule).
     let f_max = ok.iter().map(|p| p.f_m).fold(0.0, f64::max)
-        * if axis == SweepAxis::Omega { 1.3 } else { 3.0 };
+        * if axis == SweepAxis::Omega {
+            gearscope_core::output::WATERFALL_PLOT_MESH_ORDERS_OMEGA
+        } else {
+            gearscope_core::output::WATERFALL_PLOT_MESH_ORDERS_OTHER
+        };
     let mut csv = format!("{},frequency_hz,signal,amplitude\n", axis.key());
     let mut panels = Vec::new();
     for (i, (sig, label, unit)) in [

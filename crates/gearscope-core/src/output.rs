@@ -82,7 +82,137 @@ pub fn write_sweep(
         path: set.target().display().to_string(),
         reason: e.to_string(),
     })?;
-    write_sweep_tables(set, spec, &tables, &sweep_diverged(points))
+    let spectra = sweep_spectra(spec, points);
+    write_sweep_tables(
+        set,
+        spec,
+        &tables,
+        spectra.as_deref(),
+        &sweep_diverged(points),
+    )
+}
+
+/// One point's full spectra for [`SPECTRA_ARROW`]: bins 1.. of each waterfall signal, in
+/// the order of `spec.waterfall_signals` (empty for a diverged point).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PointSpectra {
+    pub value: f64,
+    /// Driving-gear rotation frequency [Hz] (for the order column).
+    pub f_r: f64,
+    /// Bin spacing [Hz].
+    pub df: f64,
+    pub amplitudes: Vec<Vec<f32>>,
+}
+
+/// Every point's full spectra when the spec asks for them (`full_spectra`), else None.
+pub fn sweep_spectra(spec: &SweepSpec, points: &[SweepPoint]) -> Option<Vec<PointSpectra>> {
+    if !spec.full_spectra {
+        return None;
+    }
+    Some(
+        points
+            .iter()
+            .map(|pt| {
+                let mut df = 0.0;
+                let amplitudes = if pt.diverged.is_some() {
+                    Vec::new()
+                } else {
+                    spec.waterfall_signals
+                        .iter()
+                        .filter_map(|sig| pt.spectra.iter().find(|(s, _)| s == sig))
+                        .map(|(_, sp)| {
+                            df = sp.df;
+                            sp.amplitude.iter().skip(1).map(|&a| a as f32).collect()
+                        })
+                        .collect()
+                };
+                PointSpectra {
+                    value: pt.value,
+                    f_r: pt.f_r,
+                    df,
+                    amplitudes,
+                }
+            })
+            .collect(),
+    )
+}
+
+/// Writes the full spectra as one Arrow IPC file (pandas `read_feather`, polars
+/// `read_ipc`, Julia Arrow.jl, MATLAB `featherread`): one row a (point, bin), columns the
+/// swept key (f64, as in points.csv), `frequency_hz` and `order_fr` (f32) and one f32
+/// amplitude column a signal. f32 keeps 7 digits, more than a spectrum's own accuracy.
+pub fn write_spectra_arrow(
+    w: &mut dyn Write,
+    spec: &SweepSpec,
+    blocks: &[PointSpectra],
+) -> std::io::Result<()> {
+    use arrow_array::{ArrayRef, Float32Array, Float64Array, RecordBatch};
+    use arrow_schema::{DataType, Field, Schema};
+    use std::sync::Arc;
+    let arrow_err = |e: arrow_schema::ArrowError| std::io::Error::other(e.to_string());
+    let rows: usize = blocks
+        .iter()
+        .map(|b| b.amplitudes.first().map_or(0, Vec::len))
+        .sum();
+    let mut key = Vec::with_capacity(rows);
+    let mut freq = Vec::with_capacity(rows);
+    let mut order = Vec::with_capacity(rows);
+    let mut amps: Vec<Vec<f32>> = vec![Vec::with_capacity(rows); spec.waterfall_signals.len()];
+    for b in blocks {
+        let Some(first) = b.amplitudes.first() else {
+            continue;
+        };
+        if b.amplitudes.len() != amps.len() || b.amplitudes.iter().any(|a| a.len() != first.len()) {
+            return Err(std::io::Error::other(format!(
+                "point {}: its spectra do not match the sweep's signals",
+                b.value
+            )));
+        }
+        for k in 0..first.len() {
+            let f = (k + 1) as f64 * b.df;
+            key.push(b.value);
+            freq.push(f as f32);
+            order.push((f / b.f_r) as f32);
+        }
+        for (col, a) in amps.iter_mut().zip(&b.amplitudes) {
+            col.extend_from_slice(a);
+        }
+    }
+    let mut fields = vec![
+        Field::new(&spec.param, DataType::Float64, false),
+        Field::new("frequency_hz", DataType::Float32, false),
+        Field::new("order_fr", DataType::Float32, false),
+    ];
+    let mut columns: Vec<ArrayRef> = vec![
+        Arc::new(Float64Array::from(key)),
+        Arc::new(Float32Array::from(freq)),
+        Arc::new(Float32Array::from(order)),
+    ];
+    for (sig, col) in spec.waterfall_signals.iter().zip(amps) {
+        fields.push(Field::new(
+            format!("amplitude_{}_{}", sig.name(), sig.unit()),
+            DataType::Float32,
+            false,
+        ));
+        columns.push(Arc::new(Float32Array::from(col)));
+    }
+    let schema = Arc::new(
+        Schema::new(fields).with_metadata(
+            [
+                ("gearscope.key".to_string(), spec.param.clone()),
+                (
+                    "gearscope.amplitude".to_string(),
+                    "single-sided amplitude 2|X_k|/N of the steady window".to_string(),
+                ),
+            ]
+            .into_iter()
+            .collect::<std::collections::HashMap<String, String>>(),
+        ),
+    );
+    let batch = RecordBatch::try_new(schema.clone(), columns).map_err(arrow_err)?;
+    let mut writer = arrow_ipc::writer::FileWriter::try_new(w, &schema).map_err(arrow_err)?;
+    writer.write(&batch).map_err(arrow_err)?;
+    writer.finish().map_err(arrow_err)
 }
 
 /// The sweep's files from its tables (one block a point, in point order) and its diverged
@@ -91,6 +221,7 @@ pub fn write_sweep_tables(
     mut set: OutputSet,
     spec: &SweepSpec,
     tables: &[SweepTable],
+    spectra: Option<&[PointSpectra]>,
     diverged: &[serde_json::Value],
 ) -> Result<(), FileError> {
     let points = tables.first().map_or(0, |t| t.blocks.len());
@@ -102,6 +233,9 @@ pub fn write_sweep_tables(
             }
             Ok(())
         })?;
+    }
+    if let Some(blocks) = spectra {
+        set.write(SPECTRA_ARROW, |w| write_spectra_arrow(w, spec, blocks))?;
     }
     let meta = serde_json::json!({
         "spec": spec,
@@ -160,15 +294,42 @@ pub fn sweep_tables(spec: &SweepSpec, points: &[SweepPoint]) -> std::io::Result<
         header: format!("{name},revolution,t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta"),
         blocks,
     });
-    for sig in &spec.waterfall_signals {
-        let blocks = blocks_of(&|w, pt| waterfall_rows(w, pt, *sig))?;
+    if !spec.waterfall_signals.is_empty() {
+        let blocks = blocks_of(&|w, pt| waterfall_rows(w, spec, pt))?;
+        let mut header = format!("{name},frequency_hz");
+        for sig in &spec.waterfall_signals {
+            header.push_str(&format!(",amplitude_{}_{}", sig.name(), sig.unit()));
+        }
         tables.push(SweepTable {
-            name: format!("waterfall_{}.csv", sig.name()),
-            header: format!("{name},frequency_hz,order_fr,amplitude_{}", sig.unit()),
+            name: WATERFALL_CSV.into(),
+            header,
             blocks,
         });
     }
     Ok(tables)
+}
+
+/// The sweep's waterfall table: one row a (point, frequency bin), a column a signal.
+pub const WATERFALL_CSV: &str = "waterfall.csv";
+
+/// The full spectra of a sweep, in Arrow IPC (`--full-spectra`).
+pub const SPECTRA_ARROW: &str = "spectra.arrow";
+
+/// Mesh orders a waterfall shows: of the sweep's top speed for an ω sweep (the figure's frequency
+/// axis is common to every slice), of the point's own f_m otherwise.
+pub const WATERFALL_PLOT_MESH_ORDERS_OMEGA: f64 = 1.3;
+pub const WATERFALL_PLOT_MESH_ORDERS_OTHER: f64 = 3.0;
+
+/// The highest frequency the waterfall figure plots for this point [Hz]: what `waterfall.csv`
+/// keeps (the full spectra go to [`SPECTRA_ARROW`]). It depends on the spec and the point only,
+/// so every shard of a sweep crops alike.
+pub fn waterfall_plot_f_max_hz(spec: &SweepSpec, pt: &SweepPoint) -> f64 {
+    if spec.param == crate::sweep::OMEGA && pt.omega != 0.0 {
+        let top = spec.from.abs().max(spec.to.abs());
+        WATERFALL_PLOT_MESH_ORDERS_OMEGA * pt.f_m * top / pt.omega.abs()
+    } else {
+        WATERFALL_PLOT_MESH_ORDERS_OTHER * pt.f_m
+    }
 }
 
 fn points_row(w: &mut dyn Write, pt: &SweepPoint, omega_column: bool) -> std::io::Result<()> {
@@ -228,19 +389,44 @@ fn bifurcation_rows(w: &mut dyn Write, pt: &SweepPoint) -> std::io::Result<()> {
     Ok(())
 }
 
-fn waterfall_rows(
-    w: &mut dyn Write,
-    pt: &SweepPoint,
-    sig: crate::sim::Signal,
-) -> std::io::Result<()> {
+fn waterfall_rows(w: &mut dyn Write, spec: &SweepSpec, pt: &SweepPoint) -> std::io::Result<()> {
     if pt.diverged.is_some() {
         return Ok(());
     }
-    if let Some((_, sp)) = pt.spectra.iter().find(|(s, _)| *s == sig) {
-        for (k, amp) in sp.amplitude.iter().enumerate().skip(1) {
-            let f = sp.frequency(k);
-            writeln!(w, "{:e},{:e},{:e},{:e}", pt.value, f, f / pt.f_r, *amp)?;
+    let spectra: Vec<&crate::analysis::Spectrum> = spec
+        .waterfall_signals
+        .iter()
+        .filter_map(|sig| pt.spectra.iter().find(|(s, _)| s == sig).map(|(_, sp)| sp))
+        .collect();
+    let Some(first) = spectra.first() else {
+        return Ok(());
+    };
+    if spectra.len() != spec.waterfall_signals.len() {
+        return Err(std::io::Error::other(format!(
+            "point {}: a waterfall signal has no spectrum",
+            pt.value
+        )));
+    }
+    let f_max = waterfall_plot_f_max_hz(spec, pt);
+    // The key as the shortest text that round-trips (it joins points.csv's rows), the
+    // frequency to 0.01 Hz (bins are ≥ 2 Hz apart), amplitudes to 4 significant digits.
+    let mut key = ryu::Buffer::new();
+    let key = key.format(pt.value).to_owned();
+    let bins = first.amplitude.len();
+    for k in 1..bins {
+        let f = first.frequency(k);
+        if f > f_max {
+            break;
         }
+        write!(w, "{key},{f:.2}")?;
+        for sp in &spectra {
+            write!(
+                w,
+                ",{:.3e}",
+                sp.amplitude.get(k).copied().unwrap_or(f64::NAN)
+            )?;
+        }
+        w.write_all(b"\n")?;
     }
     Ok(())
 }

@@ -44,6 +44,10 @@ pub struct SweepSpec {
     pub waterfall_signals: Vec<Signal>,
     /// Highest frequency kept in the waterfall, in mesh orders (f / f_m).
     pub waterfall_max_mesh_order: f64,
+    /// Also write every point's full spectra (to the waterfall's highest mesh order) as
+    /// Arrow IPC, beside the waterfall CSV cropped to the plotted frequency.
+    #[serde(default)]
+    pub full_spectra: bool,
     /// Signals whose RMS is kept per point (the regime maps' `rms_*` columns).
     #[serde(default)]
     pub rms_signals: Vec<Signal>,
@@ -95,6 +99,7 @@ impl SweepSpec {
             transient_fraction: Self::DEFAULT_TRANSIENT,
             waterfall_signals: vec![Signal::Y1, Signal::Theta1, Signal::Delta],
             waterfall_max_mesh_order: Self::DEFAULT_MAX_MESH_ORDER,
+            full_spectra: false,
             rms_signals: Vec::new(),
             limits: CaseLimits::default(),
             lyapunov: None,
