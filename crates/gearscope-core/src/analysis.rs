@@ -2,7 +2,6 @@
 //! points and period detection.
 
 use crate::solver::Sample;
-use rustfft::{num_complex::Complex, FftPlanner};
 use serde::{Deserialize, Serialize};
 
 /// Greatest common divisor.
@@ -152,9 +151,23 @@ impl Spectrum {
                 amplitude: vec![],
             };
         }
-        let mut buf: Vec<Complex<f64>> = signal.iter().map(|&x| Complex::new(x, 0.0)).collect();
-        let mut planner = FftPlanner::<f64>::new();
-        planner.plan_fft_forward(n).process(&mut buf);
+        // A real-input FFT (half the work of a complex one), planned once per size and
+        // thread: a sweep's points share few window lengths, and planning an awkward size
+        // costs as much as transforming it.
+        thread_local! {
+            static PLANNER: std::cell::RefCell<realfft::RealFftPlanner<f64>> =
+                std::cell::RefCell::new(realfft::RealFftPlanner::new());
+        }
+        let plan = PLANNER.with(|p| p.borrow_mut().plan_fft_forward(n));
+        let mut input = signal.to_vec();
+        let mut buf = plan.make_output_vec();
+        if plan.process(&mut input, &mut buf).is_err() {
+            // Only a length mismatch fails, and both buffers come from the plan.
+            return Spectrum {
+                df: 0.0,
+                amplitude: vec![],
+            };
+        }
         let half = n / 2 + 1;
         let amplitude = (0..half)
             .map(|k| {
@@ -163,7 +176,8 @@ impl Spectrum {
                 } else {
                     2.0
                 };
-                scale * buf[k].norm() / n as f64
+                // |X_k| without hypot (no overflow at these magnitudes, and 3× cheaper).
+                scale * (buf[k].re * buf[k].re + buf[k].im * buf[k].im).sqrt() / n as f64
             })
             .collect();
         Spectrum {

@@ -410,23 +410,137 @@ fn waterfall_rows(w: &mut dyn Write, spec: &SweepSpec, pt: &SweepPoint) -> std::
     let f_max = waterfall_plot_f_max_hz(spec, pt);
     // The key as the shortest text that round-trips (it joins points.csv's rows), the
     // frequency to 0.01 Hz (bins are ≥ 2 Hz apart), amplitudes to 4 significant digits.
+    // Formatted by hand: `{:.3e}` through `fmt` cost ~200 ns a number, most of the sweep's
+    // output time.
     let mut key = ryu::Buffer::new();
-    let key = key.format(pt.value).to_owned();
+    let key = key.format(pt.value).as_bytes().to_vec();
     let bins = first.amplitude.len();
+    let mut line = Vec::with_capacity(128);
     for k in 1..bins {
         let f = first.frequency(k);
         if f > f_max {
             break;
         }
-        write!(w, "{key},{f:.2}")?;
+        line.clear();
+        line.extend_from_slice(&key);
+        line.push(b',');
+        push_hundredths(&mut line, f);
         for sp in &spectra {
-            write!(
-                w,
-                ",{:.3e}",
-                sp.amplitude.get(k).copied().unwrap_or(f64::NAN)
-            )?;
+            line.push(b',');
+            push_sci4(&mut line, sp.amplitude.get(k).copied().unwrap_or(f64::NAN));
         }
-        w.write_all(b"\n")?;
+        line.push(b'\n');
+        w.write_all(&line)?;
     }
     Ok(())
+}
+
+fn push_digits(out: &mut Vec<u8>, mut n: u64) {
+    let mut tmp = [0u8; 20];
+    let mut i = tmp.len();
+    loop {
+        i -= 1;
+        tmp[i] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    out.extend_from_slice(&tmp[i..]);
+}
+
+/// `x` ≥ 0 to two decimals, as `{:.2}` writes it (other values through `fmt`).
+fn push_hundredths(out: &mut Vec<u8>, x: f64) {
+    let n = (x * 100.0).round();
+    if !(0.0..1e15).contains(&n) || x < 0.0 {
+        out.extend_from_slice(format!("{x:.2}").as_bytes());
+        return;
+    }
+    let n = n as u64;
+    push_digits(out, n / 100);
+    out.push(b'.');
+    out.push(b'0' + (n / 10 % 10) as u8);
+    out.push(b'0' + (n % 10) as u8);
+}
+
+/// `x` to four significant digits in the form `{:.3e}` writes (`3.497e-21`, `0.000e0`).
+fn push_sci4(out: &mut Vec<u8>, x: f64) {
+    if !x.is_finite() || x == 0.0 {
+        out.extend_from_slice(format!("{x:.3e}").as_bytes());
+        return;
+    }
+    if x < 0.0 {
+        out.push(b'-');
+    }
+    let a = x.abs();
+    let mut e = a.log10().floor() as i32;
+    // Mantissa digits 1000..=9999 (the scaling by a power of ten is within an ulp or two,
+    // which moves the fourth digit only at an exact half).
+    let mut m = (a / 10f64.powi(e - 3)).round();
+    if m >= 10_000.0 {
+        e += 1;
+        m = (a / 10f64.powi(e - 3)).round();
+    } else if m < 1000.0 {
+        e -= 1;
+        m = (a / 10f64.powi(e - 3)).round();
+    }
+    let m = m as u64;
+    out.push(b'0' + (m / 1000) as u8);
+    out.push(b'.');
+    out.push(b'0' + (m / 100 % 10) as u8);
+    out.push(b'0' + (m / 10 % 10) as u8);
+    out.push(b'0' + (m % 10) as u8);
+    out.push(b'e');
+    if e < 0 {
+        out.push(b'-');
+    }
+    push_digits(out, e.unsigned_abs() as u64);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sci4(v: f64) -> String {
+        let mut out = Vec::new();
+        push_sci4(&mut out, v);
+        String::from_utf8(out).unwrap()
+    }
+
+    fn hundredths(v: f64) -> String {
+        let mut out = Vec::new();
+        push_hundredths(&mut out, v);
+        String::from_utf8(out).unwrap()
+    }
+
+    /// The hand formatters write what `fmt` writes, over the magnitudes a spectrum holds
+    /// (exact halves aside, which `fmt` rounds from the exact decimal expansion).
+    #[test]
+    fn hand_formatting_matches_fmt() {
+        let mut x = 1.234_567e-25_f64;
+        let mut checked = 0;
+        while x < 1e6 {
+            for v in [x, -x, x * 1.000_49, x * 9.999_6, x * 9.999_4] {
+                assert_eq!(sci4(v), format!("{v:.3e}"), "{v}");
+                if v >= 0.0 {
+                    assert_eq!(hundredths(v), format!("{v:.2}"), "{v}");
+                }
+                checked += 1;
+            }
+            x *= 1.377;
+        }
+        assert!(checked > 500);
+        for v in [
+            0.0,
+            1.0,
+            10.0,
+            1e-300,
+            9.9996,
+            99996.0,
+            f64::NAN,
+            f64::INFINITY,
+        ] {
+            assert_eq!(sci4(v), format!("{v:.3e}"), "{v}");
+        }
+    }
 }

@@ -431,19 +431,19 @@ fn run_newmark_queued(
         .iter()
         .map(|(_, (g, w))| Vec::with_capacity((w.steps() / g.stride + 1) as usize))
         .collect();
-    let mut counters = vec![0u64; queue.len()];
     let (results, finals) = {
         let mut observers: Vec<Box<dyn FnMut(&Sample) + '_>> = steady
             .iter_mut()
-            .zip(counters.iter_mut())
             .zip(queue.iter())
-            .map(|((buf, k), (_, (g, w)))| {
-                let start_sample = w.start_step / g.stride;
+            .map(|(buf, (_, (g, w)))| {
+                // The first part hands only the steady window's samples (`observe_from`); a
+                // carried-on part hands every one from its hand-over step, on the same grid
+                // t = k·dt, so the window's start is told by time (half a step of margin).
+                let t_from = ((w.start_step / g.stride * g.stride) as f64 - 0.5) * g.dt;
                 Box::new(move |s: &Sample| {
-                    if *k >= start_sample {
+                    if s.t >= t_from {
                         buf.push(*s);
                     }
-                    *k += 1;
                 }) as Box<dyn FnMut(&Sample)>
             })
             .collect();
@@ -460,6 +460,7 @@ fn run_newmark_queued(
                     initial,
                     steps: at.unwrap_or(w.total_steps),
                     sample_every: g.stride,
+                    observe_from: w.start_step / g.stride * g.stride,
                     bound: crate::solver::divergence_bound(p),
                     observe: obs.as_mut(),
                     final_state: initial,

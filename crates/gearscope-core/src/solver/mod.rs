@@ -23,7 +23,9 @@ mod rk4;
 pub use dopri5::Dopri5;
 pub use grid::GridStepper;
 pub(crate) use newmark::lane_sample;
-pub use newmark::{run_newmark_batch, run_newmark_queue, Newmark, NewmarkJob, BATCH_LANES};
+pub use newmark::{
+    run_newmark_batch, run_newmark_queue, Newmark, NewmarkJob, BATCH_LANES, SPARSE_CHECK_FACTOR,
+};
 pub use rk4::Rk4;
 
 /// Physical state at time t: positions q and velocities v (layout of [`crate::model`]).
@@ -197,6 +199,7 @@ pub fn integrate<M: NewmarkModel + ?Sized>(
                 initial: *state,
                 steps: n_steps,
                 sample_every,
+                observe_from: 0,
                 bound,
                 observe,
                 final_state: *state,

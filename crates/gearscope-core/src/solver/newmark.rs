@@ -10,6 +10,11 @@ pub struct NewmarkJob<'a> {
     pub steps: u64,
     /// Hand every `sample_every`-th step (and the initial state) to `observe`.
     pub sample_every: u64,
+    /// Steps before this one (the initial state included) are not handed to `observe`, and
+    /// are checked for divergence only every `sample_every · SPARSE_CHECK_FACTOR` steps: a
+    /// sweep discards its transient's samples, and handing them cost a sixth of its time.
+    /// From this step on the samples are every `sample_every`-th, counted from it. 0: all.
+    pub observe_from: u64,
     pub bound: f64,
     pub observe: &'a mut dyn FnMut(&Sample),
     /// Set by the run: the state after the last step (or where the lane diverged).
@@ -19,6 +24,18 @@ pub struct NewmarkJob<'a> {
     /// Set by the run when it finished (not diverged): what another batch needs to go on with
     /// it bit for bit ([`NewmarkLanes::continue_lane`]).
     pub continuation: Option<LaneContinuation>,
+}
+
+/// How much sparser than `sample_every` a job's unobserved steps are checked for divergence.
+pub const SPARSE_CHECK_FACTOR: u64 = 64;
+
+/// Steps from step `k` to a job's next sample (or divergence check).
+fn steps_to_next_sample(k: f64, every: f64, observe_from: f64) -> f64 {
+    if k < observe_from {
+        (observe_from - k).min(every * SPARSE_CHECK_FACTOR as f64)
+    } else {
+        every
+    }
 }
 
 /// Runs any number of Newmark cases through L lockstep lanes: each lane takes the next case as
@@ -71,6 +88,7 @@ pub fn run_newmark_queue<const L: usize>(
     let mut k_f = [0.0f64; L];
     // Step counters as f64 (exact below 2^53) so the per-step pass is plain vector arithmetic.
     let mut until_sample = [f64::INFINITY; L];
+    let mut observe_from = [0.0f64; L];
     let mut remaining = [f64::INFINITY; L];
     let mut iterations = [0.0f64; L];
     let mut unconverged = [0.0f64; L];
@@ -81,23 +99,27 @@ pub fn run_newmark_queue<const L: usize>(
                  models: &ModelLanes<L>,
                  state: &StateLanes<L>|
      -> bool {
-        let first = evaluate_exact(models, state);
         job.final_state = job.initial;
-        (job.observe)(&Sample {
-            t: job.initial.t,
-            q: job.initial.q,
-            v: job.initial.v,
-            delta: first.delta[l],
-            delta_dot: first.delta_dot[l],
-            mesh_force: first.mesh_force[l],
-        });
+        if job.observe_from == 0 {
+            let first = evaluate_exact(models, state);
+            (job.observe)(&Sample {
+                t: job.initial.t,
+                q: job.initial.q,
+                v: job.initial.v,
+                delta: first.delta[l],
+                delta_dot: first.delta_dot[l],
+                mesh_force: first.mesh_force[l],
+            });
+        }
         job.steps == 0
     };
     let mut pending_finish = [false; L];
     for l in 0..L {
         if let Some(j) = lane_job[l] {
             t0[l] = jobs[j].initial.t;
-            until_sample[l] = jobs[j].sample_every.max(1) as f64;
+            observe_from[l] = jobs[j].observe_from as f64;
+            until_sample[l] =
+                steps_to_next_sample(0.0, jobs[j].sample_every.max(1) as f64, observe_from[l]);
             remaining[l] = jobs[j].steps as f64;
             pending_finish[l] = start(l, &mut jobs[j], &models, &state);
         }
@@ -135,7 +157,12 @@ pub fn run_newmark_queue<const L: usize>(
                     }
                     solver.load_lane(&models, l, dt[j], &state);
                     t0[l] = jobs[j].initial.t;
-                    until_sample[l] = jobs[j].sample_every.max(1) as f64;
+                    observe_from[l] = jobs[j].observe_from as f64;
+                    until_sample[l] = steps_to_next_sample(
+                        0.0,
+                        jobs[j].sample_every.max(1) as f64,
+                        observe_from[l],
+                    );
                     remaining[l] = jobs[j].steps as f64;
                     pending_finish[l] = start(l, &mut jobs[j], &models, &state);
                 } else {
@@ -178,14 +205,16 @@ pub fn run_newmark_queue<const L: usize>(
                 continue;
             }
             let job = &mut jobs[j];
+            let observed = sampled && k_f[l] >= observe_from[l];
             if sampled {
-                until_sample[l] = job.sample_every.max(1) as f64;
+                until_sample[l] =
+                    steps_to_next_sample(k_f[l], job.sample_every.max(1) as f64, observe_from[l]);
             }
             // Divergence is checked where the run is observed: nothing non-finite or out of
             // bounds is ever handed on (a blown-up state stays blown up until the next sample).
             let smp = lane_sample(&state, &rep, l);
             let diverged = check(smp.t, &smp, job.bound);
-            if diverged.is_ok() && sampled {
+            if diverged.is_ok() && observed {
                 (job.observe)(&smp);
             }
             if diverged.is_err() || last {
