@@ -238,9 +238,24 @@ def sweep(k, inv, omegas, dt, tol, tight):
     return out
 
 
+def gearscope_sweep_s(exe, extra):
+    """Wall time of a whole `gearscope sweep` of the reference points, and its files' size."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "out")
+        t0 = time.perf_counter()
+        subprocess.run([exe, "sweep", "--from", "200", "--to", "6000", "--points", "200",
+                        "--out", out] + extra, capture_output=True, check=True)
+        wall = time.perf_counter() - t0
+        size = sum(os.path.getsize(os.path.join(out, f)) for f in os.listdir(out))
+    return wall, size
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--every", type=int, default=1, help="run every n-th of the 200 points")
+    ap.add_argument("--every", type=int, default=1,
+                    help="run every n-th of the 200 points (compared with `gearscope bench`)")
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="alternating numba / gearscope rounds for the whole sweep")
     ap.add_argument("--simple", action="store_true",
                     help="the straightforward numba code (arrays, previous acceleration as "
                          "predictor) instead of the tight one")
@@ -252,40 +267,46 @@ def main():
     omegas = all_omegas[:: args.every].copy()
     dt, tol = 2.5e-7, 1e-11
     tight = not args.simple
+    kind = "tight" if tight else "simple"
     inv = newton_inverses(k, dt)
     sweep(k, inv, omegas[:2].copy(), dt, tol, tight)  # compile (cached) outside the timing
-    t0 = time.perf_counter()
-    res = sweep(k, inv, omegas, dt, tol, tight)
-    numba_s = time.perf_counter() - t0
+
+    def numba_s():
+        t0 = time.perf_counter()
+        res = sweep(k, inv, omegas, dt, tol, tight)
+        return time.perf_counter() - t0, res
+
+    if args.every != 1:
+        # A subset: against the kernel alone (`gearscope bench` on the same points).
+        t, res = numba_s()
+        out = subprocess.run(
+            [args.gearscope, "bench", "--method", "newmark", "--t-sim", "0.0001",
+             "--points", str(len(all_omegas)), "--every", str(args.every)],
+            capture_output=True, text=True, check=True).stdout
+        m = re.search(r"([0-9.]+) s wall", out)
+        gs = float(m.group(1)) if m else float("nan")
+        print(f"numba ({kind}): {len(omegas)} points {t:.2f} s; gearscope bench {gs:.2f} s; "
+              f"ratio {t / gs:.1f}x")
+        return 0
+    # The whole sweep: numba's kernel against `gearscope sweep` end to end (every analysis
+    # and file), in alternating rounds so that both see the same state of a shared machine.
+    rows = []
+    for r in range(args.rounds):
+        t, res = numba_s()
+        plain, size = gearscope_sweep_s(args.gearscope, ["--no-lyapunov"])
+        lam, _ = gearscope_sweep_s(args.gearscope, [])
+        rows.append((t, plain, lam))
+        print(f"round {r + 1}: numba ({kind}) {t:.2f} s | gearscope sweep {plain:.2f} s "
+              f"({t / plain:.1f}x), with lambda {lam:.2f} s ({t / lam:.1f}x); "
+              f"{size / 1e6:.1f} MB of files")
     steps = res[:, 2].sum()
     for i in range(0, len(omegas), max(1, len(omegas) // 4)):
-        print(f"  omega {omegas[i]:8.2f} rad/s: delta_max {res[i, 0]:.6e} m, delta_min {res[i, 1]:.6e} m")
-    kind = "tight" if tight else "simple"
-    print(f"numba ({kind}): {len(omegas)} points, {steps:.3e} steps, {numba_s:.2f} s "
-          f"({steps / numba_s:.3e} steps/s, {res[:, 3].sum() / steps:.2f} evaluations/step)")
-    # gearscope on the same points, in the same run: the kernel alone (bench) ...
-    out = subprocess.run(
-        [args.gearscope, "bench", "--method", "newmark", "--t-sim", "0.0001",
-         "--points", str(len(all_omegas)), "--every", str(args.every)],
-        capture_output=True, text=True, check=True).stdout
-    m = re.search(r"([0-9.]+) s wall", out)
-    gs = float(m.group(1)) if m else float("nan")
-    print(out.strip().splitlines()[-1])
-    print(f"ratio numba / gearscope bench on the same {len(omegas)} points: {numba_s / gs:.1f}x")
-    if args.every != 1:
-        return 0
-    # ... and the whole `gearscope sweep`, its analysis and files, as a user runs it.
-    with tempfile.TemporaryDirectory() as tmp:
-        for label, extra in (("plain", ["--no-lyapunov"]), ("with lambda", [])):
-            outdir = os.path.join(tmp, label.replace(" ", "_"))
-            t0 = time.perf_counter()
-            subprocess.run(
-                [args.gearscope, "sweep", "--from", "200", "--to", "6000", "--points", "200",
-                 "--out", outdir] + extra, capture_output=True, check=True)
-            e2e = time.perf_counter() - t0
-            size = sum(os.path.getsize(os.path.join(outdir, f)) for f in os.listdir(outdir))
-            print(f"gearscope sweep end to end ({label}): {e2e:.2f} s, {size / 1e6:.1f} MB of "
-                  f"files; numba / it = {numba_s / e2e:.1f}x")
+        print(f"  omega {omegas[i]:8.2f} rad/s: delta_max {res[i, 0]:.6e} m, "
+              f"delta_min {res[i, 1]:.6e} m")
+    print(f"numba: {steps:.3e} steps, {res[:, 3].sum() / steps:.2f} evaluations/step")
+    ratios = sorted(t / plain for t, plain, _ in rows)
+    print(f"median numba / gearscope sweep: {ratios[len(ratios) // 2]:.1f}x "
+          f"(range {ratios[0]:.1f}-{ratios[-1]:.1f}x)")
     return 0
 
 if __name__ == "__main__":

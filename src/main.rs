@@ -42,6 +42,25 @@ fn clip_message(m: &str) -> String {
     format!("{} … ({} more bytes)", &m[..end], m.len() - end)
 }
 
+/// Batch runs allocate and free a few-MB sample buffer per case. glibc maps such blocks
+/// afresh each time and returns freed heap to the kernel, so every case paid ~1,000 page
+/// faults: a tenth of a sweep's CPU time went to the kernel. Keep them in the heap instead.
+fn keep_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        extern "C" {
+            fn mallopt(param: std::ffi::c_int, value: std::ffi::c_int) -> std::ffi::c_int;
+        }
+        const M_TRIM_THRESHOLD: std::ffi::c_int = -1;
+        const M_MMAP_THRESHOLD: std::ffi::c_int = -3;
+        // SAFETY: mallopt only sets allocator tunables; called before any worker thread.
+        unsafe {
+            mallopt(M_MMAP_THRESHOLD, 32 << 20);
+            mallopt(M_TRIM_THRESHOLD, 1 << 30);
+        }
+    }
+}
+
 fn main() -> ExitCode {
     // Ctrl-C or a termination signal: remove the temporary files of unfinished outputs (the
     // targets keep what they held), then exit.
@@ -68,7 +87,10 @@ fn main() -> ExitCode {
     let result = match cli.command.unwrap_or(Command::Gui(GuiArgs::default())) {
         Command::Gui(a) => gui(a),
         Command::Simulate(a) => simulate(a),
-        Command::Sweep(a) => sweep(a),
+        Command::Sweep(a) => {
+            keep_freed_memory();
+            sweep(a)
+        }
         Command::Params(a) => print_params(a),
         Command::Modes(a) => modes(a),
         Command::Bench(a) => {
@@ -78,7 +100,10 @@ fn main() -> ExitCode {
             bench::run(a)
         }
         Command::Figure(a) => figure(a),
-        Command::Map(a) => map_cmd::map(a),
+        Command::Map(a) => {
+            keep_freed_memory();
+            map_cmd::map(a)
+        }
         Command::Merge(a) => map_cmd::merge(a),
         Command::Slurm(cli::SlurmCommand::Map(a)) => slurm_cmd::slurm_map(a),
         Command::Slurm(cli::SlurmCommand::Sweep(a)) => slurm_cmd::slurm_sweep(a),

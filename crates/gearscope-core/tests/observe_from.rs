@@ -35,10 +35,11 @@ fn run_pair(omega: f64, from: u64, bound: f64) -> [(Vec<Sample>, State, bool); 2
             continuation: None,
         }
     }
-    let mut jobs = [job(0, bound, &mut obs_all), job(from, bound, &mut obs_part)];
-    let res = run_newmark_batch(&[model, model], &[DT, DT], &mut jobs);
-    let finals = [jobs[0].final_state, jobs[1].final_state];
-    drop(jobs);
+    let (res, finals) = {
+        let mut jobs = [job(0, bound, &mut obs_all), job(from, bound, &mut obs_part)];
+        let res = run_newmark_batch(&[model, model], &[DT, DT], &mut jobs);
+        (res, [jobs[0].final_state, jobs[1].final_state])
+    };
     [
         (all, finals[0], res[0].is_err()),
         (part, finals[1], res[1].is_err()),
