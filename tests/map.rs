@@ -227,7 +227,10 @@ fn a_sharded_sweep_merges_to_the_single_runs_files() {
     ] {
         // Bytes, not text: spectra.arrow is binary.
         let bytes = |p: &Path| std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-        assert!(bytes(&sharded.join(f)) == bytes(&single.join(f)), "{f} differs");
+        assert!(
+            bytes(&sharded.join(f)) == bytes(&single.join(f)),
+            "{f} differs"
+        );
     }
     // A chain of continued states cannot be split; a shard beyond N is refused.
     for (extra, expect) in [

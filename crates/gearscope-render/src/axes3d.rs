@@ -91,7 +91,9 @@ pub fn draw_axes_3d(
         }
         let edge_len = (b - a).length();
         let target = ((edge_len / 80.0).round() as usize).clamp(2, 8);
-        for (v, text) in axis_ticks(range, scale, target) {
+        let (ticks, label) = labelled_axis_ticks(range, scale, target, label);
+        let label = label.as_str();
+        for (v, text) in ticks {
             let u = ((v - range[0]) / span) as f32;
             if !(-1e-4..=1.0001).contains(&u) || corner.is_some_and(|c| (u - c).abs() < 0.04) {
                 continue;

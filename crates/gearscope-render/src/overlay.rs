@@ -312,6 +312,88 @@ pub fn format_tick(value: f64, step: f64) -> String {
     }
 }
 
+/// Units that get an SI prefix chosen from the axis range when an axis label ends in them
+/// ("δ [m]" → "δ [µm]" with ticks in µm).
+const PREFIXED_UNITS: &[&str] = &["m", "Hz", "rad", "s", "N", "m/s", "N·m", "N m"];
+
+/// The SI prefix for values up to `max_abs` in size: none from 0.1 to 10⁴ (so 6000 rad/s stays
+/// 6000), else the power 10^(3k) that brings them to 1..1000.
+pub fn si_prefix(max_abs: f64) -> (f64, &'static str) {
+    if !(max_abs.is_finite() && max_abs > 0.0) || (0.1..1e4).contains(&max_abs) {
+        return (1.0, "");
+    }
+    let k = (max_abs.log10() / 3.0).floor().clamp(-4.0, 3.0) as i32;
+    let prefix = match k {
+        -4 => "p",
+        -3 => "n",
+        -2 => "µ",
+        -1 => "m",
+        1 => "k",
+        2 => "M",
+        3 => "G",
+        _ => "",
+    };
+    (10f64.powi(3 * k), prefix)
+}
+
+/// Splits "name [unit]" into its name and unit.
+fn split_unit(label: &str) -> Option<(&str, &str)> {
+    let body = label.strip_suffix(']')?;
+    let open = body.rfind(" [")?;
+    Some((&body[..open], &body[open + 2..]))
+}
+
+/// Ticks of one axis with the label they go with: a linear axis whose label ends in an SI unit
+/// ([`PREFIXED_UNITS`]) is written with the prefix that suits its range (the label says it),
+/// and every tick of an axis has one format (plain decimals, or scientific throughout).
+pub fn labelled_axis_ticks(
+    range: [f64; 2],
+    scale: AxisScale,
+    target_count: usize,
+    label: &str,
+) -> (Vec<(f64, String)>, String) {
+    let prefixed = match (scale, split_unit(label)) {
+        (AxisScale::Linear, Some((name, unit))) if PREFIXED_UNITS.contains(&unit) => {
+            let (factor, prefix) = si_prefix(range[0].abs().max(range[1].abs()));
+            Some((factor, format!("{name} [{prefix}{unit}]")))
+        }
+        _ => None,
+    };
+    match prefixed {
+        Some((factor, label)) => {
+            let t = nice_ticks(range[0], range[1], target_count);
+            let step = tick_step(&t) / factor;
+            let values: Vec<f64> = t.iter().map(|v| v / factor).collect();
+            let labels = format_ticks(&values, step);
+            (t.into_iter().zip(labels).collect(), label)
+        }
+        None => (axis_ticks(range, scale, target_count), label.to_string()),
+    }
+}
+
+/// Labels for ticks `step` apart, one format for all: plain decimals when every value is
+/// between 1e-3 and 1e5 in size, else scientific with one mantissa precision.
+pub fn format_ticks(values: &[f64], step: f64) -> Vec<String> {
+    let step = step.abs();
+    let max = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let plain = max == 0.0 || (1e-3..1e5).contains(&max);
+    values
+        .iter()
+        .map(|&v| {
+            if v == 0.0 || v.abs() < step * 1e-6 {
+                "0".to_string()
+            } else if plain {
+                let decimals = (-(step.log10().floor())).clamp(0.0, 9.0) as usize;
+                format!("{v:.decimals$}")
+            } else {
+                let e = max.log10().floor();
+                let decimals = (e - step.log10().floor()).clamp(0.0, 6.0) as usize;
+                format!("{:.decimals$}e{}", v / 10f64.powf(e), e as i32)
+            }
+        })
+        .collect()
+}
+
 /// Ticks for one axis of `range` with `scale`: positions in data units and labels.
 pub(crate) fn axis_ticks(
     range: [f64; 2],
@@ -321,8 +403,8 @@ pub(crate) fn axis_ticks(
     match scale {
         AxisScale::Linear => {
             let t = nice_ticks(range[0], range[1], target_count);
-            let step = tick_step(&t);
-            t.iter().map(|&v| (v, format_tick(v, step))).collect()
+            let labels = format_ticks(&t, tick_step(&t));
+            t.into_iter().zip(labels).collect()
         }
         AxisScale::Log10 => {
             let (lo, hi) = (range[0].min(range[1]), range[0].max(range[1]));
@@ -381,6 +463,9 @@ struct AxesLayout {
     rect: Rect,
     x_ticks: Vec<(f32, String)>,
     y_ticks: Vec<(f32, String)>,
+    /// The axis labels with the SI prefix their ticks use.
+    x_label: String,
+    y_label: String,
 }
 
 fn layout_axes(view: &PlotView, spec: &AxesSpec<'_>, ppp: f32) -> AxesLayout {
@@ -391,13 +476,17 @@ fn layout_axes(view: &PlotView, spec: &AxesSpec<'_>, ppp: f32) -> AxesLayout {
     );
     let x_target = ((rect.width() / 90.0).round() as usize).clamp(2, 12);
     let y_target = ((rect.height() / 60.0).round() as usize).clamp(2, 10);
-    let x_ticks = axis_ticks(view.x_range, spec.x_scale, x_target)
+    let (x_ticks, x_label) =
+        labelled_axis_ticks(view.x_range, spec.x_scale, x_target, spec.x_label);
+    let (y_ticks, y_label) =
+        labelled_axis_ticks(view.y_range, spec.y_scale, y_target, spec.y_label);
+    let x_ticks = x_ticks
         .into_iter()
         .map(|(v, label)| (px_to_pt(ppp, view.data_to_px(v, view.y_range[0])).x, label))
         .filter(|(x, _)| *x >= rect.left() - 0.5 && *x <= rect.right() + 0.5)
         .collect();
     let x_ticks = thin_x_ticks(x_ticks, spec.style.font_size_pt);
-    let y_ticks = axis_ticks(view.y_range, spec.y_scale, y_target)
+    let y_ticks = y_ticks
         .into_iter()
         .map(|(v, label)| (px_to_pt(ppp, view.data_to_px(view.x_range[0], v)).y, label))
         .filter(|(y, _)| *y >= rect.top() - 0.5 && *y <= rect.bottom() + 0.5)
@@ -406,6 +495,8 @@ fn layout_axes(view: &PlotView, spec: &AxesSpec<'_>, ppp: f32) -> AxesLayout {
         rect,
         x_ticks,
         y_ticks,
+        x_label,
+        y_label,
     }
 }
 
@@ -602,22 +693,22 @@ fn paint_axes_text(painter: &egui::Painter, layout: &AxesLayout, spec: &AxesSpec
         y_label_width = y_label_width.max(r.width());
     }
     let label_font = FontId::proportional(st.label_size_pt);
-    if !spec.x_label.is_empty() {
+    if !layout.x_label.is_empty() {
         let y = rect.bottom() + TICK_LEN_PT + 4.0 + st.font_size_pt + 6.0;
         painter.text(
             Pos2::new(rect.center().x, y),
             Align2::CENTER_TOP,
-            spec.x_label,
+            &layout.x_label,
             label_font.clone(),
             st.text,
         );
     }
-    if !spec.y_label.is_empty() {
+    if !layout.y_label.is_empty() {
         let x = rect.left() - TICK_LEN_PT - 6.0 - y_label_width - 4.0 - 0.5 * st.label_size_pt;
         vertical_text(
             painter,
             Pos2::new(x, rect.center().y),
-            spec.y_label,
+            &layout.y_label,
             label_font,
             st.text,
         );
@@ -635,6 +726,44 @@ fn paint_axes_text(painter: &egui::Painter, layout: &AxesLayout, spec: &AxesSpec
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    #[test]
+    fn si_prefixes_follow_the_range_and_name_the_unit() {
+        let (ticks, label) = labelled_axis_ticks([-9e-5, 9e-5], AxisScale::Linear, 6, "δ [m]");
+        assert_eq!(label, "δ [µm]");
+        assert!(ticks.iter().any(|(_, t)| t == "40"), "{ticks:?}");
+        let (ticks, label) =
+            labelled_axis_ticks([0.0, 62_000.0], AxisScale::Linear, 6, "frequency [Hz]");
+        assert_eq!(label, "frequency [kHz]");
+        assert!(ticks.iter().any(|(_, t)| t == "20"), "{ticks:?}");
+        // Moderate values keep their unit; unknown units are left alone.
+        let (_, label) = labelled_axis_ticks([200.0, 6000.0], AxisScale::Linear, 6, "ω [rad/s]");
+        assert_eq!(label, "ω [rad/s]");
+        let (_, label) = labelled_axis_ticks([0.0, 1e-3], AxisScale::Linear, 6, "λ [1/s]");
+        assert_eq!(label, "λ [1/s]");
+    }
+
+    #[test]
+    fn one_axis_has_one_tick_format() {
+        // Plain decimals throughout, or scientific throughout: never both on one axis.
+        for (lo, hi) in [
+            (-1e-3, 1e-3),
+            (-5e-4, 1.0e-3),
+            (0.0, 2e5),
+            (1e-7, 9e-7),
+            (-3.0, 7.0),
+        ] {
+            let t = nice_ticks(lo, hi, 6);
+            let labels = format_ticks(&t, tick_step(&t));
+            let sci = labels.iter().filter(|l| l.contains('e')).count();
+            let zero = labels.iter().filter(|l| *l == "0").count();
+            assert!(
+                sci == 0 || sci + zero == labels.len(),
+                "{lo}..{hi}: {labels:?}"
+            );
+        }
+    }
     #[test]
     fn narrow_axes_thin_their_labels() {
         let ticks: Vec<(f32, String)> = [-0.001, 0.0, 0.001]
