@@ -161,10 +161,23 @@ pub(crate) struct FigureArgs {
     /// Output PNG (one figure; an existing directory takes NAME.png) or directory (`all`).
     #[arg(long)]
     pub(crate) out: PathBuf,
+    /// Width [px] of a screen-sized figure (without --size).
     #[arg(long, default_value_t = 1280)]
     pub(crate) width: u32,
+    /// Height [px] of a screen-sized figure (without --size).
     #[arg(long, default_value_t = 800)]
     pub(crate) height: u32,
+    /// Printed size: WIDTHxHEIGHTmm (e.g. 170x110mm), `one-column` (85x60mm) or `two-column`
+    /// (170x105mm). Text is then set in points (7 pt ticks) and the PNG has --dpi pixels per
+    /// inch; the run settings go to the JSON sidecar (and under the plot with --footer).
+    #[arg(long, conflicts_with_all = ["width", "height"])]
+    pub(crate) size: Option<String>,
+    /// Pixels per inch of a --size PNG.
+    #[arg(value_parser = exact_f64, long, default_value_t = 300.0, requires = "size")]
+    pub(crate) dpi: f64,
+    /// Print the run settings under a --size figure too.
+    #[arg(long, requires = "size")]
+    pub(crate) footer: bool,
     #[arg(long, value_enum, default_value_t = gearscope::figures::Quality::Draft)]
     pub(crate) quality: gearscope::figures::Quality,
     /// Speed [rad/s] of the b and e_r sweeps and of the phase, gears and validation figures.

@@ -508,6 +508,10 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
             bail!("{name} = {v} is out of range: allowed {lo} to {hi} pixels");
         }
     }
+    let print = match &a.size {
+        Some(text) => Some(gearscope::figures::PrintSize::parse(text, a.dpi, a.footer)?),
+        None => None,
+    };
     if !(a.omega.is_finite() && a.omega > 0.0) {
         bail!(
             "--omega = {} is out of range: allowed a finite speed > 0 rad/s",
@@ -603,7 +607,7 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
         let fig =
             build(*kind, &mut data).with_context(|| format!("computing figure {}", kind.name()))?;
         let compute = t0.elapsed().as_secs_f64();
-        let files = render_figure(&gpu, &mut renderer, &fig, &data, [a.width, a.height])
+        let files = render_figure(&gpu, &mut renderer, &fig, &data, [a.width, a.height], print)
             .with_context(|| format!("rendering figure {}", kind.name()))?;
         match (&mut set, &single_png) {
             (Some(set), _) => files.write_into(set, kind.name())?,

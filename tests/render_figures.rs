@@ -7,12 +7,14 @@
 //! deliberate change, run with `GEARSCOPE_BLESS=1` and look at the new references.
 mod common;
 
-use gearscope::figures::{build, render_figure, FigureData, FigureKind, FigureSettings};
+use gearscope::figures::{build, render_figure, FigureData, FigureKind, FigureSettings, PrintSize};
 use gearscope_core::files::WritePolicy;
+use gearscope_render::scene::text_layout_problems;
 use gearscope_render::scene::{
     Band, Cloud, GearsView, Line, Marker, Panel, PanelKind, Plot2d, Scene, SceneRenderer,
     Waterfall3d,
 };
+use gearscope_render::MIN_TEXT_PT;
 use gearscope_render::{
     GearPair, GearPose, GearStyle, GpuContext, OffscreenTarget, OrbitCamera, PassFormat,
 };
@@ -66,10 +68,11 @@ fn every_figure_renders_at_draft_quality() {
     let dir = std::env::temp_dir().join(format!("gearscope-figures-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("tmp dir");
     let size = [480, 300];
+    let mut layout_problems = Vec::new();
     for kind in FigureKind::ALL {
         let fig = build(kind, &mut data).unwrap_or_else(|e| panic!("{}: {e}", kind.name()));
         let png = dir.join(format!("{}.png", kind.name()));
-        render_figure(&gpu, &mut r, &fig, &data, size)
+        render_figure(&gpu, &mut r, &fig, &data, size, None)
             .and_then(|files| files.write(&png, WritePolicy { force: true }))
             .unwrap_or_else(|e| panic!("{}: {e}", kind.name()));
         let img = image::open(&png).expect("png").to_rgba8();
@@ -88,7 +91,21 @@ fn every_figure_renders_at_draft_quality() {
         .expect("json");
         assert!(meta["adapter"].as_str().is_some_and(|a| !a.is_empty()));
         assert_eq!(meta["figure"], kind.name());
+        // Printed in one column, no text is under 6 pt, off the canvas or over another.
+        let print = PrintSize::parse("one-column", 300.0, false).expect("size");
+        let problems = text_layout_problems(
+            &fig.scene,
+            print.size_px(),
+            &print.typography(),
+            MIN_TEXT_PT,
+        );
+        layout_problems.extend(
+            problems
+                .into_iter()
+                .map(|p| format!("{}: {p}", kind.name())),
+        );
     }
+    assert!(layout_problems.is_empty(), "{}", layout_problems.join("\n"));
 }
 
 // --- reference images -----------------------------------------------------------------------
@@ -183,6 +200,7 @@ fn waterfall_scene() -> Scene {
                     [0.85, 0.1, 0.1, 0.9],
                 )],
                 camera: OrbitCamera::default(),
+                fit_camera: false,
             }),
         }],
     }

@@ -494,6 +494,7 @@ pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
                 n_freqs: WATERFALL_COLUMNS,
                 order_lines,
                 camera,
+                fit_camera: false,
             }),
         }],
     }

@@ -99,8 +99,8 @@ pub fn delta_band_plot(
 pub(super) fn format_value(axis: SweepAxis, v: f64) -> String {
     match axis {
         SweepAxis::Omega => format!("ω = {v} rad/s"),
-        SweepAxis::Backlash => format!("b = {v:.2e} m"),
-        SweepAxis::ErrorAmplitude => format!("e_r = {v:.2e} m"),
+        SweepAxis::Backlash => format!("b = {}", gearscope_render::si_text(v, "m", 3)),
+        SweepAxis::ErrorAmplitude => format!("e_r = {}", gearscope_render::si_text(v, "m", 3)),
     }
 }
 

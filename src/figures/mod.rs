@@ -471,8 +471,10 @@ fn gears(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     };
     let notes = vec![
         format!(
-            "t = {:.6} s, δ = {:.3e} m, F_m = {:.1} N",
-            s.t, s.delta, s.mesh_force
+            "t = {}, δ = {}, F_m = {}",
+            gearscope_render::si_text(s.t, "s", 6),
+            gearscope_render::si_text(s.delta, "m", 4),
+            gearscope_render::si_text(s.mesh_force, "N", 4)
         ),
         format!("contact: {}", contact_name(contact)),
         if exaggeration == 1.0 {
@@ -496,13 +498,14 @@ fn gears(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
         style,
         centre_m: [0.5 * (a + r2 - r1), 0.0],
         width_m: 1.08 * (a + r1 + r2),
-        notes: notes.clone(),
+        notes,
     };
     let zoom = GearsView {
         title: "(b) mesh zone".into(),
         centre_m: pair.pitch_point_m(),
         width_m: 10.0 * p.gear.module,
-        notes,
+        // The state is written once, in (a).
+        notes: Vec::new(),
         ..full.clone()
     };
     let csv = format!(
@@ -639,15 +642,97 @@ impl FigureFiles {
 
 /// Renders `fig` at `size`: the PNG, the CSV and the JSON sidecar (parameters, settings,
 /// commit, adapter) as bytes, for the caller to write.
+/// A printed figure's size and resolution (`figure --size`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct PrintSize {
+    pub width_mm: f64,
+    pub height_mm: f64,
+    pub dpi: f64,
+    /// The run settings under the plot as well as in the sidecar.
+    pub footer: bool,
+}
+
+impl PrintSize {
+    pub const ONE_COLUMN_MM: [f64; 2] = [85.0, 60.0];
+    pub const TWO_COLUMN_MM: [f64; 2] = [170.0, 105.0];
+
+    /// `WIDTHxHEIGHTmm`, `one-column` or `two-column`, at `dpi`.
+    pub fn parse(text: &str, dpi: f64, footer: bool) -> Result<PrintSize, FigureError> {
+        let bad = |why: &str| {
+            FigureError::Invalid(format!(
+                "--size {text}: {why}; allowed WIDTHxHEIGHTmm with each side 20 to 500 mm \
+                 (e.g. 170x110mm), one-column or two-column"
+            ))
+        };
+        let [width_mm, height_mm] = match text {
+            "one-column" => Self::ONE_COLUMN_MM,
+            "two-column" => Self::TWO_COLUMN_MM,
+            _ => {
+                let body = text
+                    .strip_suffix("mm")
+                    .ok_or_else(|| bad("no `mm` at the end"))?;
+                let (w, h) = body
+                    .split_once('x')
+                    .ok_or_else(|| bad("no `x` between the sides"))?;
+                let side = |v: &str| {
+                    v.trim()
+                        .parse::<f64>()
+                        .map_err(|_| bad("a side is not a number"))
+                };
+                [side(w)?, side(h)?]
+            }
+        };
+        if ![width_mm, height_mm]
+            .iter()
+            .all(|v| v.is_finite() && (20.0..=500.0).contains(v))
+        {
+            return Err(bad("a side is out of range"));
+        }
+        if !(dpi.is_finite() && (72.0..=1200.0).contains(&dpi)) {
+            return Err(FigureError::Invalid(format!(
+                "--dpi = {dpi} is out of range: allowed 72 to 1200 pixels per inch"
+            )));
+        }
+        let p = PrintSize {
+            width_mm,
+            height_mm,
+            dpi,
+            footer,
+        };
+        let [w, h] = p.size_px();
+        if w > 8192 || h > 8192 {
+            return Err(FigureError::Invalid(format!(
+                "--size {text} at --dpi {dpi} is {w} × {h} pixels: allowed at most 8192 a side (lower --dpi)"
+            )));
+        }
+        Ok(p)
+    }
+
+    /// The PNG's size [px].
+    pub fn size_px(&self) -> [u32; 2] {
+        [self.width_mm, self.height_mm].map(|mm| (mm / 25.4 * self.dpi).round().max(1.0) as u32)
+    }
+
+    pub fn typography(&self) -> scene::Typography {
+        scene::Typography::print(self.dpi as f32, self.footer)
+    }
+}
+
+/// Renders a figure at `size` [px] with screen typography, or at a printed size.
 pub fn render_figure(
     gpu: &GpuContext,
     renderer: &mut scene::SceneRenderer,
     fig: &Figure,
     d: &FigureData<'_>,
     size: [u32; 2],
+    print: Option<PrintSize>,
 ) -> Result<FigureFiles, FigureError> {
     let t0 = std::time::Instant::now();
-    let img = scene::render_scene(gpu, renderer, &fig.scene, size)?;
+    let (size, typo) = match &print {
+        Some(p) => (p.size_px(), p.typography()),
+        None => (size, scene::Typography::screen(size)),
+    };
+    let img = scene::render_scene_with(gpu, renderer, &fig.scene, size, &typo)?;
     let render_s = t0.elapsed().as_secs_f64();
     let png = gearscope_render::encode_png(&img)?;
     let meta = serde_json::json!({
@@ -656,6 +741,8 @@ pub fn render_figure(
         "commit": COMMIT,
         "adapter": gpu.adapter_info(),
         "size_px": size,
+        "print": print,
+        "settings_note": fig.scene.note,
         "settings": d.settings,
         "params": d.params,
         "impact_definition": IMPACT_DEFINITION_NOTE,

@@ -153,12 +153,10 @@ pub(super) fn waterfall(
                 n_params: rows.len(),
                 n_freqs: WATERFALL_COLUMNS,
                 order_lines,
-                camera: OrbitCamera {
-                    distance: 3.6,
-                    // Shifted so the amplitude labels on the right stay inside the panel.
-                    target: glam::Vec3::new(0.6, 0.3, 0.5),
-                    ..OrbitCamera::default()
-                },
+                // The default view direction; the distance and target are fitted to the
+                // panel when it is drawn.
+                camera: OrbitCamera::default(),
+                fit_camera: true,
             }),
         });
     }

@@ -36,6 +36,7 @@ pub fn draw_axes_3d(
     let font = FontId::proportional(st.font_size_pt);
     let label_font = FontId::proportional(st.label_size_pt);
     let stroke = Stroke::new(1.0, st.axis);
+    let em = st.em();
     let eye = camera.eye();
     // Edges on the viewer's side: the front (z towards the eye) and the side (x towards it).
     let z_front = if eye.z >= 0.5 { 1.0 } else { 0.0 };
@@ -90,7 +91,7 @@ pub fn draw_axes_3d(
             out = -out;
         }
         let edge_len = (b - a).length();
-        let target = ((edge_len / 80.0).round() as usize).clamp(2, 8);
+        let target = ((edge_len / (80.0 * em)).round() as usize).clamp(2, 8);
         let (ticks, label) = labelled_axis_ticks(range, scale, target, label);
         let label = label.as_str();
         for (v, text) in ticks {
@@ -101,18 +102,22 @@ pub fn draw_axes_3d(
             let Some(p) = project(origin + dir * u) else {
                 continue;
             };
-            painter.line_segment([p, p + out * 5.0], stroke);
+            painter.line_segment([p, p + out * 5.0 * em], stroke);
             let anchor = anchor_for(out);
-            painter.text(p + out * 8.0, anchor, text, font.clone(), st.text);
+            painter.text(p + out * 8.0 * em, anchor, text, font.clone(), st.text);
         }
         if !label.is_empty() {
             // The vertical axis is named above its top end (beside it, the name would run
             // into the tick labels or off the view); the others beside their middle.
             // (Above the end nothing is beside it, so it may shift rather than wrap.)
             let (pos, anchor, wrap) = if dir == Vec3::Y {
-                (b - Vec2::new(0.0, 8.0), Align2::CENTER_BOTTOM, false)
+                (b - Vec2::new(0.0, 8.0 * em), Align2::CENTER_BOTTOM, false)
             } else {
-                (mid + out * (22.0 + st.font_size_pt), anchor_for(out), true)
+                (
+                    mid + out * (22.0 * em + st.font_size_pt),
+                    anchor_for(out),
+                    true,
+                )
             };
             text_inside(
                 painter,
@@ -128,17 +133,24 @@ pub fn draw_axes_3d(
     if !spec.title.is_empty() {
         // Above the viewport when the margin has room, else inside its top edge.
         let r = viewport.rect();
-        let room = r.y_px / ppp >= st.title_size_pt + 12.0;
+        let room = r.y_px / ppp >= st.title_size_pt + 12.0 * em;
         let (y_px, anchor) = if room {
-            (r.y_px - 8.0 * ppp, Align2::CENTER_BOTTOM)
+            (r.y_px - 8.0 * em * ppp, Align2::CENTER_BOTTOM)
         } else {
-            (r.y_px + 8.0 * ppp, Align2::CENTER_TOP)
+            (r.y_px + 8.0 * em * ppp, Align2::CENTER_TOP)
         };
+        let size = fitted_font(
+            painter,
+            spec.title,
+            st.title_size_pt,
+            MIN_TEXT_PT.min(st.title_size_pt),
+            r.width_px / ppp,
+        );
         painter.text(
             px_to_pt(ppp, [r.x_px + 0.5 * r.width_px, y_px]),
             anchor,
             spec.title,
-            FontId::proportional(st.title_size_pt),
+            size,
             st.text,
         );
     }

@@ -33,8 +33,8 @@ pub use context::GpuContext;
 pub use gears::{GearGeometry, GearPair, GearPose, GearRenderer, GearStyle, LineOfAction};
 pub use lines::{LineRenderer, Polyline};
 pub use overlay::{
-    axes_lines, color32, draw_axes, draw_axes_text, format_tick, nice_ticks, plot_rect, AxesLines,
-    AxesSpec, AxesStyle, AxisScale, Overlay, PixelPolyline,
+    axes_lines, color32, draw_axes, draw_axes_text, format_tick, nice_ticks, plot_rect, si_text,
+    AxesLines, AxesSpec, AxesStyle, AxisScale, Overlay, PixelPolyline, MIN_TEXT_PT,
 };
 pub use points::{PointCloud, PointColors, PointRenderer};
 pub use surface::{unit_box_edges, Line3d, OrbitCamera, SurfaceGrid, SurfaceRenderer};

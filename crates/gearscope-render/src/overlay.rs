@@ -204,9 +204,27 @@ pub struct AxesStyle {
     pub font_size_pt: f32,
     pub label_size_pt: f32,
     pub title_size_pt: f32,
+    /// Width of the frame, ticks and grid [pt].
+    pub line_pt: f32,
 }
 
 impl AxesStyle {
+    /// The spacing unit: gaps, tick lengths and tick density scale with the tick font
+    /// (1 at the screen's 12 pt, so print sizes keep the screen's proportions).
+    pub fn em(&self) -> f32 {
+        (self.font_size_pt / 12.0).max(0.1)
+    }
+
+    /// The same colours with the sizes [pt] of print or screen typography.
+    pub fn sized(self, tick_pt: f32, label_pt: f32, title_pt: f32) -> Self {
+        Self {
+            font_size_pt: tick_pt,
+            label_size_pt: label_pt,
+            title_size_pt: title_pt,
+            ..self
+        }
+    }
+
     /// Dark text on a light background.
     pub fn light() -> Self {
         Self {
@@ -216,6 +234,7 @@ impl AxesStyle {
             font_size_pt: 12.0,
             label_size_pt: 13.5,
             title_size_pt: 16.0,
+            line_pt: 1.0,
         }
     }
 
@@ -239,6 +258,35 @@ pub struct AxesSpec<'a> {
     pub x_scale: AxisScale,
     pub y_scale: AxisScale,
     pub style: AxesStyle,
+    /// Left and right ends [pt] of the room the title may use (the panel's width); None:
+    /// the plot's width. A title too wide for it is set smaller, down to 6 pt, then wrapped.
+    pub title_room_pt: Option<(f32, f32)>,
+}
+
+/// The smallest text size a figure uses [pt] (what a journal prints legibly).
+pub const MIN_TEXT_PT: f32 = 6.0;
+
+/// The proportional font of `size_pt` that fits `text` into `max_width_pt`, shrunk to no less
+/// than `min_size_pt`.
+pub(crate) fn fitted_font(
+    painter: &egui::Painter,
+    text: &str,
+    size_pt: f32,
+    min_size_pt: f32,
+    max_width_pt: f32,
+) -> FontId {
+    let width = painter
+        .layout_no_wrap(
+            text.to_owned(),
+            FontId::proportional(size_pt),
+            Color32::BLACK,
+        )
+        .size()
+        .x;
+    if width <= max_width_pt || width <= 0.0 {
+        return FontId::proportional(size_pt);
+    }
+    FontId::proportional((size_pt * max_width_pt / width).max(min_size_pt))
 }
 
 /// The usual plot area inside a target of `size_px`, leaving margins (egui points scaled by
@@ -334,6 +382,24 @@ pub fn si_prefix(max_abs: f64) -> (f64, &'static str) {
         _ => "",
     };
     (10f64.powi(3 * k), prefix)
+}
+
+/// `value` in `unit` with the SI prefix that suits it and `digits` significant digits, for
+/// text: `si_text(-6.786e-5, "m", 4)` is "−67.86 µm", `si_text(0.0, "m", 3)` is "0 m".
+pub fn si_text(value: f64, unit: &str, digits: usize) -> String {
+    if value == 0.0 || !value.is_finite() {
+        return format!("{value} {unit}");
+    }
+    // In text, 0.1 to 1 reads better in milli- (120 ms, not 0.120 s).
+    let (factor, prefix) = match si_prefix(value.abs()) {
+        (f, "") if value.abs() < 1.0 => (f * 1e-3, "m"),
+        p => p,
+    };
+    let v = value / factor;
+    let int_digits = (v.abs().log10().floor() as i32 + 1).max(1) as usize;
+    let decimals = digits.saturating_sub(int_digits);
+    let text = format!("{v:.decimals$}").replace('-', "−");
+    format!("{text} {prefix}{unit}")
 }
 
 /// Splits "name [unit]" into its name and unit.
@@ -443,16 +509,70 @@ pub(crate) fn px_to_pt(ppp: f32, p: [f32; 2]) -> Pos2 {
     Pos2::new(p[0] / ppp, p[1] / ppp)
 }
 
-/// Text rotated 90° counter-clockwise (reading upwards), centred on `centre`.
-fn vertical_text(painter: &egui::Painter, centre: Pos2, text: &str, font: FontId, color: Color32) {
-    let galley = painter.layout_no_wrap(text.to_string(), font, color);
-    let size = galley.size();
-    // Rotating by −90° about the galley's top-left corner puts the text in
-    // [0, h] × [−w, 0] relative to that corner.
-    let pos = Pos2::new(centre.x - 0.5 * size.y, centre.y + 0.5 * size.x);
+/// `text` at `size_pt` made to fit `width_pt`: set smaller, down to [`MIN_TEXT_PT`], then
+/// wrapped at that width with its lines centred (x = 0 is then the centre of the galley;
+/// a text that fits is laid out as one left-aligned line, as `layout_no_wrap` does).
+pub(crate) fn fitted_galley(
+    painter: &egui::Painter,
+    text: &str,
+    size_pt: f32,
+    width_pt: f32,
+    color: Color32,
+) -> std::sync::Arc<egui::Galley> {
+    let min = MIN_TEXT_PT.min(size_pt);
+    let font = fitted_font(painter, text, size_pt, min, width_pt);
+    let one_line = painter.layout_no_wrap(text.to_string(), font.clone(), color);
+    if one_line.size().x <= width_pt + 0.01 || !text.contains(' ') {
+        return one_line;
+    }
+    let mut job = egui::text::LayoutJob::simple(text.to_string(), font, color, width_pt.max(10.0));
+    job.halign = egui::Align::Center;
+    painter.layout_job(job)
+}
+
+/// Text rotated 90° counter-clockwise (reading upwards), centred on `centre` (a wrapped
+/// text's extra lines go to the left), fitted to `max_len_pt` along its length.
+fn vertical_text(
+    painter: &egui::Painter,
+    centre: Pos2,
+    text: &str,
+    size_pt: f32,
+    max_len_pt: f32,
+    color: Color32,
+) {
+    let galley = fitted_galley(painter, text, size_pt, max_len_pt, color);
+    let rows = galley.rows.len().max(1) as f32;
+    let centre = Pos2::new(
+        centre.x - 0.5 * galley.rect.height() * (rows - 1.0) / rows,
+        centre.y,
+    );
+    let g = galley.rect;
+    // Rotating by −90° about the galley's origin maps (x, y) to (y, −x): the text lies in
+    // [0, h] × [−max.x, −min.x] relative to that point.
+    let pos = Pos2::new(
+        centre.x - 0.5 * g.height() - g.min.y,
+        centre.y + 0.5 * (g.min.x + g.max.x),
+    );
     painter.add(egui::Shape::Text(
         egui::epaint::TextShape::new(pos, galley, color).with_angle(-FRAC_PI_2),
     ));
+}
+
+/// A galley placed with its top centre at `top_centre`, shifted to stay within `l..r`.
+fn place_centred(
+    painter: &egui::Painter,
+    galley: std::sync::Arc<egui::Galley>,
+    top_centre: Pos2,
+    (l, r): (f32, f32),
+    color: Color32,
+) {
+    let g = galley.rect;
+    let left = (top_centre.x - 0.5 * g.width()).clamp(l, (r - g.width()).max(l));
+    painter.galley(
+        Pos2::new(left - g.min.x, top_centre.y - g.min.y),
+        galley,
+        color,
+    );
 }
 
 /// Tick length outside the plot frame, in egui points.
@@ -474,8 +594,9 @@ fn layout_axes(view: &PlotView, spec: &AxesSpec<'_>, ppp: f32) -> AxesLayout {
         px_to_pt(ppp, [r.x_px, r.y_px]),
         px_to_pt(ppp, [r.right_px(), r.bottom_px()]),
     );
-    let x_target = ((rect.width() / 90.0).round() as usize).clamp(2, 12);
-    let y_target = ((rect.height() / 60.0).round() as usize).clamp(2, 10);
+    let em = spec.style.em();
+    let x_target = ((rect.width() / (90.0 * em)).round() as usize).clamp(2, 12);
+    let y_target = ((rect.height() / (60.0 * em)).round() as usize).clamp(2, 10);
     let (x_ticks, x_label) =
         labelled_axis_ticks(view.x_range, spec.x_scale, x_target, spec.x_label);
     let (y_ticks, y_label) =
@@ -554,13 +675,21 @@ pub fn draw_axes(ui: &egui::Ui, view: &PlotView, spec: &AxesSpec<'_>) {
         if let Some(grid) = st.grid {
             painter.vline(*x, rect.y_range(), Stroke::new(1.0, grid));
         }
-        painter.vline(*x, rect.bottom()..=rect.bottom() + TICK_LEN_PT, axis_stroke);
+        painter.vline(
+            *x,
+            rect.bottom()..=rect.bottom() + TICK_LEN_PT * st.em(),
+            axis_stroke,
+        );
     }
     for (y, _) in &layout.y_ticks {
         if let Some(grid) = st.grid {
             painter.hline(rect.x_range(), *y, Stroke::new(1.0, grid));
         }
-        painter.hline(rect.left() - TICK_LEN_PT..=rect.left(), *y, axis_stroke);
+        painter.hline(
+            rect.left() - TICK_LEN_PT * st.em()..=rect.left(),
+            *y,
+            axis_stroke,
+        );
     }
     painter.rect_stroke(rect, 0.0, axis_stroke, StrokeKind::Middle);
     paint_axes_text(painter, &layout, spec);
@@ -614,7 +743,7 @@ pub fn axes_lines(view: &PlotView, spec: &AxesSpec<'_>, pixels_per_point: f32) -
         let [r, g, b, a] = c.to_srgba_unmultiplied();
         [r, g, b, a].map(|v| f32::from(v) / 255.0)
     };
-    let width_px = ppp.round().max(1.0);
+    let width_px = (st.line_pt * ppp).round().max(1.0);
     // Pixel centre for odd widths, pixel edge for even ones.
     let snap = |v_pt: f32| {
         let v = v_pt * ppp;
@@ -630,7 +759,7 @@ pub fn axes_lines(view: &PlotView, spec: &AxesSpec<'_>, pixels_per_point: f32) -
         snap(layout.rect.top()),
         snap(layout.rect.bottom()),
     );
-    let tick = TICK_LEN_PT * ppp;
+    let tick = TICK_LEN_PT * st.em() * ppp;
     let line = |points_px: Vec<[f32; 2]>, c: Color32| PixelPolyline {
         points_px,
         color: rgba(c),
@@ -672,9 +801,11 @@ fn paint_axes_text(painter: &egui::Painter, layout: &AxesLayout, spec: &AxesSpec
     let st = &spec.style;
     let rect = layout.rect;
     let font = FontId::proportional(st.font_size_pt);
+    let em = st.em();
+    let tick_len = TICK_LEN_PT * em;
     for (x, label) in &layout.x_ticks {
         painter.text(
-            Pos2::new(*x, rect.bottom() + TICK_LEN_PT + 2.0),
+            Pos2::new(*x, rect.bottom() + tick_len + 2.0 * em),
             Align2::CENTER_TOP,
             label,
             font.clone(),
@@ -684,7 +815,7 @@ fn paint_axes_text(painter: &egui::Painter, layout: &AxesLayout, spec: &AxesSpec
     let mut y_label_width: f32 = 0.0;
     for (y, label) in &layout.y_ticks {
         let r = painter.text(
-            Pos2::new(rect.left() - TICK_LEN_PT - 3.0, *y),
+            Pos2::new(rect.left() - tick_len - 3.0 * em, *y),
             Align2::RIGHT_CENTER,
             label,
             font.clone(),
@@ -692,33 +823,51 @@ fn paint_axes_text(painter: &egui::Painter, layout: &AxesLayout, spec: &AxesSpec
         );
         y_label_width = y_label_width.max(r.width());
     }
-    let label_font = FontId::proportional(st.label_size_pt);
+    let room = spec.title_room_pt.unwrap_or((rect.left(), rect.right()));
     if !layout.x_label.is_empty() {
-        let y = rect.bottom() + TICK_LEN_PT + 4.0 + st.font_size_pt + 6.0;
-        painter.text(
-            Pos2::new(rect.center().x, y),
-            Align2::CENTER_TOP,
+        let y = rect.bottom() + tick_len + 4.0 * em + st.font_size_pt + 6.0 * em;
+        let galley = fitted_galley(
+            painter,
             &layout.x_label,
-            label_font.clone(),
+            st.label_size_pt,
+            room.1 - room.0,
+            st.text,
+        );
+        place_centred(
+            painter,
+            galley,
+            Pos2::new(rect.center().x, y),
+            room,
             st.text,
         );
     }
     if !layout.y_label.is_empty() {
-        let x = rect.left() - TICK_LEN_PT - 6.0 - y_label_width - 4.0 - 0.5 * st.label_size_pt;
+        let x =
+            rect.left() - tick_len - 6.0 * em - y_label_width - 4.0 * em - 0.5 * st.label_size_pt;
         vertical_text(
             painter,
             Pos2::new(x, rect.center().y),
             &layout.y_label,
-            label_font,
+            st.label_size_pt,
+            rect.height() + 10.0 * em,
             st.text,
         );
     }
     if !spec.title.is_empty() {
-        painter.text(
-            Pos2::new(rect.center().x, rect.top() - 8.0),
-            Align2::CENTER_BOTTOM,
+        // Centred over the plot, kept inside the room.
+        let galley = fitted_galley(
+            painter,
             spec.title,
-            FontId::proportional(st.title_size_pt),
+            st.title_size_pt,
+            room.1 - room.0,
+            st.text,
+        );
+        let top = rect.top() - 8.0 * em - galley.rect.height();
+        place_centred(
+            painter,
+            galley,
+            Pos2::new(rect.center().x, top),
+            room,
             st.text,
         );
     }
@@ -742,6 +891,16 @@ mod tests {
         assert_eq!(label, "ω [rad/s]");
         let (_, label) = labelled_axis_ticks([0.0, 1e-3], AxisScale::Linear, 6, "λ [1/s]");
         assert_eq!(label, "λ [1/s]");
+    }
+
+    #[test]
+    fn si_text_reads_as_an_engineer_writes() {
+        assert_eq!(si_text(-6.786e-5, "m", 4), "−67.86 µm");
+        assert_eq!(si_text(1.05e-5, "m", 3), "10.5 µm");
+        assert_eq!(si_text(0.0, "m", 3), "0 m");
+        assert_eq!(si_text(-11210.1, "N", 4), "−11.21 kN");
+        assert_eq!(si_text(0.056549, "s", 4), "56.55 ms");
+        assert_eq!(si_text(3850.0, "rad/s", 4), "3850 rad/s");
     }
 
     #[test]

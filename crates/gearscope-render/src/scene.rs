@@ -2,6 +2,7 @@
 //! and the GPU pass that draws it into any target: the same `render` serves PNG export and,
 //! later, the window.
 
+use crate::overlay::{fitted_font, fitted_galley, MIN_TEXT_PT};
 use crate::{
     axes_lines, draw_axes_3d, draw_axes_text, Axes3dSpec, AxesLines, AxesSpec, AxesStyle,
     AxisScale, GearPair, GearPose, GearRenderer, GearStyle, GpuContext, Line3d, LineRenderer,
@@ -90,6 +91,9 @@ pub struct Waterfall3d {
     /// Extra 3-D lines in the unit box (order lines), with a label at their far end.
     pub order_lines: Vec<(Vec<[f32; 3]>, String, Rgba)>,
     pub camera: OrbitCamera,
+    /// Move the camera so that the box fills the panel (figures); false keeps it as given
+    /// (the window's orbit).
+    pub fit_camera: bool,
 }
 
 #[derive(Debug, Clone)]
@@ -146,31 +150,78 @@ pub struct SceneRenderer {
 
 const TITLE_SPACE_PT: f32 = 30.0;
 const NOTE_SPACE_PT: f32 = 18.0;
+
+/// Text sizes [pt] and the target's pixels per point. Every gap and margin of a scene is a
+/// multiple of the tick size (`em`, 1 at the screen's 12 pt), so a print figure keeps the
+/// screen's proportions at its own sizes, and a point is 1/72 inch at the chosen dpi.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Typography {
+    pub pixels_per_point: f32,
+    pub tick_pt: f32,
+    pub label_pt: f32,
+    pub panel_title_pt: f32,
+    pub figure_title_pt: f32,
+    /// Legends, marker labels, notes in panels.
+    pub small_pt: f32,
+    /// The run-settings line at the bottom (when shown).
+    pub note_pt: f32,
+    pub show_note: bool,
+    /// Factor on the scene's line widths and marker sizes (given in screen pixels = pt).
+    pub mark_scale: f32,
+    /// A plot's margins inside its panel (left, top, right, bottom) [em].
+    pub plot_insets_em: [f32; 4],
+}
+
+impl Typography {
+    /// The screen's sizes: 1 pt a pixel up to 1280 × 800, more beyond.
+    pub fn screen(size_px: [u32; 2]) -> Typography {
+        Typography {
+            pixels_per_point: pixels_per_point(size_px),
+            tick_pt: 12.0,
+            label_pt: 13.5,
+            panel_title_pt: 16.0,
+            figure_title_pt: 16.0,
+            small_pt: 11.0,
+            note_pt: 10.0,
+            show_note: true,
+            mark_scale: 1.0,
+            plot_insets_em: [78.0, 26.0, 14.0, 46.0],
+        }
+    }
+
+    /// A journal's sizes at `dpi`: 7 pt ticks, 8 pt axis names, 8.5 pt panel titles, 9 pt
+    /// figure title, 6.5 pt legends; the settings line only when `show_note`.
+    pub fn print(dpi: f32, show_note: bool) -> Typography {
+        Typography {
+            pixels_per_point: dpi / 72.0,
+            tick_pt: 7.0,
+            label_pt: 8.0,
+            panel_title_pt: 8.5,
+            figure_title_pt: 9.0,
+            small_pt: 6.5,
+            note_pt: 6.0,
+            show_note,
+            mark_scale: 0.5,
+            // Room at the right for half of the last tick label.
+            plot_insets_em: [78.0, 26.0, 24.0, 46.0],
+        }
+    }
+
+    /// The spacing unit (see the type's note).
+    pub fn em(&self) -> f32 {
+        (self.tick_pt / 12.0).max(0.1)
+    }
+
+    /// The light axes style at these sizes.
+    pub fn axes_style(&self) -> AxesStyle {
+        AxesStyle {
+            line_pt: self.mark_scale,
+            ..AxesStyle::light().sized(self.tick_pt, self.label_pt, self.panel_title_pt)
+        }
+    }
+}
 /// Width kept free at each end of the title line [pt] (the app's export button sits there).
 pub const TITLE_CORNER_PT: f32 = 50.0;
-
-/// The proportional font of `size_pt` that fits `text` into `max_width_pt`, shrunk to no less
-/// than `min_size_pt`.
-fn fitted_font(
-    painter: &egui::Painter,
-    text: &str,
-    size_pt: f32,
-    min_size_pt: f32,
-    max_width_pt: f32,
-) -> FontId {
-    let width = painter
-        .layout_no_wrap(
-            text.to_owned(),
-            FontId::proportional(size_pt),
-            Color32::BLACK,
-        )
-        .size()
-        .x;
-    if width <= max_width_pt || width <= 0.0 {
-        return FontId::proportional(size_pt);
-    }
-    FontId::proportional((size_pt * max_width_pt / width).max(min_size_pt))
-}
 
 impl SceneRenderer {
     pub fn new(
@@ -220,10 +271,21 @@ impl SceneRenderer {
         target: &OffscreenTarget,
         scene: &Scene,
     ) -> Result<(), RenderError> {
+        let typo = Typography::screen(target.size_px());
+        self.render_to_target_with(gpu, target, scene, &typo)
+    }
+
+    /// [`Self::render_to_target`] with the given typography (print figures).
+    pub fn render_to_target_with(
+        &mut self,
+        gpu: &GpuContext,
+        target: &OffscreenTarget,
+        scene: &Scene,
+        typo: &Typography,
+    ) -> Result<(), RenderError> {
         let size = target.size_px();
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        let ppp = pixels_per_point(size);
-        let prepared = self.prepare(gpu, &mut encoder, size, ppp, scene)?;
+        let prepared = self.prepare(gpu, &mut encoder, size, typo, scene)?;
         {
             let mut pass = target.begin_pass(&mut encoder, WHITE).forget_lifetime();
             self.paint(&prepared, &mut pass);
@@ -238,7 +300,7 @@ impl SceneRenderer {
         gpu: &GpuContext,
         encoder: &mut wgpu::CommandEncoder,
         size: [u32; 2],
-        ppp: f32,
+        typo: &Typography,
         scene: &Scene,
     ) -> Result<Vec<Prepared>, RenderError> {
         if scene.panels.len() > self.panels.len() {
@@ -248,48 +310,27 @@ impl SceneRenderer {
                 self.panels.len()
             )));
         }
-        let (w, h) = (size[0] as f32, size[1] as f32);
-        let top = TITLE_SPACE_PT * ppp;
-        let bottom = NOTE_SPACE_PT * ppp;
+        let ppp = typo.pixels_per_point;
         let mut prepared = Vec::with_capacity(scene.panels.len());
-        for (panel, gpu_panel) in scene.panels.iter().zip(self.panels.iter_mut()) {
-            let [x0, y0, x1, y1] = panel.area;
-            let avail_h = h - top - bottom;
-            let rect = PixelRect::new(
-                x0 * w,
-                top + y0 * avail_h,
-                (x1 - x0) * w,
-                (y1 - y0) * avail_h,
-            );
-            prepared.push(prepare_panel(gpu, gpu_panel, rect, size, ppp, &panel.kind)?);
+        for ((panel, gpu_panel), rect) in scene
+            .panels
+            .iter()
+            .zip(self.panels.iter_mut())
+            .zip(panel_rects(scene, size, typo))
+        {
+            prepared.push(prepare_panel(
+                gpu,
+                gpu_panel,
+                rect,
+                size,
+                typo,
+                &panel.kind,
+            )?);
         }
-        let title = scene.title.clone();
-        let note = scene.note.clone();
-        let panels = &scene.panels;
         let prep_ref = &prepared;
         self.overlay
             .prepare(&gpu.device, &gpu.queue, encoder, size, ppp, |ui| {
-                let painter = ui.painter();
-                // Centred between two corners kept free (the app puts a button in one), and
-                // set smaller rather than cut where a narrow view cannot hold it.
-                let title_width = w / ppp - 2.0 * TITLE_CORNER_PT;
-                painter.text(
-                    Pos2::new(w / ppp * 0.5, 8.0),
-                    Align2::CENTER_TOP,
-                    &title,
-                    fitted_font(painter, &title, 16.0, 11.0, title_width),
-                    Color32::from_rgb(20, 20, 24),
-                );
-                painter.text(
-                    Pos2::new(8.0, h / ppp - 4.0),
-                    Align2::LEFT_BOTTOM,
-                    &note,
-                    fitted_font(painter, &note, 10.0, 8.0, w / ppp - 16.0),
-                    Color32::from_rgb(70, 70, 80),
-                );
-                for (panel, prep) in panels.iter().zip(prep_ref) {
-                    panel_text(ui, panel, prep, ppp);
-                }
+                scene_text(ui, scene, prep_ref, size, typo)
             })?;
         Ok(prepared)
     }
@@ -315,6 +356,92 @@ impl SceneRenderer {
     }
 }
 
+/// Each panel's rectangle [px]: its share of the figure below the title (and above the
+/// settings line when shown).
+fn panel_rects(scene: &Scene, size: [u32; 2], typo: &Typography) -> Vec<PixelRect> {
+    let (w, h) = (size[0] as f32, size[1] as f32);
+    let (ppp, em) = (typo.pixels_per_point, typo.em());
+    // A print title wider than the figure wraps: room for its extra lines (estimated at half
+    // an em a character, at the smallest size it may take).
+    let title_width = w / ppp - 2.0 * TITLE_CORNER_PT * em;
+    let est = scene.title.chars().count() as f32 * 0.5 * MIN_TEXT_PT.min(typo.figure_title_pt);
+    let extra_lines = if typo.mark_scale < 1.0 {
+        (est / title_width.max(1.0)).ceil().max(1.0) - 1.0
+    } else {
+        0.0
+    };
+    let top = (TITLE_SPACE_PT * em + extra_lines * 1.25 * MIN_TEXT_PT) * ppp;
+    let bottom = if typo.show_note {
+        NOTE_SPACE_PT * em * ppp
+    } else {
+        4.0 * em * ppp
+    };
+    let avail_h = h - top - bottom;
+    scene
+        .panels
+        .iter()
+        .map(|panel| {
+            let [x0, y0, x1, y1] = panel.area;
+            PixelRect::new(
+                x0 * w,
+                top + y0 * avail_h,
+                (x1 - x0) * w,
+                (y1 - y0) * avail_h,
+            )
+        })
+        .collect()
+}
+
+/// Every text of a scene (title, settings line, each panel's axes, legends and labels).
+fn scene_text(
+    ui: &mut egui::Ui,
+    scene: &Scene,
+    prepared: &[Prepared],
+    size: [u32; 2],
+    typo: &Typography,
+) {
+    let (w, h) = (size[0] as f32, size[1] as f32);
+    let (ppp, em) = (typo.pixels_per_point, typo.em());
+    let painter = ui.painter();
+    // Centred between two corners kept free (the app puts a button in one), and set smaller
+    // rather than cut where a narrow view cannot hold it.
+    let title_width = w / ppp - 2.0 * TITLE_CORNER_PT * em;
+    let ink = Color32::from_rgb(20, 20, 24);
+    let t = typo.figure_title_pt;
+    let galley = if typo.show_note && t >= 16.0 {
+        // The screen's rule: one line, shrunk to 11 pt at most.
+        painter.layout_no_wrap(
+            scene.title.clone(),
+            fitted_font(painter, &scene.title, t, t * 11.0 / 16.0, title_width),
+            ink,
+        )
+    } else {
+        fitted_galley(painter, &scene.title, t, title_width, ink)
+    };
+    let g = galley.rect;
+    painter.galley(
+        Pos2::new(
+            w / ppp * 0.5 - 0.5 * (g.min.x + g.max.x),
+            8.0 * em - g.min.y,
+        ),
+        galley,
+        ink,
+    );
+    if typo.show_note {
+        let n = typo.note_pt;
+        painter.text(
+            Pos2::new(8.0 * em, h / ppp - 4.0 * em),
+            Align2::LEFT_BOTTOM,
+            &scene.note,
+            fitted_font(painter, &scene.note, n, n * 0.8, w / ppp - 16.0 * em),
+            Color32::from_rgb(70, 70, 80),
+        );
+    }
+    for (panel, prep) in scene.panels.iter().zip(prepared) {
+        panel_text(ui, panel, prep, typo);
+    }
+}
+
 /// Text scale: 1 point per pixel up to 1280 px wide, larger beyond (paper-size PNGs).
 pub fn pixels_per_point(size: [u32; 2]) -> f32 {
     (size[0] as f32 / 1280.0)
@@ -323,12 +450,28 @@ pub fn pixels_per_point(size: [u32; 2]) -> f32 {
 }
 
 enum Prepared {
-    Plot { view: PlotView },
-    Waterfall { viewport: Viewport },
-    Gears { view: PlotView },
+    Plot {
+        view: PlotView,
+        panel: PixelRect,
+    },
+    Waterfall {
+        viewport: Viewport,
+        camera: OrbitCamera,
+    },
+    Gears {
+        view: PlotView,
+        panel: PixelRect,
+    },
 }
 
-fn axes_spec<'a>(title: &'a str, x: &'a str, y: &'a str, y_log: bool) -> AxesSpec<'a> {
+fn axes_spec<'a>(
+    title: &'a str,
+    x: &'a str,
+    y: &'a str,
+    y_log: bool,
+    typo: &Typography,
+    panel: PixelRect,
+) -> AxesSpec<'a> {
     AxesSpec {
         title,
         x_label: x,
@@ -339,7 +482,11 @@ fn axes_spec<'a>(title: &'a str, x: &'a str, y: &'a str, y_log: bool) -> AxesSpe
         } else {
             AxisScale::Linear
         },
-        style: AxesStyle::light(),
+        style: typo.axes_style(),
+        title_room_pt: Some((
+            panel.x_px / typo.pixels_per_point + 4.0 * typo.em(),
+            panel.right_px() / typo.pixels_per_point - 4.0 * typo.em(),
+        )),
     }
 }
 
@@ -392,8 +539,10 @@ fn cell_lines(
 }
 
 /// The plot area of a panel: room for tick labels and axis titles.
-fn plot_area(rect: PixelRect, ppp: f32) -> PixelRect {
-    rect.inset(78.0 * ppp, 26.0 * ppp, 14.0 * ppp, 46.0 * ppp)
+fn plot_area(rect: PixelRect, typo: &Typography) -> PixelRect {
+    let s = typo.em() * typo.pixels_per_point;
+    let [l, t, r, b] = typo.plot_insets_em;
+    rect.inset(l * s, t * s, r * s, b * s)
 }
 
 fn prepare_panel(
@@ -401,15 +550,18 @@ fn prepare_panel(
     g: &mut PanelGpu,
     rect: PixelRect,
     size: [u32; 2],
-    ppp: f32,
+    typo: &Typography,
     kind: &PanelKind,
 ) -> Result<Prepared, RenderError> {
     let (dev, q) = (&gpu.device, &gpu.queue);
-    match kind {
-        PanelKind::Plot(p) => {
-            let viewport = Viewport::new(plot_area(rect, ppp), size);
-            let view = PlotView::new(viewport, p.x_range, p.y_range);
-            let spec = axes_spec(&p.title, &p.x_label, &p.y_label, p.y_log);
+    let ppp = typo.pixels_per_point;
+    // Data lines and markers are sized in pt (screen pixels), scaled for print.
+    let mark = ppp * typo.mark_scale;
+    let geometry = panel_geometry(rect, size, typo, kind);
+    match (kind, &geometry) {
+        (PanelKind::Plot(p), Prepared::Plot { view, .. }) => {
+            let (view, viewport) = (*view, view.viewport);
+            let spec = axes_spec(&p.title, &p.x_label, &p.y_label, p.y_log, typo, rect);
             let al = axes_lines(&view, &spec, ppp);
             let pixels = PlotView::pixels(size);
             g.grid
@@ -441,7 +593,7 @@ fn prepare_panel(
             for m in &p.markers {
                 let x = view.data_to_px(m.x, p.y_range[0])[0];
                 if x >= vr.x_px && x <= vr.right_px() {
-                    band_lines.push((vec![[x, vr.y_px], [x, vr.bottom_px()]], m.color, 1.0 * ppp));
+                    band_lines.push((vec![[x, vr.y_px], [x, vr.bottom_px()]], m.color, 1.0 * mark));
                 }
             }
             let band_polys: Vec<Polyline<'_>> = band_lines
@@ -459,7 +611,7 @@ fn prepare_panel(
                 .map(|l| Polyline {
                     points: &l.points,
                     color: l.color,
-                    width_px: l.width_px * ppp,
+                    width_px: l.width_px * mark,
                 })
                 .collect();
             g.lines.prepare(dev, q, &view, &polys)?;
@@ -469,17 +621,14 @@ fn prepare_panel(
                 .map(|c| PointCloud {
                     points: &c.points,
                     colors: PointColors::Uniform(c.color),
-                    diameter_px: c.diameter_px * ppp,
+                    diameter_px: c.diameter_px * mark,
                 })
                 .collect();
             g.clouds.prepare(dev, q, &view, &clouds)?;
-            Ok(Prepared::Plot { view })
+            Ok(geometry)
         }
-        PanelKind::Waterfall(wf) => {
-            let viewport = Viewport::new(
-                rect.inset(20.0 * ppp, 28.0 * ppp, 20.0 * ppp, 8.0 * ppp),
-                size,
-            );
+        (PanelKind::Waterfall(wf), Prepared::Waterfall { viewport, camera }) => {
+            let (viewport, camera) = (*viewport, *camera);
             g.surface.set_max_columns(wf.n_freqs);
             g.surface.set_grid(
                 dev,
@@ -498,42 +647,142 @@ fn prepare_panel(
                 .map(|s| Line3d {
                     points: s,
                     color: [1.0, 1.0, 1.0, 0.55],
-                    width_px: 1.0 * ppp,
+                    width_px: 1.0 * mark,
                 })
                 .collect();
             lines.extend(edges.iter().map(|e| Line3d {
                 points: e,
                 color: [0.45, 0.45, 0.5, 0.9],
-                width_px: 1.0 * ppp,
+                width_px: 1.0 * mark,
             }));
             lines.extend(wf.order_lines.iter().map(|(pts, _, c)| Line3d {
                 points: pts,
                 color: *c,
-                width_px: 1.6 * ppp,
+                width_px: 1.6 * mark,
             }));
             g.surface.set_lines(dev, q, &lines)?;
-            g.surface.prepare(q, &viewport, &wf.camera);
-            Ok(Prepared::Waterfall { viewport })
+            g.surface.prepare(q, &viewport, &camera);
+            Ok(geometry)
         }
-        PanelKind::Gears(gv) => {
-            let viewport = Viewport::new(plot_area(rect, ppp), size);
-            let view = PlotView::equal_aspect(viewport, gv.centre_m, gv.width_m);
+        (PanelKind::Gears(gv), Prepared::Gears { view, .. }) => {
+            let view = *view;
             g.gears
                 .prepare(dev, q, &view, &gv.pair, &gv.pose, &gv.style)?;
             let spec = AxesSpec {
                 style: AxesStyle {
                     grid: None,
-                    ..AxesStyle::light()
+                    ..typo.axes_style()
                 },
-                ..axes_spec(&gv.title, "x [m]", "y [m]", false)
+                ..axes_spec(&gv.title, "x [m]", "y [m]", false, typo, rect)
             };
             let al = axes_lines(&view, &spec, ppp);
             let pixels = PlotView::pixels(size);
             g.frame
                 .prepare(dev, q, &pixels, &AxesLines::polylines(&al.frame))?;
-            Ok(Prepared::Gears { view })
+            Ok(geometry)
+        }
+        _ => Ok(geometry),
+    }
+}
+
+/// Where a panel's data goes: its viewport and data-to-pixel view (no GPU needed).
+fn panel_geometry(
+    rect: PixelRect,
+    size: [u32; 2],
+    typo: &Typography,
+    kind: &PanelKind,
+) -> Prepared {
+    match kind {
+        PanelKind::Plot(p) => {
+            let viewport = Viewport::new(plot_area(rect, typo), size);
+            Prepared::Plot {
+                view: PlotView::new(viewport, p.x_range, p.y_range),
+                panel: rect,
+            }
+        }
+        PanelKind::Waterfall(wf) => {
+            let s = typo.em() * typo.pixels_per_point;
+            let viewport = Viewport::new(rect.inset(20.0 * s, 28.0 * s, 20.0 * s, 8.0 * s), size);
+            // Room around the box for the tick labels and axis names.
+            let camera = if wf.fit_camera {
+                wf.camera.fitted(&viewport, 0.72)
+            } else {
+                wf.camera
+            };
+            Prepared::Waterfall { viewport, camera }
+        }
+        PanelKind::Gears(gv) => {
+            let viewport = Viewport::new(plot_area(rect, typo), size);
+            Prepared::Gears {
+                view: PlotView::equal_aspect(viewport, gv.centre_m, gv.width_m),
+                panel: rect,
+            }
         }
     }
+}
+
+/// One text of a laid-out scene: what it says, its size and where it lies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TextBox {
+    pub text: String,
+    /// The largest font size in it [pt].
+    pub size_pt: f32,
+    /// Its ink's bounding box [pt]: left, top, right, bottom.
+    pub rect_pt: [f32; 4],
+}
+
+/// Every text of `scene` as it is laid out at `size` with `typo`, without a GPU: the same
+/// egui frame the renderer paints (for checks of sizes and overlaps before rendering).
+pub fn scene_text_boxes(scene: &Scene, size: [u32; 2], typo: &Typography) -> Vec<TextBox> {
+    let prepared: Vec<Prepared> = scene
+        .panels
+        .iter()
+        .zip(panel_rects(scene, size, typo))
+        .map(|(panel, rect)| panel_geometry(rect, size, typo, &panel.kind))
+        .collect();
+    let ctx = egui::Context::default();
+    let ppp = typo.pixels_per_point;
+    let size_pt = egui::Vec2::new(size[0] as f32, size[1] as f32) / ppp;
+    let mut raw = egui::RawInput {
+        screen_rect: Some(egui::Rect::from_min_size(Pos2::ZERO, size_pt)),
+        ..Default::default()
+    };
+    raw.viewports
+        .entry(egui::ViewportId::ROOT)
+        .or_default()
+        .native_pixels_per_point = Some(ppp);
+    let output = ctx.run_ui(raw, |ui| {
+        egui::CentralPanel::no_frame().show(ui, |ui| scene_text(ui, scene, &prepared, size, typo));
+    });
+    let mut boxes = Vec::new();
+    fn collect(shape: &egui::Shape, out: &mut Vec<TextBox>) {
+        match shape {
+            egui::Shape::Vec(v) => v.iter().for_each(|s| collect(s, out)),
+            egui::Shape::Text(t) => {
+                let text = t.galley.job.text.clone();
+                if text.trim().is_empty() {
+                    return;
+                }
+                let r = t.visual_bounding_rect();
+                out.push(TextBox {
+                    text,
+                    size_pt: t
+                        .galley
+                        .job
+                        .sections
+                        .iter()
+                        .map(|s| s.format.font_id.size)
+                        .fold(0.0, f32::max),
+                    rect_pt: [r.min.x, r.min.y, r.max.x, r.max.y],
+                });
+            }
+            _ => {}
+        }
+    }
+    for clipped in &output.shapes {
+        collect(&clipped.shape, &mut boxes);
+    }
+    boxes
 }
 
 fn color32(c: Rgba) -> Color32 {
@@ -541,10 +790,11 @@ fn color32(c: Rgba) -> Color32 {
 }
 
 /// Axis text, markers' labels, legends and notes of one panel.
-fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, ppp: f32) {
+fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, typo: &Typography) {
+    let (ppp, em, small) = (typo.pixels_per_point, typo.em(), typo.small_pt);
     match (&panel.kind, prep) {
-        (PanelKind::Plot(p), Prepared::Plot { view }) => {
-            let spec = axes_spec(&p.title, &p.x_label, &p.y_label, p.y_log);
+        (PanelKind::Plot(p), Prepared::Plot { view, panel }) => {
+            let spec = axes_spec(&p.title, &p.x_label, &p.y_label, p.y_log, typo, *panel);
             draw_axes_text(ui, view, &spec);
             let vr = view.viewport.rect();
             let painter = ui.painter();
@@ -552,10 +802,10 @@ fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, ppp: f32) {
                 let x = view.data_to_px(m.x, p.y_range[0])[0];
                 if x >= vr.x_px && x <= vr.right_px() {
                     painter.text(
-                        Pos2::new(x / ppp + 2.0, vr.y_px / ppp + 2.0),
+                        Pos2::new(x / ppp + 2.0 * em, vr.y_px / ppp + 2.0 * em),
                         Align2::LEFT_TOP,
                         &m.label,
-                        FontId::proportional(10.0),
+                        FontId::proportional((small * 10.0 / 11.0).max(MIN_TEXT_PT)),
                         color32(m.color),
                     );
                 }
@@ -566,13 +816,17 @@ fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, ppp: f32) {
                 let x = view.data_to_px(m.x, p.y_range[0])[0];
                 x >= vr.x_px && x <= vr.right_px()
             });
-            let mut y = vr.y_px / ppp + if marker_shown { 16.0 } else { 4.0 };
-            let wrap = (vr.width_px / ppp - 12.0).max(24.0);
+            let mut y = vr.y_px / ppp + em * if marker_shown { 16.0 } else { 4.0 };
+            let wrap = (vr.width_px / ppp - 12.0 * em).max(24.0 * em);
             for (label, c) in &p.legend {
-                let galley =
-                    painter.layout(label.clone(), FontId::proportional(11.0), color32(*c), wrap);
+                let galley = painter.layout(
+                    label.clone(),
+                    FontId::proportional(small),
+                    color32(*c),
+                    wrap,
+                );
                 let size = galley.size();
-                let at = Pos2::new(vr.right_px() / ppp - 6.0 - size.x, y);
+                let at = Pos2::new(vr.right_px() / ppp - 6.0 * em - size.x, y);
                 // A veil under the text keeps it legible over the curves.
                 painter.rect_filled(
                     egui::Rect::from_min_size(at, size).expand(1.5),
@@ -580,10 +834,10 @@ fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, ppp: f32) {
                     Color32::from_rgba_unmultiplied(255, 255, 255, 190),
                 );
                 painter.galley(at, galley, color32(*c));
-                y += size.y + 2.0;
+                y += size.y + 2.0 * em;
             }
         }
-        (PanelKind::Waterfall(wf), Prepared::Waterfall { viewport }) => {
+        (PanelKind::Waterfall(wf), Prepared::Waterfall { viewport, camera }) => {
             let spec = Axes3dSpec {
                 title: &wf.title,
                 x_label: &wf.x_label,
@@ -597,42 +851,42 @@ fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, ppp: f32) {
                 } else {
                     AxisScale::Linear
                 },
-                style: AxesStyle::light(),
+                style: typo.axes_style(),
             };
-            draw_axes_3d(ui, &wf.camera, viewport, &spec);
+            draw_axes_3d(ui, camera, viewport, &spec);
             let painter = ui.painter();
             for (pts, label, c) in &wf.order_lines {
                 if let Some(end) = pts.last() {
-                    if let Some(px) = wf.camera.project(viewport, glam::Vec3::from(*end)) {
+                    if let Some(px) = camera.project(viewport, glam::Vec3::from(*end)) {
                         painter.text(
-                            Pos2::new(px[0] / ppp, px[1] / ppp - 2.0),
+                            Pos2::new(px[0] / ppp, px[1] / ppp - 2.0 * em),
                             Align2::CENTER_BOTTOM,
                             label,
-                            FontId::proportional(11.0),
+                            FontId::proportional(small),
                             color32(*c),
                         );
                     }
                 }
             }
         }
-        (PanelKind::Gears(gv), Prepared::Gears { view }) => {
+        (PanelKind::Gears(gv), Prepared::Gears { view, panel }) => {
             let spec = AxesSpec {
                 style: AxesStyle {
                     grid: None,
-                    ..AxesStyle::light()
+                    ..typo.axes_style()
                 },
-                ..axes_spec(&gv.title, "x [m]", "y [m]", false)
+                ..axes_spec(&gv.title, "x [m]", "y [m]", false, typo, *panel)
             };
             draw_axes_text(ui, view, &spec);
             let vr = view.viewport.rect();
             let painter = ui.painter();
-            let mut y = vr.y_px / ppp + 4.0;
-            let wrap = (vr.width_px / ppp - 12.0).max(24.0);
+            let mut y = vr.y_px / ppp + 4.0 * em;
+            let wrap = (vr.width_px / ppp - 12.0 * em).max(24.0 * em);
             let ink = Color32::from_rgb(30, 30, 36);
             for n in &gv.notes {
-                let galley = painter.layout(n.clone(), FontId::proportional(11.0), ink, wrap);
+                let galley = painter.layout(n.clone(), FontId::proportional(small), ink, wrap);
                 let height = galley.size().y;
-                painter.galley(Pos2::new(vr.x_px / ppp + 6.0, y), galley, ink);
+                painter.galley(Pos2::new(vr.x_px / ppp + 6.0 * em, y), galley, ink);
                 y += height;
             }
         }
@@ -647,6 +901,58 @@ pub fn render_scene(
     scene: &Scene,
     size: [u32; 2],
 ) -> Result<image::RgbaImage, RenderError> {
+    render_scene_with(gpu, renderer, scene, size, &Typography::screen(size))
+}
+
+/// [`render_scene`] with the given typography.
+pub fn render_scene_with(
+    gpu: &GpuContext,
+    renderer: &mut SceneRenderer,
+    scene: &Scene,
+    size: [u32; 2],
+    typo: &Typography,
+) -> Result<image::RgbaImage, RenderError> {
     let target = OffscreenTarget::with_format(gpu, size, renderer.format())?;
-    renderer.render_to_image(gpu, &target, scene)
+    renderer.render_to_target_with(gpu, &target, scene, typo)?;
+    target.read_rgba(gpu)
+}
+
+/// What is wrong with the text of `scene` laid out at `size`: text smaller than
+/// `min_size_pt`, text outside the canvas, and texts whose ink overlaps (by more than 0.3 pt
+/// each way). Empty when the layout is clean.
+pub fn text_layout_problems(
+    scene: &Scene,
+    size: [u32; 2],
+    typo: &Typography,
+    min_size_pt: f32,
+) -> Vec<String> {
+    let boxes = scene_text_boxes(scene, size, typo);
+    let (w, h) = (
+        size[0] as f32 / typo.pixels_per_point,
+        size[1] as f32 / typo.pixels_per_point,
+    );
+    let mut problems = Vec::new();
+    for b in &boxes {
+        if b.size_pt < min_size_pt - 1e-3 {
+            problems.push(format!(
+                "\"{}\" is {:.1} pt (< {min_size_pt} pt)",
+                b.text, b.size_pt
+            ));
+        }
+        let [l, t, r, btm] = b.rect_pt;
+        if l < -0.5 || t < -0.5 || r > w + 0.5 || btm > h + 0.5 {
+            problems.push(format!("\"{}\" runs off the canvas ({l:.1}, {t:.1}, {r:.1}, {btm:.1} in {w:.1} × {h:.1} pt)", b.text));
+        }
+    }
+    const SLACK_PT: f32 = 0.3;
+    for (i, a) in boxes.iter().enumerate() {
+        for b in &boxes[i + 1..] {
+            let x = a.rect_pt[2].min(b.rect_pt[2]) - a.rect_pt[0].max(b.rect_pt[0]);
+            let y = a.rect_pt[3].min(b.rect_pt[3]) - a.rect_pt[1].max(b.rect_pt[1]);
+            if x > SLACK_PT && y > SLACK_PT {
+                problems.push(format!("\"{}\" overlaps \"{}\"", a.text, b.text));
+            }
+        }
+    }
+    problems
 }

@@ -79,6 +79,70 @@ impl OrbitCamera {
         proj * Mat4::look_at_rh(self.eye(), self.target, Vec3::Y)
     }
 
+    /// The same view from the distance at which the unit box (heights 0..1) fills `fill` of
+    /// the viewport's half-width or half-height in normalised coordinates, whichever binds
+    /// first, and centred on it: a figure's box then uses its canvas at any aspect.
+    pub fn fitted(&self, viewport: &Viewport, fill: f32) -> OrbitCamera {
+        let corners: Vec<Vec3> = (0..8)
+            .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32))
+            .collect();
+        let mut cam = OrbitCamera {
+            target: Vec3::splat(0.5),
+            ..*self
+        };
+        let aspect = viewport.aspect();
+        let extent = |c: &OrbitCamera| {
+            let m = c.view_proj(aspect);
+            corners.iter().fold(
+                (
+                    f32::INFINITY,
+                    f32::NEG_INFINITY,
+                    f32::INFINITY,
+                    f32::NEG_INFINITY,
+                ),
+                |(x0, x1, y0, y1), p| {
+                    let clip = m * p.extend(1.0);
+                    if clip.w <= 1e-6 {
+                        return (
+                            f32::NEG_INFINITY,
+                            f32::INFINITY,
+                            f32::NEG_INFINITY,
+                            f32::INFINITY,
+                        );
+                    }
+                    let n = clip.truncate() / clip.w;
+                    (x0.min(n.x), x1.max(n.x), y0.min(n.y), y1.max(n.y))
+                },
+            )
+        };
+        // The box's projected size falls with distance: bisect for the one that fills.
+        let (mut near, mut far) = (0.8f32, 20.0f32);
+        for _ in 0..40 {
+            cam.distance = 0.5 * (near + far);
+            let (x0, x1, y0, y1) = extent(&cam);
+            let size = (0.5 * (x1 - x0)).max(0.5 * (y1 - y0));
+            if size > fill {
+                near = cam.distance;
+            } else {
+                far = cam.distance;
+            }
+        }
+        cam.distance = far;
+        // Centre the projected box: move the target by the offset of its centre (two passes
+        // are enough for the small perspective change).
+        for _ in 0..2 {
+            let (x0, x1, y0, y1) = extent(&cam);
+            let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+            let inv = cam.view_proj(aspect).inverse();
+            let centre_clip = cam.view_proj(aspect) * cam.target.extend(1.0);
+            let depth = centre_clip.z / centre_clip.w;
+            let shifted = inv * glam::Vec4::new(cx, cy, depth, 1.0);
+            let shifted = shifted.truncate() / shifted.w;
+            cam.target += shifted - cam.target;
+        }
+        cam
+    }
+
     /// Unit-box point → target pixel (y down) inside `viewport`; None behind the camera.
     pub fn project(&self, viewport: &Viewport, point: Vec3) -> Option<[f32; 2]> {
         let clip = self.view_proj(viewport.aspect()) * point.extend(1.0);
