@@ -196,6 +196,7 @@ impl PlotScene {
             x_scale: AxisScale::Linear,
             y_scale: AxisScale::Linear,
             style: AxesStyle::light(),
+            title_room_pt: None,
         }
     }
 }
@@ -396,6 +397,7 @@ impl Scene for WaterfallScene {
             z_range: SPEED_RANGE_RPM,
             y_scale: AxisScale::Log10,
             style: AxesStyle::dark(),
+            bounds_pt: None,
         };
         let camera = self.camera;
         render_frame(
@@ -443,6 +445,7 @@ impl BaselineScene {
             x_scale: AxisScale::Linear,
             y_scale: AxisScale::Linear,
             style: AxesStyle::light(),
+            title_room_pt: None,
         }
     }
 }
@@ -540,6 +543,7 @@ impl GearScene {
                 grid: None,
                 ..AxesStyle::light()
             },
+            title_room_pt: None,
         }
     }
 }

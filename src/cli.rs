@@ -193,9 +193,19 @@ pub(crate) struct FigureArgs {
     /// Factor on the dynamic displacements in the gears view (1: true scale).
     #[arg(value_parser = exact_f64, long, default_value_t = 1.0)]
     pub(crate) exaggeration: f64,
-    /// Waterfall amplitudes on a log scale (4 decades below the peak) instead of linear.
-    #[arg(long)]
+    /// Waterfall amplitude scale: `db` (re 1 µm or 1 mrad, 60 dB range), `log` (4 decades)
+    /// or `linear`.
+    #[arg(long, value_enum, default_value_t = gearscope::figures::AmplitudeScale::Db)]
+    pub(crate) amplitude: gearscope::figures::AmplitudeScale,
+    /// The same as `--amplitude log` (kept for scripts).
+    #[arg(long, conflicts_with = "amplitude")]
     pub(crate) log_amplitude: bool,
+    /// Waterfall camera: `paper` (front right, above) or `top` (a colour map, nothing hidden).
+    #[arg(long, value_enum, default_value_t = gearscope::figures::WaterfallView::Paper)]
+    pub(crate) view: gearscope::figures::WaterfallView,
+    /// Highest waterfall frequency [Hz].
+    #[arg(value_parser = exact_f64, long)]
+    pub(crate) f_max: Option<f64>,
     /// Measure λ1 at every sweep point (Newmark): the bifurcation figures gain a strip of λ1
     /// coloured by motion type (slower: see README "Lyapunov exponents").
     #[arg(long)]

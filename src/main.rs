@@ -530,6 +530,11 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
             a.exaggeration
         );
     }
+    if let Some(f) = a.f_max {
+        if !(f.is_finite() && f > 0.0) {
+            bail!("--f-max = {f} is out of range: allowed a finite frequency > 0 Hz");
+        }
+    }
     if !(a.dt.is_finite() && a.dt > 0.0) {
         bail!(
             "--dt = {} is out of range: allowed a finite step > 0 s",
@@ -589,7 +594,13 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
         method: a.method,
         dt: a.dt,
         exaggeration: a.exaggeration,
-        log_amplitude: a.log_amplitude,
+        amplitude: if a.log_amplitude {
+            gearscope::figures::AmplitudeScale::Log
+        } else {
+            a.amplitude
+        },
+        waterfall_view: a.view,
+        f_max_hz: a.f_max,
         lyapunov: a.lyapunov,
     };
     let mut data = FigureData::new(&p, settings);

@@ -38,6 +38,8 @@ fn empty_plot(title: String, x_label: &str, y_label: &str, message: &str) -> Plo
         clouds: vec![],
         markers: vec![],
         cells: None,
+        colour_bar: None,
+        end_labels: Vec::new(),
         legend: vec![(message.into(), GREY)],
     }
 }
@@ -341,6 +343,8 @@ pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
                 }],
                 markers,
                 cells: None,
+                colour_bar: None,
+                end_labels: Vec::new(),
                 legend: vec![(format!("{} Poincaré points", settled.len()), RED)],
             }),
         });
@@ -407,6 +411,8 @@ pub fn spectrum_scene(s: &Snapshot) -> Scene {
             clouds: vec![],
             markers,
             cells: None,
+            colour_bar: None,
+            end_labels: Vec::new(),
             legend: vec![],
         }),
     )
@@ -495,6 +501,7 @@ pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
                 order_lines,
                 camera,
                 fit_camera: false,
+                colour_bar: None,
             }),
         }],
     }
@@ -628,6 +635,8 @@ pub fn bifurcation_scene(
                 clouds,
                 markers: vec![],
                 cells: None,
+                colour_bar: None,
+                end_labels: Vec::new(),
                 legend,
             }),
         });

@@ -57,6 +57,8 @@ pub(super) fn bifurcation(
                 clouds,
                 markers: vec![],
                 cells: None,
+                colour_bar: None,
+                end_labels: Vec::new(),
                 legend: impact_legend(),
             }),
         });
@@ -205,6 +207,8 @@ pub fn lyapunov_strip(pts: &[SweepPoint], x_label: &str, x_range: (f64, f64)) ->
         markers: vec![],
         // The classes present, so a small view is not covered by its legend.
         cells: None,
+        colour_bar: None,
+        end_labels: Vec::new(),
         legend: classes
             .iter()
             .filter(|(c, _)| measured.iter().any(|(_, _, m)| same(*m, *c)))

@@ -87,6 +87,28 @@ impl FigureKind {
     }
 }
 
+/// How a waterfall's height and colour scale with amplitude.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum AmplitudeScale {
+    /// Amplitude in its unit (the paper's look: one resonance dwarfs the rest).
+    Linear,
+    /// log10 of the amplitude, four decades below the largest peak.
+    Log,
+    /// Decibels re 1 µm (displacements) or 1 mrad (rotations), 60 dB below the largest peak.
+    Db,
+}
+
+/// Where a waterfall is seen from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum WaterfallView {
+    /// From the front right and above, frequency across and the parameter into depth.
+    Paper,
+    /// From straight above: a colour map of frequency against the parameter, nothing hidden.
+    Top,
+}
+
 /// Draft: fast enough for CI; paper: the resolution of the paper's sweeps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
@@ -172,9 +194,15 @@ pub struct FigureSettings {
     pub dt: f64,
     /// Factor on the dynamic displacements in the gears view (1: true scale).
     pub exaggeration: f64,
-    /// Waterfall amplitude on a log scale (4 decades) instead of linear.
+    /// Waterfall amplitude scale.
+    #[serde(default = "default_amplitude")]
+    pub amplitude: AmplitudeScale,
+    #[serde(default = "default_view")]
+    pub waterfall_view: WaterfallView,
+    /// Highest waterfall frequency [Hz] (default: 1.3 f_m of the top speed for ω sweeps,
+    /// 3 f_m otherwise).
     #[serde(default)]
-    pub log_amplitude: bool,
+    pub f_max_hz: Option<f64>,
     /// Measure λ1 at every point of the sweeps: the bifurcation diagrams gain a λ1 strip
     /// coloured by motion type.
     #[serde(default)]
@@ -190,7 +218,9 @@ impl Default for FigureSettings {
             method: Method::Newmark,
             dt: 2.5e-7,
             exaggeration: 1.0,
-            log_amplitude: false,
+            amplitude: default_amplitude(),
+            waterfall_view: default_view(),
+            f_max_hz: None,
             lyapunov: false,
         }
     }
@@ -309,4 +339,12 @@ pub fn impact_index(i: Impact) -> usize {
         Impact::Single => 1,
         Impact::Double => 2,
     }
+}
+
+fn default_amplitude() -> AmplitudeScale {
+    AmplitudeScale::Db
+}
+
+fn default_view() -> WaterfallView {
+    WaterfallView::Paper
 }

@@ -92,6 +92,8 @@ pub fn delta_band_plot(
         clouds,
         markers: vec![],
         cells: None,
+        colour_bar: None,
+        end_labels: Vec::new(),
         legend,
     }
 }

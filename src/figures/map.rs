@@ -179,6 +179,8 @@ pub fn map_scenes(spec: &MapSpec, csv: &str) -> Vec<(&'static str, Scene)> {
                     colors,
                 }),
                 legend,
+                colour_bar: None,
+                end_labels: Vec::new(),
             }),
         }],
     }

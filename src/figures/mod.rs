@@ -15,7 +15,9 @@ pub use impact::{delta_band_plot, DeltaPlotStyle};
 use waterfall::waterfall;
 pub use waterfall::{waterfall_columns, waterfall_heights, WATERFALL_COLUMNS, WATERFALL_DECADES};
 
-pub use data::{FigureData, FigureKind, FigureSettings, Quality, SweepAxis};
+pub use data::{
+    AmplitudeScale, FigureData, FigureKind, FigureSettings, Quality, SweepAxis, WaterfallView,
+};
 use gearscope_core::analysis::{Impact, IMPACT_DEFINITION_NOTE};
 use gearscope_core::files::{
     check_writable, commit_all, AtomicFile, FileError, OutputSet, WritePolicy,
@@ -246,6 +248,8 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
                 clouds: vec![cloud],
                 markers,
                 cells: None,
+                colour_bar: None,
+                end_labels: Vec::new(),
                 legend: vec![("Poincaré points (once per revolution)".into(), RED)],
             }),
         });
@@ -421,6 +425,8 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
                 clouds: vec![],
                 markers,
                 cells: None,
+                colour_bar: None,
+                end_labels: Vec::new(),
                 legend: vec![],
             }),
         });

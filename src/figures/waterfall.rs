@@ -1,12 +1,17 @@
 //! Waterfall figures (Figs. 3, 6, 9): the spectra of a sweep as a 3-D surface.
 
 use super::*;
+use gearscope_render::scene::{CellGrid, ColourBar};
 
 /// Columns and at most this many rows of the waterfall surface (peaks are kept: each cell
 /// takes the largest value it covers). A triangle costs ~1 µs on a software rasteriser, so
 /// this bounds the frame time; the CSV keeps every bin of every point.
 pub const WATERFALL_COLUMNS: usize = 128;
-pub(super) const WATERFALL_MAX_ROWS: usize = 40;
+/// A figure's surface is finer than the window's (it is drawn once).
+const FIGURE_COLUMNS: usize = 400;
+const FIGURE_MAX_ROWS: usize = 100;
+/// Range of the dB scale below the largest peak.
+pub const WATERFALL_DB_RANGE: f64 = 60.0;
 /// Decades of amplitude shown below the largest peak.
 pub const WATERFALL_DECADES: f64 = 4.0;
 
@@ -14,13 +19,19 @@ pub const WATERFALL_DECADES: f64 = 4.0;
 /// [`WATERFALL_COLUMNS`] columns over 0..`f_max`: each column keeps the largest amplitude it
 /// covers, so peaks survive. The mean (bin 0) is left out.
 pub fn waterfall_columns(df: f64, amplitude: &[f64], f_max: f64) -> Vec<f64> {
-    let mut col = vec![0.0f64; WATERFALL_COLUMNS];
+    waterfall_columns_n(df, amplitude, f_max, WATERFALL_COLUMNS)
+}
+
+/// [`waterfall_columns`] into `n` columns.
+pub fn waterfall_columns_n(df: f64, amplitude: &[f64], f_max: f64, n: usize) -> Vec<f64> {
+    let n = n.max(2);
+    let mut col = vec![0.0f64; n];
     for (k, &a) in amplitude.iter().enumerate().skip(1) {
         let f = k as f64 * df;
         if f > f_max {
             break;
         }
-        let c = ((f / f_max) * (WATERFALL_COLUMNS - 1) as f64).round() as usize;
+        let c = ((f / f_max) * (n - 1) as f64).round() as usize;
         col[c] = col[c].max(a);
     }
     col
@@ -60,18 +71,23 @@ pub(super) fn waterfall(
     if ok.is_empty() {
         return Err(FigureError::Invalid("every sweep point diverged".into()));
     }
-    // The frequency range the sweep's waterfall.csv keeps (the core's one rule).
-    let f_max = ok.iter().map(|p| p.f_m).fold(0.0, f64::max)
-        * if axis == SweepAxis::Omega {
-            gearscope_core::output::WATERFALL_PLOT_MESH_ORDERS_OMEGA
-        } else {
-            gearscope_core::output::WATERFALL_PLOT_MESH_ORDERS_OTHER
-        };
+    // The frequency range the sweep's waterfall.csv keeps (the core's one rule), or the
+    // one asked for.
+    let f_max = d.settings.f_max_hz.unwrap_or(
+        ok.iter().map(|p| p.f_m).fold(0.0, f64::max)
+            * if axis == SweepAxis::Omega {
+                gearscope_core::output::WATERFALL_PLOT_MESH_ORDERS_OMEGA
+            } else {
+                gearscope_core::output::WATERFALL_PLOT_MESH_ORDERS_OTHER
+            },
+    );
+    let scale = d.settings.amplitude;
+    let gear_ratio = d.params.gear.z1 as f64 / d.params.gear.z2 as f64;
     let mut csv = format!("{},frequency_hz,signal,amplitude\n", axis.key());
     let mut panels = Vec::new();
-    for (i, (sig, label, unit)) in [
-        (Signal::Y1, "lateral y1", "m"),
-        (Signal::Theta1, "torsional θ1", "rad"),
+    for (i, (sig, label, unit, reference, reference_name)) in [
+        (Signal::Y1, "lateral y1", "m", 1e-6, "1 µm"),
+        (Signal::Theta1, "torsional θ1", "rad", 1e-3, "1 mrad"),
     ]
     .into_iter()
     .enumerate()
@@ -85,26 +101,56 @@ pub(super) fn waterfall(
                         if f > f_max {
                             break;
                         }
-                        csv.push_str(&format!("{:e},{:e},{},{:e}\n", p.value, f, sig.name(), a));
+                        // As the sweep's waterfall.csv: 0.01 Hz, 4 significant digits.
+                        let mut row = format!("{},", ryu_text(p.value)).into_bytes();
+                        gearscope_core::output::push_hundredths(&mut row, f);
+                        row.extend_from_slice(format!(",{},", sig.name()).as_bytes());
+                        gearscope_core::output::push_sci4(&mut row, a);
+                        row.push(b'\n');
+                        csv.push_str(&String::from_utf8_lossy(&row));
                     }
-                    rows.push(waterfall_columns(sp.df, &sp.amplitude, f_max));
+                    rows.push(waterfall_columns_n(
+                        sp.df,
+                        &sp.amplitude,
+                        f_max,
+                        FIGURE_COLUMNS,
+                    ));
                 }
-                None => rows.push(vec![0.0; WATERFALL_COLUMNS]),
+                None => rows.push(vec![0.0; FIGURE_COLUMNS]),
             }
         }
-        let rows = pool_rows(rows, WATERFALL_MAX_ROWS);
+        let rows = pool_rows(rows, FIGURE_MAX_ROWS);
         let peak = rows
             .iter()
             .flatten()
             .fold(0.0f64, |m, &a| m.max(a))
             .max(1e-300);
-        let log = d.settings.log_amplitude;
-        let (top, floor) = if log {
-            (peak.log10(), peak.log10() - WATERFALL_DECADES)
-        } else {
-            (peak, 0.0)
+        // Height and colour 0..1 from the amplitude on the chosen scale, and the axis range.
+        let db = |a: f64| 20.0 * (a.max(1e-300) / reference).log10();
+        let (floor, top, y_label) = match scale {
+            AmplitudeScale::Linear => (0.0, peak, format!("amplitude [{unit}]")),
+            AmplitudeScale::Log => (
+                peak.log10() - WATERFALL_DECADES,
+                peak.log10(),
+                format!("amplitude [{unit}]"),
+            ),
+            AmplitudeScale::Db => (
+                db(peak) - WATERFALL_DB_RANGE,
+                db(peak),
+                format!("amplitude [dB re {reference_name}]"),
+            ),
         };
-        let heights = waterfall_heights(&rows, log);
+        let value_of = |a: f64| match scale {
+            AmplitudeScale::Linear => a,
+            AmplitudeScale::Log => a.max(1e-300).log10(),
+            AmplitudeScale::Db => db(a),
+        };
+        let heights: Vec<f32> = rows
+            .iter()
+            .flatten()
+            .map(|&a| ((value_of(a) - floor) / (top - floor)).clamp(0.0, 1.0) as f32)
+            .collect();
+        let log = scale == AmplitudeScale::Log;
         let (v0, v1) = (
             ok[0].value.min(ok[ok.len() - 1].value),
             ok[0].value.max(ok[ok.len() - 1].value),
@@ -116,48 +162,78 @@ pub(super) fn waterfall(
                 0.5
             }
         };
-        // Mesh-order lines f = n f_m(parameter) on the floor of the box.
+        // Order lines on the floor of the box: the gears' rotation frequencies f_r and
+        // f_r2 = f_r z1/z2, the mesh frequency f_m and its harmonics, where they fall
+        // inside the frequency range.
         let mut order_lines = Vec::new();
-        for n in 1..=2 {
+        let orders: [(&str, f64, bool, Rgba); 5] = [
+            ("f_r", 1.0, false, [0.1, 0.4, 0.85, 0.95]),
+            ("f_r2", gear_ratio, false, [0.0, 0.6, 0.55, 0.95]),
+            ("f_m", 1.0, true, [0.85, 0.1, 0.1, 0.95]),
+            ("2f_m", 2.0, true, [0.7, 0.1, 0.35, 0.95]),
+            ("3f_m", 3.0, true, [0.55, 0.1, 0.5, 0.95]),
+        ];
+        for (name, k, mesh, colour) in orders {
             let line: Vec<[f32; 3]> = ok
                 .iter()
-                .filter(|p| n as f64 * p.f_m <= f_max)
-                .map(|p| [(n as f64 * p.f_m / f_max) as f32, 0.0, z_of(p.value)])
+                .map(|p| (k * if mesh { p.f_m } else { p.f_r }, p.value))
+                .filter(|(f, _)| *f <= f_max)
+                .map(|(f, v)| [(f / f_max) as f32, 0.0, z_of(v)])
                 .collect();
-            if line.len() >= 2 {
-                let label = if n == 1 {
-                    "f_m".to_string()
-                } else {
-                    format!("{n}f_m")
-                };
-                order_lines.push((line, label, [0.85, 0.1, 0.1, 0.9]));
+            // A line within half a percent of the axis's start says nothing at this scale.
+            if line.len() >= 2 && line.iter().any(|p| p[0] > 0.005) {
+                order_lines.push((line, name.to_string(), colour));
             }
         }
-        let fr_line: Vec<[f32; 3]> = ok
-            .iter()
-            .map(|p| [(p.f_r / f_max) as f32, 0.0, z_of(p.value)])
-            .collect();
-        order_lines.push((fr_line, "f_r".into(), [0.1, 0.4, 0.85, 0.9]));
-        panels.push(Panel {
-            area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 1.0],
-            kind: PanelKind::Waterfall(Waterfall3d {
-                title: format!("({}) {label} amplitude spectrum", ["a", "b"][i]),
-                x_label: "frequency [Hz]".into(),
-                y_label: format!("amplitude [{unit}]"),
-                z_label: axis.label().into(),
+        let title = format!("({}) {label} amplitude spectrum", ["a", "b"][i]);
+        let bar = ColourBar::viridis(y_label.clone(), [floor, top], log);
+        let kind = match d.settings.waterfall_view {
+            // The box's edges are short: symbols name them (the title says what they are).
+            WaterfallView::Paper => PanelKind::Waterfall(Waterfall3d {
+                title,
+                x_label: "f [Hz]".into(),
+                y_label,
+                z_label: format!("{} [{}]", axis.symbol(), axis.unit()),
                 x_range: [0.0, f_max],
                 y_range: [floor, top],
                 y_log: log,
                 z_range: [v0, v1],
                 heights,
                 n_params: rows.len(),
-                n_freqs: WATERFALL_COLUMNS,
+                n_freqs: FIGURE_COLUMNS,
                 order_lines,
-                // The default view direction; the distance and target are fitted to the
-                // panel when it is drawn.
+                // The view direction; the distance and target are fitted to the panel when
+                // it is drawn.
                 camera: OrbitCamera::default(),
                 fit_camera: true,
+                colour_bar: Some(bar),
             }),
+            WaterfallView::Top => {
+                // Every point a row of cells (nothing pooled: nothing is hidden from above).
+                let all: Vec<Vec<f64>> = ok
+                    .iter()
+                    .map(|p| match p.spectra.iter().find(|(s, _)| *s == sig) {
+                        Some((_, sp)) => {
+                            waterfall_columns_n(sp.df, &sp.amplitude, f_max, FIGURE_COLUMNS)
+                        }
+                        None => vec![0.0; FIGURE_COLUMNS],
+                    })
+                    .collect();
+                top_view(
+                    title,
+                    axis.label(),
+                    f_max,
+                    &ok,
+                    &all,
+                    |a| ((value_of(a) - floor) / (top - floor)) as f32,
+                    order_lines,
+                    bar,
+                )
+            }
+        };
+        panels.push(Panel {
+            area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 1.0],
+            kind,
         });
     }
     Ok(Figure {
@@ -197,4 +273,100 @@ pub(super) fn pool_rows(rows: Vec<Vec<f64>>, max_rows: usize) -> Vec<Vec<f64>> {
             out
         })
         .collect()
+}
+
+/// A waterfall seen from above: a colour map of frequency (x) against the swept parameter
+/// (y), one row of cells a point, with the order lines drawn on it and named in the legend.
+#[allow(clippy::too_many_arguments)]
+fn top_view(
+    title: String,
+    parameter_label: &str,
+    f_max: f64,
+    points: &[&SweepPoint],
+    rows: &[Vec<f64>],
+    height: impl Fn(f64) -> f32,
+    order_lines: Vec<(Vec<[f32; 3]>, String, Rgba)>,
+    bar: ColourBar,
+) -> PanelKind {
+    let n = rows.first().map_or(0, Vec::len).max(2);
+    // Column c is centred on c/(n − 1) · f_max.
+    let x_edges: Vec<f64> = (0..=n)
+        .map(|c| ((c as f64 - 0.5) / (n - 1) as f64 * f_max).clamp(0.0, f_max))
+        .collect();
+    let values: Vec<f64> = points.iter().map(|p| p.value).collect();
+    let mut y_edges = Vec::with_capacity(values.len() + 1);
+    for (k, v) in values.iter().enumerate() {
+        let prev = if k > 0 {
+            values[k - 1]
+        } else {
+            *v - (values.get(1).unwrap_or(v) - v)
+        };
+        y_edges.push(0.5 * (prev + v));
+    }
+    if let Some(&last) = values.last() {
+        let prev = if values.len() > 1 {
+            values[values.len() - 2]
+        } else {
+            last - 1.0
+        };
+        y_edges.push(last + 0.5 * (last - prev));
+    }
+    let colors = rows
+        .iter()
+        .flatten()
+        .map(|&a| gearscope_render::viridis(height(a)))
+        .collect();
+    let (v0, v1) = (
+        values.iter().copied().fold(f64::INFINITY, f64::min),
+        values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    );
+    let z_to_value = |z: f32| v0 + z as f64 * (v1 - v0);
+    let lines = order_lines
+        .iter()
+        .map(|(pts, _, c)| Line {
+            points: pts
+                .iter()
+                .map(|p| [(p[0] as f64 * f_max) as f32, z_to_value(p[2]) as f32])
+                .collect(),
+            color: *c,
+            width_px: 1.5,
+        })
+        .collect();
+    // Each line named at its end, on the plot (no legend over the data).
+    let end_labels = order_lines
+        .into_iter()
+        .filter_map(|(pts, name, c)| {
+            let p = pts.last()?;
+            Some(([p[0] as f64 * f_max, z_to_value(p[2])], name, c))
+        })
+        .collect();
+    PanelKind::Plot(Plot2d {
+        title,
+        x_label: "frequency [Hz]".into(),
+        y_label: parameter_label.into(),
+        x_range: [0.0, f_max],
+        y_range: [
+            y_edges.first().copied().unwrap_or(v0),
+            y_edges.last().copied().unwrap_or(v1),
+        ],
+        y_log: false,
+        bands: vec![],
+        lines,
+        clouds: vec![],
+        markers: vec![],
+        legend: vec![],
+        cells: Some(CellGrid {
+            x_edges,
+            y_edges,
+            colors,
+        }),
+        colour_bar: Some(bar),
+        end_labels,
+    })
+}
+
+/// The shortest text that reads back as `x` (the key column, as the sweep files write it).
+fn ryu_text(x: f64) -> String {
+    let mut b = ryu::Buffer::new();
+    b.format(x).to_string()
 }

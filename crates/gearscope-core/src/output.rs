@@ -450,7 +450,7 @@ fn push_digits(out: &mut Vec<u8>, mut n: u64) {
 }
 
 /// `x` ≥ 0 to two decimals, as `{:.2}` writes it (other values through `fmt`).
-fn push_hundredths(out: &mut Vec<u8>, x: f64) {
+pub fn push_hundredths(out: &mut Vec<u8>, x: f64) {
     let n = (x * 100.0).round();
     if !(0.0..1e15).contains(&n) || x < 0.0 {
         out.extend_from_slice(format!("{x:.2}").as_bytes());
@@ -464,7 +464,7 @@ fn push_hundredths(out: &mut Vec<u8>, x: f64) {
 }
 
 /// `x` to four significant digits in the form `{:.3e}` writes (`3.497e-21`, `0.000e0`).
-fn push_sci4(out: &mut Vec<u8>, x: f64) {
+pub fn push_sci4(out: &mut Vec<u8>, x: f64) {
     if !x.is_finite() || x == 0.0 {
         out.extend_from_slice(format!("{x:.3e}").as_bytes());
         return;

@@ -20,6 +20,8 @@ pub struct Axes3dSpec<'a> {
     pub z_range: [f64; 2],
     pub y_scale: AxisScale,
     pub style: AxesStyle,
+    /// Where the text must stay [pt] (the panel, less a colour bar); None: the whole view.
+    pub bounds_pt: Option<egui::Rect>,
 }
 
 /// Tick labels and axis names along the unit-box edges nearest the viewer, projected with
@@ -121,6 +123,7 @@ pub fn draw_axes_3d(
             };
             text_inside(
                 painter,
+                spec.bounds_pt,
                 pos,
                 anchor,
                 label,
@@ -139,28 +142,40 @@ pub fn draw_axes_3d(
         } else {
             (r.y_px + 8.0 * em * ppp, Align2::CENTER_TOP)
         };
+        // Centred on the view, inside the bounds, set smaller to fit them.
+        let (l, rt) = spec
+            .bounds_pt
+            .map_or((r.x_px / ppp, r.right_px() / ppp), |b| {
+                (b.left(), b.right())
+            });
         let size = fitted_font(
             painter,
             spec.title,
             st.title_size_pt,
             MIN_TEXT_PT.min(st.title_size_pt),
-            r.width_px / ppp,
+            rt - l,
         );
-        painter.text(
-            px_to_pt(ppp, [r.x_px + 0.5 * r.width_px, y_px]),
-            anchor,
-            spec.title,
-            size,
-            st.text,
-        );
+        let galley = painter.layout_no_wrap(spec.title.to_string(), size, st.text);
+        let w = galley.size().x;
+        let centre = (r.x_px + 0.5 * r.width_px) / ppp;
+        let left = (centre - 0.5 * w).clamp(l, (rt - w).max(l));
+        let y = y_px / ppp;
+        let top = if anchor == Align2::CENTER_BOTTOM {
+            y - galley.size().y
+        } else {
+            y
+        };
+        painter.galley(Pos2::new(left, top), galley, st.text);
     }
 }
 
 /// Like `painter.text`, but kept inside the painter's clip rectangle (axis names of a rotated
 /// 3-D box would otherwise run off the view): wrapped into the room at its side if `wrap`,
 /// then shifted as little as needed.
+#[allow(clippy::too_many_arguments)]
 fn text_inside(
     painter: &egui::Painter,
+    bounds: Option<egui::Rect>,
     pos: Pos2,
     anchor: Align2,
     text: &str,
@@ -168,7 +183,7 @@ fn text_inside(
     color: egui::Color32,
     wrap: bool,
 ) {
-    let clip = painter.clip_rect().shrink(2.0);
+    let clip = bounds.unwrap_or(painter.clip_rect()).shrink(2.0);
     let mut galley = painter.layout_no_wrap(text.to_owned(), font.clone(), color);
     let mut rect = anchor.anchor_size(pos, galley.size());
     // Where it would run off the side, wrap it into the room it has (a shift alone would push

@@ -37,7 +37,7 @@ pub use overlay::{
     AxesLines, AxesSpec, AxesStyle, AxisScale, Overlay, PixelPolyline, MIN_TEXT_PT,
 };
 pub use points::{PointCloud, PointColors, PointRenderer};
-pub use surface::{unit_box_edges, Line3d, OrbitCamera, SurfaceGrid, SurfaceRenderer};
+pub use surface::{unit_box_edges, viridis, Line3d, OrbitCamera, SurfaceGrid, SurfaceRenderer};
 pub use target::{encode_png, FrameAttachments, OffscreenTarget, PassFormat, TextureReadback};
 
 use std::path::PathBuf;

@@ -56,6 +56,37 @@ pub struct CellGrid {
     pub colors: Vec<Rgba>,
 }
 
+/// A colour bar: the colours of values `range[0]..range[1]` (log10 of them when `log`), as
+/// evenly spaced stops from the low end, named by `label` (its unit gets an SI prefix as an
+/// axis's does).
+#[derive(Debug, Clone)]
+pub struct ColourBar {
+    pub label: String,
+    pub range: [f64; 2],
+    pub log: bool,
+    pub stops: Vec<Rgba>,
+}
+
+impl ColourBar {
+    /// The surface's colour map (viridis) over `range`.
+    pub fn viridis(label: String, range: [f64; 2], log: bool) -> ColourBar {
+        ColourBar {
+            label,
+            range,
+            log,
+            stops: (0..64).map(|i| crate::viridis(i as f32 / 63.0)).collect(),
+        }
+    }
+
+    fn colour_at(&self, t: f32) -> Rgba {
+        let n = self.stops.len();
+        if n == 0 {
+            return [0.0, 0.0, 0.0, 0.0];
+        }
+        self.stops[((t.clamp(0.0, 1.0) * (n - 1) as f32).round() as usize).min(n - 1)]
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct Plot2d {
     pub title: String,
@@ -71,6 +102,11 @@ pub struct Plot2d {
     pub legend: Vec<(String, Rgba)>,
     /// Filled cells under everything else (regime maps).
     pub cells: Option<CellGrid>,
+    /// A colour bar at the right of the plot.
+    pub colour_bar: Option<ColourBar>,
+    /// Names written on the plot at data points (a line's end: direct labels instead of a
+    /// legend), each on a veil and moved clear of the others.
+    pub end_labels: Vec<([f64; 2], String, Rgba)>,
 }
 
 #[derive(Debug, Clone)]
@@ -94,6 +130,8 @@ pub struct Waterfall3d {
     /// Move the camera so that the box fills the panel (figures); false keeps it as given
     /// (the window's orbit).
     pub fit_camera: bool,
+    /// A colour bar of the heights, at the right of the box.
+    pub colour_bar: Option<ColourBar>,
 }
 
 #[derive(Debug, Clone)]
@@ -345,7 +383,12 @@ impl SceneRenderer {
                     g.clouds.paint(pass);
                     g.frame.paint(pass);
                 }
-                Prepared::Waterfall { .. } => g.surface.paint(pass),
+                Prepared::Waterfall { bar, .. } => {
+                    g.surface.paint(pass);
+                    if bar.is_some() {
+                        g.bands.paint(pass);
+                    }
+                }
                 Prepared::Gears { .. } => {
                     g.gears.paint(pass);
                     g.frame.paint(pass);
@@ -453,10 +496,14 @@ enum Prepared {
     Plot {
         view: PlotView,
         panel: PixelRect,
+        bar: Option<PixelRect>,
     },
     Waterfall {
         viewport: Viewport,
         camera: OrbitCamera,
+        /// The colour bar's rectangle [px], when shown.
+        bar: Option<PixelRect>,
+        panel: PixelRect,
     },
     Gears {
         view: PlotView,
@@ -590,21 +637,17 @@ fn prepare_panel(
             if let Some(grid) = &p.cells {
                 cell_lines(&view, vr, grid, &mut band_lines);
             }
+            if let (Prepared::Plot { bar: Some(b), .. }, Some(cb)) = (&geometry, &p.colour_bar) {
+                colour_bar_lines(b, cb, &mut band_lines);
+            }
             for m in &p.markers {
                 let x = view.data_to_px(m.x, p.y_range[0])[0];
                 if x >= vr.x_px && x <= vr.right_px() {
                     band_lines.push((vec![[x, vr.y_px], [x, vr.bottom_px()]], m.color, 1.0 * mark));
                 }
             }
-            let band_polys: Vec<Polyline<'_>> = band_lines
-                .iter()
-                .map(|(pts, c, w)| Polyline {
-                    points: pts,
-                    color: *c,
-                    width_px: *w,
-                })
-                .collect();
-            g.bands.prepare(dev, q, &pixels, &band_polys)?;
+            g.bands
+                .prepare(dev, q, &pixels, &pixel_polylines(&band_lines))?;
             let polys: Vec<Polyline<'_>> = p
                 .lines
                 .iter()
@@ -627,8 +670,27 @@ fn prepare_panel(
             g.clouds.prepare(dev, q, &view, &clouds)?;
             Ok(geometry)
         }
-        (PanelKind::Waterfall(wf), Prepared::Waterfall { viewport, camera }) => {
+        (
+            PanelKind::Waterfall(wf),
+            Prepared::Waterfall {
+                viewport,
+                camera,
+                bar,
+                ..
+            },
+        ) => {
             let (viewport, camera) = (*viewport, *camera);
+            // The colour bar as 1-px rows of its colours.
+            let mut bar_lines: Vec<(Vec<[f32; 2]>, Rgba, f32)> = Vec::new();
+            if let (Some(b), Some(cb)) = (bar, &wf.colour_bar) {
+                colour_bar_lines(b, cb, &mut bar_lines);
+            }
+            g.bands.prepare(
+                dev,
+                q,
+                &PlotView::pixels(size),
+                &pixel_polylines(&bar_lines),
+            )?;
             g.surface.set_max_columns(wf.n_freqs);
             g.surface.set_grid(
                 dev,
@@ -639,7 +701,8 @@ fn prepare_panel(
                     heights: &wf.heights,
                 },
             )?;
-            let step = (wf.n_params / 40).max(1);
+            // About 25 slice lines however fine the surface (the window has at most 40 rows).
+            let step = (wf.n_params / 25).max(1);
             let rows = g.surface.row_lines(step);
             let edges = crate::unit_box_edges();
             let mut lines: Vec<Line3d<'_>> = rows
@@ -685,6 +748,51 @@ fn prepare_panel(
     }
 }
 
+/// `area` less a strip at its right for a colour bar (the bar, its tick labels and its name),
+/// and the bar's rectangle; `s` is pixels per em.
+fn with_bar_room(area: PixelRect, bar: bool, s: f32) -> (PixelRect, Option<PixelRect>) {
+    if !bar {
+        return (area, None);
+    }
+    let inner = area.inset(0.0, 0.0, 64.0 * s, 0.0);
+    let h = (0.8 * inner.height_px)
+        .min(inner.height_px - 4.0 * s)
+        .max(0.0);
+    let bar = PixelRect::new(
+        inner.right_px() + 10.0 * s,
+        inner.y_px + 0.5 * (inner.height_px - h),
+        9.0 * s,
+        h,
+    );
+    (inner, Some(bar))
+}
+
+/// Pixel-space lines (points, colour, width) as the line renderer takes them.
+fn pixel_polylines(lines: &[(Vec<[f32; 2]>, Rgba, f32)]) -> Vec<Polyline<'_>> {
+    lines
+        .iter()
+        .map(|(pts, c, w)| Polyline {
+            points: pts,
+            color: *c,
+            width_px: *w,
+        })
+        .collect()
+}
+
+/// The colour bar's rows (1-px lines of its colours) into `out`.
+fn colour_bar_lines(bar: &PixelRect, cb: &ColourBar, out: &mut Vec<(Vec<[f32; 2]>, Rgba, f32)>) {
+    let mut y = bar.y_px + 0.5;
+    while y < bar.bottom_px() {
+        let t = (bar.bottom_px() - y) / bar.height_px.max(1.0);
+        out.push((
+            vec![[bar.x_px, y], [bar.right_px(), y]],
+            cb.colour_at(t),
+            1.6,
+        ));
+        y += 1.0;
+    }
+}
+
 /// Where a panel's data goes: its viewport and data-to-pixel view (no GPU needed).
 fn panel_geometry(
     rect: PixelRect,
@@ -694,22 +802,35 @@ fn panel_geometry(
 ) -> Prepared {
     match kind {
         PanelKind::Plot(p) => {
-            let viewport = Viewport::new(plot_area(rect, typo), size);
+            let s = typo.em() * typo.pixels_per_point;
+            let (area, bar) = with_bar_room(plot_area(rect, typo), p.colour_bar.is_some(), s);
+            let viewport = Viewport::new(area, size);
             Prepared::Plot {
                 view: PlotView::new(viewport, p.x_range, p.y_range),
                 panel: rect,
+                bar,
             }
         }
         PanelKind::Waterfall(wf) => {
             let s = typo.em() * typo.pixels_per_point;
-            let viewport = Viewport::new(rect.inset(20.0 * s, 28.0 * s, 20.0 * s, 8.0 * s), size);
+            let (inner, bar) = with_bar_room(
+                rect.inset(20.0 * s, 28.0 * s, 20.0 * s, 8.0 * s),
+                wf.colour_bar.is_some(),
+                s,
+            );
+            let viewport = Viewport::new(inner, size);
             // Room around the box for the tick labels and axis names.
             let camera = if wf.fit_camera {
                 wf.camera.fitted(&viewport, 0.72)
             } else {
                 wf.camera
             };
-            Prepared::Waterfall { viewport, camera }
+            Prepared::Waterfall {
+                viewport,
+                camera,
+                bar,
+                panel: rect,
+            }
         }
         PanelKind::Gears(gv) => {
             let viewport = Viewport::new(plot_area(rect, typo), size);
@@ -793,8 +914,31 @@ fn color32(c: Rgba) -> Color32 {
 fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, typo: &Typography) {
     let (ppp, em, small) = (typo.pixels_per_point, typo.em(), typo.small_pt);
     match (&panel.kind, prep) {
-        (PanelKind::Plot(p), Prepared::Plot { view, panel }) => {
+        (PanelKind::Plot(p), Prepared::Plot { view, panel, bar }) => {
             let spec = axes_spec(&p.title, &p.x_label, &p.y_label, p.y_log, typo, *panel);
+            if let (Some(b), Some(cb)) = (bar, &p.colour_bar) {
+                colour_bar_text(ui.painter(), b, cb, &spec.style, typo);
+            }
+            if !p.end_labels.is_empty() {
+                let r = view.viewport.rect();
+                let within = egui::Rect::from_min_max(
+                    Pos2::new(r.x_px / ppp, r.y_px / ppp),
+                    Pos2::new(r.right_px() / ppp, r.bottom_px() / ppp),
+                );
+                let at = p
+                    .end_labels
+                    .iter()
+                    .map(|(xy, label, c)| {
+                        let px = view.data_to_px(xy[0], xy[1]);
+                        (
+                            Pos2::new(px[0] / ppp, px[1] / ppp - 2.0 * em),
+                            label.as_str(),
+                            *c,
+                        )
+                    })
+                    .collect();
+                direct_labels(ui.painter(), at, Some(within), typo);
+            }
             draw_axes_text(ui, view, &spec);
             let vr = view.viewport.rect();
             let painter = ui.painter();
@@ -837,11 +981,30 @@ fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, typo: &Typograp
                 y += size.y + 2.0 * em;
             }
         }
-        (PanelKind::Waterfall(wf), Prepared::Waterfall { viewport, camera }) => {
+        (
+            PanelKind::Waterfall(wf),
+            Prepared::Waterfall {
+                viewport,
+                camera,
+                bar,
+                panel,
+            },
+        ) => {
+            // The text stays in the panel, left of a colour bar, which names the amplitude
+            // (the vertical axis keeps its ticks).
+            let right = bar.map_or(panel.right_px(), |b| b.x_px - 4.0 * em * ppp);
+            let bounds = egui::Rect::from_min_max(
+                Pos2::new(panel.x_px / ppp, panel.y_px / ppp),
+                Pos2::new(right / ppp, panel.bottom_px() / ppp),
+            );
             let spec = Axes3dSpec {
                 title: &wf.title,
                 x_label: &wf.x_label,
-                y_label: &wf.y_label,
+                y_label: if wf.colour_bar.is_some() {
+                    ""
+                } else {
+                    &wf.y_label
+                },
                 z_label: &wf.z_label,
                 x_range: wf.x_range,
                 y_range: wf.y_range,
@@ -852,22 +1015,27 @@ fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, typo: &Typograp
                     AxisScale::Linear
                 },
                 style: typo.axes_style(),
+                bounds_pt: Some(bounds),
             };
             draw_axes_3d(ui, camera, viewport, &spec);
             let painter = ui.painter();
-            for (pts, label, c) in &wf.order_lines {
-                if let Some(end) = pts.last() {
-                    if let Some(px) = camera.project(viewport, glam::Vec3::from(*end)) {
-                        painter.text(
-                            Pos2::new(px[0] / ppp, px[1] / ppp - 2.0 * em),
-                            Align2::CENTER_BOTTOM,
-                            label,
-                            FontId::proportional(small),
-                            color32(*c),
-                        );
-                    }
-                }
+            if let (Some(b), Some(cb)) = (bar, &wf.colour_bar) {
+                colour_bar_text(painter, b, cb, &spec.style, typo);
             }
+            // Order-line names at the lines' far ends.
+            let ends: Vec<(Pos2, &str, Rgba)> = wf
+                .order_lines
+                .iter()
+                .filter_map(|(pts, label, c)| {
+                    let px = camera.project(viewport, glam::Vec3::from(*pts.last()?))?;
+                    Some((
+                        Pos2::new(px[0] / ppp, px[1] / ppp - 2.0 * em),
+                        label.as_str(),
+                        *c,
+                    ))
+                })
+                .collect();
+            direct_labels(painter, ends, None, typo);
         }
         (PanelKind::Gears(gv), Prepared::Gears { view, panel }) => {
             let spec = AxesSpec {
@@ -892,6 +1060,109 @@ fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, typo: &Typograp
         }
         _ => {}
     }
+}
+
+/// Names at points [pt] (bottom centre), on veils, each moved up past those already placed
+/// that it would overlap, and kept inside `within` [pt].
+fn direct_labels(
+    painter: &egui::Painter,
+    mut at: Vec<(Pos2, &str, Rgba)>,
+    within: Option<egui::Rect>,
+    typo: &Typography,
+) {
+    let em = typo.em();
+    let font = FontId::proportional(typo.small_pt.max(MIN_TEXT_PT));
+    let mut placed: Vec<egui::Rect> = Vec::new();
+    at.sort_by(|a, b| a.0.x.total_cmp(&b.0.x));
+    for (p, label, c) in at {
+        let galley = painter.layout_no_wrap(label.to_string(), font.clone(), color32(c));
+        let mut r = Align2::CENTER_BOTTOM.anchor_size(p, galley.size());
+        if let Some(w) = within {
+            let w = w.shrink(1.5 * em);
+            let dx = (w.left() - r.left()).max(0.0) + (w.right() - r.right()).min(0.0);
+            let dy = (w.top() - r.top()).max(0.0) + (w.bottom() - r.bottom()).min(0.0);
+            r = r.translate(egui::vec2(dx, dy));
+        }
+        let mut tries = 0;
+        while let Some(hit) = placed.iter().find(|q| q.expand(0.5 * em).intersects(r)) {
+            // Below the one it meets when there is no room above.
+            let up = hit.top() - 1.0 * em - r.bottom();
+            let down = hit.bottom() + 1.0 * em - r.top();
+            let room_up = within.is_none_or(|w| r.top() + up >= w.top());
+            r = r.translate(egui::vec2(0.0, if room_up { up } else { down }));
+            tries += 1;
+            if tries > 20 {
+                break;
+            }
+        }
+        painter.rect_filled(
+            r.expand(1.0 * em),
+            1.5 * em,
+            Color32::from_rgba_unmultiplied(255, 255, 255, 210),
+        );
+        painter.galley(r.min, galley, color32(c));
+        placed.push(r);
+    }
+}
+
+/// The colour bar's frame, ticks (those of the amplitude axis) and name.
+fn colour_bar_text(
+    painter: &egui::Painter,
+    bar: &PixelRect,
+    cb: &ColourBar,
+    st: &AxesStyle,
+    typo: &Typography,
+) {
+    let (ppp, em) = (typo.pixels_per_point, typo.em());
+    let r = egui::Rect::from_min_max(
+        Pos2::new(bar.x_px / ppp, bar.y_px / ppp),
+        Pos2::new(bar.right_px() / ppp, bar.bottom_px() / ppp),
+    );
+    let stroke = egui::Stroke::new(st.line_pt, st.axis);
+    painter.rect_stroke(r, 0.0, stroke, egui::StrokeKind::Middle);
+    let target = ((r.height() / (40.0 * em)).round() as usize).clamp(2, 8);
+    let scale = if cb.log {
+        AxisScale::Log10
+    } else {
+        AxisScale::Linear
+    };
+    let (ticks, label) = crate::overlay::labelled_axis_ticks(cb.range, scale, target, &cb.label);
+    let span = cb.range[1] - cb.range[0];
+    let font = FontId::proportional(st.font_size_pt);
+    let mut widest: f32 = 0.0;
+    for (v, text) in ticks {
+        let u = ((v - cb.range[0]) / span) as f32;
+        if !(-1e-4..=1.0001).contains(&u) {
+            continue;
+        }
+        let y = r.bottom() - u * r.height();
+        painter.line_segment(
+            [Pos2::new(r.right(), y), Pos2::new(r.right() + 3.0 * em, y)],
+            stroke,
+        );
+        let t = painter.text(
+            Pos2::new(r.right() + 5.0 * em, y),
+            Align2::LEFT_CENTER,
+            text,
+            font.clone(),
+            st.text,
+        );
+        widest = widest.max(t.width());
+    }
+    // The name reads upwards beside the labels.
+    let galley = crate::overlay::fitted_galley(
+        painter,
+        &label,
+        st.label_size_pt,
+        r.height() + 30.0 * em,
+        st.text,
+    );
+    let g = galley.rect;
+    let x = r.right() + 5.0 * em + widest + 4.0 * em;
+    let pos = Pos2::new(x - g.min.y, r.center().y + 0.5 * (g.min.x + g.max.x));
+    painter.add(egui::Shape::Text(
+        egui::epaint::TextShape::new(pos, galley, st.text).with_angle(-std::f32::consts::FRAC_PI_2),
+    ));
 }
 
 /// Renders `scene` at `size` on a fresh offscreen target (PNG export path).

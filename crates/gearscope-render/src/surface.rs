@@ -40,6 +40,28 @@ pub fn unit_box_edges() -> Vec<[[f32; 3]; 2]> {
     edges
 }
 
+/// The surface's colour map (`shaders/surface.wgsl`'s polynomial fit of viridis, sRGB), unlit:
+/// for colour bars that match it.
+pub fn viridis(t: f32) -> [f32; 4] {
+    let t = t.clamp(0.0, 1.0);
+    let c: [[f32; 3]; 7] = [
+        [0.277_727_33, 0.005_407_344_5, 0.334_099_8],
+        [0.105_093_04, 1.404_613_5, 1.384_590_2],
+        [-0.330_861_83, 0.214_847_56, 0.095_095_16],
+        [-4.634_230_5, -5.799_101, -19.332_441],
+        [6.228_27, 14.179_933, 56.690_55],
+        [4.776_385, -13.745_145, -65.353_03],
+        [-5.435_456, 4.645_852_6, 26.312_435],
+    ];
+    let ch = |i: usize| {
+        let v = c[0][i]
+            + t * (c[1][i]
+                + t * (c[2][i] + t * (c[3][i] + t * (c[4][i] + t * (c[5][i] + t * c[6][i])))));
+        v.clamp(0.0, 1.0)
+    };
+    [ch(0), ch(1), ch(2), 1.0]
+}
+
 /// Orbit camera around `target`: yaw about +y (0 = looking from +z towards −z, positive
 /// turns the eye towards +x), pitch above the x–z plane, distance in box units.
 #[derive(Clone, Copy, Debug, PartialEq)]
