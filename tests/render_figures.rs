@@ -85,6 +85,19 @@ fn every_figure_renders_at_draft_quality() {
         );
         let csv = std::fs::read_to_string(png.with_extension("csv")).expect("csv");
         assert!(csv.lines().count() > 1, "{} has no data", kind.name());
+        // Tidy: one header of distinct names, then rows of its width (what pandas and Excel
+        // read without options).
+        let header: Vec<&str> = csv.lines().next().unwrap_or("").split(',').collect();
+        let distinct: std::collections::HashSet<&&str> = header.iter().collect();
+        assert_eq!(distinct.len(), header.len(), "{}: {header:?}", kind.name());
+        for line in csv.lines().skip(1) {
+            assert_eq!(
+                line.split(',').count(),
+                header.len(),
+                "{}: {line}",
+                kind.name()
+            );
+        }
         let meta: serde_json::Value = serde_json::from_str(
             &std::fs::read_to_string(png.with_extension("json")).expect("json"),
         )

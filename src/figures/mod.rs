@@ -327,7 +327,9 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     let f_m = runs[0].f_m();
     let f_max = 4.25 * f_m;
     let mut panels = Vec::new();
-    let mut csv = String::from("model,t,delta\n");
+    // One tidy table: a row a point of a panel. `panel` says what x and y are: `time`
+    // (x = t [s], y = δ [m]) or `spectrum` (x = frequency [Hz], y = amplitude of δ [m]).
+    let mut csv = String::from("panel,model,x,y\n");
     let names = [
         "2-DOF torsional reference (Eq. 16)",
         "4-DOF lateral-torsional model",
@@ -343,7 +345,7 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
         let tail = data::tail_revolutions(r, 1);
         for s in tail {
             csv.push_str(&format!(
-                "{},{:e},{:e}\n",
+                "time,{},{:e},{:e}\n",
                 ["2dof", "4dof"][i],
                 s.t,
                 s.delta
@@ -380,16 +382,12 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     for (i, (line, _)) in lines.into_iter().enumerate() {
         let r = &runs[i];
         let sp = r.spectrum(Signal::Delta);
-        csv.push_str(&format!(
-            "# spectrum {},frequency_hz,amplitude\n",
-            ["2dof", "4dof"][i]
-        ));
         for k in 1..sp.amplitude.len() {
             if sp.frequency(k) > f_max {
                 break;
             }
             csv.push_str(&format!(
-                "{},{:e},{:e}\n",
+                "spectrum,{},{:e},{:e}\n",
                 ["2dof", "4dof"][i],
                 sp.frequency(k),
                 sp.amplitude[k]

@@ -872,7 +872,7 @@ pub fn scene_text_boxes(scene: &Scene, size: [u32; 2], typo: &Typography) -> Vec
         .entry(egui::ViewportId::ROOT)
         .or_default()
         .native_pixels_per_point = Some(ppp);
-    let output = ctx.run_ui(raw, |ui| {
+    let mut output = ctx.run_ui(raw, |ui| {
         egui::CentralPanel::no_frame().show(ui, |ui| scene_text(ui, scene, &prepared, size, typo));
     });
     let mut boxes = Vec::new();
@@ -903,6 +903,8 @@ pub fn scene_text_boxes(scene: &Scene, size: [u32; 2], typo: &Typography) -> Vec
     for clipped in &output.shapes {
         collect(&clipped.shape, &mut boxes);
     }
+    // Nothing is painted: the font atlas's updates are dropped on purpose.
+    output.textures_delta.clear();
     boxes
 }
 
