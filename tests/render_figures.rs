@@ -149,6 +149,7 @@ fn plot_scene() -> Scene {
         })
         .collect();
     Scene {
+        legend: Vec::new(),
         title: "Reference: lines, band, points".into(),
         note: "synthetic data".into(),
         panels: vec![Panel {
@@ -200,6 +201,7 @@ fn waterfall_scene() -> Scene {
         }
     }
     Scene {
+        legend: Vec::new(),
         title: "Reference: waterfall".into(),
         note: String::new(),
         panels: vec![Panel {
@@ -237,6 +239,7 @@ fn gears_scene() -> Scene {
         pressure_angle_rad: 20f64.to_radians(),
     };
     Scene {
+        legend: Vec::new(),
         title: "Reference: gears".into(),
         note: String::new(),
         panels: vec![Panel {

@@ -46,6 +46,7 @@ fn empty_plot(title: String, x_label: &str, y_label: &str, message: &str) -> Plo
 
 fn one_panel(title: String, note: String, kind: PanelKind) -> Scene {
     Scene {
+        legend: Vec::new(),
         title,
         note,
         panels: vec![Panel {
@@ -350,6 +351,7 @@ pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
         });
     }
     Scene {
+        legend: Vec::new(),
         title,
         note: settings_note(s),
         panels,
@@ -482,6 +484,7 @@ pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
         format!("drag: orbit · wheel: zoom · double-click: reset · newest ω = {:.0}, b = {:.2e}, e_r = {:.2e}", r.omega, r.b, r.er)
     });
     Scene {
+        legend: Vec::new(),
         title,
         note: last,
         panels: vec![Panel {
@@ -650,6 +653,7 @@ pub fn bifurcation_scene(
         });
     }
     Scene {
+        legend: Vec::new(),
         title: {
             let count = match progress {
                 Some((_, total)) => format!("{} of {total} points of {symbol}", o.points.len()),
@@ -705,6 +709,7 @@ pub fn place(scene: &Scene, rect: [f32; 4]) -> Vec<Panel> {
 /// The views composed into one figure, laid out like the window (top row, bottom row).
 pub fn compose(title: String, note: String, views: &[(ViewKind, Scene, [f32; 4])]) -> Scene {
     Scene {
+        legend: Vec::new(),
         title,
         note,
         panels: views.iter().flat_map(|(_, s, r)| place(s, *r)).collect(),

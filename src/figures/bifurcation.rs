@@ -85,6 +85,7 @@ pub(super) fn bifurcation(
     Ok(Figure {
         kind,
         scene: Scene {
+            legend: Vec::new(),
             title: format!(
                 "Bifurcation diagram against {}{suffix} (paper Fig. {})",
                 axis.symbol(),

@@ -106,6 +106,34 @@ pub(super) fn format_value(axis: SweepAxis, v: f64) -> String {
     }
 }
 
+/// Mesh periods an impact panel shows: enough to see several impacts, few enough that each
+/// is drawn apart (two revolutions are 100 mesh periods with 50 teeth).
+pub const IMPACT_WINDOW_MESH_PERIODS: f64 = 4.0;
+
+/// The samples of `tail` in a window of `periods` mesh periods (1/`f_m` [s] each) that
+/// starts half a period before the first loss of contact, or at the start without one.
+pub(super) fn impact_window(tail: &[Sample], b: f64, f_m: f64, periods: f64) -> &[Sample] {
+    let Some(first) = tail.first() else {
+        return tail;
+    };
+    let (loss, back) = contact_loss_marks(tail, b);
+    let first_event = loss
+        .iter()
+        .chain(&back)
+        .map(|p| p[0] as f64)
+        .fold(f64::INFINITY, f64::min);
+    let length = periods / f_m.max(1e-9);
+    let last = tail.last().map_or(first.t, |s| s.t);
+    let start = if first_event.is_finite() {
+        (first_event - 0.5 / f_m.max(1e-9)).clamp(first.t, (last - length).max(first.t))
+    } else {
+        first.t
+    };
+    let i0 = tail.partition_point(|s| s.t < start);
+    let i1 = tail.partition_point(|s| s.t <= start + length);
+    &tail[i0..i1.max(i0 + 1).min(tail.len())]
+}
+
 pub(super) fn impact(
     kind: FigureKind,
     axis: SweepAxis,
@@ -116,6 +144,7 @@ pub(super) fn impact(
     let mut panels = Vec::new();
     let mut csv = format!("{},t,delta,b\n", axis.key());
     let mut classes = Vec::new();
+    let mut key: Vec<(String, Rgba)> = Vec::new();
     for (i, v) in axis.impact_cases().into_iter().enumerate() {
         let r = d.case(axis, v)?;
         let tail = data::tail_revolutions(r, 2);
@@ -123,10 +152,59 @@ pub(super) fn impact(
             csv.push_str(&format!("{v:e},{:e},{:e},{:e}\n", s.t, s.delta, r.b));
         }
         let b = r.b;
+        // The scale holds the whole two revolutions, shaded behind a window of a few mesh
+        // periods where each impact can be seen.
         let y_range = padded_range(tail.iter().map(|s| s.delta).chain([b, -b]));
+        let (lo, hi) = tail
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), s| {
+                (a.min(s.delta), c.max(s.delta))
+            });
+        let window = impact_window(tail, b, r.f_m(), IMPACT_WINDOW_MESH_PERIODS);
         let steady = r.steady();
         classes.push(serde_json::json!({ "value": v, "impact": steady.impact, "impact_paper": steady.impact_paper }));
         let (col, row) = (i % 2, i / 2);
+        let mut plot = delta_band_plot(
+            format!(
+                "({}) {}: {}",
+                ["a", "b", "c", "d"][i],
+                format_value(axis, v),
+                data::impact_title(r)
+            ),
+            "time t [s]",
+            window,
+            b,
+            y_range,
+            &DeltaPlotStyle {
+                color: impact_color(steady.impact),
+                max_points: usize::MAX,
+                contact_marks: true,
+            },
+        );
+        if lo.is_finite() {
+            let [r0, g0, b0, _] = impact_color(steady.impact);
+            plot.bands.insert(
+                0,
+                Band {
+                    y0: lo,
+                    y1: hi,
+                    color: [r0, g0, b0, 0.14],
+                },
+            );
+        }
+        // One key for the figure (under its title), of the marks that occur.
+        let (loss, back) = contact_loss_marks(window, b);
+        for (label, c, shown) in [
+            ("±b: backlash gap (teeth apart)", GREY, true),
+            ("• contact lost", ORANGE, !loss.is_empty()),
+            ("• back-flank hit", RED, !back.is_empty()),
+            ("shaded: range of δ over two revolutions", GREY, true),
+        ] {
+            if shown && !key.iter().any(|(l, _)| l == label) {
+                key.push((label.to_string(), c));
+            }
+        }
+        plot.legend.clear();
         panels.push(Panel {
             area: [
                 0.5 * col as f32,
@@ -134,30 +212,16 @@ pub(super) fn impact(
                 0.5 * (col + 1) as f32,
                 0.5 * (row + 1) as f32,
             ],
-            kind: PanelKind::Plot(delta_band_plot(
-                format!(
-                    "({}) {}: {}",
-                    ["a", "b", "c", "d"][i],
-                    format_value(axis, v),
-                    data::impact_title(r)
-                ),
-                "time t [s]",
-                tail,
-                b,
-                y_range,
-                &DeltaPlotStyle {
-                    color: impact_color(steady.impact),
-                    max_points: usize::MAX,
-                    contact_marks: false,
-                },
-            )),
+            kind: PanelKind::Plot(plot),
         });
     }
     Ok(Figure {
         kind,
         scene: Scene {
+            legend: key,
             title: format!(
-                "Tooth impact: δ(t) over two revolutions against {}{suffix} (paper Fig. {})",
+                "Tooth impact: δ(t) over {} mesh periods against {}{suffix} (paper Fig. {})",
+                IMPACT_WINDOW_MESH_PERIODS,
                 axis.symbol(),
                 fig_no(kind)
             ),
@@ -165,6 +229,57 @@ pub(super) fn impact(
             panels,
         },
         csv,
-        facts: serde_json::json!({ "cases": classes }),
+        facts: serde_json::json!({
+            "cases": classes,
+            "window_mesh_periods": IMPACT_WINDOW_MESH_PERIODS,
+            "csv": "the whole two revolutions",
+        }),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(t: f64, delta: f64) -> Sample {
+        Sample {
+            t,
+            q: [0.0; 4],
+            v: [0.0; 4],
+            delta,
+            delta_dot: 0.0,
+            mesh_force: 0.0,
+        }
+    }
+
+    /// The window spans the asked mesh periods, starts half a period before the first loss
+    /// of contact, and holds the losses in it; without one it starts at the start.
+    #[test]
+    fn impact_window_frames_the_first_impacts() {
+        let (b, f_m) = (5e-5, 1000.0);
+        // In contact until t = 0.0413 s, then δ = 2b cos(2π f_m (t − 0.0413)): through
+        // both flanks every mesh period.
+        let tail: Vec<Sample> = (0..20_000)
+            .map(|k| {
+                let t = 0.04 + k as f64 * 5e-6;
+                let phase = 2.0 * std::f64::consts::PI * f_m * (t - 0.0413).max(0.0);
+                sample(t, 2.0 * b * phase.cos())
+            })
+            .collect();
+        let (loss, _) = contact_loss_marks(&tail, b);
+        let first = loss[0][0] as f64;
+        let w = impact_window(&tail, b, f_m, 4.0);
+        let (t0, t1) = (w[0].t, w[w.len() - 1].t);
+        assert!(
+            (t0 - (first - 0.5 / f_m)).abs() < 1e-5,
+            "starts at {t0}, first loss {first}"
+        );
+        assert!(((t1 - t0) - 4.0 / f_m).abs() < 1e-5, "spans {}", t1 - t0);
+        assert!(
+            contact_loss_marks(w, b).0.len() >= 3,
+            "the losses are in it"
+        );
+        let calm: Vec<Sample> = (0..100).map(|k| sample(k as f64 * 1e-4, 2.0 * b)).collect();
+        assert_eq!(impact_window(&calm, b, f_m, 4.0)[0].t, 0.0);
+    }
 }

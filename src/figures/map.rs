@@ -146,6 +146,7 @@ pub fn map_scenes(spec: &MapSpec, csv: &str) -> Vec<(&'static str, Scene)> {
     );
     let panel = |title: String, colors: Vec<Rgba>, legend: Vec<(String, Rgba)>| {
         Scene {
+            legend: Vec::new(),
         title: format!("Regime map: {title}"),
         note: format!(
             "{} × {} cells; each cell a full case from {} (run max({} s, {} Tc), last {:.0} % analysed)",
@@ -402,6 +403,7 @@ pub fn preset(
     Ok(super::Figure {
         kind,
         scene: Scene {
+            legend: Vec::new(),
             title: format!("Regime map over ω and {}", axis.symbol()),
             note: note.clone(),
             panels,

@@ -264,6 +264,7 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     Ok(Figure {
         kind: FigureKind::Phase,
         scene: Scene {
+            legend: Vec::new(),
             title,
             note,
             panels,
@@ -432,6 +433,7 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     Ok(Figure {
         kind: FigureKind::Validation,
         scene: Scene {
+            legend: Vec::new(),
             title: format!("Model validation at ω = {omega} rad/s: Eq. 16 reference vs 4-DOF model (paper Fig. 2)"),
             note,
             panels,
@@ -519,6 +521,7 @@ fn gears(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     Ok(Figure {
         kind: FigureKind::Gears,
         scene: Scene {
+            legend: Vec::new(),
             title: format!(
                 "The gear pair at ω = {omega} rad/s ({})",
                 data::impact_title(r)

@@ -239,6 +239,7 @@ pub(super) fn waterfall(
     Ok(Figure {
         kind,
         scene: Scene {
+            legend: Vec::new(),
             title: format!(
                 "3-D frequency spectrum against {}{suffix} (paper Fig. {})",
                 axis.symbol(),

@@ -165,6 +165,9 @@ pub struct Scene {
     /// Small print at the bottom: definitions, settings.
     pub note: String,
     pub panels: Vec<Panel>,
+    /// A key for the whole figure, under its title (marks that every panel shares), so
+    /// that no panel carries one over its data.
+    pub legend: Vec<(String, Rgba)>,
 }
 
 /// Per-panel GPU state.
@@ -413,7 +416,23 @@ fn panel_rects(scene: &Scene, size: [u32; 2], typo: &Typography) -> Vec<PixelRec
     } else {
         0.0
     };
-    let top = (TITLE_SPACE_PT * em + extra_lines * 1.25 * MIN_TEXT_PT) * ppp;
+    // The figure's key under the title: its lines at the small size.
+    let key_chars: usize = scene
+        .legend
+        .iter()
+        .map(|(l, _)| l.chars().count() + 4)
+        .sum();
+    let key_lines = if scene.legend.is_empty() {
+        0.0
+    } else {
+        (key_chars as f32 * 0.5 * typo.small_pt / (w / ppp - 16.0 * em).max(1.0))
+            .ceil()
+            .max(1.0)
+    };
+    let top = (TITLE_SPACE_PT * em
+        + extra_lines * 1.25 * MIN_TEXT_PT
+        + key_lines * 1.3 * typo.small_pt.max(MIN_TEXT_PT))
+        * ppp;
     let bottom = if typo.show_note {
         NOTE_SPACE_PT * em * ppp
     } else {
@@ -462,6 +481,7 @@ fn scene_text(
         fitted_galley(painter, &scene.title, t, title_width, ink)
     };
     let g = galley.rect;
+    let title_bottom = 8.0 * em + g.height();
     painter.galley(
         Pos2::new(
             w / ppp * 0.5 - 0.5 * (g.min.x + g.max.x),
@@ -470,6 +490,35 @@ fn scene_text(
         galley,
         ink,
     );
+    if !scene.legend.is_empty() {
+        // One centred, wrapped line of coloured entries.
+        let size = typo.small_pt.max(MIN_TEXT_PT);
+        let mut job = egui::text::LayoutJob::default();
+        for (i, (label, c)) in scene.legend.iter().enumerate() {
+            let text = if i == 0 {
+                label.clone()
+            } else {
+                format!("   {label}")
+            };
+            job.append(
+                &text,
+                0.0,
+                egui::TextFormat::simple(FontId::proportional(size), color32(*c)),
+            );
+        }
+        job.wrap.max_width = w / ppp - 16.0 * em;
+        job.halign = egui::Align::Center;
+        let key = painter.layout_job(job);
+        let k = key.rect;
+        painter.galley(
+            Pos2::new(
+                w / ppp * 0.5 - 0.5 * (k.min.x + k.max.x),
+                title_bottom + 2.0 * em - k.min.y,
+            ),
+            key,
+            ink,
+        );
+    }
     if typo.show_note {
         let n = typo.note_pt;
         painter.text(
