@@ -206,6 +206,14 @@ pub(crate) struct FigureArgs {
     /// Highest waterfall frequency [Hz].
     #[arg(value_parser = exact_f64, long)]
     pub(crate) f_max: Option<f64>,
+    /// Poincaré section of the bifurcation diagrams: `tc` (once per common period, the
+    /// stroboscopic map of the forcing) or `revolution`.
+    #[arg(long, value_enum, default_value_t = gearscope_core::sweep::Section::Tc)]
+    pub(crate) section: gearscope_core::sweep::Section,
+    /// Section points per parameter value (each sweep point's steady window is lengthened
+    /// to hold them; 1 to 1000; default 30 at paper quality, 10 at draft).
+    #[arg(long)]
+    pub(crate) section_points: Option<usize>,
     /// Measure λ1 at every sweep point (Newmark): the bifurcation figures gain a strip of λ1
     /// coloured by motion type (slower: see README "Lyapunov exponents").
     #[arg(long)]

@@ -530,6 +530,11 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
             a.exaggeration
         );
     }
+    if let Some(n) = a.section_points {
+        if !(1..=1000).contains(&n) {
+            bail!("--section-points = {n} is out of range: allowed 1 to 1000 points per parameter value");
+        }
+    }
     if let Some(f) = a.f_max {
         if !(f.is_finite() && f > 0.0) {
             bail!("--f-max = {f} is out of range: allowed a finite frequency > 0 Hz");
@@ -601,6 +606,8 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
         },
         waterfall_view: a.view,
         f_max_hz: a.f_max,
+        section: a.section,
+        section_points: a.section_points,
         lyapunov: a.lyapunov,
     };
     let mut data = FigureData::new(&p, settings);

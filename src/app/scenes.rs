@@ -596,7 +596,13 @@ pub fn bifurcation_scene(
         .into_iter()
         .enumerate()
     {
-        let mut clouds = crate::figures::poincare_clouds(&o.points, idx);
+        // The window's sweeps are short: every revolution, as the states are.
+        let mut clouds = crate::figures::poincare_clouds(
+            &o.points,
+            idx,
+            gearscope_core::sweep::Section::Revolution,
+            false,
+        );
         let mut legend = crate::figures::impact_legend();
         if let Some(p) = previous {
             let points: Vec<[f32; 2]> = earlier

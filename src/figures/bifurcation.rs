@@ -13,15 +13,23 @@ pub(super) fn bifurcation(
     let note = settings_note(d);
     let pts: Vec<SweepPoint> = d.sweep(axis)?.to_vec();
     let (v0, v1) = axis.range();
-    let mut csv = format!("{},revolution,impact,y1,theta1\n", axis.key());
+    let section = d.settings.section;
+    // Every point of the section with the static equilibrium it is drawn about.
+    let mut csv = format!(
+        "{},t_s,impact,y1_m,theta1_rad,y1_static_m,theta1_static_rad\n",
+        axis.key()
+    );
     for p in pts.iter().filter(|p| p.diverged.is_none()) {
-        for (i, s) in p.poincare.iter().enumerate() {
+        for s in p.section(section) {
             csv.push_str(&format!(
-                "{:e},{i},{},{:e},{:e}\n",
+                "{:e},{:e},{},{:e},{:e},{:e},{:e}\n",
                 p.value,
+                s.t,
                 p.impact.as_str(),
                 s.q[0],
-                s.q[1]
+                s.q[1],
+                p.static_q[0],
+                p.static_q[1]
             ));
         }
     }
@@ -29,23 +37,29 @@ pub(super) fn bifurcation(
     // With the strip, the diagrams take the upper two thirds.
     let diagram_bottom = if strip.is_some() { 0.66 } else { 1.0 };
     let mut panels = Vec::new();
-    for (i, (idx, label)) in [(0usize, "lateral y1 [m]"), (1usize, "torsional θ1 [rad]")]
-        .into_iter()
-        .enumerate()
+    for (i, (idx, name, label)) in [
+        (0usize, "lateral y1", "y1 − y1,static [m]"),
+        (1usize, "torsional θ1", "θ1 − θ1,static [rad]"),
+    ]
+    .into_iter()
+    .enumerate()
     {
-        let clouds = poincare_clouds(&pts, idx);
-        let y_range = padded_range(
-            pts.iter()
-                .filter(|p| p.diverged.is_none())
-                .flat_map(|p| p.poincare.iter().map(move |s| s.q[idx])),
-        );
+        let clouds = poincare_clouds(&pts, idx, section, true);
+        let y_range = padded_range(pts.iter().filter(|p| p.diverged.is_none()).flat_map(|p| {
+            p.section(section)
+                .into_iter()
+                .map(move |s| s.q[idx] - p.static_q[idx])
+        }));
         panels.push(Panel {
             area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, diagram_bottom],
             kind: PanelKind::Plot(Plot2d {
                 title: format!(
-                    "({}) Poincaré points, {}",
+                    "({}) {name} about its static equilibrium, {}",
                     ["a", "b"][i],
-                    label.split(" [").next().unwrap_or(label)
+                    match section {
+                        gearscope_core::sweep::Section::Tc => "once per Tc",
+                        gearscope_core::sweep::Section::Revolution => "once per revolution",
+                    }
                 ),
                 x_label: axis.label().into(),
                 y_label: label.into(),
@@ -95,13 +109,24 @@ pub(super) fn bifurcation(
             panels,
         },
         csv,
-        facts: serde_json::json!({ "points": pts.len(), "lyapunov": lyapunov_facts }),
+        facts: serde_json::json!({
+            "points": pts.len(),
+            "lyapunov": lyapunov_facts,
+            "section": section.describe(),
+            "section_points": d.settings.section_points(),
+            "drawn_about": "each point's static equilibrium (y1_static_m, theta1_static_rad in the CSV)",
+        }),
     })
 }
 
 /// Poincaré points of coordinate `idx` (0 = y1, 1 = θ1, …) against the swept value, one cloud
 /// per impact class in its colour; diverged points are left out.
-pub fn poincare_clouds(pts: &[SweepPoint], idx: usize) -> Vec<Cloud> {
+pub fn poincare_clouds(
+    pts: &[SweepPoint],
+    idx: usize,
+    section: gearscope_core::sweep::Section,
+    about_static: bool,
+) -> Vec<Cloud> {
     [Impact::None, Impact::Single, Impact::Double]
         .into_iter()
         .filter_map(|class| {
@@ -109,9 +134,10 @@ pub fn poincare_clouds(pts: &[SweepPoint], idx: usize) -> Vec<Cloud> {
                 .iter()
                 .filter(|p| p.diverged.is_none() && p.impact == class)
                 .flat_map(|p| {
-                    p.poincare
-                        .iter()
-                        .map(move |s| [p.value as f32, s.q[idx] as f32])
+                    let offset = if about_static { p.static_q[idx] } else { 0.0 };
+                    p.section(section)
+                        .into_iter()
+                        .map(move |s| [p.value as f32, (s.q[idx] - offset) as f32])
                 })
                 .collect();
             (!points.is_empty()).then(|| Cloud {

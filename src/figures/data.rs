@@ -203,6 +203,14 @@ pub struct FigureSettings {
     /// 3 f_m otherwise).
     #[serde(default)]
     pub f_max_hz: Option<f64>,
+    /// The bifurcation diagrams' Poincaré section.
+    #[serde(default = "default_section")]
+    pub section: gearscope_core::sweep::Section,
+    /// Points of the section per parameter value (the sweeps' steady windows are lengthened
+    /// to hold them); None: [`SECTION_POINTS_PAPER`] at paper quality,
+    /// [`SECTION_POINTS_DRAFT`] at draft.
+    #[serde(default)]
+    pub section_points: Option<usize>,
     /// Measure λ1 at every point of the sweeps: the bifurcation diagrams gain a λ1 strip
     /// coloured by motion type.
     #[serde(default)]
@@ -221,6 +229,8 @@ impl Default for FigureSettings {
             amplitude: default_amplitude(),
             waterfall_view: default_view(),
             f_max_hz: None,
+            section: default_section(),
+            section_points: None,
             lyapunov: false,
         }
     }
@@ -276,6 +286,16 @@ impl<'a> FigureData<'a> {
             spec.t_min = t_min;
             spec.periods = periods;
             spec.waterfall_signals = vec![Signal::Y1, Signal::Theta1];
+            // Windows long enough for the section's points (Tc holds z2/gcd revolutions).
+            let revs = (self.params.gear.z2
+                / gearscope_core::analysis::gcd(self.params.gear.z1, self.params.gear.z2))
+            .max(1);
+            spec.section_periods = match self.settings.section {
+                gearscope_core::sweep::Section::Tc => self.settings.section_points() as f64,
+                gearscope_core::sweep::Section::Revolution => {
+                    (self.settings.section_points() as f64 / revs as f64).ceil()
+                }
+            };
             spec.waterfall_max_mesh_order = 3.0;
             if self.settings.lyapunov && spec.integrator.method == Method::Newmark {
                 spec.lyapunov = Some(gearscope_core::lyapunov::LyapunovSettings {
@@ -343,6 +363,25 @@ pub fn impact_index(i: Impact) -> usize {
 
 fn default_amplitude() -> AmplitudeScale {
     AmplitudeScale::Db
+}
+
+/// Section points per parameter value at paper quality: enough that a chaotic motion reads
+/// as a cloud; at draft quality fewer (the draft set is for checks and CI).
+pub const SECTION_POINTS_PAPER: usize = 30;
+pub const SECTION_POINTS_DRAFT: usize = 10;
+
+impl FigureSettings {
+    /// The section points per parameter value in force.
+    pub fn section_points(&self) -> usize {
+        self.section_points.unwrap_or(match self.quality {
+            Quality::Draft => SECTION_POINTS_DRAFT,
+            Quality::Paper => SECTION_POINTS_PAPER,
+        })
+    }
+}
+
+fn default_section() -> gearscope_core::sweep::Section {
+    gearscope_core::sweep::Section::Tc
 }
 
 fn default_view() -> WaterfallView {

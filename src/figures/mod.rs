@@ -17,6 +17,7 @@ pub use waterfall::{waterfall_columns, waterfall_heights, WATERFALL_COLUMNS, WAT
 
 pub use data::{
     AmplitudeScale, FigureData, FigureKind, FigureSettings, Quality, SweepAxis, WaterfallView,
+    SECTION_POINTS_DRAFT, SECTION_POINTS_PAPER,
 };
 use gearscope_core::analysis::{Impact, IMPACT_DEFINITION_NOTE};
 use gearscope_core::files::{
@@ -107,13 +108,17 @@ pub fn padded_range(values: impl Iterator<Item = f64>) -> [f64; 2] {
 fn settings_note(d: &FigureData<'_>) -> String {
     let s = &d.settings;
     format!(
-        "{} quality · {} dt = {:.3e} s · first 60 % of each run discarded · Poincaré: once per driving-gear revolution · {}",
+        "{} quality · {} dt = {:.3e} s · first 60 % of each run discarded · Poincaré: {} · {}",
         match s.quality {
             Quality::Draft => "draft",
             Quality::Paper => "paper",
         },
         s.method,
         s.dt,
+        match s.section {
+            gearscope_core::sweep::Section::Tc => "once per common period Tc",
+            gearscope_core::sweep::Section::Revolution => "once per driving-gear revolution",
+        },
         IMPACT_DEFINITION_NOTE
     )
 }
@@ -753,7 +758,8 @@ pub fn render_figure(
         "settings": d.settings,
         "params": d.params,
         "impact_definition": IMPACT_DEFINITION_NOTE,
-        "poincare_section": "once per driving-gear revolution 2*pi/omega1",
+        "poincare_section": d.settings.section.describe(),
+        "section_points": d.settings.section_points(),
         "render_seconds": render_s,
         "facts": fig.facts,
     });

@@ -48,6 +48,10 @@ pub struct SweepSpec {
     /// Arrow IPC, beside the waterfall CSV cropped to the plotted frequency.
     #[serde(default)]
     pub full_spectra: bool,
+    /// The steady window holds at least this many common periods Tc (the transient keeps its
+    /// length), so that a Tc section has that many points; 0: the run rules alone.
+    #[serde(default)]
+    pub section_periods: f64,
     /// Signals whose RMS is kept per point (the regime maps' `rms_*` columns).
     #[serde(default)]
     pub rms_signals: Vec<Signal>,
@@ -100,6 +104,7 @@ impl SweepSpec {
             waterfall_signals: vec![Signal::Y1, Signal::Theta1, Signal::Delta],
             waterfall_max_mesh_order: Self::DEFAULT_MAX_MESH_ORDER,
             full_spectra: false,
+            section_periods: 0.0,
             rms_signals: Vec::new(),
             limits: CaseLimits::default(),
             lyapunov: None,
@@ -171,6 +176,13 @@ impl SweepSpec {
                 "finite values >= 0 (not both zero)",
             );
         }
+        if !(self.section_periods.is_finite() && (0.0..=10_000.0).contains(&self.section_periods)) {
+            return bad(
+                "section-points",
+                self.section_periods.to_string(),
+                "0 to 10000 common periods",
+            );
+        }
         if !(0.0..1.0).contains(&self.transient_fraction) {
             return bad(
                 "transient",
@@ -217,12 +229,20 @@ impl SweepSpec {
     fn case_spec(&self, p: &Params, omega: f64, initial: State) -> CaseSpec {
         let tc = 2.0 * std::f64::consts::PI / omega
             * (p.gear.z2 / crate::analysis::gcd(p.gear.z1, p.gear.z2)) as f64;
+        let base = self.t_min.max(self.periods * tc);
+        let transient = self.transient_fraction * base;
+        // A longer steady window where the section needs more common periods.
+        let t_end = base.max(transient + self.section_periods.max(0.0) * tc);
         CaseSpec {
             model: self.model,
             omega,
-            t_end: self.t_min.max(self.periods * tc),
+            t_end,
             integrator: self.integrator,
-            transient_fraction: self.transient_fraction,
+            transient_fraction: if t_end > base {
+                transient / t_end
+            } else {
+                self.transient_fraction
+            },
             initial,
             sample_every_step: false,
             limits: self.limits,
@@ -320,6 +340,10 @@ pub struct SweepPoint {
     pub motion_class: MotionClass,
     /// Once-per-revolution samples of the steady window.
     pub poincare: Vec<Sample>,
+    /// Driving-gear revolutions in one common period Tc (z2 / gcd(z1, z2)).
+    pub revs_per_common_period: u64,
+    /// The static equilibrium of the point's parameters (q: y1, θ1, y2, θ2).
+    pub static_q: [f64; 4],
     /// Spectra of `waterfall_signals`, cut at the waterfall's highest frequency.
     pub spectra: Vec<(Signal, Spectrum)>,
     /// RMS about the mean of each of `rms_signals` over the steady window (in the signal's
@@ -617,6 +641,8 @@ impl PointRunner<'_> {
             lyapunov,
             motion_class,
             poincare: r.poincare(),
+            revs_per_common_period: r.grid.revs_per_common_period,
+            static_q: crate::linear::static_equilibrium(p).q,
             spectra,
             rms,
             delta_amplitude_fm: amplitude_at(&a.delta_spectrum, r.f_m()),
@@ -624,6 +650,49 @@ impl PointRunner<'_> {
             final_state: r.final_state,
             dt: r.grid.dt,
         }
+    }
+}
+
+/// Which once-per-revolution samples make a Poincaré section.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum Section {
+    /// Once per common period Tc = 2π/ω · z2/gcd(z1, z2), at t = k·Tc: the stroboscopic map
+    /// of the periodic forcing (mesh error, load and drive all repeat every Tc), so a
+    /// period-1 motion is one point.
+    #[cfg_attr(feature = "clap", value(name = "tc"))]
+    Tc,
+    /// Once per driving-gear revolution (Tc holds several: every period-1 orbit is then
+    /// that many branches).
+    Revolution,
+}
+
+impl Section {
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Section::Tc => "once per common period Tc (the stroboscopic map of the forcing)",
+            Section::Revolution => "once per driving-gear revolution 2*pi/omega1",
+        }
+    }
+}
+
+impl SweepPoint {
+    /// The Poincaré points of `section` (samples of the steady window at t = k·Tc, or at every
+    /// revolution).
+    pub fn section(&self, section: Section) -> Vec<&Sample> {
+        let revs = self.revs_per_common_period.max(1);
+        self.poincare
+            .iter()
+            .filter(|s| match section {
+                Section::Revolution => true,
+                Section::Tc => {
+                    // The samples sit on whole revolutions of φ1 = ω t.
+                    let k = (s.t * self.omega / std::f64::consts::TAU).round() as u64;
+                    k.is_multiple_of(revs)
+                }
+            })
+            .collect()
     }
 }
 
