@@ -158,9 +158,14 @@ pub(crate) struct FigureArgs {
     pub(crate) name: String,
     #[command(flatten)]
     pub(crate) params: ParamArgs,
-    /// Output PNG (one figure; an existing directory takes NAME.png) or directory (`all`).
+    /// Output file NAME.png, NAME.svg or NAME.pdf (one figure; an existing directory takes
+    /// NAME.<format>) or directory (`all`). The CSV and JSON go beside it.
     #[arg(long)]
     pub(crate) out: PathBuf,
+    /// Image formats, comma-separated: png, svg, pdf (default: the --out file's extension,
+    /// else png). A vector format without --size is set at two-column size (170x105mm).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub(crate) format: Vec<gearscope::figures::ImageFormat>,
     /// Width [px] of a screen-sized figure (without --size).
     #[arg(long, default_value_t = 1280)]
     pub(crate) width: u32,

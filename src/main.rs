@@ -481,7 +481,7 @@ fn modes(a: ModesArgs) -> Result<ExitCode> {
 fn figure(a: FigureArgs) -> Result<ExitCode> {
     use gearscope::figures::{
         build, render_figure, scene::SceneRenderer, FigureData, FigureFiles, FigureKind,
-        FigureSettings,
+        FigureSettings, ImageFormat,
     };
     let p = a.params.load()?;
     let kinds: Vec<FigureKind> = if a.name == "all" {
@@ -508,8 +508,39 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
             bail!("{name} = {v} is out of range: allowed {lo} to {hi} pixels");
         }
     }
+    // Formats: --format, else the one figure's --out extension, else PNG.
+    let mut formats: Vec<ImageFormat> = Vec::new();
+    for f in &a.format {
+        if !formats.contains(f) {
+            formats.push(*f);
+        }
+    }
+    let out_format = (a.name != "all" && !a.out.is_dir())
+        .then(|| ImageFormat::of_path(&a.out))
+        .flatten();
+    if a.name != "all" && !a.out.is_dir() && out_format.is_none() {
+        bail!(
+            "--out {}: a figure is written as a .png, .svg or .pdf file (its .csv and .json go beside it) or into a directory",
+            a.out.display()
+        );
+    }
+    match (out_format, formats.is_empty()) {
+        (Some(f), true) => formats.push(f),
+        (Some(f), false) if !formats.contains(&f) => bail!(
+            "--out {} is a .{} file but --format asks for {}: name a file of one of them, or a directory",
+            a.out.display(),
+            f.extension(),
+            formats.iter().map(|f| f.extension()).collect::<Vec<_>>().join(", ")
+        ),
+        (None, true) => formats.push(ImageFormat::Png),
+        _ => {}
+    }
     let print = match &a.size {
         Some(text) => Some(gearscope::figures::PrintSize::parse(text, a.dpi, a.footer)?),
+        // A vector figure has a physical size: the two-column one unless told.
+        None if formats.iter().any(|f| f.is_vector()) => Some(
+            gearscope::figures::PrintSize::parse("two-column", a.dpi, a.footer)?,
+        ),
         None => None,
     };
     if !(a.omega.is_finite() && a.omega > 0.0) {
@@ -548,8 +579,8 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
     }
     let policy = a.output.policy();
     // Where the files go, checked before any work: `all` writes one set (a directory, complete
-    // or not at all); one figure writes NAME.png with NAME.csv and NAME.json beside it.
-    let single_png: Option<PathBuf> = if a.name == "all" {
+    // or not at all); one figure writes NAME.<format> with NAME.csv and NAME.json beside it.
+    let single_stem: Option<PathBuf> = if a.name == "all" {
         if a.out.is_dir() && !policy.force {
             bail!("{} exists: pass --force to replace it", a.out.display());
         }
@@ -561,37 +592,49 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
         }
         None
     } else {
-        let png = if a.out.is_dir() {
-            // An existing directory: the figure goes in as NAME.png.
-            a.out.join(format!("{}.png", a.name))
+        let stem = if a.out.is_dir() {
+            // An existing directory: the figure goes in as NAME.<format>.
+            a.out.join(&a.name)
         } else {
-            if a.out.extension().and_then(|e| e.to_str()) != Some("png") {
-                bail!(
-                    "--out {}: a figure is written as a .png file (its .csv and .json go beside it) or into a directory",
-                    a.out.display()
-                );
-            }
             // Every other check has passed: the folder may be created now.
             if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir)
                     .with_context(|| format!("creating {}", dir.display()))?;
             }
-            a.out.clone()
+            a.out.with_extension("")
         };
-        let [p, c, j] = FigureFiles::paths(&png);
-        check_distinct(&[("the PNG", &p), ("the CSV", &c), ("the JSON", &j)])?;
-        for f in [&p, &c, &j] {
+        let paths = FigureFiles::paths(&stem, &formats);
+        let names: Vec<String> = paths
+            .iter()
+            .map(|p| {
+                let ext = p.extension().map(|e| e.to_string_lossy().to_uppercase());
+                format!("the {}", ext.unwrap_or_default())
+            })
+            .collect();
+        let named: Vec<(&str, &Path)> = names
+            .iter()
+            .zip(&paths)
+            .map(|(n, p)| (n.as_str(), p.as_path()))
+            .collect();
+        check_distinct(&named)?;
+        for f in &paths {
             check_writable(f, policy)?;
         }
-        Some(png)
+        Some(stem)
     };
-    quiet_xdg_runtime_dir();
-    let gpu = gearscope_render::GpuContext::new_headless()?;
-    if a.verbose {
-        eprintln!("adapter: {}", gpu.adapter_info());
-    }
-    let format = gearscope_render::PassFormat::figure(gpu.recommended_sample_count());
-    let mut renderer = SceneRenderer::new(&gpu, format, 4)?;
+    // The GPU only for PNG: vector figures need no adapter.
+    let mut raster = if formats.contains(&ImageFormat::Png) {
+        quiet_xdg_runtime_dir();
+        let gpu = gearscope_render::GpuContext::new_headless()?;
+        if a.verbose {
+            eprintln!("adapter: {}", gpu.adapter_info());
+        }
+        let format = gearscope_render::PassFormat::figure(gpu.recommended_sample_count());
+        let renderer = SceneRenderer::new(&gpu, format, 4)?;
+        Some((gpu, renderer))
+    } else {
+        None
+    };
     let settings = FigureSettings {
         quality: a.quality,
         omega: a.omega,
@@ -612,7 +655,7 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
     };
     let mut data = FigureData::new(&p, settings);
     let start = std::time::Instant::now();
-    let mut set = match single_png {
+    let mut set = match single_stem {
         None => Some(gearscope_core::files::OutputSet::create(
             &a.out,
             policy,
@@ -625,11 +668,18 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
         let fig =
             build(*kind, &mut data).with_context(|| format!("computing figure {}", kind.name()))?;
         let compute = t0.elapsed().as_secs_f64();
-        let files = render_figure(&gpu, &mut renderer, &fig, &data, [a.width, a.height], print)
-            .with_context(|| format!("rendering figure {}", kind.name()))?;
-        match (&mut set, &single_png) {
+        let files = render_figure(
+            raster.as_mut().map(|(g, r)| (&*g, r)),
+            &fig,
+            &data,
+            [a.width, a.height],
+            print,
+            &formats,
+        )
+        .with_context(|| format!("rendering figure {}", kind.name()))?;
+        match (&mut set, &single_stem) {
             (Some(set), _) => files.write_into(set, kind.name())?,
-            (None, Some(png)) => files.write(png, policy)?,
+            (None, Some(stem)) => files.write(stem, policy)?,
             (None, None) => unreachable!("either a set or one file"),
         }
         if a.verbose {

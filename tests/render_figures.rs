@@ -6,8 +6,12 @@
 //! rendered image and a difference image are written to `target/render-diff/`. To accept a
 //! deliberate change, run with `GEARSCOPE_BLESS=1` and look at the new references.
 mod common;
+#[path = "render_figures/vector.rs"]
+mod vector;
 
-use gearscope::figures::{build, render_figure, FigureData, FigureKind, FigureSettings, PrintSize};
+use gearscope::figures::{
+    build, render_figure, FigureData, FigureKind, FigureSettings, ImageFormat, PrintSize,
+};
 use gearscope_core::files::WritePolicy;
 use gearscope_render::scene::text_layout_problems;
 use gearscope_render::scene::{
@@ -71,10 +75,19 @@ fn every_figure_renders_at_draft_quality() {
     let mut layout_problems = Vec::new();
     for kind in FigureKind::ALL {
         let fig = build(kind, &mut data).unwrap_or_else(|e| panic!("{}: {e}", kind.name()));
-        let png = dir.join(format!("{}.png", kind.name()));
-        render_figure(&gpu, &mut r, &fig, &data, size, None)
-            .and_then(|files| files.write(&png, WritePolicy { force: true }))
-            .unwrap_or_else(|e| panic!("{}: {e}", kind.name()));
+        let stem = dir.join(kind.name());
+        let png = stem.with_extension("png");
+        render_figure(
+            Some((&gpu, &mut r)),
+            &fig,
+            &data,
+            size,
+            None,
+            &[ImageFormat::Png],
+        )
+        .and_then(|files| files.write(&stem, WritePolicy { force: true }))
+        .unwrap_or_else(|e| panic!("{}: {e}", kind.name()));
+        vector::check_figure_formats(&mut r, &gpu, &fig, &data, &dir);
         let img = image::open(&png).expect("png").to_rgba8();
         assert_eq!([img.width(), img.height()], size, "{}", kind.name());
         let (share, colours) = ink(&img);

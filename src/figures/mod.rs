@@ -5,6 +5,7 @@ mod bifurcation;
 pub mod data;
 mod impact;
 pub mod map;
+mod output;
 mod waterfall;
 
 use bifurcation::bifurcation;
@@ -12,6 +13,7 @@ pub use bifurcation::{lyapunov_strip, poincare_clouds};
 pub use gearscope_render::scene;
 use impact::impact;
 pub use impact::{delta_band_plot, DeltaPlotStyle};
+pub use output::{render_figure, FigureFiles, ImageFormat, PrintSize, COMMIT};
 use waterfall::waterfall;
 pub use waterfall::{waterfall_columns, waterfall_heights, WATERFALL_COLUMNS, WATERFALL_DECADES};
 
@@ -20,16 +22,12 @@ pub use data::{
     SECTION_POINTS_DRAFT, SECTION_POINTS_PAPER,
 };
 use gearscope_core::analysis::{Impact, IMPACT_DEFINITION_NOTE};
-use gearscope_core::files::{
-    check_writable, commit_all, AtomicFile, FileError, OutputSet, WritePolicy,
-};
 use gearscope_core::model::Contact;
 use gearscope_core::sim::{run_case, CaseResult, CaseSpec, Signal};
 use gearscope_core::solver::Sample;
 use gearscope_core::sweep::{SweepError, SweepPoint};
-use gearscope_render::{GearPair, GearPose, GearStyle, GpuContext, OrbitCamera, RenderError, Rgba};
+use gearscope_render::{GearPair, GearPose, GearStyle, OrbitCamera, RenderError, Rgba};
 use scene::{Band, Cloud, GearsView, Line, Marker, Panel, PanelKind, Plot2d, Scene, Waterfall3d};
-use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
 pub enum FigureError {
@@ -586,189 +584,4 @@ pub fn gear_pose(
         offset1_m: [0.0, ex(0)],
         offset2_m: [0.0, ex(2)],
     }
-}
-
-// --- output ---------------------------------------------------------------------------------
-
-/// Commit of the binary (set by build.rs), or "unknown".
-pub const COMMIT: &str = match option_env!("GEARSCOPE_COMMIT") {
-    Some(c) => c,
-    None => "unknown",
-};
-
-/// A figure's three files: the PNG, the CSV of the plotted data and the JSON sidecar.
-pub struct FigureFiles {
-    pub png: Vec<u8>,
-    pub csv: String,
-    pub json: String,
-    /// Time to render the PNG [s].
-    pub render_s: f64,
-}
-
-impl FigureFiles {
-    /// `NAME.png`, `NAME.csv` and `NAME.json` for a PNG path `NAME.png`.
-    pub fn paths(png: &Path) -> [PathBuf; 3] {
-        [
-            png.to_path_buf(),
-            png.with_extension("csv"),
-            png.with_extension("json"),
-        ]
-    }
-
-    /// Writes the three files beside each other under `policy`, after checking all three
-    /// (nothing is written when one of them may not be).
-    pub fn write(&self, png: &Path, policy: WritePolicy) -> Result<(), FigureError> {
-        let paths = Self::paths(png);
-        for p in &paths {
-            check_writable(p, policy)?;
-        }
-        // All three complete under temporary names first, then moved into place together.
-        let mut files = Vec::new();
-        for (path, bytes) in
-            paths
-                .iter()
-                .zip([&self.png[..], self.csv.as_bytes(), self.json.as_bytes()])
-        {
-            let mut f = AtomicFile::create(path, policy)?;
-            std::io::Write::write_all(&mut f, bytes).map_err(|e| FileError::Io {
-                action: "writing",
-                path: path.display().to_string(),
-                reason: e.to_string(),
-            })?;
-            files.push(f);
-        }
-        commit_all(files)?;
-        Ok(())
-    }
-
-    /// Writes the three files as `STEM.png`, `STEM.csv`, `STEM.json` of a set.
-    pub fn write_into(&self, set: &mut OutputSet, stem: &str) -> Result<(), FigureError> {
-        set.write(&format!("{stem}.png"), |w| w.write_all(&self.png))?;
-        set.write(&format!("{stem}.csv"), |w| w.write_all(self.csv.as_bytes()))?;
-        set.write(&format!("{stem}.json"), |w| {
-            w.write_all(self.json.as_bytes())
-        })?;
-        Ok(())
-    }
-}
-
-/// Renders `fig` at `size`: the PNG, the CSV and the JSON sidecar (parameters, settings,
-/// commit, adapter) as bytes, for the caller to write.
-/// A printed figure's size and resolution (`figure --size`).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct PrintSize {
-    pub width_mm: f64,
-    pub height_mm: f64,
-    pub dpi: f64,
-    /// The run settings under the plot as well as in the sidecar.
-    pub footer: bool,
-}
-
-impl PrintSize {
-    pub const ONE_COLUMN_MM: [f64; 2] = [85.0, 60.0];
-    pub const TWO_COLUMN_MM: [f64; 2] = [170.0, 105.0];
-
-    /// `WIDTHxHEIGHTmm`, `one-column` or `two-column`, at `dpi`.
-    pub fn parse(text: &str, dpi: f64, footer: bool) -> Result<PrintSize, FigureError> {
-        let bad = |why: &str| {
-            FigureError::Invalid(format!(
-                "--size {text}: {why}; allowed WIDTHxHEIGHTmm with each side 20 to 500 mm \
-                 (e.g. 170x110mm), one-column or two-column"
-            ))
-        };
-        let [width_mm, height_mm] = match text {
-            "one-column" => Self::ONE_COLUMN_MM,
-            "two-column" => Self::TWO_COLUMN_MM,
-            _ => {
-                let body = text
-                    .strip_suffix("mm")
-                    .ok_or_else(|| bad("no `mm` at the end"))?;
-                let (w, h) = body
-                    .split_once('x')
-                    .ok_or_else(|| bad("no `x` between the sides"))?;
-                let side = |v: &str| {
-                    v.trim()
-                        .parse::<f64>()
-                        .map_err(|_| bad("a side is not a number"))
-                };
-                [side(w)?, side(h)?]
-            }
-        };
-        if ![width_mm, height_mm]
-            .iter()
-            .all(|v| v.is_finite() && (20.0..=500.0).contains(v))
-        {
-            return Err(bad("a side is out of range"));
-        }
-        if !(dpi.is_finite() && (72.0..=1200.0).contains(&dpi)) {
-            return Err(FigureError::Invalid(format!(
-                "--dpi = {dpi} is out of range: allowed 72 to 1200 pixels per inch"
-            )));
-        }
-        let p = PrintSize {
-            width_mm,
-            height_mm,
-            dpi,
-            footer,
-        };
-        let [w, h] = p.size_px();
-        if w > 8192 || h > 8192 {
-            return Err(FigureError::Invalid(format!(
-                "--size {text} at --dpi {dpi} is {w} × {h} pixels: allowed at most 8192 a side (lower --dpi)"
-            )));
-        }
-        Ok(p)
-    }
-
-    /// The PNG's size [px].
-    pub fn size_px(&self) -> [u32; 2] {
-        [self.width_mm, self.height_mm].map(|mm| (mm / 25.4 * self.dpi).round().max(1.0) as u32)
-    }
-
-    pub fn typography(&self) -> scene::Typography {
-        scene::Typography::print(self.dpi as f32, self.footer)
-    }
-}
-
-/// Renders a figure at `size` [px] with screen typography, or at a printed size.
-pub fn render_figure(
-    gpu: &GpuContext,
-    renderer: &mut scene::SceneRenderer,
-    fig: &Figure,
-    d: &FigureData<'_>,
-    size: [u32; 2],
-    print: Option<PrintSize>,
-) -> Result<FigureFiles, FigureError> {
-    let t0 = std::time::Instant::now();
-    let (size, typo) = match &print {
-        Some(p) => (p.size_px(), p.typography()),
-        None => (size, scene::Typography::screen(size)),
-    };
-    let img = scene::render_scene_with(gpu, renderer, &fig.scene, size, &typo)?;
-    let render_s = t0.elapsed().as_secs_f64();
-    let png = gearscope_render::encode_png(&img)?;
-    let meta = serde_json::json!({
-        "figure": fig.kind.name(),
-        "version": env!("CARGO_PKG_VERSION"),
-        "commit": COMMIT,
-        "adapter": gpu.adapter_info(),
-        "size_px": size,
-        "print": print,
-        "settings_note": fig.scene.note,
-        "settings": d.settings,
-        "params": d.params,
-        "impact_definition": IMPACT_DEFINITION_NOTE,
-        "poincare_section": d.settings.section.describe(),
-        "section_points": d.settings.section_points(),
-        "render_seconds": render_s,
-        "facts": fig.facts,
-    });
-    let json =
-        serde_json::to_string_pretty(&meta).map_err(|e| FigureError::Invalid(e.to_string()))?;
-    Ok(FigureFiles {
-        png,
-        csv: fig.csv.clone(),
-        json,
-        render_s,
-    })
 }

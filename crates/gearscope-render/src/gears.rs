@@ -274,6 +274,147 @@ fn circle_segments(r_m: f64, px_per_m: f64, min: usize, max: usize) -> usize {
     ((TAU * r_m * px_per_m / PX_PER_CIRCLE_SEGMENT).ceil() as usize).clamp(min, max)
 }
 
+/// Where both gears sit: centres [m] and rotations [rad] of gear 1 and gear 2.
+pub(crate) fn placement(pair: &GearPair, pose: &GearPose) -> ([[f64; 2]; 2], [f64; 2]) {
+    let a = pair.centre_distance_m();
+    let centres = [pose.offset1_m, [a + pose.offset2_m[0], pose.offset2_m[1]]];
+    // Gear 2 turns clockwise; at φ2 = 0 a tooth space faces gear 1 (angle π).
+    let rotations = [pose.phi1_rad, PI + PI / f64::from(pair.z2) - pose.phi2_rad];
+    (centres, rotations)
+}
+
+/// `pts` of gear `g`'s frame placed in the plot [m].
+pub(crate) fn place(
+    pts: &[[f64; 2]],
+    centres: &[[f64; 2]; 2],
+    rotations: &[f64; 2],
+    g: usize,
+) -> Vec<[f32; 2]> {
+    let (s, c) = rotations[g].sin_cos();
+    pts.iter()
+        .map(|p| {
+            [
+                (centres[g][0] + c * p[0] - s * p[1]) as f32,
+                (centres[g][1] + s * p[0] + c * p[1]) as f32,
+            ]
+        })
+        .collect()
+}
+
+/// Flank samples for a view of `px_per_m` (level of detail: a tooth is 2.25 modules tall).
+pub(crate) fn samples_per_flank(pair: &GearPair, px_per_m: f64) -> usize {
+    let tooth_px = 2.25 * pair.module_m * px_per_m;
+    ((tooth_px / PX_PER_FLANK_SAMPLE).ceil() as usize).clamp(3, 24)
+}
+
+/// Points on a circle of `r_m` [m], about [`PX_PER_CIRCLE_SEGMENT`] apart, closed.
+pub(crate) fn circle_m(r: f64, px_per_m: f64) -> Vec<[f64; 2]> {
+    let n = circle_segments(r, px_per_m, 32, 1024);
+    (0..=n)
+        .map(|i| {
+            let t = TAU * i as f64 / n as f64;
+            [r * t.cos(), r * t.sin()]
+        })
+        .collect()
+}
+
+/// Everything drawn over the gear bodies, in plot metres: lines (outlines, bores, index
+/// marks, guides, line of action; colour and width [px]), the contact points and the pitch
+/// point. Shared by the GPU renderer and vector output.
+pub(crate) fn gear_marks(
+    pair: &GearPair,
+    pose: &GearPose,
+    style: &GearStyle,
+    px_per_m: f64,
+    outlines_m: &[Vec<[f64; 2]>; 2],
+) -> (
+    Vec<(Vec<[f32; 2]>, Rgba, f32)>,
+    Vec<[f32; 2]>,
+    [[f32; 2]; 1],
+) {
+    let (centres, rotations) = placement(pair, pose);
+    let place = |pts: &[[f64; 2]], g: usize| place(pts, &centres, &rotations, g);
+    let circle = |r: f64| circle_m(r, px_per_m);
+    let closed = |mut v: Vec<[f32; 2]>| {
+        if let Some(&first) = v.first() {
+            v.push(first);
+        }
+        v
+    };
+    let gears = [pair.gear1(), pair.gear2()];
+    let mut owned: Vec<(Vec<[f32; 2]>, Rgba, f32)> = Vec::new();
+    if let Some(guide) = style.guides {
+        for (g, gear) in gears.iter().enumerate() {
+            owned.push((place(&circle(gear.pitch_radius_m()), g), guide, 1.0));
+            owned.push((
+                place(&circle(gear.base_radius_m()), g),
+                [guide[0], guide[1], guide[2], guide[3] * 0.5],
+                1.0,
+            ));
+        }
+    }
+    for g in 0..2 {
+        owned.push((
+            closed(place(&outlines_m[g], g)),
+            style.outline,
+            style.outline_width_px,
+        ));
+        owned.push((
+            place(&circle(gears[g].bore_radius_m()), g),
+            style.outline,
+            style.outline_width_px,
+        ));
+        // Index mark on tooth 0 so rotation is visible in the full view.
+        let (r0, r1) = (gears[g].bore_radius_m(), 0.8 * gears[g].root_radius_m());
+        owned.push((
+            place(&[[r0, 0.0], [r1, 0.0]], g),
+            style.outline,
+            style.outline_width_px * 1.5,
+        ));
+    }
+    // Line of action, translated with gear 1 (whose flanks define the contact points).
+    let loa = pair.line_of_action_m();
+    let shift = |p: [f64; 2]| {
+        [
+            (p[0] + pose.offset1_m[0]) as f32,
+            (p[1] + pose.offset1_m[1]) as f32,
+        ]
+    };
+    if let Some(guide) = style.guides {
+        owned.push((
+            vec![shift(loa.at(0.0)), shift(loa.at(loa.length_m))],
+            guide,
+            1.0,
+        ));
+    }
+    owned.push((
+        vec![
+            shift(loa.at(loa.active_m[0])),
+            shift(loa.at(loa.active_m[1])),
+        ],
+        style.contact,
+        style.contact_width_px,
+    ));
+    // Contact points: where gear 1's drive flanks cross the active line of action
+    // (rigid-body kinematics of gear 1; separation/impact is shown by `contact`).
+    let g1 = gears[0];
+    let rb1 = g1.base_radius_m();
+    let beta_base = g1.half_thickness_rad(rb1);
+    let alpha = pair.pressure_angle_rad;
+    let mut contacts = Vec::new();
+    for k in 0..pair.z1 {
+        let b = pose.phi1_rad + TAU * f64::from(k) / f64::from(pair.z1) + beta_base;
+        // The flank's involute meets the line where its unwound string touches the base
+        // circle at T1 (polar angle −α): roll angle b + α.
+        let s = rb1 * (b + alpha).rem_euclid(TAU);
+        if (loa.active_m[0]..=loa.active_m[1]).contains(&s) {
+            contacts.push(shift(loa.at(s)));
+        }
+    }
+    let pitch_marker = [shift(pair.pitch_point_m())];
+    (owned, contacts, pitch_marker)
+}
+
 /// Mesh of both gear bodies, rebuilt only when the pair or the level of detail changes.
 struct GearMesh {
     pair: GearPair,
@@ -374,8 +515,7 @@ impl GearRenderer {
             .abs()
             .max(f64::MIN_POSITIVE);
         let px_per_m = f64::from(view.viewport.width_px) / x_span;
-        let tooth_px = 2.25 * pair.module_m * px_per_m;
-        let samples = ((tooth_px / PX_PER_FLANK_SAMPLE).ceil() as usize).clamp(3, 24);
+        let samples = samples_per_flank(pair, px_per_m);
         if self
             .mesh
             .as_ref()
@@ -387,10 +527,7 @@ impl GearRenderer {
             return Ok(());
         };
 
-        let a = pair.centre_distance_m();
-        let centres = [pose.offset1_m, [a + pose.offset2_m[0], pose.offset2_m[1]]];
-        // Gear 2 turns clockwise; at φ2 = 0 a tooth space faces gear 1 (angle π).
-        let rotations = [pose.phi1_rad, PI + PI / f64::from(pair.z2) - pose.phi2_rad];
+        let (centres, rotations) = placement(pair, pose);
         let colors = [style.gear1, style.gear2];
         let instances: Vec<GearInstance> = (0..2)
             .map(|g| GearInstance {
@@ -408,87 +545,8 @@ impl GearRenderer {
         );
         self.viewport = Some(view.viewport);
 
-        // Outlines and guides on the CPU: a few thousand points per frame.
-        let place = |pts: &[[f64; 2]], g: usize| -> Vec<[f32; 2]> {
-            let (s, c) = rotations[g].sin_cos();
-            pts.iter()
-                .map(|p| {
-                    [
-                        (centres[g][0] + c * p[0] - s * p[1]) as f32,
-                        (centres[g][1] + s * p[0] + c * p[1]) as f32,
-                    ]
-                })
-                .collect()
-        };
-        let closed = |mut v: Vec<[f32; 2]>| {
-            if let Some(&first) = v.first() {
-                v.push(first);
-            }
-            v
-        };
-        let circle = |r: f64| -> Vec<[f64; 2]> {
-            let n = circle_segments(r, px_per_m, 32, 1024);
-            (0..=n)
-                .map(|i| {
-                    let t = TAU * i as f64 / n as f64;
-                    [r * t.cos(), r * t.sin()]
-                })
-                .collect()
-        };
-        let gears = [pair.gear1(), pair.gear2()];
-        let mut owned: Vec<(Vec<[f32; 2]>, Rgba, f32)> = Vec::new();
-        if let Some(guide) = style.guides {
-            for (g, gear) in gears.iter().enumerate() {
-                owned.push((place(&circle(gear.pitch_radius_m()), g), guide, 1.0));
-                owned.push((
-                    place(&circle(gear.base_radius_m()), g),
-                    [guide[0], guide[1], guide[2], guide[3] * 0.5],
-                    1.0,
-                ));
-            }
-        }
-        for g in 0..2 {
-            owned.push((
-                closed(place(&mesh.outlines_m[g], g)),
-                style.outline,
-                style.outline_width_px,
-            ));
-            owned.push((
-                place(&circle(gears[g].bore_radius_m()), g),
-                style.outline,
-                style.outline_width_px,
-            ));
-            // Index mark on tooth 0 so rotation is visible in the full view.
-            let (r0, r1) = (gears[g].bore_radius_m(), 0.8 * gears[g].root_radius_m());
-            owned.push((
-                place(&[[r0, 0.0], [r1, 0.0]], g),
-                style.outline,
-                style.outline_width_px * 1.5,
-            ));
-        }
-        // Line of action, translated with gear 1 (whose flanks define the contact points).
-        let loa = pair.line_of_action_m();
-        let shift = |p: [f64; 2]| {
-            [
-                (p[0] + pose.offset1_m[0]) as f32,
-                (p[1] + pose.offset1_m[1]) as f32,
-            ]
-        };
-        if let Some(guide) = style.guides {
-            owned.push((
-                vec![shift(loa.at(0.0)), shift(loa.at(loa.length_m))],
-                guide,
-                1.0,
-            ));
-        }
-        owned.push((
-            vec![
-                shift(loa.at(loa.active_m[0])),
-                shift(loa.at(loa.active_m[1])),
-            ],
-            style.contact,
-            style.contact_width_px,
-        ));
+        let (owned, contacts, pitch_marker) =
+            gear_marks(pair, pose, style, px_per_m, &mesh.outlines_m);
         let polylines: Vec<Polyline<'_>> = owned
             .iter()
             .map(|(pts, color, width_px)| Polyline {
@@ -499,23 +557,6 @@ impl GearRenderer {
             .collect();
         self.lines.prepare(device, queue, view, &polylines)?;
 
-        // Contact points: where gear 1's drive flanks cross the active line of action
-        // (rigid-body kinematics of gear 1; separation/impact is shown by `contact`).
-        let g1 = gears[0];
-        let rb1 = g1.base_radius_m();
-        let beta_base = g1.half_thickness_rad(rb1);
-        let alpha = pair.pressure_angle_rad;
-        let mut contacts = Vec::new();
-        for k in 0..pair.z1 {
-            let b = pose.phi1_rad + TAU * f64::from(k) / f64::from(pair.z1) + beta_base;
-            // The flank's involute meets the line where its unwound string touches the base
-            // circle at T1 (polar angle −α): roll angle b + α.
-            let s = rb1 * (b + alpha).rem_euclid(TAU);
-            if (loa.active_m[0]..=loa.active_m[1]).contains(&s) {
-                contacts.push(shift(loa.at(s)));
-            }
-        }
-        let pitch_marker = [shift(pair.pitch_point_m())];
         let clouds = [
             PointCloud {
                 points: &contacts,

@@ -27,6 +27,7 @@ mod points;
 pub mod scene;
 mod surface;
 mod target;
+pub mod vector;
 
 pub use axes3d::{draw_axes_3d, Axes3dSpec};
 pub use context::GpuContext;
@@ -70,6 +71,8 @@ pub enum RenderError {
     Poll(#[from] wgpu::PollError),
     #[error("the GPU dropped the readback callback before it reported")]
     ReadbackLost,
+    #[error("vector output: {0}")]
+    Vector(String),
     #[error("invalid render input: {0}")]
     InvalidInput(String),
     #[error("encoding PNG: {source}")]

@@ -225,7 +225,7 @@ impl Bucket {
 
 /// Emits the segments of `pts` after per-column M4 decimation; non-finite points break the
 /// line. `column` maps a data x to its pixel column.
-fn decimate(
+pub(crate) fn decimate(
     pts: &[[f32; 2]],
     column: impl Fn(f32) -> f32,
     mut emit: impl FnMut([f32; 2], [f32; 2]),

@@ -180,6 +180,125 @@ impl OrbitCamera {
     }
 }
 
+/// The height field's mesh on the CPU (shared by the GPU surface and vector output): vertex
+/// positions and normals, row-major `[param][column]`, with the frequency bins max-pooled
+/// into at most `max_columns` columns.
+pub(crate) struct SurfaceMesh {
+    pub n_params: usize,
+    pub n_cols: usize,
+    pub positions: Vec<[f32; 3]>,
+    pub normals: Vec<[f32; 3]>,
+}
+
+impl SurfaceMesh {
+    pub fn build(
+        grid: &SurfaceGrid<'_>,
+        max_columns: usize,
+        max_rows: usize,
+    ) -> Result<SurfaceMesh, RenderError> {
+        let (np, nf) = (grid.n_params, grid.n_freqs);
+        if np < 2 || nf < 2 || grid.heights.len() != np * nf {
+            return Err(RenderError::InvalidInput(format!(
+                "surface grid {np}×{nf} needs ≥ 2×2 points and {} heights, got {}",
+                np * nf,
+                grid.heights.len()
+            )));
+        }
+        // More frequency columns (or parameter rows) than pixels only cost triangles:
+        // max-pool them (keeps the peaks) into at most `max_columns` (`max_rows`), each at
+        // the centre of the bins it covers.
+        let clean = |v: f32| {
+            if v.is_finite() {
+                v.clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        let pools = |n: usize, max: usize| -> Vec<(usize, usize)> {
+            let m = n.min(max.max(2));
+            (0..m)
+                .map(|c| (c * n / m, ((c + 1) * n / m).max(c * n / m + 1)))
+                .collect()
+        };
+        let centre = |(a, b): (usize, usize), n: usize| 0.5 * (a + b - 1) as f32 / (n - 1) as f32;
+        let col_pools = pools(nf, max_columns);
+        let row_pools = pools(np, max_rows);
+        let xs: Vec<f32> = col_pools.iter().map(|&p| centre(p, nf)).collect();
+        let zs: Vec<f32> = row_pools.iter().map(|&p| centre(p, np)).collect();
+        let nc = col_pools.len();
+        let mut heights = Vec::with_capacity(row_pools.len() * nc);
+        for &(i0, i1) in &row_pools {
+            for &(j0, j1) in &col_pools {
+                let mut h = 0.0f32;
+                for i in i0..i1 {
+                    let row = &grid.heights[i * nf..(i + 1) * nf];
+                    h = row[j0..j1].iter().map(|&v| clean(v)).fold(h, f32::max);
+                }
+                heights.push(h);
+            }
+        }
+        let np = row_pools.len();
+        let nf = nc;
+        let h = |i: usize, j: usize| heights[i * nf + j];
+        let mut positions = Vec::with_capacity(np * nf);
+        let mut normals = Vec::with_capacity(np * nf);
+        for i in 0..np {
+            for j in 0..nf {
+                // Central differences (one-sided at the border) for the normal.
+                let (j0, j1) = (j.saturating_sub(1), (j + 1).min(nf - 1));
+                let (i0, i1) = (i.saturating_sub(1), (i + 1).min(np - 1));
+                let dhdx = (h(i, j1) - h(i, j0)) / (xs[j1] - xs[j0]).max(1e-9);
+                let dhdz = (h(i1, j) - h(i0, j)) / (zs[i1] - zs[i0]).max(1e-9);
+                let n = Vec3::new(-dhdx, 1.0, -dhdz).normalize_or(Vec3::Y);
+                positions.push([xs[j], h(i, j), zs[i]]);
+                normals.push(n.to_array());
+            }
+        }
+        Ok(SurfaceMesh {
+            n_params: np,
+            n_cols: nf,
+            positions,
+            normals,
+        })
+    }
+}
+
+/// The surface shader's colour of a point (`shaders/surface.wgsl`'s `shade`): viridis by
+/// height, one directional light, two-sided; sRGB out.
+pub(crate) fn shade(world: Vec3, normal: Vec3, eye: Vec3) -> Rgba {
+    let to_linear = |c: f32| {
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    let to_srgb = |c: f32| {
+        if c <= 0.003_130_8 {
+            c * 12.92
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        }
+    };
+    let v = (eye - world).normalize_or(Vec3::Y);
+    let mut n = normal.normalize_or(Vec3::Y);
+    if n.dot(v) < 0.0 {
+        n = -n;
+    }
+    let l = LIGHT_DIR.normalize();
+    let h = (l + v).normalize_or(Vec3::Y);
+    let diffuse = n.dot(l).max(0.0);
+    let specular = n.dot(h).max(0.0).powf(48.0) * 0.12;
+    let base = viridis(world.y);
+    let c = |i: usize| {
+        to_srgb((to_linear(base[i]) * (0.45 + 0.7 * diffuse) + specular).clamp(0.0, 1.0))
+    };
+    [c(0), c(1), c(2), 1.0]
+}
+
+/// Direction towards the surface's light (world space, not normalised).
+const LIGHT_DIR: Vec3 = Vec3::new(-0.35, 1.0, 0.55);
+
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 struct CameraUniform {
@@ -328,57 +447,16 @@ impl SurfaceRenderer {
         queue: &wgpu::Queue,
         grid: &SurfaceGrid<'_>,
     ) -> Result<(), RenderError> {
-        let (np, nf) = (grid.n_params, grid.n_freqs);
-        if np < 2 || nf < 2 || grid.heights.len() != np * nf {
-            return Err(RenderError::InvalidInput(format!(
-                "surface grid {np}×{nf} needs ≥ 2×2 points and {} heights, got {}",
-                np * nf,
-                grid.heights.len()
-            )));
-        }
-        // More frequency columns than pixels only cost triangles: max-pool them (keeps the
-        // peaks) into at most `max_columns`, each at the centre of the bins it covers.
-        let clean = |v: f32| {
-            if v.is_finite() {
-                v.clamp(0.0, 1.0)
-            } else {
-                0.0
-            }
-        };
-        let nc = nf.min(self.max_columns.max(2));
-        let mut heights = Vec::with_capacity(np * nc);
-        let mut xs = Vec::with_capacity(nc);
-        for c in 0..nc {
-            let (j0, j1) = (c * nf / nc, ((c + 1) * nf / nc).max(c * nf / nc + 1));
-            xs.push(0.5 * (j0 + j1 - 1) as f32 / (nf - 1) as f32);
-        }
-        for i in 0..np {
-            let row = &grid.heights[i * nf..(i + 1) * nf];
-            for c in 0..nc {
-                let (j0, j1) = (c * nf / nc, ((c + 1) * nf / nc).max(c * nf / nc + 1));
-                heights.push(row[j0..j1].iter().map(|&v| clean(v)).fold(0.0, f32::max));
-            }
-        }
-        let nf = nc;
+        let mesh = SurfaceMesh::build(grid, self.max_columns, usize::MAX)?;
+        let (np, nf) = (mesh.n_params, mesh.n_cols);
         let n_vertices = u32::try_from(np * nf)
             .map_err(|_| RenderError::InvalidInput(format!("surface grid {np}×{nf} too large")))?;
-        let h = |i: usize, j: usize| heights[i * nf + j];
-        let dz = 1.0 / (np - 1) as f32;
-        let mut vertices = Vec::with_capacity(np * nf);
-        for i in 0..np {
-            for j in 0..nf {
-                // Central differences (one-sided at the border) for the normal.
-                let (j0, j1) = (j.saturating_sub(1), (j + 1).min(nf - 1));
-                let (i0, i1) = (i.saturating_sub(1), (i + 1).min(np - 1));
-                let dhdx = (h(i, j1) - h(i, j0)) / (xs[j1] - xs[j0]).max(1e-9);
-                let dhdz = (h(i1, j) - h(i0, j)) / ((i1 - i0) as f32 * dz);
-                let n = Vec3::new(-dhdx, 1.0, -dhdz).normalize_or(Vec3::Y);
-                vertices.push(SurfaceVertex {
-                    pos: [xs[j], h(i, j), i as f32 * dz],
-                    normal: n.to_array(),
-                });
-            }
-        }
+        let vertices: Vec<SurfaceVertex> = mesh
+            .positions
+            .iter()
+            .zip(&mesh.normals)
+            .map(|(&pos, &normal)| SurfaceVertex { pos, normal })
+            .collect();
         let mut indices = Vec::with_capacity((np - 1) * (nf - 1) * 6);
         for i in 0..np - 1 {
             for j in 0..nf - 1 {
@@ -451,7 +529,7 @@ impl SurfaceRenderer {
 
     /// Per-frame camera and viewport (cheap).
     pub fn prepare(&mut self, queue: &wgpu::Queue, viewport: &Viewport, camera: &OrbitCamera) {
-        let light = Vec3::new(-0.35, 1.0, 0.55).normalize();
+        let light = LIGHT_DIR.normalize();
         let u = CameraUniform {
             view_proj: camera.view_proj(viewport.aspect()).to_cols_array_2d(),
             eye: camera.eye().extend(1.0).to_array(),

@@ -13,8 +13,10 @@ use crate::{
 use egui::{Align2, Color32, FontId, Pos2};
 
 mod text;
+mod vector;
 use text::scene_text;
 pub use text::{scene_text_boxes, text_layout_problems, TextBox};
+pub use vector::scene_drawing;
 
 pub const WHITE: Rgba = [1.0, 1.0, 1.0, 1.0];
 
@@ -510,18 +512,14 @@ fn axes_spec<'a>(
     }
 }
 
-/// A cell grid as horizontal 1-px lines, one per pixel row and run of equal colour (the line
-/// renderer has round caps, so wide lines would bulge past their cells).
-fn cell_lines(
-    view: &PlotView,
-    vr: PixelRect,
-    grid: &CellGrid,
-    out: &mut Vec<(Vec<[f32; 2]>, Rgba, f32)>,
-) {
+/// A cell grid as filled rectangles [px], one per run of equal colour along each row,
+/// clipped to the plot `vr` (shared by the GPU and vector output).
+fn cell_runs(view: &PlotView, vr: PixelRect, grid: &CellGrid) -> Vec<(PixelRect, Rgba)> {
     let nx = grid.x_edges.len().saturating_sub(1);
     let ny = grid.y_edges.len().saturating_sub(1);
+    let mut out = Vec::new();
     if nx == 0 || ny == 0 || grid.colors.len() != nx * ny {
-        return;
+        return out;
     }
     let (x0, y0) = (grid.x_edges[0], grid.y_edges[0]);
     let x_px: Vec<f32> = grid
@@ -545,14 +543,28 @@ fn cell_lines(
                 _ => runs.push((x_px[i], x_px[i + 1], c)),
             }
         }
-        let mut y = lo + 0.5;
-        while y < hi {
-            for &(a, b, c) in &runs {
-                let (a, b) = (a.min(b) + 0.5, a.max(b) - 0.5);
-                // 1.6 px: neighbouring rows overlap, so anti-aliasing never shows the
-                // background through a cell.
-                out.push((vec![[a, y], [b.max(a), y]], c, 1.6));
-            }
+        for (a, b, c) in runs {
+            out.push((PixelRect::new(a.min(b), lo, (a - b).abs(), hi - lo), c));
+        }
+    }
+    out
+}
+
+/// A cell grid as horizontal 1-px lines, one per pixel row and run of equal colour (the line
+/// renderer has round caps, so wide lines would bulge past their cells).
+fn cell_lines(
+    view: &PlotView,
+    vr: PixelRect,
+    grid: &CellGrid,
+    out: &mut Vec<(Vec<[f32; 2]>, Rgba, f32)>,
+) {
+    for (r, c) in cell_runs(view, vr, grid) {
+        let (a, b) = (r.x_px + 0.5, r.right_px() - 0.5);
+        let mut y = r.y_px + 0.5;
+        while y < r.bottom_px() {
+            // 1.6 px: neighbouring rows overlap, so anti-aliasing never shows the
+            // background through a cell.
+            out.push((vec![[a, y], [b.max(a), y]], c, 1.6));
             y += 1.0;
         }
     }
@@ -674,8 +686,7 @@ fn prepare_panel(
                     heights: &wf.heights,
                 },
             )?;
-            // About 25 slice lines however fine the surface (the window has at most 40 rows).
-            let step = (wf.n_params / 25).max(1);
+            let step = slice_step(wf.n_params, &viewport, typo);
             let rows = g.surface.row_lines(step);
             let edges = crate::unit_box_edges();
             let mut lines: Vec<Line3d<'_>> = rows
@@ -719,6 +730,15 @@ fn prepare_panel(
         }
         _ => Ok(geometry),
     }
+}
+
+/// Rows between two slice lines drawn on a waterfall's surface: about 25 slices however
+/// fine the surface, fewer in a small panel so that they stay about 10 pt apart (denser,
+/// they would hide the surface under them).
+fn slice_step(n_rows: usize, viewport: &Viewport, typo: &Typography) -> usize {
+    let height_pt = viewport.height_px as f32 / typo.pixels_per_point;
+    let slices = (height_pt / 10.0).clamp(5.0, 25.0) as usize;
+    (n_rows / slices).max(1)
 }
 
 /// `area` less a strip at its right for a colour bar (the bar, its tick labels and its name),

@@ -97,26 +97,7 @@ pub struct TextBox {
 /// Every text of `scene` as it is laid out at `size` with `typo`, without a GPU: the same
 /// egui frame the renderer paints (for checks of sizes and overlaps before rendering).
 pub fn scene_text_boxes(scene: &Scene, size: [u32; 2], typo: &Typography) -> Vec<TextBox> {
-    let prepared: Vec<Prepared> = scene
-        .panels
-        .iter()
-        .zip(panel_rects(scene, size, typo))
-        .map(|(panel, rect)| panel_geometry(rect, size, typo, &panel.kind))
-        .collect();
-    let ctx = egui::Context::default();
-    let ppp = typo.pixels_per_point;
-    let size_pt = egui::Vec2::new(size[0] as f32, size[1] as f32) / ppp;
-    let mut raw = egui::RawInput {
-        screen_rect: Some(egui::Rect::from_min_size(Pos2::ZERO, size_pt)),
-        ..Default::default()
-    };
-    raw.viewports
-        .entry(egui::ViewportId::ROOT)
-        .or_default()
-        .native_pixels_per_point = Some(ppp);
-    let mut output = ctx.run_ui(raw, |ui| {
-        egui::CentralPanel::no_frame().show(ui, |ui| scene_text(ui, scene, &prepared, size, typo));
-    });
+    let shapes = scene_overlay_shapes(scene, size, typo);
     let mut boxes = Vec::new();
     fn collect(shape: &egui::Shape, out: &mut Vec<TextBox>) {
         match shape {
@@ -142,12 +123,42 @@ pub fn scene_text_boxes(scene: &Scene, size: [u32; 2], typo: &Typography) -> Vec
             _ => {}
         }
     }
-    for clipped in &output.shapes {
+    for clipped in &shapes {
         collect(&clipped.shape, &mut boxes);
     }
+    boxes
+}
+
+/// The shapes of the overlay's egui frame for `scene` at `size` (coordinates in points),
+/// laid out without a GPU: the text, veils and marks the renderer paints over the data.
+pub(super) fn scene_overlay_shapes(
+    scene: &Scene,
+    size: [u32; 2],
+    typo: &Typography,
+) -> Vec<egui::epaint::ClippedShape> {
+    let prepared: Vec<Prepared> = scene
+        .panels
+        .iter()
+        .zip(panel_rects(scene, size, typo))
+        .map(|(panel, rect)| panel_geometry(rect, size, typo, &panel.kind))
+        .collect();
+    let ctx = egui::Context::default();
+    let ppp = typo.pixels_per_point;
+    let size_pt = egui::Vec2::new(size[0] as f32, size[1] as f32) / ppp;
+    let mut raw = egui::RawInput {
+        screen_rect: Some(egui::Rect::from_min_size(Pos2::ZERO, size_pt)),
+        ..Default::default()
+    };
+    raw.viewports
+        .entry(egui::ViewportId::ROOT)
+        .or_default()
+        .native_pixels_per_point = Some(ppp);
+    let mut output = ctx.run_ui(raw, |ui| {
+        egui::CentralPanel::no_frame().show(ui, |ui| scene_text(ui, scene, &prepared, size, typo));
+    });
     // Nothing is painted: the font atlas's updates are dropped on purpose.
     output.textures_delta.clear();
-    boxes
+    output.shapes
 }
 
 fn color32(c: Rgba) -> Color32 {
