@@ -197,6 +197,7 @@ impl PlotScene {
             y_scale: AxisScale::Linear,
             style: AxesStyle::light(),
             title_room_pt: None,
+            key_room_pt: 0.0,
         }
     }
 }
@@ -446,6 +447,7 @@ impl BaselineScene {
             y_scale: AxisScale::Linear,
             style: AxesStyle::light(),
             title_room_pt: None,
+            key_room_pt: 0.0,
         }
     }
 }
@@ -544,6 +546,7 @@ impl GearScene {
                 ..AxesStyle::light()
             },
             title_room_pt: None,
+            key_room_pt: 0.0,
         }
     }
 }

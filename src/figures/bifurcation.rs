@@ -73,7 +73,8 @@ pub(super) fn bifurcation(
                 cells: None,
                 colour_bar: None,
                 end_labels: Vec::new(),
-                legend: impact_legend(),
+                // Both panels share the key: the figure's, under its title.
+                legend: Vec::new(),
             }),
         });
     }
@@ -99,7 +100,7 @@ pub(super) fn bifurcation(
     Ok(Figure {
         kind,
         scene: Scene {
-            legend: Vec::new(),
+            legend: impact_legend(),
             title: format!(
                 "Bifurcation diagram against {}{suffix} (paper Fig. {})",
                 axis.symbol(),

@@ -253,7 +253,7 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
                 cells: None,
                 colour_bar: None,
                 end_labels: Vec::new(),
-                legend: vec![("Poincaré points (once per revolution)".into(), RED)],
+                legend: Vec::new(),
             }),
         });
     }
@@ -267,7 +267,7 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     Ok(Figure {
         kind: FigureKind::Phase,
         scene: Scene {
-            legend: Vec::new(),
+            legend: vec![("• Poincaré points (once per revolution)".into(), RED)],
             title,
             note,
             panels,
@@ -356,7 +356,12 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
             ));
         }
         let mut plot = delta_band_plot(
-            format!("({}) {}: δ(t), one revolution", ["a", "c"][i], names[i]),
+            format!(
+                "({}) {}: δ(t), one revolution; {}",
+                ["a", "c"][i],
+                names[i],
+                data::impact_title(r)
+            ),
             "time t [s]",
             tail,
             r.b,
@@ -367,7 +372,7 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
                 contact_marks: false,
             },
         );
-        plot.legend = vec![(data::impact_title(r), GREY)];
+        plot.legend.clear();
         panels.push(Panel {
             area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 0.5],
             kind: PanelKind::Plot(plot),
@@ -436,7 +441,7 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     Ok(Figure {
         kind: FigureKind::Validation,
         scene: Scene {
-            legend: Vec::new(),
+            legend: vec![("±b: backlash gap (teeth apart)".into(), GREY)],
             title: format!("Model validation at ω = {omega} rad/s: Eq. 16 reference vs 4-DOF model (paper Fig. 2)"),
             note,
             panels,

@@ -261,6 +261,8 @@ pub struct AxesSpec<'a> {
     /// Left and right ends [pt] of the room the title may use (the panel's width); None:
     /// the plot's width. A title too wide for it is set smaller, down to 6 pt, then wrapped.
     pub title_room_pt: Option<(f32, f32)>,
+    /// Height [pt] kept free between the title and the plot (for a key there).
+    pub key_room_pt: f32,
 }
 
 /// The smallest text size a figure uses [pt] (what a journal prints legibly).
@@ -862,7 +864,7 @@ fn paint_axes_text(painter: &egui::Painter, layout: &AxesLayout, spec: &AxesSpec
             room.1 - room.0,
             st.text,
         );
-        let top = rect.top() - 8.0 * em - galley.rect.height();
+        let top = rect.top() - 8.0 * em - spec.key_room_pt - galley.rect.height();
         place_centred(
             painter,
             galley,

@@ -359,11 +359,9 @@ impl SceneRenderer {
         }
         let ppp = typo.pixels_per_point;
         let mut prepared = Vec::with_capacity(scene.panels.len());
-        for ((panel, gpu_panel), rect) in scene
-            .panels
-            .iter()
-            .zip(self.panels.iter_mut())
-            .zip(panel_rects(scene, size, typo))
+        let rects = panel_rects(scene, size, typo);
+        let key_room = scene_key_room_pt(scene, &rects, typo);
+        for ((panel, gpu_panel), rect) in scene.panels.iter().zip(self.panels.iter_mut()).zip(rects)
         {
             prepared.push(prepare_panel(
                 gpu,
@@ -372,6 +370,7 @@ impl SceneRenderer {
                 size,
                 typo,
                 &panel.kind,
+                key_room,
             )?);
         }
         let prep_ref = &prepared;
@@ -472,6 +471,9 @@ enum Prepared {
         view: PlotView,
         panel: PixelRect,
         bar: Option<PixelRect>,
+        /// Room above the plot for a key [pt] (the scene's largest, so plots side by side
+        /// keep one height).
+        key_room_pt: f32,
     },
     Waterfall {
         viewport: Viewport,
@@ -509,7 +511,49 @@ fn axes_spec<'a>(
             panel.x_px / typo.pixels_per_point + 4.0 * typo.em(),
             panel.right_px() / typo.pixels_per_point - 4.0 * typo.em(),
         )),
+        key_room_pt: 0.0,
     }
+}
+
+/// A plot's axes: its names and scales, and room above it for its key.
+fn plot_spec<'a>(
+    p: &'a Plot2d,
+    typo: &Typography,
+    panel: PixelRect,
+    key_room_pt: f32,
+) -> AxesSpec<'a> {
+    AxesSpec {
+        key_room_pt,
+        ..axes_spec(&p.title, &p.x_label, &p.y_label, p.y_log, typo, panel)
+    }
+}
+
+/// The room kept above every plot of `scene` for a key [pt]: the largest any of them needs.
+fn scene_key_room_pt(scene: &Scene, rects: &[PixelRect], typo: &Typography) -> f32 {
+    scene
+        .panels
+        .iter()
+        .zip(rects)
+        .map(|(panel, rect)| match &panel.kind {
+            PanelKind::Plot(p) => key_room_pt(p, *rect, typo),
+            _ => 0.0,
+        })
+        .fold(0.0, f32::max)
+}
+
+/// Height [pt] of a plot's key (its legend, as one centred line of coloured names, wrapped
+/// to the plot's width) with its gaps: the key sits between the panel's title and the plot,
+/// never over the data. Lines estimated at half an em a character.
+fn key_room_pt(p: &Plot2d, panel: PixelRect, typo: &Typography) -> f32 {
+    if p.legend.is_empty() {
+        return 0.0;
+    }
+    let plot = plot_area(panel, typo, 0.0);
+    let chars: usize = p.legend.iter().map(|(l, _)| l.chars().count() + 3).sum();
+    let size = typo.small_pt.max(MIN_TEXT_PT);
+    let width_pt = (plot.width_px / typo.pixels_per_point).max(1.0);
+    let lines = (chars as f32 * 0.5 * size / width_pt).ceil().max(1.0);
+    lines * 1.25 * size + 4.0 * typo.em()
 }
 
 /// A cell grid as filled rectangles [px], one per run of equal colour along each row,
@@ -570,11 +614,16 @@ fn cell_lines(
     }
 }
 
-/// The plot area of a panel: room for tick labels and axis titles.
-fn plot_area(rect: PixelRect, typo: &Typography) -> PixelRect {
+/// The plot area of a panel: room for tick labels, axis titles and a key of `key_room_pt`.
+fn plot_area(rect: PixelRect, typo: &Typography, key_room_pt: f32) -> PixelRect {
     let s = typo.em() * typo.pixels_per_point;
     let [l, t, r, b] = typo.plot_insets_em;
-    rect.inset(l * s, t * s, r * s, b * s)
+    rect.inset(
+        l * s,
+        t * s + key_room_pt * typo.pixels_per_point,
+        r * s,
+        b * s,
+    )
 }
 
 fn prepare_panel(
@@ -584,16 +633,17 @@ fn prepare_panel(
     size: [u32; 2],
     typo: &Typography,
     kind: &PanelKind,
+    key_room_pt: f32,
 ) -> Result<Prepared, RenderError> {
     let (dev, q) = (&gpu.device, &gpu.queue);
     let ppp = typo.pixels_per_point;
     // Data lines and markers are sized in pt (screen pixels), scaled for print.
     let mark = ppp * typo.mark_scale;
-    let geometry = panel_geometry(rect, size, typo, kind);
+    let geometry = panel_geometry(rect, size, typo, kind, key_room_pt);
     match (kind, &geometry) {
         (PanelKind::Plot(p), Prepared::Plot { view, .. }) => {
             let (view, viewport) = (*view, view.viewport);
-            let spec = axes_spec(&p.title, &p.x_label, &p.y_label, p.y_log, typo, rect);
+            let spec = plot_spec(p, typo, rect, key_room_pt);
             let al = axes_lines(&view, &spec, ppp);
             let pixels = PlotView::pixels(size);
             g.grid
@@ -792,16 +842,19 @@ fn panel_geometry(
     size: [u32; 2],
     typo: &Typography,
     kind: &PanelKind,
+    key_room_pt: f32,
 ) -> Prepared {
     match kind {
         PanelKind::Plot(p) => {
             let s = typo.em() * typo.pixels_per_point;
-            let (area, bar) = with_bar_room(plot_area(rect, typo), p.colour_bar.is_some(), s);
+            let area = plot_area(rect, typo, key_room_pt);
+            let (area, bar) = with_bar_room(area, p.colour_bar.is_some(), s);
             let viewport = Viewport::new(area, size);
             Prepared::Plot {
                 view: PlotView::new(viewport, p.x_range, p.y_range),
                 panel: rect,
                 bar,
+                key_room_pt,
             }
         }
         PanelKind::Waterfall(wf) => {
@@ -826,7 +879,7 @@ fn panel_geometry(
             }
         }
         PanelKind::Gears(gv) => {
-            let viewport = Viewport::new(plot_area(rect, typo), size);
+            let viewport = Viewport::new(plot_area(rect, typo, 0.0), size);
             Prepared::Gears {
                 view: PlotView::equal_aspect(viewport, gv.centre_m, gv.width_m),
                 panel: rect,

@@ -136,11 +136,13 @@ pub(super) fn scene_overlay_shapes(
     size: [u32; 2],
     typo: &Typography,
 ) -> Vec<egui::epaint::ClippedShape> {
+    let rects = panel_rects(scene, size, typo);
+    let key_room = scene_key_room_pt(scene, &rects, typo);
     let prepared: Vec<Prepared> = scene
         .panels
         .iter()
-        .zip(panel_rects(scene, size, typo))
-        .map(|(panel, rect)| panel_geometry(rect, size, typo, &panel.kind))
+        .zip(rects)
+        .map(|(panel, rect)| panel_geometry(rect, size, typo, &panel.kind, key_room))
         .collect();
     let ctx = egui::Context::default();
     let ppp = typo.pixels_per_point;
@@ -169,8 +171,16 @@ fn color32(c: Rgba) -> Color32 {
 fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, typo: &Typography) {
     let (ppp, em, small) = (typo.pixels_per_point, typo.em(), typo.small_pt);
     match (&panel.kind, prep) {
-        (PanelKind::Plot(p), Prepared::Plot { view, panel, bar }) => {
-            let spec = axes_spec(&p.title, &p.x_label, &p.y_label, p.y_log, typo, *panel);
+        (
+            PanelKind::Plot(p),
+            Prepared::Plot {
+                view,
+                panel,
+                bar,
+                key_room_pt,
+            },
+        ) => {
+            let spec = plot_spec(p, typo, *panel, *key_room_pt);
             if let (Some(b), Some(cb)) = (bar, &p.colour_bar) {
                 colour_bar_text(ui.painter(), b, cb, &spec.style, typo);
             }
@@ -209,31 +219,34 @@ fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, typo: &Typograp
                     );
                 }
             }
-            // Below the markers' labels where one is shown, wrapped to the plot's width so
-            // that a narrow plot does not push it over the tick labels.
-            let marker_shown = p.markers.iter().any(|m| {
-                let x = view.data_to_px(m.x, p.y_range[0])[0];
-                x >= vr.x_px && x <= vr.right_px()
-            });
-            let mut y = vr.y_px / ppp + em * if marker_shown { 16.0 } else { 4.0 };
-            let wrap = (vr.width_px / ppp - 12.0 * em).max(24.0 * em);
-            for (label, c) in &p.legend {
-                let galley = painter.layout(
-                    label.clone(),
-                    FontId::proportional(small),
-                    color32(*c),
-                    wrap,
+            if !p.legend.is_empty() {
+                // The key: one centred line of coloured names over the plot, wrapped to its
+                // width, in the room `plot_spec` keeps under the title.
+                let size = small.max(MIN_TEXT_PT);
+                let mut job = egui::text::LayoutJob::default();
+                for (i, (label, c)) in p.legend.iter().enumerate() {
+                    let text = if i == 0 {
+                        label.clone()
+                    } else {
+                        format!("   {label}")
+                    };
+                    job.append(
+                        &text,
+                        0.0,
+                        egui::TextFormat::simple(FontId::proportional(size), color32(*c)),
+                    );
+                }
+                job.wrap.max_width = vr.width_px / ppp;
+                job.halign = egui::Align::Center;
+                let key = painter.layout_job(job);
+                let k = key.rect;
+                let centre_x = (vr.x_px + 0.5 * vr.width_px) / ppp;
+                let top = vr.y_px / ppp - spec.key_room_pt + 1.5 * em;
+                painter.galley(
+                    Pos2::new(centre_x - 0.5 * (k.min.x + k.max.x), top - k.min.y),
+                    key,
+                    Color32::BLACK,
                 );
-                let size = galley.size();
-                let at = Pos2::new(vr.right_px() / ppp - 6.0 * em - size.x, y);
-                // A veil under the text keeps it legible over the curves.
-                painter.rect_filled(
-                    egui::Rect::from_min_size(at, size).expand(1.5),
-                    2.0,
-                    Color32::from_rgba_unmultiplied(255, 255, 255, 190),
-                );
-                painter.galley(at, galley, color32(*c));
-                y += size.y + 2.0 * em;
             }
         }
         (

@@ -23,16 +23,24 @@ pub fn scene_drawing(scene: &Scene, size: [u32; 2], typo: &Typography) -> Drawin
         size_pt: [size[0] as f32 / ppp, size[1] as f32 / ppp],
         items: Vec::new(),
     };
-    for (panel, rect) in scene.panels.iter().zip(panel_rects(scene, size, typo)) {
-        let geometry = panel_geometry(rect, size, typo, &panel.kind);
+    let rects = panel_rects(scene, size, typo);
+    let key_room = scene_key_room_pt(scene, &rects, typo);
+    for (panel, rect) in scene.panels.iter().zip(rects) {
+        let geometry = panel_geometry(rect, size, typo, &panel.kind, key_room);
         let mut out = Out {
             ppp,
             items: &mut d.items,
         };
         match (&panel.kind, &geometry) {
-            (PanelKind::Plot(p), Prepared::Plot { view, bar, .. }) => {
-                plot(&mut out, p, view, *bar, rect, typo)
-            }
+            (
+                PanelKind::Plot(p),
+                Prepared::Plot {
+                    view,
+                    bar,
+                    key_room_pt,
+                    ..
+                },
+            ) => plot(&mut out, p, view, *bar, rect, typo, *key_room_pt),
             (
                 PanelKind::Waterfall(wf),
                 Prepared::Waterfall {
@@ -136,11 +144,12 @@ fn plot(
     bar: Option<PixelRect>,
     panel: PixelRect,
     typo: &Typography,
+    key_room_pt: f32,
 ) {
     let ppp = typo.pixels_per_point;
     let mark = ppp * typo.mark_scale;
     let vr = view.viewport.rect();
-    let spec = axes_spec(&p.title, &p.x_label, &p.y_label, p.y_log, typo, panel);
+    let spec = plot_spec(p, typo, panel, key_room_pt);
     let al = axes_lines(view, &spec, ppp);
     // Under the data: bands, cells, the colour bar, markers (as the GPU's `bands`).
     for b in &p.bands {
