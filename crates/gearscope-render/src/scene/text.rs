@@ -41,24 +41,7 @@ pub(super) fn scene_text(
         ink,
     );
     if !scene.legend.is_empty() {
-        // One centred, wrapped line of coloured entries.
-        let size = typo.small_pt.max(MIN_TEXT_PT);
-        let mut job = egui::text::LayoutJob::default();
-        for (i, (label, c)) in scene.legend.iter().enumerate() {
-            let text = if i == 0 {
-                label.clone()
-            } else {
-                format!("   {label}")
-            };
-            job.append(
-                &text,
-                0.0,
-                egui::TextFormat::simple(FontId::proportional(size), color32(*c)),
-            );
-        }
-        job.wrap.max_width = w / ppp - 16.0 * em;
-        job.halign = egui::Align::Center;
-        let key = painter.layout_job(job);
+        let key = key_galley(painter, &scene.legend, typo, w / ppp - 16.0 * em);
         let k = key.rect;
         painter.galley(
             Pos2::new(
@@ -163,6 +146,32 @@ pub(super) fn scene_overlay_shapes(
     output.shapes
 }
 
+/// A key: one centred line of coloured names at the small size, wrapped at `width_pt`.
+fn key_galley(
+    painter: &egui::Painter,
+    entries: &[(String, Rgba)],
+    typo: &Typography,
+    width_pt: f32,
+) -> std::sync::Arc<egui::Galley> {
+    let size = typo.small_pt.max(MIN_TEXT_PT);
+    let mut job = egui::text::LayoutJob::default();
+    for (i, (label, c)) in entries.iter().enumerate() {
+        let text = if i == 0 {
+            label.clone()
+        } else {
+            format!("   {label}")
+        };
+        job.append(
+            &text,
+            0.0,
+            egui::TextFormat::simple(FontId::proportional(size), color32(*c)),
+        );
+    }
+    job.wrap.max_width = width_pt;
+    job.halign = egui::Align::Center;
+    painter.layout_job(job)
+}
+
 fn color32(c: Rgba) -> Color32 {
     crate::color32(c)
 }
@@ -222,23 +231,7 @@ fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, typo: &Typograp
             if !p.legend.is_empty() {
                 // The key: one centred line of coloured names over the plot, wrapped to its
                 // width, in the room `plot_spec` keeps under the title.
-                let size = small.max(MIN_TEXT_PT);
-                let mut job = egui::text::LayoutJob::default();
-                for (i, (label, c)) in p.legend.iter().enumerate() {
-                    let text = if i == 0 {
-                        label.clone()
-                    } else {
-                        format!("   {label}")
-                    };
-                    job.append(
-                        &text,
-                        0.0,
-                        egui::TextFormat::simple(FontId::proportional(size), color32(*c)),
-                    );
-                }
-                job.wrap.max_width = vr.width_px / ppp;
-                job.halign = egui::Align::Center;
-                let key = painter.layout_job(job);
+                let key = key_galley(painter, &p.legend, typo, vr.width_px / ppp);
                 let k = key.rect;
                 let centre_x = (vr.x_px + 0.5 * vr.width_px) / ppp;
                 let top = vr.y_px / ppp - spec.key_room_pt + 1.5 * em;
