@@ -117,14 +117,8 @@ fn every_figure_renders_at_draft_quality() {
         .expect("json");
         assert!(meta["adapter"].as_str().is_some_and(|a| !a.is_empty()));
         assert_eq!(meta["figure"], kind.name());
-        // Printed in one column, no text is under 6 pt, off the canvas or over another. The
-        // 3-D waterfalls are checked at two columns: in one column their labels still
-        // collide (issue #11 is open for it).
-        let print_size = if kind.name().starts_with("waterfall") {
-            "two-column"
-        } else {
-            "one-column"
-        };
+        // Printed in one column, no text is under 6 pt, off the canvas or over another.
+        let print_size = "one-column";
         let print = PrintSize::parse(print_size, 300.0, false).expect("size");
         let problems = text_layout_problems(
             &fig.scene,
