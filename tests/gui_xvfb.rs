@@ -179,7 +179,7 @@ fn bad_options_fail_with_a_message_before_opening_a_window() {
 }
 
 /// The export buttons' path, scripted: a view and the whole window as PNG at the chosen size
-/// (offscreen, as the headless figures), the waterfall as PNG + CSV, the trajectory and
+/// (offscreen, as the headless figures) with SVG and PDF beside, the waterfall as PNG + CSV, the trajectory and
 /// spectrum as CSV; a second export of the same thing never overwrites the first.
 #[test]
 fn scripted_exports_write_every_kind_at_the_chosen_size() {
@@ -193,7 +193,7 @@ fn scripted_exports_write_every_kind_at_the_chosen_size() {
             "160",
             "--script",
             &format!(
-                "frame=5:export.dir={},export.width=640,export.height=400",
+                "frame=5:export.dir={},export.width=640,export.height=400,export.vector=true",
                 dir.display()
             ),
             "--script",
@@ -213,6 +213,11 @@ fn scripted_exports_write_every_kind_at_the_chosen_size() {
         ("waterfall.csv", None),
         ("trajectory.csv", None),
         ("trajectory.spectrum.csv", None),
+        ("phase.svg", None),
+        ("phase.pdf", None),
+        ("window.svg", None),
+        ("window.pdf", None),
+        ("waterfall.svg", None),
     ] {
         let path = dir.join(name);
         assert!(path.is_file(), "{} missing:\n{stderr}", path.display());
@@ -222,6 +227,10 @@ fn scripted_exports_write_every_kind_at_the_chosen_size() {
                     .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
                     .to_rgba8();
                 assert_eq!((img.width(), img.height()), (w, h), "{name}");
+            }
+            None if name.ends_with(".pdf") => {
+                let bytes = std::fs::read(&path).expect("readable");
+                assert!(bytes.starts_with(b"%PDF-"), "{name} is not a PDF");
             }
             None => {
                 let text = std::fs::read_to_string(&path).expect("readable");

@@ -9,8 +9,8 @@ use super::views::build_view_scene;
 use super::window::Gfx;
 use anyhow::{anyhow, Context as _, Result};
 use gearscope_core::files::{forget_temporary, write_file, WritePolicy};
-use gearscope_render::scene::{render_scene, Scene, SceneRenderer};
-use gearscope_render::{encode_png, PassFormat};
+use gearscope_render::scene::{render_scene, scene_drawing, Scene, SceneRenderer, Typography};
+use gearscope_render::{encode_png, vector, PassFormat};
 use std::path::{Path, PathBuf};
 
 // --- exports ----------------------------------------------------------------------------------
@@ -106,9 +106,17 @@ pub(super) fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Re
                 .insert(SceneRenderer::new(&gfx.gpu, format, 12)?)
         }
     };
-    let mut render_png = |scene: &Scene| -> Result<Vec<u8>> {
+    let vector = core.state.export.vector;
+    // The PNG, and with `vector` the SVG and PDF of the same layout.
+    let mut render_images = |scene: &Scene| -> Result<Vec<(&'static str, Vec<u8>)>> {
         let img = render_scene(&gfx.gpu, renderer, scene, size)?;
-        Ok(encode_png(&img)?)
+        let mut files = vec![("png", encode_png(&img)?)];
+        if vector {
+            let drawing = scene_drawing(scene, size, &Typography::screen(size));
+            files.push(("svg", vector::to_svg(&drawing, true).into_bytes()));
+            files.push(("pdf", vector::svg_to_pdf(&vector::to_svg(&drawing, false))?));
+        }
+        Ok(files)
     };
     match r {
         ExportRequest::View(kind) => {
@@ -117,8 +125,7 @@ pub(super) fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Re
                 build_view_scene(core, kind, snap.as_deref(), view_px).ok_or_else(|| {
                     anyhow!("nothing to export yet: the simulation has not published")
                 })?;
-            let png = render_png(&scene)?;
-            save_export(&dir, kind.file_stem(), &[("png", png)])
+            save_export(&dir, kind.file_stem(), &render_images(&scene)?)
         }
         ExportRequest::Window => {
             let visible = core.state.visible_views();
@@ -149,15 +156,14 @@ pub(super) fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Re
                 None => ("gearscope".into(), String::new()),
             };
             let scene = scenes::compose(title, note, &parts);
-            let png = render_png(&scene)?;
-            save_export(&dir, "window", &[("png", png)])
+            save_export(&dir, "window", &render_images(&scene)?)
         }
         ExportRequest::WaterfallPngCsv => {
             let s = snap.ok_or_else(|| anyhow!("no waterfall yet"))?;
             let scene = scenes::waterfall_scene(&s.waterfall, core.camera);
-            let png = render_png(&scene)?;
-            let csv = export::waterfall_csv(&s.waterfall).into_bytes();
-            save_export(&dir, "waterfall", &[("png", png), ("csv", csv)])
+            let mut files = render_images(&scene)?;
+            files.push(("csv", export::waterfall_csv(&s.waterfall).into_bytes()));
+            save_export(&dir, "waterfall", &files)
         }
         ExportRequest::TrajectoryCsv => {
             let s = snap.ok_or_else(|| anyhow!("no trajectory yet"))?;

@@ -52,6 +52,8 @@ pub(super) fn export_panel(core: &mut Core, ui: &mut egui::Ui) {
     });
     field_error(core, ui, "export-w");
     field_error(core, ui, "export-h");
+    ui.checkbox(&mut core.state.export.vector, "also SVG and PDF")
+        .on_hover_text("views and the window as vector files too: lines, markers and text as text");
     if ui.button("whole window (PNG)").on_hover_text("E").clicked() {
         core.exports.push(ExportRequest::Window);
     }

@@ -402,6 +402,9 @@ pub struct ExportSettings {
     pub dir: PathBuf,
     pub width_px: u32,
     pub height_px: u32,
+    /// Views and the window as SVG and PDF too, beside the PNG (1 px of the export size is
+    /// then 1 pt of the vector page).
+    pub vector: bool,
 }
 
 impl Default for ExportSettings {
@@ -410,6 +413,7 @@ impl Default for ExportSettings {
             dir: PathBuf::from("gearscope-export"),
             width_px: 1920,
             height_px: 1200,
+            vector: false,
         }
     }
 }
@@ -567,6 +571,20 @@ impl AppState {
                 }
                 e.validate()?;
                 self.export = e;
+                Ok(())
+            }
+            "export.vector" => {
+                self.export.vector = match value.trim() {
+                    "true" => true,
+                    "false" => false,
+                    v => {
+                        return Err(StateError::OutOfRange {
+                            name: key.into(),
+                            value: v.into(),
+                            allowed: "true or false".into(),
+                        })
+                    }
+                };
                 Ok(())
             }
             "dt" => self.set_dt(parse_number(value)?),
