@@ -49,6 +49,11 @@ impl ParamArgs {
         p.apply_overrides(&self.set)?;
         Ok(p)
     }
+
+    /// The built-in set, unchanged.
+    pub(crate) fn is_default(&self) -> bool {
+        self.params.is_none() && self.set.is_empty()
+    }
 }
 
 /// What may happen to existing outputs (one policy for every command; README "Files").
@@ -112,6 +117,8 @@ pub(crate) enum Command {
     Bench(crate::bench::BenchArgs),
     /// Render one of the paper's figures (or `all`) headlessly to PNG, with CSV and JSON beside it.
     Figure(FigureArgs),
+    /// The paper's statements about its Figs. 2–11 beside what gearscope computes (Markdown).
+    Reproduce(ReproduceArgs),
     /// The interactive window (the default): sliders, live views, sweeps, exports.
     Gui(GuiArgs),
     /// A regime map over two parameters: impact type, motion type, λ1, RMS per cell.
@@ -226,6 +233,19 @@ pub(crate) struct FigureArgs {
     /// Print the adapter and per-figure timings.
     #[arg(long)]
     pub(crate) verbose: bool,
+    #[command(flatten)]
+    pub(crate) output: OutputArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct ReproduceArgs {
+    #[command(flatten)]
+    pub(crate) params: ParamArgs,
+    /// The report (Markdown).
+    #[arg(long, default_value = "docs/REPRODUCTION.md")]
+    pub(crate) out: PathBuf,
+    #[arg(long, value_enum, default_value_t = gearscope::figures::Quality::Paper)]
+    pub(crate) quality: gearscope::figures::Quality,
     #[command(flatten)]
     pub(crate) output: OutputArgs,
 }

@@ -2,6 +2,7 @@
 //! ([`gearscope_core`]) and the renderer ([`gearscope_render`]) together.
 //!
 //! - [`figures`]: the paper's figures: runs → scenes → PNG/CSV/JSON;
+//! - [`reproduce`]: the paper's statements beside gearscope's findings (docs/REPRODUCTION.md);
 //! - [`app`]: the window (winit + egui), its simulation and sweep threads.
 //!
 //! The layers below are separate crates, so the compiler keeps them apart: the core knows no
@@ -9,3 +10,4 @@
 
 pub mod app;
 pub mod figures;
+pub mod reproduce;

@@ -19,7 +19,9 @@ mod map_cmd;
 mod slurm_cmd;
 mod sweep_shards;
 
-use cli::{Cli, Command, FigureArgs, GuiArgs, ModesArgs, ParamArgs, SimulateArgs, SweepArgs};
+use cli::{
+    Cli, Command, FigureArgs, GuiArgs, ModesArgs, ParamArgs, ReproduceArgs, SimulateArgs, SweepArgs,
+};
 
 /// Exit codes (README "Exit codes"): 0 done, 1 bad input or a refused/failed write, 2 a usage
 /// error of the command line, 3 a run diverged (its outputs hold no numbers for it), 130
@@ -100,6 +102,7 @@ fn main() -> ExitCode {
             bench::run(a)
         }
         Command::Figure(a) => figure(a),
+        Command::Reproduce(a) => reproduce(a),
         Command::Map(a) => {
             keep_freed_memory();
             map_cmd::map(a)
@@ -701,6 +704,41 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
     eprintln!(
         "{} figure(s) in {:.1} s -> {}",
         kinds.len(),
+        start.elapsed().as_secs_f64(),
+        a.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `gearscope reproduce`: the comparison with the paper, written as one Markdown file.
+fn reproduce(a: ReproduceArgs) -> Result<ExitCode> {
+    let p = a.params.load()?;
+    let policy = a.output.policy();
+    check_writable(&a.out, policy)?;
+    let start = std::time::Instant::now();
+    let reports = gearscope::reproduce::compare(&p, a.quality)?;
+    let quality = match a.quality {
+        gearscope::figures::Quality::Paper => "paper",
+        gearscope::figures::Quality::Draft => "draft",
+    };
+    let command = if a.params.is_default() {
+        format!("gearscope reproduce --quality {quality}")
+    } else {
+        format!("gearscope reproduce --quality {quality} (with other parameters)")
+    };
+    let text = gearscope::reproduce::markdown(&reports, a.quality, &command);
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    gearscope_core::files::write_file(&a.out, policy, |w| w.write_all(text.as_bytes()))?;
+    let rows: Vec<_> = reports.iter().flat_map(|r| &r.rows).collect();
+    let agree = rows
+        .iter()
+        .filter(|r| r.verdict == gearscope::reproduce::Verdict::Agree)
+        .count();
+    eprintln!(
+        "{} statements, {agree} agree, in {:.1} s -> {}",
+        rows.len(),
         start.elapsed().as_secs_f64(),
         a.out.display()
     );

@@ -16,6 +16,7 @@
 
 pub mod analysis;
 pub mod files;
+pub mod landmarks;
 pub mod linear;
 pub mod live;
 pub mod lyapunov;

@@ -1,0 +1,815 @@
+//! `gearscope reproduce`: what the paper states about its Figs. 2–11 beside what gearscope
+//! computes with the default parameters, as a Markdown report (`docs/REPRODUCTION.md`), so
+//! the comparison is regenerated from the runs, never typed by hand.
+//!
+//! Each statement of the paper is encoded once below as a [`Claim`]: a peak or a jump of an
+//! order's amplitude in a sweep, the motion over a range, the impact class at a value, or the
+//! validation's comparison. The numbers come from the same sweeps and cases as the figures
+//! (`figures::FigureData`, with λ1 and λ2 measured so motion is classified), read with the
+//! core's landmark functions.
+
+use crate::figures::{FigureData, FigureError, FigureSettings, Quality, SweepAxis};
+use gearscope_core::analysis::Impact;
+use gearscope_core::landmarks::{class_counts, jumps, peak};
+use gearscope_core::linear::natural_modes;
+use gearscope_core::model::ModelKind;
+use gearscope_core::params::Params;
+use gearscope_core::sim::{run_case, CaseSpec, Signal};
+use gearscope_core::sweep::SweepPoint;
+use std::fmt::Write as _;
+
+/// How a statement compares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    Agree,
+    Partly,
+    Differ,
+}
+
+impl Verdict {
+    fn word(self) -> &'static str {
+        match self {
+            Verdict::Agree => "agree",
+            Verdict::Partly => "partly",
+            Verdict::Differ => "**differ**",
+        }
+    }
+}
+
+/// One statement of the paper and gearscope's finding.
+#[derive(Debug, Clone)]
+pub struct Row {
+    pub statement: String,
+    pub paper: String,
+    pub gearscope: String,
+    pub verdict: Verdict,
+    pub why: String,
+}
+
+/// A figure's statements.
+#[derive(Debug, Clone)]
+pub struct FigureReport {
+    pub figure: u32,
+    pub title: &'static str,
+    pub rows: Vec<Row>,
+}
+
+/// Which spectral line of a signal.
+#[derive(Debug, Clone, Copy)]
+enum Order {
+    Rotation,
+    Mesh,
+}
+
+impl Order {
+    fn name(self) -> &'static str {
+        match self {
+            Order::Rotation => "f_r",
+            Order::Mesh => "f_m",
+        }
+    }
+}
+
+/// A statement of the paper, as data.
+enum Claim {
+    /// The order's amplitude of `signal` peaks at `at` over the sweep (within `lo..=hi`).
+    Peak {
+        axis: SweepAxis,
+        signal: Signal,
+        order: Order,
+        at: f64,
+        within: (f64, f64),
+        text: &'static str,
+    },
+    /// The order's amplitude jumps (down or up) near `at`.
+    Jump {
+        axis: SweepAxis,
+        signal: Signal,
+        order: Order,
+        at: f64,
+        down: bool,
+        text: &'static str,
+    },
+    /// f_r is larger than f_m in `signal` over `lo..=hi`.
+    Dominant {
+        axis: SweepAxis,
+        signal: Signal,
+        lo: f64,
+        hi: f64,
+        text: &'static str,
+    },
+    /// The motion over `lo..=hi` is one of `classes` (paper's words, as the classifier names).
+    Motion {
+        axis: SweepAxis,
+        lo: f64,
+        hi: f64,
+        classes: &'static [&'static str],
+        text: &'static str,
+    },
+    /// The impact class at `value`.
+    Impact {
+        axis: SweepAxis,
+        value: f64,
+        paper: Impact,
+    },
+}
+
+/// A located landmark agrees within 5 % of the sweep's range, partly within 15 %.
+const AGREE_SHARE: f64 = 0.05;
+/// A jump is a change of at least this much between neighbouring points [dB].
+const JUMP_DB: f64 = 6.0;
+
+fn claims() -> Vec<(u32, &'static str, Vec<Claim>)> {
+    use Claim::*;
+    use SweepAxis::{Backlash as B, ErrorAmplitude as E, Omega as W};
+    let (y1, th1) = (Signal::Y1, Signal::Theta1);
+    let all = |a: SweepAxis| a.range();
+    vec![
+        (
+            3,
+            "3-D frequency spectrum against ω",
+            vec![
+                Peak {
+                    axis: W,
+                    signal: th1,
+                    order: Order::Mesh,
+                    at: 850.0,
+                    within: (200.0, 1500.0),
+                    text: "torsional: the amplitude of f_m reaches its peak at ω = 850 rad/s",
+                },
+                Jump {
+                    axis: W,
+                    signal: th1,
+                    order: Order::Mesh,
+                    at: 900.0,
+                    down: true,
+                    text: "torsional: at ω = 900 rad/s the amplitude of f_m drops (jump down)",
+                },
+                Peak {
+                    axis: W,
+                    signal: th1,
+                    order: Order::Rotation,
+                    at: 3900.0,
+                    within: all(W),
+                    text: "torsional: f_r peaks at ω = 3900 rad/s, the torsional primary resonance",
+                },
+            ],
+        ),
+        (
+            4,
+            "Bifurcation diagram against ω",
+            vec![
+                Motion {
+                    axis: W,
+                    lo: 200.0,
+                    hi: 250.0,
+                    classes: &["period"],
+                    text: "period-1 at ω ≤ 250 rad/s",
+                },
+                Motion {
+                    axis: W,
+                    lo: 300.0,
+                    hi: 850.0,
+                    classes: &["quasi-periodic"],
+                    text: "quasi-periodic from 300 to 850 rad/s, jump at 850",
+                },
+                Motion {
+                    axis: W,
+                    lo: 900.0,
+                    hi: 1100.0,
+                    classes: &["chaotic"],
+                    text: "slight chaos in [900, 1100] rad/s",
+                },
+                Motion {
+                    axis: W,
+                    lo: 1150.0,
+                    hi: 5000.0,
+                    classes: &["quasi-periodic", "chaotic"],
+                    text: "quasi-periodic and chaotic in 1150 < ω < 5000 rad/s",
+                },
+                Motion {
+                    axis: W,
+                    lo: 5050.0,
+                    hi: 6000.0,
+                    classes: &["quasi-periodic"],
+                    text: "chaos turns quasi-periodic above 5000 rad/s",
+                },
+            ],
+        ),
+        (
+            5,
+            "Tooth impact against ω",
+            vec![
+                Impact {
+                    axis: W,
+                    value: 850.0,
+                    paper: gearscope_core::analysis::Impact::None,
+                },
+                Impact {
+                    axis: W,
+                    value: 3850.0,
+                    paper: gearscope_core::analysis::Impact::Double,
+                },
+                Impact {
+                    axis: W,
+                    value: 4500.0,
+                    paper: gearscope_core::analysis::Impact::Double,
+                },
+                Impact {
+                    axis: W,
+                    value: 6000.0,
+                    paper: gearscope_core::analysis::Impact::Single,
+                },
+            ],
+        ),
+        (
+            6,
+            "3-D frequency spectrum against b",
+            vec![
+                Peak {
+                    axis: B,
+                    signal: y1,
+                    order: Order::Mesh,
+                    at: 4.8e-5,
+                    within: all(B),
+                    text: "lateral: the amplitude of f_m peaks at b = 4.8e-5 m",
+                },
+                Jump {
+                    axis: B,
+                    signal: y1,
+                    order: Order::Mesh,
+                    at: 5.0e-5,
+                    down: true,
+                    text: "lateral: the amplitude of f_m jumps at b = 5.0e-5 m",
+                },
+                Peak {
+                    axis: B,
+                    signal: th1,
+                    order: Order::Mesh,
+                    at: 4.8e-5,
+                    within: all(B),
+                    text: "torsional: f_m reaches its peak close to b = 4.8e-5 m",
+                },
+            ],
+        ),
+        (
+            7,
+            "Bifurcation diagram against b",
+            vec![
+                Motion {
+                    axis: B,
+                    lo: 2.0e-5,
+                    hi: 5.1e-5,
+                    classes: &["quasi-periodic"],
+                    text: "quasi-periodic from 2.0e-5 to 5.1e-5 m",
+                },
+                Motion {
+                    axis: B,
+                    lo: 5.2e-5,
+                    hi: 5.5e-5,
+                    classes: &["chaotic"],
+                    text: "chaotic from 5.2e-5 to 5.5e-5 m",
+                },
+                Motion {
+                    axis: B,
+                    lo: 5.6e-5,
+                    hi: 6.1e-5,
+                    classes: &["quasi-periodic"],
+                    text: "quasi-periodic from 5.6e-5 to 6.1e-5 m",
+                },
+                Motion {
+                    axis: B,
+                    lo: 6.2e-5,
+                    hi: 6.7e-5,
+                    classes: &["chaotic"],
+                    text: "chaotic again from 6.2e-5 to 6.7e-5 m",
+                },
+                Motion {
+                    axis: B,
+                    lo: 6.8e-5,
+                    hi: 1.0e-4,
+                    classes: &["period", "quasi-periodic"],
+                    text: "nT-periodic (lateral) / quasi-periodic (torsional) above 6.8e-5 m",
+                },
+            ],
+        ),
+        (
+            8,
+            "Tooth impact against b",
+            vec![
+                Impact {
+                    axis: B,
+                    value: 3.0e-5,
+                    paper: gearscope_core::analysis::Impact::None,
+                },
+                Impact {
+                    axis: B,
+                    value: 5.3e-5,
+                    paper: gearscope_core::analysis::Impact::Single,
+                },
+                Impact {
+                    axis: B,
+                    value: 7.5e-5,
+                    paper: gearscope_core::analysis::Impact::Double,
+                },
+                Impact {
+                    axis: B,
+                    value: 1.0e-4,
+                    paper: gearscope_core::analysis::Impact::None,
+                },
+            ],
+        ),
+        (
+            9,
+            "3-D frequency spectrum against e_r",
+            vec![
+                Dominant {
+                    axis: E,
+                    signal: y1,
+                    lo: 0.0,
+                    hi: 1.05e-5,
+                    text: "lateral: at light e_r (up to 1.05e-5 m) f_r is larger than f_m",
+                },
+                Jump {
+                    axis: E,
+                    signal: th1,
+                    order: Order::Mesh,
+                    at: 1.2e-5,
+                    down: false,
+                    text: "torsional: the amplitude of f_m jumps at e_r = 1.2e-5 m",
+                },
+            ],
+        ),
+        (
+            10,
+            "Bifurcation diagram against e_r",
+            vec![
+                Motion {
+                    axis: E,
+                    lo: 0.0,
+                    hi: 0.9e-5,
+                    classes: &["quasi-periodic"],
+                    text: "quasi-periodic from 0 to 0.9e-5 m",
+                },
+                Motion {
+                    axis: E,
+                    lo: 1.05e-5,
+                    hi: 1.8e-5,
+                    classes: &["chaotic"],
+                    text: "chaotic from 1.05e-5 to 1.8e-5 m",
+                },
+                Motion {
+                    axis: E,
+                    lo: 1.95e-5,
+                    hi: 5.1e-5,
+                    classes: &["quasi-periodic"],
+                    text: "quasi-periodic above 1.95e-5 m",
+                },
+            ],
+        ),
+        (
+            11,
+            "Tooth impact against e_r",
+            vec![
+                Impact {
+                    axis: E,
+                    value: 0.0,
+                    paper: gearscope_core::analysis::Impact::None,
+                },
+                Impact {
+                    axis: E,
+                    value: 1.05e-5,
+                    paper: gearscope_core::analysis::Impact::Single,
+                },
+                Impact {
+                    axis: E,
+                    value: 5.1e-5,
+                    paper: gearscope_core::analysis::Impact::Double,
+                },
+            ],
+        ),
+    ]
+}
+
+/// A parameter value as the report writes it: ω in rad/s, lengths in µm.
+fn value_text(axis: SweepAxis, v: f64) -> String {
+    match axis {
+        SweepAxis::Omega => format!("ω = {v:.0} rad/s"),
+        SweepAxis::Backlash => format!("b = {:.1} µm", v * 1e6),
+        SweepAxis::ErrorAmplitude => format!("e_r = {:.2} µm", v * 1e6),
+    }
+}
+
+fn span(axis: SweepAxis) -> f64 {
+    let (lo, hi) = axis.range();
+    hi - lo
+}
+
+/// The amplitude of `order` in `signal`'s spectrum at each converged point.
+fn order_series(pts: &[SweepPoint], signal: Signal, order: Order) -> Vec<(f64, f64)> {
+    pts.iter()
+        .filter(|p| p.diverged.is_none())
+        .map(|p| {
+            let f = match order {
+                Order::Rotation => p.f_r,
+                Order::Mesh => p.f_m,
+            };
+            let a = p
+                .spectra
+                .iter()
+                .find(|(s, _)| *s == signal)
+                .map_or(f64::NAN, |(_, sp)| sp.at(f));
+            (p.value, a)
+        })
+        .collect()
+}
+
+fn located(axis: SweepAxis, paper: f64, found: f64) -> (Verdict, String) {
+    let d = found - paper;
+    let share = d.abs() / span(axis);
+    let verdict = if share <= AGREE_SHARE {
+        Verdict::Agree
+    } else if share <= 3.0 * AGREE_SHARE {
+        Verdict::Partly
+    } else {
+        Verdict::Differ
+    };
+    let by = match axis {
+        SweepAxis::Omega => format!("{d:+.0} rad/s"),
+        _ => format!("{:+.1} µm", d * 1e6),
+    };
+    (
+        verdict,
+        format!("{by} ({:.0} % of the sweep's range)", 100.0 * share),
+    )
+}
+
+/// The speeds at which the linear modes meet the mesh order (z1·ω = ω_n) and the rotation
+/// order (ω = ω_n) within the ω sweep: where resonance peaks are expected.
+fn resonance_note(p: &Params) -> String {
+    let (lo, hi) = SweepAxis::Omega.range();
+    let modes = natural_modes(p);
+    let list = |f: &dyn Fn(&gearscope_core::linear::Mode) -> f64| {
+        let v: Vec<String> = modes
+            .iter()
+            .map(f)
+            .filter(|w| (lo..=hi).contains(w))
+            .map(|w| format!("{w:.0}"))
+            .collect();
+        if v.is_empty() {
+            "none in range".into()
+        } else {
+            format!("{} rad/s", v.join(", "))
+        }
+    };
+    format!(
+        "the linear modes meet f_m at ω = {} and f_r at ω = {}; they move with k_m, the inertias, masses and support stiffnesses (re-derived: Table 1 is missing)",
+        list(&|m| m.mesh_resonance_speed),
+        list(&|m| m.omega)
+    )
+}
+
+fn sweep_points(d: &mut FigureData<'_>, axis: SweepAxis) -> Result<Vec<SweepPoint>, FigureError> {
+    Ok(d.sweep(axis)?.to_vec())
+}
+
+/// Every figure's statements with gearscope's findings, at `quality`.
+pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, FigureError> {
+    let settings = FigureSettings {
+        quality,
+        lyapunov: true,
+        ..FigureSettings::default()
+    };
+    let mut d = FigureData::new(params, settings);
+    let mut reports = vec![validation(params, &d.settings)?];
+    let resonances = resonance_note(params);
+    let step_note = |axis: SweepAxis, n: usize| {
+        format!(
+            "sweep of {n} points, {} apart",
+            value_text(axis, span(axis) / (n.max(2) - 1) as f64)
+                .split(" = ")
+                .nth(1)
+                .unwrap_or("")
+        )
+    };
+    for (figure, title, claims) in claims() {
+        let mut rows = Vec::new();
+        for claim in claims {
+            rows.push(match claim {
+                Claim::Peak { axis, signal, order, at, within, text } => {
+                    let pts = sweep_points(&mut d, axis)?;
+                    let series: Vec<(f64, f64)> = order_series(&pts, signal, order)
+                        .into_iter()
+                        .filter(|(v, _)| *v >= within.0 && *v <= within.1)
+                        .collect();
+                    match peak(&series) {
+                        Some((v, a)) => {
+                            let (verdict, by) = located(axis, at, v);
+                            Row {
+                                statement: text.into(),
+                                paper: value_text(axis, at),
+                                gearscope: format!(
+                                    "{} peaks at {} ({}: {a:.3e}); off by {by}",
+                                    order.name(),
+                                    value_text(axis, v),
+                                    signal.name()
+                                ),
+                                verdict,
+                                why: if axis == SweepAxis::Omega {
+                                    resonances.clone()
+                                } else {
+                                    format!("{}; the paper does not state the speed of its b and e_r sweeps (here ω = {} rad/s)", step_note(axis, pts.len()), d.settings.omega)
+                                },
+                            }
+                        }
+                        None => Row {
+                            statement: text.into(),
+                            paper: value_text(axis, at),
+                            gearscope: "no finite amplitude in the range".into(),
+                            verdict: Verdict::Differ,
+                            why: String::new(),
+                        },
+                    }
+                }
+                Claim::Jump { axis, signal, order, at, down, text } => {
+                    let pts = sweep_points(&mut d, axis)?;
+                    let series = order_series(&pts, signal, order);
+                    let sign = if down { -1.0 } else { 1.0 };
+                    let nearest = jumps(&series)
+                        .into_iter()
+                        .filter(|j| sign * j.change_db >= JUMP_DB)
+                        .min_by(|a, b| (a.at() - at).abs().total_cmp(&(b.at() - at).abs()));
+                    let word = if down { "drop" } else { "rise" };
+                    match nearest {
+                        Some(j) => {
+                            let (verdict, by) = located(axis, at, j.at());
+                            Row {
+                                statement: text.into(),
+                                paper: value_text(axis, at),
+                                gearscope: format!(
+                                    "nearest {word} of ≥ {JUMP_DB:.0} dB: {:+.1} dB between {} and {}; off by {by}",
+                                    j.change_db,
+                                    value_text(axis, j.from),
+                                    value_text(axis, j.to)
+                                ),
+                                verdict,
+                                why: step_note(axis, pts.len()),
+                            }
+                        }
+                        None => Row {
+                            statement: text.into(),
+                            paper: value_text(axis, at),
+                            gearscope: format!("no {word} of {} of ≥ {JUMP_DB:.0} dB between neighbouring points", order.name()),
+                            verdict: Verdict::Differ,
+                            why: step_note(axis, pts.len()),
+                        },
+                    }
+                }
+                Claim::Dominant { axis, signal, lo, hi, text } => {
+                    let pts = sweep_points(&mut d, axis)?;
+                    let inside: Vec<SweepPoint> = pts
+                        .into_iter()
+                        .filter(|p| p.value >= lo - 1e-12 && p.value <= hi + 1e-12)
+                        .collect();
+                    let fr = order_series(&inside, signal, Order::Rotation);
+                    let fm = order_series(&inside, signal, Order::Mesh);
+                    let larger = fr.iter().zip(&fm).filter(|(r, m)| r.1 > m.1).count();
+                    let n = fr.len();
+                    let ratio: Vec<f64> = fr
+                        .iter()
+                        .zip(&fm)
+                        .map(|(r, m)| 20.0 * (r.1 / m.1).log10())
+                        .filter(|v| v.is_finite())
+                        .collect();
+                    let (lo_db, hi_db) = ratio
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+                    Row {
+                        statement: text.into(),
+                        paper: "f_r > f_m".into(),
+                        gearscope: format!(
+                            "f_r > f_m at {larger} of {n} points; f_r re f_m from {lo_db:+.0} to {hi_db:+.0} dB"
+                        ),
+                        verdict: if n > 0 && larger == n {
+                            Verdict::Agree
+                        } else if larger > 0 {
+                            Verdict::Partly
+                        } else {
+                            Verdict::Differ
+                        },
+                        why: format!(
+                            "the f_r line comes from the eccentricities ρ1, ρ2 (re-derived values); here ω = {} rad/s",
+                            d.settings.omega
+                        ),
+                    }
+                }
+                Claim::Motion { axis, lo, hi, classes, text } => {
+                    let pts = sweep_points(&mut d, axis)?;
+                    let series: Vec<(f64, String)> = pts
+                        .iter()
+                        .map(|p| {
+                            let name = if p.diverged.is_some() {
+                                "diverged".to_string()
+                            } else {
+                                p.motion_class.name()
+                            };
+                            (p.value, name)
+                        })
+                        .collect();
+                    let counts = class_counts(&series, lo - 1e-12, hi + 1e-12);
+                    let total: usize = counts.iter().map(|c| c.1).sum();
+                    let matching: usize = counts
+                        .iter()
+                        .filter(|(c, _)| classes.iter().any(|k| c.starts_with(k)))
+                        .map(|c| c.1)
+                        .sum();
+                    let verdict = if total > 0 && 2 * matching >= total {
+                        Verdict::Agree
+                    } else if matching > 0 {
+                        Verdict::Partly
+                    } else {
+                        Verdict::Differ
+                    };
+                    let found = if counts.is_empty() {
+                        "no sweep point in the range".to_string()
+                    } else {
+                        counts
+                            .iter()
+                            .map(|(c, n)| format!("{c} {n}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    };
+                    Row {
+                        statement: text.into(),
+                        paper: classes.join(" / "),
+                        gearscope: format!("{found} (of {total} points)"),
+                        verdict,
+                        why: "the paper's classes are read off its diagrams by eye, per direction; gearscope classifies the whole state by λ1, λ2 and the Poincaré section".into(),
+                    }
+                }
+                Claim::Impact { axis, value, paper } => {
+                    let r = d.case(axis, value)?;
+                    let steady = r.steady();
+                    let verdict = if steady.impact == paper {
+                        Verdict::Agree
+                    } else {
+                        Verdict::Differ
+                    };
+                    Row {
+                        statement: format!("{} at {}", paper.describe(), value_text(axis, value)),
+                        paper: paper.short_name().into(),
+                        gearscope: format!(
+                            "{} (δ from {:.1} to {:.1} µm, b = {:.1} µm; the paper's literal rule: {})",
+                            steady.impact.short_name(),
+                            steady.stats.delta_min * 1e6,
+                            steady.stats.delta_max * 1e6,
+                            r.b * 1e6,
+                            steady.impact_paper.short_name()
+                        ),
+                        verdict,
+                        why: if axis == SweepAxis::Omega {
+                            "classes by the contact the teeth make: teeth apart, back flank hit (README \"Tooth impact\"); the paper's literal rule on δ beside".into()
+                        } else {
+                            format!("classes by the contact the teeth make (README \"Tooth impact\"); the class moves with the sweep's speed, which the paper does not state (here ω = {} rad/s)", d.settings.omega)
+                        },
+                    }
+                }
+            });
+        }
+        reports.push(FigureReport {
+            figure,
+            title,
+            rows,
+        });
+    }
+    Ok(reports)
+}
+
+/// Fig. 2: the 2-DOF torsional reference (Eq. 16) against the 4-DOF model.
+fn validation(params: &Params, s: &FigureSettings) -> Result<FigureReport, FigureError> {
+    let omega = s.omega;
+    let t_end = s.case_length(omega, params);
+    let mut out = Vec::new();
+    for model in [ModelKind::Torsional, ModelKind::LateralTorsional] {
+        let mut spec = CaseSpec::new(omega, t_end, s.method, s.dt);
+        spec.model = model;
+        spec.sample_every_step = false;
+        let r = run_case(params, &spec, &mut |_, _| {})?;
+        let st = r.steady();
+        let sp = r.spectrum(Signal::Delta);
+        let fm = r.f_m();
+        let rel_db = |k: f64| 20.0 * (sp.at(k * fm) / sp.at(fm)).log10();
+        out.push((
+            st.stats.delta_max - st.stats.delta_min,
+            st.stats.delta_rms,
+            rel_db(2.0),
+            rel_db(3.0),
+        ));
+    }
+    let (two, four) = (out[0], out[1]);
+    let grows = four.0 > two.0;
+    Ok(FigureReport {
+        figure: 2,
+        title: "Model validation: Eq. 16 reference against the 4-DOF model",
+        rows: vec![
+            Row {
+                statement: "the vibration displacement increases and the fluctuation intensifies in the 4-DOF model".into(),
+                paper: "4-DOF range of δ larger".into(),
+                gearscope: format!(
+                    "range of δ: 2-DOF {:.1} µm, 4-DOF {:.1} µm (×{:.2}); RMS {:.1} and {:.1} µm",
+                    two.0 * 1e6,
+                    four.0 * 1e6,
+                    four.0 / two.0,
+                    two.1 * 1e6,
+                    four.1 * 1e6
+                ),
+                verdict: if grows { Verdict::Agree } else { Verdict::Differ },
+                why: format!("both at ω = {omega} rad/s (the paper does not state its speed)"),
+            },
+            Row {
+                statement: "the multiples 2f_m, 3f_m exist in the 4-DOF model".into(),
+                paper: "2f_m, 3f_m visible".into(),
+                gearscope: format!(
+                    "4-DOF: 2f_m {:+.0} dB, 3f_m {:+.0} dB re f_m (2-DOF: {:+.0}, {:+.0} dB)",
+                    four.2, four.3, two.2, two.3
+                ),
+                verdict: if four.2 > -40.0 && four.3 > -40.0 {
+                    Verdict::Agree
+                } else {
+                    Verdict::Differ
+                },
+                why: "visible: within 40 dB of f_m (the figure shows 6 decades)".into(),
+            },
+        ],
+    })
+}
+
+/// The report as Markdown: the reasons that apply throughout, then a table per figure.
+pub fn markdown(reports: &[FigureReport], quality: Quality, command: &str) -> String {
+    let mut s = String::new();
+    let count = |v: Verdict| {
+        reports
+            .iter()
+            .flat_map(|r| &r.rows)
+            .filter(|r| r.verdict == v)
+            .count()
+    };
+    let _ = writeln!(s, "# The paper's Figs. 2–11, reproduced\n");
+    let _ = writeln!(
+        s,
+        "Generated by `{command}` ({} quality; do not edit by hand). For each statement the paper \
+         makes about a figure: what it states, what gearscope computes with the default \
+         parameters (`assets/default-params.toml`), whether they agree, and the reasons known.\n",
+        match quality {
+            Quality::Paper => "paper",
+            Quality::Draft => "draft",
+        }
+    );
+    let _ = writeln!(
+        s,
+        "**{} statements: {} agree, {} agree partly, {} differ.**\n",
+        reports.iter().map(|r| r.rows.len()).sum::<usize>(),
+        count(Verdict::Agree),
+        count(Verdict::Partly),
+        count(Verdict::Differ)
+    );
+    let _ = writeln!(
+        s,
+        "Reasons that apply throughout:\n\n\
+         - **Table 1 is missing.** The parameters are re-derived (`../shared/MODEL-NOTES.md`); \
+         every resonance speed, and so every peak and jump location, moves with the mesh \
+         stiffness, the inertias and masses and the support stiffnesses.\n\
+         - **The paper's matrices have errors** (MODEL-NOTES): gearscope integrates the \
+         re-derived equations of `docs/MODEL.md`.\n\
+         - **Unstated speed.** The b and e_r sweeps and Fig. 2 run at ω = 2000 rad/s here.\n\
+         - **Classes by eye.** The paper names motions from its diagrams, per direction; \
+         gearscope classifies the whole 4-DOF state (λ1, λ2, Poincaré section; README \
+         \"Lyapunov exponents\"). A located landmark agrees within {:.0} % of the sweep's range \
+         and partly within {:.0} %; a jump is a change of at least {JUMP_DB:.0} dB between \
+         neighbouring points.\n",
+        100.0 * AGREE_SHARE,
+        300.0 * AGREE_SHARE
+    );
+    for r in reports {
+        let _ = writeln!(s, "## Fig. {}: {}\n", r.figure, r.title);
+        let _ = writeln!(
+            s,
+            "| the paper states | paper | gearscope | agree? | reasons known |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|");
+        for row in &r.rows {
+            let cell = |t: &str| t.replace('|', "\\|");
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} |",
+                cell(&row.statement),
+                cell(&row.paper),
+                cell(&row.gearscope),
+                row.verdict.word(),
+                cell(&row.why)
+            );
+        }
+        s.push('\n');
+    }
+    s
+}
