@@ -216,6 +216,63 @@ fn figure_into_an_existing_directory() {
     );
 }
 
+/// The image format follows `--out`'s extension, or `--format` (several at once); a vector
+/// figure needs no GPU and has a size in mm; a file of one format with `--format` of another
+/// is refused before any work, naming both.
+#[test]
+fn figure_formats_by_extension_and_by_flag() {
+    let d = tmpdir("formats");
+    let pdf = d.join("gears.pdf");
+    let (code, _, err) = gearscope(&["figure", "gears", "--out", pdf.to_str().expect("utf-8")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::read(&pdf).expect("pdf").starts_with(b"%PDF-"));
+    for ext in ["csv", "json"] {
+        assert!(d.join(format!("gears.{ext}")).is_file(), "no gears.{ext}");
+    }
+    assert!(!d.join("gears.png").exists(), "a PNG nobody asked for");
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("gears.json")).expect("json"))
+            .expect("json");
+    assert_eq!(
+        meta["print"]["width_mm"], 170.0,
+        "two-column by default: {meta}"
+    );
+
+    let out = d.join("both");
+    std::fs::create_dir_all(&out).expect("dir");
+    let (code, _, err) = gearscope(&[
+        "figure",
+        "phase",
+        "--size",
+        "one-column",
+        "--format",
+        "svg,png",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let svg = std::fs::read_to_string(out.join("phase.svg")).expect("svg");
+    assert!(
+        svg.contains("width=\"85mm\"") && svg.contains("<text"),
+        "{}",
+        &svg[..300.min(svg.len())]
+    );
+    assert!(out.join("phase.png").is_file());
+
+    let clash = d.join("clash.svg");
+    let (code, _, err) = gearscope(&[
+        "figure",
+        "gears",
+        "--format",
+        "png",
+        "--out",
+        clash.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains(".svg") && err.contains("png"), "{err}");
+    assert!(!clash.exists() && !d.join("clash.png").exists());
+}
+
 #[test]
 fn sweep_and_simulate_report_lyapunov_exponents_and_motion() {
     let d = tmpdir("lyapunov").join("out");

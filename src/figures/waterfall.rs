@@ -96,12 +96,12 @@ pub(super) fn waterfall(
         for p in &ok {
             match p.spectra.iter().find(|(s, _)| *s == sig) {
                 Some((_, sp)) => {
-                    for (k, &a) in sp.amplitude.iter().enumerate().skip(1) {
-                        let f = sp.frequency(k);
-                        if f > f_max {
-                            break;
-                        }
-                        // As the sweep's waterfall.csv: 0.01 Hz, 4 significant digits.
+                    let columns = waterfall_columns_n(sp.df, &sp.amplitude, f_max, FIGURE_COLUMNS);
+                    // The plotted data: each column's largest bin at the column's frequency
+                    // (0.01 Hz, 4 significant digits, as the sweep's waterfall.csv, which
+                    // `gearscope sweep` writes with every bin).
+                    for (c, &a) in columns.iter().enumerate() {
+                        let f = c as f64 * f_max / (FIGURE_COLUMNS - 1) as f64;
                         let mut row = format!("{},", ryu_text(p.value)).into_bytes();
                         gearscope_core::output::push_hundredths(&mut row, f);
                         row.extend_from_slice(format!(",{},", sig.name()).as_bytes());
@@ -109,12 +109,7 @@ pub(super) fn waterfall(
                         row.push(b'\n');
                         csv.push_str(&String::from_utf8_lossy(&row));
                     }
-                    rows.push(waterfall_columns_n(
-                        sp.df,
-                        &sp.amplitude,
-                        f_max,
-                        FIGURE_COLUMNS,
-                    ));
+                    rows.push(columns);
                 }
                 None => rows.push(vec![0.0; FIGURE_COLUMNS]),
             }
@@ -249,7 +244,12 @@ pub(super) fn waterfall(
             panels,
         },
         csv,
-        facts: serde_json::json!({ "points": pts.len(), "diverged": pts.len() - ok.len(), "f_max_hz": f_max }),
+        facts: serde_json::json!({
+            "points": pts.len(),
+            "diverged": pts.len() - ok.len(),
+            "f_max_hz": f_max,
+            "csv": format!("the plotted data: {FIGURE_COLUMNS} columns from 0 to f_max, each the largest bin it covers; every bin: gearscope sweep (waterfall.csv, --full-spectra)"),
+        }),
     })
 }
 
