@@ -207,7 +207,7 @@ pub fn gears_scene(
 }
 
 /// Mesh periods shown in the δ(t) view (a revolution holds z1 of them: too dense to read).
-pub const DELTA_MESH_PERIODS: usize = 8;
+pub use gearscope_core::live::DISPLAY_MESH_PERIODS as DELTA_MESH_PERIODS;
 
 pub fn delta_scene(s: &Snapshot) -> Scene {
     let b = s.params.mesh.b;
@@ -219,9 +219,16 @@ pub fn delta_scene(s: &Snapshot) -> Scene {
             PanelKind::Plot(empty_plot("δ(t)".into(), "t [s]", "δ [m]", "starting…")),
         );
     }
-    let per_mesh = s.samples_per_rev as f64 / s.params.gear.z1.max(1) as f64;
-    let n = ((DELTA_MESH_PERIODS as f64 * per_mesh).ceil() as usize + 1).clamp(2, s.trace.len());
-    let tail = &s.trace[s.trace.len() - n..];
+    // The display trace (every step, or every few) once it holds the window; until then
+    // the analysis samples.
+    let tail = if s.display_trace.len() >= 2 {
+        &s.display_trace[..]
+    } else {
+        let per_mesh = s.samples_per_rev as f64 / s.params.gear.z1.max(1) as f64;
+        let n =
+            ((DELTA_MESH_PERIODS as f64 * per_mesh).ceil() as usize + 1).clamp(2, s.trace.len());
+        &s.trace[s.trace.len() - n..]
+    };
     // The range of the whole trace (not just the tail), so the axis holds still.
     let y_range = padded_range(s.trace.iter().map(|x| x.delta).chain([b, -b]));
     let plot = delta_band_plot(
@@ -232,7 +239,9 @@ pub fn delta_scene(s: &Snapshot) -> Scene {
         y_range,
         &DeltaPlotStyle {
             color: BLUE,
-            max_points: MAX_LINE_POINTS,
+            // Every sample (at most DISPLAY_TRACE_MAX): the line renderer keeps each pixel
+            // column's extremes, so no impact is thinned away.
+            max_points: usize::MAX,
             contact_marks: true,
         },
     );

@@ -31,6 +31,9 @@ pub(super) struct Core {
     pub(super) camera: OrbitCamera,
     pub(super) camera_generation: u64,
     pub(super) anim_start: Instant,
+    /// The frame's cost outside the views' redraws [ms], smoothed: the views get what is left
+    /// of the frame target.
+    pub(super) frame_other_ms: f64,
     pub(super) sweep_job: Option<SweepJob>,
     pub(super) sweep_outcome: Option<Arc<SweepOutcome>>,
     /// The sweep before it (drawn under it when it swept the same parameter).

@@ -3,7 +3,7 @@
 
 use super::session::Core;
 use super::state::{SliderKey, SweepParam, ViewKind};
-use super::window::VIEW_MIN_INTERVAL;
+use super::window::FRAME_TARGET_MS;
 use std::time::{Duration, Instant};
 
 /// Measurements of `--bench-ui`.
@@ -24,6 +24,10 @@ pub(super) struct Bench {
     /// Points done of all when the sweep phase ended (to tell a slow sweep from a stuck one).
     pub(super) sweep_done: Option<(usize, usize)>,
     pub(super) report: Option<String>,
+    /// Redraws of each view when the run phase started, and when that was.
+    pub(super) run_started: Option<(Instant, Vec<u64>)>,
+    /// Each view's redraws per second over the run phase.
+    pub(super) run_redraw_rates: Vec<(ViewKind, f64)>,
 }
 
 #[derive(Default, Clone, Copy, PartialEq, Eq, Debug)]
@@ -53,10 +57,25 @@ pub(super) fn bench_before_frame(core: &mut Core) {
         BenchPhase::Warmup if b.phase_frames > BENCH_WARMUP_FRAMES => {
             b.phase = BenchPhase::Run;
             b.phase_frames = 0;
+            b.run_started = Some((
+                Instant::now(),
+                core.views.iter().map(|v| v.redraws).collect(),
+            ));
         }
         BenchPhase::Run if b.phase_frames > BENCH_RUN_FRAMES => {
             b.phase = BenchPhase::Change;
             b.phase_frames = 0;
+            if let Some((t0, before)) = b.run_started.take() {
+                let s = t0.elapsed().as_secs_f64().max(1e-9);
+                let visible = core.state.visible_views();
+                b.run_redraw_rates = core
+                    .views
+                    .iter()
+                    .zip(before)
+                    .filter(|(v, _)| visible.contains(&v.kind))
+                    .map(|(v, n0)| (v.kind, (v.redraws - n0) as f64 / s))
+                    .collect();
+            }
             // The scripted slider change: ω from its value to 1.5× (within the range).
             let from = core.state.omega;
             let to = if from * 1.5 <= 6000.0 {
@@ -163,10 +182,9 @@ pub(super) fn bench_report(core: &Core) -> String {
     let mut out = String::new();
     let size = core.state.layout.window_size_px;
     out.push_str(&format!(
-        "gearscope gui --bench-ui (window {}×{} px, views re-rendered at most every {} ms)\n",
+        "gearscope gui --bench-ui (window {}×{} px, views redrawn within a {FRAME_TARGET_MS:.0} ms frame by their measured cost)\n",
         size[0],
         size[1],
-        VIEW_MIN_INTERVAL.as_millis()
     ));
     if let Some(s) = snap {
         out.push_str(&format!(
@@ -179,6 +197,17 @@ pub(super) fn bench_report(core: &Core) -> String {
         &b.run_frames_ms,
     ));
     out.push('\n');
+    out.push_str(&format!(
+        "view redraws per second while the simulation runs (cost per redraw): {}\n",
+        b.run_redraw_rates
+            .iter()
+            .map(|(k, r)| {
+                let cost = core.views[k.index()].cost_ms.unwrap_or(f64::NAN);
+                format!("{} {r:.1} ({cost:.1} ms)", k.file_stem())
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
     out.push_str(&format!(
         "slider change (ω ×1.5): first frame showing the new setting (δ(t) view of the new generation) after {}\n",
         b.first_visible_ms.map_or("—".into(), |m| format!("{m:.1} ms"))

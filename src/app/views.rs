@@ -5,7 +5,7 @@ use super::live::Snapshot;
 use super::scenes;
 use super::session::Core;
 use super::state::ViewKind;
-use super::window::{Gfx, VIEWS_PER_FRAME, VIEW_BUDGET, VIEW_MIN_INTERVAL};
+use super::window::{Gfx, FRAME_TARGET_MS, VIEW_STARVE};
 use anyhow::Result;
 use gearscope_render::scene::{Scene, SceneRenderer};
 use gearscope_render::{OffscreenTarget, PassFormat};
@@ -31,7 +31,12 @@ pub(super) struct ViewSlot {
     pub(super) shown_steady: bool,
     pub(super) shown_key: Option<ViewKey>,
     pub(super) last_render: Option<Instant>,
+    /// The last redraw's cost, its preparation and the GPU's work both [ms].
     pub(super) last_render_ms: f64,
+    /// The redraw cost, smoothed [ms] (None before the first).
+    pub(super) cost_ms: Option<f64>,
+    /// Redraws so far.
+    pub(super) redraws: u64,
 }
 
 impl ViewSlot {
@@ -51,6 +56,8 @@ impl ViewSlot {
             shown_key: None,
             last_render: None,
             last_render_ms: 0.0,
+            cost_ms: None,
+            redraws: 0,
         }
     }
 }
@@ -86,8 +93,8 @@ pub(super) enum ViewKey {
 pub(super) fn view_key(core: &Core, kind: ViewKind) -> ViewKey {
     match kind {
         ViewKind::Gears => ViewKey::Gears {
-            anim_frame: (core.anim_start.elapsed().as_secs_f64() / VIEW_MIN_INTERVAL.as_secs_f64())
-                as u64,
+            // A new picture every frame: the animation moves with wall time.
+            anim_frame: core.frame,
             exaggeration: core.state.exaggeration,
             time_dilation: core.state.time_dilation,
         },
@@ -158,7 +165,10 @@ pub(super) fn build_view_scene(
     }
 }
 
-/// Renders the stale views (oldest first) within [`VIEW_BUDGET`].
+/// Renders the stale views within the frame's budget: [`FRAME_TARGET_MS`] less the rest of
+/// the frame. Views showing an older parameter generation go first (δ(t) first of them), then
+/// the animated gears, then views not redrawn for [`VIEW_STARVE`], then the oldest; a view
+/// whose measured cost no longer fits waits for a later frame (one view is always drawn).
 pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
     let snap = core.snapshot.clone();
     let now = Instant::now();
@@ -175,19 +185,10 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         let data_changed =
             depends_on_snapshot(*kind) && snap.as_ref().is_some_and(|s| s.seq != slot.shown_seq);
         let key_changed = slot.shown_key != Some(key);
-        let too_soon = slot
-            .last_render
-            .is_some_and(|t| now.duration_since(t) < VIEW_MIN_INTERVAL);
-        // A parameter change shows at once; ordinary data updates at most every interval.
-        let new_generation = depends_on_snapshot(*kind)
-            && snap
-                .as_ref()
-                .is_some_and(|s| s.generation != slot.shown_generation);
-        if resized || new_generation || ((data_changed || key_changed) && !too_soon) {
+        if resized || data_changed || key_changed {
             stale.push(i);
         }
     }
-    // Views still showing an older parameter generation first, then the oldest.
     let generation = snap.as_ref().map_or(u64::MAX, |s| s.generation);
     // δ(t) shows a change first, then the gears and the spectrum.
     let urgency = |k: ViewKind| match k {
@@ -198,18 +199,39 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
     };
     stale.sort_by_key(|&i| {
         let v = &core.views[i];
-        let current = v.shown_generation == generation;
+        let behind = depends_on_snapshot(v.kind) && v.shown_generation != generation;
+        let starving = v
+            .last_render
+            .is_none_or(|t| now.duration_since(t) >= VIEW_STARVE);
+        let class = if behind {
+            0
+        } else if v.kind == ViewKind::Gears {
+            1
+        } else if starving {
+            2
+        } else {
+            3
+        };
         (
-            current,
-            if current { 0 } else { urgency(v.kind) },
+            class,
+            if behind { urgency(v.kind) } else { 0 },
             v.last_render,
         )
     });
-    let budget_start = Instant::now();
-    for i in stale.into_iter().take(VIEWS_PER_FRAME) {
-        if budget_start.elapsed() > VIEW_BUDGET {
-            break;
+    let mut remaining_ms =
+        (FRAME_TARGET_MS - core.frame_other_ms - 2.0).clamp(4.0, FRAME_TARGET_MS);
+    let mut drawn = 0usize;
+    for i in stale {
+        let v = &core.views[i];
+        let behind = depends_on_snapshot(v.kind) && v.shown_generation != generation;
+        let starving = v
+            .last_render
+            .is_none_or(|t| now.duration_since(t) >= VIEW_STARVE);
+        let cost = v.cost_ms.unwrap_or(0.0);
+        if drawn > 0 && !behind && !starving && cost > remaining_ms {
+            continue;
         }
+        let t0 = Instant::now();
         let kind = core.views[i].kind;
         let key = view_key(core, kind);
         let want = core.views[i].want_px;
@@ -217,7 +239,6 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         else {
             continue;
         };
-        let t0 = Instant::now();
         let slot = &mut core.views[i];
         if slot.renderer.is_none() {
             let mut format = PassFormat::figure(gfx.gpu.recommended_sample_count());
@@ -255,12 +276,27 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
             continue;
         };
         renderer.render_to_target(&gfx.gpu, target, &scene)?;
+        // The GPU's part of the cost too (on a software adapter most of it): the frame would
+        // wait for it at present anyway.
+        let _ = gfx.gpu.device.poll(wgpu::PollType::wait_indefinitely());
         slot.shown_seq = snap.as_ref().map_or(0, |s| s.seq);
         slot.shown_generation = snap.as_ref().map_or(u64::MAX, |s| s.generation);
         slot.shown_steady = snap.as_ref().is_some_and(|s| s.steady);
         slot.shown_key = Some(key);
         slot.last_render = Some(Instant::now());
-        slot.last_render_ms = t0.elapsed().as_secs_f64() * 1e3;
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        slot.last_render_ms = ms;
+        slot.cost_ms = Some(slot.cost_ms.map_or(ms, |c| 0.7 * c + 0.3 * ms));
+        slot.redraws += 1;
+        remaining_ms -= ms;
+        drawn += 1;
+        if std::env::var_os("GEARSCOPE_VIEW_TRACE").is_some() {
+            eprintln!(
+                "frame {}: {} {ms:.1} ms, {remaining_ms:.1} ms left",
+                core.frame,
+                kind.file_stem()
+            );
+        }
     }
     Ok(())
 }

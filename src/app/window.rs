@@ -1,8 +1,8 @@
 //! The window: winit 0.30 [`ApplicationHandler`], a wgpu surface, egui-winit + egui-wgpu for
 //! the panels, and the views rendered offscreen by [`SceneRenderer`] into textures that egui
-//! shows. A view is re-rendered only when its data changed, at most every
-//! [`VIEW_MIN_INTERVAL`], and within a per-frame budget, so frames stay cheap on a software
-//! adapter.
+//! shows. A view is re-rendered when its data changed, within a per-frame budget of
+//! [`FRAME_TARGET_MS`] less the rest of the frame, by each view's measured cost, so frames
+//! stay within the target on a software adapter and every view redraws each frame on a GPU.
 
 use super::export_views::process_exports;
 use super::live::LiveSim;
@@ -44,17 +44,20 @@ pub struct GuiOptions {
     pub write_policy: gearscope_core::files::WritePolicy,
 }
 
-/// A view's data is re-rendered at most this often (the gear animation included).
-pub(super) const VIEW_MIN_INTERVAL: Duration = Duration::from_millis(100);
-/// Offscreen rendering per frame stops once it took this long (the oldest views go first).
-pub(super) const VIEW_BUDGET: Duration = Duration::from_millis(14);
-/// At most this many views are re-rendered per frame: on a software adapter the GPU work of a
-/// view (not its CPU preparation) dominates the frame, and it lands in the frame's present.
-pub(super) const VIEWS_PER_FRAME: usize = 1;
+/// The frame time the window keeps to [ms]: the views are redrawn within what the rest of
+/// the frame (controls, copies, present) leaves of it, by each view's measured cost on the
+/// adapter in use. On a hardware GPU that is every view every frame; on a software
+/// rasteriser the animated gears first, the others as the budget allows.
+pub(super) const FRAME_TARGET_MS: f64 = 33.0;
+/// A view not redrawn for this long is redrawn first, even over the budget: none starves.
+pub(super) const VIEW_STARVE: Duration = Duration::from_millis(300);
 /// How often a simulation thread that died is restarted before the app gives up on it.
 pub(super) const SIM_RESPAWNS: u32 = 3;
-/// Frames are paced to at most ~60 per second (the simulation needs the CPU more).
+/// Frames are paced to at most ~60 per second on a GPU...
 pub(super) const FRAME_INTERVAL: Duration = Duration::from_micros(16_600);
+/// ... and ~33 on a software adapter, whose rasteriser shares the CPU with the simulation:
+/// enough for the animated gears' 30 redraws a second, and the simulation keeps its core.
+pub(super) const FRAME_INTERVAL_SOFTWARE: Duration = Duration::from_millis(30);
 
 /// Runs the app until the window closes (or `--frames` are done). Returns the bench report
 /// in `--bench-ui` mode.
@@ -124,6 +127,7 @@ impl App {
             camera: scenes::default_waterfall_camera(),
             camera_generation: 0,
             anim_start: Instant::now(),
+            frame_other_ms: 10.0,
             sweep_job: None,
             sweep_outcome: None,
             sweep_previous: None,
@@ -488,6 +492,9 @@ impl App {
                     .join(" ")
             );
         }
+        let views_ms = (t_views - t_ui).as_secs_f64() * 1e3;
+        self.core.frame_other_ms =
+            0.8 * self.core.frame_other_ms + 0.2 * (frame_ms - views_ms).max(0.0);
         core_after_frame(&mut self.core, frame_ms);
         self.core.frame += 1;
         if self.opts.frames.is_some_and(|n| self.core.frame >= n)
@@ -534,12 +541,20 @@ impl ApplicationHandler for App {
                 self.core.state.layout.window_size_px = [size.width, size.height];
             }
             WindowEvent::RedrawRequested => {
+                // Paced from the frame's start: a frame that takes longer than the interval
+                // is followed at once (pacing from its end capped the window at 1/(frame +
+                // interval), 24 frames a second on a software adapter).
+                let started = Instant::now();
                 if let Err(e) = self.frame(event_loop) {
                     self.fatal = Some(e);
                     event_loop.exit();
                     return;
                 }
-                self.next_frame_at = Instant::now() + FRAME_INTERVAL;
+                let interval = match &self.gfx {
+                    Some(g) if g.gpu.is_software() => FRAME_INTERVAL_SOFTWARE,
+                    _ => FRAME_INTERVAL,
+                };
+                self.next_frame_at = started + interval;
             }
             _ => {}
         }

@@ -70,6 +70,10 @@ pub struct Snapshot {
     pub steady: bool,
     /// The last common period (at least two revolutions) of analysis samples.
     pub trace: Vec<Sample>,
+    /// The last [`DISPLAY_MESH_PERIODS`] mesh periods at the integration step (or every
+    /// few steps, so at most [`DISPLAY_TRACE_MAX`] samples): what a δ(t) view draws, where
+    /// the analysis rate would cut impacts into straight segments.
+    pub display_trace: Vec<Sample>,
     /// Poincaré points since the change: once per driving-gear revolution at φ1 = 2πk.
     pub poincare: Vec<Sample>,
     /// Steady-window analysis (None until the window is complete).
@@ -110,6 +114,11 @@ pub const WINDOW_MIN_S: f64 = 0.03;
 pub const WATERFALL_REST_INTERVAL: Duration = Duration::from_millis(500);
 /// Poincaré points kept.
 const POINCARE_KEPT: usize = 64;
+
+/// Mesh periods of the display trace (the δ(t) view's window).
+pub const DISPLAY_MESH_PERIODS: usize = 8;
+/// Samples of the display trace at most (a few per pixel column of any view).
+pub const DISPLAY_TRACE_MAX: usize = 8192;
 /// The state of the running case.
 pub struct LiveRun {
     params: Params,
@@ -126,6 +135,9 @@ pub struct LiveRun {
     phase_offset: u64,
     ring: VecDeque<Sample>,
     ring_capacity: usize,
+    /// The display trace: samples every `display_stride` steps, the grid index of the last.
+    display: VecDeque<Sample>,
+    display_last_k: Option<u64>,
     poincare: VecDeque<Sample>,
     t_since_change: f64,
     diverged: Option<String>,
@@ -183,6 +195,8 @@ impl LiveRun {
             phase_offset: 0,
             ring: VecDeque::new(),
             ring_capacity: 0,
+            display: VecDeque::new(),
+            display_last_k: None,
             poincare: VecDeque::new(),
             t_since_change: 0.0,
             diverged: None,
@@ -223,6 +237,8 @@ impl LiveRun {
 
     fn reset_analysis(&mut self) {
         self.ring.clear();
+        self.display.clear();
+        self.display_last_k = None;
         self.poincare.clear();
         self.t_since_change = 0.0;
         self.cached_analysis = None;
@@ -336,8 +352,14 @@ impl LiveRun {
         let stride = self.grid.stride;
         let per_rev = self.grid.steps_per_rev();
         let offset = self.phase_offset;
-        let sampled = move |k: u64| (k + offset).is_multiple_of(stride);
         let k_before = self.stepper.index();
+        // The display trace needs only the last few mesh periods: those steps of this call
+        // are observed at the display stride as well.
+        let (display_stride, display_len) = self.display_layout();
+        let display_from = (k_before + steps).saturating_sub(display_stride * display_len as u64);
+        let analysed = move |k: u64| (k + offset).is_multiple_of(stride);
+        let shown = move |k: u64| k >= display_from && (k + offset).is_multiple_of(display_stride);
+        let sampled = move |k: u64| analysed(k) || shown(k);
         let LiveRun {
             stepper,
             stats,
@@ -346,10 +368,26 @@ impl LiveRun {
             poincare,
             samples_total,
             t_since_change,
+            display,
+            display_last_k,
             ..
         } = self;
         let result = stepper.advance(steps, stats, &sampled, &mut |k, s| {
             *t_since_change = s.t;
+            if shown(k) {
+                // Contiguous at the display stride, or started afresh.
+                if display_last_k.is_some_and(|last| last + display_stride != k) {
+                    display.clear();
+                }
+                if display.len() >= display_len {
+                    display.pop_front();
+                }
+                display.push_back(*s);
+                *display_last_k = Some(k);
+            }
+            if !analysed(k) {
+                return;
+            }
             if ring.len() == *ring_capacity {
                 ring.pop_front();
             }
@@ -373,6 +411,16 @@ impl LiveRun {
                 self.lyapunov_note = Some(e.to_string());
             }
         }
+    }
+
+    /// The display trace's stride [steps] and length [samples]: every step of the last
+    /// [`DISPLAY_MESH_PERIODS`] mesh periods, or every few steps where that would exceed
+    /// [`DISPLAY_TRACE_MAX`] samples.
+    fn display_layout(&self) -> (u64, usize) {
+        let per_mesh = self.grid.steps_per_rev() as f64 / f64::from(self.params.gear.z1.max(1));
+        let steps = (DISPLAY_MESH_PERIODS as f64 * per_mesh).ceil() as u64 + 1;
+        let stride = steps.div_ceil(DISPLAY_TRACE_MAX as u64).max(1);
+        (stride, (steps / stride) as usize + 1)
     }
 
     /// Advances one revolution (the Step button).
@@ -505,6 +553,7 @@ impl LiveRun {
             settle_s: settle,
             steady: analysis.is_some(),
             trace,
+            display_trace: self.display.iter().copied().collect(),
             poincare: self.poincare.iter().copied().collect(),
             window_common_periods: analysis.as_ref().map_or(0, |a| a.window_common_periods),
             stats: analysis.as_ref().map(|a| a.stats),
