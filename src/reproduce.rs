@@ -641,7 +641,11 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                     };
                     Row {
                         statement: text.into(),
-                        paper: classes.join(" / "),
+                        paper: classes
+                            .iter()
+                            .map(|c| if *c == "period" { "periodic (period-n)" } else { c })
+                            .collect::<Vec<_>>()
+                            .join(" / "),
                         gearscope: format!("{found} (of {total} points)"),
                         verdict,
                         why: "the paper's classes are read off its diagrams by eye, per direction; gearscope classifies the whole state by λ1, λ2 and the Poincaré section".into(),

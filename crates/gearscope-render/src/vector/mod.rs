@@ -265,7 +265,7 @@ mod tests {
     fn trailing_spaces_do_not_widen_a_run() {
         let ctx = egui::Context::default();
         let mut items = Vec::new();
-        let out = ctx.run_ui(Default::default(), |ui| {
+        let mut out = ctx.run_ui(Default::default(), |ui| {
             ui.painter().text(
                 egui::Pos2::new(10.0, 20.0),
                 egui::Align2::LEFT_TOP,
@@ -275,6 +275,8 @@ mod tests {
             );
         });
         push_egui_shapes(&out.shapes, &mut items);
+        // Nothing is painted: the font atlas's updates are dropped on purpose.
+        out.textures_delta.clear();
         let runs: Vec<_> = items
             .iter()
             .filter_map(|i| match i {
