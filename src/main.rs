@@ -540,10 +540,20 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
     }
     let print = match &a.size {
         Some(text) => Some(gearscope::figures::PrintSize::parse(text, a.dpi, a.footer)?),
-        // A vector figure has a physical size: the two-column one unless told.
-        None if formats.iter().any(|f| f.is_vector()) => Some(
-            gearscope::figures::PrintSize::parse("two-column", a.dpi, a.footer)?,
-        ),
+        // A vector figure has a physical size: the two-column one unless told (and then
+        // every format of the run has it, so they share one layout).
+        None if formats.iter().any(|f| f.is_vector()) => {
+            if formats.contains(&ImageFormat::Png) {
+                eprintln!(
+                    "note: a vector format without --size: every format at two-column size (170x105mm; the PNG at 300 dpi, not --width × --height)"
+                );
+            }
+            Some(gearscope::figures::PrintSize::parse(
+                "two-column",
+                a.dpi,
+                a.footer,
+            )?)
+        }
         None => None,
     };
     if !(a.omega.is_finite() && a.omega > 0.0) {
@@ -726,7 +736,7 @@ fn reproduce(a: ReproduceArgs) -> Result<ExitCode> {
     } else {
         format!("gearscope reproduce --quality {quality} (with other parameters)")
     };
-    let text = gearscope::reproduce::markdown(&reports, a.quality, &command);
+    let text = gearscope::reproduce::markdown(&reports, a.quality, &command, a.params.is_default());
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }

@@ -32,6 +32,7 @@ fn the_committed_report_is_what_reproduce_writes() {
         &reports,
         Quality::Paper,
         "gearscope reproduce --quality paper",
+        true,
     );
     let committed =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/REPRODUCTION.md"))

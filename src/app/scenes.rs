@@ -219,18 +219,24 @@ pub fn delta_scene(s: &Snapshot) -> Scene {
             PanelKind::Plot(empty_plot("δ(t)".into(), "t [s]", "δ [m]", "starting…")),
         );
     }
-    // The display trace (every step, or every few) once it holds the window; until then
-    // the analysis samples.
-    let tail = if s.display_trace.len() >= 2 {
-        &s.display_trace[..]
-    } else {
-        let per_mesh = s.samples_per_rev as f64 / s.params.gear.z1.max(1) as f64;
-        let n =
-            ((DELTA_MESH_PERIODS as f64 * per_mesh).ceil() as usize + 1).clamp(2, s.trace.len());
-        &s.trace[s.trace.len() - n..]
+    // The display trace (every step, or every few) once it spans as much as the analysis
+    // samples would; until then (just after a change) the analysis samples.
+    let per_mesh = s.samples_per_rev as f64 / s.params.gear.z1.max(1) as f64;
+    let n = ((DELTA_MESH_PERIODS as f64 * per_mesh).ceil() as usize + 1).clamp(2, s.trace.len());
+    let analysis_tail = &s.trace[s.trace.len() - n..];
+    let span = |v: &[gearscope_core::solver::Sample]| match (v.first(), v.last()) {
+        (Some(a), Some(z)) => z.t - a.t,
+        _ => 0.0,
     };
-    // The range of the whole trace (not just the tail), so the axis holds still.
-    let y_range = padded_range(s.trace.iter().map(|x| x.delta).chain([b, -b]));
+    let fine = &s.display_trace[..];
+    let tail = if fine.len() >= 2 && span(fine) >= span(analysis_tail) - s.sample_interval_s {
+        fine
+    } else {
+        analysis_tail
+    };
+    // The range of the whole trace (not just the tail), so the axis holds still, and of the
+    // display trace, whose impacts may reach past the analysis samples.
+    let y_range = padded_range(s.trace.iter().chain(fine).map(|x| x.delta).chain([b, -b]));
     let plot = delta_band_plot(
         format!("last {DELTA_MESH_PERIODS} mesh periods, band ±b"),
         "time since the change t [s]",

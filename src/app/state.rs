@@ -402,8 +402,9 @@ pub struct ExportSettings {
     pub dir: PathBuf,
     pub width_px: u32,
     pub height_px: u32,
-    /// Views and the window as SVG and PDF too, beside the PNG (1 px of the export size is
-    /// then 1 pt of the vector page).
+    /// Views and the window as SVG and PDF too, beside the PNG: the same layout, the page
+    /// the export size at the screen's typography (1 pt a pixel up to 1280 × 800, more pixels
+    /// a point beyond, so 1920 × 1200 px is a 1280 × 800 pt page).
     pub vector: bool,
 }
 

@@ -6,6 +6,9 @@ use super::scenes;
 use super::session::Core;
 use super::state::ViewKind;
 use super::window::{Gfx, FRAME_TARGET_MS, VIEW_STARVE};
+
+/// Kept free of the frame target [ms]: view costs vary from frame to frame by about this.
+const VIEW_MARGIN_MS: f64 = 5.0;
 use anyhow::Result;
 use gearscope_render::scene::{Scene, SceneRenderer};
 use gearscope_render::{OffscreenTarget, PassFormat};
@@ -168,7 +171,8 @@ pub(super) fn build_view_scene(
 /// Renders the stale views within the frame's budget: [`FRAME_TARGET_MS`] less the rest of
 /// the frame. Views showing an older parameter generation go first (δ(t) first of them), then
 /// the animated gears, then views not redrawn for [`VIEW_STARVE`], then the oldest; a view
-/// whose measured cost no longer fits waits for a later frame (one view is always drawn).
+/// whose measured cost no longer fits waits for a later frame, except that one view a frame
+/// may go over (the first, or the most urgent behind a change or starving).
 pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
     let snap = core.snapshot.clone();
     let now = Instant::now();
@@ -219,8 +223,13 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         )
     });
     let mut remaining_ms =
-        (FRAME_TARGET_MS - core.frame_other_ms - 2.0).clamp(4.0, FRAME_TARGET_MS);
+        (FRAME_TARGET_MS - core.frame_other_ms - VIEW_MARGIN_MS).clamp(4.0, FRAME_TARGET_MS);
     let mut drawn = 0usize;
+    // One view a frame may go over the budget (the first, or the most urgent one behind a
+    // change or starving); the others wait for a frame with room.
+    let mut over_budget_used = false;
+    // GPU work still queued from the last frame would be charged to the first view.
+    let _ = gfx.gpu.device.poll(wgpu::PollType::wait_indefinitely());
     for i in stale {
         let v = &core.views[i];
         let behind = depends_on_snapshot(v.kind) && v.shown_generation != generation;
@@ -228,10 +237,15 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
             .last_render
             .is_none_or(|t| now.duration_since(t) >= VIEW_STARVE);
         let cost = v.cost_ms.unwrap_or(0.0);
-        if drawn > 0 && !behind && !starving && cost > remaining_ms {
-            continue;
+        if cost > remaining_ms {
+            if drawn > 0 && (over_budget_used || !(behind || starving)) {
+                continue;
+            }
+            over_budget_used = true;
         }
         let t0 = Instant::now();
+        // Pipelines and targets made in this draw are one-off costs, not the view's.
+        let mut one_off = false;
         let kind = core.views[i].kind;
         let key = view_key(core, kind);
         let want = core.views[i].want_px;
@@ -247,6 +261,7 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
             }
             // Three panels at most: the bifurcation view's two diagrams and its λ1 strip.
             slot.renderer = Some(SceneRenderer::new(&gfx.gpu, format, 3)?);
+            one_off = true;
         }
         let Some(renderer) = slot.renderer.as_mut() else {
             continue;
@@ -271,6 +286,7 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
             }
             slot.target = Some(target);
             slot.have_px = slot.want_px;
+            one_off = true;
         }
         let Some(target) = slot.target.as_ref() else {
             continue;
@@ -286,7 +302,14 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         slot.last_render = Some(Instant::now());
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         slot.last_render_ms = ms;
-        slot.cost_ms = Some(slot.cost_ms.map_or(ms, |c| 0.7 * c + 0.3 * ms));
+        if !one_off || slot.cost_ms.is_none() {
+            slot.cost_ms = Some(match (slot.cost_ms, one_off) {
+                // A first draw's cost holds its one-off work: a guess until the next draw.
+                (None, true) => ms.min(FRAME_TARGET_MS),
+                (None, false) => ms,
+                (Some(c), _) => 0.7 * c + 0.3 * ms,
+            });
+        }
         slot.redraws += 1;
         remaining_ms -= ms;
         drawn += 1;

@@ -33,10 +33,14 @@ pub fn peak(series: &[(f64, f64)]) -> Option<(f64, f64)> {
     })
 }
 
-/// Every change between neighbouring points (in sweep order), in dB.
+/// Every change between neighbouring points (in sweep order), in dB. A pair with a point
+/// that has no finite positive amplitude (a diverged run, a line absent) is no jump: the
+/// points around it are not neighbours.
 pub fn jumps(series: &[(f64, f64)]) -> Vec<Jump> {
-    let pts: Vec<(f64, f64)> = finite_positive(series).collect();
-    pts.windows(2)
+    let ok = |(v, a): (f64, f64)| v.is_finite() && a.is_finite() && a > 0.0;
+    series
+        .windows(2)
+        .filter(|w| ok(w[0]) && ok(w[1]))
         .map(|w| Jump {
             from: w[0].0,
             to: w[1].0,
@@ -108,10 +112,12 @@ mod tests {
 
     #[test]
     fn gaps_and_nan_are_skipped() {
-        let series = [(1.0, 1.0), (2.0, f64::NAN), (3.0, 0.0), (4.0, 10.0)];
-        assert_eq!(peak(&series), Some((4.0, 10.0)));
+        let series = [(1.0, 1.0), (2.0, f64::NAN), (3.0, 0.5), (4.0, 5.0)];
+        assert_eq!(peak(&series), Some((4.0, 5.0)));
+        // 1 → 3 spans a gap: not neighbours. 3 → 4 is a rise by ten.
         let j = jumps(&series);
-        assert_eq!(j.len(), 1);
+        assert_eq!(j.len(), 1, "{j:?}");
+        assert_eq!((j[0].from, j[0].to), (3.0, 4.0));
         assert!((j[0].change_db - 20.0).abs() < 1e-12);
         assert_eq!(peak(&[(1.0, f64::NAN)]), None);
     }

@@ -373,7 +373,6 @@ impl LiveRun {
             ..
         } = self;
         let result = stepper.advance(steps, stats, &sampled, &mut |k, s| {
-            *t_since_change = s.t;
             if shown(k) {
                 // Contiguous at the display stride, or started afresh.
                 if display_last_k.is_some_and(|last| last + display_stride != k) {
@@ -388,6 +387,8 @@ impl LiveRun {
             if !analysed(k) {
                 return;
             }
+            // The clock of the analysis (window, rows) follows its own samples, as before.
+            *t_since_change = s.t;
             if ring.len() == *ring_capacity {
                 ring.pop_front();
             }

@@ -101,6 +101,21 @@ fn register(p: &Path) {
     }
 }
 
+/// Creates the temporary `p` with `create` and registers it in one step: the interrupt
+/// handler takes the same lock, so it never runs between the two and leaves `p` behind
+/// (regression_sweep_output_sets: an interrupt just after a set's directory appeared).
+pub(crate) fn create_registered<T>(
+    p: &Path,
+    create: impl FnOnce() -> std::io::Result<T>,
+) -> std::io::Result<T> {
+    let mut list = TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner());
+    let made = create();
+    if made.is_ok() {
+        list.push(p.to_path_buf());
+    }
+    made
+}
+
 fn unregister(p: &Path) {
     if let Ok(mut t) = TEMPORARIES.lock() {
         t.retain(|x| x != p);
@@ -302,13 +317,14 @@ impl AtomicFile {
                     .unwrap_or_default();
                 remove_stale_temporaries(&parent_of(&real), &name);
                 let tmp = parent_of(&real).join(format!(".{name}.tmp-{}", std::process::id()));
-                let file = OpenOptions::new()
-                    .write(true)
-                    .create(true)
-                    .truncate(true)
-                    .open(&tmp)
-                    .map_err(|e| FileError::io("creating a temporary file for", path, e))?;
-                register(&tmp);
+                let file = create_registered(&tmp, || {
+                    OpenOptions::new()
+                        .write(true)
+                        .create(true)
+                        .truncate(true)
+                        .open(&tmp)
+                })
+                .map_err(|e| FileError::io("creating a temporary file for", path, e))?;
                 Ok(AtomicFile {
                     target: real,
                     tmp: Some(tmp),
@@ -491,11 +507,10 @@ pub fn reserve_fresh(dir: &Path, stem: &str, exts: &[&str]) -> Result<Vec<PathBu
         let mut taken = false;
         for ext in exts {
             let path = dir.join(format!("{stem_n}.{ext}"));
-            match OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(_) => {
-                    register(&path);
-                    created.push(path);
-                }
+            match create_registered(&path, || {
+                OpenOptions::new().write(true).create_new(true).open(&path)
+            }) {
+                Ok(_) => created.push(path),
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
                     taken = true;
                     break;

@@ -143,9 +143,8 @@ impl OutputSet {
         let opened = (|| {
             remove_leftovers(&parent, &name);
             let tmp_dir = parent.join(format!(".{name}.tmp-{}", std::process::id()));
-            std::fs::create_dir(&tmp_dir)
+            create_registered(&tmp_dir, || std::fs::create_dir(&tmp_dir))
                 .map_err(|e| FileError::io("creating a temporary directory for", dir, e))?;
-            register(&tmp_dir);
             Ok(tmp_dir)
         })();
         match opened {
@@ -279,10 +278,11 @@ impl Drop for OutputSet {
 /// owner's lock is taken over), or says who holds it. Removed with the temporaries.
 pub fn take_lock(lock: &Path, dir: &Path) -> Result<(), FileError> {
     for _ in 0..2 {
-        match OpenOptions::new().write(true).create_new(true).open(lock) {
+        match create_registered(lock, || {
+            OpenOptions::new().write(true).create_new(true).open(lock)
+        }) {
             Ok(mut f) => {
                 let _ = write!(f, "{}", std::process::id());
-                register(lock);
                 return Ok(());
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {

@@ -39,6 +39,9 @@ pub fn to_svg(d: &Drawing, text_length: bool) -> String {
         FONT_FAMILY.replace('\'', "&apos;")
     );
     let mut clip_id = 0;
+    // Open clip groups: an unmatched end is ignored, an unclosed start closed at the end,
+    // so the document stays well-formed whatever the items.
+    let mut open_clips = 0usize;
     for item in &d.items {
         match item {
             Item::Path {
@@ -106,6 +109,7 @@ pub fn to_svg(d: &Drawing, text_length: bool) -> String {
             Item::Text(t) => text(&mut s, t, text_length),
             Item::BeginClip { rect_pt } => {
                 clip_id += 1;
+                open_clips += 1;
                 let [l, t, r, b] = *rect_pt;
                 let _ = write!(
                     s,
@@ -117,8 +121,15 @@ pub fn to_svg(d: &Drawing, text_length: bool) -> String {
                     num((b - t).max(0.0))
                 );
             }
-            Item::EndClip => s.push_str("</g>\n"),
+            Item::EndClip if open_clips > 0 => {
+                open_clips -= 1;
+                s.push_str("</g>\n");
+            }
+            Item::EndClip => {}
         }
+    }
+    for _ in 0..open_clips {
+        s.push_str("</g>\n");
     }
     s.push_str("</g>\n</svg>\n");
     s
@@ -229,6 +240,7 @@ fn escape_into(s: &mut String, text: &str) {
             '"' => s.push_str("&quot;"),
             // Characters XML 1.0 does not allow.
             c if (c as u32) < 0x20 && !matches!(c, '\t' | '\n' | '\r') => {}
+            '\u{FFFE}' | '\u{FFFF}' => {}
             c => s.push(c),
         }
     }
@@ -252,7 +264,7 @@ mod tests {
     #[test]
     fn text_is_escaped() {
         let mut s = String::new();
-        escape_into(&mut s, "a<b & \"c\"\u{1}");
+        escape_into(&mut s, "a<b & \"c\"\u{1}\u{FFFF}");
         assert_eq!(s, "a&lt;b &amp; &quot;c&quot;");
     }
 }
