@@ -169,8 +169,9 @@ pub(super) fn build_view_scene(
 }
 
 /// Renders the stale views within the frame's budget: [`FRAME_TARGET_MS`] less the rest of
-/// the frame. Views showing an older parameter generation go first (δ(t) first of them), then
-/// the animated gears, then views not redrawn for [`VIEW_STARVE`], then the oldest; a view
+/// the frame. Views never drawn go first, then views showing an older parameter generation
+/// (δ(t) first of them), then the animated gears, then views not redrawn for
+/// [`VIEW_STARVE`], then the oldest; a view
 /// whose measured cost no longer fits waits for a later frame, except that one view a frame
 /// may go over (the first, or the most urgent behind a change or starving).
 pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
@@ -207,14 +208,17 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         let starving = v
             .last_render
             .is_none_or(|t| now.duration_since(t) >= VIEW_STARVE);
-        let class = if behind {
+        // A view never drawn shows nothing at all: it goes first.
+        let class = if v.last_render.is_none() {
             0
-        } else if v.kind == ViewKind::Gears {
+        } else if behind {
             1
-        } else if starving {
+        } else if v.kind == ViewKind::Gears {
             2
-        } else {
+        } else if starving {
             3
+        } else {
+            4
         };
         (
             class,
