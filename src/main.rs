@@ -518,10 +518,10 @@ fn figure(a: FigureArgs) -> Result<ExitCode> {
             formats.push(*f);
         }
     }
-    let out_format = (a.name != "all" && !a.out.is_dir())
-        .then(|| ImageFormat::of_path(&a.out))
-        .flatten();
-    if a.name != "all" && !a.out.is_dir() && out_format.is_none() {
+    // One figure into a file (not a directory) names its format by the extension.
+    let single_file = a.name != "all" && !a.out.is_dir();
+    let out_format = single_file.then(|| ImageFormat::of_path(&a.out)).flatten();
+    if single_file && out_format.is_none() {
         bail!(
             "--out {}: a figure is written as a .png, .svg or .pdf file (its .csv and .json go beside it) or into a directory",
             a.out.display()

@@ -12,9 +12,8 @@ use crate::figures::{FigureData, FigureError, FigureSettings, Quality, SweepAxis
 use gearscope_core::analysis::Impact;
 use gearscope_core::landmarks::{class_counts, jumps, peak};
 use gearscope_core::linear::natural_modes;
-use gearscope_core::model::ModelKind;
 use gearscope_core::params::Params;
-use gearscope_core::sim::{run_case, CaseSpec, Signal};
+use gearscope_core::sim::Signal;
 use gearscope_core::sweep::SweepPoint;
 use std::fmt::Write as _;
 
@@ -472,10 +471,6 @@ fn resonance_note(p: &Params) -> String {
     )
 }
 
-fn sweep_points(d: &mut FigureData<'_>, axis: SweepAxis) -> Result<Vec<SweepPoint>, FigureError> {
-    Ok(d.sweep(axis)?.to_vec())
-}
-
 /// Every figure's statements with gearscope's findings, at `quality`.
 pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, FigureError> {
     let settings = FigureSettings {
@@ -484,7 +479,8 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
         ..FigureSettings::default()
     };
     let mut d = FigureData::new(params, settings);
-    let mut reports = vec![validation(params, &d.settings)?];
+    let omega = d.settings.omega;
+    let mut reports = vec![validation(&mut d)?];
     let resonances = resonance_note(params);
     let step_note = |axis: SweepAxis, n: usize| {
         format!(
@@ -500,8 +496,8 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
         for claim in claims {
             rows.push(match claim {
                 Claim::Peak { axis, signal, order, at, within, text } => {
-                    let pts = sweep_points(&mut d, axis)?;
-                    let series: Vec<(f64, f64)> = order_series(&pts, signal, order)
+                    let pts = d.sweep(axis)?;
+                    let series: Vec<(f64, f64)> = order_series(pts, signal, order)
                         .into_iter()
                         .filter(|(v, _)| *v >= within.0 && *v <= within.1)
                         .collect();
@@ -530,7 +526,7 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                                 why: if axis == SweepAxis::Omega {
                                     resonances.clone()
                                 } else {
-                                    format!("{}; the paper does not state the speed of its b and e_r sweeps (here ω = {} rad/s)", step_note(axis, pts.len()), d.settings.omega)
+                                    format!("{}; the paper does not state the speed of its b and e_r sweeps (here ω = {} rad/s)", step_note(axis, pts.len()), omega)
                                 },
                             }
                         }
@@ -544,8 +540,8 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                     }
                 }
                 Claim::Jump { axis, signal, order, at, down, text } => {
-                    let pts = sweep_points(&mut d, axis)?;
-                    let series = order_series(&pts, signal, order);
+                    let pts = d.sweep(axis)?;
+                    let series = order_series(pts, signal, order);
                     let sign = if down { -1.0 } else { 1.0 };
                     let nearest = jumps(&series)
                         .into_iter()
@@ -578,13 +574,15 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                     }
                 }
                 Claim::Dominant { axis, signal, lo, hi, text } => {
-                    let pts = sweep_points(&mut d, axis)?;
-                    let inside: Vec<SweepPoint> = pts
-                        .into_iter()
-                        .filter(|p| p.value >= lo - 1e-12 && p.value <= hi + 1e-12)
-                        .collect();
-                    let fr = order_series(&inside, signal, Order::Rotation);
-                    let fm = order_series(&inside, signal, Order::Mesh);
+                    let pts = d.sweep(axis)?;
+                    let inside = |series: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
+                        series
+                            .into_iter()
+                            .filter(|(v, _)| *v >= lo - 1e-12 && *v <= hi + 1e-12)
+                            .collect()
+                    };
+                    let fr = inside(order_series(pts, signal, Order::Rotation));
+                    let fm = inside(order_series(pts, signal, Order::Mesh));
                     let larger = fr.iter().zip(&fm).filter(|(r, m)| r.1 > m.1).count();
                     let n = fr.len();
                     let ratio: Vec<f64> = fr
@@ -615,12 +613,12 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                         },
                         why: format!(
                             "the f_r line comes from the eccentricities ρ1, ρ2 (re-derived values); here ω = {} rad/s",
-                            d.settings.omega
+                            omega
                         ),
                     }
                 }
                 Claim::Motion { axis, lo, hi, classes, text } => {
-                    let pts = sweep_points(&mut d, axis)?;
+                    let pts = d.sweep(axis)?;
                     let series: Vec<(f64, String)> = pts
                         .iter()
                         .map(|p| {
@@ -690,7 +688,7 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                         why: if axis == SweepAxis::Omega {
                             "classes by the contact the teeth make: teeth apart, back flank hit (README \"Tooth impact\"); the paper's literal rule on δ beside".into()
                         } else {
-                            format!("classes by the contact the teeth make (README \"Tooth impact\"); the class moves with the sweep's speed, which the paper does not state (here ω = {} rad/s)", d.settings.omega)
+                            format!("classes by the contact the teeth make (README \"Tooth impact\"); the class moves with the sweep's speed, which the paper does not state (here ω = {} rad/s)", omega)
                         },
                     }
                 }
@@ -705,27 +703,25 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
     Ok(reports)
 }
 
-/// Fig. 2: the 2-DOF torsional reference (Eq. 16) against the 4-DOF model.
-fn validation(params: &Params, s: &FigureSettings) -> Result<FigureReport, FigureError> {
-    let omega = s.omega;
-    let t_end = s.case_length(omega, params);
-    let mut out = Vec::new();
-    for model in [ModelKind::Torsional, ModelKind::LateralTorsional] {
-        let mut spec = CaseSpec::new(omega, t_end, s.method, s.dt);
-        spec.model = model;
-        spec.sample_every_step = false;
-        let r = run_case(params, &spec, &mut |_, _| {})?;
-        let st = r.steady();
-        let sp = r.spectrum(Signal::Delta);
-        let fm = r.f_m();
-        let rel_db = |k: f64| 20.0 * (sp.at(k * fm) / sp.at(fm)).log10();
-        out.push((
-            st.stats.delta_max - st.stats.delta_min,
-            st.stats.delta_rms,
-            rel_db(2.0),
-            rel_db(3.0),
-        ));
-    }
+/// Fig. 2: the 2-DOF torsional reference (Eq. 16) against the 4-DOF model, from the
+/// validation figure's own runs.
+fn validation(d: &mut FigureData<'_>) -> Result<FigureReport, FigureError> {
+    let omega = d.settings.omega;
+    let out: Vec<(f64, f64, f64, f64)> = crate::figures::validation_runs(d)?
+        .iter()
+        .map(|r| {
+            let st = r.steady();
+            let sp = r.spectrum(Signal::Delta);
+            let fm = r.f_m();
+            let rel_db = |k: f64| 20.0 * (sp.at(k * fm) / sp.at(fm)).log10();
+            (
+                st.stats.delta_max - st.stats.delta_min,
+                st.stats.delta_rms,
+                rel_db(2.0),
+                rel_db(3.0),
+            )
+        })
+        .collect();
     let (two, four) = (out[0], out[1]);
     let grows = four.0 > two.0;
     Ok(FigureReport {

@@ -202,12 +202,20 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         ViewKind::Spectrum => 2,
         _ => 3,
     };
-    stale.sort_by_key(|&i| {
+    // Each stale view with whether it lags a parameter change and whether it starves.
+    let mut stale: Vec<(usize, bool, bool)> = stale
+        .into_iter()
+        .map(|i| {
+            let v = &core.views[i];
+            let behind = depends_on_snapshot(v.kind) && v.shown_generation != generation;
+            let starving = v
+                .last_render
+                .is_none_or(|t| now.duration_since(t) >= VIEW_STARVE);
+            (i, behind, starving)
+        })
+        .collect();
+    stale.sort_by_key(|&(i, behind, starving)| {
         let v = &core.views[i];
-        let behind = depends_on_snapshot(v.kind) && v.shown_generation != generation;
-        let starving = v
-            .last_render
-            .is_none_or(|t| now.duration_since(t) >= VIEW_STARVE);
         // A view never drawn shows nothing at all: it goes first.
         let class = if v.last_render.is_none() {
             0
@@ -234,12 +242,9 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
     let mut over_budget_used = false;
     // GPU work still queued from the last frame would be charged to the first view.
     let _ = gfx.gpu.device.poll(wgpu::PollType::wait_indefinitely());
-    for i in stale {
+    let trace = std::env::var_os("GEARSCOPE_VIEW_TRACE").is_some();
+    for (i, behind, starving) in stale {
         let v = &core.views[i];
-        let behind = depends_on_snapshot(v.kind) && v.shown_generation != generation;
-        let starving = v
-            .last_render
-            .is_none_or(|t| now.duration_since(t) >= VIEW_STARVE);
         let cost = v.cost_ms.unwrap_or(0.0);
         if cost > remaining_ms {
             if drawn > 0 && (over_budget_used || !(behind || starving)) {
@@ -317,7 +322,7 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         slot.redraws += 1;
         remaining_ms -= ms;
         drawn += 1;
-        if std::env::var_os("GEARSCOPE_VIEW_TRACE").is_some() {
+        if trace {
             eprintln!(
                 "frame {}: {} {ms:.1} ms, {remaining_ms:.1} ms left",
                 core.frame,

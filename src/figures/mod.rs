@@ -314,11 +314,11 @@ fn spectrum_line(r: &CaseResult, f_max: f64, color: Rgba) -> (Line, f64) {
     )
 }
 
-fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
+/// The validation's two runs at `--omega`: the 2-DOF torsional reference (Eq. 16), then
+/// the 4-DOF model (also read by `gearscope reproduce`).
+pub fn validation_runs(d: &FigureData<'_>) -> Result<Vec<CaseResult>, FigureError> {
     let omega = d.settings.omega;
-    let note = settings_note(d);
-    let p = d.params.clone();
-    let t_end = d.settings.case_length(omega, &p);
+    let t_end = d.settings.case_length(omega, d.params);
     let mut runs = Vec::new();
     for model in [
         gearscope_core::model::ModelKind::Torsional,
@@ -326,8 +326,15 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     ] {
         let mut spec = CaseSpec::new(omega, t_end, d.settings.method, d.settings.dt);
         spec.model = model;
-        runs.push(run_case(&p, &spec, &mut |_, _| {})?);
+        runs.push(run_case(d.params, &spec, &mut |_, _| {})?);
     }
+    Ok(runs)
+}
+
+fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
+    let omega = d.settings.omega;
+    let note = settings_note(d);
+    let runs = validation_runs(d)?;
     let f_m = runs[0].f_m();
     let f_max = 4.25 * f_m;
     let mut panels = Vec::new();

@@ -421,19 +421,8 @@ fn panel_rects(scene: &Scene, size: [u32; 2], typo: &Typography) -> Vec<PixelRec
     } else {
         0.0
     };
-    // The figure's key under the title: its lines at the small size.
-    let key_chars: usize = scene
-        .legend
-        .iter()
-        .map(|(l, _)| l.chars().count() + 4)
-        .sum();
-    let key_lines = if scene.legend.is_empty() {
-        0.0
-    } else {
-        (key_chars as f32 * 0.5 * typo.small_pt / (w / ppp - 16.0 * em).max(1.0))
-            .ceil()
-            .max(1.0)
-    };
+    // The figure's key under the title.
+    let key_lines = key_lines(&scene.legend, typo, w / ppp - 16.0 * em);
     let top = (TITLE_SPACE_PT * em
         + extra_lines * 1.25 * MIN_TEXT_PT
         + key_lines * 1.3 * typo.small_pt.max(MIN_TEXT_PT))
@@ -543,17 +532,27 @@ fn scene_key_room_pt(scene: &Scene, rects: &[PixelRect], typo: &Typography) -> f
 
 /// Height [pt] of a plot's key (its legend, as one centred line of coloured names, wrapped
 /// to the plot's width) with its gaps: the key sits between the panel's title and the plot,
-/// never over the data. Lines estimated at half an em a character.
+/// never over the data.
 fn key_room_pt(p: &Plot2d, panel: PixelRect, typo: &Typography) -> f32 {
     if p.legend.is_empty() {
         return 0.0;
     }
     let plot = plot_area(panel, typo, 0.0);
-    let chars: usize = p.legend.iter().map(|(l, _)| l.chars().count() + 3).sum();
+    let lines = key_lines(&p.legend, typo, plot.width_px / typo.pixels_per_point);
+    lines * 1.25 * typo.small_pt.max(MIN_TEXT_PT) + 4.0 * typo.em()
+}
+
+/// Lines a key (`text::key_galley`: names three spaces apart at the small size) wraps into at
+/// `width_pt`, estimated at half an em a character; 0 for no key.
+fn key_lines(entries: &[(String, Rgba)], typo: &Typography, width_pt: f32) -> f32 {
+    if entries.is_empty() {
+        return 0.0;
+    }
+    let chars: usize = entries.iter().map(|(l, _)| l.chars().count() + 3).sum();
     let size = typo.small_pt.max(MIN_TEXT_PT);
-    let width_pt = (plot.width_px / typo.pixels_per_point).max(1.0);
-    let lines = (chars as f32 * 0.5 * size / width_pt).ceil().max(1.0);
-    lines * 1.25 * size + 4.0 * typo.em()
+    (chars as f32 * 0.5 * size / width_pt.max(1.0))
+        .ceil()
+        .max(1.0)
 }
 
 /// A cell grid as filled rectangles [px], one per run of equal colour along each row,
