@@ -4,15 +4,6 @@
 use crate::solver::Sample;
 use serde::{Deserialize, Serialize};
 
-/// Greatest common divisor.
-pub fn gcd(a: u32, b: u32) -> u32 {
-    if b == 0 {
-        a
-    } else {
-        gcd(b, a % b)
-    }
-}
-
 /// Time grid of a fixed-step run, chosen so that every forcing harmonic falls on an FFT bin and
 /// the Poincaré section (once per driving-gear revolution) falls on a step.
 ///
@@ -68,7 +59,7 @@ impl TimeGrid {
             dt: t_rev / steps_per_rev as f64,
             samples_per_rev,
             stride,
-            revs_per_common_period: (z2 / gcd(z1, z2)) as u64,
+            revs_per_common_period: crate::params::revolutions_per_common_period(z1, z2) as u64,
         }
     }
 
@@ -310,6 +301,13 @@ impl Impact {
         }
     }
 
+    /// The class of a name that [`Impact::as_str`] writes.
+    pub fn from_name(name: &str) -> Option<Impact> {
+        [Impact::None, Impact::Single, Impact::Double]
+            .into_iter()
+            .find(|i| i.as_str() == name)
+    }
+
     pub fn as_str(&self) -> &'static str {
         match self {
             Impact::None => "none",
@@ -341,7 +339,7 @@ pub const IMPACT_DEFINITION_NOTE: &str =
     "impact classes (conventional): none = delta_min > b; single = -b <= delta_min <= b; double = delta_min < -b";
 
 /// Statistics of δ over the steady window.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DeltaStats {
     pub delta_max: f64,
     pub delta_min: f64,

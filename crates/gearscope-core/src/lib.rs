@@ -1,28 +1,38 @@
 //! gearscope-core: the numerical core of gearscope, a 4-DOF lateral-torsional spur-gear pair.
 //!
-//! Problem → solver → solution, in layers that each know nothing of the ones after them:
-//! - [`params`]: the parameter file (TOML), validation and overrides;
-//! - [`model`]: the equations of motion (4-DOF and the paper's 2-DOF reference);
-//! - [`newmark`]: the lockstep Newmark-β kernel that sweeps run on;
-//! - [`solver`]: Newmark-β, RK4 and event-locating Dormand–Prince integrators;
-//! - [`linear`]: the linear limit (modes, exact harmonic steady state);
-//! - [`analysis`], [`sim`], [`sweep`]: steady windows, spectra, impact classes, sweeps;
-//! - [`live`]: one case stepped without end, whose parameters change while it runs;
+//! Problem → solver → solution, in layers. A module uses only the layers above it in this
+//! list, never one below it (`tests/module_order.rs` reads this list and the sources, and fails
+//! on a use that points the wrong way):
+//!
+//! layers: params, files, model, kernel, solver, linear, analysis, landmarks, sim, lyapunov, sweep, map, live, output
+//!
+//! - [`params`]: the parameter file (TOML), the registry of every quantity a user can set, validation;
 //! - [`files`]: how every output is written (atomic files, sets of files, the --force policy);
-//! - [`output`]: the trajectory and sweep writers.
+//! - [`model`]: the equations of motion (4-DOF and the paper's 2-DOF reference) and the scales
+//!   a case takes from its parameters;
+//! - [`kernel`]: the lockstep Newmark-β kernel (plain and tangent lanes) and the models in its layout;
+//! - [`solver`]: Newmark-β runs, RK4 and event-locating Dormand–Prince integrators;
+//! - [`linear`]: the linear limit (modes, exact harmonic steady state);
+//! - [`analysis`], [`landmarks`]: steady windows, spectra, impact classes; peaks and jumps of a series;
+//! - [`sim`]: one case, or many in lockstep, from rest to its steady window;
+//! - [`lyapunov`]: Lyapunov exponents and the motion classifier;
+//! - [`sweep`]: parameter sweeps;
+//! - [`map`]: regime maps over two quantities, cell by cell (typed [`map::MapCell`]s);
+//! - [`live`]: one case stepped without end, whose parameters change while it runs;
+//! - [`output`]: every table's text: trajectories, sweep files, `map.csv` and its journals.
 //!
 //! No GPU, window or command-line crate is a dependency (`clap` only behind the `clap`
 //! feature, for the binary's argument types).
 
 pub mod analysis;
 pub mod files;
+pub mod kernel;
 pub mod landmarks;
 pub mod linear;
 pub mod live;
 pub mod lyapunov;
 pub mod map;
 pub mod model;
-pub mod newmark;
 pub mod output;
 pub mod params;
 pub mod sim;

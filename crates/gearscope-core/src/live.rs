@@ -7,9 +7,10 @@
 
 use crate::analysis::{DeltaStats, Impact, Motion, Spectrum, SteadyAnalysis, TimeGrid};
 use crate::lyapunov::{classify, GearTangent, MotionClass, MotionEvidence, RunningLyapunov};
+use crate::model::mesh_mode_estimate;
 use crate::model::{Forcing, LateralTorsionalModel};
 use crate::params::Params;
-use crate::solver::{mesh_mode_estimate, GridStepper, IntegratorSettings, RunStats, Sample, State};
+use crate::solver::{GridStepper, IntegratorSettings, RunStats, Sample, State};
 use std::collections::VecDeque;
 use std::sync::Arc;
 use std::time::{Duration, Instant};

@@ -8,14 +8,15 @@
 //! - The work comes in units: a cell, or, when cells are continued from their neighbour along
 //!   x, a whole row. [`shard_units`] deals units to N shards by expected cost (longest first,
 //!   to the least loaded shard), the same way on every machine.
-//! - Each cell's row of `map.csv` ([`cell_row`]) is a pure function of the cell: the lockstep
-//!   kernel's results do not depend on the other cases of a batch, so a shard, a resumed run
-//!   and a single run write the same bytes for a cell. Finished cells are appended to a
-//!   journal after every batch ([`Journal`]); a killed run leaves whole rows there (a torn
-//!   last line is ignored), and the next run computes only what is missing. [`merge_rows`]
-//!   orders the rows by cell, so `map.csv` is byte-identical however it was computed.
+//! - Each cell's result ([`MapCell`]) is a pure function of the cell: the lockstep kernel's
+//!   results do not depend on the other cases of a batch, so a shard, a resumed run and a
+//!   single run find the same cell. Cells are typed here; `map.csv` and the journals' rows are
+//!   written and read in [`crate::output::map_table`]. A killed run leaves whole rows in its
+//!   journal (a torn last line is ignored), and the next run computes only what is missing.
+//!   [`merge_cells`] orders the cells, so `map.csv` is byte-identical however it was computed.
 
-use crate::analysis::Impact;
+use crate::analysis::{DeltaStats, Impact};
+use crate::lyapunov::MotionClass;
 use crate::params::Params;
 use crate::sim::Signal;
 use crate::sweep::{
@@ -70,9 +71,7 @@ impl MapAxis {
                 allowed: allowed.into(),
             })
         };
-        if self.key != OMEGA
-            && !crate::params::field_spec(&self.key).is_some_and(|f| f.rule.is_numeric())
-        {
+        if crate::params::numeric_quantity(&self.key).is_none() {
             return bad(
                 "",
                 self.key.clone(),
@@ -246,22 +245,14 @@ impl MapSpec {
     pub fn case(&self, base: &Params, c: usize) -> Result<PointCase, MapError> {
         let (ix, iy) = self.cell_xy(c);
         let (xv, yv) = (self.x.values()[ix], self.y.values()[iy]);
-        let mut params = base.clone();
-        let mut omega = self.run.omega;
+        let mut point = crate::params::OperatingPoint {
+            params: base.clone(),
+            omega: self.run.omega,
+        };
         for (key, v) in [(&self.x.key, xv), (&self.y.key, yv)] {
-            if key == OMEGA {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(MapError::OutOfRange {
-                        name: "omega".into(),
-                        value: v.to_string(),
-                        allowed: "a speed > 0 rad/s".into(),
-                    });
-                }
-                omega = v;
-            } else {
-                params.set_f64(key, v).map_err(SweepError::from)?;
-            }
+            point.set(key, v).map_err(SweepError::from)?;
         }
+        let crate::params::OperatingPoint { params, omega } = point;
         Ok(PointCase {
             params,
             omega,
@@ -279,8 +270,7 @@ impl MapSpec {
         } else {
             self.run.omega
         };
-        let tc = 2.0 * std::f64::consts::PI / omega
-            * (base.gear.z2 / crate::analysis::gcd(base.gear.z1, base.gear.z2)) as f64;
+        let tc = crate::params::common_period_s(base.gear.z1, base.gear.z2, omega);
         self.run.t_min.max(self.run.periods * tc) / self.run.integrator.dt.max(1e-12)
     }
 
@@ -297,20 +287,6 @@ impl MapSpec {
                 .map(|iy| (0..nx).rev().map(|ix| iy * nx + ix).collect())
                 .collect(),
         }
-    }
-
-    /// The header of `map.csv`.
-    pub fn header(&self) -> String {
-        let rms: Vec<String> = RMS_SIGNALS
-            .iter()
-            .map(|s| format!("rms_{}", s.name()))
-            .collect();
-        format!(
-            "cell,ix,iy,{},{},impact,impact_paper,motion,period,lle,lle_uncertainty,section_motion,poincare_clusters,delta_max,delta_min,delta_mean,delta_rms,separated_fraction,back_contact_fraction,{},delta_amplitude_fm,delta_amplitude_fr,diverged",
-            self.x.key,
-            self.y.key,
-            rms.join(",")
-        )
     }
 }
 
@@ -367,22 +343,106 @@ fn cell_rules(spec: &MapSpec) -> SweepSpec {
 /// lane of every queue busy, few enough that a kill loses little.
 pub const BATCH_CELLS: usize = 512;
 
-/// Runs the `units` of `spec` in batches, handing each batch's finished cells to `done` as
-/// (cell, row of `map.csv`). `progress` is called once per finished cell (from any thread).
+/// One finished cell of a map: its place in the grid, its two values, and what its run found
+/// (None where it diverged: no numbers of a run that blew up).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapCell {
+    /// Cell number iy·nx + ix.
+    pub cell: usize,
+    pub ix: usize,
+    pub iy: usize,
+    /// The x and y values of the cell.
+    pub x: f64,
+    pub y: f64,
+    pub result: Option<CellResult>,
+}
+
+/// What one cell's run found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellResult {
+    pub impact: Impact,
+    pub impact_paper: Impact,
+    pub motion: MotionClass,
+    /// λ1 and its uncertainty [1/s], where measured.
+    pub lle_per_s: Option<f64>,
+    pub lle_uncertainty_per_s: Option<f64>,
+    /// The Poincaré section's motion in words (commas written as semicolons, as in the file).
+    pub section_motion: String,
+    pub poincare_clusters: usize,
+    pub stats: DeltaStats,
+    /// RMS about the mean of each of [`RMS_SIGNALS`], in that order; None where not finite.
+    pub rms: [Option<f64>; 4],
+    /// Amplitudes of δ at f_m and f_r [m]; None where not on a bin of the spectrum.
+    pub delta_amplitude_fm_m: Option<f64>,
+    pub delta_amplitude_fr_m: Option<f64>,
+}
+
+impl MapCell {
+    /// The cell `c` of `spec` from its point's result.
+    pub fn of(spec: &MapSpec, c: usize, x: f64, y: f64, pt: &SweepPoint) -> MapCell {
+        let (ix, iy) = spec.cell_xy(c);
+        let finite = |x: f64| x.is_finite().then_some(x);
+        let result = pt.diverged.is_none().then(|| {
+            let (lle, lle_u) = match &pt.lyapunov {
+                Some(Ok(l)) => (Some(l.exponents_per_s[0]), Some(l.uncertainty_per_s[0])),
+                _ => (None, None),
+            };
+            CellResult {
+                impact: pt.impact,
+                impact_paper: pt.impact_paper,
+                motion: pt.motion_class,
+                lle_per_s: lle,
+                lle_uncertainty_per_s: lle_u,
+                section_motion: pt.motion_description.replace(',', ";"),
+                poincare_clusters: pt.clusters,
+                stats: pt.stats,
+                rms: RMS_SIGNALS.map(|sig| {
+                    pt.rms
+                        .iter()
+                        .find(|(s, _)| *s == sig)
+                        .and_then(|(_, v)| finite(*v))
+                }),
+                delta_amplitude_fm_m: finite(pt.delta_amplitude_fm),
+                delta_amplitude_fr_m: finite(pt.delta_amplitude_fr),
+            }
+        });
+        MapCell {
+            cell: c,
+            ix,
+            iy,
+            x,
+            y,
+            result,
+        }
+    }
+
+    pub fn diverged(&self) -> bool {
+        self.result.is_none()
+    }
+
+    /// RMS of δ about its mean [m], where the cell has one.
+    pub fn rms_delta_m(&self) -> Option<f64> {
+        let i = RMS_SIGNALS.iter().position(|s| *s == Signal::Delta)?;
+        self.result.as_ref()?.rms[i]
+    }
+}
+
+/// Runs the `units` of `spec` in batches, handing each batch's finished cells to `done`.
+/// `progress` is called once per finished cell (from any thread).
 pub fn run_units(
     base: &Params,
     spec: &MapSpec,
     units: &[Vec<usize>],
     cancel: Option<&AtomicBool>,
     progress: &(dyn Fn() + Sync),
-    done: &mut dyn FnMut(&[(usize, String)]) -> Result<(), MapError>,
+    done: &mut dyn FnMut(&[MapCell]) -> Result<(), MapError>,
 ) -> Result<(), MapError> {
     use rayon::prelude::*;
     let rules = cell_rules(spec);
     let (xs, ys) = (spec.x.values(), spec.y.values());
-    let row_of = |c: usize, pt: &SweepPoint| {
+    let cell_of = |c: usize, pt: &SweepPoint| {
         let (ix, iy) = spec.cell_xy(c);
-        cell_row(c, ix, iy, xs[ix], ys[iy], pt)
+        MapCell::of(spec, c, xs[ix], ys[iy], pt)
     };
     let cancelled = || cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
     if spec.continuation == Continuation::None {
@@ -396,12 +456,12 @@ pub fn run_units(
                 .map(|&c| spec.case(base, c))
                 .collect::<Result<_, _>>()?;
             let points = run_independent(&rules, &cases, cancel, progress);
-            let rows: Vec<(usize, String)> = batch
+            let cells: Vec<MapCell> = batch
                 .iter()
                 .zip(points)
-                .map(|(&c, pt)| pt.map(|pt| (c, row_of(c, &pt))))
+                .map(|(&c, pt)| pt.map(|pt| cell_of(c, &pt)))
                 .collect::<Result<_, _>>()?;
-            done(&rows)?;
+            done(&cells)?;
         }
     } else {
         // Rows are chains; as many rows at once as there are threads.
@@ -409,7 +469,7 @@ pub fn run_units(
             if cancelled() {
                 return Err(SweepError::Cancelled.into());
             }
-            let rows: Vec<Result<Vec<(usize, String)>, MapError>> = batch
+            let rows: Vec<Result<Vec<MapCell>, MapError>> = batch
                 .par_iter()
                 .map(|unit| {
                     let cases: Vec<PointCase> = unit
@@ -420,7 +480,7 @@ pub fn run_units(
                     Ok(unit
                         .iter()
                         .zip(&points)
-                        .map(|(&c, pt)| (c, row_of(c, pt)))
+                        .map(|(&c, pt)| cell_of(c, pt))
                         .collect())
                 })
                 .collect();
@@ -434,92 +494,28 @@ pub fn run_units(
     Ok(())
 }
 
-/// One cell's row of `map.csv` (no newline). A diverged cell has its coordinates, `diverged =
-/// true` and empty results, never numbers of a run that blew up.
-pub fn cell_row(c: usize, ix: usize, iy: usize, x: f64, y: f64, pt: &SweepPoint) -> String {
-    use crate::output::num;
-    let head = format!("{c},{ix},{iy},{},{}", num(x), num(y));
-    if pt.diverged.is_some() {
-        // impact .. delta_amplitude_fr are empty: 20 fields (RMS_SIGNALS has 4).
-        return format!("{head}{}true", ",".repeat(21));
-    }
-    let (lle, lle_u) = match &pt.lyapunov {
-        Some(Ok(l)) => (num(l.exponents_per_s[0]), num(l.uncertainty_per_s[0])),
-        _ => (String::new(), String::new()),
-    };
-    let s = &pt.stats;
-    let rms: Vec<String> = RMS_SIGNALS
-        .iter()
-        .map(|sig| {
-            pt.rms
-                .iter()
-                .find(|(s, _)| s == sig)
-                .map_or(String::new(), |(_, v)| finite(*v))
-        })
-        .collect();
-    format!(
-        "{head},{},{},{},{},{lle},{lle_u},{},{},{},{},{},{},{},{},{},{},{},false",
-        pt.impact.as_str(),
-        pt.impact_paper.as_str(),
-        pt.motion_class.name(),
-        pt.motion_class
-            .period()
-            .map_or(String::new(), |p| p.to_string()),
-        pt.motion_description.replace(',', ";"),
-        pt.clusters,
-        num(s.delta_max),
-        num(s.delta_min),
-        num(s.delta_mean),
-        num(s.delta_rms),
-        num(s.separated_fraction),
-        num(s.back_contact_fraction),
-        rms.join(","),
-        finite(pt.delta_amplitude_fm),
-        finite(pt.delta_amplitude_fr),
-    )
-}
-
-/// A number, or an empty field where there is none.
-fn finite(x: f64) -> String {
-    if x.is_finite() {
-        crate::output::num(x)
-    } else {
-        String::new()
-    }
-}
-
-/// The cell number of a journal or `map.csv` row, if the row is whole: it has the header's
-/// number of fields.
-pub fn row_cell(row: &str, fields: usize) -> Option<usize> {
-    if row.split(',').count() != fields {
-        return None;
-    }
-    row.split(',').next()?.parse().ok()
-}
-
-/// `map.csv` from rows: the header, then one row a cell in cell order. Every cell must be
-/// there exactly once (a repeated cell must repeat the same row).
-pub fn merge_rows(
+/// The whole map from cells in any order: one a cell, in cell order. Every cell must be there
+/// exactly once (a repeated cell must repeat the same result: parts of one run).
+pub fn merge_cells(
     spec: &MapSpec,
-    rows: impl IntoIterator<Item = String>,
-) -> Result<String, MapError> {
-    let header = spec.header();
-    let fields = header.split(',').count();
-    let mut by_cell: Vec<Option<String>> = vec![None; spec.cells()];
-    for row in rows {
-        let Some(c) = row_cell(&row, fields).filter(|&c| c < by_cell.len()) else {
+    cells: impl IntoIterator<Item = MapCell>,
+) -> Result<Vec<MapCell>, MapError> {
+    let mut by_cell: Vec<Option<MapCell>> = vec![None; spec.cells()];
+    for cell in cells {
+        let c = cell.cell;
+        let (ix, iy) = (cell.ix, cell.iy);
+        if c >= by_cell.len() || spec.cell_xy(c) != (ix, iy) {
             return Err(MapError::Parts(format!(
-                "a row that is not a cell of this map: {}",
-                row.chars().take(80).collect::<String>()
+                "a cell that is not a cell of this map: {c} at ({ix}, {iy})"
             )));
-        };
+        }
         match &by_cell[c] {
-            Some(old) if *old != row => {
+            Some(old) if *old != cell => {
                 return Err(MapError::Parts(format!(
                     "cell {c} has two different rows (parts of different runs?)"
                 )))
             }
-            _ => by_cell[c] = Some(row),
+            _ => by_cell[c] = Some(cell),
         }
     }
     let missing: Vec<usize> = (0..by_cell.len())
@@ -533,72 +529,37 @@ pub fn merge_rows(
             &missing[..missing.len().min(8)]
         )));
     }
-    let mut out = String::with_capacity(by_cell.len() * 300);
-    out.push_str(&header);
-    out.push('\n');
-    for r in by_cell.into_iter().flatten() {
-        out.push_str(&r);
-        out.push('\n');
-    }
-    Ok(out)
+    Ok(by_cell.into_iter().flatten().collect())
 }
 
-/// The cells already in a journal's text (its whole rows after the header): (cell, row).
-pub fn journal_rows(spec: &MapSpec, text: &str) -> Vec<(usize, String)> {
-    let header = spec.header();
-    let fields = header.split(',').count();
-    let mut lines = text.split_inclusive('\n');
-    if lines.next().map(|h| h.trim_end()) != Some(header.as_str()) {
-        return Vec::new();
-    }
-    lines
-        // A torn last line (a kill mid-write) has no newline: it does not count.
-        .filter(|l| l.ends_with('\n'))
-        .map(|l| l.trim_end_matches('\n'))
-        .filter_map(|l| row_cell(l, fields).map(|c| (c, l.to_string())))
-        // A row of a cell this grid does not have is not this map's.
-        .filter(|(c, _)| *c < spec.cells())
-        .collect()
-}
-
-/// Counts of a finished map by impact class (none, single, double) and diverged cells, from
-/// `map.csv`'s text.
-pub fn impact_counts(spec: &MapSpec, csv: &str) -> ([usize; 3], usize) {
-    let fields = spec.header().split(',').count();
+/// Counts of a map's cells by impact class (none, single, double), and its diverged cells.
+pub fn impact_counts(cells: &[MapCell]) -> ([usize; 3], usize) {
     let mut counts = [0usize; 3];
     let mut diverged = 0;
-    for l in csv.lines().skip(1) {
-        let f: Vec<&str> = l.split(',').collect();
-        if f.len() != fields {
-            continue;
-        }
-        if f[fields - 1] == "true" {
-            diverged += 1;
-            continue;
-        }
-        match f[5] {
-            s if s == Impact::None.as_str() => counts[0] += 1,
-            s if s == Impact::Single.as_str() => counts[1] += 1,
-            s if s == Impact::Double.as_str() => counts[2] += 1,
-            _ => {}
+    for c in cells {
+        match c.result.as_ref().map(|r| r.impact) {
+            None => diverged += 1,
+            Some(Impact::None) => counts[0] += 1,
+            Some(Impact::Single) => counts[1] += 1,
+            Some(Impact::Double) => counts[2] += 1,
         }
     }
     (counts, diverged)
 }
 
-/// A whole map computed in memory (figures, the window): `map.csv`'s text, the same bytes as
-/// `gearscope map` writes for the spec.
+/// A whole map computed in memory (figures, the window): every cell in cell order, the same
+/// cells as `gearscope map` writes for the spec.
 pub fn run_map(
     base: &Params,
     spec: &MapSpec,
     cancel: Option<&AtomicBool>,
     progress: &(dyn Fn() + Sync),
-) -> Result<String, MapError> {
+) -> Result<Vec<MapCell>, MapError> {
     spec.validate(base, true)?;
-    let mut rows = Vec::with_capacity(spec.cells());
+    let mut cells = Vec::with_capacity(spec.cells());
     run_units(base, spec, &spec.units(), cancel, progress, &mut |batch| {
-        rows.extend(batch.iter().map(|(_, r)| r.clone()));
+        cells.extend_from_slice(batch);
         Ok(())
     })?;
-    merge_rows(spec, rows)
+    merge_cells(spec, cells)
 }

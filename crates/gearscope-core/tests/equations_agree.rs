@@ -3,8 +3,8 @@
 //! whole-lane vector arithmetic for speed). Both are evaluated here at many random states in
 //! contact, in the gap and on the back flank, for both models and every option, and must agree
 //! to 1e-13 of each quantity's typical size: a term written differently in one of them fails.
+use gearscope_core::kernel::{evaluate_exact, NewmarkModel, StateLanes};
 use gearscope_core::model::{Contact, GearDynamics, LateralTorsionalModel, TorsionalModel};
-use gearscope_core::newmark::{evaluate_exact, NewmarkModel, StateLanes};
 use gearscope_core::params::Params;
 
 /// A small deterministic generator (xorshift64*), uniform in [-1, 1).

@@ -88,7 +88,7 @@ fn random_overrides_never_panic() {
     let mut rng = Rng(0x2545_f491_4f6c_dd1d);
     let keys: Vec<&str> = FIELDS
         .iter()
-        .map(|f| f.path)
+        .map(|f| f.key)
         .chain(["gear", "mesh.", ".b", "x.y", ""])
         .collect();
     for _ in 0..CASES {

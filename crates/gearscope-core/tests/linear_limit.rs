@@ -39,25 +39,34 @@ fn mesh_amplitude(method: Method, dt: f64, omega: f64) -> (f64, f64, f64) {
     (amp, amp_exact, worst / amp_exact)
 }
 
-#[test]
-fn adaptive_matches_exact_mesh_harmonic() {
+/// At ω = 1000 and 3000 rad/s: the mesh harmonic's amplitude within `amplitude_tol` of the
+/// exact one, and the whole trajectory within `trajectory_tol` of it where one is given.
+fn check_mesh_harmonic(
+    name: &str,
+    method: Method,
+    dt: f64,
+    amplitude_tol: f64,
+    trajectory_tol: Option<f64>,
+) {
     for omega in [1000.0, 3000.0] {
-        let (amp, exact, worst) = mesh_amplitude(Method::Adaptive, 2.5e-7, omega);
+        let (amp, exact, worst) = mesh_amplitude(method, dt, omega);
         let e = common::rel(amp, exact);
-        eprintln!("adaptive omega={omega}: amplitude {amp:e} exact {exact:e} rel {e:e}, trajectory {worst:e}");
-        assert!(e <= 1e-4, "relative amplitude error {e:e}");
-        assert!(worst <= 1e-5, "trajectory error {worst:e}");
+        eprintln!("{name} omega={omega}: amplitude {amp:e} exact {exact:e} rel {e:e}, trajectory {worst:e}");
+        assert!(e <= amplitude_tol, "relative amplitude error {e:e}");
+        if let Some(tol) = trajectory_tol {
+            assert!(worst <= tol, "trajectory error {worst:e}");
+        }
     }
 }
 
 #[test]
+fn adaptive_matches_exact_mesh_harmonic() {
+    check_mesh_harmonic("adaptive", Method::Adaptive, 2.5e-7, 1e-4, Some(1e-5));
+}
+
+#[test]
 fn newmark_matches_exact_mesh_harmonic() {
-    for omega in [1000.0, 3000.0] {
-        let (amp, exact, worst) = mesh_amplitude(Method::Newmark, 1.25e-7, omega);
-        let e = common::rel(amp, exact);
-        eprintln!("newmark omega={omega}: amplitude {amp:e} exact {exact:e} rel {e:e}, trajectory {worst:e}");
-        assert!(e <= 1e-3, "relative amplitude error {e:e}");
-    }
+    check_mesh_harmonic("newmark", Method::Newmark, 1.25e-7, 1e-3, None);
 }
 
 #[test]

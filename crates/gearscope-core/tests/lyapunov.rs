@@ -1,5 +1,7 @@
 //! Lyapunov exponents checked against published values of general systems, the sum rule, an
 //! independent two-trajectory estimate, and the gear model's physics.
+mod common;
+use common::tc_steps;
 use gearscope_core::lyapunov::{
     largest_two_trajectories, spectrum, GearTangent, OdeTangent, SpectrumOptions,
 };
@@ -103,25 +105,8 @@ fn ueda_duffing_exponent_matches_the_published_value() {
 
 fn gear_case(omega: f64) -> (LateralTorsionalModel, Params, State, f64) {
     let p = Params::default_set();
-    let grid = gearscope_core::analysis::TimeGrid::new(
-        omega,
-        2.5e-7,
-        p.gear.z1,
-        p.gear.z2,
-        gearscope_core::solver::mesh_mode_estimate(&p),
-        false,
-    );
-    (
-        LateralTorsionalModel::new(&p, omega),
-        p,
-        State::rest(),
-        grid.dt,
-    )
-}
-
-/// Steps of `periods` common periods at ω.
-fn tc_steps(omega: f64, dt: f64, periods: f64) -> u64 {
-    (periods * std::f64::consts::TAU / omega * 3.0 / dt) as u64
+    let dt = common::grid_dt(&p, omega);
+    (LateralTorsionalModel::new(&p, omega), p, State::rest(), dt)
 }
 
 #[test]
@@ -219,16 +204,9 @@ fn linear_limit_exponents_are_the_real_parts_of_the_eigenvalues() {
     p.apply_overrides(&["mesh.b=0", "gear.rho1=0", "gear.rho2=0"])
         .unwrap();
     let omega = 1000.0;
-    let grid = gearscope_core::analysis::TimeGrid::new(
-        omega,
-        2.5e-7,
-        p.gear.z1,
-        p.gear.z2,
-        gearscope_core::solver::mesh_mode_estimate(&p),
-        false,
-    );
     let model = LateralTorsionalModel::new(&p, omega);
-    let mut sys = GearTangent::new(model, grid.dt, &State::rest(), true).unwrap();
+    let mut sys =
+        GearTangent::new(model, common::grid_dt(&p, omega), &State::rest(), true).unwrap();
     let l = spectrum(
         &mut sys,
         &SpectrumOptions {

@@ -1,12 +1,12 @@
 //! The Newmark kernel ends its Newton iteration when the error left after a correction is below
 //! TOL, using a contraction bound (one correction shrinks the error by at least that factor on a
-//! smooth branch; see `newmark::contraction_bound`). Checked here against the textbook rule
+//! smooth branch; see `kernel::contraction_bound`). Checked here against the textbook rule
 //! (bound 1: stop only when the correction itself is below TOL), step by step along impacting
 //! trajectories: from the same state both rules must give the same next state to far below TOL,
 //! while the bound saves iterations. (Whole trajectories are not compared: these responses are
 //! chaotic, and any two valid step rules part exponentially.)
+use gearscope_core::kernel::{evaluate_exact, NewmarkLanes, NewmarkModel, StateLanes, TOL};
 use gearscope_core::model::{LateralTorsionalModel, TorsionalModel};
-use gearscope_core::newmark::{evaluate_exact, NewmarkLanes, NewmarkModel, StateLanes, TOL};
 use gearscope_core::params::Params;
 
 fn compare(name: &str, model: &dyn NewmarkModel, rb: [f64; 2]) {

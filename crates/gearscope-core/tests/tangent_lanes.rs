@@ -1,41 +1,31 @@
-//! The lockstep tangent kernel (`newmark::TangentLanes`, run by `lyapunov::run_tangent_queue`)
+//! The lockstep tangent kernel (`kernel::TangentLanes`, run by `lyapunov::run_tangent_queue`)
 //! against the reference tangent map (`lyapunov::GearTangent`: the model's own Jacobian and a
 //! pivoted dense solve), and its independence of the lane count and of its neighbours.
+mod common;
+use common::tc_steps;
+use gearscope_core::kernel::NewmarkModel;
 use gearscope_core::lyapunov::{
     run_tangent_queue, spectrum, GearTangent, LyapunovSpectrum, SpectrumOptions, TangentJob,
 };
 use gearscope_core::model::{LateralTorsionalModel, TorsionalModel};
-use gearscope_core::newmark::NewmarkModel;
 use gearscope_core::params::Params;
 use gearscope_core::solver::{Newmark, RunStats, State};
 
 /// The state after `tc` common periods from rest, on the run's time grid step.
 fn settled<M: NewmarkModel>(m: &M, omega: f64, tc: f64) -> (State, f64) {
-    let p = Params::default_set();
-    let grid = gearscope_core::analysis::TimeGrid::new(
-        omega,
-        2.5e-7,
-        p.gear.z1,
-        p.gear.z2,
-        gearscope_core::solver::mesh_mode_estimate(&p),
-        false,
-    );
-    let mut n = Newmark::new(m, grid.dt, &State::rest());
+    let dt = common::grid_dt(&Params::default_set(), omega);
+    let mut n = Newmark::new(m, dt, &State::rest());
     let mut stats = RunStats::default();
-    for _ in 0..steps_of(omega, grid.dt, tc) {
+    for _ in 0..tc_steps(omega, dt, tc) {
         n.step(&mut stats);
     }
-    (n.state(), grid.dt)
-}
-
-fn steps_of(omega: f64, dt: f64, tc: f64) -> u64 {
-    (tc * std::f64::consts::TAU / omega * 3.0 / dt) as u64
+    (n.state(), dt)
 }
 
 fn options(omega: f64, dt: f64, count: usize) -> SpectrumOptions {
     SpectrumOptions {
-        transient_steps: steps_of(omega, dt, 3.0),
-        steps: steps_of(omega, dt, 12.0),
+        transient_steps: tc_steps(omega, dt, 3.0),
+        steps: tc_steps(omega, dt, 12.0),
         reorthonormalise_every: 20,
         count,
     }
@@ -73,34 +63,38 @@ fn assert_close(what: &str, lanes: &LyapunovSpectrum, reference: &LyapunovSpectr
     );
 }
 
+/// `count` exponents of `m` at ω after 20 common periods from rest, by a lane of eight and by
+/// the reference tangent map: they agree (`assert_close`).
+fn lanes_match_reference<M: NewmarkModel>(what: &str, m: M, omega: f64, count: usize) {
+    let (s, dt) = settled(&m, omega, 20.0);
+    let o = options(omega, dt, count);
+    let lanes = run_tangent_queue::<1, 8>(&[TangentJob::new(&m, dt, &s, o)])
+        .pop()
+        .unwrap()
+        .unwrap();
+    assert_close(what, &lanes, &reference(m, dt, &s, &o));
+}
+
 /// The whole spectrum of the 4-DOF model at a chaotic and a periodic speed, and of the
 /// torsional model, as the reference tangent map gives it.
 #[test]
 fn lane_tangent_map_matches_the_reference_tangent_map() {
     let p = Params::default_set();
     for omega in [3850.0, 6000.0] {
-        let m = LateralTorsionalModel::new(&p, omega);
-        let (s, dt) = settled(&m, omega, 20.0);
-        let o = options(omega, dt, 8);
-        let lanes = run_tangent_queue::<1, 8>(&[TangentJob::new(&m, dt, &s, o)])
-            .pop()
-            .unwrap()
-            .unwrap();
-        assert_close(
+        lanes_match_reference(
             &format!("4-DOF at {omega} rad/s"),
-            &lanes,
-            &reference(m, dt, &s, &o),
+            LateralTorsionalModel::new(&p, omega),
+            omega,
+            8,
         );
     }
     let omega = 3850.0;
-    let m = TorsionalModel::new(&p, omega);
-    let (s, dt) = settled(&m, omega, 20.0);
-    let o = options(omega, dt, 4);
-    let lanes = run_tangent_queue::<1, 8>(&[TangentJob::new(&m, dt, &s, o)])
-        .pop()
-        .unwrap()
-        .unwrap();
-    assert_close("2-DOF at 3850 rad/s", &lanes, &reference(m, dt, &s, &o));
+    lanes_match_reference(
+        "2-DOF at 3850 rad/s",
+        TorsionalModel::new(&p, omega),
+        omega,
+        4,
+    );
 }
 
 /// A case's exponents are the same bit for bit alone, in a lane of eight beside other cases

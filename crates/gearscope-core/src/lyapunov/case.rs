@@ -421,7 +421,7 @@ impl crate::sim::HandOver for Carrier<'_> {
         at
     }
 
-    fn carry(&mut self, cases: &[usize], runs: &mut [Option<RunOn<'_>>]) {
+    fn carry(&mut self, cases: &[usize], runs: &mut [Option<crate::solver::RunOn<'_>>]) {
         let jobs: Vec<TangentJob> = cases
             .iter()
             .zip(runs.iter())

@@ -11,6 +11,19 @@ pub enum MotionClass {
 }
 
 impl MotionClass {
+    /// The class of a name that [`MotionClass::name`] writes.
+    pub fn from_name(name: &str) -> Option<MotionClass> {
+        match name {
+            "quasi-periodic" => Some(MotionClass::QuasiPeriodic),
+            "chaotic" => Some(MotionClass::Chaotic),
+            "undetermined" => Some(MotionClass::Undetermined),
+            _ => {
+                let n: u32 = name.strip_prefix("period-")?.parse().ok()?;
+                Some(MotionClass::Periodic(n))
+            }
+        }
+    }
+
     /// `period-N`, `quasi-periodic`, `chaotic` or `undetermined` (the names scripts read).
     pub fn name(&self) -> String {
         match self {
@@ -119,16 +132,8 @@ pub fn classify(e: &MotionEvidence) -> MotionClass {
 /// A section that repeats every `period_revs` revolutions, with `revs_per_tc` revolutions in a
 /// common period Tc, is periodic with lcm(period_revs, revs_per_tc) / revs_per_tc periods Tc.
 pub fn period_in_common_periods(period_revs: u32, revs_per_tc: u32) -> u32 {
-    let (p, r) = (u64::from(period_revs.max(1)), u64::from(revs_per_tc.max(1)));
-    (p / gcd(p, r)) as u32
-}
-
-fn gcd(a: u64, b: u64) -> u64 {
-    if b == 0 {
-        a
-    } else {
-        gcd(b, a % b)
-    }
+    let (p, r) = (period_revs.max(1), revs_per_tc.max(1));
+    p / crate::params::gcd(p, r)
 }
 
 /// Share of `amplitude`'s power (bin 0 excluded) away from every `harmonic_every`-th bin (the

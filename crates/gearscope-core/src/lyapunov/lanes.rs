@@ -1,14 +1,12 @@
 //! The exponents of many cases at once: their tangent vectors advanced inside the lockstep
-//! Newmark kernel ([`crate::newmark::TangentLanes`]), L cases in lockstep, each lane taking
+//! Newmark kernel ([`crate::kernel::TangentLanes`]), L cases in lockstep, each lane taking
 //! the next case as soon as its own ends. The measurement is [`spectrum`]'s, step for step
 //! (align, then measure with re-orthonormalisation every few steps and the two halves kept
 //! apart); a lane's numbers do not depend on L or on its neighbours.
 
 use super::*;
-use crate::newmark::{
-    LaneContinuation, ModelLanes, NewmarkLanes, StateLanes, StepReport, TangentFrame, TangentLanes,
-};
-use crate::solver::{Divergence, Sample};
+use crate::kernel::{ModelLanes, NewmarkLanes, StateLanes, StepReport, TangentFrame, TangentLanes};
+use crate::solver::RunOn;
 
 /// One case's measurement.
 #[derive(Debug, Clone)]
@@ -50,31 +48,6 @@ impl TangentJob {
     fn dim(&self) -> usize {
         (0..8).filter(|&i| self.frame.live[i % 4]).count()
     }
-}
-
-/// The rest of a plain Newmark run that a measurement carries on (the sweep's fused path): the
-/// lane goes on with the run bit for bit from where [`crate::solver::run_newmark_queue`] left
-/// it, hands on its samples and checks it for divergence exactly as that queue would, while
-/// the tangent vectors ride along. So the trajectory is integrated once, not once for the
-/// case and again for its exponents.
-pub struct RunOn<'a> {
-    /// Steps the run has taken (the job's start is its state after them; fewer than the
-    /// total) and its total.
-    pub from_step: u64,
-    pub total_steps: u64,
-    /// The run's time origin [s]: t = origin + k·dt exactly, as in the first part.
-    pub time_origin: f64,
-    pub sample_every: u64,
-    /// |δ| bound of the run [m] (as its first part's).
-    pub bound: f64,
-    pub continuation: LaneContinuation,
-    pub observe: &'a mut dyn FnMut(&Sample),
-    /// In: the first part's statistics.
-    pub first_part: RunStats,
-    /// Out: the whole run's result. `final_state`: in, the state at `from_step`; out, the
-    /// last state (as the plain queue reports them).
-    pub outcome: Option<Result<RunStats, Divergence>>,
-    pub final_state: State,
 }
 
 /// Per-lane progress of a measurement.

@@ -21,8 +21,8 @@
 //! scale, angles as arc lengths on the base circles, velocities also over the mesh-mode
 //! frequency), so Gram–Schmidt compares like with like. Exponents do not depend on the norm.
 
+use crate::kernel::NewmarkModel;
 use crate::model::{GearDynamics, ModelScales};
-use crate::newmark::NewmarkModel;
 use crate::solver::{Newmark, RunStats, State};
 
 mod case;
@@ -41,7 +41,7 @@ pub use classify::{
     SIGNIFICANCE,
 };
 pub use gear::{largest_two_trajectories, GearTangent};
-pub use lanes::{run_tangent_queue, run_tangent_queue_carrying, RunOn, TangentJob};
+pub use lanes::{run_tangent_queue, run_tangent_queue_carrying, TangentJob};
 pub use ode::OdeTangent;
 pub use running::{RunningEstimate, RunningLyapunov};
 

@@ -1,4 +1,5 @@
-//! The Jacobians of the two models' equations of motion, written out term by term from
+//! The Jacobian of the equations of motion (the 2-DOF model's is the 4-DOF one's with the
+//! lateral rows and columns zero), written out term by term from
 //! `mod.rs` (`tests/equations_agree.rs` holds them against differences of the equations).
 
 use super::*;
@@ -17,16 +18,24 @@ pub(super) fn branch_slopes(
 }
 
 impl LateralTorsionalModel {
-    pub(super) fn analytic_jacobian(
+    /// The Jacobian with the lateral coordinates live (LATERAL) or frozen at 0.
+    pub(super) fn analytic_jacobian<const LATERAL: bool>(
         &self,
         t: f64,
         q: &[f64; 4],
         v: &[f64; 4],
         branch: Option<Contact>,
     ) -> Jacobian {
+        let (fq, fv);
+        let (q, v) = if LATERAL {
+            (q, v)
+        } else {
+            (fq, fv) = (frozen(q), frozen(v));
+            (&fq, &fv)
+        };
         let ex = self.forcing.at(t);
         let ang = Angles::at(t, q, &self.forcing);
-        let e = self.evaluate(&ex, &ang, q, v, branch);
+        let e = self.equations::<LATERAL>(&ex, &ang, q, v, branch);
         let (s1, c1, s2, c2) = (ang.sin1, ang.cos1, ang.sin2, ang.cos2);
         let (pd1, pd2) = (self.forcing.omega1 + v[1], self.forcing.omega2 + v[3]);
         let (slope, damped) = branch_slopes(e.delta, self.b, self.mesh_damping_in_backlash, branch);
@@ -105,42 +114,21 @@ impl LateralTorsionalModel {
         let y2v: [f64; 4] = std::array::from_fn(|k| {
             p2v[k] * self.inv_m2 + rc2 * th2v[k] - 2.0 * self.rho2 * s2 * pd2 * unit(3)[k]
         });
-        Jacobian {
+        let mut jac = Jacobian {
             dq: [y1q, th1q, y2q, th2q],
             dv: [y1v, th1v, y2v, th2v],
+        };
+        if !LATERAL {
+            // Frozen lateral coordinates: they neither move nor act.
+            for m in [&mut jac.dq, &mut jac.dv] {
+                m[0] = [0.0; 4];
+                m[2] = [0.0; 4];
+                for row in m.iter_mut() {
+                    row[0] = 0.0;
+                    row[2] = 0.0;
+                }
+            }
         }
-    }
-}
-
-impl TorsionalModel {
-    pub(super) fn analytic_jacobian(
-        &self,
-        t: f64,
-        q: &[f64; 4],
-        _v: &[f64; 4],
-        branch: Option<Contact>,
-    ) -> Jacobian {
-        let ex = self.forcing.at(t);
-        let ang = Angles::at(t, q, &self.forcing);
-        let delta = self.mesh_deflection(&ex, &ang, q);
-        let (slope, damped) = branch_slopes(delta, self.b, self.mesh_damping_in_backlash, branch);
-        let cm = if damped { self.cm } else { 0.0 };
-        let w = [0.0, self.rb1, 0.0, -self.rb2];
-        let fq = w.map(|x| self.km * slope * x);
-        let fv = w.map(|x| cm * x);
-        Jacobian {
-            dq: [
-                [0.0; 4],
-                fq.map(|x| -self.rb1 * x / self.j1),
-                [0.0; 4],
-                fq.map(|x| self.rb2 * x / self.j2),
-            ],
-            dv: [
-                [0.0; 4],
-                fv.map(|x| -self.rb1 * x / self.j1),
-                [0.0; 4],
-                fv.map(|x| self.rb2 * x / self.j2),
-            ],
-        }
+        jac
     }
 }

@@ -4,10 +4,10 @@
 //! Coordinates q = [y1, θ1, y2, θ2] (m, rad, m, rad), velocities v = q̇. Both models share this
 //! layout; the 2-DOF model keeps y1 = y2 = 0.
 
-use crate::newmark::{ModelLanes, NewmarkModel};
-
 mod jacobian;
+mod scales;
 use crate::params::Params;
+pub use scales::{divergence_bound, length_scale, mesh_mode_estimate};
 
 /// Contact state of the tooth pair, from the mesh deflection δ and the half backlash b.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -203,10 +203,10 @@ pub struct ModelScales {
 impl ModelScales {
     pub fn of(p: &Params) -> ModelScales {
         ModelScales {
-            length_m: crate::solver::length_scale(p),
+            length_m: scales::length_scale(p),
             rb_m: [p.gear.rb1, p.gear.rb2],
-            mesh_mode_rad_s: crate::solver::mesh_mode_estimate(p),
-            divergence_bound_m: crate::solver::divergence_bound(p),
+            mesh_mode_rad_s: scales::mesh_mode_estimate(p),
+            divergence_bound_m: scales::divergence_bound(p),
         }
     }
 }
@@ -301,32 +301,32 @@ pub trait GearDynamics: Send + Sync {
 #[derive(Debug, Clone)]
 pub struct LateralTorsionalModel {
     pub forcing: Forcing,
-    scales: ModelScales,
+    pub(crate) scales: ModelScales,
     /// Reciprocal masses and inertias (the hot loop multiplies instead of dividing).
-    inv_m1: f64,
-    inv_m2: f64,
-    inv_j1: f64,
-    inv_j2: f64,
-    m1: f64,
-    m2: f64,
-    rb1: f64,
-    rb2: f64,
-    rho1: f64,
-    rho2: f64,
-    km: f64,
-    cm: f64,
-    b: f64,
-    ks1: f64,
-    ks2: f64,
-    kt1: f64,
-    kt2: f64,
-    cs1: f64,
-    cs2: f64,
-    ct1: f64,
-    ct2: f64,
-    g: f64,
-    gravity_at_mass_center: bool,
-    mesh_damping_in_backlash: bool,
+    pub(crate) inv_m1: f64,
+    pub(crate) inv_m2: f64,
+    pub(crate) inv_j1: f64,
+    pub(crate) inv_j2: f64,
+    pub(crate) m1: f64,
+    pub(crate) m2: f64,
+    pub(crate) rb1: f64,
+    pub(crate) rb2: f64,
+    pub(crate) rho1: f64,
+    pub(crate) rho2: f64,
+    pub(crate) km: f64,
+    pub(crate) cm: f64,
+    pub(crate) b: f64,
+    pub(crate) ks1: f64,
+    pub(crate) ks2: f64,
+    pub(crate) kt1: f64,
+    pub(crate) kt2: f64,
+    pub(crate) cs1: f64,
+    pub(crate) cs2: f64,
+    pub(crate) ct1: f64,
+    pub(crate) ct2: f64,
+    pub(crate) g: f64,
+    pub(crate) gravity_at_mass_center: bool,
+    pub(crate) mesh_damping_in_backlash: bool,
 }
 
 impl LateralTorsionalModel {
@@ -362,6 +362,12 @@ impl LateralTorsionalModel {
     }
 }
 
+/// Positions or velocities with the lateral ones frozen at 0 (the 2-DOF model).
+#[inline(always)]
+fn frozen(x: &[f64; 4]) -> [f64; 4] {
+    [0.0, x[1], 0.0, x[3]]
+}
+
 /// Mesh force from δ, δ' and the branch; shared by both models.
 #[inline(always)]
 fn mesh_force(
@@ -394,26 +400,31 @@ impl LateralTorsionalModel {
     }
 }
 
-impl GearDynamics for LateralTorsionalModel {
-    fn forcing(&self) -> &Forcing {
-        &self.forcing
-    }
-    fn backlash(&self) -> f64 {
-        self.b
-    }
-    fn has_lateral(&self) -> bool {
-        true
-    }
-
+impl LateralTorsionalModel {
+    /// δ, with the lateral coordinates live (LATERAL) or frozen at 0.
     #[inline(always)]
-    fn mesh_deflection(&self, ex: &Excitation, ang: &Angles, q: &[f64; 4]) -> f64 {
+    pub(super) fn deflection<const LATERAL: bool>(
+        &self,
+        ex: &Excitation,
+        ang: &Angles,
+        q: &[f64; 4],
+    ) -> f64 {
+        let fq;
+        let q = if LATERAL {
+            q
+        } else {
+            fq = frozen(q);
+            &fq
+        };
         (q[0] + self.rb1 * q[1] - self.rho1 * ang.sin1)
             - (q[2] + self.rb2 * q[3] - self.rho2 * ang.sin2)
             - ex.e
     }
 
+    /// The equations of motion, with the lateral coordinates live (LATERAL) or frozen at 0:
+    /// one body for both models, each compiled without the other's branch.
     #[inline(always)]
-    fn evaluate(
+    pub(super) fn equations<const LATERAL: bool>(
         &self,
         ex: &Excitation,
         ang: &Angles,
@@ -421,9 +432,16 @@ impl GearDynamics for LateralTorsionalModel {
         v: &[f64; 4],
         branch: Option<Contact>,
     ) -> Evaluation {
+        let (fq, fv);
+        let (q, v) = if LATERAL {
+            (q, v)
+        } else {
+            (fq, fv) = (frozen(q), frozen(v));
+            (&fq, &fv)
+        };
         let phi_dot1 = self.forcing.omega1 + v[1];
         let phi_dot2 = self.forcing.omega2 + v[3];
-        let delta = self.mesh_deflection(ex, ang, q);
+        let delta = self.deflection::<LATERAL>(ex, ang, q);
         let delta_dot = (v[0] + self.rb1 * v[1] - self.rho1 * phi_dot1 * ang.cos1)
             - (v[2] + self.rb2 * v[3] - self.rho2 * phi_dot2 * ang.cos2)
             - ex.e_dot;
@@ -459,119 +477,20 @@ impl GearDynamics for LateralTorsionalModel {
         let y1 = p1 * self.inv_m1 + rc1 * th1 - self.rho1 * ang.sin1 * phi_dot1 * phi_dot1;
         let y2 = p2 * self.inv_m2 + rc2 * th2 - self.rho2 * ang.sin2 * phi_dot2 * phi_dot2;
         Evaluation {
-            accel: [y1, th1, y2, th2],
+            accel: if LATERAL {
+                [y1, th1, y2, th2]
+            } else {
+                [0.0, th1, 0.0, th2]
+            },
             delta,
             delta_dot,
             mesh_force: fm,
             contact,
         }
     }
-
-    fn jacobian(&self, t: f64, q: &[f64; 4], v: &[f64; 4], branch: Option<Contact>) -> Jacobian {
-        self.analytic_jacobian(t, q, v, branch)
-    }
-
-    fn scales(&self) -> &ModelScales {
-        &self.scales
-    }
 }
 
-impl NewmarkModel for LateralTorsionalModel {
-    fn kernel_constants(&self) -> ModelLanes<1> {
-        let f = &self.forcing;
-        ModelLanes {
-            inv_m1: [self.inv_m1],
-            inv_m2: [self.inv_m2],
-            inv_j1: [self.inv_j1],
-            inv_j2: [self.inv_j2],
-            m1: [self.m1],
-            m2: [self.m2],
-            rb1: [self.rb1],
-            rb2: [self.rb2],
-            rho1: [self.rho1],
-            rho2: [self.rho2],
-            km: [self.km],
-            cm: [self.cm],
-            cm_gap: [if self.mesh_damping_in_backlash {
-                self.cm
-            } else {
-                0.0
-            }],
-            b: [self.b],
-            ks1: [self.ks1],
-            ks2: [self.ks2],
-            kt1: [self.kt1],
-            kt2: [self.kt2],
-            cs1: [self.cs1],
-            cs2: [self.cs2],
-            ct1: [self.ct1],
-            ct2: [self.ct2],
-            g: [self.g],
-            gravity_at_g: [if self.gravity_at_mass_center {
-                1.0
-            } else {
-                0.0
-            }],
-            lateral: [1.0],
-            e0: [f.e0],
-            er: [f.er],
-            omega_mesh: [f.omega_mesh],
-            phie: [f.phie],
-            tdm: [f.tdm],
-            tdr: [f.tdr],
-            omega1: [f.omega1],
-            phid: [f.phid],
-            tlm: [f.tlm],
-            tlr: [f.tlr],
-            omega2: [f.omega2],
-            phil: [f.phil],
-            phase1: [f.phase1],
-            phase2: [f.phase2],
-        }
-    }
-}
-
-/// The paper's 2-DOF purely torsional reference model (Eq. 16): no lateral motion, no
-/// eccentricity, no shaft springs.
-#[derive(Debug, Clone)]
-pub struct TorsionalModel {
-    pub forcing: Forcing,
-    scales: ModelScales,
-    j1: f64,
-    j2: f64,
-    rb1: f64,
-    rb2: f64,
-    km: f64,
-    cm: f64,
-    b: f64,
-    mesh_damping_in_backlash: bool,
-}
-
-impl TorsionalModel {
-    pub fn new(p: &Params, omega1: f64) -> Self {
-        TorsionalModel {
-            forcing: Forcing::new(p, omega1),
-            scales: ModelScales::of(p),
-            j1: p.gear.j1,
-            j2: p.gear.j2,
-            rb1: p.gear.rb1,
-            rb2: p.gear.rb2,
-            km: p.mesh.km,
-            cm: p.mesh.cm,
-            b: p.mesh.b,
-            mesh_damping_in_backlash: p.options.mesh_damping_in_backlash,
-        }
-    }
-}
-
-impl TorsionalModel {
-    pub fn with_forcing(mut self, forcing: Forcing) -> Self {
-        self.forcing = forcing;
-        self
-    }
-}
-
-impl GearDynamics for TorsionalModel {
+impl GearDynamics for LateralTorsionalModel {
     fn forcing(&self) -> &Forcing {
         &self.forcing
     }
@@ -579,12 +498,12 @@ impl GearDynamics for TorsionalModel {
         self.b
     }
     fn has_lateral(&self) -> bool {
-        false
+        true
     }
 
     #[inline(always)]
-    fn mesh_deflection(&self, ex: &Excitation, _ang: &Angles, q: &[f64; 4]) -> f64 {
-        self.rb1 * q[1] - self.rb2 * q[3] - ex.e
+    fn mesh_deflection(&self, ex: &Excitation, ang: &Angles, q: &[f64; 4]) -> f64 {
+        self.deflection::<true>(ex, ang, q)
     }
 
     #[inline(always)]
@@ -596,30 +515,11 @@ impl GearDynamics for TorsionalModel {
         v: &[f64; 4],
         branch: Option<Contact>,
     ) -> Evaluation {
-        let delta = self.mesh_deflection(ex, ang, q);
-        let delta_dot = self.rb1 * v[1] - self.rb2 * v[3] - ex.e_dot;
-        let (fm, contact) = mesh_force(
-            self.km,
-            self.cm,
-            self.b,
-            self.mesh_damping_in_backlash,
-            delta,
-            delta_dot,
-            branch,
-        );
-        let th1 = (ex.torque_drive - self.rb1 * fm) / self.j1;
-        let th2 = (-ex.torque_load + self.rb2 * fm) / self.j2;
-        Evaluation {
-            accel: [0.0, th1, 0.0, th2],
-            delta,
-            delta_dot,
-            mesh_force: fm,
-            contact,
-        }
+        self.equations::<true>(ex, ang, q, v, branch)
     }
 
     fn jacobian(&self, t: f64, q: &[f64; 4], v: &[f64; 4], branch: Option<Contact>) -> Jacobian {
-        self.analytic_jacobian(t, q, v, branch)
+        self.analytic_jacobian::<true>(t, q, v, branch)
     }
 
     fn scales(&self) -> &ModelScales {
@@ -627,55 +527,75 @@ impl GearDynamics for TorsionalModel {
     }
 }
 
-impl NewmarkModel for TorsionalModel {
-    fn kernel_constants(&self) -> ModelLanes<1> {
-        // Eq. 16 is the 4-DOF kernel with the lateral coordinates frozen, ρ = 0 and no shaft springs.
-        let f = &self.forcing;
-        ModelLanes {
-            inv_m1: [1.0],
-            inv_m2: [1.0],
-            inv_j1: [1.0 / self.j1],
-            inv_j2: [1.0 / self.j2],
-            m1: [0.0],
-            m2: [0.0],
-            rb1: [self.rb1],
-            rb2: [self.rb2],
-            rho1: [0.0],
-            rho2: [0.0],
-            km: [self.km],
-            cm: [self.cm],
-            cm_gap: [if self.mesh_damping_in_backlash {
-                self.cm
-            } else {
-                0.0
-            }],
-            b: [self.b],
-            ks1: [0.0],
-            ks2: [0.0],
-            kt1: [0.0],
-            kt2: [0.0],
-            cs1: [0.0],
-            cs2: [0.0],
-            ct1: [0.0],
-            ct2: [0.0],
-            g: [0.0],
-            gravity_at_g: [0.0],
-            lateral: [0.0],
-            e0: [f.e0],
-            er: [f.er],
-            omega_mesh: [f.omega_mesh],
-            phie: [f.phie],
-            tdm: [f.tdm],
-            tdr: [f.tdr],
-            omega1: [f.omega1],
-            phid: [f.phid],
-            tlm: [f.tlm],
-            tlr: [f.tlr],
-            omega2: [f.omega2],
-            phil: [f.phil],
-            phase1: [f.phase1],
-            phase2: [f.phase2],
+/// The paper's 2-DOF purely torsional reference model (Eq. 16): the 4-DOF model with the
+/// lateral coordinates frozen at 0, no eccentricity, no shaft springs or dampers and no
+/// gravity. One body of equations serves both, as one kernel does.
+#[derive(Debug, Clone)]
+pub struct TorsionalModel {
+    pub(crate) body: LateralTorsionalModel,
+}
+
+impl TorsionalModel {
+    pub fn new(p: &Params, omega1: f64) -> Self {
+        let body = LateralTorsionalModel {
+            rho1: 0.0,
+            rho2: 0.0,
+            ks1: 0.0,
+            ks2: 0.0,
+            kt1: 0.0,
+            kt2: 0.0,
+            cs1: 0.0,
+            cs2: 0.0,
+            ct1: 0.0,
+            ct2: 0.0,
+            g: 0.0,
+            gravity_at_mass_center: false,
+            ..LateralTorsionalModel::new(p, omega1)
+        };
+        TorsionalModel { body }
+    }
+
+    pub fn with_forcing(self, forcing: Forcing) -> Self {
+        TorsionalModel {
+            body: self.body.with_forcing(forcing),
         }
+    }
+}
+
+impl GearDynamics for TorsionalModel {
+    fn forcing(&self) -> &Forcing {
+        self.body.forcing()
+    }
+    fn backlash(&self) -> f64 {
+        self.body.backlash()
+    }
+    fn has_lateral(&self) -> bool {
+        false
+    }
+
+    #[inline(always)]
+    fn mesh_deflection(&self, ex: &Excitation, ang: &Angles, q: &[f64; 4]) -> f64 {
+        self.body.deflection::<false>(ex, ang, q)
+    }
+
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        ex: &Excitation,
+        ang: &Angles,
+        q: &[f64; 4],
+        v: &[f64; 4],
+        branch: Option<Contact>,
+    ) -> Evaluation {
+        self.body.equations::<false>(ex, ang, q, v, branch)
+    }
+
+    fn jacobian(&self, t: f64, q: &[f64; 4], v: &[f64; 4], branch: Option<Contact>) -> Jacobian {
+        self.body.analytic_jacobian::<false>(t, q, v, branch)
+    }
+
+    fn scales(&self) -> &ModelScales {
+        self.body.scales()
     }
 }
 

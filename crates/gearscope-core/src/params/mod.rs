@@ -7,9 +7,14 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 
 mod literals;
+mod registry;
 
 pub use literals::parse_f64_exact;
 use literals::{check_float_literals, clip, clip_lines};
+pub use registry::{
+    common_period_s, field_spec, gcd, numeric_quantity, quantity, revolutions_per_common_period,
+    OperatingPoint, Quantity, Rule, Span, BACKLASH, ERROR_AMPLITUDE, FIELDS, OMEGA,
+};
 
 /// The default parameter set, embedded in the binary (`gearscope params` prints it).
 pub const DEFAULT_PARAMS_TOML: &str = include_str!("../../../../assets/default-params.toml");
@@ -154,189 +159,6 @@ pub enum ParamError {
     BadOverride { text: String, reason: String },
 }
 
-/// The kind and the valid range of one key.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Rule {
-    /// Integer ≥ 1 (and ≤ 100 000).
-    PositiveInt,
-    /// Finite and > 0.
-    Positive,
-    /// Finite and ≥ 0.
-    NonNegative,
-    /// Any finite number.
-    Finite,
-    /// Finite, in the open interval (lo, hi).
-    OpenInterval(f64, f64),
-    /// true or false.
-    Bool,
-}
-
-impl Rule {
-    pub fn describe(&self) -> String {
-        match self {
-            Rule::PositiveInt => "an integer from 1 to 100000".into(),
-            Rule::Positive => "a finite number > 0".into(),
-            Rule::NonNegative => "a finite number >= 0".into(),
-            Rule::Finite => "a finite number".into(),
-            Rule::OpenInterval(lo, hi) => {
-                format!("a finite number in the open interval ({lo}, {hi})")
-            }
-            Rule::Bool => "true or false".into(),
-        }
-    }
-
-    fn admits(&self, x: f64) -> bool {
-        match *self {
-            Rule::PositiveInt => (1.0..=100_000.0).contains(&x) && x.fract() == 0.0,
-            Rule::Positive => x.is_finite() && x > 0.0,
-            Rule::NonNegative => x.is_finite() && x >= 0.0,
-            Rule::Finite => x.is_finite(),
-            Rule::OpenInterval(lo, hi) => x.is_finite() && x > lo && x < hi,
-            Rule::Bool => true,
-        }
-    }
-}
-
-/// One key of the file: `section.key`, its rule and a short description with units.
-#[derive(Debug, Clone, Copy)]
-pub struct FieldSpec {
-    pub path: &'static str,
-    pub rule: Rule,
-    pub doc: &'static str,
-}
-
-const fn f(path: &'static str, rule: Rule, doc: &'static str) -> FieldSpec {
-    FieldSpec { path, rule, doc }
-}
-
-/// Every key of the parameter file, in file order.
-pub const FIELDS: &[FieldSpec] = &[
-    f("gear.z1", Rule::PositiveInt, "teeth of the driving gear"),
-    f("gear.z2", Rule::PositiveInt, "teeth of the driven gear"),
-    f("gear.module", Rule::Positive, "module [m]"),
-    f(
-        "gear.pressure_angle",
-        Rule::OpenInterval(0.0, std::f64::consts::FRAC_PI_2),
-        "pressure angle [rad]",
-    ),
-    f("gear.face_width", Rule::Positive, "face width [m]"),
-    f(
-        "gear.rb1",
-        Rule::Positive,
-        "base-circle radius of the driving gear [m]",
-    ),
-    f(
-        "gear.rb2",
-        Rule::Positive,
-        "base-circle radius of the driven gear [m]",
-    ),
-    f("gear.m1", Rule::Positive, "mass of the driving gear [kg]"),
-    f("gear.m2", Rule::Positive, "mass of the driven gear [kg]"),
-    f(
-        "gear.J1",
-        Rule::Positive,
-        "moment of inertia of the driving gear [kg m^2]",
-    ),
-    f(
-        "gear.J2",
-        Rule::Positive,
-        "moment of inertia of the driven gear [kg m^2]",
-    ),
-    f(
-        "gear.rho1",
-        Rule::NonNegative,
-        "eccentricity of the driving gear [m]",
-    ),
-    f(
-        "gear.rho2",
-        Rule::NonNegative,
-        "eccentricity of the driven gear [m]",
-    ),
-    f("mesh.km", Rule::Positive, "mesh stiffness [N/m]"),
-    f("mesh.cm", Rule::NonNegative, "mesh damping [N s/m]"),
-    f("mesh.b", Rule::NonNegative, "half backlash [m]"),
-    f(
-        "mesh.e0",
-        Rule::Finite,
-        "mean static transmission error [m]",
-    ),
-    f(
-        "mesh.er",
-        Rule::NonNegative,
-        "transmission error amplitude [m]",
-    ),
-    f("mesh.phie", Rule::Finite, "transmission error phase [rad]"),
-    f(
-        "support.ks1",
-        Rule::Positive,
-        "lateral stiffness, driving gear [N/m]",
-    ),
-    f(
-        "support.ks2",
-        Rule::Positive,
-        "lateral stiffness, driven gear [N/m]",
-    ),
-    f(
-        "support.kt1",
-        Rule::NonNegative,
-        "torsional stiffness, driving gear [N m/rad]",
-    ),
-    f(
-        "support.kt2",
-        Rule::NonNegative,
-        "torsional stiffness, driven gear [N m/rad]",
-    ),
-    f(
-        "support.cs1",
-        Rule::NonNegative,
-        "lateral damping, driving gear [N s/m]",
-    ),
-    f(
-        "support.cs2",
-        Rule::NonNegative,
-        "lateral damping, driven gear [N s/m]",
-    ),
-    f(
-        "support.ct1",
-        Rule::NonNegative,
-        "torsional damping, driving gear [N m s/rad]",
-    ),
-    f(
-        "support.ct2",
-        Rule::NonNegative,
-        "torsional damping, driven gear [N m s/rad]",
-    ),
-    f("load.Tdm", Rule::Finite, "mean driving torque [N m]"),
-    f(
-        "load.Tdr",
-        Rule::NonNegative,
-        "driving torque fluctuation [N m]",
-    ),
-    f("load.phid", Rule::Finite, "driving torque phase [rad]"),
-    f("load.Tlm", Rule::Finite, "mean load torque [N m]"),
-    f(
-        "load.Tlr",
-        Rule::NonNegative,
-        "load torque fluctuation [N m]",
-    ),
-    f("load.phil", Rule::Finite, "load torque phase [rad]"),
-    f(
-        "load.g",
-        Rule::NonNegative,
-        "gravitational acceleration [m/s^2]",
-    ),
-    f(
-        "options.gravity_at_mass_center",
-        Rule::Bool,
-        "gravity acts at the mass centre",
-    ),
-    f(
-        "options.mesh_damping_in_backlash",
-        Rule::Bool,
-        "mesh damping also inside the gap",
-    ),
-];
-
 const SECTIONS: &[&str] = &["gear", "mesh", "support", "load", "options"];
 
 /// A mutable view of one field.
@@ -372,17 +194,6 @@ impl Value {
             Value::Bool(v) => v as u8 as f64,
         }
     }
-}
-
-impl Rule {
-    /// A key of this rule holds a number (it can be swept or mapped).
-    pub fn is_numeric(&self) -> bool {
-        !matches!(self, Rule::Bool)
-    }
-}
-
-pub fn field_spec(path: &str) -> Option<&'static FieldSpec> {
-    FIELDS.iter().find(|s| s.path == path)
 }
 
 impl Params {
@@ -445,10 +256,10 @@ impl Params {
             })?;
             for (key, value) in body {
                 let path = format!("{section}.{key}");
-                let Some(idx) = FIELDS.iter().position(|s| s.path == path) else {
+                let Some(idx) = FIELDS.iter().position(|s| s.key == path) else {
                     let allowed: Vec<&str> = FIELDS
                         .iter()
-                        .filter_map(|s| s.path.strip_prefix(&format!("{section}.")))
+                        .filter_map(|s| s.key.strip_prefix(&format!("{section}.")))
                         .collect();
                     return Err(ParamError::UnknownKey {
                         key: clip(&path),
@@ -463,8 +274,8 @@ impl Params {
         }
         if let Some(idx) = seen.iter().position(|s| !s) {
             return Err(ParamError::Missing {
-                key: FIELDS[idx].path.into(),
-                doc: FIELDS[idx].doc.into(),
+                key: FIELDS[idx].key.into(),
+                doc: FIELDS[idx].doc(),
             });
         }
         p.validate()?;
@@ -476,7 +287,7 @@ impl Params {
         let mut out = String::new();
         let mut current = "";
         for spec in FIELDS {
-            let (section, key) = spec.path.split_once('.').unwrap_or(("", spec.path));
+            let (section, key) = spec.key.split_once('.').unwrap_or(("", spec.key));
             if section != current {
                 if !current.is_empty() {
                     out.push('\n');
@@ -484,12 +295,12 @@ impl Params {
                 out.push_str(&format!("[{section}]\n"));
                 current = section;
             }
-            let value = match self.get(spec.path) {
+            let value = match self.get(spec.key) {
                 Some(Value::Float(x)) => format!("{x:?}"),
                 Some(v) => v.to_string(),
                 None => continue,
             };
-            out.push_str(&format!("{key} = {value:<24} # {}\n", spec.doc));
+            out.push_str(&format!("{key} = {value:<24} # {}\n", spec.doc()));
         }
         out
     }
@@ -672,7 +483,7 @@ impl Params {
                 }
                 _ => {
                     let x = parse_f64_exact(raw).map_err(|why| ParamError::WrongType {
-                        key: spec.path.into(),
+                        key: spec.key.into(),
                         value: clip(raw),
                         expected: format!("{} ({why})", spec.rule.describe()),
                     })?;
@@ -690,7 +501,7 @@ impl Params {
     /// Checks every field's range and the cross-field consistency.
     pub fn validate(&self) -> Result<(), ParamError> {
         for spec in FIELDS {
-            if let Some(v) = self.get(spec.path) {
+            if let Some(v) = self.get(spec.key) {
                 check_rule(spec, v)?;
             }
         }
@@ -730,12 +541,12 @@ fn unknown_key(path: &str) -> ParamError {
         return ParamError::UnknownKey {
             key: path.into(),
             section: section.into(),
-            allowed: FIELDS.iter().map(|s| s.path).collect::<Vec<_>>().join(", "),
+            allowed: FIELDS.iter().map(|s| s.key).collect::<Vec<_>>().join(", "),
         };
     }
     let allowed: Vec<&str> = FIELDS
         .iter()
-        .filter_map(|s| s.path.strip_prefix(&format!("{section}.")))
+        .filter_map(|s| s.key.strip_prefix(&format!("{section}.")))
         .collect();
     ParamError::UnknownKey {
         key: path.into(),
@@ -744,23 +555,23 @@ fn unknown_key(path: &str) -> ParamError {
     }
 }
 
-fn wrong_type(spec: &FieldSpec, raw: &str) -> ParamError {
+fn wrong_type(spec: &Quantity, raw: &str) -> ParamError {
     ParamError::WrongType {
-        key: spec.path.into(),
+        key: spec.key.into(),
         value: clip(raw),
         expected: spec.rule.describe(),
     }
 }
 
-fn out_of_range(spec: &FieldSpec, raw: &str) -> ParamError {
+fn out_of_range(spec: &Quantity, raw: &str) -> ParamError {
     ParamError::OutOfRange {
-        key: spec.path.into(),
+        key: spec.key.into(),
         value: clip(raw),
         allowed: spec.rule.describe(),
     }
 }
 
-fn check_rule(spec: &FieldSpec, v: Value) -> Result<(), ParamError> {
+fn check_rule(spec: &Quantity, v: Value) -> Result<(), ParamError> {
     let ok = match (spec.rule, v) {
         (Rule::Bool, Value::Bool(_)) => true,
         (Rule::Bool, _) | (_, Value::Bool(_)) => return Err(wrong_type(spec, &v.to_string())),
@@ -773,7 +584,7 @@ fn check_rule(spec: &FieldSpec, v: Value) -> Result<(), ParamError> {
     }
 }
 
-fn toml_value(spec: &FieldSpec, value: &toml::Value) -> Result<Value, ParamError> {
+fn toml_value(spec: &Quantity, value: &toml::Value) -> Result<Value, ParamError> {
     let err = || wrong_type(spec, &value.to_string());
     match spec.rule {
         Rule::Bool => value.as_bool().map(Value::Bool).ok_or_else(err),

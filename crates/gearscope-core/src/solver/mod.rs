@@ -8,11 +8,11 @@
 //!   of the backlash function at a time, locates the crossings δ = ±b as events, lands a step
 //!   exactly on each and restarts on the new branch: the project's accuracy reference.
 
-use crate::model::{Contact, Evaluation, GearDynamics};
-use crate::newmark::{
+use crate::kernel::{
     evaluate_exact, LaneContinuation, ModelLanes, NewmarkLanes, NewmarkModel, StateLanes,
     StepReport,
 };
+use crate::model::{Contact, Evaluation, GearDynamics};
 use serde::{Deserialize, Serialize};
 
 mod dopri5;
@@ -24,7 +24,8 @@ pub use dopri5::Dopri5;
 pub use grid::GridStepper;
 pub(crate) use newmark::lane_sample;
 pub use newmark::{
-    run_newmark_batch, run_newmark_queue, Newmark, NewmarkJob, BATCH_LANES, SPARSE_CHECK_FACTOR,
+    run_newmark_batch, run_newmark_queue, Newmark, NewmarkJob, RunOn, BATCH_LANES,
+    SPARSE_CHECK_FACTOR,
 };
 pub use rk4::Rk4;
 
@@ -139,13 +140,6 @@ pub struct RunStats {
     pub newton_unconverged: u64,
 }
 
-/// Bound on |δ| beyond which a run counts as diverged: far outside any physical tooth
-/// deflection (1000× the backlash plus error plus static deflection, and at least 1 cm).
-pub fn divergence_bound(p: &crate::params::Params) -> f64 {
-    let static_deflection = (p.load.tdm / p.gear.rb1).abs() / p.mesh.km;
-    (1000.0 * (p.mesh.b + p.mesh.er + p.mesh.e0.abs() + static_deflection)).max(1e-2)
-}
-
 #[inline(always)]
 pub(crate) fn check(t: f64, s: &Sample, bound: f64) -> Result<(), Divergence> {
     let finite = s.q.iter().chain(s.v.iter()).all(|x| x.is_finite()) && s.delta.is_finite();
@@ -245,17 +239,4 @@ pub fn integrate<M: NewmarkModel + ?Sized>(
         }
     }
     Ok(stats)
-}
-
-/// Length scale of the mesh deflection [m]: backlash + error amplitude + static deflection.
-pub fn length_scale(p: &crate::params::Params) -> f64 {
-    let static_deflection = (p.load.tdm / p.gear.rb1).abs() / p.mesh.km;
-    (p.mesh.b + p.mesh.er + p.mesh.e0.abs() + static_deflection).max(1e-9)
-}
-
-/// Mesh-mode frequency estimate √(k_m / m_e) [rad/s] with the torsional equivalent mass.
-pub fn mesh_mode_estimate(p: &crate::params::Params) -> f64 {
-    let g = &p.gear;
-    let inv_me = g.rb1 * g.rb1 / g.j1 + g.rb2 * g.rb2 / g.j2 + 1.0 / g.m1 + 1.0 / g.m2;
-    (p.mesh.km * inv_me).sqrt()
 }

@@ -1,5 +1,5 @@
 //! Newmark-β runs: lockstep batches of independent cases (the sweep path) and one case
-//! stepped by the caller; the kernel itself is [`crate::newmark`].
+//! stepped by the caller; the kernel itself is [`crate::kernel`].
 
 use super::*;
 
@@ -24,6 +24,31 @@ pub struct NewmarkJob<'a> {
     /// Set by the run when it finished (not diverged): what another batch needs to go on with
     /// it bit for bit ([`NewmarkLanes::continue_lane`]).
     pub continuation: Option<LaneContinuation>,
+}
+
+/// The rest of a plain Newmark run that a measurement carries on (the sweep's fused path): the
+/// lane goes on with the run bit for bit from where [`run_newmark_queue`] left
+/// it, hands on its samples and checks it for divergence exactly as that queue would, while
+/// the tangent vectors ride along. So the trajectory is integrated once, not once for the
+/// case and again for its exponents.
+pub struct RunOn<'a> {
+    /// Steps the run has taken (the job's start is its state after them; fewer than the
+    /// total) and its total.
+    pub from_step: u64,
+    pub total_steps: u64,
+    /// The run's time origin [s]: t = origin + k·dt exactly, as in the first part.
+    pub time_origin: f64,
+    pub sample_every: u64,
+    /// |δ| bound of the run [m] (as its first part's).
+    pub bound: f64,
+    pub continuation: LaneContinuation,
+    pub observe: &'a mut dyn FnMut(&Sample),
+    /// In: the first part's statistics.
+    pub first_part: RunStats,
+    /// Out: the whole run's result. `final_state`: in, the state at `from_step`; out, the
+    /// last state (as the plain queue reports them).
+    pub outcome: Option<Result<RunStats, Divergence>>,
+    pub final_state: State,
 }
 
 /// How much sparser than `sample_every` a job's unobserved steps are checked for divergence.

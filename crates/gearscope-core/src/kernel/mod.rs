@@ -15,6 +15,7 @@
 //! vector helpers, the trigonometry and the step are one kernel whose parts are tuned together
 //! (README "Speed"), and splitting them would hide which code the hot loop inlines.
 
+mod constants;
 mod tangent;
 pub use tangent::{TangentFrame, TangentLanes};
 

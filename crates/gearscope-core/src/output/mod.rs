@@ -1,6 +1,8 @@
 //! What gearscope writes: trajectory rows and a sweep's files (through [`crate::files`], so
 //! nothing is half-written or mixed).
 
+pub mod map_table;
+
 use crate::files::{FileError, OutputSet};
 use crate::sweep::{SweepPoint, SweepSpec};
 use std::io::Write;

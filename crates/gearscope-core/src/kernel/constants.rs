@@ -1,0 +1,75 @@
+//! The models in the kernel's layout: each model's constants as one lane of [`ModelLanes`].
+//! The model knows nothing of the kernel; the kernel reads the model's fields here.
+
+use super::{ModelLanes, NewmarkModel};
+use crate::model::{LateralTorsionalModel, TorsionalModel};
+
+impl NewmarkModel for LateralTorsionalModel {
+    fn kernel_constants(&self) -> ModelLanes<1> {
+        let f = &self.forcing;
+        ModelLanes {
+            inv_m1: [self.inv_m1],
+            inv_m2: [self.inv_m2],
+            inv_j1: [self.inv_j1],
+            inv_j2: [self.inv_j2],
+            m1: [self.m1],
+            m2: [self.m2],
+            rb1: [self.rb1],
+            rb2: [self.rb2],
+            rho1: [self.rho1],
+            rho2: [self.rho2],
+            km: [self.km],
+            cm: [self.cm],
+            cm_gap: [if self.mesh_damping_in_backlash {
+                self.cm
+            } else {
+                0.0
+            }],
+            b: [self.b],
+            ks1: [self.ks1],
+            ks2: [self.ks2],
+            kt1: [self.kt1],
+            kt2: [self.kt2],
+            cs1: [self.cs1],
+            cs2: [self.cs2],
+            ct1: [self.ct1],
+            ct2: [self.ct2],
+            g: [self.g],
+            gravity_at_g: [if self.gravity_at_mass_center {
+                1.0
+            } else {
+                0.0
+            }],
+            lateral: [1.0],
+            e0: [f.e0],
+            er: [f.er],
+            omega_mesh: [f.omega_mesh],
+            phie: [f.phie],
+            tdm: [f.tdm],
+            tdr: [f.tdr],
+            omega1: [f.omega1],
+            phid: [f.phid],
+            tlm: [f.tlm],
+            tlr: [f.tlr],
+            omega2: [f.omega2],
+            phil: [f.phil],
+            phase1: [f.phase1],
+            phase2: [f.phase2],
+        }
+    }
+}
+
+impl NewmarkModel for TorsionalModel {
+    fn kernel_constants(&self) -> ModelLanes<1> {
+        // Eq. 16 is the 4-DOF kernel with the lateral coordinates frozen (their masses unit,
+        // their inertia coupling off); ρ, the shaft springs and gravity are already 0.
+        ModelLanes {
+            inv_m1: [1.0],
+            inv_m2: [1.0],
+            m1: [0.0],
+            m2: [0.0],
+            lateral: [0.0],
+            ..self.body.kernel_constants()
+        }
+    }
+}

@@ -1,0 +1,314 @@
+//! The registry: every quantity a user can set, sweep, map or drag, once, with its key,
+//! symbol, unit, valid range and a one-line doc. The parameter file, `--set`, the command
+//! line, the window's sliders, sweeps, maps and figure labels all read it; a range is checked
+//! here and nowhere else.
+//!
+//! The file's keys are [`FIELDS`], in file order. The driving-gear speed ω is a quantity too
+//! ([`OMEGA`]) but not a key of the file: it is set per run (`--omega`, a slider, a sweep).
+
+/// The kind and the valid range of one key.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rule {
+    /// Integer ≥ 1 (and ≤ 100 000).
+    PositiveInt,
+    /// Finite and > 0.
+    Positive,
+    /// Finite and ≥ 0.
+    NonNegative,
+    /// Any finite number.
+    Finite,
+    /// Finite, in the open interval (lo, hi).
+    OpenInterval(f64, f64),
+    /// true or false.
+    Bool,
+}
+
+impl Rule {
+    pub fn describe(&self) -> String {
+        match self {
+            Rule::PositiveInt => "an integer from 1 to 100000".into(),
+            Rule::Positive => "a finite number > 0".into(),
+            Rule::NonNegative => "a finite number >= 0".into(),
+            Rule::Finite => "a finite number".into(),
+            Rule::OpenInterval(lo, hi) => {
+                format!("a finite number in the open interval ({lo}, {hi})")
+            }
+            Rule::Bool => "true or false".into(),
+        }
+    }
+
+    pub(crate) fn admits(&self, x: f64) -> bool {
+        match *self {
+            Rule::PositiveInt => (1.0..=100_000.0).contains(&x) && x.fract() == 0.0,
+            Rule::Positive => x.is_finite() && x > 0.0,
+            Rule::NonNegative => x.is_finite() && x >= 0.0,
+            Rule::Finite => x.is_finite(),
+            Rule::OpenInterval(lo, hi) => x.is_finite() && x > lo && x < hi,
+            Rule::Bool => true,
+        }
+    }
+}
+
+/// One quantity: `key` (`section.key` in the file, or `omega`), the symbol a figure writes
+/// (`b`, `e_r`, `ω`), the SI unit (empty for counts and switches), its rule (kind and valid
+/// range), a short name, and the range a slider or a default sweep spans, where it has one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quantity {
+    pub key: &'static str,
+    pub symbol: &'static str,
+    /// A few words, lower case: "half backlash".
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub rule: Rule,
+    pub span: Option<Span>,
+}
+
+/// The range a slider spans (a working range, inside the valid one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Span {
+    pub min: f64,
+    pub max: f64,
+    /// The slider position is linear in log10 of the value.
+    pub log: bool,
+}
+
+impl Span {
+    pub const fn linear(min: f64, max: f64) -> Span {
+        Span {
+            min,
+            max,
+            log: false,
+        }
+    }
+    pub const fn log(min: f64, max: f64) -> Span {
+        Span {
+            min,
+            max,
+            log: true,
+        }
+    }
+}
+
+impl Quantity {
+    /// The one-line doc: "half backlash [m]".
+    pub fn doc(&self) -> String {
+        if self.unit.is_empty() {
+            self.name.to_string()
+        } else {
+            format!("{} [{}]", self.name, self.unit)
+        }
+    }
+
+    /// An axis label: "half backlash b [m]".
+    pub fn axis_label(&self) -> String {
+        let mut s = self.name.to_string();
+        if !self.symbol.is_empty() {
+            s = format!("{s} {}", self.symbol);
+        }
+        if !self.unit.is_empty() {
+            s = format!("{s} [{}]", self.unit);
+        }
+        s
+    }
+
+    /// A short label: "b [m]" (the symbol, or the key where there is none).
+    pub fn short_label(&self) -> String {
+        let sym = if self.symbol.is_empty() {
+            self.key
+        } else {
+            self.symbol
+        };
+        if self.unit.is_empty() {
+            sym.to_string()
+        } else {
+            format!("{sym} [{}]", self.unit)
+        }
+    }
+
+    /// What the rule admits, in words, with the unit: "a finite number > 0 rad/s".
+    pub fn allowed(&self) -> String {
+        let r = self.rule.describe();
+        if self.unit.is_empty() || matches!(self.rule, Rule::Bool | Rule::PositiveInt) {
+            r
+        } else {
+            format!("{r} {}", self.unit)
+        }
+    }
+
+    /// Whether `x` is a valid value of this quantity (the range check, done here only).
+    pub fn admits(&self, x: f64) -> bool {
+        self.rule.admits(x)
+    }
+
+    /// `x` as a valid value, or the error that names the key, the value and the range.
+    pub fn check(&self, x: f64) -> Result<f64, super::ParamError> {
+        if self.admits(x) {
+            Ok(x)
+        } else {
+            Err(super::ParamError::OutOfRange {
+                key: self.key.into(),
+                value: x.to_string(),
+                allowed: self.allowed(),
+            })
+        }
+    }
+}
+
+const fn q(
+    key: &'static str,
+    symbol: &'static str,
+    name: &'static str,
+    unit: &'static str,
+    rule: Rule,
+) -> Quantity {
+    Quantity {
+        key,
+        symbol,
+        name,
+        unit,
+        rule,
+        span: None,
+    }
+}
+
+/// The driving-gear speed ω1 [rad/s]: set per run, not a key of the parameter file.
+pub const OMEGA: Quantity = Quantity {
+    span: Some(Span::linear(200.0, 6000.0)),
+    ..q("omega", "ω", "rotational speed", "rad/s", Rule::Positive)
+};
+
+/// The half backlash b [m] (`mesh.b`), one of the three quantities with a slider.
+pub const BACKLASH: Quantity = Quantity {
+    span: Some(Span::log(1e-6, 2e-4)),
+    ..q("mesh.b", "b", "half backlash", "m", Rule::NonNegative)
+};
+
+/// The transmission-error amplitude e_r [m] (`mesh.er`), one of the three with a slider.
+pub const ERROR_AMPLITUDE: Quantity = Quantity {
+    span: Some(Span::linear(0.0, 6e-5)),
+    ..q(
+        "mesh.er",
+        "e_r",
+        "transmission error amplitude",
+        "m",
+        Rule::NonNegative,
+    )
+};
+
+/// Every key of the parameter file, in file order.
+#[rustfmt::skip]
+pub const FIELDS: &[Quantity] = &[
+    q("gear.z1", "z_1", "teeth of the driving gear", "", Rule::PositiveInt),
+    q("gear.z2", "z_2", "teeth of the driven gear", "", Rule::PositiveInt),
+    q("gear.module", "m_n", "module", "m", Rule::Positive),
+    q("gear.pressure_angle", "α", "pressure angle", "rad", Rule::OpenInterval(0.0, std::f64::consts::FRAC_PI_2)),
+    q("gear.face_width", "w", "face width", "m", Rule::Positive),
+    q("gear.rb1", "r_b1", "base-circle radius of the driving gear", "m", Rule::Positive),
+    q("gear.rb2", "r_b2", "base-circle radius of the driven gear", "m", Rule::Positive),
+    q("gear.m1", "m_1", "mass of the driving gear", "kg", Rule::Positive),
+    q("gear.m2", "m_2", "mass of the driven gear", "kg", Rule::Positive),
+    q("gear.J1", "J_1", "moment of inertia of the driving gear", "kg m^2", Rule::Positive),
+    q("gear.J2", "J_2", "moment of inertia of the driven gear", "kg m^2", Rule::Positive),
+    q("gear.rho1", "ρ_1", "eccentricity of the driving gear", "m", Rule::NonNegative),
+    q("gear.rho2", "ρ_2", "eccentricity of the driven gear", "m", Rule::NonNegative),
+    q("mesh.km", "k_m", "mesh stiffness", "N/m", Rule::Positive),
+    q("mesh.cm", "c_m", "mesh damping", "N s/m", Rule::NonNegative),
+    BACKLASH,
+    q("mesh.e0", "e_0", "mean static transmission error", "m", Rule::Finite),
+    ERROR_AMPLITUDE,
+    q("mesh.phie", "φ_e", "transmission error phase", "rad", Rule::Finite),
+    q("support.ks1", "k_s1", "lateral stiffness, driving gear", "N/m", Rule::Positive),
+    q("support.ks2", "k_s2", "lateral stiffness, driven gear", "N/m", Rule::Positive),
+    q("support.kt1", "k_t1", "torsional stiffness, driving gear", "N m/rad", Rule::NonNegative),
+    q("support.kt2", "k_t2", "torsional stiffness, driven gear", "N m/rad", Rule::NonNegative),
+    q("support.cs1", "c_s1", "lateral damping, driving gear", "N s/m", Rule::NonNegative),
+    q("support.cs2", "c_s2", "lateral damping, driven gear", "N s/m", Rule::NonNegative),
+    q("support.ct1", "c_t1", "torsional damping, driving gear", "N m s/rad", Rule::NonNegative),
+    q("support.ct2", "c_t2", "torsional damping, driven gear", "N m s/rad", Rule::NonNegative),
+    q("load.Tdm", "T_dm", "mean driving torque", "N m", Rule::Finite),
+    q("load.Tdr", "T_dr", "driving torque fluctuation", "N m", Rule::NonNegative),
+    q("load.phid", "φ_d", "driving torque phase", "rad", Rule::Finite),
+    q("load.Tlm", "T_lm", "mean load torque", "N m", Rule::Finite),
+    q("load.Tlr", "T_lr", "load torque fluctuation", "N m", Rule::NonNegative),
+    q("load.phil", "φ_l", "load torque phase", "rad", Rule::Finite),
+    q("load.g", "g", "gravitational acceleration", "m/s^2", Rule::NonNegative),
+    q("options.gravity_at_mass_center", "", "gravity acts at the mass centre", "", Rule::Bool),
+    q("options.mesh_damping_in_backlash", "", "mesh damping also inside the gap", "", Rule::Bool),
+];
+
+/// The quantity of a file key (`mesh.b`), or None.
+pub fn field_spec(key: &str) -> Option<&'static Quantity> {
+    FIELDS.iter().find(|s| s.key == key)
+}
+
+/// Any quantity: a file key, or `omega`.
+pub fn quantity(key: &str) -> Option<&'static Quantity> {
+    if key == OMEGA.key {
+        Some(&OMEGA)
+    } else {
+        field_spec(key)
+    }
+}
+
+/// The common period Tc [s] of the forcing at speed `omega_rad_s`: z2 / gcd(z1, z2)
+/// revolutions of the driving gear, after which mesh and both shafts are in phase again.
+pub fn common_period_s(z1: u32, z2: u32, omega_rad_s: f64) -> f64 {
+    2.0 * std::f64::consts::PI / omega_rad_s * revolutions_per_common_period(z1, z2) as f64
+}
+
+/// Driving-gear revolutions in one common period: z2 / gcd(z1, z2).
+pub fn revolutions_per_common_period(z1: u32, z2: u32) -> u32 {
+    z2 / gcd(z1, z2)
+}
+
+/// Greatest common divisor.
+pub fn gcd(mut a: u32, mut b: u32) -> u32 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
+}
+
+impl Rule {
+    /// A key of this rule holds a number (it can be swept or mapped).
+    pub fn is_numeric(&self) -> bool {
+        !matches!(self, Rule::Bool)
+    }
+}
+
+/// A parameter set and the speed it runs at: everything a [`Quantity`] can be set on, so that
+/// a sweep or a map over `omega` takes the same path as one over `mesh.b`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OperatingPoint {
+    pub params: super::Params,
+    /// Driving-gear speed ω1 [rad/s].
+    pub omega: f64,
+}
+
+impl OperatingPoint {
+    /// Sets the numeric quantity `key` to `x`, checked against its range (and, for a file key,
+    /// the whole set's consistency).
+    pub fn set(&mut self, key: &str, x: f64) -> Result<(), super::ParamError> {
+        if key == OMEGA.key {
+            self.omega = OMEGA.check(x)?;
+            Ok(())
+        } else {
+            self.params.set_f64(key, x)
+        }
+    }
+
+    /// The value of the quantity `key`, or None for an unknown key.
+    pub fn get(&self, key: &str) -> Option<f64> {
+        if key == OMEGA.key {
+            Some(self.omega)
+        } else {
+            self.params.get(key).map(|v| v.as_f64())
+        }
+    }
+}
+
+/// A quantity that can be swept or mapped: a numeric file key or `omega`; the error names the
+/// key and what is allowed.
+pub fn numeric_quantity(key: &str) -> Option<&'static Quantity> {
+    quantity(key).filter(|q| q.rule.is_numeric())
+}

@@ -1,0 +1,246 @@
+//! What a finished case reports: the signals its spectra are made of, and its summary (the
+//! JSON of `gearscope simulate --summary`).
+
+use super::*;
+
+/// Signals that spectra and figures can be made of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum Signal {
+    Y1,
+    Theta1,
+    Y2,
+    Theta2,
+    Delta,
+    Fm,
+}
+
+impl Signal {
+    pub const ALL: [Signal; 6] = [
+        Signal::Y1,
+        Signal::Theta1,
+        Signal::Y2,
+        Signal::Theta2,
+        Signal::Delta,
+        Signal::Fm,
+    ];
+    pub fn name(&self) -> &'static str {
+        match self {
+            Signal::Y1 => "y1",
+            Signal::Theta1 => "theta1",
+            Signal::Y2 => "y2",
+            Signal::Theta2 => "theta2",
+            Signal::Delta => "delta",
+            Signal::Fm => "Fm",
+        }
+    }
+    pub fn unit(&self) -> &'static str {
+        match self {
+            Signal::Y1 | Signal::Y2 | Signal::Delta => "m",
+            Signal::Theta1 | Signal::Theta2 => "rad",
+            Signal::Fm => "N",
+        }
+    }
+    pub fn of(&self, s: &Sample) -> f64 {
+        match self {
+            Signal::Y1 => s.q[0],
+            Signal::Theta1 => s.q[1],
+            Signal::Y2 => s.q[2],
+            Signal::Theta2 => s.q[3],
+            Signal::Delta => s.delta,
+            Signal::Fm => s.mesh_force,
+        }
+    }
+    pub fn rate_of(&self, s: &Sample) -> f64 {
+        match self {
+            Signal::Y1 => s.v[0],
+            Signal::Theta1 => s.v[1],
+            Signal::Y2 => s.v[2],
+            Signal::Theta2 => s.v[3],
+            Signal::Delta => s.delta_dot,
+            Signal::Fm => f64::NAN,
+        }
+    }
+}
+
+impl CaseResult {
+    pub fn f_r(&self) -> f64 {
+        self.spec.omega / (2.0 * std::f64::consts::PI)
+    }
+    pub fn f_m(&self) -> f64 {
+        self.z1 as f64 * self.f_r()
+    }
+    /// Analysis sample interval [s].
+    pub fn sample_interval(&self) -> f64 {
+        self.grid.dt * self.grid.stride as f64
+    }
+    /// The samples of the whole-period window (one period-closing sample dropped).
+    fn window_samples(&self) -> &[Sample] {
+        let n = self.steady.len();
+        if n > 1 {
+            &self.steady[..n - 1]
+        } else {
+            &self.steady
+        }
+    }
+    pub fn series(&self, sig: Signal) -> Vec<f64> {
+        self.window_samples().iter().map(|s| sig.of(s)).collect()
+    }
+    pub fn spectrum(&self, sig: Signal) -> Spectrum {
+        Spectrum::of(&self.series(sig), self.sample_interval())
+    }
+    /// The steady window's analysis (statistics, impact classes, δ spectrum, motion type).
+    pub fn steady(&self) -> SteadyAnalysis {
+        SteadyAnalysis::of(
+            self.window_samples(),
+            &self.poincare(),
+            self.window_samples(),
+            self.b,
+            self.sample_interval(),
+        )
+    }
+    /// How far the section is from closing at the end of the window
+    /// ([`crate::analysis::section_mismatch`]).
+    pub fn section_mismatch(&self) -> Option<(f64, f64)> {
+        crate::analysis::section_mismatch(&self.poincare(), self.window_samples())
+    }
+    /// Poincaré points: the steady samples at whole driving-gear revolutions.
+    pub fn poincare(&self) -> Vec<Sample> {
+        let per_rev = self.grid.samples_per_rev as usize;
+        self.steady
+            .iter()
+            .step_by(per_rev.max(1))
+            .copied()
+            .collect()
+    }
+
+    pub fn summary(&self, peaks_per_signal: usize) -> Summary {
+        let a = self.steady();
+        let st = a.stats;
+        let (f_r, f_m) = (self.f_r(), self.f_m());
+        let peaks = [
+            Signal::Delta,
+            Signal::Y1,
+            Signal::Theta1,
+            Signal::Y2,
+            Signal::Theta2,
+        ]
+        .iter()
+        .map(|s| SignalPeaks {
+            signal: s.name().into(),
+            unit: s.unit().into(),
+            peaks: if *s == Signal::Delta {
+                a.delta_spectrum.peaks(peaks_per_signal, f_r, f_m)
+            } else {
+                self.spectrum(*s).peaks(peaks_per_signal, f_r, f_m)
+            },
+        })
+        .collect();
+        Summary {
+            model: self.spec.model,
+            method: self.spec.integrator.method,
+            omega: self.spec.omega,
+            omega2: self.omega2,
+            f_r,
+            f_m,
+            common_period: self.grid.common_period(),
+            dt: self.grid.dt,
+            t_end: self.window.total_steps as f64 * self.grid.dt,
+            window_start: self.window.start_step as f64 * self.grid.dt,
+            window_common_periods: self.window.common_periods,
+            diverged: self.diverged.as_ref().map(|d| d.to_string()),
+            diverged_at_s: self.diverged.as_ref().map(|d| d.t()),
+            delta_max: st.delta_max,
+            delta_min: st.delta_min,
+            delta_mean: st.delta_mean,
+            delta_rms: st.delta_rms,
+            separated_fraction: st.separated_fraction,
+            back_contact_fraction: st.back_contact_fraction,
+            b: self.b,
+            impact: a.impact,
+            impact_paper: a.impact_paper,
+            impact_definition: crate::analysis::IMPACT_DEFINITION_NOTE.into(),
+            motion: a.motion.describe_with(self.grid.revs_per_common_period),
+            poincare_clusters: a.poincare_clusters,
+            stats: self.stats,
+            peaks,
+        }
+    }
+}
+
+impl Summary {
+    /// Keys that hold results of the steady window: null for a run that diverged.
+    pub const RESULT_KEYS: [&'static str; 12] = [
+        "delta_max",
+        "delta_min",
+        "delta_mean",
+        "delta_rms",
+        "separated_fraction",
+        "back_contact_fraction",
+        "impact",
+        "impact_paper",
+        "motion",
+        "poincare_clusters",
+        "peaks",
+        "window_common_periods",
+    ];
+
+    /// The summary JSON. A run that diverged says so (`diverged` with `t_s` and `reason`) and
+    /// its results are null: no statistic of a blown-up state is written as if it were one.
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut v = serde_json::to_value(self).unwrap_or_default();
+        if let (Some(reason), Some(obj)) = (&self.diverged, v.as_object_mut()) {
+            for k in Self::RESULT_KEYS {
+                obj.insert(k.into(), serde_json::Value::Null);
+            }
+            obj.insert(
+                "diverged".into(),
+                serde_json::json!({ "t_s": self.diverged_at_s, "reason": reason }),
+            );
+            obj.remove("diverged_at_s");
+        }
+        v
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SignalPeaks {
+    pub signal: String,
+    pub unit: String,
+    pub peaks: Vec<Peak>,
+}
+
+/// The summary JSON of `gearscope simulate`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    pub model: ModelKind,
+    pub method: Method,
+    pub omega: f64,
+    pub omega2: f64,
+    pub f_r: f64,
+    pub f_m: f64,
+    pub common_period: f64,
+    pub dt: f64,
+    pub t_end: f64,
+    pub window_start: f64,
+    pub window_common_periods: u64,
+    pub diverged: Option<String>,
+    /// When the run diverged [s] (time since its start).
+    pub diverged_at_s: Option<f64>,
+    pub delta_max: f64,
+    pub delta_min: f64,
+    pub delta_mean: f64,
+    pub delta_rms: f64,
+    pub separated_fraction: f64,
+    pub back_contact_fraction: f64,
+    pub b: f64,
+    pub impact: Impact,
+    pub impact_paper: Impact,
+    pub impact_definition: String,
+    pub motion: String,
+    /// Distinct clusters among the once-per-revolution Poincaré points.
+    pub poincare_clusters: usize,
+    pub stats: RunStats,
+    pub peaks: Vec<SignalPeaks>,
+}
