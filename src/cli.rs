@@ -18,6 +18,15 @@ fn exact_f64(text: &str) -> Result<f64, String> {
     gearscope_core::params::parse_f64_exact(text).map_err(|why| format!("`{text}`: {why}"))
 }
 
+/// A speed ω [rad/s]: read exactly and checked against the registry's range, so every
+/// command's `--omega` is refused in one place with one message.
+fn omega_value(text: &str) -> Result<f64, String> {
+    let x = exact_f64(text)?;
+    gearscope_core::params::OMEGA
+        .check(x)
+        .map_err(|e| e.to_string())
+}
+
 #[derive(Parser)]
 #[command(
     name = "gearscope",
@@ -114,7 +123,7 @@ pub(crate) enum Command {
     /// Derived quantities: speeds, frequencies, common period, static mesh force, linear modes.
     Modes(ModesArgs),
     /// Benchmark the integrators and the 200-point ω sweep.
-    Bench(crate::bench::BenchArgs),
+    Bench(crate::commands::bench::BenchArgs),
     /// Render one of the paper's figures (or `all`) headlessly to PNG, with CSV and JSON beside it.
     Figure(FigureArgs),
     /// The paper's statements about its Figs. 2–11 beside what gearscope computes (Markdown).
@@ -136,7 +145,7 @@ pub(crate) struct GuiArgs {
     #[command(flatten)]
     pub(crate) params: ParamArgs,
     /// Driving-gear speed ω [rad/s] to start at (default: the remembered one, else 2000).
-    #[arg(value_parser = exact_f64, long)]
+    #[arg(value_parser = omega_value, long)]
     pub(crate) omega: Option<f64>,
     /// Run this many frames, then exit (automation).
     #[arg(long)]
@@ -193,7 +202,7 @@ pub(crate) struct FigureArgs {
     #[arg(long, value_enum, default_value_t = gearscope::figures::Quality::Draft)]
     pub(crate) quality: gearscope::figures::Quality,
     /// Speed [rad/s] of the b and e_r sweeps and of the phase, gears and validation figures.
-    #[arg(value_parser = exact_f64, long, default_value_t = 2000.0)]
+    #[arg(value_parser = omega_value, long, default_value_t = 2000.0)]
     pub(crate) omega: f64,
     /// Time [s] of the gears still (default: the end of the run).
     #[arg(value_parser = exact_f64, long, default_value_t = 0.0)]
@@ -255,7 +264,7 @@ pub(crate) struct SimulateArgs {
     #[command(flatten)]
     pub(crate) params: ParamArgs,
     /// Driving-gear speed ω1 [rad/s].
-    #[arg(value_parser = exact_f64, long)]
+    #[arg(value_parser = omega_value, long)]
     pub(crate) omega: f64,
     /// Run length [s].
     #[arg(value_parser = exact_f64, long)]
@@ -352,7 +361,7 @@ pub(crate) struct SweepArgs {
 #[derive(Args)]
 pub(crate) struct RunRuleArgs {
     /// Speed [rad/s] when ω is not swept.
-    #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_OMEGA)]
+    #[arg(value_parser = omega_value, long, default_value_t = SweepSpec::DEFAULT_OMEGA)]
     pub(crate) omega: f64,
     #[arg(long, value_enum, default_value_t = Method::Newmark)]
     pub(crate) method: Method,
@@ -502,7 +511,7 @@ pub(crate) struct ModesArgs {
     #[command(flatten)]
     pub(crate) params: ParamArgs,
     /// Driving-gear speed [rad/s] for the speed-dependent quantities.
-    #[arg(value_parser = exact_f64, long, default_value_t = 1000.0)]
+    #[arg(value_parser = omega_value, long, default_value_t = 1000.0)]
     pub(crate) omega: f64,
     /// Print JSON instead of text.
     #[arg(long)]

@@ -1,13 +1,59 @@
-//! Sweeps in shards: `sweep --shard K/N` writes a cost-balanced share of the points, each
-//! file's rows of them, to OUT.shards; `gearscope merge` writes OUT from the shards as one
-//! set, the bytes one run writes.
+//! `gearscope sweep`: ω or any parameter swept, on one machine or in shards: `sweep --shard
+//! K/N` writes a cost-balanced share of the points, each file's rows of them, to OUT.shards;
+//! `gearscope merge` writes OUT from the shards as one set, the bytes one run writes.
 
-use crate::map_cmd::{parse_shard, write_atomic};
+use super::common::run_rules;
+use super::shards::{parse_shard, write_atomic};
+use crate::cli::SweepArgs;
+use crate::EXIT_DIVERGED;
 use anyhow::{bail, Context, Result};
 use gearscope_core::files::WritePolicy;
 use gearscope_core::params::Params;
+use gearscope_core::sweep::run_sweep;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+pub(crate) fn sweep(a: SweepArgs) -> Result<ExitCode> {
+    let p = a.params.load()?;
+    let spec = sweep_spec_of(&a, &p)?;
+    // Every check before any work (and before anything is created on disk).
+    spec.validate(&p)?;
+    if let Some(shard) = &a.shard {
+        return sweep_shard(&a, &p, &spec, shard);
+    }
+    // The output set is opened (and locked) before the work, so a second sweep into the same
+    // directory is refused at once.
+    let set = gearscope_core::files::OutputSet::create(&a.out, a.output.policy(), "sweep.json")?;
+    let bar = indicatif::ProgressBar::new(spec.points as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} points ({eta} left)",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let start = std::time::Instant::now();
+    let points = run_sweep(&p, &spec, None, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    gearscope_core::output::write_sweep(set, &spec, &points)?;
+    let diverged = points.iter().filter(|x| x.diverged.is_some()).count();
+    eprintln!(
+        "{} points of {} in {:.2} s -> {}{}",
+        points.len(),
+        spec.param,
+        start.elapsed().as_secs_f64(),
+        a.out.display(),
+        if diverged > 0 {
+            format!(" ({diverged} diverged: marked in points.csv, without statistics, and left out of the other files)")
+        } else {
+            String::new()
+        }
+    );
+    Ok(if diverged > 0 {
+        ExitCode::from(EXIT_DIVERGED)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
 
 pub(crate) const SWEEP_SPEC_FILE: &str = "sweep-spec.json";
 
@@ -76,11 +122,13 @@ pub(crate) fn sweep_spec_of(
         continue_state: a.continue_state,
         waterfall_max_mesh_order: a.max_mesh_order,
         full_spectra: a.full_spectra,
-        ..crate::run_rules(&a.run, p, SweepSpec::new(&a.param, a.from, a.to, a.points))?
+        ..run_rules(&a.run, p, SweepSpec::new(&a.param, a.from, a.to, a.points))?
     })
 }
 
-/// Makes `dir` the shard directory of this sweep (as [`claim_dir`] for maps).
+/// Makes `dir` the shard directory of this sweep (as [`super::map::claim_dir`] for maps; unlike
+/// it, a spec file that cannot be read counts as none, one that does not parse as another
+/// sweep's, and `force` removes the whole directory).
 pub(crate) fn claim_sweep_dir(
     dir: &Path,
     out: &Path,

@@ -2,11 +2,10 @@
 //! (`--shard $SLURM_ARRAY_TASK_ID/N`) and a merge job after all of them
 //! (`--dependency=afterok`).
 
+use super::map::{claim_dir, merge_dir, part_path, spec_of};
+use super::shards::write_atomic;
+use super::sweep::{claim_sweep_dir, merge_sweep, shards_dir, sweep_part_path, sweep_spec_of};
 use crate::cli::{SlurmArgs, SlurmMapArgs, SlurmSweepArgs};
-use crate::map_cmd::{claim_dir, merge_dir, part_path, shell_quote, spec_of, write_atomic};
-use crate::sweep_shards::{
-    claim_sweep_dir, merge_sweep, shards_dir, sweep_part_path, sweep_spec_of,
-};
 use anyhow::{bail, Context, Result};
 use std::path::Path;
 use std::process::ExitCode;
@@ -227,4 +226,16 @@ fn args_for_shards(command: &str) -> Vec<String> {
         }
     }
     out
+}
+
+/// `s` quoted for sh.
+fn shell_quote(s: &str) -> String {
+    if !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c))
+    {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
 }

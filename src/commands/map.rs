@@ -1,5 +1,5 @@
-//! `gearscope map` and `merge`: regime maps on one machine and in shards (sweeps in shards:
-//! [`crate::sweep_shards`]; on Slurm: [`crate::slurm_cmd`]).
+//! `gearscope map`: regime maps on one machine and in shards (their merge: [`super::merge`];
+//! sweeps in shards: [`super::sweep`]; on Slurm: [`super::slurm`]).
 //!
 //! A map directory holds `map-spec.json` (the spec, the parameters and their identity),
 //! `parts/` (per shard K of N: `cells-K-of-N.csv`, the journal of finished cells, and
@@ -7,17 +7,19 @@
 //! `map.csv`, `map.json` and the PNG figures. A single-machine map is shard 0 of 1 followed by
 //! the merge, so both paths write the same bytes.
 
-use crate::cli::{MapArgs, MergeArgs};
-use crate::sweep_shards::{merge_sweep, shards_dir, SWEEP_SPEC_FILE};
+use super::common::run_rules;
+use super::shards::{parse_shard, write_atomic};
+use crate::cli::MapArgs;
 use anyhow::{bail, Context, Result};
 use gearscope_core::files::{commit_all, AtomicFile, WritePolicy};
 use gearscope_core::map::{self, MapAxis, MapSpec};
+use gearscope_core::output::map_table;
 use gearscope_core::params::Params;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-const SPEC_FILE: &str = "map-spec.json";
+pub(crate) const SPEC_FILE: &str = "map-spec.json";
 
 /// The spec file's content: what makes two runs the same map.
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -28,26 +30,8 @@ struct SpecFile {
     version: String,
 }
 
-/// "K/N" with 0 <= K < N.
-pub(crate) fn parse_shard(s: &str) -> Result<(usize, usize)> {
-    let bad = || {
-        anyhow::anyhow!(
-            "`shard` = {s} is out of range: allowed K/N with whole numbers 0 <= K < N <= 100000 (K from 0), e.g. 3/8"
-        )
-    };
-    let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let (k, n): (usize, usize) = (
-        k.trim().parse().map_err(|_| bad())?,
-        n.trim().parse().map_err(|_| bad())?,
-    );
-    if n == 0 || k >= n || n > 100_000 {
-        return Err(bad());
-    }
-    Ok((k, n))
-}
-
 pub(crate) fn spec_of(a: &MapArgs, p: &Params) -> Result<MapSpec> {
-    let run = crate::run_rules(
+    let run = run_rules(
         &a.run,
         p,
         gearscope_core::sweep::SweepSpec::new(gearscope_core::sweep::OMEGA, 1.0, 1.0, 1),
@@ -74,14 +58,6 @@ pub(crate) fn spec_of(a: &MapArgs, p: &Params) -> Result<MapSpec> {
 
 pub(crate) fn part_path(dir: &Path, what: &str, k: usize, n: usize, ext: &str) -> PathBuf {
     dir.join("parts").join(format!("{what}-{k}-of-{n}.{ext}"))
-}
-
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut f = AtomicFile::create(path, WritePolicy { force: true })?;
-    f.write_all(bytes)
-        .with_context(|| format!("writing {}", path.display()))?;
-    f.commit()?;
-    Ok(())
 }
 
 /// Reads the directory's spec file, if any.
@@ -227,16 +203,15 @@ fn run_shard(
 ) -> Result<usize> {
     let journal = part_path(dir, "cells", k, n, "csv");
     let done_path = part_path(dir, "done", k, n, "json");
-    let header = spec.header();
     let existing = match std::fs::read_to_string(&journal) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
         Err(e) => return Err(e).with_context(|| format!("reading {}", journal.display())),
     };
-    let have = map::journal_rows(spec, &existing);
+    let have = map_table::read_cells(spec, &existing);
     let mut done_cells = vec![false; spec.cells()];
-    for (c, _) in &have {
-        done_cells[*c] = true;
+    for c in &have {
+        done_cells[c.cell] = true;
     }
     let mine = map::shard_units(spec, p, n).swap_remove(k);
     let total: usize = mine.iter().map(|u| u.len()).sum();
@@ -247,16 +222,7 @@ fn run_shard(
     let todo_cells: usize = todo.iter().map(|u| u.len()).sum();
     // The journal again with its whole rows only (a torn last line from a kill dropped), then
     // appended to batch by batch.
-    {
-        let mut text = String::with_capacity(existing.len());
-        text.push_str(&header);
-        text.push('\n');
-        for (_, r) in &have {
-            text.push_str(r);
-            text.push('\n');
-        }
-        write_atomic(&journal, text.as_bytes())?;
-    }
+    write_atomic(&journal, map_table::table(spec, &have).as_bytes())?;
     let mut file = std::fs::OpenOptions::new()
         .append(true)
         .open(&journal)
@@ -276,13 +242,13 @@ fn run_shard(
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let start = std::time::Instant::now();
-    let mut diverged = have.iter().filter(|(_, r)| r.ends_with(",true")).count();
-    map::run_units(p, spec, &todo, None, &|| bar.inc(1), &mut |rows| {
+    let mut diverged = have.iter().filter(|c| c.diverged()).count();
+    map::run_units(p, spec, &todo, None, &|| bar.inc(1), &mut |cells| {
         let mut text = String::new();
-        for (_, r) in rows {
-            text.push_str(r);
+        for c in cells {
+            text.push_str(&map_table::row(c));
             text.push('\n');
-            diverged += usize::from(r.ends_with(",true"));
+            diverged += usize::from(c.diverged());
         }
         file.write_all(text.as_bytes())
             .and_then(|_| file.sync_data())
@@ -299,7 +265,7 @@ fn run_shard(
         "elapsed_s": elapsed,
         "threads": rayon::current_num_threads(),
         "version": env!("CARGO_PKG_VERSION"),
-        "commit": crate::figures_commit(),
+        "commit": figures_commit(),
         "host": std::env::var("HOSTNAME").unwrap_or_default(),
     });
     write_atomic(&done_path, serde_json::to_string_pretty(&done)?.as_bytes())?;
@@ -309,27 +275,6 @@ fn run_shard(
         rayon::current_num_threads()
     );
     Ok(diverged)
-}
-
-pub(crate) fn merge(a: MergeArgs) -> Result<ExitCode> {
-    // A map directory, a sweep's shard directory, or a sweep's output (its shards beside it).
-    let diverged = if a.dir.join(SPEC_FILE).exists() {
-        merge_dir(&a.dir, a.no_figures)?
-    } else if a.dir.join(SWEEP_SPEC_FILE).exists() {
-        merge_sweep(&a.dir)?
-    } else if shards_dir(&a.dir).join(SWEEP_SPEC_FILE).exists() {
-        merge_sweep(&shards_dir(&a.dir))?
-    } else {
-        bail!(
-            "{} holds no map ({SPEC_FILE}) and no sweep shards ({SWEEP_SPEC_FILE})",
-            a.dir.display()
-        );
-    };
-    Ok(if diverged > 0 {
-        ExitCode::from(crate::EXIT_DIVERGED)
-    } else {
-        ExitCode::SUCCESS
-    })
 }
 
 /// The shards a directory's parts name: Some(N) when they agree on one N.
@@ -397,7 +342,7 @@ pub(crate) fn merge_dir(dir: &Path, no_figures: bool) -> Result<usize> {
             .and_then(|t| serde_json::from_str(&t).ok());
         match (&done, std::fs::read_to_string(&journal)) {
             (Some(d), Ok(text)) if d["id"] == file.id.as_str() => {
-                rows.extend(map::journal_rows(&spec, &text).into_iter().map(|(_, r)| r));
+                rows.extend(map_table::read_cells(&spec, &text));
                 timings.push(d.clone());
             }
             (Some(d), _) if d["id"] != file.id.as_str() => bail!(
@@ -407,7 +352,7 @@ pub(crate) fn merge_dir(dir: &Path, no_figures: bool) -> Result<usize> {
             ),
             (None, Ok(text)) => unfinished.push(format!(
                 "{k} ({} cells so far)",
-                map::journal_rows(&spec, &text).len()
+                map_table::read_cells(&spec, &text).len()
             )),
             _ => missing.push(k.to_string()),
         }
@@ -420,14 +365,15 @@ pub(crate) fn merge_dir(dir: &Path, no_figures: bool) -> Result<usize> {
             unfinished.join(", ")
         );
     }
-    let csv = map::merge_rows(&spec, rows)?;
-    let (impacts, diverged) = map::impact_counts(&spec, &csv);
+    let cells = map::merge_cells(&spec, rows)?;
+    let (impacts, diverged) = map::impact_counts(&cells);
+    let csv = map_table::table(&spec, &cells);
     let meta = serde_json::json!({
         "spec": spec,
         "id": file.id,
         "params": p,
         "version": env!("CARGO_PKG_VERSION"),
-        "commit": crate::figures_commit(),
+        "commit": figures_commit(),
         "cells": spec.cells(),
         "diverged": diverged,
         "impact_counts": { "none": impacts[0], "single": impacts[1], "double": impacts[2] },
@@ -449,7 +395,7 @@ pub(crate) fn merge_dir(dir: &Path, no_figures: bool) -> Result<usize> {
     ])?;
     // The figures after the results are on disk: a renderer that fails loses no cell.
     if !no_figures {
-        let figures = render_map_figures(&spec, &csv).with_context(|| {
+        let figures = render_map_figures(&spec, &cells).with_context(|| {
             format!(
                 "{} and map.json are written; rendering the figures failed (rerun `gearscope merge {}` where a renderer works, or pass --no-figures)",
                 dir.join("map.csv").display(),
@@ -479,12 +425,15 @@ pub(crate) fn merge_dir(dir: &Path, no_figures: bool) -> Result<usize> {
 }
 
 /// The map figures as PNG bytes, at 1280×900.
-fn render_map_figures(spec: &MapSpec, csv: &str) -> Result<Vec<(&'static str, Vec<u8>)>> {
+fn render_map_figures(
+    spec: &MapSpec,
+    cells: &[map::MapCell],
+) -> Result<Vec<(&'static str, Vec<u8>)>> {
     use gearscope::figures::scene::{render_scene, SceneRenderer};
     let gpu = gearscope_render::GpuContext::new_headless()?;
     let format = gearscope_render::PassFormat::figure(gpu.recommended_sample_count());
     let mut renderer = SceneRenderer::new(&gpu, format, 1)?;
-    gearscope::figures::map::map_scenes(spec, csv)
+    gearscope::figures::map::map_scenes(spec, cells)
         .into_iter()
         .map(|(name, scene)| {
             let img = render_scene(&gpu, &mut renderer, &scene, [1280, 900])?;
@@ -493,14 +442,7 @@ fn render_map_figures(spec: &MapSpec, csv: &str) -> Result<Vec<(&'static str, Ve
         .collect()
 }
 
-/// `s` quoted for sh.
-pub(crate) fn shell_quote(s: &str) -> String {
-    if !s.is_empty()
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c))
-    {
-        s.to_string()
-    } else {
-        format!("'{}'", s.replace('\'', "'\\''"))
-    }
+/// The binary's commit (build.rs), for sidecars.
+fn figures_commit() -> &'static str {
+    gearscope::figures::COMMIT
 }

@@ -1,0 +1,105 @@
+//! What several commands share: the run rules of the command line (`sweep`, `map`, `slurm`),
+//! the Lyapunov settings (those and `simulate`), and a quiet XDG runtime directory for the GPU
+//! (`figure`, `gui`, `bench --figures`).
+
+use crate::cli;
+use anyhow::{bail, Result};
+use gearscope_core::lyapunov::LyapunovSettings;
+use gearscope_core::params::Params;
+use gearscope_core::sim::CaseLimits;
+use gearscope_core::solver::{IntegratorSettings, Method};
+use gearscope_core::sweep::SweepSpec;
+
+/// `template` with the run rules of the command line: run length, integrator, model, λ.
+pub(crate) fn run_rules(
+    a: &cli::RunRuleArgs,
+    p: &Params,
+    template: SweepSpec,
+) -> Result<SweepSpec> {
+    let spec = SweepSpec {
+        omega: a.omega,
+        model: a.model,
+        integrator: IntegratorSettings {
+            method: a.method,
+            dt: a.dt,
+            rtol: a.rtol,
+        },
+        t_min: a.t_min,
+        periods: a.periods,
+        transient_fraction: a.transient,
+        limits: a.limits.limits()?,
+        ..template
+    };
+    Ok(SweepSpec {
+        // λ1 and λ2: what the classifier needs.
+        // On unless turned off, for the model and method the exponents are defined for; asked
+        // for explicitly elsewhere, it is refused with the reason.
+        lyapunov: lyapunov_settings(
+            !a.no_lyapunov
+                && (a.lyapunov
+                    || (spec.integrator.method == Method::Newmark
+                        && p.options.mesh_damping_in_backlash)),
+            a.lyapunov_method,
+            a.lyapunov_time,
+            &spec.integrator,
+            p,
+            &spec.limits,
+        )?
+        .map(|l| LyapunovSettings {
+            exponents: 2,
+            settle_limit: a.settle_limit,
+            ..l
+        }),
+        ..spec
+    })
+}
+
+/// The exponents' settings of `--lyapunov …`, checked before any work (None without it).
+pub(crate) fn lyapunov_settings(
+    on: bool,
+    method: gearscope_core::lyapunov::LyapunovMethod,
+    time: Option<f64>,
+    integrator: &IntegratorSettings,
+    p: &Params,
+    limits: &CaseLimits,
+) -> Result<Option<LyapunovSettings>> {
+    if !on {
+        return Ok(None);
+    }
+    if integrator.method != Method::Newmark {
+        bail!(
+            "--lyapunov measures the exponents of the Newmark trajectory: use --method newmark (not {})",
+            integrator.method
+        );
+    }
+    if !p.options.mesh_damping_in_backlash {
+        bail!("--lyapunov needs options.mesh_damping_in_backlash = true: without mesh damping in the gap the vector field jumps at δ = ±b, and the exponents would need saltation matrices, which gearscope does not apply");
+    }
+    if let Some(t) = time {
+        if !(t.is_finite() && t > 0.0 && t / integrator.dt <= limits.max_steps) {
+            bail!("--lyapunov-time = {t} is out of range: allowed a finite time > 0 s of at most --max-steps steps");
+        }
+    }
+    Ok(Some(LyapunovSettings {
+        method,
+        measure_s: time,
+        ..LyapunovSettings::default()
+    }))
+}
+
+/// Mesa's window-system code complains when XDG_RUNTIME_DIR is unset (as in CI); give it a
+/// private directory so the complaint does not hide real messages.
+pub(crate) fn quiet_xdg_runtime_dir() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("gearscope-xdg-{}", std::process::id()));
+    if std::fs::create_dir_all(&dir).is_ok() {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+        }
+        std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    }
+}
