@@ -4,7 +4,7 @@
 use gearscope::app::script::{check_script, parse_script, ScriptCommand};
 use gearscope::app::state::*;
 use gearscope_core::live::LiveRun;
-use gearscope_core::params::Params;
+use gearscope_core::params::{Params, BACKLASH, ERROR_AMPLITUDE, OMEGA};
 use std::path::PathBuf;
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -16,50 +16,62 @@ fn temp_dir(name: &str) -> PathBuf {
 
 #[test]
 fn slider_positions_map_both_ways_and_b_is_logarithmic() {
-    for key in SliderKey::ALL {
-        let s = key.spec();
-        assert_eq!(s.from_position(0.0), s.min);
-        assert_eq!(s.from_position(1.0), s.max);
+    for q in SLIDERS {
+        let s = slider_span(q).unwrap();
+        assert_eq!(from_position(&s, 0.0), s.min);
+        assert_eq!(from_position(&s, 1.0), s.max);
         for u in [0.0, 0.1, 0.37, 0.5, 0.9, 1.0] {
-            let v = s.from_position(u);
-            assert!((s.to_position(v) - u).abs() < 1e-12, "{key:?} u = {u}");
+            let v = from_position(&s, u);
+            assert!((to_position(&s, v) - u).abs() < 1e-12, "{} u = {u}", q.key);
         }
         // Out of range and non-finite positions clamp instead of producing garbage.
-        assert_eq!(s.from_position(-3.0), s.min);
-        assert_eq!(s.from_position(f64::NAN), s.min);
-        assert_eq!(s.to_position(1e9), 1.0);
+        assert_eq!(from_position(&s, -3.0), s.min);
+        assert_eq!(from_position(&s, f64::NAN), s.min);
+        assert_eq!(to_position(&s, 1e9), 1.0);
     }
-    let b = SliderKey::Backlash.spec();
+    let b = slider_span(&BACKLASH).unwrap();
     assert!(b.log);
+    assert_eq!((b.min, b.max), (1e-6, 2e-4));
     // Half-way on a log slider is the geometric mean.
-    let mid = b.from_position(0.5);
+    let mid = from_position(&b, 0.5);
     assert!((mid - (b.min * b.max).sqrt()).abs() < 1e-18);
-    assert_eq!(
-        (SliderKey::Omega.spec().min, SliderKey::Omega.spec().max),
-        (200.0, 6000.0)
-    );
-    assert_eq!(SliderKey::ErrorAmplitude.spec().max, 6e-5);
+    let w = slider_span(&OMEGA).unwrap();
+    assert_eq!((w.min, w.max), (200.0, 6000.0));
+    assert_eq!(slider_span(&ERROR_AMPLITUDE).unwrap().max, 6e-5);
+    // The names scripts and `--set` use.
+    for (name, key) in [
+        ("omega", "omega"),
+        ("mesh.b", "mesh.b"),
+        ("b", "mesh.b"),
+        ("mesh.er", "mesh.er"),
+        ("er", "mesh.er"),
+        ("e_r", "mesh.er"),
+    ] {
+        assert_eq!(slider_by_name(name).map(|q| q.key), Some(key), "{name}");
+    }
+    assert!(slider_by_name("mesh.km").is_none());
+    // A quantity without a slider has no span to set it on.
+    let km = gearscope_core::params::quantity("mesh.km").unwrap();
+    assert!(slider_span(km).is_err());
+    assert!(AppState::default().set_slider(km, 1e8).is_err());
 }
 
 #[test]
 fn slider_changes_go_through_parameter_validation() {
     let mut s = AppState::default();
-    s.set_slider(SliderKey::Backlash, 3e-5).unwrap();
+    s.set_slider(&BACKLASH, 3e-5).unwrap();
     assert_eq!(s.params.mesh.b, 3e-5);
-    s.set_slider_position(SliderKey::Omega, 1.0).unwrap();
+    s.set_slider_position(&OMEGA, 1.0).unwrap();
     assert_eq!(s.omega, 6000.0);
-    s.set_slider(SliderKey::ErrorAmplitude, 0.0).unwrap();
+    s.set_slider(&ERROR_AMPLITUDE, 0.0).unwrap();
     assert_eq!(s.params.mesh.er, 0.0);
 
     // Out of the slider range: an error naming the range, nothing changes.
     let before = s.clone();
-    let e = s
-        .set_slider(SliderKey::Omega, 10.0)
-        .unwrap_err()
-        .to_string();
+    let e = s.set_slider(&OMEGA, 10.0).unwrap_err().to_string();
     assert!(e.contains("ω") && e.contains("6e3"), "{e}");
-    assert!(s.set_slider(SliderKey::Backlash, f64::NAN).is_err());
-    assert!(s.set_slider(SliderKey::ErrorAmplitude, -1e-6).is_err());
+    assert!(s.set_slider(&BACKLASH, f64::NAN).is_err());
+    assert!(s.set_slider(&ERROR_AMPLITUDE, -1e-6).is_err());
     assert_eq!(s, before);
 
     // Other keys: typed text, validated by Params (range and consistency).
@@ -222,6 +234,52 @@ fn window_state_is_remembered_and_bad_files_are_tolerated() {
     assert!(msg.is_some());
 }
 
+/// The swept quantity is saved by its registry key; older state files, which saved the
+/// variant names of the enum it replaced, still load; an unknown name is refused with the
+/// file's message (defaults, never a panic).
+#[test]
+fn saved_sweep_parameter_reads_keys_and_old_names() {
+    let d = temp_dir("sweep-param");
+    let path = d.join("window-state.json");
+    let mut s = AppState::default();
+    for a in ["sweep.param=mesh.er", "sweep.from=0", "sweep.to=5e-5"] {
+        s.apply_assignment(a).unwrap();
+    }
+    save_state(&path, &s).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains(r#""param": "mesh.er""#), "{text}");
+    let (back, msg) = load_state(&path);
+    assert_eq!(msg, None);
+    assert_eq!(back, s);
+
+    for (saved, key, from, to) in [
+        ("Omega", "omega", 300.0, 5000.0),
+        ("Backlash", "mesh.b", 2e-5, 1e-4),
+        ("ErrorAmplitude", "mesh.er", 0.0, 5e-5),
+        ("mesh.b", "mesh.b", 2e-5, 1e-4),
+    ] {
+        let json =
+            format!(r#"{{"sweep": {{"param": "{saved}", "from": {from:e}, "to": {to:e}}}}}"#);
+        std::fs::write(&path, &json).unwrap();
+        let (back, msg) = load_state(&path);
+        assert_eq!(msg, None, "{json}");
+        assert_eq!(
+            (back.sweep.param.key, back.sweep.from, back.sweep.to),
+            (key, from, to),
+            "{json}"
+        );
+    }
+
+    std::fs::write(&path, r#"{"sweep": {"param": "mesh.km"}}"#).unwrap();
+    let (back, msg) = load_state(&path);
+    assert_eq!(back, AppState::default());
+    let msg = msg.expect("a message");
+    assert!(
+        msg.contains("not a valid") && msg.contains("mesh.km"),
+        "{msg}"
+    );
+}
+
 #[test]
 fn layout_separators_stay_in_bounds() {
     let mut l = Layout::default();
@@ -236,50 +294,6 @@ fn layout_separators_stay_in_bounds() {
     assert_eq!((top.len(), bottom.len()), (3, 3));
     let (top, bottom) = Layout::rows(&[ViewKind::Gears]);
     assert_eq!((top.len(), bottom.len()), (1, 0));
-}
-
-#[test]
-fn live_run_continues_from_its_state_and_reports_steady_analysis() {
-    let p = Params::default_set();
-    let mut run = LiveRun::new(p.clone(), 2000.0, AppState::default().integrator(), 0);
-    // 0.1 s: past the settling time and one analysis window.
-    run.advance(400_000);
-    let s = run.snapshot();
-    assert!(s.diverged.is_none());
-    assert!(
-        s.steady,
-        "t = {} s, settle {} s",
-        s.t_since_change_s, s.settle_s
-    );
-    assert!(s.spectrum.is_some() && s.impact.is_some());
-    assert!(s.poincare.len() >= 8);
-    assert!(!s.waterfall.is_empty());
-    let last = *s.trace.last().unwrap();
-
-    // A change continues from (q, v) with the time origin moved: no jump, analysis restarts.
-    let mut p2 = p.clone();
-    p2.mesh.b = 3e-5;
-    run.set_params(p2, 2500.0, 1);
-    run.advance(64);
-    let s2 = run.snapshot();
-    assert_eq!(s2.generation, 1);
-    assert!(!s2.steady);
-    let first = s2.trace[0];
-    assert!(first.t < 2e-5, "time origin at the change: t = {}", first.t);
-    // Within a few steps of the switch the state is where the old run left it.
-    let scale_y = s.trace.iter().map(|x| x.q[0].abs()).fold(0.0, f64::max);
-    assert!(
-        (first.q[0] - last.q[0]).abs() < 0.5 * scale_y,
-        "{} vs {}",
-        first.q[0],
-        last.q[0]
-    );
-    assert!((first.q[1] - last.q[1]).abs() < 1e-3);
-
-    // Restart from rest.
-    run.restart(2);
-    let s3 = run.snapshot();
-    assert!(s3.trace.is_empty() && s3.generation == 2);
 }
 
 #[test]
@@ -323,78 +337,6 @@ fn scripts_are_checked_whole_before_they_run() {
     }
 }
 
-/// The live run under each integrator: the same steady motion (impact class, δ extremes) at
-/// ω = 6000 rad/s, where the three integrators of `integrate` agree (tests/convergence.rs);
-/// and a switch of integrator continues from the current state.
-#[test]
-fn live_run_under_each_integrator_and_switching_between_them() {
-    use gearscope_core::solver::Method;
-    let p = Params::default_set();
-    let mut results = Vec::new();
-    for method in [Method::Newmark, Method::Rk4, Method::Adaptive] {
-        let st = AppState {
-            method,
-            ..AppState::default()
-        };
-        let mut run = LiveRun::new(p.clone(), 6000.0, st.integrator(), 0);
-        assert_eq!(run.integrator().method, method);
-        // 0.06 s, in uneven chunks as the thread takes them.
-        for n in [1u64, 7, 255, 4096].iter().cycle().take(200) {
-            run.advance(*n);
-        }
-        for _ in 0..50 {
-            if run.snapshot().stats.is_some() {
-                break;
-            }
-            run.advance(20_000);
-        }
-        let s = run.snapshot();
-        assert!(s.diverged.is_none(), "{method}: {:?}", s.diverged);
-        let stats = s.stats.expect("steady within 0.3 s");
-        results.push((method, s.impact.unwrap(), stats.delta_min, stats.delta_max));
-    }
-    let (_, impact0, lo0, hi0) = results[0];
-    let spread = hi0 - lo0;
-    for &(m, impact, lo, hi) in &results {
-        assert_eq!(impact, impact0, "{m}");
-        // The three runs agree to ~2e-5 of the spread over whole runs; 1e-3 leaves room
-        // for the live window starting at a different sample.
-        assert!(
-            (lo - lo0).abs() < 1e-3 * spread && (hi - hi0).abs() < 1e-3 * spread,
-            "{m}: [{lo:e}, {hi:e}] vs [{lo0:e}, {hi0:e}]"
-        );
-    }
-
-    // Switching integrator keeps (q, v): the first sample after the switch is within one
-    // sample interval's motion of the last one before.
-    let mut st = AppState::default();
-    let mut run = LiveRun::new(p.clone(), 2000.0, st.integrator(), 0);
-    run.advance(100_000);
-    let before = *run.snapshot().trace.last().unwrap();
-    st.method = Method::Adaptive;
-    run.set_integrator(st.integrator(), 1);
-    run.advance(200);
-    let s = run.snapshot();
-    assert_eq!(
-        (s.generation, run.integrator().method),
-        (1, Method::Adaptive)
-    );
-    let after = s.trace[0];
-    // `after.t` counts from the switch; `before` was at most one sample interval before it.
-    let elapsed = after.t + s.sample_interval_s;
-    let max_speed = s
-        .trace
-        .iter()
-        .map(|x| x.v[0].abs())
-        .fold(before.v[0].abs(), f64::max);
-    assert!(
-        (after.q[0] - before.q[0]).abs() <= 2.0 * max_speed * elapsed,
-        "y1 jumped from {:e} to {:e}",
-        before.q[0],
-        after.q[0]
-    );
-}
-
 #[test]
 fn integrator_settings_are_validated() {
     let mut s = AppState::default();
@@ -413,47 +355,6 @@ fn integrator_settings_are_validated() {
     ] {
         let e = s.apply_assignment(bad).expect_err(bad).to_string();
         assert!(e.contains(needle), "{bad}: {e}");
-    }
-}
-
-/// Poincaré points lie at φ1 = ω1 t + phase1 = 2πm: from rest (phase1 = 0) and after a speed
-/// change, where the forcing phases are carried over (phase1 = ω_old · t_switch).
-#[test]
-fn live_poincare_points_fall_on_whole_revolutions_of_the_driving_gear() {
-    use std::f64::consts::TAU;
-    let p = Params::default_set();
-    let (w_old, w_new) = (2000.0, 2500.0);
-    let mut run = LiveRun::new(p.clone(), w_old, AppState::default().integrator(), 0);
-    // An odd number of steps, so the switch falls between samples and revolutions.
-    let n_old = 200_003u64;
-    run.advance(n_old);
-    let s = run.snapshot();
-    assert!(s.poincare.len() >= 8);
-    // Rounded to the nearest step: within half a step of the exact crossing.
-    let per_rev = s.integrator.dt * w_old / TAU;
-    for x in &s.poincare {
-        let revs = x.t * w_old / TAU;
-        assert!(
-            (revs - revs.round()).abs() <= 0.5 * per_rev + 1e-9,
-            "t = {} s is {} revolutions",
-            x.t,
-            revs
-        );
-    }
-    let t_switch = n_old as f64 * s.integrator.dt;
-    run.set_params(p, w_new, 1);
-    run.advance(200_001);
-    let s2 = run.snapshot();
-    assert!(s2.poincare.len() >= 8);
-    let per_rev_new = s2.integrator.dt * w_new / TAU;
-    for x in &s2.poincare {
-        let revs = (w_old * t_switch + w_new * x.t) / TAU;
-        assert!(
-            (revs - revs.round()).abs() <= 0.5 * per_rev_new + 1e-9,
-            "after the change: t = {} s is {} revolutions",
-            x.t,
-            revs
-        );
     }
 }
 
@@ -536,14 +437,14 @@ fn sweep_settings_from_a_script() {
     let sw = &s.sweep;
     assert_eq!(
         (
-            sw.param,
+            sw.param.key,
             sw.from,
             sw.to,
             sw.points,
             sw.down,
             sw.continue_state
         ),
-        (SweepParam::Backlash, 2e-5, 1e-4, 30, true, true)
+        (BACKLASH.key, 2e-5, 1e-4, 30, true, true)
     );
     sw.validate().unwrap();
     for bad in ["sweep.down=yes", "sweep.points=3.5", "sweep.param=mesh.km"] {

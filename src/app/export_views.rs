@@ -2,11 +2,11 @@
 //! rendered offscreen (the headless figure path) and written under a fresh name.
 
 use super::export;
+use super::gfx::Gfx;
 use super::scenes;
 use super::session::Core;
 use super::state::{fresh_export_set, ExportRequest, Layout, ViewKind};
 use super::views::build_view_scene;
-use super::window::Gfx;
 use anyhow::{anyhow, Context as _, Result};
 use gearscope_core::files::{forget_temporary, write_file, WritePolicy};
 use gearscope_render::scene::{render_scene, scene_drawing, Scene, SceneRenderer, Typography};
@@ -37,7 +37,7 @@ pub(super) fn view_rects(layout: &Layout, visible: &[ViewKind]) -> Vec<(ViewKind
 }
 
 pub(super) fn process_exports(gfx: &mut Gfx, core: &mut Core) {
-    let scripted = std::mem::take(&mut core.scripted_exports);
+    let scripted = std::mem::take(&mut core.exports.scripted);
     for r in scripted {
         match export_one(gfx, core, r) {
             Ok(paths) => {
@@ -52,7 +52,7 @@ pub(super) fn process_exports(gfx: &mut Gfx, core: &mut Core) {
             }
         }
     }
-    let requests = std::mem::take(&mut core.exports);
+    let requests = std::mem::take(&mut core.exports.requests);
     for r in requests {
         match export_one(gfx, core, r) {
             Ok(paths) => core.push_message(format!(
@@ -97,7 +97,7 @@ pub(super) fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Re
     let dir = core.state.export.dir.clone();
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let size = [core.state.export.width_px, core.state.export.height_px];
-    let snap = core.snapshot.clone();
+    let snap = core.sim.snapshot.clone();
     let renderer = match gfx.export_renderer.as_mut() {
         Some(r) => r,
         None => {
@@ -160,7 +160,7 @@ pub(super) fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Re
         }
         ExportRequest::WaterfallPngCsv => {
             let s = snap.ok_or_else(|| anyhow!("no waterfall yet"))?;
-            let scene = scenes::waterfall_scene(&s.waterfall, core.camera);
+            let scene = scenes::waterfall_scene(&s.waterfall, core.views.camera);
             let mut files = render_images(&scene)?;
             files.push(("csv", export::waterfall_csv(&s.waterfall).into_bytes()));
             save_export(&dir, "waterfall", &files)

@@ -1,8 +1,8 @@
 //! The export and file panels: export size and folder, parameter files open/save.
 
 use super::session::Core;
-use super::side_panel::{field_error, value_field};
 use super::state::{save_params, ExportRequest};
+use super::widgets::{field_error, value_field};
 use gearscope_core::params::Params;
 use std::path::PathBuf;
 
@@ -55,21 +55,21 @@ pub(super) fn export_panel(core: &mut Core, ui: &mut egui::Ui) {
     ui.checkbox(&mut core.state.export.vector, "also SVG and PDF")
         .on_hover_text("views and the window as vector files too: lines, markers and text as text");
     if ui.button("whole window (PNG)").on_hover_text("E").clicked() {
-        core.exports.push(ExportRequest::Window);
+        core.exports.requests.push(ExportRequest::Window);
     }
     if ui.button("waterfall (PNG + CSV)").clicked() {
-        core.exports.push(ExportRequest::WaterfallPngCsv);
+        core.exports.requests.push(ExportRequest::WaterfallPngCsv);
     }
     if ui.button("trajectory + spectrum (CSV)").clicked() {
-        core.exports.push(ExportRequest::TrajectoryCsv);
+        core.exports.requests.push(ExportRequest::TrajectoryCsv);
     }
     ui.label(egui::RichText::new("each view: the PNG button in its corner; files get a fresh numbered name, nothing is overwritten").small());
 }
 
 pub(super) fn file_panel(core: &mut Core, ui: &mut egui::Ui) {
-    ui.add(egui::TextEdit::singleline(&mut core.params_path_text).desired_width(220.0));
+    ui.add(egui::TextEdit::singleline(&mut core.param_file.path_text).desired_width(220.0));
     ui.horizontal(|ui| {
-        let path = PathBuf::from(core.params_path_text.trim());
+        let path = PathBuf::from(core.param_file.path_text.trim());
         if ui.button("open").clicked() {
             match Params::from_file(&path) {
                 Ok(p) => {
@@ -88,13 +88,13 @@ pub(super) fn file_panel(core: &mut Core, ui: &mut egui::Ui) {
                     core.push_message(format!("saved {}", path.display()));
                 }
                 Err(gearscope_core::files::FileError::Exists { .. }) => {
-                    core.confirm_overwrite = Some(path.clone());
+                    core.param_file.confirm_overwrite = Some(path.clone());
                 }
                 Err(e) => core.push_message(format!("save failed: {e}")),
             }
         }
     });
-    if let Some(path) = core.confirm_overwrite.clone() {
+    if let Some(path) = core.param_file.confirm_overwrite.clone() {
         ui.colored_label(
             egui::Color32::from_rgb(160, 90, 0),
             format!("{} exists: overwrite?", path.display()),
@@ -108,10 +108,10 @@ pub(super) fn file_panel(core: &mut Core, ui: &mut egui::Ui) {
                     }
                     Err(e) => core.push_message(format!("save failed: {e}")),
                 }
-                core.confirm_overwrite = None;
+                core.param_file.confirm_overwrite = None;
             }
             if ui.button("keep the file").clicked() {
-                core.confirm_overwrite = None;
+                core.param_file.confirm_overwrite = None;
             }
         });
     }

@@ -4,133 +4,49 @@
 //! a cross marks where the sliders are.
 
 use super::map_worker::{MapCell, MapLevel};
-use super::session::Core;
-use super::state::SliderKey;
-use gearscope_core::map::{Continuation, MapAxis, MapSpec};
-use gearscope_core::sweep::{SweepSpec, OMEGA};
-
-/// The window's map settings (not saved with the app state).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct MapSettings {
-    /// The y axis: b or e_r (x is ω).
-    pub(super) y: SliderKey,
-    /// The finest grid is 2^(levels-1) times the coarse 8 × 6 one.
-    pub(super) levels: u32,
-    pub(super) colour_by_motion: bool,
-    pub(super) open: bool,
-}
-
-impl Default for MapSettings {
-    fn default() -> Self {
-        MapSettings {
-            y: SliderKey::Backlash,
-            levels: 3,
-            colour_by_motion: false,
-            open: true,
-        }
-    }
-}
-
-/// The refinement levels: ω over its slider range × y over its slider range, 8 × 6 cells
-/// doubling per level, each cell a full case with the sweep's run rules and λ1.
-pub(super) fn levels(core: &Core) -> Vec<MapSpec> {
-    let s = core.state.sweep_spec();
-    let (ws, ys) = (SliderKey::Omega.spec(), core.map.y.spec());
-    let key = core.map.y.param_key().unwrap_or("mesh.b");
-    let y_from = if core.map.y == SliderKey::Backlash {
-        ys.min.max(1e-6)
-    } else {
-        ys.min
-    };
-    (0..core.map.levels.clamp(1, 5))
-        .map(|l| {
-            let k = 1usize << l;
-            MapSpec {
-                x: MapAxis {
-                    key: OMEGA.into(),
-                    from: ws.min,
-                    to: ws.max,
-                    n: 8 * k,
-                    log: false,
-                },
-                y: MapAxis {
-                    key: key.into(),
-                    from: y_from,
-                    to: ys.max,
-                    n: 6 * k,
-                    log: false,
-                },
-                continuation: Continuation::None,
-                run: SweepSpec {
-                    lyapunov: Some(gearscope_core::lyapunov::LyapunovSettings {
-                        exponents: 2,
-                        ..Default::default()
-                    }),
-                    ..s.clone()
-                },
-            }
-        })
-        .collect()
-}
+use super::session::{Core, MAP_Y};
+use gearscope_core::params::{quantity, OMEGA};
 
 pub(super) fn map_section(core: &mut Core, ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
         ui.label("ω ×");
-        for key in [SliderKey::Backlash, SliderKey::ErrorAmplitude] {
-            ui.selectable_value(&mut core.map.y, key, key.spec().label);
+        for q in MAP_Y {
+            ui.selectable_value(&mut core.map.settings.y, q, q.symbol);
         }
         ui.label("levels");
-        ui.add(egui::DragValue::new(&mut core.map.levels).range(1..=5))
+        ui.add(egui::DragValue::new(&mut core.map.settings.levels).range(1..=5))
             .on_hover_text("coarse 8 × 6 cells first, each level twice as fine");
     });
     ui.checkbox(
-        &mut core.map.colour_by_motion,
+        &mut core.map.settings.colour_by_motion,
         "colour by motion type (else impact type)",
     );
     ui.horizontal(|ui| {
-        let running = core.map_job.is_some();
+        let running = core.map.job.is_some();
         if ui
             .add_enabled(!running, egui::Button::new("start map"))
             .clicked()
         {
-            core.start_map();
+            core.map.start(&core.state);
         }
         if ui
             .add_enabled(running, egui::Button::new("cancel"))
             .clicked()
         {
-            core.map_job = None;
-            core.map_message = "cancelled".into();
+            core.map.job = None;
+            core.map.message = "cancelled".into();
         }
-        ui.checkbox(&mut core.map.open, "show");
+        ui.checkbox(&mut core.map.settings.open, "show");
     });
-    if let Some(j) = &core.map_job {
+    if let Some(j) = &core.map.job {
         let (done, total) = j.progress();
         ui.add(
             egui::ProgressBar::new(done as f32 / total.max(1) as f32)
                 .text(format!("{done}/{total} cells")),
         );
     }
-    if !core.map_message.is_empty() {
-        ui.label(&core.map_message);
-    }
-}
-
-/// Takes the job's latest snapshot (never waits) and ends the job when it is done.
-pub(super) fn poll_map(core: &mut Core) {
-    let Some(job) = &core.map_job else { return };
-    let Some(snap) = job.snapshot() else { return };
-    if let Some(c) = &snap.complete {
-        core.map_complete = Some(c.clone());
-    }
-    core.map_running = snap.running.clone();
-    if snap.done {
-        core.map_message = match snap.error {
-            Some(e) => format!("stopped: {e}"),
-            None => "finished".into(),
-        };
-        core.map_job = None;
-        core.map_running = None;
+    if !core.map.message.is_empty() {
+        ui.label(&core.map.message);
     }
 }
 
@@ -159,16 +75,16 @@ fn cell_colour(c: &MapCell, by_motion: bool) -> egui::Color32 {
 
 /// The floating map window.
 pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
-    let base = core.map_complete.clone();
-    let running = core.map_running.clone();
+    let base = core.map.complete.clone();
+    let running = core.map.running.clone();
     let Some(shown) = running.clone().or_else(|| base.clone()) else {
         return;
     };
-    let mut open = core.map.open;
+    let mut open = core.map.settings.open;
     let mut clicked: Option<(f64, f64)> = None;
     let marker = (
-        core.state.slider_value(SliderKey::Omega),
-        core.state.slider_value(core.map.y),
+        core.state.slider_value(&OMEGA),
+        core.state.slider_value(core.map.settings.y),
     );
     egui::Window::new("regime map")
         .open(&mut open)
@@ -251,7 +167,7 @@ pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
                     painter.rect_filled(
                         r.expand(0.5),
                         0.0,
-                        cell_colour(cell, core.map.colour_by_motion),
+                        cell_colour(cell, core.map.settings.colour_by_motion),
                     );
                 }
             };
@@ -305,20 +221,22 @@ pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
                     }
                 }
             }
+            let short = |key: &str| quantity(key).map_or(key.to_string(), |q| q.short_label());
             ui.label(format!(
-                "{} × {} cells{}; x: ω [rad/s], y: {} [m]; hover: values, click: go there",
+                "{} × {} cells{}; x: {}, y: {}; hover: values, click: go there",
                 spec.x.n,
                 spec.y.n,
                 if running.is_some() { " (refining)" } else { "" },
-                spec.y.key,
+                short(&spec.x.key),
+                short(&spec.y.key),
             ));
         });
-    core.map.open = open;
+    core.map.settings.open = open;
     if let Some((x, y)) = clicked {
-        let y_key = core.map.y;
+        let y_key = core.map.settings.y;
         let set = core
             .state
-            .set_slider(SliderKey::Omega, x)
+            .set_slider(&OMEGA, x)
             .and_then(|_| core.state.set_slider(y_key, y));
         match set {
             Ok(()) => core.apply_params(),

@@ -1,10 +1,12 @@
-//! Background regime maps for the window: [`gearscope_core::map::run_units`] on a thread of its
-//! own, coarse grid first, then finer ones, publishing the cells as they finish (the UI reads
-//! the latest snapshot without ever waiting on the thread).
+//! Background regime maps for the window: [`gearscope_core::map::run_units`] as a
+//! [`BackgroundJob`] (a thread of its own with a small rayon pool), coarse grid first, then
+//! finer ones, publishing the cells as they finish (the UI reads the latest snapshot without
+//! ever waiting on the thread).
 
+use super::background::BackgroundJob;
 use gearscope_core::map::{self, MapSpec};
 use gearscope_core::params::Params;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
 
 /// What the window draws of one cell.
@@ -37,138 +39,99 @@ pub struct MapSnapshot {
 
 /// A map refining in the background.
 pub struct MapJob {
-    cancel: Arc<AtomicBool>,
-    progress: Arc<AtomicUsize>,
-    total: usize,
-    shared: Arc<Mutex<MapSnapshot>>,
-    handle: Option<std::thread::JoinHandle<()>>,
+    job: BackgroundJob<Mutex<MapSnapshot>>,
 }
 
-/// Parses one row of `map.csv` (the columns of [`MapSpec::header`]).
-fn parse_cell(spec: &MapSpec, row: &str) -> Option<(usize, MapCell)> {
-    let f: Vec<&str> = row.split(',').collect();
-    let header = spec.header();
-    let names: Vec<&str> = header.split(',').collect();
-    let col = |n: &str| {
-        names
-            .iter()
-            .position(|c| *c == n)
-            .and_then(|i| f.get(i).copied())
-    };
-    let num = |n: &str| col(n).and_then(|s| s.parse::<f64>().ok());
-    Some((
-        col("cell")?.parse().ok()?,
+/// Changes the snapshot under its lock (a poisoned lock too: the map goes on).
+fn publish(shared: &Mutex<MapSnapshot>, f: &dyn Fn(&mut MapSnapshot)) {
+    match shared.lock() {
+        Ok(mut g) => f(&mut g),
+        Err(p) => f(&mut p.into_inner()),
+    }
+}
+
+impl MapCell {
+    /// What the window draws of one of the map's finished cells (a diverged cell has empty
+    /// impact and motion, as in `map.csv`).
+    fn of(c: &map::MapCell) -> MapCell {
+        let r = c.result.as_ref();
         MapCell {
-            x: f.get(3)?.parse().ok()?,
-            y: f.get(4)?.parse().ok()?,
-            impact: col("impact")?.to_string(),
-            motion: col("motion")?.to_string(),
-            lle_per_s: num("lle"),
-            rms_delta_m: num("rms_delta"),
-            diverged: col("diverged")? == "true",
-        },
-    ))
+            x: c.x,
+            y: c.y,
+            impact: r.map_or(String::new(), |r| r.impact.as_str().to_string()),
+            motion: r.map_or(String::new(), |r| r.motion.name()),
+            lle_per_s: r.and_then(|r| r.lle_per_s),
+            rms_delta_m: c.rms_delta_m(),
+            diverged: c.diverged(),
+        }
+    }
 }
 
 impl MapJob {
     /// Runs `levels` (coarse to fine) one after the other with `threads` threads.
     pub fn start(params: Params, levels: Vec<MapSpec>, threads: usize) -> std::io::Result<MapJob> {
-        let cancel = Arc::new(AtomicBool::new(false));
-        let progress = Arc::new(AtomicUsize::new(0));
         let total = levels.iter().map(|l| l.cells()).sum();
-        let shared = Arc::new(Mutex::new(MapSnapshot::default()));
-        let (c2, p2, s2) = (cancel.clone(), progress.clone(), shared.clone());
-        let handle = std::thread::Builder::new()
-            .name("gearscope-map".into())
-            .spawn(move || {
-                super::priority::lower_current_thread();
-                let publish = |f: &dyn Fn(&mut MapSnapshot)| match s2.lock() {
-                    Ok(mut g) => f(&mut g),
-                    Err(p) => f(&mut p.into_inner()),
-                };
-                let run = || -> Result<(), String> {
-                    for spec in &levels {
-                        let mut level = MapLevel {
-                            spec: spec.clone(),
-                            cells: vec![None; spec.cells()],
-                        };
-                        spec.validate(&params, true).map_err(|e| e.to_string())?;
-                        map::run_units(
-                            &params,
-                            spec,
-                            &spec.units(),
-                            Some(&c2),
-                            &|| {
-                                p2.fetch_add(1, Ordering::Relaxed);
-                            },
-                            &mut |rows| {
-                                for (_, r) in rows {
-                                    if let Some((c, cell)) = parse_cell(spec, r) {
-                                        level.cells[c] = Some(cell);
-                                    }
-                                }
-                                let snap = Arc::new(level.clone());
-                                publish(&|s| s.running = Some(snap.clone()));
-                                Ok(())
-                            },
-                        )
-                        .map_err(|e| e.to_string())?;
-                        let done = Arc::new(level);
-                        publish(&|s| {
-                            s.complete = Some(done.clone());
-                            s.running = None;
-                        });
-                    }
-                    Ok(())
-                };
-                let guarded = || {
-                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(run))
-                        .unwrap_or_else(|p| Err(super::sweep_worker::panic_message(&*p)))
-                };
-                let out = match rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads.max(1))
-                    .thread_name(|i| format!("gearscope-map-{i}"))
-                    .start_handler(|_| super::priority::lower_current_thread())
-                    .build()
-                {
-                    Ok(pool) => pool.install(guarded),
-                    Err(_) => guarded(),
-                };
-                publish(&|s| {
+        let job = BackgroundJob::start(
+            "gearscope-map",
+            threads,
+            total,
+            Mutex::new(MapSnapshot::default()),
+            move |w| -> Result<(), String> {
+                for spec in &levels {
+                    let mut level = MapLevel {
+                        spec: spec.clone(),
+                        cells: vec![None; spec.cells()],
+                    };
+                    spec.validate(&params, true).map_err(|e| e.to_string())?;
+                    map::run_units(
+                        &params,
+                        spec,
+                        &spec.units(),
+                        Some(&w.cancel),
+                        &|| {
+                            w.progress.fetch_add(1, Ordering::Relaxed);
+                        },
+                        &mut |cells| {
+                            for cell in cells {
+                                level.cells[cell.cell] = Some(MapCell::of(cell));
+                            }
+                            let snap = Arc::new(level.clone());
+                            publish(&w.shared, &|s| s.running = Some(snap.clone()));
+                            Ok(())
+                        },
+                    )
+                    .map_err(|e| e.to_string())?;
+                    let done = Arc::new(level);
+                    publish(&w.shared, &|s| {
+                        s.complete = Some(done.clone());
+                        s.running = None;
+                    });
+                }
+                Ok(())
+            },
+            |w, out: Result<Result<(), String>, String>| {
+                // A panic (a bug) stops the map with its message.
+                let out = out.unwrap_or_else(Err);
+                publish(&w.shared, &|s| {
                     s.done = true;
                     s.error = out.clone().err();
                 });
-            })?;
-        Ok(MapJob {
-            cancel,
-            progress,
-            total,
-            shared,
-            handle: Some(handle),
-        })
+            },
+        )?;
+        Ok(MapJob { job })
     }
 
     pub fn cancel(&self) {
-        self.cancel.store(true, Ordering::Relaxed);
+        self.job.cancel();
     }
 
     /// Cells done and in all levels.
     pub fn progress(&self) -> (usize, usize) {
-        (
-            self.progress.load(Ordering::Relaxed).min(self.total),
-            self.total,
-        )
+        self.job.progress()
     }
 
     /// The latest snapshot; None while the slot is busy (never blocks).
     pub fn snapshot(&self) -> Option<MapSnapshot> {
-        self.shared.try_lock().ok().map(|g| g.clone())
-    }
-}
-
-impl Drop for MapJob {
-    fn drop(&mut self) {
-        self.cancel();
-        drop(self.handle.take());
+        self.job.shared().try_lock().ok().map(|g| g.clone())
     }
 }

@@ -1,7 +1,7 @@
 //! Presets: the settings of the paper's figures, one click each.
 
 use super::state::*;
-use gearscope_core::params::Params;
+use gearscope_core::params::{Params, BACKLASH, ERROR_AMPLITUDE, OMEGA};
 
 /// One of the paper's figure settings.
 #[derive(Debug, Clone, PartialEq)]
@@ -24,7 +24,7 @@ pub fn presets() -> Vec<Preset> {
         to,
         ..SweepSettings::default()
     };
-    let om = || sweep(SweepParam::Omega, 200.0, 6000.0);
+    let om = || sweep(&OMEGA, 200.0, 6000.0);
     let mut v = vec![
         Preset {
             name: "Fig. 2 validation (ω = 2000)",
@@ -60,7 +60,7 @@ pub fn presets() -> Vec<Preset> {
         omega: 2000.0,
         b,
         er,
-        sweep: sweep(SweepParam::Backlash, 2e-5, 1e-4),
+        sweep: sweep(&BACKLASH, 2e-5, 1e-4),
     });
     for (name, bb) in [
         ("Fig. 8a b = 3e-5", 3e-5),
@@ -73,7 +73,7 @@ pub fn presets() -> Vec<Preset> {
             omega: 2000.0,
             b: bb,
             er,
-            sweep: sweep(SweepParam::Backlash, 2e-5, 1e-4),
+            sweep: sweep(&BACKLASH, 2e-5, 1e-4),
         });
     }
     v.push(Preset {
@@ -81,7 +81,7 @@ pub fn presets() -> Vec<Preset> {
         omega: 2000.0,
         b,
         er,
-        sweep: sweep(SweepParam::ErrorAmplitude, 0.0, 5.1e-5),
+        sweep: sweep(&ERROR_AMPLITUDE, 0.0, 5.1e-5),
     });
     for (name, e) in [
         ("Fig. 11a e_r = 0", 0.0),
@@ -94,7 +94,7 @@ pub fn presets() -> Vec<Preset> {
             omega: 2000.0,
             b,
             er: e,
-            sweep: sweep(SweepParam::ErrorAmplitude, 0.0, 5.1e-5),
+            sweep: sweep(&ERROR_AMPLITUDE, 0.0, 5.1e-5),
         });
     }
     v
@@ -104,9 +104,9 @@ impl AppState {
     /// Applies a preset (validated; nothing changes on error).
     pub fn apply_preset(&mut self, p: &Preset) -> Result<(), StateError> {
         let mut next = self.clone();
-        next.set_slider(SliderKey::Omega, p.omega)?;
-        next.set_slider(SliderKey::Backlash, p.b)?;
-        next.set_slider(SliderKey::ErrorAmplitude, p.er)?;
+        next.set_slider(&OMEGA, p.omega)?;
+        next.set_slider(&BACKLASH, p.b)?;
+        next.set_slider(&ERROR_AMPLITUDE, p.er)?;
         next.sweep = p.sweep.clone();
         *self = next;
         Ok(())

@@ -5,10 +5,10 @@ use super::live::{Snapshot, WaterfallRow};
 use super::state::ViewKind;
 use super::sweep_worker::SweepOutcome;
 pub use crate::figures::padded_range;
-use crate::figures::palette::{BLUE, GREY, PURPLE, RED};
+use crate::figures::palette::{BLUE, GREY, RED};
 use crate::figures::{
-    contact_color, contact_name, delta_band_plot, gear_pose, waterfall_columns, waterfall_heights,
-    DeltaPlotStyle, WATERFALL_COLUMNS, WATERFALL_DECADES,
+    contact_color, contact_name, delta_band_plot, gear_pose, spectrum_plot, waterfall_columns,
+    waterfall_heights, DeltaPlotStyle, WATERFALL_COLUMNS, WATERFALL_DECADES,
 };
 use gearscope_core::model::Contact;
 use gearscope_core::solver::{IntegratorSettings, Method, Sample};
@@ -26,21 +26,10 @@ fn thin<T: Copy>(v: &[T], max: usize) -> Vec<T> {
 }
 
 fn empty_plot(title: String, x_label: &str, y_label: &str, message: &str) -> Plot2d {
+    // 0..1 on both axes: the plot's default ranges.
     Plot2d {
-        title,
-        x_label: x_label.into(),
-        y_label: y_label.into(),
-        x_range: [0.0, 1.0],
-        y_range: [0.0, 1.0],
-        y_log: false,
-        bands: vec![],
-        lines: vec![],
-        clouds: vec![],
-        markers: vec![],
-        cells: None,
-        colour_bar: None,
-        end_labels: Vec::new(),
         legend: vec![(message.into(), GREY)],
+        ..Plot2d::new(title, x_label, y_label)
     }
 }
 
@@ -340,13 +329,8 @@ pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
         panels.push(Panel {
             area,
             kind: PanelKind::Plot(Plot2d {
-                title: xl.split(" [").next().unwrap_or(xl).into(),
-                x_label: xl.into(),
-                y_label: yl.into(),
                 x_range,
                 y_range,
-                y_log: false,
-                bands: vec![],
                 lines: vec![Line {
                     points: line,
                     color: BLUE,
@@ -358,10 +342,8 @@ pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
                     diameter_px: 6.0,
                 }],
                 markers,
-                cells: None,
-                colour_bar: None,
-                end_labels: Vec::new(),
                 legend: vec![(format!("{} Poincaré points", settled.len()), RED)],
+                ..Plot2d::new(xl.split(" [").next().unwrap_or(xl), xl, yl)
             }),
         });
     }
@@ -393,45 +375,24 @@ pub fn spectrum_scene(s: &Snapshot) -> Scene {
     };
     let (points, top) = crate::figures::log_spectrum_points(sp, f_max, AMPLITUDE_FLOOR_M);
     let top = if top.is_finite() { top.ceil() } else { -4.0 };
-    let mut markers = vec![Marker {
-        x: s.f_r,
-        label: "f_r".into(),
-        color: PURPLE,
-    }];
-    for n in 1..=4 {
-        markers.push(Marker {
-            x: n as f64 * s.f_m,
-            label: if n == 1 {
-                "f_m".into()
-            } else {
-                format!("{n}f_m")
-            },
-            color: RED,
-        });
-    }
+    let line = Line {
+        points,
+        color: BLUE,
+        width_px: 1.2,
+    };
     one_panel(
         title,
         settings_note(s),
-        PanelKind::Plot(Plot2d {
-            title: short_status(s),
-            x_label: "frequency [Hz]".into(),
-            y_label: "amplitude of δ [m]".into(),
-            x_range: [0.0, f_max],
-            y_range: [top - 6.0, top],
-            y_log: true,
-            bands: vec![],
-            lines: vec![Line {
-                points,
-                color: BLUE,
-                width_px: 1.2,
-            }],
-            clouds: vec![],
-            markers,
-            cells: None,
-            colour_bar: None,
-            end_labels: Vec::new(),
-            legend: vec![],
-        }),
+        PanelKind::Plot(spectrum_plot(
+            short_status(s),
+            "amplitude of δ [m]",
+            line,
+            f_max,
+            top,
+            s.f_r,
+            s.f_m,
+            4,
+        )),
     )
 }
 
@@ -580,12 +541,10 @@ pub fn bifurcation_scene(
         );
     };
     let key = o.spec.param.as_str();
-    // Short names: the view holds two panels.
-    let (x_label, symbol) = match key {
-        "omega" => ("ω [rad/s]", "ω"),
-        "mesh.b" => ("b [m]", "b"),
-        "mesh.er" => ("e_r [m]", "e_r"),
-        _ => (key, key),
+    // Short names from the registry: the view holds two panels.
+    let (x_label, symbol) = match gearscope_core::params::quantity(key) {
+        Some(q) if !q.symbol.is_empty() => (q.short_label(), q.symbol.to_string()),
+        _ => (key.to_string(), key.to_string()),
     };
     let previous = previous.filter(|p| comparable_sweeps(p, o));
     let ok: Vec<_> = o.points.iter().filter(|p| p.diverged.is_none()).collect();
@@ -603,7 +562,7 @@ pub fn bifurcation_scene(
     } else {
         [v0 - 1.0, v0 + 1.0]
     };
-    let strip = crate::figures::lyapunov_strip(&o.points, x_label, (x_range[0], x_range[1]));
+    let strip = crate::figures::lyapunov_strip(&o.points, &x_label, (x_range[0], x_range[1]));
     // With λ1 measured the diagrams take the upper two thirds, the strip the rest.
     let squeeze = if strip.is_some() { 0.64 } else { 1.0 };
     let mut panels = Vec::new();
@@ -644,24 +603,19 @@ pub fn bifurcation_scene(
         panels.push(Panel {
             area: [x0, y0 * squeeze, x1, y1 * squeeze],
             kind: PanelKind::Plot(Plot2d {
-                title: label.split(" [").next().unwrap_or(label).into(),
-                x_label: x_label.into(),
-                y_label: label.into(),
                 x_range,
                 y_range: padded_range(
                     ok.iter()
                         .chain(&earlier)
                         .flat_map(|p| p.poincare.iter().map(move |s| s.q[idx])),
                 ),
-                y_log: false,
-                bands: vec![],
-                lines: vec![],
                 clouds,
-                markers: vec![],
-                cells: None,
-                colour_bar: None,
-                end_labels: Vec::new(),
                 legend,
+                ..Plot2d::new(
+                    label.split(" [").next().unwrap_or(label),
+                    x_label.clone(),
+                    label,
+                )
             }),
         });
     }

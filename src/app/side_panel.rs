@@ -5,24 +5,26 @@ use super::file_panel::{export_panel, file_panel};
 use super::live::Command;
 use super::session::Core;
 use super::state::{
-    is_bool_key, param_groups, param_text, parse_number, presets, AppState, ExportRequest,
-    SliderKey, ViewKind, DILATION_RANGE, EXAGGERATION_RANGE,
+    is_bool_key, param_groups, param_text, parse_number, presets, to_position, AppState,
+    ExportRequest, ViewKind, DILATION_RANGE, EXAGGERATION_RANGE, SLIDERS,
 };
 use super::sweep_panel::sweep_panel;
 use super::views_area::views_area;
+use super::widgets::{field_error, number_field, value_field};
 use anyhow::Result;
+use gearscope_core::params::{Quantity, OMEGA};
 use gearscope_core::solver::Method;
 
 // --- the UI -----------------------------------------------------------------------------------
 
 pub(super) fn ui_root(core: &mut Core, ui: &mut egui::Ui) {
-    for slot in &mut core.views {
+    for slot in &mut core.views.slots {
         slot.laid_out = false;
     }
     shortcuts(core, ui);
     let width = core.state.layout.side_panel_width;
     let mut side_frame = egui::Frame::side_top_panel(&ui.ctx().global_style());
-    if core.direct_views {
+    if core.views.direct {
         // The swapchain is cleared to the panel colour: the panel itself needs no fill
         // (a third of a megapixel less to blend on a software rasteriser).
         side_frame = side_frame.fill(egui::Color32::TRANSPARENT);
@@ -39,7 +41,7 @@ pub(super) fn ui_root(core: &mut Core, ui: &mut egui::Ui) {
     // No background fill: the views cover the area (every full-window fill costs a few ms
     // on a software rasteriser).
     egui::CentralPanel::no_frame().show(ui, |ui| views_area(core, ui));
-    if core.map.open {
+    if core.map.settings.open {
         super::map_panel::map_window(core, &ui.ctx().clone());
     }
 }
@@ -64,73 +66,31 @@ pub(super) fn shortcuts(core: &mut Core, ui: &mut egui::Ui) {
         core.restart();
     }
     if e {
-        core.exports.push(ExportRequest::Window);
+        core.exports.requests.push(ExportRequest::Window);
     }
 }
 
-/// A typed value field: shows the current value unless being edited; Enter or leaving the
-/// field applies `set`, whose error is shown in red below.
-pub(super) fn value_field(
-    core: &mut Core,
-    ui: &mut egui::Ui,
-    id: &str,
-    current: String,
-    width: f32,
-    set: &mut dyn FnMut(&mut Core, &str) -> Result<(), String>,
-) -> bool {
-    let mut text = core
-        .edits
-        .get(id)
-        .cloned()
-        .unwrap_or_else(|| current.clone());
-    let resp = ui.add(egui::TextEdit::singleline(&mut text).desired_width(width));
-    let mut applied = false;
-    if resp.has_focus() {
-        core.edits.insert(id.to_string(), text.clone());
-    }
-    if resp.lost_focus() {
-        match set(core, &text) {
-            Ok(()) => {
-                core.field_errors.remove(id);
-                applied = true;
-            }
-            Err(e) => {
-                core.field_errors.insert(id.to_string(), e);
-            }
-        }
-        core.edits.remove(id);
-    } else if !resp.has_focus() {
-        core.edits.remove(id);
-    }
-    applied
-}
-
-pub(super) fn field_error(core: &Core, ui: &mut egui::Ui, id: &str) {
-    if let Some(e) = core.field_errors.get(id) {
-        ui.colored_label(egui::Color32::from_rgb(190, 20, 20), e);
-    }
-}
-
-pub(super) fn slider_row(core: &mut Core, ui: &mut egui::Ui, key: SliderKey) {
-    let spec = key.spec();
-    let id = format!("slider-{key:?}");
+pub(super) fn slider_row(core: &mut Core, ui: &mut egui::Ui, key: &'static Quantity) {
+    // Every quantity of [`SLIDERS`] has a span; anything else gets no row.
+    let Some(span) = key.span else { return };
+    let id = format!("slider-{}", key.key);
     ui.horizontal(|ui| {
-        ui.label(egui::RichText::new(spec.label).strong());
-        let mut u = spec.to_position(core.state.slider_value(key));
+        ui.label(egui::RichText::new(key.symbol).strong());
+        let mut u = to_position(&span, core.state.slider_value(key));
         let resp = ui.add(egui::Slider::new(&mut u, 0.0..=1.0).show_value(false));
         if resp.changed() {
             match core.state.set_slider_position(key, u) {
                 Ok(()) => {
-                    core.field_errors.remove(&id);
+                    core.fields.errors.remove(&id);
                     core.apply_params();
                 }
                 Err(e) => {
-                    core.field_errors.insert(id.clone(), e.to_string());
+                    core.fields.errors.insert(id.clone(), e.to_string());
                 }
             }
         }
-        let current = if key == SliderKey::Omega {
-            format!("{:.1}", core.state.omega)
+        let current = if key.key == OMEGA.key {
+            format!("{:.1}", core.state.slider_value(key))
         } else {
             format!("{:.3e}", core.state.slider_value(key))
         };
@@ -141,7 +101,7 @@ pub(super) fn slider_row(core: &mut Core, ui: &mut egui::Ui, key: SliderKey) {
         if applied {
             core.apply_params();
         }
-        ui.label(spec.unit);
+        ui.label(key.unit);
     });
     field_error(core, ui, &id);
 }
@@ -181,11 +141,11 @@ pub(super) fn side_panel(core: &mut Core, ui: &mut egui::Ui) {
     ui.heading("gearscope");
     readouts(core, ui);
     ui.separator();
-    for key in SliderKey::ALL {
+    for key in SLIDERS {
         slider_row(core, ui, key);
     }
     ui.horizontal(|ui| {
-        let play = if core.paused { "play" } else { "pause" };
+        let play = if core.sim.paused { "play" } else { "pause" };
         if ui.button(play).on_hover_text("Space").clicked() {
             core.toggle_pause();
         }
@@ -194,8 +154,8 @@ pub(super) fn side_panel(core: &mut Core, ui: &mut egui::Ui) {
             .on_hover_text("one driving-gear revolution")
             .clicked()
         {
-            core.paused = true;
-            core.sim.send(Command::Step);
+            core.sim.paused = true;
+            core.sim.live.send(Command::Step);
         }
         if ui.button("restart from rest").on_hover_text("R").clicked() {
             core.restart();
@@ -247,24 +207,24 @@ pub(super) fn side_panel(core: &mut Core, ui: &mut egui::Ui) {
                 .num_columns(2)
                 .show(ui, |ui| {
                     for f in fields {
-                        let name = f.path.split('.').nth(1).unwrap_or(f.path);
-                        ui.label(name).on_hover_text(f.doc);
-                        if is_bool_key(f.path) {
+                        let name = f.key.split('.').nth(1).unwrap_or(f.key);
+                        ui.label(name).on_hover_text(f.doc());
+                        if is_bool_key(f.key) {
                             let mut b = matches!(
-                                core.state.params.get(f.path),
+                                core.state.params.get(f.key),
                                 Some(gearscope_core::params::Value::Bool(true))
                             );
                             if ui.checkbox(&mut b, "").changed()
                                 && core
                                     .state
-                                    .set_param_text(f.path, if b { "true" } else { "false" })
+                                    .set_param_text(f.key, if b { "true" } else { "false" })
                                     .is_ok()
                             {
                                 core.apply_params();
                             }
                         } else {
-                            let id = format!("param-{}", f.path);
-                            let path = f.path;
+                            let id = format!("param-{}", f.key);
+                            let path = f.key;
                             let current = param_text(&core.state.params, path);
                             let applied =
                                 value_field(core, ui, &id, current, 110.0, &mut |c, t| {
@@ -276,7 +236,7 @@ pub(super) fn side_panel(core: &mut Core, ui: &mut egui::Ui) {
                         }
                         ui.end_row();
                         if let Some(e) =
-                            core.field_errors.get(&format!("param-{}", f.path)).cloned()
+                            core.fields.errors.get(&format!("param-{}", f.key)).cloned()
                         {
                             ui.label("");
                             ui.colored_label(egui::Color32::from_rgb(190, 20, 20), e);
@@ -294,7 +254,7 @@ pub(super) fn side_panel(core: &mut Core, ui: &mut egui::Ui) {
 }
 
 pub(super) fn readouts(core: &mut Core, ui: &mut egui::Ui) {
-    let Some(s) = core.snapshot.clone() else {
+    let Some(s) = core.sim.snapshot.clone() else {
         ui.label("starting the simulation…");
         return;
     };
@@ -366,7 +326,7 @@ pub(super) fn readouts(core: &mut Core, ui: &mut egui::Ui) {
             if s.paused { " (paused)" } else { "" }
         ));
         ui.end_row();
-        let ft = &core.frame_times_ms;
+        let ft = &core.diag.frame_times_ms;
         if !ft.is_empty() {
             ui.label("frame");
             ui.label(format!(
@@ -417,20 +377,6 @@ fn lyapunov_sparkline(ui: &mut egui::Ui, running: &[(f64, f64)]) {
     ));
 }
 
-/// A typed number applied through one of the state's validating setters.
-pub(super) fn number_field(
-    core: &mut Core,
-    ui: &mut egui::Ui,
-    id: &str,
-    current: String,
-    set: fn(&mut AppState, f64) -> Result<(), super::state::StateError>,
-) -> bool {
-    value_field(core, ui, id, current, 80.0, &mut |c, t| {
-        let v = parse_number(t).map_err(|e| e.to_string())?;
-        set(&mut c.state, v).map_err(|e| e.to_string())
-    })
-}
-
 /// Integrator choice, step and (adaptive) tolerance; a change continues from the current state.
 pub(super) fn integrator_rows(core: &mut Core, ui: &mut egui::Ui) {
     let name = |m: Method| match m {
@@ -472,10 +418,10 @@ pub(super) fn integrator_rows(core: &mut Core, ui: &mut egui::Ui) {
         field_error(core, ui, "rtol");
     }
     if changed {
-        core.generation += 1;
-        core.sim.send(Command::SetIntegrator {
+        core.sim.generation += 1;
+        core.sim.live.send(Command::SetIntegrator {
             settings: core.state.integrator(),
-            generation: core.generation,
+            generation: core.sim.generation,
         });
     }
     if ui

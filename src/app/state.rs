@@ -1,162 +1,44 @@
 //! The app's state as plain data: parameters, slider values, view toggles, layout and the
-//! remembered window state, with the slider ↔ parameter mapping, validation and the export-path
-//! rules. Nothing here touches a window, so all of it is unit-tested (`tests/gui_state.rs`).
+//! remembered window state, with validation and the export-path rules. The slider ↔ parameter
+//! mapping and the checks of typed values are in `sliders.rs`, re-exported here with the
+//! presets and the state's files, so `state::…` names all of it. Nothing here touches a
+//! window, so all of it is unit-tested (`tests/gui_state.rs`).
 
-use gearscope_core::params::{field_spec, ParamError, Params, Rule, Value, FIELDS};
+use gearscope_core::params::{
+    OperatingPoint, ParamError, Params, Quantity, BACKLASH, ERROR_AMPLITUDE, OMEGA,
+};
 use gearscope_core::solver::{IntegratorSettings, Method};
-use gearscope_core::sweep::{SweepError, SweepSpec};
+use gearscope_core::sweep::SweepSpec;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
-/// Why a value typed or dragged in the UI was refused (shown next to the field).
-#[derive(Debug, thiserror::Error)]
-pub enum StateError {
-    #[error(transparent)]
-    Param(#[from] ParamError),
-    #[error("`{name}` = {value} is out of range: allowed {allowed}")]
-    OutOfRange {
-        name: String,
-        value: String,
-        allowed: String,
-    },
-    #[error("`{text}` is not a number")]
-    NotANumber { text: String },
-    #[error(transparent)]
-    Sweep(#[from] SweepError),
-}
+/// Serde of the swept quantity in a saved state: written as its registry key (`omega`,
+/// `mesh.b`, `mesh.er`); read from the key or from the variant name of the enum it replaced
+/// (`Omega`, `Backlash`, `ErrorAmplitude`), so older window-state files still load. Anything
+/// else is an error naming the value and what is allowed.
+mod sweep_param_serde {
+    use super::{sweepable_keys, Quantity, BACKLASH, ERROR_AMPLITUDE, OMEGA, SWEEPABLE};
+    use serde::{Deserialize, Deserializer, Serializer};
 
-/// The three parameters with a slider of their own.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum SliderKey {
-    /// Driving-gear speed ω1 [rad/s].
-    Omega,
-    /// Half backlash b [m] (`mesh.b`).
-    Backlash,
-    /// Transmission-error amplitude e_r [m] (`mesh.er`).
-    ErrorAmplitude,
-}
-
-/// Range and scale of a slider.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SliderSpec {
-    pub key: SliderKey,
-    pub label: &'static str,
-    pub unit: &'static str,
-    pub min: f64,
-    pub max: f64,
-    /// Logarithmic slider (the position is linear in log10 of the value).
-    pub log: bool,
-}
-
-impl SliderKey {
-    pub const ALL: [SliderKey; 3] = [
-        SliderKey::Omega,
-        SliderKey::Backlash,
-        SliderKey::ErrorAmplitude,
-    ];
-
-    pub fn spec(self) -> SliderSpec {
-        match self {
-            SliderKey::Omega => SliderSpec {
-                key: self,
-                label: "ω",
-                unit: "rad/s",
-                min: 200.0,
-                max: 6000.0,
-                log: false,
-            },
-            SliderKey::Backlash => SliderSpec {
-                key: self,
-                label: "b",
-                unit: "m",
-                min: 1e-6,
-                max: 2e-4,
-                log: true,
-            },
-            SliderKey::ErrorAmplitude => SliderSpec {
-                key: self,
-                label: "e_r",
-                unit: "m",
-                min: 0.0,
-                max: 6e-5,
-                log: false,
-            },
-        }
+    pub fn serialize<S: Serializer>(q: &&'static Quantity, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(q.key)
     }
 
-    /// The parameter-file key, or None for ω (not part of the file).
-    pub fn param_key(self) -> Option<&'static str> {
-        match self {
-            SliderKey::Omega => None,
-            SliderKey::Backlash => Some("mesh.b"),
-            SliderKey::ErrorAmplitude => Some("mesh.er"),
-        }
-    }
-
-    /// Parses `--script`/`--set` style names: `omega`, `mesh.b`, `mesh.er`.
-    pub fn from_name(name: &str) -> Option<SliderKey> {
-        match name {
-            "omega" => Some(SliderKey::Omega),
-            "mesh.b" | "b" => Some(SliderKey::Backlash),
-            "mesh.er" | "er" | "e_r" => Some(SliderKey::ErrorAmplitude),
-            _ => None,
-        }
-    }
-}
-
-impl SliderSpec {
-    /// Slider position 0..1 of `value` (clamped to the range).
-    pub fn to_position(&self, value: f64) -> f64 {
-        let v = value.clamp(self.min, self.max);
-        let u = if self.log {
-            (v.log10() - self.min.log10()) / (self.max.log10() - self.min.log10())
-        } else {
-            (v - self.min) / (self.max - self.min)
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<&'static Quantity, D::Error> {
+        let name = String::deserialize(d)?;
+        let key = match name.as_str() {
+            "Omega" => OMEGA.key,
+            "Backlash" => BACKLASH.key,
+            "ErrorAmplitude" => ERROR_AMPLITUDE.key,
+            other => other,
         };
-        if u.is_finite() {
-            u.clamp(0.0, 1.0)
-        } else {
-            0.0
-        }
+        SWEEPABLE.into_iter().find(|q| q.key == key).ok_or_else(|| {
+            serde::de::Error::custom(format!(
+                "unknown sweep parameter `{name}`: expected {}",
+                sweepable_keys()
+            ))
+        })
     }
-
-    /// Value at slider position `u` (clamped to 0..1).
-    pub fn from_position(&self, u: f64) -> f64 {
-        let u = if u.is_finite() {
-            u.clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let v = if self.log {
-            10f64.powf(self.min.log10() + u * (self.max.log10() - self.min.log10()))
-        } else {
-            self.min + u * (self.max - self.min)
-        };
-        // Exact ends despite rounding in the log/pow round trip.
-        v.clamp(self.min, self.max)
-    }
-
-    /// Checks a typed value against the slider range.
-    pub fn check(&self, value: f64) -> Result<f64, StateError> {
-        if value.is_finite() && value >= self.min && value <= self.max {
-            Ok(value)
-        } else {
-            Err(StateError::OutOfRange {
-                name: self.label.into(),
-                value: value.to_string(),
-                allowed: format!("{:e} to {:e} {}", self.min, self.max, self.unit),
-            })
-        }
-    }
-}
-
-/// Parses a number typed in a field (`3e-5`, ` 2000 `).
-pub fn parse_number(text: &str) -> Result<f64, StateError> {
-    text.trim()
-        .parse::<f64>()
-        .ok()
-        .filter(|x| x.is_finite())
-        .ok_or_else(|| StateError::NotANumber { text: text.into() })
 }
 
 /// Which views are shown.
@@ -300,48 +182,13 @@ impl Layout {
     }
 }
 
-/// The swept parameter of a background sweep.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum SweepParam {
-    Omega,
-    Backlash,
-    ErrorAmplitude,
-}
-
-impl SweepParam {
-    pub const ALL: [SweepParam; 3] = [
-        SweepParam::Omega,
-        SweepParam::Backlash,
-        SweepParam::ErrorAmplitude,
-    ];
-    pub fn key(self) -> &'static str {
-        match self {
-            SweepParam::Omega => gearscope_core::sweep::OMEGA,
-            SweepParam::Backlash => "mesh.b",
-            SweepParam::ErrorAmplitude => "mesh.er",
-        }
-    }
-    pub fn label(self) -> &'static str {
-        match self {
-            SweepParam::Omega => "ω [rad/s]",
-            SweepParam::Backlash => "b [m]",
-            SweepParam::ErrorAmplitude => "e_r [m]",
-        }
-    }
-    pub fn slider(self) -> SliderKey {
-        match self {
-            SweepParam::Omega => SliderKey::Omega,
-            SweepParam::Backlash => SliderKey::Backlash,
-            SweepParam::ErrorAmplitude => SliderKey::ErrorAmplitude,
-        }
-    }
-}
-
 /// Settings of the background sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SweepSettings {
-    pub param: SweepParam,
+    /// The swept quantity, one of [`SWEEPABLE`] (saved as its key).
+    #[serde(with = "sweep_param_serde")]
+    pub param: &'static Quantity,
     pub from: f64,
     pub to: f64,
     pub points: usize,
@@ -359,7 +206,7 @@ pub struct SweepSettings {
 impl Default for SweepSettings {
     fn default() -> Self {
         SweepSettings {
-            param: SweepParam::Omega,
+            param: &OMEGA,
             from: 200.0,
             to: 6000.0,
             points: 60,
@@ -374,9 +221,8 @@ impl Default for SweepSettings {
 impl SweepSettings {
     /// Checks the range against the swept parameter's slider range and the point count.
     pub fn validate(&self) -> Result<(), StateError> {
-        let spec = self.param.slider().spec();
-        spec.check(self.from)?;
-        spec.check(self.to)?;
+        check_slider(self.param, self.from)?;
+        check_slider(self.param, self.to)?;
         if !(2..=2000).contains(&self.points) {
             return Err(StateError::OutOfRange {
                 name: "points".into(),
@@ -490,33 +336,35 @@ pub const DILATION_RANGE: (f64, f64) = (1.0, 100_000.0);
 pub const EXAGGERATION_RANGE: (f64, f64) = (1.0, 1000.0);
 
 impl AppState {
-    /// The current value of a slider.
-    pub fn slider_value(&self, key: SliderKey) -> f64 {
-        match key {
-            SliderKey::Omega => self.omega,
-            SliderKey::Backlash => self.params.mesh.b,
-            SliderKey::ErrorAmplitude => self.params.mesh.er,
+    /// The parameters and the speed, as one point the registry's keys are set on.
+    pub fn operating_point(&self) -> OperatingPoint {
+        OperatingPoint {
+            params: self.params.clone(),
+            omega: self.omega,
         }
     }
 
-    /// Sets a slider's value: checked against the slider range and, for parameters, by
-    /// [`Params::set_f64`]. On error nothing changes.
-    pub fn set_slider(&mut self, key: SliderKey, value: f64) -> Result<(), StateError> {
-        let value = key.spec().check(value)?;
-        match key.param_key() {
-            None => self.omega = value,
-            Some(k) => {
-                let mut p = self.params.clone();
-                p.set_f64(k, value)?;
-                self.params = p;
-            }
-        }
+    /// The current value of a quantity (a slider's: ω, b, e_r); NaN for an unknown key.
+    pub fn slider_value(&self, q: &Quantity) -> f64 {
+        self.operating_point().get(q.key).unwrap_or(f64::NAN)
+    }
+
+    /// Sets a slider's value: checked against the slider range, then set by
+    /// [`OperatingPoint::set`] (for parameters, [`Params::set_f64`]'s checks). On error nothing
+    /// changes.
+    pub fn set_slider(&mut self, q: &Quantity, value: f64) -> Result<(), StateError> {
+        let value = check_slider(q, value)?;
+        let mut op = self.operating_point();
+        op.set(q.key, value)?;
+        self.params = op.params;
+        self.omega = op.omega;
         Ok(())
     }
 
     /// Sets the slider at position `u` (0..1).
-    pub fn set_slider_position(&mut self, key: SliderKey, u: f64) -> Result<(), StateError> {
-        self.set_slider(key, key.spec().from_position(u))
+    pub fn set_slider_position(&mut self, q: &Quantity, u: f64) -> Result<(), StateError> {
+        let span = slider_span(q)?;
+        self.set_slider(q, from_position(&span, u))
     }
 
     /// Sets any key of the parameter file from typed text (`true`/`false` for options).
@@ -538,7 +386,7 @@ impl AppState {
             })?;
         let key = key.trim();
         match key {
-            "omega" => self.set_slider(SliderKey::Omega, parse_number(value)?),
+            k if k == OMEGA.key => self.set_slider(&OMEGA, parse_number(value)?),
             "sweep.param" | "sweep.from" | "sweep.to" | "sweep.points" | "sweep.t_min"
             | "sweep.down" | "sweep.continue" | "sweep.lyapunov" => {
                 self.set_sweep_text(key, value.trim())
@@ -631,13 +479,13 @@ impl AppState {
         let sw = &mut self.sweep;
         match key {
             "sweep.param" => {
-                sw.param = SweepParam::ALL
+                sw.param = SWEEPABLE
                     .into_iter()
-                    .find(|p| p.key() == value)
+                    .find(|q| q.key == value)
                     .ok_or_else(|| StateError::OutOfRange {
                         name: key.into(),
                         value: value.into(),
-                        allowed: "omega, mesh.b or mesh.er".into(),
+                        allowed: sweepable_keys(),
                     })?
             }
             "sweep.from" => sw.from = parse_number(value)?,
@@ -675,7 +523,7 @@ impl AppState {
                     ..Default::default()
                 }
             }),
-            ..SweepSpec::new(s.param.key(), s.from, s.to, s.points)
+            ..SweepSpec::new(s.param.key, s.from, s.to, s.points)
         }
     }
 
@@ -735,7 +583,7 @@ impl AppState {
             fixed.push(format!("parameters reset to the defaults ({e})"));
             self.params = d.params.clone();
         }
-        if SliderKey::Omega.spec().check(self.omega).is_err() {
+        if check_slider(&OMEGA, self.omega).is_err() {
             fixed.push(format!("ω = {} reset to {}", self.omega, d.omega));
             self.omega = d.omega;
         }
@@ -789,40 +637,11 @@ fn check_range(name: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(
     }
 }
 
-/// The editable keys of the parameter file by section, for the collapsible groups.
-pub fn param_groups() -> Vec<(
-    &'static str,
-    Vec<&'static gearscope_core::params::FieldSpec>,
-)> {
-    let mut groups: Vec<(
-        &'static str,
-        Vec<&'static gearscope_core::params::FieldSpec>,
-    )> = Vec::new();
-    for f in FIELDS {
-        let section = f.path.split('.').next().unwrap_or("");
-        match groups.iter_mut().find(|(s, _)| *s == section) {
-            Some((_, v)) => v.push(f),
-            None => groups.push((section, vec![f])),
-        }
-    }
-    groups
-}
-
-/// A parameter's value as text for its field.
-pub fn param_text(p: &Params, key: &str) -> String {
-    match p.get(key) {
-        Some(Value::Float(x)) => format!("{x:e}"),
-        Some(v) => v.to_string(),
-        None => String::new(),
-    }
-}
-
-/// Whether a key is a boolean option (drawn as a checkbox).
-pub fn is_bool_key(key: &str) -> bool {
-    field_spec(key).is_some_and(|s| s.rule == Rule::Bool)
-}
-
 pub use super::presets::{presets, Preset};
+pub use super::sliders::{
+    check_slider, from_position, is_bool_key, param_groups, param_text, parse_number,
+    slider_by_name, slider_span, sweepable_keys, to_position, StateError, SLIDERS, SWEEPABLE,
+};
 pub use super::state_files::{
     fresh_export_set, fresh_path, load_state, save_params, save_state, state_file_path,
     state_file_path_from,

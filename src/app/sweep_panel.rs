@@ -1,26 +1,29 @@
 //! The sweep panel: parameter, range, direction and continuation of the background sweep.
 
 use super::session::Core;
-use super::side_panel::value_field;
-use super::state::{parse_number, SweepParam};
+use super::state::{parse_number, SWEEPABLE};
+use super::widgets::value_field;
+use gearscope_core::params::BACKLASH;
 
 pub(super) fn sweep_panel(core: &mut Core, ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
         ui.label("parameter");
         egui::ComboBox::from_id_salt("sweep-param")
-            .selected_text(core.state.sweep.param.label())
+            .selected_text(core.state.sweep.param.short_label())
             .show_ui(ui, |ui| {
-                for p in SweepParam::ALL {
+                for p in SWEEPABLE {
                     let before = core.state.sweep.param;
-                    ui.selectable_value(&mut core.state.sweep.param, p, p.label());
-                    if core.state.sweep.param != before {
-                        let spec = p.slider().spec();
-                        core.state.sweep.from = spec.min.max(if p == SweepParam::Backlash {
-                            2e-5
-                        } else {
-                            spec.min
-                        });
-                        core.state.sweep.to = spec.max;
+                    ui.selectable_value(&mut core.state.sweep.param, p, p.short_label());
+                    if core.state.sweep.param.key != before.key {
+                        // The new quantity's slider range (b from 2e-5 m, as the paper's).
+                        if let Some(span) = p.span {
+                            core.state.sweep.from = span.min.max(if p.key == BACKLASH.key {
+                                2e-5
+                            } else {
+                                span.min
+                            });
+                            core.state.sweep.to = span.max;
+                        }
                     }
                 }
             });
@@ -85,31 +88,31 @@ pub(super) fn sweep_panel(core: &mut Core, ui: &mut egui::Ui) {
              view gains a λ1 strip coloured by motion type",
         );
     ui.horizontal(|ui| {
-        let running = core.sweep_job.is_some();
+        let running = core.sweep.job.is_some();
         if ui
             .add_enabled(!running, egui::Button::new("start sweep"))
             .clicked()
         {
-            core.start_sweep();
+            core.sweep.start(&core.state);
         }
         if ui
             .add_enabled(running, egui::Button::new("cancel"))
             .clicked()
         {
-            if let Some(j) = core.sweep_job.take() {
+            if let Some(j) = core.sweep.job.take() {
                 j.cancel();
             }
-            core.sweep_message = "cancelled".into();
+            core.sweep.message = "cancelled".into();
         }
     });
-    if let Some(j) = &core.sweep_job {
+    if let Some(j) = &core.sweep.job {
         let (done, total) = j.progress();
         ui.add(
             egui::ProgressBar::new(done as f32 / total.max(1) as f32)
                 .text(format!("{done}/{total}")),
         );
     }
-    if !core.sweep_message.is_empty() {
-        ui.label(&core.sweep_message);
+    if !core.sweep.message.is_empty() {
+        ui.label(&core.sweep.message);
     }
 }

@@ -1,11 +1,15 @@
-//! Background sweeps: [`run_sweep`] on a thread of its own (with a small rayon pool, so the
-//! live simulation and the UI keep a core), with progress and cancellation.
+//! Background sweeps: [`run_sweep`] as a [`BackgroundJob`] (a thread of its own with a small
+//! rayon pool, so the live simulation and the UI keep a core), with progress, cancellation and
+//! the points so far.
 
+use super::background::BackgroundJob;
 use gearscope_core::params::Params;
 use gearscope_core::sweep::{run_sweep, run_sweep_observed, SweepError, SweepPoint, SweepSpec};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
+
+pub use super::background::panic_message;
 
 /// A finished sweep.
 #[derive(Debug, Clone)]
@@ -24,19 +28,18 @@ pub enum SweepStatus {
     Failed(String),
 }
 
-type SharedResult = Arc<Mutex<Option<Result<SweepOutcome, SweepError>>>>;
-/// The points finished so far (published after each chunk, for a diagram that fills in).
-type SharedPartial = Arc<Mutex<Option<Arc<SweepOutcome>>>>;
+/// What a sweep's thread publishes: the points finished so far (after each chunk, for a
+/// diagram that fills in) and, at the end, the result. Two slots, so that the window's reads
+/// of the one never wait on the other.
+struct SweepSlots {
+    result: Mutex<Option<Result<SweepOutcome, SweepError>>>,
+    partial: Mutex<Option<Arc<SweepOutcome>>>,
+}
 
 /// A sweep running in the background.
 pub struct SweepJob {
-    progress: Arc<AtomicUsize>,
-    cancel: Arc<AtomicBool>,
-    result: SharedResult,
-    partial: SharedPartial,
-    total: usize,
+    job: BackgroundJob<SweepSlots>,
     pub started: Instant,
-    handle: Option<std::thread::JoinHandle<()>>,
 }
 
 /// Threads a background sweep may use: all cores but one (the UI and the live simulation
@@ -50,108 +53,89 @@ pub fn sweep_threads() -> usize {
 
 impl SweepJob {
     pub fn start(params: Params, spec: SweepSpec, threads: usize) -> std::io::Result<SweepJob> {
-        let progress = Arc::new(AtomicUsize::new(0));
-        let cancel = Arc::new(AtomicBool::new(false));
-        let result: SharedResult = Arc::new(Mutex::new(None));
-        let partial: SharedPartial = Arc::new(Mutex::new(None));
         let total = spec.points;
-        let (p2, c2, r2, part2) = (
-            progress.clone(),
-            cancel.clone(),
-            result.clone(),
-            partial.clone(),
-        );
-        let handle = std::thread::Builder::new()
-            .name("gearscope-sweep".into())
-            .spawn(move || {
-                super::priority::lower_current_thread();
-                let t0 = Instant::now();
+        let slots = SweepSlots {
+            result: Mutex::new(None),
+            partial: Mutex::new(None),
+        };
+        // The result's copies (the work keeps its own).
+        let (spec_out, params_out) = (spec.clone(), params.clone());
+        let job = BackgroundJob::start(
+            "gearscope-sweep",
+            threads,
+            total,
+            slots,
+            move |w| {
                 let publish = |points: &[SweepPoint]| {
                     let so_far = Arc::new(SweepOutcome {
                         spec: spec.clone(),
                         params: params.clone(),
                         points: points.to_vec(),
-                        elapsed_s: t0.elapsed().as_secs_f64(),
+                        elapsed_s: w.started.elapsed().as_secs_f64(),
                     });
                     // Swapped under the lock, dropped after it: the UI's try_lock then
                     // hardly ever finds the slot busy.
-                    let old = match part2.lock() {
+                    let old = match w.shared.partial.lock() {
                         Ok(mut g) => g.replace(so_far),
                         Err(p) => p.into_inner().replace(so_far),
                     };
                     drop(old);
                 };
-                let run = || run_in_chunks(&params, &spec, threads, &c2, &p2, &publish);
-                // A panic (a bug) is reported as the sweep's result rather than leaving the UI
-                // waiting for a result that never comes.
-                let guarded = || {
-                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(run))
-                        .unwrap_or_else(|p| Err(SweepError::Internal(panic_message(&*p))))
-                };
-                let out = match rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads.max(1))
-                    .thread_name(|i| format!("gearscope-sweep-{i}"))
-                    .start_handler(|_| super::priority::lower_current_thread())
-                    .build()
-                {
-                    Ok(pool) => pool.install(guarded),
-                    // Without a pool of its own the sweep still runs, on the global one.
-                    Err(_) => guarded(),
-                };
+                run_in_chunks(&params, &spec, threads, &w.cancel, &w.progress, &publish)
+            },
+            move |w, out: Result<Result<Vec<SweepPoint>, SweepError>, String>| {
+                // A panic (a bug) is the sweep's result, an internal error.
+                let out = out.unwrap_or_else(|m| Err(SweepError::Internal(m)));
                 let out = out.map(|points| SweepOutcome {
-                    spec: spec.clone(),
-                    params: params.clone(),
+                    spec: spec_out,
+                    params: params_out,
                     points,
-                    elapsed_s: t0.elapsed().as_secs_f64(),
+                    elapsed_s: w.started.elapsed().as_secs_f64(),
                 });
-                match r2.lock() {
+                match w.shared.result.lock() {
                     Ok(mut g) => *g = Some(out),
                     Err(p) => *p.into_inner() = Some(out),
                 }
-            })?;
+            },
+        )?;
         Ok(SweepJob {
-            progress,
-            cancel,
-            result,
-            partial,
-            total,
+            job,
             started: Instant::now(),
-            handle: Some(handle),
         })
     }
 
     pub fn cancel(&self) {
-        self.cancel.store(true, Ordering::Relaxed);
+        self.job.cancel();
     }
 
     /// The points finished so far, once a chunk has finished (never blocks: None while the
     /// slot is busy).
     pub fn partial(&self) -> Option<Arc<SweepOutcome>> {
-        self.partial.try_lock().ok().and_then(|g| g.clone())
+        self.job
+            .shared()
+            .partial
+            .try_lock()
+            .ok()
+            .and_then(|g| g.clone())
     }
 
     /// Points done and in all (reads a counter only: safe to call from anywhere).
     pub fn progress(&self) -> (usize, usize) {
-        (
-            self.progress.load(Ordering::Relaxed).min(self.total),
-            self.total,
-        )
+        self.job.progress()
     }
 
     /// Where the sweep stands, taking the result once it is there: call it from one place
     /// (the app's poll), and [`SweepJob::progress`] everywhere else. Never blocks: a busy
     /// result slot reads as still running.
     pub fn take_status(&self) -> SweepStatus {
-        let running = SweepStatus::Running {
-            done: self.progress.load(Ordering::Relaxed).min(self.total),
-            total: self.total,
-        };
-        let Ok(mut guard) = self.result.try_lock() else {
+        let (done, total) = self.job.progress();
+        let running = SweepStatus::Running { done, total };
+        let Ok(mut guard) = self.job.shared().result.try_lock() else {
             return running;
         };
         match guard.take() {
             // Finished without a result: the thread died outside the guarded run.
-            None if self.handle.as_ref().is_some_and(|h| h.is_finished()) => {
+            None if self.job.is_finished() => {
                 SweepStatus::Failed("the sweep thread stopped without a result".into())
             }
             None => running,
@@ -159,14 +143,6 @@ impl SweepJob {
             Some(Err(SweepError::Cancelled)) => SweepStatus::Cancelled,
             Some(Err(e)) => SweepStatus::Failed(e.to_string()),
         }
-    }
-}
-
-impl Drop for SweepJob {
-    /// Cancels without waiting: the thread stops at its next chunk, off the UI thread.
-    fn drop(&mut self) {
-        self.cancel();
-        drop(self.handle.take());
     }
 }
 
@@ -213,15 +189,6 @@ fn run_in_chunks(
         publish(&out);
     }
     Ok(out)
-}
-
-/// The text of a panic payload (a &str or String message, else a placeholder).
-pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "a panic without a message".into())
 }
 
 #[cfg(test)]
@@ -284,13 +251,5 @@ mod tests {
         );
         assert_eq!(published.last(), Some(&values));
         assert_eq!(done, 4);
-    }
-
-    #[test]
-    fn panic_messages_are_kept() {
-        let p = std::panic::catch_unwind(|| panic!("boom {}", 7)).expect_err("panics");
-        assert_eq!(panic_message(&*p), "boom 7");
-        let p = std::panic::catch_unwind(|| std::panic::panic_any(42u8)).expect_err("panics");
-        assert_eq!(panic_message(&*p), "a panic without a message");
     }
 }

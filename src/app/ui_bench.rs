@@ -1,44 +1,12 @@
 //! `gui --bench-ui`: a scripted run that measures frame times, the response to a slider
-//! change and frames during a background sweep, and reports them.
+//! change and frames during a background sweep, and reports them (the measurements are kept
+//! in the session's diagnostics).
 
-use super::session::Core;
-use super::state::{SliderKey, SweepParam, ViewKind};
-use super::window::FRAME_TARGET_MS;
+use super::session::{BenchPhase, Core};
+use super::state::ViewKind;
+use super::views::FRAME_TARGET_MS;
+use gearscope_core::params::OMEGA;
 use std::time::{Duration, Instant};
-
-/// Measurements of `--bench-ui`.
-#[derive(Default)]
-pub(super) struct Bench {
-    pub(super) enabled: bool,
-    pub(super) phase: BenchPhase,
-    pub(super) phase_frames: u64,
-    pub(super) run_frames_ms: Vec<f64>,
-    pub(super) change_at: Option<Instant>,
-    pub(super) change_generation: u64,
-    pub(super) first_visible_ms: Option<f64>,
-    pub(super) steady_visible_ms: Option<f64>,
-    pub(super) steady_sim_s: Option<f64>,
-    pub(super) sweep_frames_ms: Vec<f64>,
-    pub(super) sweep_started: Option<Instant>,
-    pub(super) sweep_s: Option<f64>,
-    /// Points done of all when the sweep phase ended (to tell a slow sweep from a stuck one).
-    pub(super) sweep_done: Option<(usize, usize)>,
-    pub(super) report: Option<String>,
-    /// Redraws of each view when the run phase started, and when that was.
-    pub(super) run_started: Option<(Instant, Vec<u64>)>,
-    /// Each view's redraws per second over the run phase.
-    pub(super) run_redraw_rates: Vec<(ViewKind, f64)>,
-}
-
-#[derive(Default, Clone, Copy, PartialEq, Eq, Debug)]
-pub(super) enum BenchPhase {
-    #[default]
-    Warmup,
-    Run,
-    Change,
-    Sweep,
-    Done,
-}
 
 // --- bench ------------------------------------------------------------------------------------
 
@@ -48,10 +16,10 @@ pub(super) const BENCH_CHANGE_TIMEOUT: Duration = Duration::from_secs(10);
 pub(super) const BENCH_SWEEP_TIMEOUT: Duration = Duration::from_secs(60);
 
 pub(super) fn bench_before_frame(core: &mut Core) {
-    if !core.bench.enabled {
+    if !core.diag.bench.enabled {
         return;
     }
-    let b = &mut core.bench;
+    let b = &mut core.diag.bench;
     b.phase_frames += 1;
     match b.phase {
         BenchPhase::Warmup if b.phase_frames > BENCH_WARMUP_FRAMES => {
@@ -59,7 +27,7 @@ pub(super) fn bench_before_frame(core: &mut Core) {
             b.phase_frames = 0;
             b.run_started = Some((
                 Instant::now(),
-                core.views.iter().map(|v| v.redraws).collect(),
+                core.views.slots.iter().map(|v| v.redraws).collect(),
             ));
         }
         BenchPhase::Run if b.phase_frames > BENCH_RUN_FRAMES => {
@@ -70,6 +38,7 @@ pub(super) fn bench_before_frame(core: &mut Core) {
                 let visible = core.state.visible_views();
                 b.run_redraw_rates = core
                     .views
+                    .slots
                     .iter()
                     .zip(before)
                     .filter(|(v, _)| visible.contains(&v.kind))
@@ -83,11 +52,11 @@ pub(super) fn bench_before_frame(core: &mut Core) {
             } else {
                 from / 1.5
             };
-            if core.state.set_slider(SliderKey::Omega, to).is_ok() {
+            if core.state.set_slider(&OMEGA, to).is_ok() {
                 core.apply_params();
             }
-            core.bench.change_at = Some(Instant::now());
-            core.bench.change_generation = core.generation;
+            core.diag.bench.change_at = Some(Instant::now());
+            core.diag.bench.change_generation = core.sim.generation;
         }
         BenchPhase::Change => {
             let timed_out = b
@@ -97,26 +66,26 @@ pub(super) fn bench_before_frame(core: &mut Core) {
                 b.phase = BenchPhase::Sweep;
                 b.phase_frames = 0;
                 core.state.sweep = super::state::SweepSettings {
-                    param: SweepParam::Omega,
+                    param: &OMEGA,
                     from: 200.0,
                     to: 6000.0,
                     points: 40,
                     ..Default::default()
                 };
-                core.start_sweep();
-                core.bench.sweep_started = Some(Instant::now());
+                core.sweep.start(&core.state);
+                core.diag.bench.sweep_started = Some(Instant::now());
             }
         }
         BenchPhase::Sweep => {
             let timed_out = b
                 .sweep_started
                 .is_some_and(|t| t.elapsed() > BENCH_SWEEP_TIMEOUT);
-            if core.sweep_job.is_none() || timed_out {
+            if core.sweep.job.is_none() || timed_out {
                 b.sweep_s = b.sweep_started.map(|t| t.elapsed().as_secs_f64());
-                b.sweep_done = core.sweep_job.as_ref().map(|j| j.progress());
+                b.sweep_done = core.sweep.job.as_ref().map(|j| j.progress());
                 b.phase = BenchPhase::Done;
                 let report = bench_report(core);
-                core.bench.report = Some(report);
+                core.diag.bench.report = Some(report);
             }
         }
         _ => {}
@@ -124,17 +93,17 @@ pub(super) fn bench_before_frame(core: &mut Core) {
 }
 
 pub(super) fn core_after_frame(core: &mut Core, frame_ms: f64) {
-    core.frame_times_ms.push(frame_ms);
-    if core.frame_times_ms.len() > 120 {
-        core.frame_times_ms.remove(0);
+    core.diag.frame_times_ms.push(frame_ms);
+    if core.diag.frame_times_ms.len() > 120 {
+        core.diag.frame_times_ms.remove(0);
     }
-    if !core.bench.enabled {
+    if !core.diag.bench.enabled {
         return;
     }
-    let g = core.bench.change_generation;
-    let delta_view = &core.views[ViewKind::Delta.index()];
-    let spectrum_view = &core.views[ViewKind::Spectrum.index()];
-    let b = &mut core.bench;
+    let g = core.diag.bench.change_generation;
+    let delta_view = &core.views.slots[ViewKind::Delta.index()];
+    let spectrum_view = &core.views.slots[ViewKind::Spectrum.index()];
+    let b = &mut core.diag.bench;
     match b.phase {
         BenchPhase::Run => b.run_frames_ms.push(frame_ms),
         BenchPhase::Change => {
@@ -148,7 +117,7 @@ pub(super) fn core_after_frame(core: &mut Core, frame_ms: f64) {
                     && spectrum_view.shown_steady
                 {
                     b.steady_visible_ms = Some(ms);
-                    b.steady_sim_s = core.snapshot.as_ref().map(|s| s.t_since_change_s);
+                    b.steady_sim_s = core.sim.snapshot.as_ref().map(|s| s.t_since_change_s);
                 }
             }
         }
@@ -177,8 +146,8 @@ pub(super) fn stats_line(name: &str, v: &[f64]) -> String {
 }
 
 pub(super) fn bench_report(core: &Core) -> String {
-    let b = &core.bench;
-    let snap = core.snapshot.as_deref();
+    let b = &core.diag.bench;
+    let snap = core.sim.snapshot.as_deref();
     let mut out = String::new();
     let size = core.state.layout.window_size_px;
     out.push_str(&format!(
@@ -202,7 +171,7 @@ pub(super) fn bench_report(core: &Core) -> String {
         b.run_redraw_rates
             .iter()
             .map(|(k, r)| {
-                let cost = core.views[k.index()].cost_ms.unwrap_or(f64::NAN);
+                let cost = core.views.slots[k.index()].cost_ms.unwrap_or(f64::NAN);
                 format!("{} {r:.1} ({cost:.1} ms)", k.file_stem())
             })
             .collect::<Vec<_>>()

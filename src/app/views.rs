@@ -1,97 +1,27 @@
-//! The views' offscreen targets and what they last showed: which views are stale, rendering
-//! them within the frame's budget, and copying them into the swapchain.
+//! The views' redraws: which views are stale, rendering them within the frame's budget into
+//! their offscreen targets (the session's view slots), and copying them into the swapchain.
 
+use super::gfx::Gfx;
 use super::live::Snapshot;
 use super::scenes;
-use super::session::Core;
+use super::session::{Core, ViewKey, ViewSlot};
 use super::state::ViewKind;
-use super::window::{Gfx, FRAME_TARGET_MS, VIEW_STARVE};
-
-/// Kept free of the frame target [ms]: view costs vary from frame to frame by about this.
-const VIEW_MARGIN_MS: f64 = 5.0;
 use anyhow::Result;
 use gearscope_render::scene::{Scene, SceneRenderer};
 use gearscope_render::{OffscreenTarget, PassFormat};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-/// One view's offscreen target and what it last showed.
-pub(super) struct ViewSlot {
-    pub(super) kind: ViewKind,
-    pub(super) renderer: Option<SceneRenderer>,
-    pub(super) target: Option<OffscreenTarget>,
-    pub(super) texture: Option<egui::TextureId>,
-    /// Size the layout asks for [px] and size of the target [px].
-    pub(super) want_px: [u32; 2],
-    /// Top-left corner of the view in the window [px], where its target is copied.
-    pub(super) origin_px: [u32; 2],
-    /// Laid out in this frame's UI pass (hidden or squeezed-out views are not copied).
-    pub(super) laid_out: bool,
-    pub(super) have_px: [u32; 2],
-    /// What the texture shows: snapshot seq, generation and steadiness, and an extra key
-    /// (camera, animation frame, sweep) that also forces a re-render.
-    pub(super) shown_seq: u64,
-    pub(super) shown_generation: u64,
-    pub(super) shown_steady: bool,
-    pub(super) shown_key: Option<ViewKey>,
-    pub(super) last_render: Option<Instant>,
-    /// The last redraw's cost, its preparation and the GPU's work both [ms].
-    pub(super) last_render_ms: f64,
-    /// The redraw cost, smoothed [ms] (None before the first).
-    pub(super) cost_ms: Option<f64>,
-    /// Redraws so far.
-    pub(super) redraws: u64,
-}
-
-impl ViewSlot {
-    pub(super) fn new(kind: ViewKind) -> Self {
-        ViewSlot {
-            kind,
-            renderer: None,
-            target: None,
-            texture: None,
-            want_px: [0, 0],
-            origin_px: [0, 0],
-            laid_out: false,
-            have_px: [0, 0],
-            shown_seq: 0,
-            shown_generation: u64::MAX,
-            shown_steady: false,
-            shown_key: None,
-            last_render: None,
-            last_render_ms: 0.0,
-            cost_ms: None,
-            redraws: 0,
-        }
-    }
-}
+/// The frame time the window keeps to [ms]: the views are redrawn within what the rest of
+/// the frame (controls, copies, present) leaves of it, by each view's measured cost on the
+/// adapter in use. On a hardware GPU that is every view every frame; on a software
+/// rasteriser the animated gears first, the others as the budget allows.
+pub(super) const FRAME_TARGET_MS: f64 = 33.0;
+/// A view not redrawn for this long is redrawn first, even over the budget: none starves.
+const VIEW_STARVE: Duration = Duration::from_millis(300);
+/// Kept free of the frame target [ms]: view costs vary from frame to frame by about this.
+const VIEW_MARGIN_MS: f64 = 5.0;
 
 // --- views ------------------------------------------------------------------------------------
-
-/// Everything besides the snapshot that a view's picture depends on, compared field by field:
-/// a view is stale when its key differs from the one it was drawn with.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) enum ViewKey {
-    /// The gear animation: its frame (one per render interval of wall time) and its style.
-    Gears {
-        anim_frame: u64,
-        exaggeration: f64,
-        time_dilation: f64,
-    },
-    /// The live waterfall: its rows (the snapshot's waterfall generation) and the camera.
-    Waterfall {
-        rows_generation: u64,
-        camera_generation: u64,
-    },
-    /// The bifurcation: which sweep, its progress and the points published so far (they lag
-    /// the progress counter).
-    Bifurcation {
-        sweep_generation: u64,
-        points_done: usize,
-        points_shown: usize,
-    },
-    /// The other views depend on the snapshot alone.
-    SnapshotOnly,
-}
 
 pub(super) fn view_key(core: &Core, kind: ViewKind) -> ViewKey {
     match kind {
@@ -102,15 +32,19 @@ pub(super) fn view_key(core: &Core, kind: ViewKind) -> ViewKey {
             time_dilation: core.state.time_dilation,
         },
         ViewKind::Waterfall => ViewKey::Waterfall {
-            rows_generation: core.snapshot.as_ref().map_or(0, |s| s.waterfall_generation),
-            camera_generation: core.camera_generation,
+            rows_generation: core
+                .sim
+                .snapshot
+                .as_ref()
+                .map_or(0, |s| s.waterfall_generation),
+            camera_generation: core.views.camera_generation,
         },
         ViewKind::Bifurcation => {
-            let (points_done, points_shown) = core.sweep_job.as_ref().map_or((0, 0), |j| {
+            let (points_done, points_shown) = core.sweep.job.as_ref().map_or((0, 0), |j| {
                 (j.progress().0, j.partial().map_or(0, |o| o.points.len()))
             });
             ViewKey::Bifurcation {
-                sweep_generation: core.sweep_generation,
+                sweep_generation: core.sweep.generation,
                 points_done,
                 points_shown,
             }
@@ -134,28 +68,28 @@ pub(super) fn build_view_scene(
     let aspect = size_px[0] / size_px[1].max(1.0);
     match kind {
         ViewKind::Bifurcation => {
-            let progress = core.sweep_job.as_ref().map(|j| j.progress());
+            let progress = core.sweep.job.as_ref().map(|j| j.progress());
             // While a sweep runs, the points it has finished (none yet: a progress message)
             // over the last sweep; else the last sweep over the one before.
-            let running = core.sweep_job.as_ref().map(|j| j.partial());
+            let running = core.sweep.job.as_ref().map(|j| j.partial());
             let (shown, previous) = match &running {
-                Some(partial) => (partial.as_deref(), core.sweep_outcome.as_deref()),
+                Some(partial) => (partial.as_deref(), core.sweep.outcome.as_deref()),
                 None => (
-                    core.sweep_outcome.as_deref(),
-                    core.sweep_previous.as_deref(),
+                    core.sweep.outcome.as_deref(),
+                    core.sweep.previous.as_deref(),
                 ),
             };
             Some(scenes::bifurcation_scene(shown, previous, progress, aspect))
         }
         ViewKind::Waterfall => {
             let rows = snap.map(|s| s.waterfall.clone()).unwrap_or_default();
-            Some(scenes::waterfall_scene(&rows, core.camera))
+            Some(scenes::waterfall_scene(&rows, core.views.camera))
         }
         _ => {
             let s = snap?;
             Some(match kind {
                 ViewKind::Gears => {
-                    let t = core.anim_start.elapsed().as_secs_f64();
+                    let t = core.views.anim_start.elapsed().as_secs_f64();
                     let smp = scenes::animation_sample(s, t, core.state.time_dilation);
                     scenes::gears_scene(s, smp, core.state.exaggeration, core.state.time_dilation)
                 }
@@ -175,14 +109,14 @@ pub(super) fn build_view_scene(
 /// whose measured cost no longer fits waits for a later frame, except that one view a frame
 /// may go over (the first, or the most urgent behind a change or starving).
 pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
-    let snap = core.snapshot.clone();
+    let snap = core.sim.snapshot.clone();
     let now = Instant::now();
     let visible = core.state.visible_views();
     let mut stale: Vec<usize> = Vec::new();
     for kind in &visible {
         let i = kind.index();
         let key = view_key(core, *kind);
-        let slot = &core.views[i];
+        let slot = &core.views.slots[i];
         if slot.want_px[0] < 16 || slot.want_px[1] < 16 {
             continue;
         }
@@ -206,7 +140,7 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
     let mut stale: Vec<(usize, bool, bool)> = stale
         .into_iter()
         .map(|i| {
-            let v = &core.views[i];
+            let v = &core.views.slots[i];
             let behind = depends_on_snapshot(v.kind) && v.shown_generation != generation;
             let starving = v
                 .last_render
@@ -215,7 +149,7 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         })
         .collect();
     stale.sort_by_key(|&(i, behind, starving)| {
-        let v = &core.views[i];
+        let v = &core.views.slots[i];
         // A view never drawn shows nothing at all: it goes first.
         let class = if v.last_render.is_none() {
             0
@@ -235,7 +169,7 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         )
     });
     let mut remaining_ms =
-        (FRAME_TARGET_MS - core.frame_other_ms - VIEW_MARGIN_MS).clamp(4.0, FRAME_TARGET_MS);
+        (FRAME_TARGET_MS - core.views.frame_other_ms - VIEW_MARGIN_MS).clamp(4.0, FRAME_TARGET_MS);
     let mut drawn = 0usize;
     // One view a frame may go over the budget (the first, or the most urgent one behind a
     // change or starving); the others wait for a frame with room.
@@ -244,7 +178,7 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
     let _ = gfx.gpu.device.poll(wgpu::PollType::wait_indefinitely());
     let trace = std::env::var_os("GEARSCOPE_VIEW_TRACE").is_some();
     for (i, behind, starving) in stale {
-        let v = &core.views[i];
+        let v = &core.views.slots[i];
         let cost = v.cost_ms.unwrap_or(0.0);
         if cost > remaining_ms {
             if drawn > 0 && (over_budget_used || !(behind || starving)) {
@@ -255,14 +189,14 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         let t0 = Instant::now();
         // Pipelines and targets made in this draw are one-off costs, not the view's.
         let mut one_off = false;
-        let kind = core.views[i].kind;
+        let kind = core.views.slots[i].kind;
         let key = view_key(core, kind);
-        let want = core.views[i].want_px;
+        let want = core.views.slots[i].want_px;
         let Some(scene) = build_view_scene(core, kind, snap.as_deref(), want.map(|v| v as f32))
         else {
             continue;
         };
-        let slot = &mut core.views[i];
+        let slot = &mut core.views.slots[i];
         if slot.renderer.is_none() {
             let mut format = PassFormat::figure(gfx.gpu.recommended_sample_count());
             if gfx.direct_views {

@@ -100,7 +100,7 @@ pub(super) fn view_widget(
     rect: egui::Rect,
     ppp: f32,
 ) {
-    let slot = &mut core.views[kind.index()];
+    let slot = &mut core.views.slots[kind.index()];
     slot.want_px = [
         (rect.width() * ppp).round().max(1.0) as u32,
         (rect.height() * ppp).round().max(1.0) as u32,
@@ -112,12 +112,12 @@ pub(super) fn view_widget(
     slot.laid_out = true;
     let resp = match slot.texture {
         // The view's pixels are copied into the swapchain under the egui pass.
-        _ if core.direct_views && slot.target.is_some() => ui.interact(
+        _ if core.views.direct && slot.target.is_some() => ui.interact(
             rect,
             ui.scope_id().with(("view", kind.index())),
             egui::Sense::click_and_drag(),
         ),
-        Some(id) if !core.direct_views => {
+        Some(id) if !core.views.direct => {
             let img = egui::Image::new(egui::load::SizedTexture::new(id, rect.size()))
                 .sense(egui::Sense::click_and_drag());
             ui.put(rect, img)
@@ -135,21 +135,22 @@ pub(super) fn view_widget(
     if kind == ViewKind::Waterfall {
         if resp.dragged() {
             let d = resp.drag_delta();
-            core.camera.yaw_rad -= d.x * 0.01;
-            core.camera.pitch_rad = (core.camera.pitch_rad + d.y * 0.01).clamp(-0.2, 1.5);
-            core.camera_generation += 1;
+            core.views.camera.yaw_rad -= d.x * 0.01;
+            core.views.camera.pitch_rad =
+                (core.views.camera.pitch_rad + d.y * 0.01).clamp(-0.2, 1.5);
+            core.views.camera_generation += 1;
         }
         if resp.hovered() {
             let scroll = ui.ctx().input(|i| i.smooth_scroll_delta.y);
             if scroll != 0.0 {
-                core.camera.distance =
-                    (core.camera.distance * (-scroll * 0.003).exp()).clamp(1.2, 10.0);
-                core.camera_generation += 1;
+                core.views.camera.distance =
+                    (core.views.camera.distance * (-scroll * 0.003).exp()).clamp(1.2, 10.0);
+                core.views.camera_generation += 1;
             }
         }
         if resp.double_clicked() {
-            core.camera = scenes::default_waterfall_camera();
-            core.camera_generation += 1;
+            core.views.camera = scenes::default_waterfall_camera();
+            core.views.camera_generation += 1;
         }
     }
     // In the corner the scene keeps free of its title.
@@ -166,6 +167,6 @@ pub(super) fn view_widget(
         .on_hover_text(format!("export the {} view", kind.title()))
         .clicked()
     {
-        core.exports.push(ExportRequest::View(kind));
+        core.exports.requests.push(ExportRequest::View(kind));
     }
 }

@@ -1,30 +1,27 @@
 //! The window: winit 0.30 [`ApplicationHandler`], a wgpu surface, egui-winit + egui-wgpu for
-//! the panels, and the views rendered offscreen by [`SceneRenderer`] into textures that egui
-//! shows. A view is re-rendered when its data changed, within a per-frame budget of
-//! [`FRAME_TARGET_MS`] less the rest of the frame, by each view's measured cost, so frames
-//! stay within the target on a software adapter and every view redraws each frame on a GPU.
+//! the panels (`gfx.rs`), and the views rendered offscreen by
+//! [`SceneRenderer`](gearscope_render::scene::SceneRenderer) into textures that egui shows. A
+//! view is re-rendered when its data changed, within a per-frame budget of `FRAME_TARGET_MS`
+//! (`views.rs`) less the rest of the frame, by each view's measured cost, so frames stay
+//! within the target on a software adapter and every view redraws each frame on a GPU.
 
 use super::export_views::process_exports;
-use super::live::LiveSim;
-use super::scenes;
+use super::gfx::Gfx;
 use super::script::ScriptStep;
-use super::session::Core;
+use super::session::{BenchPhase, Core};
 use super::side_panel::ui_root;
-use super::state::{AppState, ViewKind};
-use super::ui_bench::{bench_before_frame, core_after_frame, Bench, BenchPhase};
-use super::views::{clear_and_copy_views, render_views, ViewSlot};
+use super::state::AppState;
+use super::ui_bench::{bench_before_frame, core_after_frame};
+use super::views::{clear_and_copy_views, render_views};
 use anyhow::{anyhow, Context as _, Result};
 use gearscope_core::files::write_file;
-use gearscope_render::scene::SceneRenderer;
-use gearscope_render::{encode_png, GpuContext, TextureReadback};
-use std::collections::HashMap;
+use gearscope_render::{encode_png, TextureReadback};
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 use winit::application::ApplicationHandler;
 use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
-use winit::window::{Window, WindowId};
+use winit::window::WindowId;
 
 /// Options of `gearscope gui`.
 #[derive(Debug, Clone, Default)]
@@ -44,15 +41,6 @@ pub struct GuiOptions {
     pub write_policy: gearscope_core::files::WritePolicy,
 }
 
-/// The frame time the window keeps to [ms]: the views are redrawn within what the rest of
-/// the frame (controls, copies, present) leaves of it, by each view's measured cost on the
-/// adapter in use. On a hardware GPU that is every view every frame; on a software
-/// rasteriser the animated gears first, the others as the budget allows.
-pub(super) const FRAME_TARGET_MS: f64 = 33.0;
-/// A view not redrawn for this long is redrawn first, even over the budget: none starves.
-pub(super) const VIEW_STARVE: Duration = Duration::from_millis(300);
-/// How often a simulation thread that died is restarted before the app gives up on it.
-pub(super) const SIM_RESPAWNS: u32 = 3;
 /// Frames are paced to at most ~60 per second on a GPU...
 pub(super) const FRAME_INTERVAL: Duration = Duration::from_micros(16_600);
 /// ... and ~33 on a software adapter, whose rasteriser shares the CPU with the simulation:
@@ -79,21 +67,7 @@ pub fn run(opts: GuiOptions) -> Result<Option<String>> {
             app.core.script_failures.join("; ")
         ));
     }
-    Ok(app.core.bench.report.take())
-}
-
-pub(super) struct Gfx {
-    pub(super) window: Arc<Window>,
-    pub(super) gpu: GpuContext,
-    pub(super) surface: wgpu::Surface<'static>,
-    pub(super) config: wgpu::SurfaceConfiguration,
-    pub(super) can_read_back: bool,
-    /// The swapchain accepts copies of view targets (see `Core::direct_views`).
-    pub(super) direct_views: bool,
-    pub(super) egui_ctx: egui::Context,
-    pub(super) egui_state: egui_winit::State,
-    pub(super) egui_renderer: egui_wgpu::Renderer,
-    pub(super) export_renderer: Option<SceneRenderer>,
+    Ok(app.core.diag.bench.report.take())
 }
 
 pub(super) struct App {
@@ -106,176 +80,18 @@ pub(super) struct App {
 
 impl App {
     fn new(opts: GuiOptions) -> Result<App> {
-        let state = opts.state.clone();
-        let sim = LiveSim::spawn(state.params.clone(), state.omega, state.integrator())
-            .context("cannot start the simulation thread")?;
-        let params_path_text = state
-            .last_params_file
-            .as_ref()
-            .map(|p| p.display().to_string())
-            .unwrap_or_else(|| "params.toml".into());
-        let mut core = Core {
-            state,
-            state_file: opts.state_file.clone(),
-            sim,
-            sim_respawns: 0,
-            generation: 0,
-            snapshot: None,
-            paused: false,
-            views: ViewKind::ALL.into_iter().map(ViewSlot::new).collect(),
-            direct_views: false,
-            camera: scenes::default_waterfall_camera(),
-            camera_generation: 0,
-            anim_start: Instant::now(),
-            frame_other_ms: 10.0,
-            sweep_job: None,
-            sweep_outcome: None,
-            sweep_previous: None,
-            sweep_generation: 0,
-            sweep_message: String::new(),
-            map: Default::default(),
-            map_job: None,
-            map_complete: None,
-            map_running: None,
-            map_message: String::new(),
-            edits: HashMap::new(),
-            field_errors: HashMap::new(),
-            messages: Vec::new(),
-            params_path_text,
-            confirm_overwrite: None,
-            exports: Vec::new(),
-            scripted_exports: Vec::new(),
-            script_failures: Vec::new(),
-            frame: 0,
-            frame_times_ms: Vec::new(),
-            bench: Bench {
-                enabled: opts.bench,
-                ..Bench::default()
-            },
-        };
-        for m in &opts.messages {
-            core.push_message(m.clone());
-        }
-        if core.state.lyapunov {
-            core.apply_lyapunov();
-        }
-
+        let core = Core::new(
+            opts.state.clone(),
+            opts.state_file.clone(),
+            &opts.messages,
+            opts.bench,
+        )?;
         Ok(App {
             gfx: None,
             core,
             opts,
             fatal: None,
             next_frame_at: Instant::now(),
-        })
-    }
-
-    fn init_gfx(&mut self, event_loop: &ActiveEventLoop) -> Result<Gfx> {
-        let [w, h] = self.core.state.layout.window_size_px;
-        let attrs = Window::default_attributes()
-            .with_title("gearscope: spur-gear pair dynamics")
-            .with_inner_size(winit::dpi::PhysicalSize::new(w, h));
-        let window = Arc::new(
-            event_loop
-                .create_window(attrs)
-                .context("cannot create the window")?,
-        );
-        // GL needs the display handle at instance creation; Vulkan does not mind it.
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle_from_env(
-                Box::new(event_loop.owned_display_handle()),
-            ));
-        let surface = instance
-            .create_surface(window.clone())
-            .context("cannot create a wgpu surface for the window")?;
-        let gpu = pollster::block_on(GpuContext::from_instance(instance, Some(&surface)))?;
-        let caps = surface.get_capabilities(&gpu.adapter);
-        // egui blends in gamma space: a non-sRGB swapchain format shows its colours right.
-        let format = caps
-            .formats
-            .iter()
-            .copied()
-            .find(|f| !f.is_srgb())
-            .or_else(|| caps.formats.first().copied())
-            .ok_or_else(|| anyhow!("the adapter cannot present to this window"))?;
-        let can_read_back = caps.usages.contains(wgpu::TextureUsages::COPY_SRC)
-            && matches!(
-                format,
-                wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Rgba8Unorm
-            );
-        // Views rendered in the swapchain's own format are copied into it: on a software
-        // rasteriser a copy costs a fraction of drawing the same pixels as textured quads.
-        let direct_views = std::env::var_os("GEARSCOPE_EGUI_VIEWS").is_none()
-            && caps.usages.contains(wgpu::TextureUsages::COPY_DST)
-            && matches!(
-                format,
-                wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Rgba8Unorm
-            );
-        let size = window.inner_size();
-        let config = wgpu::SurfaceConfiguration {
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                | if can_read_back {
-                    wgpu::TextureUsages::COPY_SRC
-                } else {
-                    wgpu::TextureUsages::empty()
-                }
-                | if direct_views {
-                    wgpu::TextureUsages::COPY_DST
-                } else {
-                    wgpu::TextureUsages::empty()
-                },
-            format,
-            color_space: wgpu::SurfaceColorSpace::Auto,
-            width: size.width.max(1),
-            height: size.height.max(1),
-            present_mode: wgpu::PresentMode::AutoNoVsync,
-            desired_maximum_frame_latency: 2,
-            alpha_mode: caps
-                .alpha_modes
-                .first()
-                .copied()
-                .unwrap_or(wgpu::CompositeAlphaMode::Auto),
-            view_formats: vec![],
-        };
-        surface.configure(&gpu.device, &config);
-        let egui_ctx = egui::Context::default();
-        egui_ctx.set_visuals(egui::Visuals::light());
-        let max_side = gpu.device.limits().max_texture_dimension_2d as usize;
-        let egui_state = egui_winit::State::new(
-            egui_ctx.clone(),
-            egui::ViewportId::ROOT,
-            &window,
-            Some(window.scale_factor() as f32),
-            window.theme(),
-            Some(max_side),
-        );
-        let egui_renderer = egui_wgpu::Renderer::new(
-            &gpu.device,
-            format,
-            egui_wgpu::RendererOptions {
-                msaa_samples: 1,
-                depth_stencil_format: None,
-                dithering: false,
-                predictable_texture_filtering: false,
-            },
-        );
-        eprintln!(
-            "gearscope gui: adapter {} · surface {:?} {}×{}",
-            gpu.adapter_info(),
-            format,
-            config.width,
-            config.height
-        );
-        Ok(Gfx {
-            window,
-            gpu,
-            surface,
-            config,
-            can_read_back,
-            direct_views,
-            egui_ctx,
-            egui_state,
-            egui_renderer,
-            export_renderer: None,
         })
     }
 
@@ -286,11 +102,11 @@ impl App {
         };
         let core = &mut self.core;
         core.keep_sim_alive();
-        if let Some(s) = core.sim.try_latest() {
-            core.snapshot = Some(s);
+        if let Some(s) = core.sim.live.try_latest() {
+            core.sim.snapshot = Some(s);
         }
-        core.poll_sweep();
-        super::map_panel::poll_map(core);
+        core.sweep.poll();
+        core.map.poll();
         let frame_no = core.frame;
         let due: Vec<ScriptStep> = self
             .opts
@@ -399,7 +215,7 @@ impl App {
                 &mut encoder,
                 &view,
                 &surface_texture.texture,
-                &self.core.views,
+                &self.core.views.slots,
                 ctx.global_style().visuals.panel_fill,
             );
             wgpu::LoadOp::Load
@@ -486,6 +302,7 @@ impl App {
                 frame_ms - t_views.as_secs_f64() * 1e3,
                 self.core
                     .views
+                    .slots
                     .iter()
                     .map(|v| format!("{:.0}", v.last_render_ms))
                     .collect::<Vec<_>>()
@@ -493,12 +310,12 @@ impl App {
             );
         }
         let views_ms = (t_views - t_ui).as_secs_f64() * 1e3;
-        self.core.frame_other_ms =
-            0.8 * self.core.frame_other_ms + 0.2 * (frame_ms - views_ms).max(0.0);
+        self.core.views.frame_other_ms =
+            0.8 * self.core.views.frame_other_ms + 0.2 * (frame_ms - views_ms).max(0.0);
         core_after_frame(&mut self.core, frame_ms);
         self.core.frame += 1;
         if self.opts.frames.is_some_and(|n| self.core.frame >= n)
-            || self.core.bench.phase == BenchPhase::Done
+            || self.core.diag.bench.phase == BenchPhase::Done
         {
             self.core.state.layout.window_size_px = [gfx.config.width, gfx.config.height];
             event_loop.exit();
@@ -512,10 +329,10 @@ impl ApplicationHandler for App {
         if self.gfx.is_some() {
             return;
         }
-        match self.init_gfx(event_loop) {
+        match Gfx::new(event_loop, self.core.state.layout.window_size_px) {
             Ok(g) => {
                 g.window.request_redraw();
-                self.core.direct_views = g.direct_views;
+                self.core.views.direct = g.direct_views;
                 self.gfx = Some(g);
             }
             Err(e) => {
