@@ -4,20 +4,15 @@
 use super::*;
 use gearscope_core::lyapunov::MotionClass;
 
-pub(super) fn bifurcation(
-    kind: FigureKind,
-    axis: SweepAxis,
-    d: &mut FigureData<'_>,
-) -> Result<Figure, FigureError> {
-    let suffix = axis_suffix(axis, d);
-    let note = settings_note(d);
+pub(super) fn bifurcation(fig: SweptFigure, d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
+    let axis = fig.axis;
     let pts: Vec<SweepPoint> = d.sweep(axis)?.to_vec();
-    let (v0, v1) = axis.range();
+    let (v0, v1) = paper_sweep(axis).range;
     let section = d.settings.section;
     // Every point of the section with the static equilibrium it is drawn about.
     let mut csv = format!(
         "{},t_s,impact,y1_m,theta1_rad,y1_static_m,theta1_static_rad\n",
-        axis.key()
+        axis.key
     );
     for p in pts.iter().filter(|p| p.diverged.is_none()) {
         for s in p.section(section) {
@@ -33,7 +28,7 @@ pub(super) fn bifurcation(
             ));
         }
     }
-    let strip = lyapunov_strip(&pts, axis.label(), axis.range());
+    let strip = lyapunov_strip(&pts, &axis.axis_label(), (v0, v1));
     // With the strip, the diagrams take the upper two thirds.
     let diagram_bottom = if strip.is_some() { 0.66 } else { 1.0 };
     let mut panels = Vec::new();
@@ -52,29 +47,23 @@ pub(super) fn bifurcation(
         }));
         panels.push(Panel {
             area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, diagram_bottom],
+            // No legend: both panels share the key, the figure's, under its title.
             kind: PanelKind::Plot(Plot2d {
-                title: format!(
-                    "({}) {name} about its static equilibrium, {}",
-                    ["a", "b"][i],
-                    match section {
-                        gearscope_core::sweep::Section::Tc => "once per Tc",
-                        gearscope_core::sweep::Section::Revolution => "once per revolution",
-                    }
-                ),
-                x_label: axis.label().into(),
-                y_label: label.into(),
                 x_range: [v0, v1],
                 y_range,
-                y_log: false,
-                bands: vec![],
-                lines: vec![],
                 clouds,
-                markers: vec![],
-                cells: None,
-                colour_bar: None,
-                end_labels: Vec::new(),
-                // Both panels share the key: the figure's, under its title.
-                legend: Vec::new(),
+                ..Plot2d::new(
+                    format!(
+                        "({}) {name} about its static equilibrium, {}",
+                        ["a", "b"][i],
+                        match section {
+                            gearscope_core::sweep::Section::Tc => "once per Tc",
+                            gearscope_core::sweep::Section::Revolution => "once per revolution",
+                        }
+                    ),
+                    axis.axis_label(),
+                    label,
+                )
             }),
         });
     }
@@ -97,27 +86,14 @@ pub(super) fn bifurcation(
             kind: PanelKind::Plot(strip),
         });
     }
-    Ok(Figure {
-        kind,
-        scene: Scene {
-            legend: impact_legend(),
-            title: format!(
-                "Bifurcation diagram against {}{suffix} (paper Fig. {})",
-                axis.symbol(),
-                fig_no(kind)
-            ),
-            note,
-            panels,
-        },
-        csv,
-        facts: serde_json::json!({
-            "points": pts.len(),
-            "lyapunov": lyapunov_facts,
-            "section": section.describe(),
-            "section_points": d.settings.section_points(),
-            "drawn_about": "each point's static equilibrium (y1_static_m, theta1_static_rad in the CSV)",
-        }),
-    })
+    let facts = serde_json::json!({
+        "points": pts.len(),
+        "lyapunov": lyapunov_facts,
+        "section": section.describe(),
+        "section_points": d.settings.section_points(),
+        "drawn_about": "each point's static equilibrium (y1_static_m, theta1_static_rad in the CSV)",
+    });
+    Ok(fig.finish("Bifurcation diagram", impact_legend(), panels, csv, facts))
 }
 
 /// Poincaré points of coordinate `idx` (0 = y1, 1 = θ1, …) against the swept value, one cloud
@@ -209,13 +185,8 @@ pub fn lyapunov_strip(pts: &[SweepPoint], x_label: &str, x_range: (f64, f64)) ->
         .collect();
     let y_range = padded_range(measured.iter().map(|m| m.1).chain([0.0]));
     Some(Plot2d {
-        title: "(c) largest Lyapunov exponent λ1 per forcing period Tc".into(),
-        x_label: x_label.into(),
-        y_label: "sign(λ1) log10(1 + |λ1 Tc|)".into(),
         x_range: [v0, v1],
         y_range,
-        y_log: false,
-        bands: vec![],
         lines: vec![
             Line {
                 points: vec![[v0 as f32, 0.0], [v1 as f32, 0.0]],
@@ -232,15 +203,16 @@ pub fn lyapunov_strip(pts: &[SweepPoint], x_label: &str, x_range: (f64, f64)) ->
             },
         ],
         clouds,
-        markers: vec![],
         // The classes present, so a small view is not covered by its legend.
-        cells: None,
-        colour_bar: None,
-        end_labels: Vec::new(),
         legend: classes
             .iter()
             .filter(|(c, _)| measured.iter().any(|(_, _, m)| same(*m, *c)))
             .map(|(c, name)| (format!("o {name}"), motion_color(*c)))
             .collect(),
+        ..Plot2d::new(
+            "(c) largest Lyapunov exponent λ1 per forcing period Tc",
+            x_label,
+            "sign(λ1) log10(1 + |λ1 Tc|)",
+        )
     })
 }

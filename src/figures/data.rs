@@ -2,10 +2,13 @@
 //! between figures (waterfall and bifurcation of the same sweep), and written as CSV.
 
 use gearscope_core::analysis::Impact;
-use gearscope_core::params::Params;
+use gearscope_core::params::{
+    common_period_s, revolutions_per_common_period, OperatingPoint, Params, Quantity, BACKLASH,
+    ERROR_AMPLITUDE, OMEGA,
+};
 use gearscope_core::sim::{run_case, CaseResult, CaseSpec, Signal};
 use gearscope_core::solver::{Method, Sample};
-use gearscope_core::sweep::{run_sweep, SweepError, SweepPoint, SweepSpec, OMEGA};
+use gearscope_core::sweep::{run_sweep, SweepError, SweepPoint, SweepSpec};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 
@@ -75,13 +78,13 @@ impl FigureKind {
         }
     }
 
-    /// The sweep axis of sweep-based figures.
-    pub fn axis(&self) -> Option<SweepAxis> {
+    /// The swept quantity of sweep-based figures.
+    pub fn axis(&self) -> Option<&'static Quantity> {
         use FigureKind::*;
         match self {
-            WaterfallOmega | BifurcationOmega | ImpactOmega => Some(SweepAxis::Omega),
-            WaterfallB | BifurcationB | ImpactB => Some(SweepAxis::Backlash),
-            WaterfallEr | BifurcationEr | ImpactEr => Some(SweepAxis::ErrorAmplitude),
+            WaterfallOmega | BifurcationOmega | ImpactOmega => Some(&OMEGA),
+            WaterfallB | BifurcationB | ImpactB => Some(&BACKLASH),
+            WaterfallEr | BifurcationEr | ImpactEr => Some(&ERROR_AMPLITUDE),
             _ => None,
         }
     }
@@ -117,66 +120,66 @@ pub enum Quality {
     Paper,
 }
 
-/// A control parameter of the paper's sweeps.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum SweepAxis {
-    Omega,
-    Backlash,
-    ErrorAmplitude,
+/// The paper's sweep of one quantity (§3.2–3.4): its range, the four impact cases of
+/// Fig. 5, 8 and 11 and the points at paper quality. The quantity itself (key, symbol, unit,
+/// labels) is the registry's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperSweep {
+    pub quantity: &'static Quantity,
+    /// Sweep range.
+    pub range: (f64, f64),
+    /// The four impact cases.
+    pub impact_cases: [f64; 4],
+    /// Points at paper quality (draft: [`DRAFT_SWEEP_POINTS`]).
+    pub paper_points: usize,
 }
 
-impl SweepAxis {
-    /// The key given to the sweep.
-    pub fn key(&self) -> &'static str {
-        match self {
-            SweepAxis::Omega => OMEGA,
-            SweepAxis::Backlash => "mesh.b",
-            SweepAxis::ErrorAmplitude => "mesh.er",
-        }
+/// Points of every sweep at draft quality.
+pub const DRAFT_SWEEP_POINTS: usize = 40;
+
+/// The paper's sweeps: over ω, b and e_r.
+pub const PAPER_SWEEPS: [PaperSweep; 3] = [
+    PaperSweep {
+        quantity: &OMEGA,
+        range: (200.0, 6000.0),
+        impact_cases: [850.0, 3850.0, 4500.0, 6000.0],
+        paper_points: 200,
+    },
+    PaperSweep {
+        quantity: &BACKLASH,
+        range: (2e-5, 1e-4),
+        impact_cases: [3e-5, 5.3e-5, 7.5e-5, 1e-4],
+        paper_points: 161,
+    },
+    PaperSweep {
+        quantity: &ERROR_AMPLITUDE,
+        range: (0.0, 5.1e-5),
+        impact_cases: [0.0, 1.05e-5, 2.5e-5, 5.1e-5],
+        paper_points: 171,
+    },
+];
+
+/// The sweep of `axis`: the paper's (one of [`PAPER_SWEEPS`]); for a quantity the paper does
+/// not sweep, its slider span (0..1 without one) with the cases at its quarter points.
+pub fn paper_sweep(axis: &'static Quantity) -> PaperSweep {
+    if let Some(s) = PAPER_SWEEPS.iter().find(|s| s.quantity.key == axis.key) {
+        return *s;
     }
-    /// Axis label with units.
-    pub fn label(&self) -> &'static str {
-        match self {
-            SweepAxis::Omega => "rotational speed ω [rad/s]",
-            SweepAxis::Backlash => "half backlash b [m]",
-            SweepAxis::ErrorAmplitude => "error amplitude e_r [m]",
-        }
+    let (lo, hi) = axis.span.map_or((0.0, 1.0), |s| (s.min, s.max));
+    PaperSweep {
+        quantity: axis,
+        range: (lo, hi),
+        impact_cases: [0.25, 0.5, 0.75, 1.0].map(|f| lo + f * (hi - lo)),
+        paper_points: 200,
     }
-    pub fn symbol(&self) -> &'static str {
-        match self {
-            SweepAxis::Omega => "ω",
-            SweepAxis::Backlash => "b",
-            SweepAxis::ErrorAmplitude => "e_r",
-        }
-    }
-    pub fn unit(&self) -> &'static str {
-        match self {
-            SweepAxis::Omega => "rad/s",
-            _ => "m",
-        }
-    }
-    /// Sweep range (paper §3.2–3.4).
-    pub fn range(&self) -> (f64, f64) {
-        match self {
-            SweepAxis::Omega => (200.0, 6000.0),
-            SweepAxis::Backlash => (2e-5, 1e-4),
-            SweepAxis::ErrorAmplitude => (0.0, 5.1e-5),
-        }
-    }
-    /// The four impact cases of Fig. 5, 8 and 11.
-    pub fn impact_cases(&self) -> [f64; 4] {
-        match self {
-            SweepAxis::Omega => [850.0, 3850.0, 4500.0, 6000.0],
-            SweepAxis::Backlash => [3e-5, 5.3e-5, 7.5e-5, 1e-4],
-            SweepAxis::ErrorAmplitude => [0.0, 1.05e-5, 2.5e-5, 5.1e-5],
-        }
-    }
+}
+
+impl PaperSweep {
+    /// Points of the sweep at quality `q`.
     pub fn points(&self, q: Quality) -> usize {
-        match (self, q) {
-            (SweepAxis::Omega, Quality::Paper) => 200,
-            (SweepAxis::Backlash, Quality::Paper) => 161,
-            (SweepAxis::ErrorAmplitude, Quality::Paper) => 171,
-            (_, Quality::Draft) => 40,
+        match q {
+            Quality::Paper => self.paper_points,
+            Quality::Draft => DRAFT_SWEEP_POINTS,
         }
     }
 }
@@ -246,8 +249,7 @@ impl FigureSettings {
     }
     /// Run length of single cases (impact, phase, validation).
     pub fn case_length(&self, omega: f64, p: &Params) -> f64 {
-        let tc = 2.0 * std::f64::consts::PI / omega
-            * (p.gear.z2 / gearscope_core::analysis::gcd(p.gear.z1, p.gear.z2)) as f64;
+        let tc = common_period_s(p.gear.z1, p.gear.z2, omega);
         match self.quality {
             Quality::Paper => (0.1f64).max(10.0 * tc),
             Quality::Draft => (0.04f64).max(6.0 * tc),
@@ -259,8 +261,10 @@ impl FigureSettings {
 pub struct FigureData<'a> {
     pub params: &'a Params,
     pub settings: FigureSettings,
-    sweeps: HashMap<SweepAxis, Vec<SweepPoint>>,
-    cases: HashMap<(SweepAxis, u64), CaseResult>,
+    /// By the swept quantity's key.
+    sweeps: HashMap<&'static str, Vec<SweepPoint>>,
+    /// By the quantity's key and the value's bits.
+    cases: HashMap<(&'static str, u64), CaseResult>,
 }
 
 impl<'a> FigureData<'a> {
@@ -274,11 +278,12 @@ impl<'a> FigureData<'a> {
     }
 
     /// The sweep over `axis` (run on first use).
-    pub fn sweep(&mut self, axis: SweepAxis) -> Result<&[SweepPoint], SweepError> {
-        if !self.sweeps.contains_key(&axis) {
-            let (from, to) = axis.range();
-            let mut spec = SweepSpec::omega_default(from, to, axis.points(self.settings.quality));
-            spec.param = axis.key().into();
+    pub fn sweep(&mut self, axis: &'static Quantity) -> Result<&[SweepPoint], SweepError> {
+        if !self.sweeps.contains_key(axis.key) {
+            let paper = paper_sweep(axis);
+            let (from, to) = paper.range;
+            let mut spec = SweepSpec::omega_default(from, to, paper.points(self.settings.quality));
+            spec.param = axis.key.into();
             spec.omega = self.settings.omega;
             spec.integrator.method = self.settings.method;
             spec.integrator.dt = self.settings.dt;
@@ -287,9 +292,8 @@ impl<'a> FigureData<'a> {
             spec.periods = periods;
             spec.waterfall_signals = vec![Signal::Y1, Signal::Theta1];
             // Windows long enough for the section's points (Tc holds z2/gcd revolutions).
-            let revs = (self.params.gear.z2
-                / gearscope_core::analysis::gcd(self.params.gear.z1, self.params.gear.z2))
-            .max(1);
+            let revs =
+                revolutions_per_common_period(self.params.gear.z1, self.params.gear.z2).max(1);
             spec.section_periods = match self.settings.section {
                 gearscope_core::sweep::Section::Tc => self.settings.section_points() as f64,
                 gearscope_core::sweep::Section::Revolution => {
@@ -304,23 +308,25 @@ impl<'a> FigureData<'a> {
                 });
             }
             let pts = run_sweep(self.params, &spec, None, &|| {})?;
-            self.sweeps.insert(axis, pts);
+            self.sweeps.insert(axis.key, pts);
         }
-        Ok(self.sweeps.get(&axis).map(|v| v.as_slice()).unwrap_or(&[]))
+        Ok(self
+            .sweeps
+            .get(axis.key)
+            .map(|v| v.as_slice())
+            .unwrap_or(&[]))
     }
 
     /// One case at `value` of `axis` (the other parameters at their set values).
-    pub fn case(&mut self, axis: SweepAxis, value: f64) -> Result<&CaseResult, SweepError> {
-        let key = (axis, value.to_bits());
+    pub fn case(&mut self, axis: &'static Quantity, value: f64) -> Result<&CaseResult, SweepError> {
+        let key = (axis.key, value.to_bits());
         if !self.cases.contains_key(&key) {
-            let mut p = self.params.clone();
-            let omega = match axis {
-                SweepAxis::Omega => value,
-                _ => {
-                    p.set_f64(axis.key(), value)?;
-                    self.settings.omega
-                }
+            let mut op = OperatingPoint {
+                params: self.params.clone(),
+                omega: self.settings.omega,
             };
+            op.set(axis.key, value)?;
+            let (p, omega) = (op.params, op.omega);
             let t_end = self.settings.case_length(omega, &p);
             let mut spec = CaseSpec::new(omega, t_end, self.settings.method, self.settings.dt);
             spec.sample_every_step = false;

@@ -65,12 +65,8 @@ pub fn delta_band_plot(
         legend.push(("o back-flank hit".into(), RED));
     }
     Plot2d {
-        title,
-        x_label: x_label.into(),
-        y_label: "mesh deflection δ [m]".into(),
         x_range,
         y_range,
-        y_log: false,
         bands: vec![Band {
             y0: -b,
             y1: b,
@@ -90,19 +86,21 @@ pub fn delta_band_plot(
             },
         ],
         clouds,
-        markers: vec![],
-        cells: None,
-        colour_bar: None,
-        end_labels: Vec::new(),
         legend,
+        ..Plot2d::new(title, x_label, "mesh deflection δ [m]")
     }
 }
 
-pub(super) fn format_value(axis: SweepAxis, v: f64) -> String {
-    match axis {
-        SweepAxis::Omega => format!("ω = {v} rad/s"),
-        SweepAxis::Backlash => format!("b = {}", gearscope_render::si_text(v, "m", 3)),
-        SweepAxis::ErrorAmplitude => format!("e_r = {}", gearscope_render::si_text(v, "m", 3)),
+/// "ω = 850 rad/s", "b = 30 µm": the symbol and the value (lengths with an SI prefix).
+pub(super) fn format_value(axis: &Quantity, v: f64) -> String {
+    if axis.key == OMEGA.key {
+        format!("{} = {v} {}", axis.symbol, axis.unit)
+    } else {
+        format!(
+            "{} = {}",
+            axis.symbol,
+            gearscope_render::si_text(v, axis.unit, 3)
+        )
     }
 }
 
@@ -134,18 +132,13 @@ pub(super) fn impact_window(tail: &[Sample], b: f64, f_m: f64, periods: f64) -> 
     &tail[i0..i1.max(i0 + 1).min(tail.len())]
 }
 
-pub(super) fn impact(
-    kind: FigureKind,
-    axis: SweepAxis,
-    d: &mut FigureData<'_>,
-) -> Result<Figure, FigureError> {
-    let suffix = axis_suffix(axis, d);
-    let note = settings_note(d);
+pub(super) fn impact(fig: SweptFigure, d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
+    let axis = fig.axis;
     let mut panels = Vec::new();
-    let mut csv = format!("{},t,delta,b\n", axis.key());
+    let mut csv = format!("{},t,delta,b\n", axis.key);
     let mut classes = Vec::new();
     let mut key: Vec<(String, Rgba)> = Vec::new();
-    for (i, v) in axis.impact_cases().into_iter().enumerate() {
+    for (i, v) in paper_sweep(axis).impact_cases.into_iter().enumerate() {
         let r = d.case(axis, v)?;
         let tail = data::tail_revolutions(r, 2);
         for s in tail {
@@ -215,26 +208,16 @@ pub(super) fn impact(
             kind: PanelKind::Plot(plot),
         });
     }
-    Ok(Figure {
-        kind,
-        scene: Scene {
-            legend: key,
-            title: format!(
-                "Tooth impact: δ(t) over {} mesh periods against {}{suffix} (paper Fig. {})",
-                IMPACT_WINDOW_MESH_PERIODS,
-                axis.symbol(),
-                fig_no(kind)
-            ),
-            note,
-            panels,
-        },
-        csv,
-        facts: serde_json::json!({
-            "cases": classes,
-            "window_mesh_periods": IMPACT_WINDOW_MESH_PERIODS,
-            "csv": "the whole two revolutions",
-        }),
-    })
+    let what = format!(
+        "Tooth impact: δ(t) over {} mesh periods",
+        IMPACT_WINDOW_MESH_PERIODS
+    );
+    let facts = serde_json::json!({
+        "cases": classes,
+        "window_mesh_periods": IMPACT_WINDOW_MESH_PERIODS,
+        "csv": "the whole two revolutions",
+    });
+    Ok(fig.finish(&what, key, panels, csv, facts))
 }
 
 #[cfg(test)]

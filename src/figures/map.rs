@@ -1,44 +1,15 @@
-//! Regime-map figures from a finished `map.csv`: impact type, motion type, λ1 and RMS δ per
+//! Regime-map figures from a finished map's cells: impact type, motion type, λ1 and RMS δ per
 //! cell, drawn as filled cells over the two parameters (the same scene renderer as every
 //! other figure).
 
 use super::impact_color;
-use gearscope_core::analysis::Impact;
-use gearscope_core::map::MapSpec;
+use gearscope_core::map::{MapCell, MapSpec};
+use gearscope_core::params::{quantity, Quantity, OMEGA};
 use gearscope_render::scene::{CellGrid, Panel, PanelKind, Plot2d, Scene};
 use gearscope_render::Rgba;
 
 const EMPTY: Rgba = [0.0, 0.0, 0.0, 0.0];
 const DIVERGED: Rgba = [0.15, 0.15, 0.15, 1.0];
-
-/// The columns of `map.csv` by name, one string per cell in cell order.
-struct Table {
-    names: Vec<String>,
-    rows: Vec<Vec<String>>,
-}
-
-impl Table {
-    fn parse(csv: &str) -> Table {
-        let mut lines = csv.lines();
-        let names = lines
-            .next()
-            .unwrap_or("")
-            .split(',')
-            .map(String::from)
-            .collect();
-        let rows = lines
-            .map(|l| l.split(',').map(String::from).collect())
-            .collect();
-        Table { names, rows }
-    }
-    fn col(&self, name: &str) -> Vec<&str> {
-        let i = self.names.iter().position(|n| n == name);
-        self.rows
-            .iter()
-            .map(|r| i.and_then(|i| r.get(i)).map_or("", |s| s.as_str()))
-            .collect()
-    }
-}
 
 /// Cell edges of an axis: midpoints between values (geometric on a log axis), the ends half a
 /// step out. Returns the edges in plot coordinates (log10 of the value on a log axis).
@@ -61,20 +32,11 @@ fn edges(values: &[f64], log: bool) -> Vec<f64> {
     e
 }
 
-/// A parameter's axis title with its unit.
+/// A parameter's axis title with its unit (the registry's): "ω [rad/s]", "mesh.b [m]".
 fn axis_title(key: &str, log: bool) -> String {
-    // Units are the last bracket of the key's documentation, e.g. "half backlash b [m]".
-    let unit = if key == "omega" {
-        "rad/s".to_string()
-    } else {
-        gearscope_core::params::field_spec(key)
-            .and_then(|f| {
-                let (a, b) = (f.doc.rfind('[')?, f.doc.rfind(']')?);
-                (a < b).then(|| f.doc[a + 1..b].to_string())
-            })
-            .unwrap_or_default()
-    };
-    let name = if key == "omega" { "ω" } else { key };
+    let unit = quantity(key).map_or("", |q| q.unit);
+    // ω by its symbol, a file key by its key (a map spans any numeric key).
+    let name = if key == OMEGA.key { OMEGA.symbol } else { key };
     let base = if unit.is_empty() {
         name.to_string()
     } else {
@@ -137,9 +99,8 @@ pub fn motion_color(m: &str) -> Rgba {
 }
 
 /// The four map figures of a finished map: (file stem, scene).
-pub fn map_scenes(spec: &MapSpec, csv: &str) -> Vec<(&'static str, Scene)> {
-    let t = Table::parse(csv);
-    let diverged: Vec<bool> = t.col("diverged").iter().map(|d| *d == "true").collect();
+pub fn map_scenes(spec: &MapSpec, cells: &[MapCell]) -> Vec<(&'static str, Scene)> {
+    let diverged: Vec<bool> = cells.iter().map(|c| c.diverged()).collect();
     let (xe, ye) = (
         edges(&spec.x.values(), spec.x.log),
         edges(&spec.y.values(), spec.y.log),
@@ -164,24 +125,20 @@ pub fn map_scenes(spec: &MapSpec, csv: &str) -> Vec<(&'static str, Scene)> {
         panels: vec![Panel {
             area: [0.0, 0.0, 1.0, 1.0],
             kind: PanelKind::Plot(Plot2d {
-                title: String::new(),
-                x_label: axis_title(&spec.x.key, spec.x.log),
-                y_label: axis_title(&spec.y.key, spec.y.log),
                 x_range: [xe[0], xe[xe.len() - 1]],
                 y_range: [ye[0], ye[ye.len() - 1]],
-                y_log: false,
-                bands: vec![],
-                lines: vec![],
-                clouds: vec![],
-                markers: vec![],
                 cells: Some(CellGrid {
                     x_edges: xe.clone(),
                     y_edges: ye.clone(),
                     colors,
                 }),
                 legend,
-                colour_bar: None,
-                end_labels: Vec::new(),
+                // No title: the figure's names the map.
+                ..Plot2d::new(
+                    "",
+                    axis_title(&spec.x.key, spec.x.log),
+                    axis_title(&spec.y.key, spec.y.log),
+                )
             }),
         }],
     }
@@ -194,16 +151,12 @@ pub fn map_scenes(spec: &MapSpec, csv: &str) -> Vec<(&'static str, Scene)> {
     };
     let mut out = Vec::new();
     // Impact type.
-    let impact: Vec<Rgba> = t
-        .col("impact")
+    let impact: Vec<Rgba> = cells
         .iter()
-        .zip(&diverged)
-        .map(|(s, d)| match (*d, *s) {
-            (true, _) => DIVERGED,
-            (_, "none") => impact_color(Impact::None),
-            (_, "single") => impact_color(Impact::Single),
-            (_, "double") => impact_color(Impact::Double),
-            _ => EMPTY,
+        .map(|c| {
+            c.result
+                .as_ref()
+                .map_or(DIVERGED, |r| impact_color(r.impact))
         })
         .collect();
     out.push((
@@ -215,7 +168,10 @@ pub fn map_scenes(spec: &MapSpec, csv: &str) -> Vec<(&'static str, Scene)> {
         ),
     ));
     // Motion type.
-    let motions = t.col("motion");
+    let motions: Vec<String> = cells
+        .iter()
+        .map(|c| c.result.as_ref().map_or(String::new(), |r| r.motion.name()))
+        .collect();
     let motion: Vec<Rgba> = motions
         .iter()
         .zip(&diverged)
@@ -225,7 +181,7 @@ pub fn map_scenes(spec: &MapSpec, csv: &str) -> Vec<(&'static str, Scene)> {
         .iter()
         .zip(&diverged)
         .filter(|(m, d)| !**d && !m.is_empty())
-        .map(|(m, _)| *m)
+        .map(|(m, _)| m.as_str())
         .collect();
     kinds.sort_by_key(|m| {
         (
@@ -244,14 +200,10 @@ pub fn map_scenes(spec: &MapSpec, csv: &str) -> Vec<(&'static str, Scene)> {
         panel("Motion type".into(), motion, with_diverged(legend)),
     ));
     // Continuous quantities with a stepped colour bar in the legend.
-    let numeric = |name: &str| -> Vec<Option<f64>> {
-        t.col(name)
-            .iter()
-            .zip(&diverged)
-            .map(|(s, d)| if *d { None } else { s.parse::<f64>().ok() })
-            .collect()
-    };
-    let lle = numeric("lle");
+    let lle: Vec<Option<f64>> = cells
+        .iter()
+        .map(|c| c.result.as_ref().and_then(|r| r.lle_per_s))
+        .collect();
     if lle.iter().any(|v| v.is_some()) {
         // Signed, symmetric about 0 on a signed log scale: asinh(λ / 100 s⁻¹).
         let s: Vec<Option<f64>> = lle.iter().map(|v| v.map(|l| (l / 100.0).asinh())).collect();
@@ -275,7 +227,7 @@ pub fn map_scenes(spec: &MapSpec, csv: &str) -> Vec<(&'static str, Scene)> {
             ),
         ));
     }
-    let rms = numeric("rms_delta");
+    let rms: Vec<Option<f64>> = cells.iter().map(|c| c.rms_delta_m()).collect();
     let (lo, hi) = rms
         .iter()
         .flatten()
@@ -328,17 +280,18 @@ fn lle_colors(s: &[Option<f64>], diverged: &[bool], m: f64) -> Vec<Rgba> {
 /// 16 × 8 cells; paper: 64 × 48), the cells run as `gearscope map` runs them.
 pub fn preset(
     kind: super::FigureKind,
-    axis: super::data::SweepAxis,
+    axis: &'static Quantity,
     d: &mut super::FigureData<'_>,
 ) -> Result<super::Figure, super::FigureError> {
     use gearscope_core::map::{Continuation, MapAxis};
-    use gearscope_core::sweep::{SweepSpec, OMEGA};
+    use gearscope_core::sweep::SweepSpec;
     let (nx, ny) = match d.settings.quality {
         super::data::Quality::Draft => (16, 8),
         super::data::Quality::Paper => (64, 48),
     };
-    let (y_from, y_to) = axis.range();
-    let mut run = SweepSpec::new(OMEGA, 1.0, 1.0, 1);
+    let (y_from, y_to) = super::data::paper_sweep(axis).range;
+    let (x_from, x_to) = super::data::paper_sweep(&OMEGA).range;
+    let mut run = SweepSpec::new(OMEGA.key, 1.0, 1.0, 1);
     run.integrator.method = d.settings.method;
     run.integrator.dt = d.settings.dt;
     if d.settings.method == gearscope_core::solver::Method::Newmark
@@ -351,14 +304,14 @@ pub fn preset(
     }
     let spec = MapSpec {
         x: MapAxis {
-            key: OMEGA.into(),
-            from: 200.0,
-            to: 6000.0,
+            key: OMEGA.key.into(),
+            from: x_from,
+            to: x_to,
             n: nx,
             log: false,
         },
         y: MapAxis {
-            key: axis.key().into(),
+            key: axis.key.into(),
             from: y_from,
             to: y_to,
             n: ny,
@@ -367,9 +320,9 @@ pub fn preset(
         continuation: Continuation::None,
         run,
     };
-    let csv = gearscope_core::map::run_map(d.params, &spec, None, &|| {})
+    let cells = gearscope_core::map::run_map(d.params, &spec, None, &|| {})
         .map_err(|e| super::FigureError::Invalid(e.to_string()))?;
-    let mut scenes = map_scenes(&spec, &csv);
+    let mut scenes = map_scenes(&spec, &cells);
     let take = |scenes: &mut Vec<(&str, Scene)>, name: &str| {
         scenes
             .iter()
@@ -399,12 +352,13 @@ pub fn preset(
             panels.push(p);
         }
     }
-    let (counts, diverged) = gearscope_core::map::impact_counts(&spec, &csv);
+    let (counts, diverged) = gearscope_core::map::impact_counts(&cells);
+    let csv = gearscope_core::output::map_table::table(&spec, &cells);
     Ok(super::Figure {
         kind,
         scene: Scene {
             legend: Vec::new(),
-            title: format!("Regime map over ω and {}", axis.symbol()),
+            title: format!("Regime map over {} and {}", OMEGA.symbol, axis.symbol),
             note: note.clone(),
             panels,
         },

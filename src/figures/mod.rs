@@ -18,11 +18,12 @@ use waterfall::waterfall;
 pub use waterfall::{waterfall_columns, waterfall_heights, WATERFALL_COLUMNS, WATERFALL_DECADES};
 
 pub use data::{
-    AmplitudeScale, FigureData, FigureKind, FigureSettings, Quality, SweepAxis, WaterfallView,
-    SECTION_POINTS_DRAFT, SECTION_POINTS_PAPER,
+    paper_sweep, AmplitudeScale, FigureData, FigureKind, FigureSettings, PaperSweep, Quality,
+    WaterfallView, DRAFT_SWEEP_POINTS, PAPER_SWEEPS, SECTION_POINTS_DRAFT, SECTION_POINTS_PAPER,
 };
 use gearscope_core::analysis::{Impact, IMPACT_DEFINITION_NOTE};
 use gearscope_core::model::Contact;
+use gearscope_core::params::{Quantity, BACKLASH, ERROR_AMPLITUDE, OMEGA};
 use gearscope_core::sim::{run_case, CaseResult, CaseSpec, Signal};
 use gearscope_core::solver::Sample;
 use gearscope_core::sweep::{SweepError, SweepPoint};
@@ -125,26 +126,27 @@ fn settings_note(d: &FigureData<'_>) -> String {
 pub fn build(kind: FigureKind, d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     match kind {
         FigureKind::WaterfallOmega | FigureKind::WaterfallB | FigureKind::WaterfallEr => {
-            waterfall(kind, kind.axis().unwrap_or(SweepAxis::Omega), d)
+            waterfall(SweptFigure::new(kind, d), d)
         }
         FigureKind::BifurcationOmega | FigureKind::BifurcationB | FigureKind::BifurcationEr => {
-            bifurcation(kind, kind.axis().unwrap_or(SweepAxis::Omega), d)
+            bifurcation(SweptFigure::new(kind, d), d)
         }
         FigureKind::ImpactOmega | FigureKind::ImpactB | FigureKind::ImpactEr => {
-            impact(kind, kind.axis().unwrap_or(SweepAxis::Omega), d)
+            impact(SweptFigure::new(kind, d), d)
         }
         FigureKind::Phase => phase(d),
         FigureKind::Validation => validation(d),
         FigureKind::Gears => gears(d),
-        FigureKind::MapOmegaB => map::preset(kind, SweepAxis::Backlash, d),
-        FigureKind::MapOmegaEr => map::preset(kind, SweepAxis::ErrorAmplitude, d),
+        FigureKind::MapOmegaB => map::preset(kind, &BACKLASH, d),
+        FigureKind::MapOmegaEr => map::preset(kind, &ERROR_AMPLITUDE, d),
     }
 }
 
-fn axis_suffix(axis: SweepAxis, d: &FigureData<'_>) -> String {
-    match axis {
-        SweepAxis::Omega => String::new(),
-        _ => format!(" at ω = {} rad/s", d.settings.omega),
+fn axis_suffix(axis: &Quantity, d: &FigureData<'_>) -> String {
+    if axis.key == OMEGA.key {
+        String::new()
+    } else {
+        format!(" at {} = {} {}", OMEGA.symbol, d.settings.omega, OMEGA.unit)
     }
 }
 
@@ -166,12 +168,62 @@ fn fig_no(kind: FigureKind) -> &'static str {
     }
 }
 
+/// What the figures against a swept axis (paper Figs. 3–11) share: the settings note and
+/// the title's tail " against {axis}{suffix} (paper Fig. N)", taken before the runs borrow
+/// the data.
+struct SweptFigure {
+    kind: FigureKind,
+    axis: &'static Quantity,
+    title_tail: String,
+    note: String,
+}
+
+impl SweptFigure {
+    /// The frame of `kind`, against its axis (ω where it names none).
+    fn new(kind: FigureKind, d: &FigureData<'_>) -> Self {
+        let axis = kind.axis().unwrap_or(&OMEGA);
+        let suffix = axis_suffix(axis, d);
+        SweptFigure {
+            kind,
+            axis,
+            title_tail: format!(
+                " against {}{suffix} (paper Fig. {})",
+                axis.symbol,
+                fig_no(kind)
+            ),
+            note: settings_note(d),
+        }
+    }
+
+    /// The figure, titled `what` followed by the tail.
+    fn finish(
+        self,
+        what: &str,
+        legend: Vec<(String, Rgba)>,
+        panels: Vec<Panel>,
+        csv: String,
+        facts: serde_json::Value,
+    ) -> Figure {
+        Figure {
+            kind: self.kind,
+            scene: Scene {
+                legend,
+                title: format!("{what}{}", self.title_tail),
+                note: self.note,
+                panels,
+            },
+            csv,
+            facts,
+        }
+    }
+}
+
 // --- phase ----------------------------------------------------------------------------------
 
 fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     let omega = d.settings.omega;
     let note = settings_note(d);
-    let r = d.case(SweepAxis::Omega, omega)?;
+    let r = d.case(&OMEGA, omega)?;
     let poincare = r.poincare();
     let mut csv = String::from("t,delta,delta_dot,y1,dy1,theta1,dtheta1,poincare\n");
     let per_rev = r.grid.samples_per_rev as usize;
@@ -198,23 +250,23 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     // points of the whole steady window.
     let tail = data::tail_revolutions(r, 2);
     for (i, (sig, xl, yl)) in specs.into_iter().enumerate() {
-        let line = Line {
-            points: tail
+        // The states in the phase plane of `sig`.
+        let portrait = |states: &[Sample]| -> Vec<[f32; 2]> {
+            states
                 .iter()
                 .map(|s| [sig.of(s) as f32, sig.rate_of(s) as f32])
-                .collect(),
+                .collect()
+        };
+        let line = Line {
+            points: portrait(tail),
             color: BLUE,
             width_px: 1.0,
         };
         let cloud = Cloud {
-            points: poincare
-                .iter()
-                .map(|s| [sig.of(s) as f32, sig.rate_of(s) as f32])
-                .collect(),
+            points: portrait(&poincare),
             color: RED,
             diameter_px: 6.0,
         };
-        let bands = vec![];
         let x_range = padded_range(r.steady.iter().map(|s| sig.of(s)));
         let y_range = padded_range(r.steady.iter().map(|s| sig.rate_of(s)));
         let markers = if sig == Signal::Delta {
@@ -236,24 +288,20 @@ fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
         panels.push(Panel {
             area: [i as f32 / 3.0, 0.0, (i + 1) as f32 / 3.0, 1.0],
             kind: PanelKind::Plot(Plot2d {
-                title: format!(
-                    "({}) {}",
-                    ["a", "b", "c"][i],
-                    xl.split(" [").next().unwrap_or(xl)
-                ),
-                x_label: xl.into(),
-                y_label: yl.into(),
                 x_range,
                 y_range,
-                y_log: false,
-                bands,
                 lines: vec![line],
                 clouds: vec![cloud],
                 markers,
-                cells: None,
-                colour_bar: None,
-                end_labels: Vec::new(),
-                legend: Vec::new(),
+                ..Plot2d::new(
+                    format!(
+                        "({}) {}",
+                        ["a", "b", "c"][i],
+                        xl.split(" [").next().unwrap_or(xl)
+                    ),
+                    xl,
+                    yl,
+                )
             }),
         });
     }
@@ -300,6 +348,45 @@ pub fn log_spectrum_points(
         .map(|p| p[1] as f64)
         .fold(f64::NEG_INFINITY, f64::max);
     (points, top)
+}
+
+/// The amplitude spectrum of δ as a plot (the validation figure's and the window's): `line`
+/// (log10 amplitudes, see [`log_spectrum_points`]) over 0..`f_max` [Hz] and the six decades
+/// below `top`, marked at `f_r` and at the first `harmonics` multiples of `f_m`.
+pub fn spectrum_plot(
+    title: String,
+    y_label: &str,
+    line: Line,
+    f_max: f64,
+    top: f64,
+    f_r: f64,
+    f_m: f64,
+    harmonics: u32,
+) -> Plot2d {
+    let mut markers = vec![Marker {
+        x: f_r,
+        label: "f_r".into(),
+        color: PURPLE,
+    }];
+    for n in 1..=harmonics {
+        markers.push(Marker {
+            x: n as f64 * f_m,
+            label: if n == 1 {
+                "f_m".into()
+            } else {
+                format!("{n}f_m")
+            },
+            color: RED,
+        });
+    }
+    Plot2d {
+        x_range: [0.0, f_max],
+        y_range: [top - 6.0, top],
+        y_log: true,
+        lines: vec![line],
+        markers,
+        ..Plot2d::new(title, "frequency [Hz]", y_label)
+    }
 }
 
 fn spectrum_line(r: &CaseResult, f_max: f64, color: Rgba) -> (Line, f64) {
@@ -409,40 +496,18 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
                 sp.amplitude[k]
             ));
         }
-        let mut markers = vec![Marker {
-            x: r.f_r(),
-            label: "f_r".into(),
-            color: PURPLE,
-        }];
-        for n in 1..=3 {
-            markers.push(Marker {
-                x: n as f64 * f_m,
-                label: if n == 1 {
-                    "f_m".into()
-                } else {
-                    format!("{n}f_m")
-                },
-                color: RED,
-            });
-        }
         panels.push(Panel {
             area: [0.5 * i as f32, 0.5, 0.5 * (i + 1) as f32, 1.0],
-            kind: PanelKind::Plot(Plot2d {
-                title: format!("({}) {}: amplitude spectrum of δ", ["b", "d"][i], names[i]),
-                x_label: "frequency [Hz]".into(),
-                y_label: "amplitude [m]".into(),
-                x_range: [0.0, f_max],
-                y_range: [top - 6.0, top],
-                y_log: true,
-                bands: vec![],
-                lines: vec![line],
-                clouds: vec![],
-                markers,
-                cells: None,
-                colour_bar: None,
-                end_labels: Vec::new(),
-                legend: vec![],
-            }),
+            kind: PanelKind::Plot(spectrum_plot(
+                format!("({}) {}: amplitude spectrum of δ", ["b", "d"][i], names[i]),
+                "amplitude [m]",
+                line,
+                f_max,
+                top,
+                r.f_r(),
+                f_m,
+                3,
+            )),
         });
     }
     Ok(Figure {
@@ -466,7 +531,7 @@ fn gears(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     let p = d.params.clone();
     let time = d.settings.time;
     let exaggeration = d.settings.exaggeration;
-    let r = d.case(SweepAxis::Omega, omega)?;
+    let r = d.case(&OMEGA, omega)?;
     // The sample nearest the requested time (0: the end of the run).
     let s = if time > 0.0 {
         r.steady

@@ -59,13 +59,8 @@ pub fn waterfall_heights(rows: &[Vec<f64>], log: bool) -> Vec<f32> {
         .collect()
 }
 
-pub(super) fn waterfall(
-    kind: FigureKind,
-    axis: SweepAxis,
-    d: &mut FigureData<'_>,
-) -> Result<Figure, FigureError> {
-    let suffix = axis_suffix(axis, d);
-    let note = settings_note(d);
+pub(super) fn waterfall(fig: SweptFigure, d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
+    let axis = fig.axis;
     let pts: Vec<SweepPoint> = d.sweep(axis)?.to_vec();
     let ok: Vec<&SweepPoint> = pts.iter().filter(|p| p.diverged.is_none()).collect();
     if ok.is_empty() {
@@ -75,7 +70,7 @@ pub(super) fn waterfall(
     // one asked for.
     let f_max = d.settings.f_max_hz.unwrap_or(
         ok.iter().map(|p| p.f_m).fold(0.0, f64::max)
-            * if axis == SweepAxis::Omega {
+            * if axis.key == OMEGA.key {
                 gearscope_core::output::WATERFALL_PLOT_MESH_ORDERS_OMEGA
             } else {
                 gearscope_core::output::WATERFALL_PLOT_MESH_ORDERS_OTHER
@@ -83,7 +78,7 @@ pub(super) fn waterfall(
     );
     let scale = d.settings.amplitude;
     let gear_ratio = d.params.gear.z1 as f64 / d.params.gear.z2 as f64;
-    let mut csv = format!("{},frequency_hz,signal,amplitude\n", axis.key());
+    let mut csv = format!("{},frequency_hz,signal,amplitude\n", axis.key);
     let mut panels = Vec::new();
     for (i, (sig, label, unit, reference, reference_name)) in [
         (Signal::Y1, "lateral y1", "m", 1e-6, "1 µm"),
@@ -188,7 +183,7 @@ pub(super) fn waterfall(
                 title,
                 x_label: "f [Hz]".into(),
                 y_label,
-                z_label: format!("{} [{}]", axis.symbol(), axis.unit()),
+                z_label: axis.short_label(),
                 x_range: [0.0, f_max],
                 y_range: [floor, top],
                 y_log: log,
@@ -216,7 +211,7 @@ pub(super) fn waterfall(
                     .collect();
                 top_view(
                     title,
-                    axis.label(),
+                    &axis.axis_label(),
                     f_max,
                     &ok,
                     &all,
@@ -231,26 +226,13 @@ pub(super) fn waterfall(
             kind,
         });
     }
-    Ok(Figure {
-        kind,
-        scene: Scene {
-            legend: Vec::new(),
-            title: format!(
-                "3-D frequency spectrum against {}{suffix} (paper Fig. {})",
-                axis.symbol(),
-                fig_no(kind)
-            ),
-            note,
-            panels,
-        },
-        csv,
-        facts: serde_json::json!({
-            "points": pts.len(),
-            "diverged": pts.len() - ok.len(),
-            "f_max_hz": f_max,
-            "csv": format!("the plotted data: {FIGURE_COLUMNS} columns from 0 to f_max, each the largest bin it covers; every bin: gearscope sweep (waterfall.csv, --full-spectra)"),
-        }),
-    })
+    let facts = serde_json::json!({
+        "points": pts.len(),
+        "diverged": pts.len() - ok.len(),
+        "f_max_hz": f_max,
+        "csv": format!("the plotted data: {FIGURE_COLUMNS} columns from 0 to f_max, each the largest bin it covers; every bin: gearscope sweep (waterfall.csv, --full-spectra)"),
+    });
+    Ok(fig.finish("3-D frequency spectrum", Vec::new(), panels, csv, facts))
 }
 
 /// Max-pools consecutive rows so that at most `max_rows` remain.
@@ -342,20 +324,12 @@ fn top_view(
         })
         .collect();
     PanelKind::Plot(Plot2d {
-        title,
-        x_label: "frequency [Hz]".into(),
-        y_label: parameter_label.into(),
         x_range: [0.0, f_max],
         y_range: [
             y_edges.first().copied().unwrap_or(v0),
             y_edges.last().copied().unwrap_or(v1),
         ],
-        y_log: false,
-        bands: vec![],
         lines,
-        clouds: vec![],
-        markers: vec![],
-        legend: vec![],
         cells: Some(CellGrid {
             x_edges,
             y_edges,
@@ -363,6 +337,7 @@ fn top_view(
         }),
         colour_bar: Some(bar),
         end_labels,
+        ..Plot2d::new(title, "frequency [Hz]", parameter_label)
     })
 }
 

@@ -2,20 +2,23 @@
 //! computes with the default parameters, as a Markdown report (`docs/REPRODUCTION.md`), so
 //! the comparison is regenerated from the runs, never typed by hand.
 //!
-//! Each statement of the paper is encoded once below as a [`Claim`]: a peak or a jump of an
+//! Each statement of the paper is encoded once in `claims.rs` as a [`Claim`]: a peak or a jump of an
 //! order's amplitude in a sweep, the motion over a range, the impact class at a value, or the
 //! validation's comparison. The numbers come from the same sweeps and cases as the figures
 //! (`figures::FigureData`, with λ1 and λ2 measured so motion is classified), read with the
 //! core's landmark functions.
 
-use crate::figures::{FigureData, FigureError, FigureSettings, Quality, SweepAxis};
+use crate::figures::{paper_sweep, FigureData, FigureError, FigureSettings, Quality};
 use gearscope_core::analysis::Impact;
 use gearscope_core::landmarks::{class_counts, jumps, peak};
 use gearscope_core::linear::natural_modes;
-use gearscope_core::params::Params;
+use gearscope_core::params::{Params, Quantity, BACKLASH, ERROR_AMPLITUDE, OMEGA};
 use gearscope_core::sim::Signal;
 use gearscope_core::sweep::SweepPoint;
 use std::fmt::Write as _;
+
+mod claims;
+use claims::{claims, Claim, Order};
 
 /// How a statement compares.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,354 +56,24 @@ pub struct FigureReport {
     pub rows: Vec<Row>,
 }
 
-/// Which spectral line of a signal.
-#[derive(Debug, Clone, Copy)]
-enum Order {
-    Rotation,
-    Mesh,
-}
-
-impl Order {
-    fn name(self) -> &'static str {
-        match self {
-            Order::Rotation => "f_r",
-            Order::Mesh => "f_m",
-        }
-    }
-}
-
-/// A statement of the paper, as data.
-enum Claim {
-    /// The order's amplitude of `signal` peaks at `at` over the sweep (within `lo..=hi`).
-    Peak {
-        axis: SweepAxis,
-        signal: Signal,
-        order: Order,
-        at: f64,
-        within: (f64, f64),
-        text: &'static str,
-    },
-    /// The order's amplitude jumps (down or up) near `at`.
-    Jump {
-        axis: SweepAxis,
-        signal: Signal,
-        order: Order,
-        at: f64,
-        down: bool,
-        text: &'static str,
-    },
-    /// f_r is larger than f_m in `signal` over `lo..=hi`.
-    Dominant {
-        axis: SweepAxis,
-        signal: Signal,
-        lo: f64,
-        hi: f64,
-        text: &'static str,
-    },
-    /// The motion over `lo..=hi` is one of `classes` (paper's words, as the classifier names).
-    Motion {
-        axis: SweepAxis,
-        lo: f64,
-        hi: f64,
-        classes: &'static [&'static str],
-        text: &'static str,
-    },
-    /// The impact class at `value`.
-    Impact {
-        axis: SweepAxis,
-        value: f64,
-        paper: Impact,
-    },
-}
-
 /// A located landmark agrees within 5 % of the sweep's range, partly within 15 %.
 const AGREE_SHARE: f64 = 0.05;
 /// A jump is a change of at least this much between neighbouring points [dB].
 const JUMP_DB: f64 = 6.0;
 
-fn claims() -> Vec<(u32, &'static str, Vec<Claim>)> {
-    use Claim::*;
-    use SweepAxis::{Backlash as B, ErrorAmplitude as E, Omega as W};
-    let (y1, th1) = (Signal::Y1, Signal::Theta1);
-    let all = |a: SweepAxis| a.range();
-    vec![
-        (
-            3,
-            "3-D frequency spectrum against ω",
-            vec![
-                Peak {
-                    axis: W,
-                    signal: th1,
-                    order: Order::Mesh,
-                    at: 850.0,
-                    within: (200.0, 1500.0),
-                    text: "torsional: the amplitude of f_m reaches its peak at ω = 850 rad/s",
-                },
-                Jump {
-                    axis: W,
-                    signal: th1,
-                    order: Order::Mesh,
-                    at: 900.0,
-                    down: true,
-                    text: "torsional: at ω = 900 rad/s the amplitude of f_m drops (jump down)",
-                },
-                Peak {
-                    axis: W,
-                    signal: th1,
-                    order: Order::Rotation,
-                    at: 3900.0,
-                    within: all(W),
-                    text: "torsional: f_r peaks at ω = 3900 rad/s, the torsional primary resonance",
-                },
-            ],
-        ),
-        (
-            4,
-            "Bifurcation diagram against ω",
-            vec![
-                Motion {
-                    axis: W,
-                    lo: 200.0,
-                    hi: 250.0,
-                    classes: &["period"],
-                    text: "period-1 at ω ≤ 250 rad/s",
-                },
-                Motion {
-                    axis: W,
-                    lo: 300.0,
-                    hi: 850.0,
-                    classes: &["quasi-periodic"],
-                    text: "quasi-periodic from 300 to 850 rad/s, jump at 850",
-                },
-                Motion {
-                    axis: W,
-                    lo: 900.0,
-                    hi: 1100.0,
-                    classes: &["chaotic"],
-                    text: "slight chaos in [900, 1100] rad/s",
-                },
-                Motion {
-                    axis: W,
-                    lo: 1150.0,
-                    hi: 5000.0,
-                    classes: &["quasi-periodic", "chaotic"],
-                    text: "quasi-periodic and chaotic in 1150 < ω < 5000 rad/s",
-                },
-                Motion {
-                    axis: W,
-                    lo: 5050.0,
-                    hi: 6000.0,
-                    classes: &["quasi-periodic"],
-                    text: "chaos turns quasi-periodic above 5000 rad/s",
-                },
-            ],
-        ),
-        (
-            5,
-            "Tooth impact against ω",
-            vec![
-                Impact {
-                    axis: W,
-                    value: 850.0,
-                    paper: gearscope_core::analysis::Impact::None,
-                },
-                Impact {
-                    axis: W,
-                    value: 3850.0,
-                    paper: gearscope_core::analysis::Impact::Double,
-                },
-                Impact {
-                    axis: W,
-                    value: 4500.0,
-                    paper: gearscope_core::analysis::Impact::Double,
-                },
-                Impact {
-                    axis: W,
-                    value: 6000.0,
-                    paper: gearscope_core::analysis::Impact::Single,
-                },
-            ],
-        ),
-        (
-            6,
-            "3-D frequency spectrum against b",
-            vec![
-                Peak {
-                    axis: B,
-                    signal: y1,
-                    order: Order::Mesh,
-                    at: 4.8e-5,
-                    within: all(B),
-                    text: "lateral: the amplitude of f_m peaks at b = 4.8e-5 m",
-                },
-                Jump {
-                    axis: B,
-                    signal: y1,
-                    order: Order::Mesh,
-                    at: 5.0e-5,
-                    down: true,
-                    text: "lateral: the amplitude of f_m jumps at b = 5.0e-5 m",
-                },
-                Peak {
-                    axis: B,
-                    signal: th1,
-                    order: Order::Mesh,
-                    at: 4.8e-5,
-                    within: all(B),
-                    text: "torsional: f_m reaches its peak close to b = 4.8e-5 m",
-                },
-            ],
-        ),
-        (
-            7,
-            "Bifurcation diagram against b",
-            vec![
-                Motion {
-                    axis: B,
-                    lo: 2.0e-5,
-                    hi: 5.1e-5,
-                    classes: &["quasi-periodic"],
-                    text: "quasi-periodic from 2.0e-5 to 5.1e-5 m",
-                },
-                Motion {
-                    axis: B,
-                    lo: 5.2e-5,
-                    hi: 5.5e-5,
-                    classes: &["chaotic"],
-                    text: "chaotic from 5.2e-5 to 5.5e-5 m",
-                },
-                Motion {
-                    axis: B,
-                    lo: 5.6e-5,
-                    hi: 6.1e-5,
-                    classes: &["quasi-periodic"],
-                    text: "quasi-periodic from 5.6e-5 to 6.1e-5 m",
-                },
-                Motion {
-                    axis: B,
-                    lo: 6.2e-5,
-                    hi: 6.7e-5,
-                    classes: &["chaotic"],
-                    text: "chaotic again from 6.2e-5 to 6.7e-5 m",
-                },
-                Motion {
-                    axis: B,
-                    lo: 6.8e-5,
-                    hi: 1.0e-4,
-                    classes: &["period", "quasi-periodic"],
-                    text: "nT-periodic (lateral) / quasi-periodic (torsional) above 6.8e-5 m",
-                },
-            ],
-        ),
-        (
-            8,
-            "Tooth impact against b",
-            vec![
-                Impact {
-                    axis: B,
-                    value: 3.0e-5,
-                    paper: gearscope_core::analysis::Impact::None,
-                },
-                Impact {
-                    axis: B,
-                    value: 5.3e-5,
-                    paper: gearscope_core::analysis::Impact::Single,
-                },
-                Impact {
-                    axis: B,
-                    value: 7.5e-5,
-                    paper: gearscope_core::analysis::Impact::Double,
-                },
-                Impact {
-                    axis: B,
-                    value: 1.0e-4,
-                    paper: gearscope_core::analysis::Impact::None,
-                },
-            ],
-        ),
-        (
-            9,
-            "3-D frequency spectrum against e_r",
-            vec![
-                Dominant {
-                    axis: E,
-                    signal: y1,
-                    lo: 0.0,
-                    hi: 1.05e-5,
-                    text: "lateral: at light e_r (up to 1.05e-5 m) f_r is larger than f_m",
-                },
-                Jump {
-                    axis: E,
-                    signal: th1,
-                    order: Order::Mesh,
-                    at: 1.2e-5,
-                    down: false,
-                    text: "torsional: the amplitude of f_m jumps at e_r = 1.2e-5 m",
-                },
-            ],
-        ),
-        (
-            10,
-            "Bifurcation diagram against e_r",
-            vec![
-                Motion {
-                    axis: E,
-                    lo: 0.0,
-                    hi: 0.9e-5,
-                    classes: &["quasi-periodic"],
-                    text: "quasi-periodic from 0 to 0.9e-5 m",
-                },
-                Motion {
-                    axis: E,
-                    lo: 1.05e-5,
-                    hi: 1.8e-5,
-                    classes: &["chaotic"],
-                    text: "chaotic from 1.05e-5 to 1.8e-5 m",
-                },
-                Motion {
-                    axis: E,
-                    lo: 1.95e-5,
-                    hi: 5.1e-5,
-                    classes: &["quasi-periodic"],
-                    text: "quasi-periodic above 1.95e-5 m",
-                },
-            ],
-        ),
-        (
-            11,
-            "Tooth impact against e_r",
-            vec![
-                Impact {
-                    axis: E,
-                    value: 0.0,
-                    paper: gearscope_core::analysis::Impact::None,
-                },
-                Impact {
-                    axis: E,
-                    value: 1.05e-5,
-                    paper: gearscope_core::analysis::Impact::Single,
-                },
-                Impact {
-                    axis: E,
-                    value: 5.1e-5,
-                    paper: gearscope_core::analysis::Impact::Double,
-                },
-            ],
-        ),
-    ]
-}
-
 /// A parameter value as the report writes it: ω in rad/s, lengths in µm.
-fn value_text(axis: SweepAxis, v: f64) -> String {
-    match axis {
-        SweepAxis::Omega => format!("ω = {v:.0} rad/s"),
-        SweepAxis::Backlash => format!("b = {:.1} µm", v * 1e6),
-        SweepAxis::ErrorAmplitude => format!("e_r = {:.2} µm", v * 1e6),
+fn value_text(axis: &Quantity, v: f64) -> String {
+    if axis.key == OMEGA.key {
+        format!("{} = {v:.0} {}", axis.symbol, axis.unit)
+    } else if axis.key == BACKLASH.key {
+        format!("{} = {:.1} µm", axis.symbol, v * 1e6)
+    } else {
+        format!("{} = {:.2} µm", axis.symbol, v * 1e6)
     }
 }
 
-fn span(axis: SweepAxis) -> f64 {
-    let (lo, hi) = axis.range();
+fn span(axis: &'static Quantity) -> f64 {
+    let (lo, hi) = paper_sweep(axis).range;
     hi - lo
 }
 
@@ -426,7 +99,7 @@ fn order_series(pts: &[SweepPoint], signal: Signal, order: Order) -> Vec<(f64, f
         .collect()
 }
 
-fn located(axis: SweepAxis, paper: f64, found: f64) -> (Verdict, String) {
+fn located(axis: &'static Quantity, paper: f64, found: f64) -> (Verdict, String) {
     let d = found - paper;
     let share = d.abs() / span(axis);
     let verdict = if share <= AGREE_SHARE {
@@ -436,9 +109,10 @@ fn located(axis: SweepAxis, paper: f64, found: f64) -> (Verdict, String) {
     } else {
         Verdict::Differ
     };
-    let by = match axis {
-        SweepAxis::Omega => format!("{d:+.0} rad/s"),
-        _ => format!("{:+.1} µm", d * 1e6),
+    let by = if axis.key == OMEGA.key {
+        format!("{d:+.0} {}", axis.unit)
+    } else {
+        format!("{:+.1} µm", d * 1e6)
     };
     (
         verdict,
@@ -449,7 +123,7 @@ fn located(axis: SweepAxis, paper: f64, found: f64) -> (Verdict, String) {
 /// The speeds at which the linear modes meet the mesh order (z1·ω = ω_n) and the rotation
 /// order (ω = ω_n) within the ω sweep: where resonance peaks are expected.
 fn resonance_note(p: &Params) -> String {
-    let (lo, hi) = SweepAxis::Omega.range();
+    let (lo, hi) = paper_sweep(&OMEGA).range;
     let modes = natural_modes(p);
     let list = |f: &dyn Fn(&gearscope_core::linear::Mode) -> f64| {
         let v: Vec<String> = modes
@@ -482,7 +156,7 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
     let omega = d.settings.omega;
     let mut reports = vec![validation(&mut d)?];
     let resonances = resonance_note(params);
-    let step_note = |axis: SweepAxis, n: usize| {
+    let step_note = |axis: &'static Quantity, n: usize| {
         format!(
             "sweep of {n} points, {} apart",
             value_text(axis, span(axis) / (n.max(2) - 1) as f64)
@@ -511,7 +185,7 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                                     "{} peaks at {}{} ({}: {a:.3e}); off by {by}",
                                     order.name(),
                                     value_text(axis, v),
-                                    if within == axis.range() {
+                                    if within == paper_sweep(axis).range {
                                         String::new()
                                     } else {
                                         format!(
@@ -523,7 +197,7 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                                     signal.name()
                                 ),
                                 verdict,
-                                why: if axis == SweepAxis::Omega {
+                                why: if axis.key == OMEGA.key {
                                     resonances.clone()
                                 } else {
                                     format!("{}; the paper does not state the speed of its b and e_r sweeps (here ω = {} rad/s)", step_note(axis, pts.len()), omega)
@@ -685,7 +359,7 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                             steady.impact_paper.short_name()
                         ),
                         verdict,
-                        why: if axis == SweepAxis::Omega {
+                        why: if axis.key == OMEGA.key {
                             "classes by the contact the teeth make: teeth apart, back flank hit (README \"Tooth impact\"); the paper's literal rule on δ beside".into()
                         } else {
                             format!("classes by the contact the teeth make (README \"Tooth impact\"); the class moves with the sweep's speed, which the paper does not state (here ω = {} rad/s)", omega)
@@ -803,10 +477,10 @@ pub fn markdown(
     let _ = writeln!(
         s,
         "Reasons that apply throughout:\n\n\
-         - **Table 1 is missing.** The parameters are re-derived (`../shared/MODEL-NOTES.md`); \
+         - **Table 1 is missing.** The parameters are re-derived (`docs/MODEL.md`, `assets/default-params.toml`); \
          every resonance speed, and so every peak and jump location, moves with the mesh \
          stiffness, the inertias and masses and the support stiffnesses.\n\
-         - **The paper's matrices have errors** (MODEL-NOTES): gearscope integrates the \
+         - **The paper's matrices have errors**: gearscope integrates the \
          re-derived equations of `docs/MODEL.md`.\n\
          - **Unstated speed.** The b and e_r sweeps and Fig. 2 run at ω = {omega} rad/s here.\n\
          - **Classes by eye.** The paper names motions from its diagrams, per direction; \

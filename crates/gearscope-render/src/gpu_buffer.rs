@@ -89,7 +89,7 @@ pub(crate) struct UniformBlock {
 }
 
 impl UniformBlock {
-    pub fn layout(device: &wgpu::Device, label: &'static str) -> wgpu::BindGroupLayout {
+    pub fn layout(device: &wgpu::Device, label: &str) -> wgpu::BindGroupLayout {
         device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some(label),
             entries: &[wgpu::BindGroupLayoutEntry {
@@ -108,7 +108,7 @@ impl UniformBlock {
     pub fn new(
         device: &wgpu::Device,
         layout: &wgpu::BindGroupLayout,
-        label: &'static str,
+        label: &str,
         size_bytes: u64,
     ) -> Self {
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {

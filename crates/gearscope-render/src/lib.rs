@@ -20,6 +20,7 @@ mod axes3d;
 mod context;
 mod gears;
 mod gpu_buffer;
+mod instanced;
 mod lines;
 mod overlay;
 mod pipeline;

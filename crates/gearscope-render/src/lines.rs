@@ -1,8 +1,7 @@
 //! Anti-aliased thick 2-D polylines in plot data coordinates.
 
-use super::gpu_buffer::{GrowBuffer, UniformBlock};
-use super::pipeline::{self, PipelineSpec};
-use super::{pack_rgba, PassFormat, PlotUniform, PlotView, RenderError, Rgba, Viewport};
+use super::instanced::PlotLayer;
+use super::{pack_rgba, PassFormat, PlotView, RenderError, Rgba, Viewport};
 
 /// One polyline: points in data coordinates (non-finite points break the line), its colour
 /// and its width in pixels.
@@ -45,9 +44,7 @@ struct LineStyle {
 /// where each segment costs about a microsecond. The data are kept so that `set_view` can
 /// decimate again for a new zoom.
 pub struct LineRenderer {
-    pipeline: wgpu::RenderPipeline,
-    uniform: UniformBlock,
-    instances: GrowBuffer,
+    layer: PlotLayer<SegmentInstance>,
     n_segments: u32,
     viewport: Option<Viewport>,
     points: Vec<[f32; 2]>,
@@ -57,46 +54,21 @@ pub struct LineRenderer {
 
 impl LineRenderer {
     pub fn new(device: &wgpu::Device, format: PassFormat) -> Result<Self, RenderError> {
-        super::gpu_scope(device, "creating the line pipeline", || {
-            let layout = UniformBlock::layout(device, "lines2d uniform layout");
-            let shader = pipeline::shader(
-                device,
-                "lines2d.wgsl",
-                include_str!("../../../shaders/lines2d.wgsl"),
-            );
-            let pipeline = pipeline::build(
+        super::gpu_scope(device, "creating the line pipeline", || Self {
+            layer: PlotLayer::new(
                 device,
                 format,
-                &PipelineSpec {
-                    label: "lines2d",
-                    shader: &shader,
-                    bind_group_layout: &layout,
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<SegmentInstance>() as u64,
-                        step_mode: wgpu::VertexStepMode::Instance,
-                        attributes: &SEGMENT_ATTRS,
-                    })],
-                    topology: wgpu::PrimitiveTopology::TriangleStrip,
-                    depth_test: false,
-                    depth_write: false,
-                    blend: true,
-                },
-            );
-            Self {
-                pipeline,
-                uniform: UniformBlock::new(
-                    device,
-                    &layout,
-                    "lines2d uniform",
-                    std::mem::size_of::<PlotUniform>() as u64,
-                ),
-                instances: GrowBuffer::new(device, "lines2d segments", wgpu::BufferUsages::VERTEX),
-                n_segments: 0,
-                viewport: None,
-                points: Vec::new(),
-                lines: Vec::new(),
-                scratch: Vec::new(),
-            }
+                "lines2d",
+                include_str!("../../../shaders/lines2d.wgsl"),
+                &SEGMENT_ATTRS,
+                "lines2d segments",
+                wgpu::BufferUsages::VERTEX,
+            ),
+            n_segments: 0,
+            viewport: None,
+            points: Vec::new(),
+            lines: Vec::new(),
+            scratch: Vec::new(),
         })
     }
 
@@ -130,8 +102,7 @@ impl LineRenderer {
         queue: &wgpu::Queue,
         view: &PlotView,
     ) -> Result<(), RenderError> {
-        let uniform = PlotUniform::from_view(view);
-        queue.write_buffer(&self.uniform.buffer, 0, bytemuck::bytes_of(&uniform));
+        let uniform = self.layer.write_view(queue, view);
         self.viewport = Some(view.viewport);
 
         // Pixel column of a data x: the same map as the shader's, up to the viewport origin.
@@ -153,7 +124,8 @@ impl LineRenderer {
         self.n_segments = u32::try_from(self.scratch.len()).map_err(|_| {
             RenderError::InvalidInput(format!("{} line segments is too many", self.scratch.len()))
         })?;
-        self.instances
+        self.layer
+            .instances
             .write(device, queue, bytemuck::cast_slice(&self.scratch))?;
         Ok(())
     }
@@ -171,11 +143,7 @@ impl LineRenderer {
         if self.n_segments == 0 || !viewport.apply(pass) {
             return;
         }
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &self.uniform.bind_group, &[]);
-        let bytes = u64::from(self.n_segments) * std::mem::size_of::<SegmentInstance>() as u64;
-        pass.set_vertex_buffer(0, self.instances.slice(bytes));
-        pass.draw(0..4, 0..self.n_segments);
+        self.layer.paint(pass, self.n_segments);
     }
 }
 

@@ -15,11 +15,7 @@ pub(crate) struct PipelineSpec<'a> {
     pub blend: bool,
 }
 
-pub(crate) fn shader(
-    device: &wgpu::Device,
-    label: &'static str,
-    wgsl: &'static str,
-) -> wgpu::ShaderModule {
+pub(crate) fn shader(device: &wgpu::Device, label: &str, wgsl: &'static str) -> wgpu::ShaderModule {
     device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(wgsl.into()),

@@ -9,11 +9,10 @@
 //!   about a microsecond, so 10^6 quads take seconds; the splat takes milliseconds. On a
 //!   GPU it runs as a compute shader, on a CPU adapter in plain Rust (same arithmetic).
 
-use super::gpu_buffer::{GrowBuffer, UniformBlock};
+use super::gpu_buffer::GrowBuffer;
+use super::instanced::PlotLayer;
 use super::pipeline::{self, PipelineSpec};
-use super::{
-    pack_rgba, pack_rgba8, PassFormat, PlotUniform, PlotView, RenderError, Rgba, Viewport,
-};
+use super::{pack_rgba, pack_rgba8, PassFormat, PlotView, RenderError, Rgba, Viewport};
 
 /// Colour of a cloud: one for all points, or one per point (sRGB bytes, straight alpha).
 #[derive(Clone, Copy, Debug)]
@@ -105,9 +104,7 @@ struct DensityPath {
 
 /// Point clouds in plot data coordinates, see the module doc for the two paths.
 pub struct PointRenderer {
-    pipeline: wgpu::RenderPipeline,
-    uniform: UniformBlock,
-    instances: GrowBuffer,
+    layer: PlotLayer<PointInstance>,
     n_points: u32,
     viewport: Option<Viewport>,
     scratch: Vec<PointInstance>,
@@ -482,52 +479,23 @@ impl PointRenderer {
     pub const DENSITY_THRESHOLD: usize = 50_000;
 
     pub fn new(device: &wgpu::Device, format: PassFormat) -> Result<Self, RenderError> {
-        super::gpu_scope(device, "creating the point pipelines", || {
-            let layout = UniformBlock::layout(device, "points2d uniform layout");
-            let shader = pipeline::shader(
-                device,
-                "points2d.wgsl",
-                include_str!("../../../shaders/points2d.wgsl"),
-            );
-            let pipeline = pipeline::build(
+        super::gpu_scope(device, "creating the point pipelines", || Self {
+            layer: PlotLayer::new(
                 device,
                 format,
-                &PipelineSpec {
-                    label: "points2d",
-                    shader: &shader,
-                    bind_group_layout: &layout,
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<PointInstance>() as u64,
-                        step_mode: wgpu::VertexStepMode::Instance,
-                        attributes: &POINT_ATTRS,
-                    })],
-                    topology: wgpu::PrimitiveTopology::TriangleStrip,
-                    depth_test: false,
-                    depth_write: false,
-                    blend: true,
-                },
-            );
-            Self {
-                pipeline,
-                uniform: UniformBlock::new(
-                    device,
-                    &layout,
-                    "points2d uniform",
-                    std::mem::size_of::<PlotUniform>() as u64,
-                ),
-                instances: GrowBuffer::new(
-                    device,
-                    "points2d instances",
-                    wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE,
-                ),
-                n_points: 0,
-                viewport: None,
-                scratch: Vec::new(),
-                density: DensityPath::new(device, format),
-                max_diameter_px: 1.0,
-                density_threshold: Self::DENSITY_THRESHOLD,
-                instances_uploaded: false,
-            }
+                "points2d",
+                include_str!("../../../shaders/points2d.wgsl"),
+                &POINT_ATTRS,
+                "points2d instances",
+                wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE,
+            ),
+            n_points: 0,
+            viewport: None,
+            scratch: Vec::new(),
+            density: DensityPath::new(device, format),
+            max_diameter_px: 1.0,
+            density_threshold: Self::DENSITY_THRESHOLD,
+            instances_uploaded: false,
         })
     }
 
@@ -642,7 +610,8 @@ impl PointRenderer {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
     ) -> Result<(), RenderError> {
-        self.instances
+        self.layer
+            .instances
             .write(device, queue, bytemuck::cast_slice(&self.scratch))?;
         self.instances_uploaded = true;
         Ok(())
@@ -655,11 +624,7 @@ impl PointRenderer {
         queue: &wgpu::Queue,
         view: &PlotView,
     ) -> Result<(), RenderError> {
-        queue.write_buffer(
-            &self.uniform.buffer,
-            0,
-            bytemuck::bytes_of(&PlotUniform::from_view(view)),
-        );
+        self.layer.write_view(queue, view);
         self.viewport = Some(view.viewport);
         if self.density.active && self.n_points > 0 && !view.viewport.is_empty() {
             if !self.density.cpu_splat && !self.instances_uploaded {
@@ -672,7 +637,7 @@ impl PointRenderer {
                     queue,
                     view,
                     &self.scratch,
-                    &self.instances,
+                    &self.layer.instances,
                     radius_px,
                 )
             })??;
@@ -695,10 +660,6 @@ impl PointRenderer {
             }
             return;
         }
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &self.uniform.bind_group, &[]);
-        let bytes = u64::from(self.n_points) * std::mem::size_of::<PointInstance>() as u64;
-        pass.set_vertex_buffer(0, self.instances.slice(bytes));
-        pass.draw(0..4, 0..self.n_points);
+        self.layer.paint(pass, self.n_points);
     }
 }

@@ -7,6 +7,7 @@
 use glam::{Mat4, Vec3};
 
 use super::gpu_buffer::{GrowBuffer, UniformBlock};
+use super::instanced::{draw_quads, quad_pipeline};
 use super::pipeline::{self, PipelineSpec};
 use super::{pack_rgba, PassFormat, RenderError, Rgba, Viewport};
 
@@ -389,23 +390,14 @@ impl SurfaceRenderer {
             );
             // Lines test against the surface but do not write depth, so overlapping
             // anti-aliased edges blend instead of cutting each other.
-            let line_pipeline = pipeline::build(
+            let line_pipeline = quad_pipeline::<Segment3d>(
                 device,
                 format,
-                &PipelineSpec {
-                    label: "lines3d",
-                    shader: &line_shader,
-                    bind_group_layout: &layout,
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<Segment3d>() as u64,
-                        step_mode: wgpu::VertexStepMode::Instance,
-                        attributes: &SEGMENT_ATTRS,
-                    })],
-                    topology: wgpu::PrimitiveTopology::TriangleStrip,
-                    depth_test: true,
-                    depth_write: false,
-                    blend: true,
-                },
+                "lines3d",
+                &line_shader,
+                &layout,
+                &SEGMENT_ATTRS,
+                true,
             );
             Self {
                 surface_pipeline,
@@ -564,10 +556,13 @@ impl SurfaceRenderer {
             pass.draw_indexed(0..self.n_indices, 0, 0..1);
         }
         if self.n_segments > 0 {
-            pass.set_pipeline(&self.line_pipeline);
-            let sb = u64::from(self.n_segments) * std::mem::size_of::<Segment3d>() as u64;
-            pass.set_vertex_buffer(0, self.segments.slice(sb));
-            pass.draw(0..4, 0..self.n_segments);
+            draw_quads::<Segment3d>(
+                pass,
+                &self.line_pipeline,
+                None,
+                &self.segments,
+                self.n_segments,
+            );
         }
     }
 }
