@@ -7,7 +7,7 @@ The issue's reference figure ("a numba Newmark of the same model needs about 200
     pip install numba            # numba 0.68, numpy 2.x
     python3 bench/numba_reference.py --every 10     # every 10th sweep point, both programs
 
-It integrates the equations of docs/MODEL.md §2 (as src/newmark.rs evaluates them) with
+It integrates the equations of docs/MODEL.md §2 (as crates/gearscope-core/src/kernel/mod.rs evaluates them) with
 Newmark-β average acceleration, the same simplified Newton iteration (the rho = 0 matrix per
 contact state, inverted once) and the same tolerance, from rest, for t_end = max(0.1 s, 10 Tc)
 at dt = 2.5e-7 s, recording delta's extremes over the last 40 %. Points run in parallel

@@ -1,17 +1,6 @@
 //! The command line: outputs, exit codes and error messages.
-use std::process::Command;
-
-fn gearscope(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_gearscope"))
-        .args(args)
-        .output()
-        .expect("runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::{argv, gearscope, gearscope_line};
 
 fn tmpdir(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("gearscope-cli-{name}-{}", std::process::id()));
@@ -31,19 +20,14 @@ fn simulate_writes_trajectory_and_summary() {
     let d = tmpdir("sim");
     let traj = d.join("traj.csv");
     let summary = d.join("summary.json");
-    let (code, _, err) = gearscope(&[
-        "simulate",
-        "--omega",
-        "6000",
-        "--t-end",
-        "0.02",
-        "--every",
-        "10",
-        "--out",
-        traj.to_str().unwrap(),
-        "--summary",
-        summary.to_str().unwrap(),
-    ]);
+    let (code, _, err) = gearscope_line(
+        "simulate --omega 6000 --t-end 0.02 --every 10 --out",
+        &[
+            traj.to_str().unwrap(),
+            "--summary",
+            summary.to_str().unwrap(),
+        ],
+    );
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&traj).expect("csv");
     let mut lines = text.lines();
@@ -70,25 +54,11 @@ fn simulate_writes_trajectory_and_summary() {
 fn sweep_writes_its_tables() {
     // A sweep writes a directory of its own (it must not exist yet, or --force).
     let d = tmpdir("sweep").join("out");
-    let (code, _, err) = gearscope(&[
-        "sweep",
-        "--param",
-        "mesh.b",
-        "--from",
-        "2e-5",
-        "--to",
-        "1e-4",
-        "--points",
-        "3",
-        "--t-min",
-        "0.01",
-        "--periods",
-        "3",
-        "--omega",
-        "3000",
-        "--out",
-        d.to_str().unwrap(),
-    ]);
+    let (code, _, err) = gearscope_line(
+        "sweep --param mesh.b --from 2e-5 --to 1e-4 --points 3 --t-min 0.01 --periods 3 \
+         --omega 3000 --out",
+        &[d.to_str().unwrap()],
+    );
     assert_eq!(code, 0, "{err}");
     let points = std::fs::read_to_string(d.join("points.csv")).expect("points");
     assert_eq!(points.lines().count(), 4);
@@ -100,62 +70,23 @@ fn sweep_writes_its_tables() {
 
 #[test]
 fn bad_input_gives_one_clear_message_and_no_panic() {
-    for (args, needle) in [
+    for (line, needle) in [
         (
-            vec![
-                "simulate",
-                "--omega",
-                "1000",
-                "--t-end",
-                "0.01",
-                "--set",
-                "mesh.b=-1",
-            ],
+            "simulate --omega 1000 --t-end 0.01 --set mesh.b=-1",
             "mesh.b",
         ),
+        ("simulate --omega -5 --t-end 0.01", "omega"),
         (
-            vec!["simulate", "--omega", "-5", "--t-end", "0.01"],
-            "omega",
-        ),
-        (
-            vec![
-                "simulate",
-                "--omega",
-                "1000",
-                "--t-end",
-                "0.01",
-                "--params",
-                "/nonexistent.toml",
-            ],
+            "simulate --omega 1000 --t-end 0.01 --params /nonexistent.toml",
             "/nonexistent.toml",
         ),
         (
-            vec![
-                "sweep",
-                "--param",
-                "mesh.nothing",
-                "--from",
-                "1",
-                "--to",
-                "2",
-                "--out",
-                "/tmp/x",
-            ],
+            "sweep --param mesh.nothing --from 1 --to 2 --out /tmp/x",
             "mesh.nothing",
         ),
-        (
-            vec![
-                "simulate",
-                "--omega",
-                "1000",
-                "--t-end",
-                "0.01",
-                "--initial",
-                "y9=1",
-            ],
-            "y9",
-        ),
+        ("simulate --omega 1000 --t-end 0.01 --initial y9=1", "y9"),
     ] {
+        let args = argv(line, &[]);
         let (code, _, err) = gearscope(&args);
         assert_ne!(code, 0, "{args:?}");
         assert!(err.contains(needle), "{args:?}: {err}");
@@ -196,18 +127,10 @@ fn modes_reports_the_linear_modes() {
 #[test]
 fn figure_into_an_existing_directory() {
     let d = tmpdir("figdir");
-    let (code, _, err) = gearscope(&[
-        "figure",
-        "gears",
-        "--quality",
-        "draft",
-        "--width",
-        "320",
-        "--height",
-        "200",
-        "--out",
-        d.to_str().expect("utf-8 path"),
-    ]);
+    let (code, _, err) = gearscope_line(
+        "figure gears --quality draft --width 320 --height 200 --out",
+        &[d.to_str().expect("utf-8 path")],
+    );
     assert_eq!(code, 0, "{err}");
     assert!(
         d.join("gears.png").is_file(),
@@ -240,16 +163,10 @@ fn figure_formats_by_extension_and_by_flag() {
 
     let out = d.join("both");
     std::fs::create_dir_all(&out).expect("dir");
-    let (code, _, err) = gearscope(&[
-        "figure",
-        "phase",
-        "--size",
-        "one-column",
-        "--format",
-        "svg,png",
-        "--out",
-        out.to_str().expect("utf-8"),
-    ]);
+    let (code, _, err) = gearscope_line(
+        "figure phase --size one-column --format svg,png --out",
+        &[out.to_str().expect("utf-8")],
+    );
     assert_eq!(code, 0, "{err}");
     let svg = std::fs::read_to_string(out.join("phase.svg")).expect("svg");
     assert!(
@@ -260,14 +177,10 @@ fn figure_formats_by_extension_and_by_flag() {
     assert!(out.join("phase.png").is_file());
 
     let clash = d.join("clash.svg");
-    let (code, _, err) = gearscope(&[
-        "figure",
-        "gears",
-        "--format",
-        "png",
-        "--out",
-        clash.to_str().expect("utf-8"),
-    ]);
+    let (code, _, err) = gearscope_line(
+        "figure gears --format png --out",
+        &[clash.to_str().expect("utf-8")],
+    );
     assert_eq!(code, 1, "{err}");
     assert!(err.contains(".svg") && err.contains("png"), "{err}");
     assert!(!clash.exists() && !d.join("clash.png").exists());
@@ -276,20 +189,10 @@ fn figure_formats_by_extension_and_by_flag() {
 #[test]
 fn sweep_and_simulate_report_lyapunov_exponents_and_motion() {
     let d = tmpdir("lyapunov").join("out");
-    let (code, _, err) = gearscope(&[
-        "sweep",
-        "--from",
-        "3850",
-        "--to",
-        "6000",
-        "--points",
-        "2",
-        "--t-min",
-        "0.05",
-        "--lyapunov",
-        "--out",
-        d.to_str().unwrap(),
-    ]);
+    let (code, _, err) = gearscope_line(
+        "sweep --from 3850 --to 6000 --points 2 --t-min 0.05 --lyapunov --out",
+        &[d.to_str().unwrap()],
+    );
     assert_eq!(code, 0, "{err}");
     let points = std::fs::read_to_string(d.join("points.csv")).expect("points");
     let header: Vec<&str> = points.lines().next().unwrap().split(',').collect();
@@ -312,16 +215,10 @@ fn sweep_and_simulate_report_lyapunov_exponents_and_motion() {
         "a still converging periodic point is named at most what it is: {points}"
     );
     let s = tmpdir("lyapunov-sim").join("s.json");
-    let (code, _, err) = gearscope(&[
-        "simulate",
-        "--omega",
-        "6000",
-        "--t-end",
-        "0.3",
-        "--lyapunov",
-        "--summary",
-        s.to_str().unwrap(),
-    ]);
+    let (code, _, err) = gearscope_line(
+        "simulate --omega 6000 --t-end 0.3 --lyapunov --summary",
+        &[s.to_str().unwrap()],
+    );
     assert_eq!(code, 0, "{err}");
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&s).unwrap()).unwrap();
     let l = &j["lyapunov"];
@@ -334,16 +231,10 @@ fn sweep_and_simulate_report_lyapunov_exponents_and_motion() {
     );
     assert!(((sum - div) / div).abs() < 1e-3, "{sum} vs {div}");
     // Lyapunov exponents of another integrator's trajectory are refused, not computed.
-    let (code, _, err) = gearscope(&[
-        "simulate",
-        "--omega",
-        "6000",
-        "--t-end",
-        "0.05",
-        "--method",
-        "rk4",
-        "--lyapunov",
-    ]);
+    let (code, _, err) = gearscope_line(
+        "simulate --omega 6000 --t-end 0.05 --method rk4 --lyapunov",
+        &[],
+    );
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("--method newmark"), "{err}");
 }

@@ -1,20 +1,13 @@
 //! The real app under a virtual X server: starts, renders frames on the (software) adapter,
 //! takes a scripted parameter change and saves a screenshot that must be the window with its
 //! views: window-sized, many colours, text in the side panel, content in every view cell.
-
+mod common;
+use common::run_gui;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const WIDTH: u32 = 1280;
 const HEIGHT: u32 = 800;
-
-fn which(name: &str) -> Option<PathBuf> {
-    std::env::var_os("PATH").and_then(|paths| {
-        std::env::split_paths(&paths)
-            .map(|d| d.join(name))
-            .find(|p| p.is_file())
-    })
-}
 
 /// A fresh directory per test (tests run in parallel threads of one process).
 fn temp_dir(test: &str) -> PathBuf {
@@ -24,33 +17,19 @@ fn temp_dir(test: &str) -> PathBuf {
     d
 }
 
-/// Runs `gearscope gui ARGS` under `xvfb-run -a` (or a display the caller already has).
-fn run_gui(dir: &Path, args: &[&str]) -> std::process::Output {
-    let bin = env!("CARGO_BIN_EXE_gearscope");
-    let mut cmd = match which("xvfb-run") {
-        Some(xvfb) => {
-            let mut c = Command::new(xvfb);
-            c.args(["-a", "-s", "-screen 0 1400x900x24", bin]);
-            c
-        }
-        None if std::env::var_os("DISPLAY").is_some() => Command::new(bin),
-        None => panic!(
-            "no X server for the window test: install xvfb (apt-get install xvfb libxcursor1 \
-             libxi6 libxkbcommon-x11-0) or run with DISPLAY set"
-        ),
-    };
-    cmd.arg("gui")
-        .args(args)
-        .env("XDG_CONFIG_HOME", dir.join("config"))
-        .env("XDG_RUNTIME_DIR", dir);
-    cmd.output().expect("running gearscope gui")
+/// [`run_gui`], which must succeed: its stderr.
+fn gui_succeeds(dir: &Path, args: &[&str]) -> String {
+    let out = run_gui(dir, args);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "gearscope gui failed:\n{stderr}");
+    stderr
 }
 
 #[test]
 fn window_renders_views_reacts_to_a_script_and_saves_a_screenshot() {
     let dir = temp_dir("screenshot");
     let shot = dir.join("shot.png");
-    let out = run_gui(
+    let stderr = gui_succeeds(
         &dir,
         &[
             "--no-state",
@@ -67,8 +46,6 @@ fn window_renders_views_reacts_to_a_script_and_saves_a_screenshot() {
             shot.to_str().expect("utf-8 temp path"),
         ],
     );
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "gearscope gui failed:\n{stderr}");
     assert!(
         stderr.contains("frame 12: applied mesh.b=3e-5") && stderr.contains("applied omega=2500"),
         "the scripted change was not applied:\n{stderr}"
@@ -185,7 +162,7 @@ fn bad_options_fail_with_a_message_before_opening_a_window() {
 fn scripted_exports_write_every_kind_at_the_chosen_size() {
     let dir = temp_dir("exports").join("exports");
     let parent = dir.parent().expect("has a parent").to_path_buf();
-    let out = run_gui(
+    let stderr = gui_succeeds(
         &parent,
         &[
             "--no-state",
@@ -202,8 +179,6 @@ fn scripted_exports_write_every_kind_at_the_chosen_size() {
             "frame=155:export=view:phase",
         ],
     );
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "gearscope gui failed:\n{stderr}");
     assert!(!stderr.contains("export failed"), "{stderr}");
     for (name, size) in [
         ("phase.png", Some((640, 400))),
@@ -249,7 +224,7 @@ fn scripted_exports_write_every_kind_at_the_chosen_size() {
 #[test]
 fn the_regime_map_runs_in_the_background_of_the_window() {
     let dir = temp_dir("map");
-    let out = run_gui(
+    let stderr = gui_succeeds(
         &dir,
         &[
             "--no-state",
@@ -259,8 +234,6 @@ fn the_regime_map_runs_in_the_background_of_the_window() {
             "frame=2:map=start",
         ],
     );
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "gearscope gui failed:\n{stderr}");
     assert!(
         stderr.contains("frame 2: started the map"),
         "the map did not start:\n{stderr}"

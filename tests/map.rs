@@ -1,18 +1,8 @@
 //! `gearscope map` / `merge`: a sharded map merges to the single run's bytes, a killed map
 //! resumes with only its missing cells, and bad input is refused before anything is written.
+mod common;
+use common::{argv, gearscope_into, gearscope_stderr as gearscope};
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn gearscope(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_gearscope"))
-        .args(args)
-        .output()
-        .expect("runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn tmpdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("gearscope-map-{name}-{}", std::process::id()));
@@ -22,37 +12,11 @@ fn tmpdir(name: &str) -> PathBuf {
 }
 
 /// A small ω × b map with short runs: periodic, chaotic and impacting cells all appear.
-const MAP: &[&str] = &[
-    "map",
-    "--x",
-    "omega",
-    "--x-from",
-    "800",
-    "--x-to",
-    "5600",
-    "--nx",
-    "5",
-    "--y",
-    "mesh.b",
-    "--y-from",
-    "2e-5",
-    "--y-to",
-    "8e-5",
-    "--ny",
-    "3",
-    "--y-log",
-    "--t-min",
-    "0.01",
-    "--periods",
-    "0",
-];
+const MAP: &str = "map --x omega --x-from 800 --x-to 5600 --nx 5 \
+                   --y mesh.b --y-from 2e-5 --y-to 8e-5 --ny 3 --y-log --t-min 0.01 --periods 0";
 
 fn map_into(dir: &Path, extra: &[&str]) -> (i32, String) {
-    let out = dir.display().to_string();
-    let mut args: Vec<&str> = MAP.to_vec();
-    args.extend(["--out", &out]);
-    args.extend(extra);
-    gearscope(&args)
+    gearscope_into(MAP, dir, extra)
 }
 
 fn read(p: &Path) -> String {
@@ -133,9 +97,8 @@ fn a_killed_map_resumes_with_only_its_missing_cells() {
     assert_eq!(read(&dir.join("map.csv")), csv);
     // A different spec into the same directory is refused without --force.
     let out = dir.display().to_string();
-    let mut other: Vec<&str> = MAP.to_vec();
+    let mut other: Vec<&str> = argv(MAP, &["--out", &out, "--no-figures"]);
     other[8] = "4";
-    other.extend(["--out", &out, "--no-figures"]);
     let (code, err) = gearscope(&other);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("holds a map of another spec"), "{err}");
@@ -153,7 +116,7 @@ fn bad_map_input_is_refused_before_anything_is_written() {
         (&["--nx", "0"], "x-n"),
     ];
     for (i, (change, expect)) in cases.iter().enumerate() {
-        let mut args: Vec<String> = MAP.iter().map(|s| s.to_string()).collect();
+        let mut args: Vec<String> = MAP.split_whitespace().map(|s| s.to_string()).collect();
         for pair in change.chunks(2) {
             match args.iter().position(|a| a == pair[0]) {
                 Some(j) => args[j + 1] = pair[1].to_string(),
@@ -171,28 +134,10 @@ fn bad_map_input_is_refused_before_anything_is_written() {
 }
 
 /// A short ω sweep (`sweep --shard K/N` into DIR.shards, `merge DIR`).
-const SWEEP: &[&str] = &[
-    "sweep",
-    "--param",
-    "omega",
-    "--from",
-    "500",
-    "--to",
-    "6000",
-    "--points",
-    "9",
-    "--t-min",
-    "0.01",
-    "--periods",
-    "0",
-];
+const SWEEP: &str = "sweep --param omega --from 500 --to 6000 --points 9 --t-min 0.01 --periods 0";
 
 fn sweep_into(dir: &Path, extra: &[&str]) -> (i32, String) {
-    let out = dir.display().to_string();
-    let mut args: Vec<&str> = SWEEP.to_vec();
-    args.extend(["--out", &out]);
-    args.extend(extra);
-    gearscope(&args)
+    gearscope_into(SWEEP, dir, extra)
 }
 
 #[test]

@@ -2,27 +2,16 @@
 //! ±inf in points.csv) and a sweep of diverged points exited 0; the message printed a negative
 //! "|delta|".
 mod common;
-use common::{gearscope, s, temp_dir};
+use common::{gearscope_line, s, temp_dir};
 
 #[test]
 fn a_diverged_case_writes_no_statistics_and_exits_3() {
     let d = temp_dir("diverged-case");
     let (out, summary) = (d.join("t.csv"), d.join("s.json"));
-    let (code, _, err) = gearscope(&[
-        "simulate",
-        "--omega",
-        "1000",
-        "--t-end",
-        "0.1",
-        "--method",
-        "rk4",
-        "--dt",
-        "5e-5",
-        "--out",
-        s(&out),
-        "--summary",
-        s(&summary),
-    ]);
+    let (code, _, err) = gearscope_line(
+        "simulate --omega 1000 --t-end 0.1 --method rk4 --dt 5e-5 --out",
+        &[s(&out), "--summary", s(&summary)],
+    );
     assert_eq!(code, 3, "{err}");
     assert!(err.contains("diverged"), "{err}");
     assert!(!err.contains("|delta| = -"), "{err}");
@@ -64,25 +53,11 @@ fn a_diverged_case_writes_no_statistics_and_exits_3() {
 fn a_sweep_of_diverged_points_marks_them_and_exits_3() {
     let d = temp_dir("diverged-sweep");
     let out = d.join("sweep");
-    let (code, _, err) = gearscope(&[
-        "sweep",
-        "--method",
-        "rk4",
-        "--dt",
-        "5e-5",
-        "--t-min",
-        "0.05",
-        "--periods",
-        "1",
-        "--from",
-        "1000",
-        "--to",
-        "2000",
-        "--points",
-        "3",
-        "--out",
-        s(&out),
-    ]);
+    let (code, _, err) = gearscope_line(
+        "sweep --method rk4 --dt 5e-5 --t-min 0.05 --periods 1 --from 1000 --to 2000 \
+         --points 3 --out",
+        &[s(&out)],
+    );
     assert_eq!(code, 3, "{err}");
     let points = std::fs::read_to_string(out.join("points.csv")).unwrap();
     let rows: Vec<&str> = points.lines().skip(1).collect();

@@ -2,7 +2,7 @@
 //! one file was lost (the free name was looked up, then written); a failed export in a script
 //! exited 0; a script step past `--frames` was silently never applied.
 mod common;
-use common::{run_gui, s, temp_dir};
+use common::{file_names, run_gui, s, temp_dir};
 
 #[test]
 fn two_windows_exporting_into_one_folder_lose_nothing() {
@@ -37,11 +37,7 @@ fn two_windows_exporting_into_one_folder_lose_nothing() {
             String::from_utf8_lossy(&out.stderr)
         );
     }
-    let mut names: Vec<String> = std::fs::read_dir(&exports)
-        .unwrap()
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .collect();
+    let mut names = file_names(&exports);
     names.sort();
     assert_eq!(names.len(), 10, "two windows × five exports: {names:?}");
     for n in &names {

@@ -3,7 +3,7 @@
 //! not at the step actually used; `--params` read an endless file until memory ran out. Each
 //! is now refused at once, naming what is too large and the flag that raises the limit.
 mod common;
-use common::{gearscope, s, temp_dir};
+use common::{argv, gearscope, on_thread, s, temp_dir};
 use std::time::{Duration, Instant};
 
 /// Runs and checks a clear refusal: exit 1, quickly, with the needles in the message.
@@ -23,29 +23,27 @@ fn refused(args: &[&str], needles: &[&str]) {
     assert!(err.lines().count() <= 3, "{args:?}: a long message: {err}");
 }
 
+/// [`refused`] for a command line without paths, split as [`argv`] splits it.
+fn refused_line(line: &str, needles: &[&str]) {
+    refused(&argv(line, &[]), needles);
+}
+
 #[test]
 fn astronomic_speeds_are_refused_not_a_panic() {
-    refused(
-        &["simulate", "--omega", "1e300", "--t-end", "0.01"],
+    refused_line(
+        "simulate --omega 1e300 --t-end 0.01",
         &["too large", "--max-steps"],
     );
-    refused(
-        &["simulate", "--omega", "1e12", "--t-end", "0.01"],
+    refused_line(
+        "simulate --omega 1e12 --t-end 0.01",
         &["too large", "samples"],
     );
     let d = temp_dir("huge-sweep");
     refused(
-        &[
-            "sweep",
-            "--from",
-            "1e299",
-            "--to",
-            "1e300",
-            "--points",
-            "3",
-            "--out",
-            s(&d.join("o")),
-        ],
+        &argv(
+            "sweep --from 1e299 --to 1e300 --points 3 --out",
+            &[s(&d.join("o"))],
+        ),
         &["too large"],
     );
     assert!(!d.join("o").exists(), "a refused sweep leaves no directory");
@@ -53,36 +51,21 @@ fn astronomic_speeds_are_refused_not_a_panic() {
 
 #[test]
 fn runs_whose_window_does_not_fit_in_memory_are_refused() {
-    refused(
-        &["simulate", "--omega", "1000", "--t-end", "2000"],
+    refused_line(
+        "simulate --omega 1000 --t-end 2000",
         &["memory", "--max-memory-gb"],
     );
 }
 
 #[test]
 fn limits_can_be_raised_and_are_checked_themselves() {
-    refused(
-        &[
-            "simulate",
-            "--omega",
-            "1000",
-            "--t-end",
-            "0.01",
-            "--max-steps=-1",
-        ],
+    refused_line(
+        "simulate --omega 1000 --t-end 0.01 --max-steps=-1",
         &["--max-steps"],
     );
     // A limit below the run's size refuses a run that is fine by default.
-    refused(
-        &[
-            "simulate",
-            "--omega",
-            "1000",
-            "--t-end",
-            "0.01",
-            "--max-steps",
-            "1000",
-        ],
+    refused_line(
+        "simulate --omega 1000 --t-end 0.01 --max-steps 1000",
         &["steps"],
     );
 }
@@ -99,16 +82,13 @@ fn a_parameter_file_that_is_too_large_is_refused() {
     // An endless source (a FIFO fed by a writer that never stops) is read only that far.
     let fifo = d.join("endless.toml");
     common::mkfifo(&fifo);
-    let writer = {
-        let fifo = fifo.clone();
-        std::thread::spawn(move || {
-            use std::io::Write;
-            if let Ok(mut f) = std::fs::OpenOptions::new().write(true).open(&fifo) {
-                let block = [b'#'; 65536];
-                while f.write_all(&block).is_ok() {}
-            }
-        })
-    };
+    let writer = on_thread(&fifo, |fifo| {
+        use std::io::Write;
+        if let Ok(mut f) = std::fs::OpenOptions::new().write(true).open(fifo) {
+            let block = [b'#'; 65536];
+            while f.write_all(&block).is_ok() {}
+        }
+    });
     refused(&["params", "--params", s(&fifo)], &["larger than"]);
     writer.join().unwrap();
 }
@@ -119,17 +99,10 @@ fn a_parameter_file_that_is_too_large_is_refused() {
 fn a_sweep_whose_points_do_not_fit_together_is_refused() {
     let d = temp_dir("sweep-total");
     refused(
-        &[
-            "sweep",
-            "--from",
-            "100",
-            "--to",
-            "200",
-            "--points",
-            "20000",
-            "--out",
-            s(&d.join("o")),
-        ],
+        &argv(
+            "sweep --from 100 --to 200 --points 20000 --out",
+            &[s(&d.join("o"))],
+        ),
         &["20000 points", "memory"],
     );
 }
@@ -137,24 +110,13 @@ fn a_sweep_whose_points_do_not_fit_together_is_refused() {
 /// Review of #12: number flags are read as written, like parameters.
 #[test]
 fn number_flags_that_an_f64_cannot_hold_are_refused() {
-    refused(
-        &["simulate", "--omega", "1e-400", "--t-end", "0.01"],
+    refused_line(
+        "simulate --omega 1e-400 --t-end 0.01",
         &["1e-400", "underflows"],
     );
-    refused(
-        &["simulate", "--omega", "1000", "--t-end", "1e309"],
-        &["1e309"],
-    );
-    refused(
-        &[
-            "simulate",
-            "--omega",
-            "1000",
-            "--t-end",
-            "0.01",
-            "--initial",
-            "y1=1e-400",
-        ],
+    refused_line("simulate --omega 1000 --t-end 1e309", &["1e309"]);
+    refused_line(
+        "simulate --omega 1000 --t-end 0.01 --initial y1=1e-400",
         &["y1", "underflows"],
     );
 }

@@ -2,19 +2,9 @@
 //! holds parts of another shard count is refused before any work (it used to compute every
 //! cell and then fail to merge); a journal row of a cell the grid does not have is ignored on
 //! resume (it used to index past the grid).
+mod common;
+use common::gearscope_into;
 use std::path::PathBuf;
-use std::process::Command;
-
-fn gearscope(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_gearscope"))
-        .args(args)
-        .output()
-        .expect("runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn tmpdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("gearscope-parts-{name}-{}", std::process::id()));
@@ -22,38 +12,12 @@ fn tmpdir(name: &str) -> PathBuf {
     d
 }
 
-const MAP: &[&str] = &[
-    "map",
-    "--x",
-    "omega",
-    "--x-from",
-    "1000",
-    "--x-to",
-    "5000",
-    "--nx",
-    "3",
-    "--y",
-    "mesh.b",
-    "--y-from",
-    "2e-5",
-    "--y-to",
-    "6e-5",
-    "--ny",
-    "2",
-    "--t-min",
-    "0.005",
-    "--periods",
-    "0",
-    "--no-figures",
-    "--no-lyapunov",
-];
+const MAP: &str = "map --x omega --x-from 1000 --x-to 5000 --nx 3 \
+                   --y mesh.b --y-from 2e-5 --y-to 6e-5 --ny 2 --t-min 0.005 --periods 0 \
+                   --no-figures --no-lyapunov";
 
 fn run(dir: &std::path::Path, extra: &[&str]) -> (i32, String) {
-    let out = dir.display().to_string();
-    let mut args: Vec<&str> = MAP.to_vec();
-    args.extend(["--out", &out]);
-    args.extend(extra);
-    gearscope(&args)
+    gearscope_into(MAP, dir, extra)
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! /dev/null behaves alike) was replaced by a regular file through the rename of the atomic
 //! write; a symbolic link was replaced instead of followed.
 mod common;
-use common::{gearscope, mkfifo, s, temp_dir};
+use common::{file_names_where, gearscope_line, mkfifo, on_thread, s, temp_dir};
 use std::io::Read;
 use std::os::unix::fs::FileTypeExt;
 
@@ -11,26 +11,16 @@ fn a_fifo_given_as_summary_is_written_into_and_stays_a_fifo() {
     let d = temp_dir("fifo-summary");
     let fifo = d.join("summary.fifo");
     mkfifo(&fifo);
-    let reader = {
-        let fifo = fifo.clone();
-        std::thread::spawn(move || {
-            let mut text = String::new();
-            std::fs::File::open(&fifo)
-                .expect("open the FIFO for reading")
-                .read_to_string(&mut text)
-                .expect("read the FIFO");
-            text
-        })
-    };
-    let (code, _, err) = gearscope(&[
-        "simulate",
-        "--omega",
-        "1000",
-        "--t-end",
-        "0.005",
-        "--summary",
-        s(&fifo),
-    ]);
+    let reader = on_thread(&fifo, |fifo| {
+        let mut text = String::new();
+        std::fs::File::open(fifo)
+            .expect("open the FIFO for reading")
+            .read_to_string(&mut text)
+            .expect("read the FIFO");
+        text
+    });
+    let (code, _, err) =
+        gearscope_line("simulate --omega 1000 --t-end 0.005 --summary", &[s(&fifo)]);
     assert_eq!(code, 0, "{err}");
     let text = reader.join().expect("reader");
     let json: serde_json::Value = serde_json::from_str(&text).expect("the summary came through");
@@ -49,23 +39,13 @@ fn a_link_to_a_fifo_is_written_through() {
     mkfifo(&fifo);
     let link = d.join("out.json");
     std::os::unix::fs::symlink(&fifo, &link).unwrap();
-    let reader = {
-        let fifo = fifo.clone();
-        std::thread::spawn(move || {
-            let mut text = String::new();
-            let _ = std::fs::File::open(&fifo).and_then(|mut f| f.read_to_string(&mut text));
-            text
-        })
-    };
-    let (code, _, err) = gearscope(&[
-        "simulate",
-        "--omega",
-        "1000",
-        "--t-end",
-        "0.005",
-        "--summary",
-        s(&link),
-    ]);
+    let reader = on_thread(&fifo, |fifo| {
+        let mut text = String::new();
+        let _ = std::fs::File::open(fifo).and_then(|mut f| f.read_to_string(&mut text));
+        text
+    });
+    let (code, _, err) =
+        gearscope_line("simulate --omega 1000 --t-end 0.005 --summary", &[s(&link)]);
     assert_eq!(code, 0, "{err}");
     assert!(reader.join().unwrap().contains("delta_max"));
     assert!(std::fs::symlink_metadata(&link)
@@ -81,16 +61,10 @@ fn a_symlink_given_as_out_is_followed_not_replaced() {
     std::fs::write(&real, "old\n").unwrap();
     let link = d.join("link.csv");
     std::os::unix::fs::symlink(&real, &link).unwrap();
-    let (code, _, err) = gearscope(&[
-        "simulate",
-        "--omega",
-        "1000",
-        "--t-end",
-        "0.002",
-        "--out",
-        s(&link),
-        "--force",
-    ]);
+    let (code, _, err) = gearscope_line(
+        "simulate --omega 1000 --t-end 0.002 --out",
+        &[s(&link), "--force"],
+    );
     assert_eq!(code, 0, "{err}");
     let kind = std::fs::symlink_metadata(&link).unwrap().file_type();
     assert!(kind.is_symlink(), "the link was replaced by {kind:?}");
@@ -100,12 +74,7 @@ fn a_symlink_given_as_out_is_followed_not_replaced() {
         "the file the link names holds the trajectory"
     );
     // No temporary file is left beside either.
-    let left: Vec<_> = std::fs::read_dir(&d)
-        .unwrap()
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.contains(".tmp-"))
-        .collect();
+    let left = file_names_where(&d, |n| n.contains(".tmp-"));
     assert!(left.is_empty(), "{left:?}");
 }
 
@@ -114,15 +83,7 @@ fn an_existing_file_is_kept_unless_forced() {
     let d = temp_dir("existing");
     let out = d.join("t.csv");
     std::fs::write(&out, "keep me\n").unwrap();
-    let (code, _, err) = gearscope(&[
-        "simulate",
-        "--omega",
-        "1000",
-        "--t-end",
-        "0.002",
-        "--out",
-        s(&out),
-    ]);
+    let (code, _, err) = gearscope_line("simulate --omega 1000 --t-end 0.002 --out", &[s(&out)]);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("t.csv") && err.contains("--force"), "{err}");
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "keep me\n");

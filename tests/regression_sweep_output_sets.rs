@@ -5,35 +5,34 @@
 //! then renamed into place; a lock refuses a second writer; leftovers of a killed run are
 //! removed by the next one.
 mod common;
-use common::{gearscope, s, temp_dir};
+use common::{argv, file_names, file_names_where, gearscope, s, temp_dir};
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::Instant;
 
 /// A short ω sweep (about a second) into `out`.
-fn sweep_args(out: &Path, points: &str, force: bool) -> Vec<String> {
-    let mut a: Vec<String> = [
-        "sweep",
-        "--from",
-        "1000",
-        "--to",
-        "3000",
-        "--points",
-        points,
-        "--t-min",
-        "0.02",
-        "--periods",
-        "2",
-        "--out",
-    ]
-    .iter()
-    .map(|x| x.to_string())
-    .collect();
-    a.push(s(out).into());
+fn sweep_args<'a>(out: &'a Path, points: &'a str, force: bool) -> Vec<&'a str> {
+    let mut a = argv("sweep --from 1000 --to 3000 --points", &[points]);
+    a.extend(["--t-min", "0.02", "--periods", "2", "--out", s(out)]);
     if force {
-        a.push("--force".into());
+        a.push("--force");
     }
     a
+}
+
+/// Runs the sweep of [`sweep_args`] to its end: (exit code, stdout, stderr).
+fn sweep(out: &Path, points: &str, force: bool) -> (i32, String, String) {
+    gearscope(&sweep_args(out, points, force))
+}
+
+/// Starts `gearscope ARGS` with its stdout thrown away and its stderr as given.
+fn spawn(args: &[&str], stderr: Stdio) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_gearscope"))
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(stderr)
+        .spawn()
+        .unwrap()
 }
 
 /// FNV-1a 64 of a file, as the manifest writes it.
@@ -69,11 +68,7 @@ fn complete_set(dir: &Path) -> serde_json::Value {
     }
     // The manifest lists the other files; it is the last one written.
     names.push("sweep.json".into());
-    let mut present: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .collect();
+    let mut present = file_names(dir);
     present.sort();
     names.sort();
     assert_eq!(present, names, "files of the set");
@@ -82,12 +77,7 @@ fn complete_set(dir: &Path) -> serde_json::Value {
 
 /// Nothing of an unfinished run beside the target: no temp dir, no old set, no lock.
 fn no_leftovers(parent: &Path) {
-    let left: Vec<String> = std::fs::read_dir(parent)
-        .unwrap()
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with('.'))
-        .collect();
+    let left = file_names_where(parent, |n| n.starts_with('.'));
     assert!(left.is_empty(), "left behind: {left:?}");
 }
 
@@ -96,28 +86,12 @@ fn a_rejected_sweep_leaves_no_directory() {
     let d = temp_dir("rejected");
     let out = d.join("o");
     for bad in [
-        vec![
-            "sweep",
-            "--from",
-            "1000",
-            "--to",
-            "2000",
-            "--points",
-            "0",
-            "--out",
-            s(&out),
-        ],
-        vec!["sweep", "--from", "3000", "--to", "2000", "--out", s(&out)],
-        vec![
-            "sweep",
-            "--from",
-            "1000",
-            "--to",
-            "2000",
-            "--max-mesh-order=-1",
-            "--out",
-            s(&out),
-        ],
+        argv("sweep --from 1000 --to 2000 --points 0 --out", &[s(&out)]),
+        argv("sweep --from 3000 --to 2000 --out", &[s(&out)]),
+        argv(
+            "sweep --from 1000 --to 2000 --max-mesh-order=-1 --out",
+            &[s(&out)],
+        ),
     ] {
         let (code, _, err) = gearscope(&bad);
         assert_eq!(code, 1, "{bad:?}: {err}");
@@ -130,14 +104,7 @@ fn a_rejected_sweep_leaves_no_directory() {
 fn two_sweeps_into_one_directory_never_mix() {
     let d = temp_dir("concurrent");
     let out = d.join("o");
-    let start = |points: &str| {
-        Command::new(env!("CARGO_BIN_EXE_gearscope"))
-            .args(sweep_args(&out, points, false))
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap()
-    };
+    let start = |points: &str| spawn(&sweep_args(&out, points, false), Stdio::piped());
     let (a, b) = (start("12"), start("13"));
     let (ra, rb) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
     let codes = [ra.status.code(), rb.status.code()];
@@ -171,17 +138,12 @@ fn a_killed_rerun_leaves_the_old_set_the_new_set_or_nothing() {
     let d = temp_dir("kill");
     let out = d.join("o");
     // The old set, and how long a rerun takes.
-    let (code, _, err) = gearscope(
-        &sweep_args(&out, "16", false)
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-    );
+    let (code, _, err) = sweep(&out, "16", false);
     assert_eq!(code, 0, "{err}");
     let old_points = complete_set(&out)["points"].clone();
     let t0 = Instant::now();
     let args = sweep_args(&out, "17", true);
-    let (code, _, err) = gearscope(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let (code, _, err) = gearscope(&args);
     assert_eq!(code, 0, "{err}");
     let run = t0.elapsed();
     let new_points = complete_set(&out)["points"].clone();
@@ -190,20 +152,10 @@ fn a_killed_rerun_leaves_the_old_set_the_new_set_or_nothing() {
     for i in 0..20u32 {
         // Back to the old set, then kill a rerun at a moment spread over its whole run (and
         // a little past it: the renames at the very end are the moment that matters).
-        let (code, _, err) = gearscope(
-            &sweep_args(&out, "16", true)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
-        );
+        let (code, _, err) = sweep(&out, "16", true);
         assert_eq!(code, 0, "{err}");
         let at = run.mul_f64(0.1 + 1.0 * f64::from(i) / 19.0);
-        let mut child = Command::new(env!("CARGO_BIN_EXE_gearscope"))
-            .args(&args)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
+        let mut child = spawn(&args, Stdio::null());
         std::thread::sleep(at);
         let _ = child.kill(); // SIGKILL: no handler runs
         let _ = child.wait();
@@ -218,12 +170,7 @@ fn a_killed_rerun_leaves_the_old_set_the_new_set_or_nothing() {
             outcomes[2] += 1;
         }
         // The next run cleans up whatever the killed one left.
-        let (code, _, err) = gearscope(
-            &sweep_args(&out, "16", true)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
-        );
+        let (code, _, err) = sweep(&out, "16", true);
         assert_eq!(code, 0, "kill {i}: the rerun: {err}");
         complete_set(&out);
         no_leftovers(&d);
@@ -238,19 +185,10 @@ fn a_killed_rerun_leaves_the_old_set_the_new_set_or_nothing() {
 fn an_interrupted_sweep_removes_its_temporaries_and_exits_130() {
     let d = temp_dir("interrupt");
     let out = d.join("o");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_gearscope"))
-        .args(sweep_args(&out, "400", false))
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn(&sweep_args(&out, "400", false), Stdio::piped());
     // Once the set is open (its temporary directory exists), interrupt as Ctrl-C would.
     let t0 = Instant::now();
-    while !std::fs::read_dir(&d)
-        .unwrap()
-        .flatten()
-        .any(|e| e.file_name().to_string_lossy().contains(".tmp-"))
-    {
+    while file_names_where(&d, |n| n.contains(".tmp-")).is_empty() {
         assert!(
             t0.elapsed().as_secs() < 20,
             "the sweep never opened its set"
@@ -276,8 +214,7 @@ fn force_replaces_only_an_earlier_set() {
     let out = d.join("precious");
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join("thesis.tex"), "keep").unwrap();
-    let args = sweep_args(&out, "4", true);
-    let (code, _, err) = gearscope(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let (code, _, err) = sweep(&out, "4", true);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("not an earlier output"), "{err}");
     assert_eq!(
@@ -287,20 +224,10 @@ fn force_replaces_only_an_earlier_set() {
     no_leftovers(&d);
     // An earlier set with a stray file in it is not replaced either.
     let set = d.join("set");
-    let (code, _, err) = gearscope(
-        &sweep_args(&set, "4", false)
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-    );
+    let (code, _, err) = sweep(&set, "4", false);
     assert_eq!(code, 0, "{err}");
     std::fs::write(set.join("notes.txt"), "mine").unwrap();
-    let (code, _, err) = gearscope(
-        &sweep_args(&set, "5", true)
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-    );
+    let (code, _, err) = sweep(&set, "5", true);
     assert_eq!(code, 1, "{err}");
     assert!(set.join("notes.txt").exists());
 }

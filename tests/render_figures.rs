@@ -162,12 +162,8 @@ fn plot_scene() -> Scene {
         panels: vec![Panel {
             area: [0.0, 0.0, 1.0, 1.0],
             kind: PanelKind::Plot(Plot2d {
-                title: "δ(t) with ±b".into(),
-                x_label: "time t [s]".into(),
-                y_label: "δ [m]".into(),
                 x_range: [0.0, 0.01],
                 y_range: [-1e-4, 1e-4],
-                y_log: false,
                 bands: vec![Band {
                     y0: -5e-5,
                     y1: 5e-5,
@@ -188,10 +184,8 @@ fn plot_scene() -> Scene {
                     label: "mid".into(),
                     color: [0.4, 0.4, 0.4, 1.0],
                 }],
-                cells: None,
-                colour_bar: None,
-                end_labels: Vec::new(),
                 legend: vec![("legend".into(), [0.1, 0.3, 0.8, 1.0])],
+                ..Plot2d::new("δ(t) with ±b", "time t [s]", "δ [m]")
             }),
         }],
     }

@@ -129,6 +129,27 @@ fn gearscope(cluster: Option<&Cluster>, args: &[&str]) -> (i32, String, String) 
     )
 }
 
+/// `gearscope ARGS`, on the cluster when one is given, which must succeed: (stdout, stderr).
+fn succeeds(cluster: Option<&Cluster>, args: &[&str]) -> (String, String) {
+    let (code, out, err) = gearscope(cluster, args);
+    assert_eq!(code, 0, "{err}");
+    (out, err)
+}
+
+/// `COMMAND… FLAGS… --out OUT EXTRA…` as arguments.
+fn cli_args<'a>(
+    command: &[&'a str],
+    flags: &[&'a str],
+    out: &'a str,
+    extra: &[&'a str],
+) -> Vec<&'a str> {
+    let mut args = command.to_vec();
+    args.extend(flags);
+    args.extend(["--out", out]);
+    args.extend(extra);
+    args
+}
+
 fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
@@ -159,22 +180,15 @@ fn a_map_run_as_a_slurm_job_array_merges_to_the_single_runs_bytes() {
 
     // The single-process run, for comparison.
     let single = dir.join("single");
-    let mut args = vec!["map"];
-    args.extend(MAP);
     let single_s = single.display().to_string();
-    args.extend(["--out", &single_s]);
-    let (code, _, err) = gearscope(None, &args);
-    assert_eq!(code, 0, "{err}");
+    succeeds(None, &cli_args(&["map"], MAP, &single_s, &[]));
     let expected = read(&single.join("map.csv"));
 
     // The same map as three array tasks and a merge after them.
     let cl = dir.join("cluster-map");
     let cl_s = cl.display().to_string();
-    let mut args = vec!["slurm", "map"];
-    args.extend(MAP);
-    args.extend(["--out", &cl_s, "--array", "3"]);
-    let (code, out, err) = gearscope(Some(&cluster), &args);
-    assert_eq!(code, 0, "{err}");
+    let mut args = cli_args(&["slurm", "map"], MAP, &cl_s, &["--array", "3"]);
+    let (out, _) = succeeds(Some(&cluster), &args);
     let jobs: Vec<&str> = out.split_whitespace().collect();
     assert_eq!(jobs.len(), 2, "shard job and merge job ids: {out}");
     cluster.wait(&jobs, Duration::from_secs(300));
@@ -201,8 +215,7 @@ fn a_map_run_as_a_slurm_job_array_merges_to_the_single_runs_bytes() {
     std::fs::remove_file(cl.join("parts/cells-1-of-3.csv")).unwrap();
     std::fs::remove_file(&merged).unwrap();
     args.push("--missing-only");
-    let (code, out, err) = gearscope(Some(&cluster), &args);
-    assert_eq!(code, 0, "{err}");
+    let (out, err) = succeeds(Some(&cluster), &args);
     assert!(err.contains("submitted shards 1 of 3"), "{err}");
     let jobs: Vec<&str> = out.split_whitespace().collect();
     cluster.wait(&jobs, Duration::from_secs(300));
@@ -225,18 +238,11 @@ fn a_map_run_as_a_slurm_job_array_merges_to_the_single_runs_bytes() {
     ];
     let single = dir.join("sweep-single");
     let single_s = single.display().to_string();
-    let mut args = vec!["sweep"];
-    args.extend(sweep);
-    args.extend(["--out", &single_s]);
-    let (code, _, err) = gearscope(None, &args);
-    assert_eq!(code, 0, "{err}");
+    succeeds(None, &cli_args(&["sweep"], sweep, &single_s, &[]));
     let cl = dir.join("sweep-cluster");
     let cl_s = cl.display().to_string();
-    let mut args = vec!["slurm", "sweep"];
-    args.extend(sweep);
-    args.extend(["--out", &cl_s, "--array", "3"]);
-    let (code, out, err) = gearscope(Some(&cluster), &args);
-    assert_eq!(code, 0, "{err}");
+    let args = cli_args(&["slurm", "sweep"], sweep, &cl_s, &["--array", "3"]);
+    let (out, _) = succeeds(Some(&cluster), &args);
     let jobs: Vec<&str> = out.split_whitespace().collect();
     cluster.wait(&jobs, Duration::from_secs(300));
     for f in [

@@ -3,7 +3,7 @@
 //! (a reader counts them and throws them away, so no disk is needed) while the process's
 //! resident memory is sampled; it must stay bounded, far below the ~22 GB of text written.
 mod common;
-use common::{mkfifo, s, temp_dir};
+use common::{mkfifo, on_thread, s, temp_dir};
 use std::io::Read;
 use std::process::{Command, Stdio};
 
@@ -43,21 +43,18 @@ fn a_trajectory_of_1e8_rows_streams_with_bounded_memory() {
         .spawn()
         .expect("starts");
     let pid = child.id();
-    let reader = {
-        let fifo = fifo.clone();
-        std::thread::spawn(move || {
-            let mut f = std::fs::File::open(&fifo).expect("open the FIFO");
-            let mut buf = vec![0u8; 1 << 20];
-            let mut lines = 0u64;
-            loop {
-                match f.read(&mut buf) {
-                    Ok(0) | Err(_) => break,
-                    Ok(n) => lines += buf[..n].iter().filter(|&&b| b == b'\n').count() as u64,
-                }
+    let reader = on_thread(&fifo, |fifo| {
+        let mut f = std::fs::File::open(fifo).expect("open the FIFO");
+        let mut buf = vec![0u8; 1 << 20];
+        let mut lines = 0u64;
+        loop {
+            match f.read(&mut buf) {
+                Ok(0) | Err(_) => break,
+                Ok(n) => lines += buf[..n].iter().filter(|&&b| b == b'\n').count() as u64,
             }
-            lines
-        })
-    };
+        }
+        lines
+    });
     let mut max_rss = 0;
     while child.try_wait().expect("waits").is_none() {
         if let Some(kb) = rss_kb(pid) {

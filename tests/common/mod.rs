@@ -1,23 +1,13 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
-use gearscope_core::params::Params;
+use std::path::Path;
 
-pub fn defaults() -> Params {
-    Params::default_set()
-}
-
-/// Parameters with overrides applied (panics on a bad override: test input, not user input).
-pub fn with(overrides: &[&str]) -> Params {
-    let mut p = Params::default_set();
-    p.apply_overrides(overrides).expect("valid test overrides");
-    p
-}
-
-/// Relative difference |a − b| / |b|.
-pub fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
+// The parameter helpers are gearscope-core's own test helpers: one file for both packages.
+#[path = "../../crates/gearscope-core/tests/common/mod.rs"]
+mod core_tests;
+#[allow(unused_imports)]
+pub use core_tests::{defaults, rel, with};
 
 /// Gives this test process a private `XDG_RUNTIME_DIR` when it has none (as in CI), before
 /// any GPU or window code starts: Mesa otherwise prints "XDG_RUNTIME_DIR is invalid" for
@@ -65,9 +55,61 @@ pub fn gearscope(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// [`gearscope`] for the tests that read only the exit code and stderr.
+pub fn gearscope_stderr(args: &[&str]) -> (i32, String) {
+    let (code, _, err) = gearscope(args);
+    (code, err)
+}
+
+/// A command line as a user types it, split at white space, with `rest` after it as it is
+/// (paths, which may hold spaces).
+pub fn argv<'a>(line: &'a str, rest: &[&'a str]) -> Vec<&'a str> {
+    let mut args: Vec<&str> = line.split_whitespace().collect();
+    args.extend_from_slice(rest);
+    args
+}
+
+/// [`gearscope`] with the arguments [`argv`]`(line, rest)`.
+pub fn gearscope_line(line: &str, rest: &[&str]) -> (i32, String, String) {
+    gearscope(&argv(line, rest))
+}
+
+/// [`gearscope_stderr`] of `LINE --out DIR EXTRA…`, LINE split as [`argv`] splits it.
+pub fn gearscope_into(line: &str, dir: &Path, extra: &[&str]) -> (i32, String) {
+    let out = dir.display().to_string();
+    let mut args = argv(line, &["--out", &out]);
+    args.extend_from_slice(extra);
+    gearscope_stderr(&args)
+}
+
 /// `path` as a str (test paths are UTF-8).
 pub fn s(path: &std::path::Path) -> &str {
     path.to_str().expect("UTF-8 test path")
+}
+
+/// The names of the entries of `dir`, in the order the system lists them.
+pub fn file_names(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect()
+}
+
+/// The names of the entries of `dir` that `keep` keeps, in the order the system lists them.
+pub fn file_names_where(dir: &Path, keep: impl Fn(&str) -> bool) -> Vec<String> {
+    let mut names = file_names(dir);
+    names.retain(|n| keep(n.as_str()));
+    names
+}
+
+/// Runs `f` on a thread of its own, with its own copy of `path` (a FIFO's reader or writer).
+pub fn on_thread<T: Send + 'static>(
+    path: &Path,
+    f: impl FnOnce(&Path) -> T + Send + 'static,
+) -> std::thread::JoinHandle<T> {
+    let path = path.to_path_buf();
+    std::thread::spawn(move || f(&path))
 }
 
 /// Makes a FIFO at `path` (with mkfifo(1), as a user would).
@@ -96,7 +138,10 @@ pub fn run_gui(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
             c
         }
         None if std::env::var_os("DISPLAY").is_some() => std::process::Command::new(bin),
-        None => panic!("no X server for the window test: install xvfb or set DISPLAY"),
+        None => panic!(
+            "no X server for the window test: install xvfb (apt-get install xvfb libxcursor1 \
+             libxi6 libxkbcommon-x11-0) or run with DISPLAY set"
+        ),
     };
     cmd.arg("gui")
         .args(args)
