@@ -117,7 +117,7 @@ fn modes_reports_the_linear_modes() {
         .iter()
         .map(|m| m["hz"].as_f64().unwrap_or(0.0))
         .collect();
-    // MODEL-NOTES §3: the mesh mode of the default set is 31535 Hz (k_m was tuned for it).
+    // docs/MODEL.md §6: the mesh mode of the default set is 31535 Hz (k_m was chosen for it).
     assert!((hz[3] - 31535.0).abs() < 1.0, "{hz:?}");
     assert!((j["static"]["mesh_force"].as_f64().unwrap_or(0.0) - 1500.0).abs() < 1e-6);
 }

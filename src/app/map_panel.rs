@@ -3,8 +3,9 @@
 //! cell shows its values; a click moves the sliders there, so the live views show that motion;
 //! a cross marks where the sliders are.
 
-use super::map_worker::{MapCell, MapLevel};
+use super::map_worker::MapLevel;
 use super::session::{Core, MAP_Y};
+use gearscope_core::map::MapCell;
 use gearscope_core::params::{quantity, OMEGA};
 
 pub(super) fn map_section(core: &mut Core, ui: &mut egui::Ui) {
@@ -58,18 +59,13 @@ fn cell_colour(c: &MapCell, by_motion: bool) -> egui::Color32 {
             (c[2] * 255.0) as u8,
         )
     };
-    if c.diverged {
+    let Some(r) = &c.result else {
         return egui::Color32::from_gray(40);
-    }
+    };
     if by_motion {
-        rgba(crate::figures::map::motion_color(&c.motion))
+        rgba(crate::figures::map::motion_color(&r.motion.name()))
     } else {
-        let i = match c.impact.as_str() {
-            "none" => gearscope_core::analysis::Impact::None,
-            "single" => gearscope_core::analysis::Impact::Single,
-            _ => gearscope_core::analysis::Impact::Double,
-        };
-        rgba(crate::figures::impact_color(i))
+        rgba(crate::figures::impact_color(r.impact))
     }
 }
 
@@ -205,15 +201,17 @@ pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
                         cell.x,
                         spec.y.key,
                         cell.y,
-                        if cell.diverged {
-                            "diverged"
-                        } else {
-                            &cell.impact
-                        },
-                        cell.motion,
-                        cell.lle_per_s
+                        cell.result
+                            .as_ref()
+                            .map_or("diverged", |r| r.impact.as_str()),
+                        cell.result
+                            .as_ref()
+                            .map_or(String::new(), |r| r.motion.name()),
+                        cell.result
+                            .as_ref()
+                            .and_then(|r| r.lle_per_s)
                             .map_or("—".into(), |l| format!("{l:.4e} 1/s")),
-                        cell.rms_delta_m
+                        cell.rms_delta_m()
                             .map_or("—".into(), |r| format!("{:.3} µm", r * 1e6)),
                     ));
                     if resp.clicked() {

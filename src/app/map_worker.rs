@@ -4,22 +4,10 @@
 //! ever waiting on the thread).
 
 use super::background::BackgroundJob;
-use gearscope_core::map::{self, MapSpec};
+use gearscope_core::map::{self, MapCell, MapSpec};
 use gearscope_core::params::Params;
 use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
-
-/// What the window draws of one cell.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MapCell {
-    pub x: f64,
-    pub y: f64,
-    pub impact: String,
-    pub motion: String,
-    pub lle_per_s: Option<f64>,
-    pub rms_delta_m: Option<f64>,
-    pub diverged: bool,
-}
 
 /// One level of the refinement: its grid and the cells finished so far (row-major).
 #[derive(Debug, Clone)]
@@ -50,23 +38,6 @@ fn publish(shared: &Mutex<MapSnapshot>, f: &dyn Fn(&mut MapSnapshot)) {
     }
 }
 
-impl MapCell {
-    /// What the window draws of one of the map's finished cells (a diverged cell has empty
-    /// impact and motion, as in `map.csv`).
-    fn of(c: &map::MapCell) -> MapCell {
-        let r = c.result.as_ref();
-        MapCell {
-            x: c.x,
-            y: c.y,
-            impact: r.map_or(String::new(), |r| r.impact.as_str().to_string()),
-            motion: r.map_or(String::new(), |r| r.motion.name()),
-            lle_per_s: r.and_then(|r| r.lle_per_s),
-            rms_delta_m: c.rms_delta_m(),
-            diverged: c.diverged(),
-        }
-    }
-}
-
 impl MapJob {
     /// Runs `levels` (coarse to fine) one after the other with `threads` threads.
     pub fn start(params: Params, levels: Vec<MapSpec>, threads: usize) -> std::io::Result<MapJob> {
@@ -93,7 +64,7 @@ impl MapJob {
                         },
                         &mut |cells| {
                             for cell in cells {
-                                level.cells[cell.cell] = Some(MapCell::of(cell));
+                                level.cells[cell.cell] = Some(cell.clone());
                             }
                             let snap = Arc::new(level.clone());
                             publish(&w.shared, &|s| s.running = Some(snap.clone()));
