@@ -1,15 +1,6 @@
 // Filled gear bodies: a mesh in the gear's own frame (metres), placed by a per-gear instance
 // (centre, rotation) and mapped data -> NDC like the other 2-D layers. Edges are smoothed by
-// MSAA; the outline is drawn on top by the line renderer.
-
-struct Plot {
-    scale: vec2<f32>,
-    origin: vec2<f32>,   // data point at the viewport centre
-    viewport_px: vec2<f32>,
-    _pad: vec2<f32>,
-};
-
-@group(0) @binding(0) var<uniform> plot: Plot;
+// MSAA; the outline is drawn on top by the line renderer. Loaded after `plot2d.wgsl`.
 
 struct VertexIn {
     @location(0) local_m: vec2<f32>,

@@ -1,14 +1,6 @@
 // Round anti-aliased 2-D points: one instance per point, a 4-vertex quad (triangle strip)
-// around it; coverage falls from 1 to 0 over 1 px at the disc's edge.
-
-struct Plot {
-    scale: vec2<f32>,
-    origin: vec2<f32>,
-    viewport_px: vec2<f32>,
-    _pad: vec2<f32>,
-};
-
-@group(0) @binding(0) var<uniform> plot: Plot;
+// around it; coverage falls from 1 to 0 over 1 px at the disc's edge. Loaded after
+// `plot2d.wgsl`.
 
 struct PointIn {
     @builtin(vertex_index) corner: u32,

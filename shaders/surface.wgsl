@@ -3,17 +3,7 @@
 // Lighting happens in linear light; the output is sRGB-encoded for an Rgba8Unorm target.
 // Shading is per vertex (the grid is about as fine as the pixels): software rasterisers
 // run the fragment shader once per MSAA sample, so the fragment stage only passes colour.
-
-struct Camera {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,        // world position of the camera
-    light_dir: vec4<f32>,  // direction towards the light, world space
-    viewport_px: vec2<f32>,
-    depth_bias_ndc: f32,
-    _pad: f32,
-};
-
-@group(0) @binding(0) var<uniform> cam: Camera;
+// Loaded after `camera3d.wgsl`.
 
 struct VertexIn {
     @location(0) pos: vec3<f32>,

@@ -72,13 +72,15 @@ fn main() -> ExitCode {
             };
         }
     };
-    let result = match cli.command.unwrap_or(Command::Gui(GuiArgs::default())) {
+    let command = cli.command.unwrap_or(Command::Gui(GuiArgs::default()));
+    // The batch runs: many cases, each with its own sample buffer.
+    if matches!(command, Command::Sweep(_) | Command::Map(_)) {
+        keep_freed_memory();
+    }
+    let result = match command {
         Command::Gui(a) => commands::gui::gui(a),
         Command::Simulate(a) => commands::simulate::simulate(a),
-        Command::Sweep(a) => {
-            keep_freed_memory();
-            commands::sweep::sweep(a)
-        }
+        Command::Sweep(a) => commands::sweep::sweep(a),
         Command::Params(a) => commands::params::print_params(a),
         Command::Modes(a) => commands::modes::modes(a),
         Command::Bench(a) => {
@@ -89,10 +91,7 @@ fn main() -> ExitCode {
         }
         Command::Figure(a) => commands::figure::figure(a),
         Command::Reproduce(a) => commands::reproduce::reproduce(a),
-        Command::Map(a) => {
-            keep_freed_memory();
-            commands::map::map(a)
-        }
+        Command::Map(a) => commands::map::map(a),
         Command::Merge(a) => commands::merge::merge(a),
         Command::Slurm(cli::SlurmCommand::Map(a)) => commands::slurm::slurm_map(a),
         Command::Slurm(cli::SlurmCommand::Sweep(a)) => commands::slurm::slurm_sweep(a),

@@ -1,8 +1,8 @@
 //! The export and file panels: export size and folder, parameter files open/save.
 
 use super::session::Core;
-use super::state::{save_params, ExportRequest};
-use super::widgets::{field_error, value_field};
+use super::state::{save_params, AppState, ExportRequest};
+use super::widgets::{field_error, whole_field};
 use gearscope_core::params::Params;
 use std::path::PathBuf;
 
@@ -19,34 +19,20 @@ pub(super) fn export_panel(core: &mut Core, ui: &mut egui::Ui) {
     });
     ui.horizontal(|ui| {
         ui.label("size");
-        value_field(
+        whole_field(
             core,
             ui,
             "export-w",
-            core.state.export.width_px.to_string(),
-            50.0,
-            &mut |c, t| {
-                c.state.export.width_px = t
-                    .trim()
-                    .parse()
-                    .map_err(|_| format!("`{t}` is not a whole number"))?;
-                c.state.export.validate().map_err(|e| e.to_string())
-            },
+            |s| &mut s.export.width_px,
+            export_valid,
         );
         ui.label("×");
-        value_field(
+        whole_field(
             core,
             ui,
             "export-h",
-            core.state.export.height_px.to_string(),
-            50.0,
-            &mut |c, t| {
-                c.state.export.height_px = t
-                    .trim()
-                    .parse()
-                    .map_err(|_| format!("`{t}` is not a whole number"))?;
-                c.state.export.validate().map_err(|e| e.to_string())
-            },
+            |s| &mut s.export.height_px,
+            export_valid,
         );
         ui.label("px");
     });
@@ -64,6 +50,10 @@ pub(super) fn export_panel(core: &mut Core, ui: &mut egui::Ui) {
         core.exports.requests.push(ExportRequest::TrajectoryCsv);
     }
     ui.label(egui::RichText::new("each view: the PNG button in its corner; files get a fresh numbered name, nothing is overwritten").small());
+}
+
+fn export_valid(s: &AppState) -> Result<(), String> {
+    s.export.validate().map_err(|e| e.to_string())
 }
 
 pub(super) fn file_panel(core: &mut Core, ui: &mut egui::Ui) {

@@ -5,6 +5,7 @@
 
 use super::map_worker::MapLevel;
 use super::session::{Core, MAP_Y};
+use super::widgets::{job_status, start_cancel};
 use gearscope_core::map::MapCell;
 use gearscope_core::params::{quantity, OMEGA};
 
@@ -23,32 +24,18 @@ pub(super) fn map_section(core: &mut Core, ui: &mut egui::Ui) {
         "colour by motion type (else impact type)",
     );
     ui.horizontal(|ui| {
-        let running = core.map.job.is_some();
-        if ui
-            .add_enabled(!running, egui::Button::new("start map"))
-            .clicked()
-        {
+        let (start, cancel) = start_cancel(ui, core.map.job.is_some(), "start map");
+        if start {
             core.map.start(&core.state);
         }
-        if ui
-            .add_enabled(running, egui::Button::new("cancel"))
-            .clicked()
-        {
+        if cancel {
             core.map.job = None;
             core.map.message = "cancelled".into();
         }
         ui.checkbox(&mut core.map.settings.open, "show");
     });
-    if let Some(j) = &core.map.job {
-        let (done, total) = j.progress();
-        ui.add(
-            egui::ProgressBar::new(done as f32 / total.max(1) as f32)
-                .text(format!("{done}/{total} cells")),
-        );
-    }
-    if !core.map.message.is_empty() {
-        ui.label(&core.map.message);
-    }
+    let progress = core.map.job.as_ref().map(|j| j.progress());
+    job_status(ui, progress, " cells", &core.map.message);
 }
 
 fn cell_colour(c: &MapCell, by_motion: bool) -> egui::Color32 {

@@ -24,80 +24,52 @@ pub fn presets() -> Vec<Preset> {
         to,
         ..SweepSettings::default()
     };
-    let om = || sweep(&OMEGA, 200.0, 6000.0);
-    let mut v = vec![
-        Preset {
-            name: "Fig. 2 validation (ω = 2000)",
-            omega: 2000.0,
-            b,
-            er,
-            sweep: om(),
-        },
-        Preset {
-            name: "Fig. 3–4 ω sweep",
-            omega: 2000.0,
-            b,
-            er,
-            sweep: om(),
-        },
+    // Each sweep with the figures (name, ω, b, e_r) that go with it, in the paper's order.
+    let figures = [
+        (
+            sweep(&OMEGA, 200.0, 6000.0),
+            vec![
+                ("Fig. 2 validation (ω = 2000)", 2000.0, b, er),
+                ("Fig. 3–4 ω sweep", 2000.0, b, er),
+                ("Fig. 5a ω = 850", 850.0, b, er),
+                ("Fig. 5b ω = 3850", 3850.0, b, er),
+                ("Fig. 5c ω = 4500", 4500.0, b, er),
+                ("Fig. 5d ω = 6000", 6000.0, b, er),
+            ],
+        ),
+        (
+            sweep(&BACKLASH, 2e-5, 1e-4),
+            vec![
+                ("Fig. 6–7 b sweep (ω = 2000)", 2000.0, b, er),
+                ("Fig. 8a b = 3e-5", 2000.0, 3e-5, er),
+                ("Fig. 8b b = 5.3e-5", 2000.0, 5.3e-5, er),
+                ("Fig. 8c b = 7.5e-5", 2000.0, 7.5e-5, er),
+                ("Fig. 8d b = 1e-4", 2000.0, 1e-4, er),
+            ],
+        ),
+        (
+            sweep(&ERROR_AMPLITUDE, 0.0, 5.1e-5),
+            vec![
+                ("Fig. 9–10 e_r sweep (ω = 2000)", 2000.0, b, er),
+                ("Fig. 11a e_r = 0", 2000.0, b, 0.0),
+                ("Fig. 11b e_r = 1.05e-5", 2000.0, b, 1.05e-5),
+                ("Fig. 11c e_r = 2.5e-5", 2000.0, b, 2.5e-5),
+                ("Fig. 11d e_r = 5.1e-5", 2000.0, b, 5.1e-5),
+            ],
+        ),
     ];
-    for w in [850.0, 3850.0, 4500.0, 6000.0] {
-        v.push(Preset {
-            name: match w as u32 {
-                850 => "Fig. 5a ω = 850",
-                3850 => "Fig. 5b ω = 3850",
-                4500 => "Fig. 5c ω = 4500",
-                _ => "Fig. 5d ω = 6000",
-            },
-            omega: w,
-            b,
-            er,
-            sweep: om(),
-        });
-    }
-    v.push(Preset {
-        name: "Fig. 6–7 b sweep (ω = 2000)",
-        omega: 2000.0,
-        b,
-        er,
-        sweep: sweep(&BACKLASH, 2e-5, 1e-4),
-    });
-    for (name, bb) in [
-        ("Fig. 8a b = 3e-5", 3e-5),
-        ("Fig. 8b b = 5.3e-5", 5.3e-5),
-        ("Fig. 8c b = 7.5e-5", 7.5e-5),
-        ("Fig. 8d b = 1e-4", 1e-4),
-    ] {
-        v.push(Preset {
-            name,
-            omega: 2000.0,
-            b: bb,
-            er,
-            sweep: sweep(&BACKLASH, 2e-5, 1e-4),
-        });
-    }
-    v.push(Preset {
-        name: "Fig. 9–10 e_r sweep (ω = 2000)",
-        omega: 2000.0,
-        b,
-        er,
-        sweep: sweep(&ERROR_AMPLITUDE, 0.0, 5.1e-5),
-    });
-    for (name, e) in [
-        ("Fig. 11a e_r = 0", 0.0),
-        ("Fig. 11b e_r = 1.05e-5", 1.05e-5),
-        ("Fig. 11c e_r = 2.5e-5", 2.5e-5),
-        ("Fig. 11d e_r = 5.1e-5", 5.1e-5),
-    ] {
-        v.push(Preset {
-            name,
-            omega: 2000.0,
-            b,
-            er: e,
-            sweep: sweep(&ERROR_AMPLITUDE, 0.0, 5.1e-5),
-        });
-    }
-    v
+    figures
+        .into_iter()
+        .flat_map(|(sweep, rows)| {
+            rows.into_iter().map(move |(name, omega, b, er)| Preset {
+                name,
+                omega,
+                b,
+                er,
+                sweep: sweep.clone(),
+            })
+        })
+        .collect()
 }
 
 impl AppState {

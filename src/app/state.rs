@@ -544,27 +544,19 @@ impl AppState {
     }
 
     pub fn set_rtol(&mut self, rtol: f64) -> Result<(), StateError> {
-        check_range("rtol", rtol, RTOL_RANGE, "")?;
-        self.rtol = rtol;
-        Ok(())
+        set_in_range(&mut self.rtol, rtol, RTOL_BOUNDS)
     }
 
     pub fn set_dt(&mut self, dt_s: f64) -> Result<(), StateError> {
-        check_range("dt", dt_s, DT_RANGE_S, "s")?;
-        self.dt_s = dt_s;
-        Ok(())
+        set_in_range(&mut self.dt_s, dt_s, DT_BOUNDS)
     }
 
     pub fn set_time_dilation(&mut self, factor: f64) -> Result<(), StateError> {
-        check_range("time dilation", factor, DILATION_RANGE, "×")?;
-        self.time_dilation = factor;
-        Ok(())
+        set_in_range(&mut self.time_dilation, factor, DILATION_BOUNDS)
     }
 
     pub fn set_exaggeration(&mut self, factor: f64) -> Result<(), StateError> {
-        check_range("exaggeration", factor, EXAGGERATION_RANGE, "×")?;
-        self.exaggeration = factor;
-        Ok(())
+        set_in_range(&mut self.exaggeration, factor, EXAGGERATION_BOUNDS)
     }
 
     pub fn visible_views(&self) -> Vec<ViewKind> {
@@ -635,6 +627,20 @@ fn check_range(name: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(
             allowed: format!("{lo:e} to {hi:e} {unit}"),
         })
     }
+}
+
+/// A range-checked setting's name (as errors say it), range and unit.
+type Bounds = (&'static str, (f64, f64), &'static str);
+const DT_BOUNDS: Bounds = ("dt", DT_RANGE_S, "s");
+const RTOL_BOUNDS: Bounds = ("rtol", RTOL_RANGE, "");
+const DILATION_BOUNDS: Bounds = ("time dilation", DILATION_RANGE, "×");
+const EXAGGERATION_BOUNDS: Bounds = ("exaggeration", EXAGGERATION_RANGE, "×");
+
+/// The range-checked setters' one body: `v` is stored only when it is in range.
+fn set_in_range(field: &mut f64, v: f64, (name, range, unit): Bounds) -> Result<(), StateError> {
+    check_range(name, v, range, unit)?;
+    *field = v;
+    Ok(())
 }
 
 pub use super::presets::{presets, Preset};

@@ -2,7 +2,7 @@
 
 use super::session::Core;
 use super::state::{parse_number, SWEEPABLE};
-use super::widgets::value_field;
+use super::widgets::{job_status, start_cancel, value_field, whole_field};
 use gearscope_core::params::BACKLASH;
 
 pub(super) fn sweep_panel(core: &mut Core, ui: &mut egui::Ui) {
@@ -29,46 +29,17 @@ pub(super) fn sweep_panel(core: &mut Core, ui: &mut egui::Ui) {
             });
     });
     ui.horizontal(|ui| {
-        ui.label("from");
-        value_field(
-            core,
-            ui,
-            "sweep-from",
-            format!("{:e}", core.state.sweep.from),
-            70.0,
-            &mut |c, t| {
-                c.state.sweep.from = parse_number(t).map_err(|e| e.to_string())?;
-                Ok(())
-            },
-        );
-        ui.label("to");
-        value_field(
-            core,
-            ui,
-            "sweep-to",
-            format!("{:e}", core.state.sweep.to),
-            70.0,
-            &mut |c, t| {
-                c.state.sweep.to = parse_number(t).map_err(|e| e.to_string())?;
-                Ok(())
-            },
-        );
+        range_end(core, ui, "from", false);
+        range_end(core, ui, "to", true);
     });
     ui.horizontal(|ui| {
         ui.label("points");
-        value_field(
+        whole_field(
             core,
             ui,
             "sweep-points",
-            core.state.sweep.points.to_string(),
-            50.0,
-            &mut |c, t| {
-                c.state.sweep.points = t
-                    .trim()
-                    .parse()
-                    .map_err(|_| format!("`{t}` is not a whole number"))?;
-                Ok(())
-            },
+            |s| &mut s.sweep.points,
+            |_| Ok(()),
         );
     });
     ui.horizontal(|ui| {
@@ -88,31 +59,34 @@ pub(super) fn sweep_panel(core: &mut Core, ui: &mut egui::Ui) {
              view gains a λ1 strip coloured by motion type",
         );
     ui.horizontal(|ui| {
-        let running = core.sweep.job.is_some();
-        if ui
-            .add_enabled(!running, egui::Button::new("start sweep"))
-            .clicked()
-        {
+        let (start, cancel) = start_cancel(ui, core.sweep.job.is_some(), "start sweep");
+        if start {
             core.sweep.start(&core.state);
         }
-        if ui
-            .add_enabled(running, egui::Button::new("cancel"))
-            .clicked()
-        {
+        if cancel {
             if let Some(j) = core.sweep.job.take() {
                 j.cancel();
             }
             core.sweep.message = "cancelled".into();
         }
     });
-    if let Some(j) = &core.sweep.job {
-        let (done, total) = j.progress();
-        ui.add(
-            egui::ProgressBar::new(done as f32 / total.max(1) as f32)
-                .text(format!("{done}/{total}")),
-        );
-    }
-    if !core.sweep.message.is_empty() {
-        ui.label(&core.sweep.message);
-    }
+    let progress = core.sweep.job.as_ref().map(|j| j.progress());
+    job_status(ui, progress, "", &core.sweep.message);
+}
+
+/// One end of the swept range (`upper`: the `to` end), typed in scientific notation.
+fn range_end(core: &mut Core, ui: &mut egui::Ui, label: &str, upper: bool) {
+    ui.label(label);
+    let sweep = &core.state.sweep;
+    let current = format!("{:e}", if upper { sweep.to } else { sweep.from });
+    let id = format!("sweep-{label}");
+    value_field(core, ui, &id, current, 70.0, &mut |c, t| {
+        let v = parse_number(t).map_err(|e| e.to_string())?;
+        if upper {
+            c.state.sweep.to = v;
+        } else {
+            c.state.sweep.from = v;
+        }
+        Ok(())
+    });
 }

@@ -109,12 +109,12 @@ pub(super) fn core_after_frame(core: &mut Core, frame_ms: f64) {
         BenchPhase::Change => {
             if let Some(t0) = b.change_at {
                 let ms = t0.elapsed().as_secs_f64() * 1e3;
-                if b.first_visible_ms.is_none() && delta_view.shown_generation == g {
+                if b.first_visible_ms.is_none() && delta_view.shown.generation == g {
                     b.first_visible_ms = Some(ms);
                 }
                 if b.steady_visible_ms.is_none()
-                    && spectrum_view.shown_generation == g
-                    && spectrum_view.shown_steady
+                    && spectrum_view.shown.generation == g
+                    && spectrum_view.shown.steady
                 {
                     b.steady_visible_ms = Some(ms);
                     b.steady_sim_s = core.sim.snapshot.as_ref().map(|s| s.t_since_change_s);

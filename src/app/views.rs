@@ -4,7 +4,7 @@
 use super::gfx::Gfx;
 use super::live::Snapshot;
 use super::scenes;
-use super::session::{Core, ViewKey, ViewSlot};
+use super::session::{Core, Shown, ViewKey, ViewSlot};
 use super::state::ViewKind;
 use anyhow::Result;
 use gearscope_render::scene::{Scene, SceneRenderer};
@@ -122,8 +122,8 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         }
         let resized = slot.want_px != slot.have_px;
         let data_changed =
-            depends_on_snapshot(*kind) && snap.as_ref().is_some_and(|s| s.seq != slot.shown_seq);
-        let key_changed = slot.shown_key != Some(key);
+            depends_on_snapshot(*kind) && snap.as_ref().is_some_and(|s| s.seq != slot.shown.seq);
+        let key_changed = slot.shown.key != Some(key);
         if resized || data_changed || key_changed {
             stale.push(i);
         }
@@ -141,7 +141,7 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         .into_iter()
         .map(|i| {
             let v = &core.views.slots[i];
-            let behind = depends_on_snapshot(v.kind) && v.shown_generation != generation;
+            let behind = depends_on_snapshot(v.kind) && v.shown.generation != generation;
             let starving = v
                 .last_render
                 .is_none_or(|t| now.duration_since(t) >= VIEW_STARVE);
@@ -238,10 +238,12 @@ pub(super) fn render_views(gfx: &mut Gfx, core: &mut Core) -> Result<()> {
         // The GPU's part of the cost too (on a software adapter most of it): the frame would
         // wait for it at present anyway.
         let _ = gfx.gpu.device.poll(wgpu::PollType::wait_indefinitely());
-        slot.shown_seq = snap.as_ref().map_or(0, |s| s.seq);
-        slot.shown_generation = snap.as_ref().map_or(u64::MAX, |s| s.generation);
-        slot.shown_steady = snap.as_ref().is_some_and(|s| s.steady);
-        slot.shown_key = Some(key);
+        slot.shown = Shown {
+            seq: snap.as_ref().map_or(0, |s| s.seq),
+            generation: snap.as_ref().map_or(u64::MAX, |s| s.generation),
+            steady: snap.as_ref().is_some_and(|s| s.steady),
+            key: Some(key),
+        };
         slot.last_render = Some(Instant::now());
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         slot.last_render_ms = ms;

@@ -15,7 +15,7 @@ use super::ui_bench::{bench_before_frame, core_after_frame};
 use super::views::{clear_and_copy_views, render_views};
 use anyhow::{anyhow, Context as _, Result};
 use gearscope_core::files::write_file;
-use gearscope_render::{encode_png, TextureReadback};
+use gearscope_render::{begin_color_pass, encode_png, TextureReadback};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use winit::application::ApplicationHandler;
@@ -223,24 +223,8 @@ impl App {
             wgpu::LoadOp::Clear(wgpu::Color::WHITE)
         };
         {
-            let mut pass = encoder
-                .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("egui"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: egui_load,
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: None,
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                })
-                .forget_lifetime();
+            let mut pass =
+                begin_color_pass(&mut encoder, "egui", &view, egui_load).forget_lifetime();
             gfx.egui_renderer.render(&mut pass, &primitives, &screen);
         }
         let last_frame = self.opts.frames.is_some_and(|n| frame_no + 1 >= n);

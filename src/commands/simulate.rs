@@ -159,8 +159,8 @@ pub(crate) fn simulate(a: SimulateArgs) -> Result<ExitCode> {
         summary.window_start,
         summary.t_end,
         summary.window_common_periods,
-        summary.delta_min,
-        summary.delta_max,
+        summary.delta.delta_min,
+        summary.delta.delta_max,
         summary.impact.as_str(),
         summary.impact_paper.as_str(),
         summary.motion

@@ -26,27 +26,19 @@ pub(crate) fn slurm_map(a: SlurmMapArgs) -> Result<ExitCode> {
     if !a.slurm.dry_run {
         claim_dir(&dir, &spec, &p, &spec.id(&p), m.force)?;
     }
-    let finished = |k: usize| part_path(&dir, "done", k, n, "json").exists();
     let merge_args = format!(
         "merge {}{}",
         shell_quote(&dir.display().to_string()),
         if m.no_figures { " --no-figures" } else { "" }
     );
-    let todo: Vec<usize> = (0..n)
-        .filter(|&k| !(a.slurm.missing_only && finished(k)))
-        .collect();
-    if todo.is_empty() {
-        eprintln!("every shard of {n} has finished: merging");
-        merge_dir(&dir, m.no_figures)?;
-        return Ok(ExitCode::SUCCESS);
-    }
     submit_array(
         &a.slurm,
         "map",
         &dir,
         &dir.join("slurm"),
-        &todo,
         &merge_args,
+        |k| part_path(&dir, "done", k, n, "json").exists(),
+        || merge_dir(&dir, m.no_figures),
     )
 }
 
@@ -68,23 +60,15 @@ pub(crate) fn slurm_sweep(a: SlurmSweepArgs) -> Result<ExitCode> {
     if !a.slurm.dry_run {
         claim_sweep_dir(&shards, &out, &spec, &p, w.output.force)?;
     }
-    let finished = |k: usize| sweep_part_path(&shards, k, n).exists();
     let merge_args = format!("merge {}", shell_quote(&shards.display().to_string()));
-    let todo: Vec<usize> = (0..n)
-        .filter(|&k| !(a.slurm.missing_only && finished(k)))
-        .collect();
-    if todo.is_empty() {
-        eprintln!("every shard of {n} has finished: merging");
-        merge_sweep(&shards)?;
-        return Ok(ExitCode::SUCCESS);
-    }
     submit_array(
         &a.slurm,
         "sweep",
         &out,
         &shards.join("slurm"),
-        &todo,
         &merge_args,
+        |k| sweep_part_path(&shards, k, n).exists(),
+        || merge_sweep(&shards),
     )
 }
 
@@ -99,17 +83,28 @@ fn check_array(a: &SlurmArgs) -> Result<()> {
 }
 
 /// Writes the array script (`gearscope COMMAND … --out OUT --shard $SLURM_ARRAY_TASK_ID/N`,
-/// the shards `todo` of N) and the merge script into `slurm_dir`, and submits them, the merge
-/// after every task (`--dependency=afterok`); prints both job ids.
+/// the shards of N still to run: with --missing-only, those not `finished`) and the merge
+/// script into `slurm_dir`, and submits them, the merge after every task
+/// (`--dependency=afterok`); prints both job ids. With no shard left to run it runs `merge`
+/// here instead.
 fn submit_array(
     a: &SlurmArgs,
     command: &str,
     out: &Path,
     slurm_dir: &Path,
-    todo: &[usize],
     merge_args: &str,
+    finished: impl Fn(usize) -> bool,
+    merge: impl FnOnce() -> Result<usize>,
 ) -> Result<ExitCode> {
     let n = a.array;
+    let todo: Vec<usize> = (0..n)
+        .filter(|&k| !(a.missing_only && finished(k)))
+        .collect();
+    if todo.is_empty() {
+        eprintln!("every shard of {n} has finished: merging");
+        merge()?;
+        return Ok(ExitCode::SUCCESS);
+    }
     let exe = std::env::current_exe().context("finding the gearscope binary")?;
     // The shard command: this command line without the slurm-only options.
     let args = args_for_shards(command);

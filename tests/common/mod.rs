@@ -38,9 +38,17 @@ pub fn temp_dir(name: &str) -> std::path::PathBuf {
     d
 }
 
+/// The binary under test: this build's, or the one `GEARSCOPE_TEST_BIN` names (to show that a
+/// regression test fails on an older build).
+pub fn binary() -> std::path::PathBuf {
+    std::env::var_os("GEARSCOPE_TEST_BIN")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| env!("CARGO_BIN_EXE_gearscope").into())
+}
+
 /// Runs the `gearscope` binary with `args`: (exit code, stdout, stderr). A signal counts as -1.
 pub fn gearscope(args: &[&str]) -> (i32, String, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_gearscope"))
+    let out = std::process::Command::new(binary())
         .args(args)
         .env(
             "XDG_CONFIG_HOME",

@@ -62,6 +62,39 @@ pub fn solve_complex(a: [[C64; 4]; 4], b: [C64; 4]) -> [C64; 4] {
     x
 }
 
+/// Solves the real 4×4 system m x = r (Gaussian elimination with partial pivoting; a zero
+/// pivot leaves its unknown 0).
+pub(crate) fn solve4(mut m: Mat4, mut r: [f64; 4]) -> [f64; 4] {
+    for c in 0..4 {
+        let p = (c..4)
+            .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
+            .unwrap_or(c);
+        m.swap(c, p);
+        r.swap(c, p);
+        let d = m[c][c];
+        if d == 0.0 {
+            continue;
+        }
+        for i in c + 1..4 {
+            let f = m[i][c] / d;
+            for j in c..4 {
+                m[i][j] -= f * m[c][j];
+            }
+            r[i] -= f * r[c];
+        }
+    }
+    let mut x = [0.0; 4];
+    for c in (0..4).rev() {
+        let s: f64 = (c + 1..4).map(|j| m[c][j] * x[j]).sum();
+        x[c] = if m[c][c] != 0.0 {
+            (r[c] - s) / m[c][c]
+        } else {
+            0.0
+        };
+    }
+    x
+}
+
 fn solve_real(a: Mat4, b: [f64; 4]) -> [f64; 4] {
     let ac = a.map(|r| r.map(|x| C64::new(x, 0.0)));
     solve_complex(ac, b.map(|x| C64::new(x, 0.0))).map(|z| z.re)

@@ -20,7 +20,8 @@ use crate::lyapunov::MotionClass;
 use crate::params::Params;
 use crate::sim::Signal;
 use crate::sweep::{
-    run_chain, run_independent, PointCase, SweepError, SweepPoint, SweepSpec, OMEGA,
+    range_finite_fault, run_chain, run_independent, swept_key_fault, PointCase, SweepError,
+    SweepPoint, SweepSpec, OMEGA,
 };
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::AtomicBool;
@@ -71,22 +72,14 @@ impl MapAxis {
                 allowed: allowed.into(),
             })
         };
-        if crate::params::numeric_quantity(&self.key).is_none() {
-            return bad(
-                "",
-                self.key.clone(),
-                "`omega` or a numeric parameter key such as mesh.b, mesh.er (see `gearscope params`)",
-            );
+        if let Some((value, allowed)) = swept_key_fault(&self.key) {
+            return bad("", value, allowed);
         }
         if self.n == 0 || self.n > 10_000 {
             return bad("-n", self.n.to_string(), "1 to 10000 values");
         }
-        if !(self.from.is_finite() && self.to.is_finite()) {
-            return bad(
-                "-from/-to",
-                format!("{} .. {}", self.from, self.to),
-                "finite values",
-            );
+        if let Some((value, allowed)) = range_finite_fault(self.from, self.to) {
+            return bad("-from/-to", value, allowed);
         }
         if self.from > self.to || (self.n > 1 && self.from == self.to) {
             return bad(

@@ -210,19 +210,15 @@ fn text_inside(
 
 /// Text anchor so that text placed at `p + out·d` extends away from the axis.
 fn anchor_for(out: Vec2) -> Align2 {
-    let h = if out.x > 0.5 {
-        egui::Align::Min
-    } else if out.x < -0.5 {
-        egui::Align::Max
-    } else {
-        egui::Align::Center
+    // The same rule on each axis: the text starts on the side the direction points to.
+    let align = |d: f32| {
+        if d > 0.5 {
+            egui::Align::Min
+        } else if d < -0.5 {
+            egui::Align::Max
+        } else {
+            egui::Align::Center
+        }
     };
-    let v = if out.y > 0.5 {
-        egui::Align::Min
-    } else if out.y < -0.5 {
-        egui::Align::Max
-    } else {
-        egui::Align::Center
-    };
-    Align2([h, v])
+    Align2([align(out.x), align(out.y)])
 }

@@ -447,7 +447,10 @@ impl GearRenderer {
             let shader = pipeline::shader(
                 device,
                 "gear2d.wgsl",
-                include_str!("../../../shaders/gear2d.wgsl"),
+                concat!(
+                    include_str!("../../../shaders/plot2d.wgsl"),
+                    include_str!("../../../shaders/gear2d.wgsl"),
+                ),
             );
             let p = pipeline::build(
                 device,

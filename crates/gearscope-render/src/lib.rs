@@ -40,7 +40,9 @@ pub use overlay::{
 };
 pub use points::{PointCloud, PointColors, PointRenderer};
 pub use surface::{unit_box_edges, viridis, Line3d, OrbitCamera, SurfaceGrid, SurfaceRenderer};
-pub use target::{encode_png, FrameAttachments, OffscreenTarget, PassFormat, TextureReadback};
+pub use target::{
+    begin_color_pass, encode_png, FrameAttachments, OffscreenTarget, PassFormat, TextureReadback,
+};
 
 use std::path::PathBuf;
 

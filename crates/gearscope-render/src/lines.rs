@@ -59,7 +59,12 @@ impl LineRenderer {
                 device,
                 format,
                 "lines2d",
-                include_str!("../../../shaders/lines2d.wgsl"),
+                // WGSL has no #include: the shared pieces go first.
+                concat!(
+                    include_str!("../../../shaders/plot2d.wgsl"),
+                    include_str!("../../../shaders/capsule.wgsl"),
+                    include_str!("../../../shaders/lines2d.wgsl"),
+                ),
                 &SEGMENT_ATTRS,
                 "lines2d segments",
                 wgpu::BufferUsages::VERTEX,

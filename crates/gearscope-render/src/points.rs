@@ -484,7 +484,10 @@ impl PointRenderer {
                 device,
                 format,
                 "points2d",
-                include_str!("../../../shaders/points2d.wgsl"),
+                concat!(
+                    include_str!("../../../shaders/plot2d.wgsl"),
+                    include_str!("../../../shaders/points2d.wgsl"),
+                ),
                 &POINT_ATTRS,
                 "points2d instances",
                 wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE,

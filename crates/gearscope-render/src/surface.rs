@@ -363,12 +363,19 @@ impl SurfaceRenderer {
             let surface_shader = pipeline::shader(
                 device,
                 "surface.wgsl",
-                include_str!("../../../shaders/surface.wgsl"),
+                concat!(
+                    include_str!("../../../shaders/camera3d.wgsl"),
+                    include_str!("../../../shaders/surface.wgsl"),
+                ),
             );
             let line_shader = pipeline::shader(
                 device,
                 "lines3d.wgsl",
-                include_str!("../../../shaders/lines3d.wgsl"),
+                concat!(
+                    include_str!("../../../shaders/camera3d.wgsl"),
+                    include_str!("../../../shaders/capsule.wgsl"),
+                    include_str!("../../../shaders/lines3d.wgsl"),
+                ),
             );
             let surface_pipeline = pipeline::build(
                 device,

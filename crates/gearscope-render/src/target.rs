@@ -140,15 +140,7 @@ impl FrameAttachments {
                     store: wgpu::StoreOp::Discard,
                 },
             },
-            None => wgpu::RenderPassColorAttachment {
-                view: output,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(clear),
-                    store: wgpu::StoreOp::Store,
-                },
-            },
+            None => stored_color_attachment(output, wgpu::LoadOp::Clear(clear)),
         };
         let depth = self
             .depth_view
@@ -170,6 +162,40 @@ impl FrameAttachments {
             multiview_mask: None,
         })
     }
+}
+
+/// A colour attachment drawn into `view` itself (no MSAA resolve) and kept at the end.
+fn stored_color_attachment(
+    view: &wgpu::TextureView,
+    load: wgpu::LoadOp<wgpu::Color>,
+) -> wgpu::RenderPassColorAttachment<'_> {
+    wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations {
+            load,
+            store: wgpu::StoreOp::Store,
+        },
+    }
+}
+
+/// Begins a pass whose only attachment is `view` (single-sample colour, no depth), kept at
+/// the end: e.g. egui drawn over a finished scene or into a window.
+pub fn begin_color_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    label: &str,
+    view: &wgpu::TextureView,
+    load: wgpu::LoadOp<wgpu::Color>,
+) -> wgpu::RenderPass<'e> {
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(stored_color_attachment(view, load))],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
 }
 
 /// Offscreen `Rgba8Unorm` colour texture of width × height pixels with MSAA + depth

@@ -95,22 +95,16 @@ impl MapState {
     /// Starts the background regime map of the settings; false (with the reason in the
     /// message) if it cannot.
     pub(crate) fn start(&mut self, state: &AppState) -> bool {
-        match MapJob::start(
+        let job = MapJob::start(
             state.params.clone(),
             self.settings.levels(state),
             sweep_threads(),
-        ) {
-            Ok(job) => {
-                self.job = Some(job);
-                self.settings.open = true;
-                self.message = "running…".into();
-                true
-            }
-            Err(e) => {
-                self.message = format!("cannot start the map thread: {e}");
-                false
-            }
+        );
+        let started = super::keep_started(&mut self.job, &mut self.message, "map", job);
+        if started {
+            self.settings.open = true;
         }
+        started
     }
 
     /// Takes the job's latest snapshot (never waits) and ends the job when it is done.

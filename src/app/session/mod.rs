@@ -13,7 +13,7 @@ mod views;
 
 pub(crate) use diagnostics::BenchPhase;
 pub(crate) use map::MAP_Y;
-pub(crate) use views::{ViewKey, ViewSlot};
+pub(crate) use views::{Shown, ViewKey, ViewSlot};
 
 use super::live::{Command, LiveSim};
 use super::script::{ScriptCommand, ScriptStep};
@@ -185,28 +185,12 @@ impl Core {
         for (command, item) in step.commands.iter().zip(&step.items) {
             match command {
                 ScriptCommand::StartSweep => {
-                    if self.sweep.start(&self.state) {
-                        eprintln!("gearscope gui: frame {}: started the sweep", self.frame);
-                    } else {
-                        let why = format!(
-                            "frame {}: the sweep did not start: {}",
-                            self.frame, self.sweep.message
-                        );
-                        self.push_message(format!("script: {why}"));
-                        self.script_failures.push(why);
-                    }
+                    let started = self.sweep.start(&self.state);
+                    self.script_started("sweep", started, self.sweep.message.clone());
                 }
                 ScriptCommand::StartMap => {
-                    if self.map.start(&self.state) {
-                        eprintln!("gearscope gui: frame {}: started the map", self.frame);
-                    } else {
-                        let why = format!(
-                            "frame {}: the map did not start: {}",
-                            self.frame, self.map.message
-                        );
-                        self.push_message(format!("script: {why}"));
-                        self.script_failures.push(why);
-                    }
+                    let started = self.map.start(&self.state);
+                    self.script_started("map", started, self.map.message.clone());
                 }
                 ScriptCommand::Export(r) => {
                     self.exports.scripted.push(*r);
@@ -242,6 +226,39 @@ impl Core {
         }
         if self.state.params != params_before || self.state.omega != omega_before {
             self.apply_params();
+        }
+    }
+
+    /// Says whether a scripted sweep or map (`what`) started; one that did not, with the
+    /// job's `message`, fails the script.
+    fn script_started(&mut self, what: &str, started: bool, message: String) {
+        if started {
+            eprintln!("gearscope gui: frame {}: started the {what}", self.frame);
+        } else {
+            let why = format!("frame {}: the {what} did not start: {message}", self.frame);
+            self.push_message(format!("script: {why}"));
+            self.script_failures.push(why);
+        }
+    }
+}
+
+/// Keeps a background job that started (the message then says it runs); else says why not
+/// in the message. Whether it started.
+fn keep_started<J>(
+    slot: &mut Option<J>,
+    message: &mut String,
+    what: &str,
+    started: std::io::Result<J>,
+) -> bool {
+    match started {
+        Ok(job) => {
+            *slot = Some(job);
+            *message = "running…".into();
+            true
+        }
+        Err(e) => {
+            *message = format!("cannot start the {what} thread: {e}");
+            false
         }
     }
 }

@@ -24,17 +24,8 @@ impl SweepState {
             return false;
         }
         let spec = state.sweep_spec();
-        match SweepJob::start(state.params.clone(), spec, sweep_threads()) {
-            Ok(job) => {
-                self.job = Some(job);
-                self.message = "running…".into();
-                true
-            }
-            Err(e) => {
-                self.message = format!("cannot start the sweep thread: {e}");
-                false
-            }
-        }
+        let job = SweepJob::start(state.params.clone(), spec, sweep_threads());
+        super::keep_started(&mut self.job, &mut self.message, "sweep", job)
     }
 
     /// Takes the job's result once it is there (never waits) and ends the job.

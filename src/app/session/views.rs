@@ -47,12 +47,7 @@ pub(crate) struct ViewSlot {
     /// Laid out in this frame's UI pass (hidden or squeezed-out views are not copied).
     pub(crate) laid_out: bool,
     pub(crate) have_px: [u32; 2],
-    /// What the texture shows: snapshot seq, generation and steadiness, and an extra key
-    /// (camera, animation frame, sweep) that also forces a re-render.
-    pub(crate) shown_seq: u64,
-    pub(crate) shown_generation: u64,
-    pub(crate) shown_steady: bool,
-    pub(crate) shown_key: Option<ViewKey>,
+    pub(crate) shown: Shown,
     pub(crate) last_render: Option<Instant>,
     /// The last redraw's cost, its preparation and the GPU's work both [ms].
     pub(crate) last_render_ms: f64,
@@ -73,16 +68,33 @@ impl ViewSlot {
             origin_px: [0, 0],
             laid_out: false,
             have_px: [0, 0],
-            shown_seq: 0,
-            shown_generation: u64::MAX,
-            shown_steady: false,
-            shown_key: None,
+            shown: Shown::NOTHING,
             last_render: None,
             last_render_ms: 0.0,
             cost_ms: None,
             redraws: 0,
         }
     }
+}
+
+/// What a view's texture shows: the snapshot's seq, generation and steadiness, and the key
+/// (camera, animation frame, sweep) that also forces a re-render. Written as one, after a
+/// redraw.
+pub(crate) struct Shown {
+    pub(crate) seq: u64,
+    pub(crate) generation: u64,
+    pub(crate) steady: bool,
+    pub(crate) key: Option<ViewKey>,
+}
+
+impl Shown {
+    /// Before the first redraw: no generation matches it.
+    pub(crate) const NOTHING: Shown = Shown {
+        seq: 0,
+        generation: u64::MAX,
+        steady: false,
+        key: None,
+    };
 }
 
 /// Everything besides the snapshot that a view's picture depends on, compared field by field:

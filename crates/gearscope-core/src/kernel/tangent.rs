@@ -73,6 +73,29 @@ struct PointLanes<'a, const L: usize> {
     contact: V<L>,
 }
 
+impl<'a, const L: usize> PointLanes<'a, L> {
+    /// The point `state` with what an evaluation there found; the branch is δ's own.
+    #[inline(always)]
+    fn at(
+        k: &ModelLanes<L>,
+        state: &'a StateLanes<L>,
+        delta: &[f64; L],
+        angles: (V<L>, V<L>, V<L>, V<L>),
+        mesh_force: &[f64; L],
+        accel: &'a [[f64; L]; 4],
+    ) -> Self {
+        let (d, b) = (V::of(delta), V::of(&k.b));
+        PointLanes {
+            q: &state.q,
+            v: &state.v,
+            angles,
+            mesh_force: V::of(mesh_force),
+            accel,
+            contact: V::select(d.gt(b), V::splat(1.0), (-b).gt(d)),
+        }
+    }
+}
+
 /// `model/jacobian.rs` in lane arithmetic, collected into [`JacobianLanes`]'s form.
 #[inline(always)]
 fn jacobian_lanes<const L: usize>(k: &ModelLanes<L>, p: &PointLanes<'_, L>) -> JacobianLanes<L> {
@@ -325,16 +348,8 @@ impl<const L: usize, const K: usize> TangentLanes<L, K> {
         let ex = evaluate_exact(k, state);
         let (s1, c1, s2, c2) = ex.angles;
         let c = V::of;
-        let d = c(&ex.delta);
-        let b = c(&k.b);
-        let point = PointLanes {
-            q: &state.q,
-            v: &state.v,
-            angles: (c(&s1), c(&c1), c(&s2), c(&c2)),
-            mesh_force: c(&ex.mesh_force),
-            accel: &ex.accel,
-            contact: V::select(d.gt(b), V::splat(1.0), (-b).gt(d)),
-        };
+        let angles = (c(&s1), c(&c1), c(&s2), c(&c2));
+        let point = PointLanes::at(k, state, &ex.delta, angles, &ex.mesh_force, &ex.accel);
         let j = jacobian_lanes(k, &point);
         for kk in 0..K {
             let x = self.dq[kk].map(V);
@@ -359,21 +374,13 @@ impl<const L: usize, const K: usize> TangentLanes<L, K> {
         rep: &StepReport<L>,
     ) -> [f64; L] {
         let c = V::of;
-        let d = c(&rep.delta);
-        let b = c(&k.b);
-        let point = PointLanes {
-            q: &state.q,
-            v: &state.v,
-            angles: (
-                c(&solver.phi1.0),
-                c(&solver.phi1.1),
-                c(&solver.phi2.0),
-                c(&solver.phi2.1),
-            ),
-            mesh_force: c(&rep.mesh_force),
-            accel: &solver.accel,
-            contact: V::select(d.gt(b), V::splat(1.0), (-b).gt(d)),
-        };
+        let angles = (
+            c(&solver.phi1.0),
+            c(&solver.phi1.1),
+            c(&solver.phi2.0),
+            c(&solver.phi2.1),
+        );
+        let point = PointLanes::at(k, state, &rep.delta, angles, &rep.mesh_force, &solver.accel);
         let j = jacobian_lanes(k, &point);
         let dt = c(&solver.dt);
         let bdt2 = V::splat(BETA) * dt * dt;

@@ -2,6 +2,7 @@
 //! two-trajectory estimate.
 
 use super::*;
+use crate::linear::solve4;
 
 const BETA: f64 = 0.25;
 const GAMMA: f64 = 0.5;
@@ -37,38 +38,6 @@ pub(super) fn tangent_coordinates<M: GearDynamics + ?Sized>(
         [false, true, false, true]
     };
     (q_scale, v_scale, live)
-}
-
-/// Solves the 4×4 system m x = r (Gaussian elimination with partial pivoting).
-fn solve4(mut m: [[f64; 4]; 4], mut r: [f64; 4]) -> [f64; 4] {
-    for c in 0..4 {
-        let p = (c..4)
-            .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
-            .unwrap_or(c);
-        m.swap(c, p);
-        r.swap(c, p);
-        let d = m[c][c];
-        if d == 0.0 {
-            continue;
-        }
-        for i in c + 1..4 {
-            let f = m[i][c] / d;
-            for j in c..4 {
-                m[i][j] -= f * m[c][j];
-            }
-            r[i] -= f * r[c];
-        }
-    }
-    let mut x = [0.0; 4];
-    for c in (0..4).rev() {
-        let s: f64 = (c + 1..4).map(|j| m[c][j] * x[j]).sum();
-        x[c] = if m[c][c] != 0.0 {
-            (r[c] - s) / m[c][c]
-        } else {
-            0.0
-        };
-    }
-    x
 }
 
 fn mat_vec(m: &[[f64; 4]; 4], x: &[f64; 4]) -> [f64; 4] {

@@ -6,7 +6,7 @@
 
 use super::*;
 use crate::kernel::{ModelLanes, NewmarkLanes, StateLanes, StepReport, TangentFrame, TangentLanes};
-use crate::solver::RunOn;
+use crate::solver::{lane_event, put_lane, RunClocks, RunOn};
 
 /// One case's measurement.
 #[derive(Debug, Clone)]
@@ -67,24 +67,17 @@ struct LaneClock {
     next_gs: u64,
 }
 
-/// Per-lane counters of the per-step pass, in flat f64 arrays (step counts are exact in f64
-/// below 2^53) so that the pass is a few vector operations; lanes are visited one by one only
-/// at their events.
+/// Per-lane counters of the measurement in flat f64 arrays (step counts are exact in f64
+/// below 2^53) so that the per-step pass is a few vector operations; lanes are visited one by
+/// one only at their events. The lane's time grid and its carried-on run are kept by the run
+/// scheduler's [`RunClocks`], as in the plain queue.
 struct Counters<const L: usize> {
     /// Tangent steps since the lane was loaded, and the step of its next re-orthonormalisation.
     steps: [f64; L],
     next_gs: [f64; L],
-    /// The run's steps from its origin (t = t0 + k·dt, as in the plain queue).
-    k: [f64; L],
-    t0: [f64; L],
     /// 1 while the lane's divergence integral accumulates (its measurement), else 0.
     measuring: [f64; L],
-    /// Carried-on runs: steps to the next sample and to the end, Newton iterations and
-    /// unconverged steps of this part.
-    until_sample: [f64; L],
-    remaining: [f64; L],
-    iterations: [f64; L],
-    unconverged: [f64; L],
+    run: RunClocks<L>,
 }
 
 /// The first step after `steps` at which a lane re-orthonormalises: for a measurement `o`,
@@ -225,13 +218,8 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
     let mut ctr = Counters {
         steps: [0.0; L],
         next_gs: [0.0; L],
-        k: [0.0; L],
-        t0: [0.0; L],
         measuring: [0.0; L],
-        until_sample: [f64::INFINITY; L],
-        remaining: [f64::INFINITY; L],
-        iterations: [0.0; L],
-        unconverged: [0.0; L],
+        run: RunClocks::idle(),
     };
     let step = lane_step::<L, K>();
 
@@ -254,18 +242,13 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
         } else {
             State::rest()
         };
-        state.t[l] = start.t;
-        for i in 0..4 {
-            state.q[i][l] = start.q[i];
-            state.v[i][l] = start.v[i];
-        }
+        put_lane(state, l, &start);
         match run {
             Some(r) => solver.continue_lane(models, l, job.dt, state, &r.continuation),
             None => solver.load_lane(models, l, job.dt, state),
         }
         tangents.load_lane(models, state, l, &job.frame);
-        (ctr.iterations[l], ctr.unconverged[l]) = (0.0, 0.0);
-        (ctr.until_sample[l], ctr.remaining[l]) = match run {
+        let (until_sample, remaining) = match run {
             Some(r) => {
                 let every = r.sample_every.max(1);
                 (
@@ -291,8 +274,8 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
         clock[l].next_gs = next_orthonormalisation(0, o);
         ctr.steps[l] = 0.0;
         ctr.next_gs[l] = clock[l].next_gs as f64;
-        ctr.k[l] = clock[l].offset as f64;
-        ctr.t0[l] = clock[l].t0;
+        let (t0, k) = (clock[l].t0, clock[l].offset as f64);
+        ctr.run.load(l, t0, k, until_sample, remaining);
         ctr.measuring[l] = if o.is_some_and(|o| o.transient_steps == 0) {
             1.0
         } else {
@@ -316,25 +299,17 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
     }
     while clock.iter().any(|c| c.job.is_some()) {
         let (rep, step_div) = step(&mut solver, &mut tangents, &models, &mut state);
+        let any_run_event = ctr.run.tick(&mut state, &solver.dt, &rep);
         let mut gs = [false; L];
-        let mut events = [false; L];
         for l in 0..L {
             ctr.steps[l] += 1.0;
-            ctr.k[l] += 1.0;
-            state.t[l] = ctr.t0[l] + ctr.k[l] * solver.dt[l];
-            ctr.iterations[l] += rep.iterations[l] as f64;
-            ctr.unconverged[l] += rep.unconverged[l] as u8 as f64;
-            ctr.until_sample[l] -= 1.0;
-            ctr.remaining[l] -= 1.0;
             div[l] += if ctr.measuring[l] != 0.0 {
                 step_div[l]
             } else {
                 0.0
             };
-            events[l] = (ctr.until_sample[l] == 0.0) | (ctr.remaining[l] == 0.0);
             gs[l] = ctr.steps[l] == ctr.next_gs[l];
         }
-        let any_run_event = events.iter().any(|&e| e);
         let any_gs = gs.iter().any(|&g| g);
         if !(any_run_event || any_gs) {
             continue;
@@ -362,8 +337,7 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
         if any_run_event {
             // The carried-on runs' samples, divergence checks and ends, as the plain queue.
             for l in 0..L {
-                let sampled = ctr.until_sample[l] == 0.0;
-                let last = ctr.remaining[l] == 0.0;
+                let (sampled, last) = ctr.run.due(l);
                 if !(sampled || last) {
                     continue;
                 }
@@ -375,36 +349,23 @@ pub fn run_tangent_queue_carrying<const L: usize, const K: usize>(
                     continue;
                 }
                 if sampled {
-                    ctr.until_sample[l] = run.sample_every.max(1) as f64;
+                    ctr.run.until_sample[l] = run.sample_every.max(1) as f64;
                 }
-                let smp = crate::solver::lane_sample(&state, &rep, l);
-                let diverged = crate::solver::check(smp.t, &smp, run.bound);
-                if diverged.is_ok() && sampled {
-                    (run.observe)(&smp);
-                }
-                if diverged.is_err() || last {
-                    run.final_state = State {
-                        t: smp.t,
-                        q: smp.q,
-                        v: smp.v,
-                    };
-                    let a = run.first_part;
-                    let stats = RunStats {
-                        steps: c.offset + c.steps,
-                        evaluations: a.evaluations + ctr.iterations[l] as u64,
-                        newton_iterations: a.newton_iterations + ctr.iterations[l] as u64,
-                        newton_unconverged: a.newton_unconverged + ctr.unconverged[l] as u64,
-                        ..RunStats::default()
-                    };
-                    if diverged.is_err() && !c.tangent_done {
+                let due = (sampled, last);
+                let event = lane_event(&state, &rep, l, run.bound, due, run.observe);
+                if let Some((final_state, verdict)) = event {
+                    run.final_state = final_state;
+                    let stats = ctr.run.stats(l, &run.first_part);
+                    if verdict.is_err() && !c.tangent_done {
                         c.tangent_done = true;
                         if let Some(j) = c.job {
-                            results[j] = Some(Err(LyapunovError::Diverged { t: smp.t }));
+                            let t = final_state.t;
+                            results[j] = Some(Err(LyapunovError::Diverged { t }));
                         }
                     }
-                    run.outcome = Some(diverged.map(|_| stats));
+                    run.outcome = Some(verdict.map(|_| stats));
                     c.run_done = true;
-                    (ctr.until_sample[l], ctr.remaining[l]) = (f64::INFINITY, f64::INFINITY);
+                    ctr.run.stop(l);
                     any_end = true;
                 }
             }

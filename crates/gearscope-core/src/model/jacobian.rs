@@ -26,13 +26,10 @@ impl LateralTorsionalModel {
         v: &[f64; 4],
         branch: Option<Contact>,
     ) -> Jacobian {
-        let (fq, fv);
-        let (q, v) = if LATERAL {
-            (q, v)
-        } else {
-            (fq, fv) = (frozen(q), frozen(v));
-            (&fq, &fv)
-        };
+        let (q, v) = (
+            &lateral_or_frozen::<LATERAL>(q),
+            &lateral_or_frozen::<LATERAL>(v),
+        );
         let ex = self.forcing.at(t);
         let ang = Angles::at(t, q, &self.forcing);
         let e = self.equations::<LATERAL>(&ex, &ang, q, v, branch);

@@ -6,7 +6,7 @@
 
 mod jacobian;
 mod scales;
-use crate::params::Params;
+use crate::params::{Params, Support};
 pub use scales::{divergence_bound, length_scale, mesh_mode_estimate};
 
 /// Contact state of the tooth pair, from the mesh deflection δ and the half backlash b.
@@ -331,6 +331,12 @@ pub struct LateralTorsionalModel {
 
 impl LateralTorsionalModel {
     pub fn new(p: &Params, omega1: f64) -> Self {
+        Self::supported_by(p, omega1, &p.support)
+    }
+
+    /// The model of `p` on the shafts and bearings `support` instead of `p.support` (the
+    /// scales stay those of `p`).
+    fn supported_by(p: &Params, omega1: f64, support: &Support) -> Self {
         LateralTorsionalModel {
             forcing: Forcing::new(p, omega1),
             scales: ModelScales::of(p),
@@ -347,14 +353,14 @@ impl LateralTorsionalModel {
             km: p.mesh.km,
             cm: p.mesh.cm,
             b: p.mesh.b,
-            ks1: p.support.ks1,
-            ks2: p.support.ks2,
-            kt1: p.support.kt1,
-            kt2: p.support.kt2,
-            cs1: p.support.cs1,
-            cs2: p.support.cs2,
-            ct1: p.support.ct1,
-            ct2: p.support.ct2,
+            ks1: support.ks1,
+            ks2: support.ks2,
+            kt1: support.kt1,
+            kt2: support.kt2,
+            cs1: support.cs1,
+            cs2: support.cs2,
+            ct1: support.ct1,
+            ct2: support.ct2,
             g: p.load.g,
             gravity_at_mass_center: p.options.gravity_at_mass_center,
             mesh_damping_in_backlash: p.options.mesh_damping_in_backlash,
@@ -362,10 +368,15 @@ impl LateralTorsionalModel {
     }
 }
 
-/// Positions or velocities with the lateral ones frozen at 0 (the 2-DOF model).
+/// Positions or velocities as the equations see them: live (LATERAL) or with the lateral ones
+/// frozen at 0 (the 2-DOF model).
 #[inline(always)]
-fn frozen(x: &[f64; 4]) -> [f64; 4] {
-    [0.0, x[1], 0.0, x[3]]
+fn lateral_or_frozen<const LATERAL: bool>(x: &[f64; 4]) -> [f64; 4] {
+    if LATERAL {
+        *x
+    } else {
+        [0.0, x[1], 0.0, x[3]]
+    }
 }
 
 /// Mesh force from δ, δ' and the branch; shared by both models.
@@ -409,13 +420,7 @@ impl LateralTorsionalModel {
         ang: &Angles,
         q: &[f64; 4],
     ) -> f64 {
-        let fq;
-        let q = if LATERAL {
-            q
-        } else {
-            fq = frozen(q);
-            &fq
-        };
+        let q = &lateral_or_frozen::<LATERAL>(q);
         (q[0] + self.rb1 * q[1] - self.rho1 * ang.sin1)
             - (q[2] + self.rb2 * q[3] - self.rho2 * ang.sin2)
             - ex.e
@@ -432,13 +437,10 @@ impl LateralTorsionalModel {
         v: &[f64; 4],
         branch: Option<Contact>,
     ) -> Evaluation {
-        let (fq, fv);
-        let (q, v) = if LATERAL {
-            (q, v)
-        } else {
-            (fq, fv) = (frozen(q), frozen(v));
-            (&fq, &fv)
-        };
+        let (q, v) = (
+            &lateral_or_frozen::<LATERAL>(q),
+            &lateral_or_frozen::<LATERAL>(v),
+        );
         let phi_dot1 = self.forcing.omega1 + v[1];
         let phi_dot2 = self.forcing.omega2 + v[3];
         let delta = self.deflection::<LATERAL>(ex, ang, q);
@@ -490,42 +492,56 @@ impl LateralTorsionalModel {
     }
 }
 
-impl GearDynamics for LateralTorsionalModel {
-    fn forcing(&self) -> &Forcing {
-        &self.forcing
-    }
-    fn backlash(&self) -> f64 {
-        self.b
-    }
-    fn has_lateral(&self) -> bool {
-        true
-    }
+/// The `GearDynamics` of a model that is the shared body of equations (`self`, or its field
+/// `body`) with the lateral coordinates live or frozen: one delegation for both models.
+macro_rules! gear_dynamics_of_body {
+    ($model:ty, lateral = $lateral:tt $(, body = $body:ident)?) => {
+        impl GearDynamics for $model {
+            fn forcing(&self) -> &Forcing {
+                &self$(.$body)?.forcing
+            }
+            fn backlash(&self) -> f64 {
+                self$(.$body)?.b
+            }
+            fn has_lateral(&self) -> bool {
+                $lateral
+            }
 
-    #[inline(always)]
-    fn mesh_deflection(&self, ex: &Excitation, ang: &Angles, q: &[f64; 4]) -> f64 {
-        self.deflection::<true>(ex, ang, q)
-    }
+            #[inline(always)]
+            fn mesh_deflection(&self, ex: &Excitation, ang: &Angles, q: &[f64; 4]) -> f64 {
+                self$(.$body)?.deflection::<$lateral>(ex, ang, q)
+            }
 
-    #[inline(always)]
-    fn evaluate(
-        &self,
-        ex: &Excitation,
-        ang: &Angles,
-        q: &[f64; 4],
-        v: &[f64; 4],
-        branch: Option<Contact>,
-    ) -> Evaluation {
-        self.equations::<true>(ex, ang, q, v, branch)
-    }
+            #[inline(always)]
+            fn evaluate(
+                &self,
+                ex: &Excitation,
+                ang: &Angles,
+                q: &[f64; 4],
+                v: &[f64; 4],
+                branch: Option<Contact>,
+            ) -> Evaluation {
+                self$(.$body)?.equations::<$lateral>(ex, ang, q, v, branch)
+            }
 
-    fn jacobian(&self, t: f64, q: &[f64; 4], v: &[f64; 4], branch: Option<Contact>) -> Jacobian {
-        self.analytic_jacobian::<true>(t, q, v, branch)
-    }
+            fn jacobian(
+                &self,
+                t: f64,
+                q: &[f64; 4],
+                v: &[f64; 4],
+                branch: Option<Contact>,
+            ) -> Jacobian {
+                self$(.$body)?.analytic_jacobian::<$lateral>(t, q, v, branch)
+            }
 
-    fn scales(&self) -> &ModelScales {
-        &self.scales
-    }
+            fn scales(&self) -> &ModelScales {
+                &self$(.$body)?.scales
+            }
+        }
+    };
 }
+
+gear_dynamics_of_body!(LateralTorsionalModel, lateral = true);
 
 /// The paper's 2-DOF purely torsional reference model (Eq. 16): the 4-DOF model with the
 /// lateral coordinates frozen at 0, no eccentricity, no shaft springs or dampers and no
@@ -540,17 +556,9 @@ impl TorsionalModel {
         let body = LateralTorsionalModel {
             rho1: 0.0,
             rho2: 0.0,
-            ks1: 0.0,
-            ks2: 0.0,
-            kt1: 0.0,
-            kt2: 0.0,
-            cs1: 0.0,
-            cs2: 0.0,
-            ct1: 0.0,
-            ct2: 0.0,
             g: 0.0,
             gravity_at_mass_center: false,
-            ..LateralTorsionalModel::new(p, omega1)
+            ..LateralTorsionalModel::supported_by(p, omega1, &Support::ZERO)
         };
         TorsionalModel { body }
     }
@@ -562,42 +570,7 @@ impl TorsionalModel {
     }
 }
 
-impl GearDynamics for TorsionalModel {
-    fn forcing(&self) -> &Forcing {
-        self.body.forcing()
-    }
-    fn backlash(&self) -> f64 {
-        self.body.backlash()
-    }
-    fn has_lateral(&self) -> bool {
-        false
-    }
-
-    #[inline(always)]
-    fn mesh_deflection(&self, ex: &Excitation, ang: &Angles, q: &[f64; 4]) -> f64 {
-        self.body.deflection::<false>(ex, ang, q)
-    }
-
-    #[inline(always)]
-    fn evaluate(
-        &self,
-        ex: &Excitation,
-        ang: &Angles,
-        q: &[f64; 4],
-        v: &[f64; 4],
-        branch: Option<Contact>,
-    ) -> Evaluation {
-        self.body.equations::<false>(ex, ang, q, v, branch)
-    }
-
-    fn jacobian(&self, t: f64, q: &[f64; 4], v: &[f64; 4], branch: Option<Contact>) -> Jacobian {
-        self.body.analytic_jacobian::<false>(t, q, v, branch)
-    }
-
-    fn scales(&self) -> &ModelScales {
-        self.body.scales()
-    }
-}
+gear_dynamics_of_body!(TorsionalModel, lateral = false, body = body);
 
 /// Which model to simulate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

@@ -82,6 +82,20 @@ pub struct Support {
     pub ct2: f64,
 }
 
+impl Support {
+    /// No shaft springs or dampers (the gears float free, as in the 2-DOF model).
+    pub const ZERO: Support = Support {
+        ks1: 0.0,
+        ks2: 0.0,
+        kt1: 0.0,
+        kt2: 0.0,
+        cs1: 0.0,
+        cs2: 0.0,
+        ct1: 0.0,
+        ct2: 0.0,
+    };
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Load {
     /// Mean driving torque [N m].
@@ -330,16 +344,7 @@ impl Params {
                 er: 0.0,
                 phie: 0.0,
             },
-            support: Support {
-                ks1: 0.0,
-                ks2: 0.0,
-                kt1: 0.0,
-                kt2: 0.0,
-                cs1: 0.0,
-                cs2: 0.0,
-                ct1: 0.0,
-                ct2: 0.0,
-            },
+            support: Support::ZERO,
             load: Load {
                 tdm: 0.0,
                 tdr: 0.0,

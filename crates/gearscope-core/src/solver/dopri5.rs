@@ -6,45 +6,71 @@ use super::*;
 
 type Vec8 = [f64; 8];
 
-const C2: f64 = 1.0 / 5.0;
-const C3: f64 = 3.0 / 10.0;
-const C4: f64 = 4.0 / 5.0;
-const C5: f64 = 8.0 / 9.0;
-const A21: f64 = 1.0 / 5.0;
-const A31: f64 = 3.0 / 40.0;
-const A32: f64 = 9.0 / 40.0;
-const A41: f64 = 44.0 / 45.0;
-const A42: f64 = -56.0 / 15.0;
-const A43: f64 = 32.0 / 9.0;
-const A51: f64 = 19372.0 / 6561.0;
-const A52: f64 = -25360.0 / 2187.0;
-const A53: f64 = 64448.0 / 6561.0;
-const A54: f64 = -212.0 / 729.0;
-const A61: f64 = 9017.0 / 3168.0;
-const A62: f64 = -355.0 / 33.0;
-const A63: f64 = 46732.0 / 5247.0;
-const A64: f64 = 49.0 / 176.0;
-const A65: f64 = -5103.0 / 18656.0;
-const A71: f64 = 35.0 / 384.0;
-const A73: f64 = 500.0 / 1113.0;
-const A74: f64 = 125.0 / 192.0;
-const A75: f64 = -2187.0 / 6784.0;
-const A76: f64 = 11.0 / 84.0;
-const E1: f64 = 71.0 / 57600.0;
-const E3: f64 = -71.0 / 16695.0;
-const E4: f64 = 71.0 / 1920.0;
-const E5: f64 = -17253.0 / 339200.0;
-const E6: f64 = 22.0 / 525.0;
-const E7: f64 = -1.0 / 40.0;
-const D1: f64 = -12715105075.0 / 11282082432.0;
-const D3: f64 = 87487479700.0 / 32700410799.0;
-const D4: f64 = -10690763975.0 / 1880347072.0;
-const D5: f64 = 701980252875.0 / 199316789632.0;
-const D6: f64 = -1453857185.0 / 822651844.0;
-const D7: f64 = 69997945.0 / 29380423.0;
+// The Dormand–Prince tableau. Stages 2–6: node c and row a (stage 6 sits at t + h).
+const STAGES: [(f64, &[f64]); 5] = [
+    (1.0 / 5.0, &[1.0 / 5.0]),
+    (3.0 / 10.0, &[3.0 / 40.0, 9.0 / 40.0]),
+    (4.0 / 5.0, &[44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0]),
+    (
+        8.0 / 9.0,
+        &[
+            19372.0 / 6561.0,
+            -25360.0 / 2187.0,
+            64448.0 / 6561.0,
+            -212.0 / 729.0,
+        ],
+    ),
+    (
+        1.0,
+        &[
+            9017.0 / 3168.0,
+            -355.0 / 33.0,
+            46732.0 / 5247.0,
+            49.0 / 176.0,
+            -5103.0 / 18656.0,
+        ],
+    ),
+];
+// Weights of k1, k3, k4, k5, k6 (and k7 in the last two; k2's are all zero): the 5th-order
+// solution (also stage 7, FSAL), the error estimate (5th − 4th order) and the dense output.
+const SOLUTION: [f64; 5] = [
+    35.0 / 384.0,
+    500.0 / 1113.0,
+    125.0 / 192.0,
+    -2187.0 / 6784.0,
+    11.0 / 84.0,
+];
+const ERROR: [f64; 6] = [
+    71.0 / 57600.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
+const DENSE: [f64; 6] = [
+    -12715105075.0 / 11282082432.0,
+    87487479700.0 / 32700410799.0,
+    -10690763975.0 / 1880347072.0,
+    701980252875.0 / 199316789632.0,
+    -1453857185.0 / 822651844.0,
+    69997945.0 / 29380423.0,
+];
 
+/// Σ w_j k_j[i] over k1, k3, …, k7, left to right.
 #[inline(always)]
-fn combo(y: &Vec8, h: f64, terms: &[(f64, &Vec8)]) -> Vec8 {
+fn weighted(w: &[f64; 6], k: &[Vec8; 7], i: usize) -> f64 {
+    w[0] * k[0][i]
+        + w[1] * k[2][i]
+        + w[2] * k[3][i]
+        + w[3] * k[4][i]
+        + w[4] * k[5][i]
+        + w[5] * k[6][i]
+}
+
+/// y + h Σ c_j k_j, term by term in order.
+#[inline(always)]
+fn combo<'a>(y: &Vec8, h: f64, terms: impl IntoIterator<Item = (f64, &'a Vec8)>) -> Vec8 {
     let mut out = *y;
     for (c, k) in terms {
         for i in 0..8 {
@@ -208,51 +234,23 @@ impl Dopri5 {
             // One attempt, possibly shortened to land on an event.
             let mut landing_on_event = false;
             loop {
-                let k2 = Self::rhs(model, t + C2 * h, &combo(&y, h, &[(A21, &k1)]), branch);
-                let k3 = Self::rhs(
-                    model,
-                    t + C3 * h,
-                    &combo(&y, h, &[(A31, &k1), (A32, &k2)]),
-                    branch,
-                );
-                let k4 = Self::rhs(
-                    model,
-                    t + C4 * h,
-                    &combo(&y, h, &[(A41, &k1), (A42, &k2), (A43, &k3)]),
-                    branch,
-                );
-                let k5 = Self::rhs(
-                    model,
-                    t + C5 * h,
-                    &combo(&y, h, &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
-                    branch,
-                );
-                let k6 = Self::rhs(
-                    model,
-                    t + h,
-                    &combo(
-                        &y,
-                        h,
-                        &[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
-                    ),
-                    branch,
-                );
+                let mut k = [k1; 7];
+                for (j, (c, a)) in STAGES.iter().enumerate() {
+                    let y_j = combo(&y, h, a.iter().copied().zip(&k));
+                    k[j + 1] = Self::rhs(model, t + c * h, &y_j, branch);
+                }
                 let y_new = combo(
                     &y,
                     h,
-                    &[(A71, &k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
+                    SOLUTION
+                        .into_iter()
+                        .zip([&k[0], &k[2], &k[3], &k[4], &k[5]]),
                 );
-                let k7 = Self::rhs(model, t + h, &y_new, branch);
+                k[6] = Self::rhs(model, t + h, &y_new, branch);
                 stats.evaluations += 6;
                 let mut err2 = 0.0;
                 for i in 0..8 {
-                    let e = h
-                        * (E1 * k1[i]
-                            + E3 * k3[i]
-                            + E4 * k4[i]
-                            + E5 * k5[i]
-                            + E6 * k6[i]
-                            + E7 * k7[i]);
+                    let e = h * weighted(&ERROR, &k, i);
                     let sc = self.atol[i] + self.rtol * y[i].abs().max(y_new[i].abs());
                     err2 += (e / sc) * (e / sc);
                 }
@@ -271,7 +269,7 @@ impl Dopri5 {
                     continue;
                 }
                 let ydiff: Vec8 = std::array::from_fn(|i| y_new[i] - y[i]);
-                let bspl: Vec8 = std::array::from_fn(|i| h * k1[i] - ydiff[i]);
+                let bspl: Vec8 = std::array::from_fn(|i| h * k[0][i] - ydiff[i]);
                 let dense = Dense {
                     t0: t,
                     h,
@@ -279,15 +277,8 @@ impl Dopri5 {
                         y,
                         ydiff,
                         bspl,
-                        std::array::from_fn(|i| ydiff[i] - h * k7[i] - bspl[i]),
-                        std::array::from_fn(|i| {
-                            h * (D1 * k1[i]
-                                + D3 * k3[i]
-                                + D4 * k4[i]
-                                + D5 * k5[i]
-                                + D6 * k6[i]
-                                + D7 * k7[i])
-                        }),
+                        std::array::from_fn(|i| ydiff[i] - h * k[6][i] - bspl[i]),
+                        std::array::from_fn(|i| h * weighted(&DENSE, &k, i)),
                     ],
                 };
                 // Event search: the first sub-interval (of 4) where δ leaves the branch.
@@ -365,7 +356,7 @@ impl Dopri5 {
                     // Keep the step size of before the event (not the shortened landing step).
                     self.h = self.h.max(h);
                 } else {
-                    k1 = k7;
+                    k1 = k[6];
                     let fac = if err == 0.0 {
                         5.0
                     } else {

@@ -17,12 +17,13 @@ use serde::{Deserialize, Serialize};
 
 mod dopri5;
 mod grid;
+mod lanes;
 mod newmark;
 mod rk4;
 
 pub use dopri5::Dopri5;
 pub use grid::GridStepper;
-pub(crate) use newmark::lane_sample;
+pub(crate) use lanes::{lane_event, put_lane, RunClocks};
 pub use newmark::{
     run_newmark_batch, run_newmark_queue, Newmark, NewmarkJob, RunOn, BATCH_LANES,
     SPARSE_CHECK_FACTOR,

@@ -1,6 +1,7 @@
 //! Newmark-β runs: lockstep batches of independent cases (the sweep path) and one case
 //! stepped by the caller; the kernel itself is [`crate::kernel`].
 
+use super::lanes::{lane_event, put_lane, RunClocks};
 use super::*;
 
 /// One lane's run in a lockstep Newmark batch.
@@ -78,53 +79,47 @@ pub fn run_newmark_queue<const L: usize>(
         "one model and one step per job"
     );
     let mut results: Vec<Option<Result<RunStats, Divergence>>> = (0..n).map(|_| None).collect();
-    // Lane l starts with job l; spare lanes idle on a copy of job 0.
+    // Lane l starts with job l; spare lanes idle from rest on a copy of job 0.
     let mut lane_job: [Option<usize>; L] = std::array::from_fn(|l| (l < n).then_some(l));
     let pick = |l: usize| lane_job[l].unwrap_or(0);
     let lane_models: Vec<ModelLanes<1>> = (0..L).map(|l| cases[pick(l)]).collect();
     let mut models = ModelLanes::<L>::gather(&lane_models);
     let lane_dt: [f64; L] = std::array::from_fn(|l| dt[pick(l)]);
     let mut state = StateLanes {
-        t: std::array::from_fn(|l| jobs[pick(l)].initial.t),
-        q: std::array::from_fn(|i| {
-            std::array::from_fn(|l| {
-                if lane_job[l].is_some() {
-                    jobs[pick(l)].initial.q[i]
-                } else {
-                    0.0
-                }
-            })
-        }),
-        v: std::array::from_fn(|i| {
-            std::array::from_fn(|l| {
-                if lane_job[l].is_some() {
-                    jobs[pick(l)].initial.v[i]
-                } else {
-                    0.0
-                }
-            })
-        }),
+        t: [0.0; L],
+        q: [[0.0; L]; 4],
+        v: [[0.0; L]; 4],
     };
+    for l in 0..L {
+        let start = match lane_job[l] {
+            Some(j) => jobs[j].initial,
+            None => State {
+                t: jobs[0].initial.t,
+                ..State::rest()
+            },
+        };
+        put_lane(&mut state, l, &start);
+    }
     let mut solver = NewmarkLanes::new(&models, lane_dt, &state);
     let mut next_job = L.min(n);
-    // Per-lane bookkeeping kept in flat arrays so the per-step pass is a few vector operations;
-    // lanes are visited one by one only when one of them reaches a sample or its end.
-    let mut t0 = [0.0f64; L];
-    let mut k_f = [0.0f64; L];
-    // Step counters as f64 (exact below 2^53) so the per-step pass is plain vector arithmetic.
-    let mut until_sample = [f64::INFINITY; L];
+    let mut clocks = RunClocks::<L>::idle();
+    // The step before which a lane's samples are not handed on.
     let mut observe_from = [0.0f64; L];
-    let mut remaining = [f64::INFINITY; L];
-    let mut iterations = [0.0f64; L];
-    let mut unconverged = [0.0f64; L];
 
-    // Hands a lane's initial sample to its job; true if the job is already complete (0 steps).
+    // Starts job's clock in lane l and hands its initial sample on; true if the job is
+    // already complete (0 steps).
     let start = |l: usize,
                  job: &mut NewmarkJob<'_>,
                  models: &ModelLanes<L>,
-                 state: &StateLanes<L>|
+                 state: &StateLanes<L>,
+                 clocks: &mut RunClocks<L>,
+                 observe_from: &mut [f64; L]|
      -> bool {
         job.final_state = job.initial;
+        observe_from[l] = job.observe_from as f64;
+        let every = job.sample_every.max(1) as f64;
+        let first_sample = steps_to_next_sample(0.0, every, observe_from[l]);
+        clocks.load(l, job.initial.t, 0.0, first_sample, job.steps as f64);
         if job.observe_from == 0 {
             let first = evaluate_exact(models, state);
             (job.observe)(&Sample {
@@ -141,21 +136,10 @@ pub fn run_newmark_queue<const L: usize>(
     let mut pending_finish = [false; L];
     for l in 0..L {
         if let Some(j) = lane_job[l] {
-            t0[l] = jobs[j].initial.t;
-            observe_from[l] = jobs[j].observe_from as f64;
-            until_sample[l] =
-                steps_to_next_sample(0.0, jobs[j].sample_every.max(1) as f64, observe_from[l]);
-            remaining[l] = jobs[j].steps as f64;
-            pending_finish[l] = start(l, &mut jobs[j], &models, &state);
+            let job = &mut jobs[j];
+            pending_finish[l] = start(l, job, &models, &state, &mut clocks, &mut observe_from);
         }
     }
-    let stats_of = |k: f64, it: f64, un: f64| RunStats {
-        steps: k as u64,
-        evaluations: it as u64,
-        newton_iterations: it as u64,
-        newton_unconverged: un as u64,
-        ..RunStats::default()
-    };
     loop {
         // Retire finished lanes and load the next cases.
         for l in 0..L {
@@ -164,40 +148,30 @@ pub fn run_newmark_queue<const L: usize>(
                 if let Some(j) = lane_job[l] {
                     if results[j].is_none() {
                         // A job of zero steps ends at its start.
-                        results[j] = Some(Ok(stats_of(k_f[l], iterations[l], unconverged[l])));
+                        results[j] = Some(Ok(clocks.stats(l, &RunStats::default())));
                         jobs[j].continuation = Some(solver.continuation(l));
                         (jobs[j].on_end)();
                     }
                 }
-                (k_f[l], iterations[l], unconverged[l]) = (0.0, 0.0, 0.0);
                 if next_job < n {
                     let j = next_job;
                     next_job += 1;
                     lane_job[l] = Some(j);
                     models.set_lane(l, &cases[j]);
-                    state.t[l] = jobs[j].initial.t;
-                    for i in 0..4 {
-                        state.q[i][l] = jobs[j].initial.q[i];
-                        state.v[i][l] = jobs[j].initial.v[i];
-                    }
+                    put_lane(&mut state, l, &jobs[j].initial);
                     solver.load_lane(&models, l, dt[j], &state);
-                    t0[l] = jobs[j].initial.t;
-                    observe_from[l] = jobs[j].observe_from as f64;
-                    until_sample[l] = steps_to_next_sample(
-                        0.0,
-                        jobs[j].sample_every.max(1) as f64,
-                        observe_from[l],
-                    );
-                    remaining[l] = jobs[j].steps as f64;
-                    pending_finish[l] = start(l, &mut jobs[j], &models, &state);
+                    let job = &mut jobs[j];
+                    pending_finish[l] =
+                        start(l, job, &models, &state, &mut clocks, &mut observe_from);
                 } else {
                     // Idle from rest: finite and cheap for the Newton iteration.
                     lane_job[l] = None;
-                    (until_sample[l], remaining[l]) = (f64::INFINITY, f64::INFINITY);
-                    for i in 0..4 {
-                        state.q[i][l] = 0.0;
-                        state.v[i][l] = 0.0;
-                    }
+                    clocks.load(l, clocks.t0[l], 0.0, f64::INFINITY, f64::INFINITY);
+                    let rest = State {
+                        t: state.t[l],
+                        ..State::rest()
+                    };
+                    put_lane(&mut state, l, &rest);
                     let mut which = [false; L];
                     which[l] = true;
                     solver.restart(&models, &state, &which);
@@ -208,49 +182,27 @@ pub fn run_newmark_queue<const L: usize>(
             break;
         }
         let rep = step(&mut solver, &models, &mut state);
-        let mut any_event = false;
-        for l in 0..L {
-            k_f[l] += 1.0;
-            // Exact time grid (no accumulated round-off in t).
-            state.t[l] = t0[l] + k_f[l] * solver.dt[l];
-            iterations[l] += rep.iterations[l] as f64;
-            unconverged[l] += rep.unconverged[l] as u8 as f64;
-            until_sample[l] -= 1.0;
-            remaining[l] -= 1.0;
-            any_event |= (until_sample[l] == 0.0) | (remaining[l] == 0.0);
-        }
-        if !any_event {
+        if !clocks.tick(&mut state, &solver.dt, &rep) {
             continue;
         }
         for l in 0..L {
             let Some(j) = lane_job[l] else { continue };
-            let sampled = until_sample[l] == 0.0;
-            let last = remaining[l] == 0.0;
+            let (sampled, last) = clocks.due(l);
             if !(sampled || last) {
                 continue;
             }
             let job = &mut jobs[j];
-            let observed = sampled && k_f[l] >= observe_from[l];
+            let k = clocks.k[l];
             if sampled {
-                until_sample[l] =
-                    steps_to_next_sample(k_f[l], job.sample_every.max(1) as f64, observe_from[l]);
+                clocks.until_sample[l] =
+                    steps_to_next_sample(k, job.sample_every.max(1) as f64, observe_from[l]);
             }
-            // Divergence is checked where the run is observed: nothing non-finite or out of
-            // bounds is ever handed on (a blown-up state stays blown up until the next sample).
-            let smp = lane_sample(&state, &rep, l);
-            let diverged = check(smp.t, &smp, job.bound);
-            if diverged.is_ok() && observed {
-                (job.observe)(&smp);
-            }
-            if diverged.is_err() || last {
-                job.final_state = State {
-                    t: smp.t,
-                    q: smp.q,
-                    v: smp.v,
-                };
-                job.continuation = diverged.is_ok().then(|| solver.continuation(l));
-                let st = stats_of(k_f[l], iterations[l], unconverged[l]);
-                results[j] = Some(diverged.map(|_| st));
+            let observed = sampled && k >= observe_from[l];
+            let event = lane_event(&state, &rep, l, job.bound, (observed, last), job.observe);
+            if let Some((final_state, verdict)) = event {
+                job.final_state = final_state;
+                job.continuation = verdict.is_ok().then(|| solver.continuation(l));
+                results[j] = Some(verdict.map(|_| clocks.stats(l, &RunStats::default())));
                 (job.on_end)();
                 pending_finish[l] = true;
             }
@@ -260,22 +212,6 @@ pub fn run_newmark_queue<const L: usize>(
         .into_iter()
         .map(|r| r.unwrap_or(Ok(RunStats::default())))
         .collect()
-}
-
-/// Lane l's sample after a step: its state and the step's report.
-pub(crate) fn lane_sample<const L: usize>(
-    state: &StateLanes<L>,
-    rep: &StepReport<L>,
-    l: usize,
-) -> Sample {
-    Sample {
-        t: state.t[l],
-        q: std::array::from_fn(|i| state.q[i][l]),
-        v: std::array::from_fn(|i| state.v[i][l]),
-        delta: rep.delta[l],
-        delta_dot: rep.delta_dot[l],
-        mesh_force: rep.mesh_force[l],
-    }
 }
 
 /// Lockstep batches of [`BATCH_LANES`] cases, compiled for the widest vector unit present.

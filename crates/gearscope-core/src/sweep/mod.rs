@@ -26,6 +26,22 @@ pub use points::{run_chain, run_independent};
 /// the registry's [`crate::params::OMEGA`].
 pub const OMEGA: &str = crate::params::OMEGA.key;
 
+/// The rule for a swept key (a sweep's or a map axis's): the refused value and what is
+/// allowed, or None.
+pub(crate) fn swept_key_fault(key: &str) -> Option<(String, &'static str)> {
+    crate::params::numeric_quantity(key).is_none().then(|| {
+        (
+            key.to_string(),
+            "`omega` or a numeric parameter key such as mesh.b, mesh.er (see `gearscope params`)",
+        )
+    })
+}
+
+/// The rule for the ends of a swept range (a sweep's or a map axis's): both finite.
+pub(crate) fn range_finite_fault(from: f64, to: f64) -> Option<(String, &'static str)> {
+    (!(from.is_finite() && to.is_finite())).then(|| (format!("{from} .. {to}"), "finite values"))
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SweepSpec {
     /// `omega` or a parameter key such as `mesh.b`.
@@ -132,12 +148,8 @@ impl SweepSpec {
                 allowed: allowed.into(),
             })
         };
-        if crate::params::numeric_quantity(&self.param).is_none() {
-            return bad(
-                "param",
-                self.param.clone(),
-                "`omega` or a numeric parameter key such as mesh.b, mesh.er (see `gearscope params`)",
-            );
+        if let Some((value, allowed)) = swept_key_fault(&self.param) {
+            return bad("param", value, allowed);
         }
         if self.points == 0 || self.points > Self::MAX_POINTS {
             return bad("points", self.points.to_string(), "1 to 100000");
@@ -151,12 +163,8 @@ impl SweepSpec {
                 );
             }
         }
-        if !(self.from.is_finite() && self.to.is_finite()) {
-            return bad(
-                "from/to",
-                format!("{} .. {}", self.from, self.to),
-                "finite values",
-            );
+        if let Some((value, allowed)) = range_finite_fault(self.from, self.to) {
+            return bad("from/to", value, allowed);
         }
         // One rule for the direction: from <= to always, and `down` runs the points from `to`
         // to `from`.

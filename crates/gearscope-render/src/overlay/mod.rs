@@ -162,25 +162,10 @@ impl Overlay {
         }
         self.prepare(device, queue, encoder, size_px, pixels_per_point, ui_fn)?;
         super::gpu_scope(device, "painting the egui overlay", || {
-            let mut pass = encoder
-                .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("egui overlay"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: target,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Load,
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: None,
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                })
-                // egui-wgpu wants a 'static pass; the encoder is not touched until it ends.
-                .forget_lifetime();
+            let mut pass =
+                super::begin_color_pass(encoder, "egui overlay", target, wgpu::LoadOp::Load)
+                    // egui-wgpu wants a 'static pass; the encoder is not touched until it ends.
+                    .forget_lifetime();
             self.paint(&mut pass);
         })
     }
