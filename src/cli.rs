@@ -6,7 +6,7 @@ use clap::{Args, Parser, Subcommand};
 use gearscope_core::files::WritePolicy;
 use gearscope_core::lyapunov::LyapunovMethod;
 use gearscope_core::model::ModelKind;
-use gearscope_core::params::Params;
+use gearscope_core::params::{Params, DEFAULT_OMEGA_RAD_S};
 use gearscope_core::sim::CaseLimits;
 use gearscope_core::solver::Method;
 use gearscope_core::sweep::{SweepSpec, OMEGA};
@@ -14,7 +14,7 @@ use std::path::PathBuf;
 
 /// A number flag as written: one that an f64 cannot hold (`1e-400`, `1e309`) is an error, not
 /// 0 or infinity.
-fn exact_f64(text: &str) -> Result<f64, String> {
+pub(crate) fn exact_f64(text: &str) -> Result<f64, String> {
     gearscope_core::params::parse_f64_exact(text).map_err(|why| format!("`{text}`: {why}"))
 }
 
@@ -96,13 +96,13 @@ impl LimitArgs {
         if !(self.max_steps.is_finite() && self.max_steps >= 1.0) {
             bail!(
                 "--max-steps = {} is out of range: allowed a finite number >= 1",
-                self.max_steps
+                gearscope_core::params::echo_f64(self.max_steps)
             );
         }
         if !(self.max_memory_gb.is_finite() && self.max_memory_gb > 0.0) {
             bail!(
                 "--max-memory-gb = {} is out of range: allowed a finite number > 0",
-                self.max_memory_gb
+                gearscope_core::params::echo_f64(self.max_memory_gb)
             );
         }
         Ok(CaseLimits {
@@ -202,7 +202,7 @@ pub(crate) struct FigureArgs {
     #[arg(long, value_enum, default_value_t = gearscope::figures::Quality::Draft)]
     pub(crate) quality: gearscope::figures::Quality,
     /// Speed [rad/s] of the b and e_r sweeps and of the phase, gears and validation figures.
-    #[arg(value_parser = omega_value, long, default_value_t = 2000.0)]
+    #[arg(value_parser = omega_value, long, default_value_t = DEFAULT_OMEGA_RAD_S)]
     pub(crate) omega: f64,
     /// Time [s] of the gears still (default: the end of the run).
     #[arg(value_parser = exact_f64, long, default_value_t = 0.0)]
@@ -250,9 +250,10 @@ pub(crate) struct FigureArgs {
 pub(crate) struct ReproduceArgs {
     #[command(flatten)]
     pub(crate) params: ParamArgs,
-    /// The report (Markdown).
-    #[arg(long, default_value = "docs/REPRODUCTION.md")]
-    pub(crate) out: PathBuf,
+    /// Where to write the report (Markdown); without it the report goes to standard output.
+    /// The maintainer regenerates the committed one with `--out docs/REPRODUCTION.md --force`.
+    #[arg(long)]
+    pub(crate) out: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t = gearscope::figures::Quality::Paper)]
     pub(crate) quality: gearscope::figures::Quality,
     #[command(flatten)]
@@ -289,15 +290,16 @@ pub(crate) struct SimulateArgs {
     /// Trajectory CSV.
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
-    /// Write every N-th step to the trajectory CSV.
-    #[arg(long, default_value_t = 1)]
-    pub(crate) every: u64,
+    /// Write every N-th step to the trajectory CSV (default: 32 rows a mesh period for the
+    /// fixed-step methods, every step for the adaptive one; 1: every step).
+    #[arg(long)]
+    pub(crate) every: Option<u64>,
     /// Summary JSON (steady-window statistics, impact classes, spectral peaks).
     #[arg(long)]
     pub(crate) summary: Option<PathBuf>,
     /// Measure the Lyapunov exponents along the run (after its transient) and classify the
     /// motion: the summary gains a `lyapunov` object (Newmark only).
-    #[arg(long, overrides_with = "no_lyapunov")]
+    #[arg(long, conflicts_with = "no_lyapunov")]
     pub(crate) lyapunov: bool,
     /// Do not measure them (the default for `simulate`).
     #[arg(long)]
@@ -383,7 +385,7 @@ pub(crate) struct RunRuleArgs {
     /// chaotic); fills `lle`, `lle_uncertainty`, `motion`, `period`. On by default for Newmark
     /// with mesh damping in the gap (the model the exponents are defined for); it costs about
     /// 1.5× the plain sweep end to end (README "Lyapunov exponents").
-    #[arg(long, overrides_with = "no_lyapunov")]
+    #[arg(long, conflicts_with = "no_lyapunov")]
     pub(crate) lyapunov: bool,
     /// The motion from the Poincaré section alone (period-N or undetermined).
     #[arg(long)]
@@ -511,7 +513,7 @@ pub(crate) struct ModesArgs {
     #[command(flatten)]
     pub(crate) params: ParamArgs,
     /// Driving-gear speed [rad/s] for the speed-dependent quantities.
-    #[arg(value_parser = omega_value, long, default_value_t = 1000.0)]
+    #[arg(value_parser = omega_value, long, default_value_t = DEFAULT_OMEGA_RAD_S)]
     pub(crate) omega: f64,
     /// Print JSON instead of text.
     #[arg(long)]

@@ -77,18 +77,23 @@ fn main() -> ExitCode {
     if matches!(command, Command::Sweep(_) | Command::Map(_)) {
         keep_freed_memory();
     }
+    // The commands that may draw get a private XDG runtime directory for the GPU's drivers,
+    // set before any work and removed when this guard drops, at the end of main.
+    let may_draw = match &command {
+        Command::Gui(_) | Command::Figure(_) => true,
+        Command::Bench(a) => a.figures,
+        Command::Map(a) => !a.no_figures,
+        Command::Merge(a) => !a.no_figures,
+        _ => false,
+    };
+    let _runtime_dir = may_draw.then(commands::common::quiet_xdg_runtime_dir);
     let result = match command {
         Command::Gui(a) => commands::gui::gui(a),
         Command::Simulate(a) => commands::simulate::simulate(a),
         Command::Sweep(a) => commands::sweep::sweep(a),
         Command::Params(a) => commands::params::print_params(a),
         Command::Modes(a) => commands::modes::modes(a),
-        Command::Bench(a) => {
-            if a.figures {
-                commands::common::quiet_xdg_runtime_dir();
-            }
-            commands::bench::run(a)
-        }
+        Command::Bench(a) => commands::bench::run(a),
         Command::Figure(a) => commands::figure::figure(a),
         Command::Reproduce(a) => commands::reproduce::reproduce(a),
         Command::Map(a) => commands::map::map(a),

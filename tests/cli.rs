@@ -3,7 +3,8 @@ mod common;
 use common::{argv, gearscope, gearscope_line};
 
 fn tmpdir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("gearscope-cli-{name}-{}", std::process::id()));
+    let d = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("gearscope-cli-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).expect("tmp");
     d
 }
@@ -100,7 +101,7 @@ fn bad_input_gives_one_clear_message_and_no_panic() {
 #[test]
 fn diverged_run_exits_nonzero_with_report() {
     let (code, _, err) = gearscope(&[
-        "simulate", "--omega", "3000", "--t-end", "0.05", "--method", "rk4", "--dt", "1e-4",
+        "simulate", "--omega", "3000", "--t-end", "0.05", "--method", "rk4", "--dt", "2e-5",
     ]);
     assert_eq!(code, 3);
     assert!(err.contains("diverged"), "{err}");

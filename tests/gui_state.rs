@@ -8,7 +8,8 @@ use gearscope_core::params::{Params, BACKLASH, ERROR_AMPLITUDE, OMEGA};
 use std::path::PathBuf;
 
 fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gearscope-gui-state-{name}-{}", std::process::id()));
+    let d = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("gearscope-gui-state-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
@@ -360,7 +361,8 @@ fn integrator_settings_are_validated() {
 
 #[test]
 fn a_remembered_tolerance_out_of_range_is_repaired() {
-    let dir = std::env::temp_dir().join(format!("gearscope-rtol-{}", std::process::id()));
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("gearscope-rtol-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("state.json");
     let s = AppState {

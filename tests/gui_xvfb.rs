@@ -11,7 +11,8 @@ const HEIGHT: u32 = 800;
 
 /// A fresh directory per test (tests run in parallel threads of one process).
 fn temp_dir(test: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gearscope-gui-xvfb-{}-{test}", std::process::id()));
+    let d = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("gearscope-gui-xvfb-{}-{test}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("creating a temporary directory");
     d

@@ -2,7 +2,7 @@
 //! one file was lost (the free name was looked up, then written); a failed export in a script
 //! exited 0; a script step past `--frames` was silently never applied.
 mod common;
-use common::{file_names, run_gui, s, temp_dir};
+use common::{file_names, gui_export, run_gui, s, temp_dir};
 
 #[test]
 fn two_windows_exporting_into_one_folder_lose_nothing() {
@@ -51,22 +51,10 @@ fn a_failed_scripted_export_fails_the_run() {
     let d = temp_dir("gui-export-fails");
     let not_a_dir = d.join("a-file");
     std::fs::write(&not_a_dir, "x").unwrap();
-    let out = run_gui(
-        &d,
-        &[
-            "--no-state",
-            "--frames",
-            "20",
-            "--script",
-            &format!("frame=5:export.dir={}", s(&not_a_dir.join("sub"))),
-            "--script",
-            "frame=10:export=window",
-        ],
-    );
-    let err = String::from_utf8_lossy(&out.stderr);
+    let (ok, err) = gui_export(&d, &not_a_dir.join("sub"));
     // gearscope exits 1; xvfb-run passes that on, or a code of its own when its cleanup of
     // its temporary directory fails at the same time (seen: 5).
-    assert!(!out.status.success(), "{err}");
+    assert!(!ok, "{err}");
     assert!(
         err.contains("error: the script did not run as written")
             && err.contains("export failed")

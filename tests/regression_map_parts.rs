@@ -7,7 +7,8 @@ use common::gearscope_into;
 use std::path::PathBuf;
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gearscope-parts-{name}-{}", std::process::id()));
+    let d = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("gearscope-parts-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
 }

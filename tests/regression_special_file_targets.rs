@@ -2,7 +2,7 @@
 //! /dev/null behaves alike) was replaced by a regular file through the rename of the atomic
 //! write; a symbolic link was replaced instead of followed.
 mod common;
-use common::{file_names_where, gearscope_line, mkfifo, on_thread, s, temp_dir};
+use common::{assert_none_left, gearscope_line, mkfifo, on_thread, s, temp_dir};
 use std::io::Read;
 use std::os::unix::fs::FileTypeExt;
 
@@ -74,8 +74,7 @@ fn a_symlink_given_as_out_is_followed_not_replaced() {
         "the file the link names holds the trajectory"
     );
     // No temporary file is left beside either.
-    let left = file_names_where(&d, |n| n.contains(".tmp-"));
-    assert!(left.is_empty(), "{left:?}");
+    assert_none_left(&d, "", |n| n.contains(".tmp-"));
 }
 
 #[test]

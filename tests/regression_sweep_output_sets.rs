@@ -5,7 +5,7 @@
 //! then renamed into place; a lock refuses a second writer; leftovers of a killed run are
 //! removed by the next one.
 mod common;
-use common::{argv, file_names, file_names_where, gearscope, s, temp_dir};
+use common::{argv, assert_none_left, file_names, file_names_where, gearscope, s, temp_dir};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::Instant;
@@ -76,9 +76,9 @@ fn complete_set(dir: &Path) -> serde_json::Value {
 }
 
 /// Nothing of an unfinished run beside the target: no temp dir, no old set, no lock.
+#[track_caller]
 fn no_leftovers(parent: &Path) {
-    let left = file_names_where(parent, |n| n.starts_with('.'));
-    assert!(left.is_empty(), "left behind: {left:?}");
+    assert_none_left(parent, "", |n| n.starts_with('.'));
 }
 
 #[test]

@@ -69,7 +69,8 @@ fn every_figure_renders_at_draft_quality() {
         ..FigureSettings::default()
     };
     let mut data = FigureData::new(&p, settings);
-    let dir = std::env::temp_dir().join(format!("gearscope-figures-{}", std::process::id()));
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("gearscope-figures-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("tmp dir");
     let size = [480, 300];
     let mut layout_problems = Vec::new();
@@ -137,6 +138,19 @@ fn every_figure_renders_at_draft_quality() {
 
 // --- reference images -----------------------------------------------------------------------
 
+/// A scene of one panel, `kind`, over the whole image, with no figure legend.
+fn one_panel_scene(title: &str, note: &str, kind: PanelKind) -> Scene {
+    Scene {
+        legend: Vec::new(),
+        title: title.into(),
+        note: note.into(),
+        panels: vec![Panel {
+            area: [0.0, 0.0, 1.0, 1.0],
+            kind,
+        }],
+    }
+}
+
 fn plot_scene() -> Scene {
     let sine: Vec<[f32; 2]> = (0..=400)
         .map(|i| {
@@ -155,40 +169,36 @@ fn plot_scene() -> Scene {
             ]
         })
         .collect();
-    Scene {
-        legend: Vec::new(),
-        title: "Reference: lines, band, points".into(),
-        note: "synthetic data".into(),
-        panels: vec![Panel {
-            area: [0.0, 0.0, 1.0, 1.0],
-            kind: PanelKind::Plot(Plot2d {
-                x_range: [0.0, 0.01],
-                y_range: [-1e-4, 1e-4],
-                bands: vec![Band {
-                    y0: -5e-5,
-                    y1: 5e-5,
-                    color: [0.85, 0.87, 0.92, 1.0],
-                }],
-                lines: vec![Line {
-                    points: sine,
-                    color: [0.8, 0.1, 0.1, 1.0],
-                    width_px: 2.0,
-                }],
-                clouds: vec![Cloud {
-                    points: dots,
-                    color: [0.1, 0.3, 0.8, 1.0],
-                    diameter_px: 6.0,
-                }],
-                markers: vec![Marker {
-                    x: 0.005,
-                    label: "mid".into(),
-                    color: [0.4, 0.4, 0.4, 1.0],
-                }],
-                legend: vec![("legend".into(), [0.1, 0.3, 0.8, 1.0])],
-                ..Plot2d::new("δ(t) with ±b", "time t [s]", "δ [m]")
-            }),
-        }],
-    }
+    one_panel_scene(
+        "Reference: lines, band, points",
+        "synthetic data",
+        PanelKind::Plot(Plot2d {
+            x_range: [0.0, 0.01],
+            y_range: [-1e-4, 1e-4],
+            bands: vec![Band {
+                y0: -5e-5,
+                y1: 5e-5,
+                color: [0.85, 0.87, 0.92, 1.0],
+            }],
+            lines: vec![Line {
+                points: sine,
+                color: [0.8, 0.1, 0.1, 1.0],
+                width_px: 2.0,
+            }],
+            clouds: vec![Cloud {
+                points: dots,
+                color: [0.1, 0.3, 0.8, 1.0],
+                diameter_px: 6.0,
+            }],
+            markers: vec![Marker {
+                x: 0.005,
+                label: "mid".into(),
+                color: [0.4, 0.4, 0.4, 1.0],
+            }],
+            legend: vec![("legend".into(), [0.1, 0.3, 0.8, 1.0])],
+            ..Plot2d::new("δ(t) with ±b", "time t [s]", "δ [m]")
+        }),
+    )
 }
 
 fn waterfall_scene() -> Scene {
@@ -201,35 +211,31 @@ fn waterfall_scene() -> Scene {
             heights.push(((-((f - peak) / 0.08).powi(2)).exp() * 0.9 + 0.05) as f32);
         }
     }
-    Scene {
-        legend: Vec::new(),
-        title: "Reference: waterfall".into(),
-        note: String::new(),
-        panels: vec![Panel {
-            area: [0.0, 0.0, 1.0, 1.0],
-            kind: PanelKind::Waterfall(Waterfall3d {
-                title: "moving peak".into(),
-                x_label: "f [Hz]".into(),
-                y_label: "A [m]".into(),
-                z_label: "ω [rad/s]".into(),
-                x_range: [0.0, 1000.0],
-                y_range: [-8.0, -4.0],
-                y_log: true,
-                z_range: [200.0, 6000.0],
-                heights,
-                n_params: np,
-                n_freqs: nf,
-                order_lines: vec![(
-                    vec![[0.2, 0.0, 0.0], [0.8, 0.0, 1.0]],
-                    "f_m".into(),
-                    [0.85, 0.1, 0.1, 0.9],
-                )],
-                camera: OrbitCamera::default(),
-                fit_camera: false,
-                colour_bar: None,
-            }),
-        }],
-    }
+    one_panel_scene(
+        "Reference: waterfall",
+        "",
+        PanelKind::Waterfall(Waterfall3d {
+            title: "moving peak".into(),
+            x_label: "f [Hz]".into(),
+            y_label: "A [m]".into(),
+            z_label: "ω [rad/s]".into(),
+            x_range: [0.0, 1000.0],
+            y_range: [-8.0, -4.0],
+            y_log: true,
+            z_range: [200.0, 6000.0],
+            heights,
+            n_params: np,
+            n_freqs: nf,
+            order_lines: vec![(
+                vec![[0.2, 0.0, 0.0], [0.8, 0.0, 1.0]],
+                "f_m".into(),
+                [0.85, 0.1, 0.1, 0.9],
+            )],
+            camera: OrbitCamera::default(),
+            fit_camera: false,
+            colour_bar: None,
+        }),
+    )
 }
 
 fn gears_scene() -> Scene {
@@ -239,27 +245,23 @@ fn gears_scene() -> Scene {
         module_m: 2e-3,
         pressure_angle_rad: 20f64.to_radians(),
     };
-    Scene {
-        legend: Vec::new(),
-        title: "Reference: gears".into(),
-        note: String::new(),
-        panels: vec![Panel {
-            area: [0.0, 0.0, 1.0, 1.0],
-            kind: PanelKind::Gears(GearsView {
-                title: "z1 = 20, z2 = 30".into(),
-                pair,
-                pose: GearPose {
-                    phi1_rad: 0.05,
-                    phi2_rad: 0.05 * 20.0 / 30.0,
-                    ..Default::default()
-                },
-                style: GearStyle::default(),
-                centre_m: [0.025, 0.0],
-                width_m: 0.12,
-                notes: vec!["contact: drive flank".into()],
-            }),
-        }],
-    }
+    one_panel_scene(
+        "Reference: gears",
+        "",
+        PanelKind::Gears(GearsView {
+            title: "z1 = 20, z2 = 30".into(),
+            pair,
+            pose: GearPose {
+                phi1_rad: 0.05,
+                phi2_rad: 0.05 * 20.0 / 30.0,
+                ..Default::default()
+            },
+            style: GearStyle::default(),
+            centre_m: [0.025, 0.0],
+            width_m: 0.12,
+            notes: vec!["contact: drive flank".into()],
+        }),
+    )
 }
 
 fn diff_dir() -> PathBuf {

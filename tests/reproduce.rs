@@ -39,6 +39,6 @@ fn the_committed_report_is_what_reproduce_writes() {
             .expect("docs/REPRODUCTION.md");
     assert!(
         committed == text,
-        "docs/REPRODUCTION.md is out of date: regenerate it with `gearscope reproduce --force`"
+        "docs/REPRODUCTION.md is out of date: regenerate it with `gearscope reproduce --out docs/REPRODUCTION.md --force`"
     );
 }

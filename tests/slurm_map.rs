@@ -173,7 +173,8 @@ fn a_map_run_as_a_slurm_job_array_merges_to_the_single_runs_bytes() {
         eprintln!("SKIPPED: {why}");
         return;
     }
-    let dir = std::env::temp_dir().join(format!("gearscope-slurm-{}", std::process::id()));
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("gearscope-slurm-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let cluster = Cluster::up(&dir.join("cluster"));

@@ -35,6 +35,8 @@ fn a_trajectory_of_1e8_rows_streams_with_bounded_memory() {
             "25",
             "--transient",
             "0.999",
+            "--every",
+            "1",
             "--out",
             s(&fifo),
         ])

@@ -1,14 +1,15 @@
 //! CSV text of the app's exports (the PNGs go through the figure renderer).
 
 use super::live::{Snapshot, WaterfallRow};
-use gearscope_core::output::{num, trajectory_row, TRAJECTORY_HEADER};
+use gearscope_core::output::{num, trajectory_row, trajectory_row_finite, TRAJECTORY_HEADER};
 use std::fmt::Write;
 
 /// The current trajectory (the last common period of analysis samples).
 pub fn trajectory_csv(s: &Snapshot) -> String {
     let mut out =
         format!("# t is the time since the last parameter change [s]\n{TRAJECTORY_HEADER}\n");
-    for x in &s.trace {
+    // Up to the last finite row: no inf or NaN is written as a result.
+    for x in s.trace.iter().take_while(|x| trajectory_row_finite(x)) {
         let _ = writeln!(out, "{}", trajectory_row(x));
     }
     out

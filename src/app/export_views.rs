@@ -95,7 +95,31 @@ pub(super) fn save_export(
 pub(super) fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Result<Vec<PathBuf>> {
     core.state.export.validate()?;
     let dir = core.state.export.dir.clone();
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    // The folder is made only inside one that exists (`mkdir`, not `mkdir -p`): a mistyped
+    // export.dir must not create folders anywhere.
+    if !dir.is_dir() {
+        let parent = dir
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        if !parent.is_dir() {
+            return Err(anyhow!(
+                "export.dir = {}: the folder {} does not exist, and only the last folder of \
+                 the path is created: create it, or choose another export.dir",
+                dir.display(),
+                parent.display()
+            ));
+        }
+        match std::fs::create_dir(&dir) {
+            Ok(()) => {}
+            // Another window made it meanwhile.
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && dir.is_dir() => {}
+            Err(e) => {
+                return Err(e)
+                    .with_context(|| format!("creating the export folder {}", dir.display()))
+            }
+        }
+    }
     let size = [core.state.export.width_px, core.state.export.height_px];
     let snap = core.sim.snapshot.clone();
     let renderer = match gfx.export_renderer.as_mut() {

@@ -101,7 +101,7 @@ pub fn check_slider(q: &Quantity, value: f64) -> Result<f64, StateError> {
     } else {
         Err(StateError::OutOfRange {
             name: q.symbol.into(),
-            value: value.to_string(),
+            value: gearscope_core::params::echo_f64(value),
             allowed: format!("{:e} to {:e} {}", span.min, span.max, q.unit),
         })
     }

@@ -233,7 +233,7 @@ impl SweepSettings {
         if !(self.t_min_s.is_finite() && self.t_min_s > 0.0 && self.t_min_s <= 10.0) {
             return Err(StateError::OutOfRange {
                 name: "t_min".into(),
-                value: self.t_min_s.to_string(),
+                value: gearscope_core::params::echo_f64(self.t_min_s),
                 allowed: "more than 0 and at most 10 s".into(),
             });
         }
@@ -311,7 +311,7 @@ impl Default for AppState {
     fn default() -> Self {
         AppState {
             params: Params::default_set(),
-            omega: 2000.0,
+            omega: gearscope_core::params::DEFAULT_OMEGA_RAD_S,
             method: Method::Newmark,
             dt_s: 2.5e-7,
             rtol: 1e-9,
@@ -623,7 +623,7 @@ fn check_range(name: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(
     } else {
         Err(StateError::OutOfRange {
             name: name.into(),
-            value: v.to_string(),
+            value: gearscope_core::params::echo_f64(v),
             allowed: format!("{lo:e} to {hi:e} {unit}"),
         })
     }

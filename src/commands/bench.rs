@@ -1,9 +1,10 @@
 //! `gearscope bench`: integrator throughput and the reference ω sweep, side by side in one run.
 
-use anyhow::Result;
+use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use gearscope_core::model::LateralTorsionalModel;
 use gearscope_core::params::Params;
+use gearscope_core::sim::CaseSpec;
 use gearscope_core::solver::{integrate, IntegratorSettings, Method, State};
 use gearscope_core::sweep::{run_sweep, SweepSpec};
 use std::process::ExitCode;
@@ -25,9 +26,11 @@ pub struct BenchArgs {
     /// each pair's ratio is taken side by side, and the median pair is reported).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=99))]
     repeat: u64,
-    /// Simulated time per integrator measurement [s].
-    #[arg(long, default_value_t = 0.02)]
+    /// Simulated time per integrator measurement [s] (at least one revolution).
+    #[arg(value_parser = crate::cli::exact_f64, long, default_value_t = 0.02)]
     t_sim: f64,
+    #[command(flatten)]
+    limits: crate::cli::LimitArgs,
     /// Measure only this integrator.
     #[arg(long, value_enum)]
     method: Option<Method>,
@@ -42,6 +45,7 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
     }
     let p = Params::default_set();
     let omega = 3000.0;
+    let limits = check_t_sim(&a, &p, omega)?;
     let model = LateralTorsionalModel::new(&p, omega);
     println!(
         "gearscope bench: default parameters, omega = {omega} rad/s, {} threads ({})",
@@ -104,6 +108,7 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
                     2.5e-7,
                 );
                 spec.transient_fraction = 0.99;
+                spec.limits = limits;
                 (p.clone(), spec)
             })
             .collect();
@@ -131,6 +136,7 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
     }
     if !a.no_sweep {
         let mut spec = SweepSpec::omega_default(200.0, 6000.0, a.points);
+        spec.limits = limits;
         if a.every > 1 && a.points > 1 {
             // Every n-th of the evenly spaced values is itself evenly spaced.
             let n = a.every as usize;
@@ -208,6 +214,35 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Checks `--t-sim` before any work as every command checks its runs: a finite time of at
+/// least one revolution, within the cost limits (`CaseSpec::plan`, here of the lockstep
+/// measurement, which keeps the most samples); returns the limits.
+fn check_t_sim(a: &BenchArgs, p: &Params, omega: f64) -> Result<gearscope_core::sim::CaseLimits> {
+    let limits = a.limits.limits()?;
+    let t_rev = std::f64::consts::TAU / omega;
+    if !(a.t_sim.is_finite() && a.t_sim >= t_rev) {
+        bail!(
+            "--t-sim = {} is out of range: allowed a finite time of at least one revolution ({t_rev:e} s at ω = {omega} rad/s)",
+            gearscope_core::params::echo_f64(a.t_sim)
+        );
+    }
+    let mut spec = CaseSpec::new(omega, a.t_sim, Method::Newmark, 2.5e-7);
+    spec.transient_fraction = 0.99;
+    spec.limits = limits;
+    spec.plan(p).map_err(|e| {
+        // The core's advice names simulate's --t-end; here the run length is --t-sim.
+        let e = e.with_advice(
+            "shorten --t-sim, or raise --max-steps",
+            "shorten --t-sim, or raise --max-memory-gb",
+        );
+        anyhow!(
+            "--t-sim = {} s: {e}",
+            gearscope_core::params::echo_f64(a.t_sim)
+        )
+    })?;
+    Ok(limits)
 }
 
 /// CPU time of this process so far [s] (user + system, all threads), where /proc says it.

@@ -1,6 +1,6 @@
 //! What several commands share: the run rules of the command line (`sweep`, `map`, `slurm`),
 //! the Lyapunov settings (those and `simulate`), and a quiet XDG runtime directory for the GPU
-//! (`figure`, `gui`, `bench --figures`).
+//! (the commands that may draw: `figure`, `gui`, `map`, `merge`, `bench --figures`).
 
 use crate::cli;
 use anyhow::{bail, Result};
@@ -76,8 +76,17 @@ pub(crate) fn lyapunov_settings(
         bail!("--lyapunov needs options.mesh_damping_in_backlash = true: without mesh damping in the gap the vector field jumps at δ = ±b, and the exponents would need saltation matrices, which gearscope does not apply");
     }
     if let Some(t) = time {
-        if !(t.is_finite() && t > 0.0 && t / integrator.dt <= limits.max_steps) {
-            bail!("--lyapunov-time = {t} is out of range: allowed a finite time > 0 s of at most --max-steps steps");
+        // Fewer steps resolve nothing: the halves that give the uncertainty would hold no
+        // re-orthonormalisation.
+        let min_steps = LyapunovSettings::default().min_measured_steps() as f64;
+        let steps = t / integrator.dt;
+        if !(t.is_finite() && steps >= min_steps && steps <= limits.max_steps) {
+            bail!(
+                "--lyapunov-time = {} is out of range: allowed at least {min_steps} steps ({:e} s at --dt {:e} s; a shorter measurement resolves no exponent) and at most --max-steps steps",
+                gearscope_core::params::echo_f64(t),
+                min_steps * integrator.dt,
+                integrator.dt
+            );
         }
     }
     Ok(Some(LyapunovSettings {
@@ -87,19 +96,37 @@ pub(crate) fn lyapunov_settings(
     }))
 }
 
+/// The private XDG runtime directory of [`quiet_xdg_runtime_dir`]: removed when dropped (at
+/// the command's end), or by the interrupt handler.
+#[must_use = "the directory is removed when this is dropped"]
+pub(crate) struct RuntimeDir(Option<std::path::PathBuf>);
+
+impl Drop for RuntimeDir {
+    fn drop(&mut self) {
+        if let Some(dir) = self.0.take() {
+            let _ = std::fs::remove_dir_all(&dir);
+            gearscope_core::files::forget_temporary(&dir);
+        }
+    }
+}
+
 /// Mesa's window-system code complains when XDG_RUNTIME_DIR is unset (as in CI); give it a
-/// private directory so the complaint does not hide real messages.
-pub(crate) fn quiet_xdg_runtime_dir() {
+/// private directory so the complaint does not hide real messages. Call it before any thread
+/// that may read the environment, and keep the guard for the command's length.
+pub(crate) fn quiet_xdg_runtime_dir() -> RuntimeDir {
     if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
-        return;
+        return RuntimeDir(None);
     }
     let dir = std::env::temp_dir().join(format!("gearscope-xdg-{}", std::process::id()));
-    if std::fs::create_dir_all(&dir).is_ok() {
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
-        }
-        std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    if std::fs::create_dir_all(&dir).is_err() {
+        return RuntimeDir(None);
     }
+    gearscope_core::files::register_temporary(&dir);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+    }
+    std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    RuntimeDir(Some(dir))
 }

@@ -1,17 +1,17 @@
 //! `gearscope figure`: one of the paper's figures (or `all`), rendered headlessly to PNG, SVG
 //! or PDF, with CSV and JSON beside it.
 
-use super::common::quiet_xdg_runtime_dir;
 use crate::cli::FigureArgs;
 use anyhow::{bail, Context, Result};
-use gearscope_core::files::{check_distinct, check_writable};
+use gearscope_core::files::{check_distinct, check_file_name, check_writable};
+use gearscope_core::params::echo_f64;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 pub(crate) fn figure(a: FigureArgs) -> Result<ExitCode> {
     use gearscope::figures::{
-        build, render_figure, scene::SceneRenderer, FigureData, FigureFiles, FigureKind,
-        FigureSettings, ImageFormat,
+        build, render_figure, scene::SceneRenderer, FigureData, FigureError, FigureFiles,
+        FigureKind, FigureSettings, ImageFormat,
     };
     let p = a.params.load()?;
     let kinds: Vec<FigureKind> = if a.name == "all" {
@@ -47,6 +47,10 @@ pub(crate) fn figure(a: FigureArgs) -> Result<ExitCode> {
     }
     // One figure into a file (not a directory) names its format by the extension.
     let single_file = a.name != "all" && !a.out.is_dir();
+    if single_file {
+        // `x.png/` names a directory: refused, not written as x.png.
+        check_file_name(&a.out)?;
+    }
     let out_format = single_file.then(|| ImageFormat::of_path(&a.out)).flatten();
     if single_file && out_format.is_none() {
         bail!(
@@ -86,13 +90,13 @@ pub(crate) fn figure(a: FigureArgs) -> Result<ExitCode> {
     if !(a.time.is_finite() && a.time >= 0.0) {
         bail!(
             "--time = {} is out of range: allowed a finite time >= 0 s",
-            a.time
+            echo_f64(a.time)
         );
     }
     if !(a.exaggeration.is_finite() && (1.0..=1000.0).contains(&a.exaggeration)) {
         bail!(
             "--exaggeration = {} is out of range: allowed 1 to 1000",
-            a.exaggeration
+            echo_f64(a.exaggeration)
         );
     }
     if let Some(n) = a.section_points {
@@ -102,13 +106,44 @@ pub(crate) fn figure(a: FigureArgs) -> Result<ExitCode> {
     }
     if let Some(f) = a.f_max {
         if !(f.is_finite() && f > 0.0) {
-            bail!("--f-max = {f} is out of range: allowed a finite frequency > 0 Hz");
+            bail!(
+                "--f-max = {} is out of range: allowed a finite frequency > 0 Hz",
+                echo_f64(f)
+            );
         }
     }
     if !(a.dt.is_finite() && a.dt > 0.0) {
         bail!(
             "--dt = {} is out of range: allowed a finite step > 0 s",
-            a.dt
+            echo_f64(a.dt)
+        );
+    }
+    // A step longer than the mesh period at the fastest speed of the figures asked for is
+    // refused now, not after the others are computed (each run checks it too).
+    let omega_top = gearscope::figures::paper_sweep(&gearscope_core::params::OMEGA)
+        .range
+        .1;
+    let fastest = kinds
+        .iter()
+        .map(|k| {
+            let sweeps_omega = k
+                .axis()
+                .is_some_and(|q| q.key == gearscope_core::params::OMEGA.key)
+                || matches!(k, FigureKind::MapOmegaB | FigureKind::MapOmegaEr);
+            if sweeps_omega {
+                omega_top
+            } else {
+                a.omega
+            }
+        })
+        .fold(0.0, f64::max);
+    let mesh_period = std::f64::consts::TAU / (f64::from(p.gear.z1) * fastest);
+    if a.dt > mesh_period {
+        bail!(
+            "--dt = {} is out of range: allowed a step of at most the mesh period 2π/(z1·ω) = {mesh_period:e} s at the fastest speed of these figures (ω = {} rad/s, z1 = {})",
+            echo_f64(a.dt),
+            echo_f64(fastest),
+            p.gear.z1
         );
     }
     let policy = a.output.policy();
@@ -158,7 +193,6 @@ pub(crate) fn figure(a: FigureArgs) -> Result<ExitCode> {
     };
     // The GPU only for PNG: vector figures need no adapter.
     let mut raster = if formats.contains(&ImageFormat::Png) {
-        quiet_xdg_runtime_dir();
         let gpu = gearscope_render::GpuContext::new_headless()?;
         if a.verbose {
             eprintln!("adapter: {}", gpu.adapter_info());
@@ -197,10 +231,30 @@ pub(crate) fn figure(a: FigureArgs) -> Result<ExitCode> {
         )?),
         Some(_) => None,
     };
+    let bar = super::progress::bar(kinds.len() as u64, "figures");
+    // Figures a run of which diverged: not drawn, named at the end (exit code 3).
+    let mut diverged: Vec<(&str, String)> = Vec::new();
     for kind in &kinds {
+        bar.set_message(kind.name());
         let t0 = std::time::Instant::now();
-        let fig =
-            build(*kind, &mut data).with_context(|| format!("computing figure {}", kind.name()))?;
+        let fig = match build(*kind, &mut data) {
+            Ok(fig) => fig,
+            Err(e @ FigureError::Diverged { .. }) => {
+                diverged.push((kind.name(), e.to_string()));
+                bar.inc(1);
+                continue;
+            }
+            Err(e) => {
+                // The core's advice names other commands' flags: these are the figure's.
+                let e = e.with_advice(
+                    "a longer --dt, or --quality draft",
+                    "fewer --section-points, a longer --dt, or --quality draft",
+                );
+                return Err(
+                    anyhow::Error::new(e).context(format!("computing figure {}", kind.name()))
+                );
+            }
+        };
         let compute = t0.elapsed().as_secs_f64();
         let files = render_figure(
             raster.as_mut().map(|(g, r)| (&*g, r)),
@@ -217,26 +271,67 @@ pub(crate) fn figure(a: FigureArgs) -> Result<ExitCode> {
             (None, None) => unreachable!("either a set or one file"),
         }
         if a.verbose {
-            eprintln!(
-                "{:<18} compute {compute:7.2} s  render {:6.1} ms",
-                kind.name(),
-                files.render_s * 1e3,
-            );
+            bar.suspend(|| {
+                eprintln!(
+                    "{:<18} compute {compute:7.2} s  render {:6.1} ms",
+                    kind.name(),
+                    files.render_s * 1e3,
+                )
+            });
         }
+        bar.inc(1);
     }
-    if let Some(set) = set {
-        let manifest = serde_json::json!({
-            "figures": kinds.iter().map(|k| k.name()).collect::<Vec<_>>(),
+    bar.finish_and_clear();
+    let drawn: Vec<&str> = kinds
+        .iter()
+        .map(|k| k.name())
+        .filter(|n| !diverged.iter().any(|(d, _)| d == n))
+        .collect();
+    // A set of no figure is not written (it would replace an earlier one with nothing).
+    if let Some(set) = set.filter(|_| !drawn.is_empty()) {
+        let mut manifest = serde_json::json!({
+            "figures": &drawn,
             "version": env!("CARGO_PKG_VERSION"),
             "commit": gearscope::figures::COMMIT,
         });
+        if let (false, Some(m)) = (diverged.is_empty(), manifest.as_object_mut()) {
+            let list: Vec<serde_json::Value> = diverged
+                .iter()
+                .map(|(name, why)| serde_json::json!({ "figure": name, "reason": why }))
+                .collect();
+            m.insert("diverged".into(), list.into());
+        }
         set.commit(manifest)?;
     }
+    if !diverged.is_empty() {
+        for (name, why) in &diverged {
+            eprintln!("figure {name} not drawn: {why}");
+        }
+        if drawn.is_empty() {
+            eprintln!("no figure written: every one asked for has a run that diverged");
+        } else {
+            eprintln!(
+                "{} of {} figures written -> {}; the others have a run that diverged",
+                drawn.len(),
+                kinds.len(),
+                a.out.display()
+            );
+        }
+        return Ok(ExitCode::from(crate::EXIT_DIVERGED));
+    }
+    // The files as written: `--out x.PDF` writes x.pdf.
+    let shown = match &single_stem {
+        Some(stem) => FigureFiles::paths(stem, &formats)
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        None => a.out.display().to_string(),
+    };
     eprintln!(
-        "{} figure(s) in {:.1} s -> {}",
+        "{} figure(s) in {:.1} s -> {shown}",
         kinds.len(),
         start.elapsed().as_secs_f64(),
-        a.out.display()
     );
     Ok(ExitCode::SUCCESS)
 }

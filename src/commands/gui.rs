@@ -1,6 +1,5 @@
 //! `gearscope gui` (the default command): the interactive window.
 
-use super::common::quiet_xdg_runtime_dir;
 use crate::cli::GuiArgs;
 use anyhow::{bail, Context, Result};
 use gearscope_core::files::check_writable;
@@ -13,6 +12,18 @@ pub(crate) fn gui(a: GuiArgs) -> Result<ExitCode> {
     let automated = a.frames.is_some() || a.bench_ui;
     if a.screenshot.is_some() && a.frames.is_none() {
         bail!("--screenshot needs --frames N (the screenshot is taken after the last frame)");
+    }
+    // The screenshot is PNG: a name that says another format would hold the wrong bytes.
+    if let Some(path) = &a.screenshot {
+        let png = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+        if !png {
+            bail!(
+                "--screenshot {}: the screenshot is written as PNG: name a .png file",
+                path.display()
+            );
+        }
     }
     if a.frames == Some(0) {
         bail!("--frames = 0 is out of range: allowed 1 or more");
@@ -61,7 +72,6 @@ pub(crate) fn gui(a: GuiArgs) -> Result<ExitCode> {
         }
         check_writable(path, write_policy)?;
     }
-    quiet_xdg_runtime_dir();
     let opts = gearscope::app::GuiOptions {
         state,
         state_file: if automated { None } else { state_file },

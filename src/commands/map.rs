@@ -8,13 +8,13 @@
 //! the merge, so both paths write the same bytes.
 
 use super::common::run_rules;
-use super::shards::{parse_shard, write_atomic};
+use super::shards::{claim_lock, parse_shard, refuse_foreign, refuse_live_shards, write_atomic};
 use crate::cli::MapArgs;
 use anyhow::{bail, Context, Result};
-use gearscope_core::files::{commit_all, AtomicFile, WritePolicy};
+use gearscope_core::files::{commit_all, follow_links, AtomicFile, LockGuard, WritePolicy};
 use gearscope_core::map::{self, MapAxis, MapSpec};
 use gearscope_core::output::map_table;
-use gearscope_core::params::Params;
+use gearscope_core::params::{echo_indices, echo_list, Params};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -95,23 +95,39 @@ fn clear_map_dir(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Makes `dir` the directory of this map: creates it with its spec file, or checks that the
-/// spec file there is this map's. A map of another spec is refused, or with `force` removed.
+/// Makes `dir` the directory of this map, under its claim ([`claim_lock`], returned: hold it
+/// until the shard's own lock is taken): creates it with its spec file, or checks that the
+/// spec file there is this map's. A map of another spec is refused, or with `force` replaced,
+/// but never while a shard of it runs; a directory with files but no map is refused.
 pub(crate) fn claim_dir(
     dir: &Path,
     spec: &MapSpec,
     p: &Params,
     id: &str,
     force: bool,
-) -> Result<()> {
-    std::fs::create_dir_all(dir.join("parts"))
-        .with_context(|| format!("creating {}", dir.join("parts").display()))?;
+) -> Result<LockGuard> {
+    let dir = &follow_links(dir)?;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let claim = claim_lock(dir)?;
+    let write_spec = || -> Result<()> {
+        let file = SpecFile {
+            spec: spec.clone(),
+            params_toml: p.to_toml_string(),
+            id: id.to_string(),
+            version: env!("CARGO_PKG_VERSION").into(),
+        };
+        write_atomic(
+            &dir.join(SPEC_FILE),
+            serde_json::to_string_pretty(&file)?.as_bytes(),
+        )
+    };
     match read_spec_file(dir)? {
-        Some(old) if old.id == id => return Ok(()),
+        Some(old) if old.id == id => {}
         Some(old) if force => {
+            refuse_live_shards(dir, &dir.join("parts"))?;
             eprintln!("{} held a map of another spec ({}): replaced", dir.display(), old.id);
             clear_map_dir(dir)?;
-            std::fs::create_dir_all(dir.join("parts"))?;
+            write_spec()?;
         }
         Some(old) => bail!(
             "{} holds a map of another spec (id {}, this one {}; have the spec or the parameters changed?): choose a new directory, or replace it with `map --force` (without --shard) or `slurm map --force`",
@@ -119,18 +135,15 @@ pub(crate) fn claim_dir(
             old.id,
             id
         ),
-        None => {}
+        None => {
+            refuse_foreign(dir, SPEC_FILE, "map")?;
+            write_spec()?;
+        }
     }
-    let file = SpecFile {
-        spec: spec.clone(),
-        params_toml: p.to_toml_string(),
-        id: id.to_string(),
-        version: env!("CARGO_PKG_VERSION").into(),
-    };
-    write_atomic(
-        &dir.join(SPEC_FILE),
-        serde_json::to_string_pretty(&file)?.as_bytes(),
-    )
+    // After the spec file: a kill in between leaves a map that resumes, not a foreign folder.
+    std::fs::create_dir_all(dir.join("parts"))
+        .with_context(|| format!("creating {}", dir.join("parts").display()))?;
+    Ok(claim)
 }
 
 pub(crate) fn map(a: MapArgs) -> Result<ExitCode> {
@@ -143,7 +156,8 @@ pub(crate) fn map(a: MapArgs) -> Result<ExitCode> {
     // Every check before anything is created on disk.
     spec.validate(&p, a.force)?;
     let id = spec.id(&p);
-    let dir = &a.out;
+    // One canonical place, whatever the spelling (`./d/../d`).
+    let dir = &follow_links(&a.out)?;
     if dir.exists() && !dir.is_dir() {
         bail!("{} exists and is not a directory", dir.display());
     }
@@ -158,7 +172,7 @@ pub(crate) fn map(a: MapArgs) -> Result<ExitCode> {
     }
     // A shard never replaces what is there: its siblings may be writing into the directory
     // (`slurm map` and a single run claim it before any work).
-    claim_dir(dir, &spec, &p, &id, a.force && n == 1)?;
+    let claim = claim_dir(dir, &spec, &p, &id, a.force && n == 1)?;
     if let Some(m) = shard_count(dir)?.filter(|&m| m != n) {
         bail!(
             "{} holds the parts of a map in {m} shards: run this one as --shard K/{m}, or remove {}",
@@ -166,12 +180,18 @@ pub(crate) fn map(a: MapArgs) -> Result<ExitCode> {
             dir.join("parts").display()
         );
     }
-    // One process per shard: a second one into the same shard is refused.
-    let lock = part_path(dir, ".lock", k, n, "pid");
-    gearscope_core::files::take_lock(&lock, dir)?;
-    let result = run_shard(&p, &spec, &id, dir, k, n);
-    let _ = std::fs::remove_file(&lock);
-    gearscope_core::files::forget_temporary(&lock);
+    // One process per shard: a second one into the same shard is refused. Taken under the
+    // claim, so that a replacement of the directory sees it once the claim is let go.
+    let lock = LockGuard::take(&part_path(dir, ".lock", k, n, "pid"), dir)?;
+    drop(claim);
+    // A single run merges under its shard's lock, so the directory is not replaced meanwhile.
+    let result = run_shard(&p, &spec, &id, dir, k, n).and_then(|diverged| {
+        if n == 1 {
+            merge_dir(dir, a.no_figures)?;
+        }
+        Ok(diverged)
+    });
+    drop(lock);
     let diverged = result?;
     if n > 1 {
         // A complete shard succeeded, diverged cells or not (they are results of the map):
@@ -184,7 +204,6 @@ pub(crate) fn map(a: MapArgs) -> Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
-    merge_dir(dir, a.no_figures)?;
     Ok(if diverged > 0 {
         ExitCode::from(crate::EXIT_DIVERGED)
     } else {
@@ -203,12 +222,23 @@ fn run_shard(
 ) -> Result<usize> {
     let journal = part_path(dir, "cells", k, n, "csv");
     let done_path = part_path(dir, "done", k, n, "json");
-    let existing = match std::fs::read_to_string(&journal) {
+    // Bytes, not text: a journal damaged on disk (not UTF-8) loses its bad rows, not the run.
+    let existing = match std::fs::read(&journal) {
         Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
         Err(e) => return Err(e).with_context(|| format!("reading {}", journal.display())),
     };
-    let have = map_table::read_cells(spec, &existing);
+    let map_table::JournalRead {
+        cells: have,
+        dropped,
+    } = map_table::read_journal(spec, id, &existing);
+    if dropped.total() > 0 {
+        eprintln!(
+            "{}: {} rows dropped, to be computed again: {dropped}",
+            journal.display(),
+            dropped.total()
+        );
+    }
     let mut done_cells = vec![false; spec.cells()];
     for c in &have {
         done_cells[c.cell] = true;
@@ -220,9 +250,9 @@ fn run_shard(
         .filter(|u| !u.iter().all(|&c| done_cells[c]))
         .collect();
     let todo_cells: usize = todo.iter().map(|u| u.len()).sum();
-    // The journal again with its whole rows only (a torn last line from a kill dropped), then
-    // appended to batch by batch.
-    write_atomic(&journal, map_table::table(spec, &have).as_bytes())?;
+    // The journal again with its sound rows only (a torn last line from a kill, and every
+    // dropped row, left out), then appended to batch by batch.
+    write_atomic(&journal, map_table::journal(spec, id, &have).as_bytes())?;
     let mut file = std::fs::OpenOptions::new()
         .append(true)
         .open(&journal)
@@ -234,19 +264,13 @@ fn run_shard(
             total
         );
     }
-    let bar = indicatif::ProgressBar::new(todo_cells as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} cells ({per_sec}, {eta} left)",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = super::progress::bar(todo_cells as u64, "cells");
     let start = std::time::Instant::now();
     let mut diverged = have.iter().filter(|c| c.diverged()).count();
     map::run_units(p, spec, &todo, None, &|| bar.inc(1), &mut |cells| {
         let mut text = String::new();
         for c in cells {
-            text.push_str(&map_table::row(c));
+            text.push_str(&map_table::journal_row(c, id));
             text.push('\n');
             diverged += usize::from(c.diverged());
         }
@@ -312,19 +336,29 @@ fn shard_count(dir: &Path) -> Result<Option<usize>> {
 /// Joins the parts of `dir` into map.csv, map.json and the figures; returns the diverged
 /// cells.
 pub(crate) fn merge_dir(dir: &Path, no_figures: bool) -> Result<usize> {
+    // Under the directory's claim: a `map --force` of another spec waits, not clears it.
+    let _claim = claim_lock(dir)?;
     let Some(file) = read_spec_file(dir)? else {
         bail!("{} holds no map ({} is missing)", dir.display(), SPEC_FILE);
     };
     let p = Params::from_toml_str(&file.params_toml)
         .with_context(|| format!("the parameters in {}", dir.join(SPEC_FILE).display()))?;
     let spec = file.spec;
-    if spec.id(&p) != file.id || file.version != env!("CARGO_PKG_VERSION") {
+    if file.version != env!("CARGO_PKG_VERSION") {
         bail!(
             "{} was written by gearscope {} (spec id {}); this is {}: rerun the map with this version",
             dir.join(SPEC_FILE).display(),
             file.version,
             file.id,
             env!("CARGO_PKG_VERSION")
+        );
+    }
+    let id = spec.id(&p);
+    if id != file.id {
+        bail!(
+            "{}: its spec and parameters have the id {id}, not the {} it names (the file was changed): rerun the map into a new directory",
+            dir.join(SPEC_FILE).display(),
+            file.id
         );
     }
     let Some(n) = shard_count(dir)? else {
@@ -336,33 +370,58 @@ pub(crate) fn merge_dir(dir: &Path, no_figures: bool) -> Result<usize> {
     let mut timings = Vec::new();
     for k in 0..n {
         let journal = part_path(dir, "cells", k, n, "csv");
-        let done = part_path(dir, "done", k, n, "json");
-        let done: Option<serde_json::Value> = std::fs::read_to_string(&done)
-            .ok()
-            .and_then(|t| serde_json::from_str(&t).ok());
-        match (&done, std::fs::read_to_string(&journal)) {
-            (Some(d), Ok(text)) if d["id"] == file.id.as_str() => {
-                rows.extend(map_table::read_cells(&spec, &text));
-                timings.push(d.clone());
-            }
+        let done_path = part_path(dir, "done", k, n, "json");
+        let done_bytes = std::fs::read(&done_path).ok();
+        let done: Option<serde_json::Value> = done_bytes
+            .as_deref()
+            .and_then(|t| serde_json::from_slice(t).ok());
+        // A done marker that is there but does not read is named, not taken for none.
+        let done_note = match (&done_bytes, &done) {
+            (Some(_), None) => format!("; {} does not read as a done marker", done_path.display()),
+            _ => String::new(),
+        };
+        let bytes = match std::fs::read(&journal) {
+            Ok(b) => Some(b),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+            Err(e) => return Err(e).with_context(|| format!("reading {}", journal.display())),
+        };
+        match (&done, bytes) {
             (Some(d), _) if d["id"] != file.id.as_str() => bail!(
                 "shard {k}/{n} belongs to another map (spec id {}, this one {}): rerun it",
                 d["id"],
                 file.id
             ),
-            (None, Ok(text)) => unfinished.push(format!(
-                "{k} ({} cells so far)",
-                map_table::read_cells(&spec, &text).len()
+            (Some(d), Some(bytes)) => {
+                let read = map_table::read_journal(&spec, &file.id, &bytes);
+                if read.dropped.total() == 0 {
+                    rows.extend(read.cells);
+                    timings.push(d.clone());
+                } else {
+                    // Not complete after all: without its done marker a rerun of the shard
+                    // (or `slurm map --missing-only`) computes the dropped cells again.
+                    let _ = std::fs::remove_file(&done_path);
+                    unfinished.push(format!(
+                        "{k} ({}: {}; its done marker removed)",
+                        journal.display(),
+                        read.dropped
+                    ));
+                }
+            }
+            (None, Some(bytes)) => unfinished.push(format!(
+                "{k} ({} cells so far{done_note})",
+                map_table::read_journal(&spec, &file.id, &bytes).cells.len()
             )),
-            _ => missing.push(k.to_string()),
+            _ => missing.push(k),
         }
     }
     if !missing.is_empty() || !unfinished.is_empty() {
         bail!(
-            "the map in {} is not complete: shards missing: [{}]; unfinished or failed: [{}] (of {n}); rerun them with --shard K/{n} (or `gearscope slurm map ... --missing-only`)",
+            "the map in {} is not complete: shards missing: [{}] ({} of {n}); unfinished or failed: [{}] ({} of {n}); rerun them with --shard K/{n} (or `gearscope slurm map ... --missing-only`)",
             dir.display(),
-            missing.join(", "),
-            unfinished.join(", ")
+            echo_indices(&missing),
+            missing.len(),
+            echo_list(&unfinished),
+            unfinished.len()
         );
     }
     let cells = map::merge_cells(&spec, rows)?;

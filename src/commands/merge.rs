@@ -8,13 +8,15 @@ use anyhow::{bail, Result};
 use std::process::ExitCode;
 
 pub(crate) fn merge(a: MergeArgs) -> Result<ExitCode> {
+    // One canonical place: `./s/../s` finds `s.shards` whether or not `s` exists yet.
+    let dir = gearscope_core::files::canonical_path(&a.dir)?;
     // A map directory, a sweep's shard directory, or a sweep's output (its shards beside it).
-    let diverged = if a.dir.join(SPEC_FILE).exists() {
-        merge_dir(&a.dir, a.no_figures)?
-    } else if a.dir.join(SWEEP_SPEC_FILE).exists() {
-        merge_sweep(&a.dir)?
-    } else if shards_dir(&a.dir).join(SWEEP_SPEC_FILE).exists() {
-        merge_sweep(&shards_dir(&a.dir))?
+    let diverged = if dir.join(SPEC_FILE).exists() {
+        merge_dir(&dir, a.no_figures)?
+    } else if dir.join(SWEEP_SPEC_FILE).exists() {
+        merge_sweep(&dir)?
+    } else if shards_dir(&dir).join(SWEEP_SPEC_FILE).exists() {
+        merge_sweep(&shards_dir(&dir))?
     } else {
         bail!(
             "{} holds no map ({SPEC_FILE}) and no sweep shards ({SWEEP_SPEC_FILE})",

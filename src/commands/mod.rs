@@ -1,5 +1,5 @@
-//! The commands, one a file; [`shards`] holds what the commands that run in shards share, and
-//! [`common`] the helpers of several commands.
+//! The commands, one a file; [`shards`] holds what the commands that run in shards share,
+//! [`progress`] their progress bars, and [`common`] the helpers of several commands.
 
 pub(crate) mod bench;
 pub(crate) mod common;
@@ -9,6 +9,7 @@ pub(crate) mod map;
 pub(crate) mod merge;
 pub(crate) mod modes;
 pub(crate) mod params;
+pub(crate) mod progress;
 pub(crate) mod reproduce;
 pub(crate) mod shards;
 pub(crate) mod simulate;

@@ -20,7 +20,8 @@ pub(crate) fn slurm_map(a: SlurmMapArgs) -> Result<ExitCode> {
     let spec = spec_of(m, &p)?;
     spec.validate(&p, m.force)?;
     let n = a.slurm.array;
-    let dir = std::path::absolute(&m.out).with_context(|| format!("{}", m.out.display()))?;
+    // One canonical place, whatever the spelling (`./d/../d`).
+    let dir = gearscope_core::files::canonical_path(&m.out)?;
     // The directory is claimed before any task starts, so the tasks never race to replace a
     // map of another spec.
     if !a.slurm.dry_run {
@@ -55,7 +56,7 @@ pub(crate) fn slurm_sweep(a: SlurmSweepArgs) -> Result<ExitCode> {
     let spec = sweep_spec_of(w, &p)?;
     spec.validate(&p)?;
     let n = a.slurm.array;
-    let out = std::path::absolute(&w.out).with_context(|| format!("{}", w.out.display()))?;
+    let out = gearscope_core::files::canonical_path(&w.out)?;
     let shards = shards_dir(&out);
     if !a.slurm.dry_run {
         claim_sweep_dir(&shards, &out, &spec, &p, w.output.force)?;
@@ -137,17 +138,27 @@ fn submit_array(
         .split_whitespace()
         .map(String::from)
         .collect();
+    // The sbatch arguments of the shards, and of the merge after the shards' job.
+    let shard_sbatch: Vec<String> = ["--parsable".to_string(), format!("--array={array}")]
+        .into_iter()
+        .chain(extra.iter().cloned())
+        .chain([shard_path.display().to_string()])
+        .collect();
+    let merge_sbatch = |job: &str| -> Vec<String> {
+        [
+            "--parsable".to_string(),
+            format!("--dependency=afterok:{job}"),
+        ]
+        .into_iter()
+        .chain(extra.iter().cloned())
+        .chain([merge_path.display().to_string()])
+        .collect()
+    };
+    let line = |args: &[String]| args.iter().map(|s| q(s)).collect::<Vec<_>>().join(" ");
     if a.dry_run {
-        println!(
-            "sbatch --parsable --array={array} {} {}",
-            extra.join(" "),
-            shard_path.display()
-        );
-        println!(
-            "sbatch --parsable --dependency=afterok:JOBID {} {}",
-            extra.join(" "),
-            merge_path.display()
-        );
+        // Each argument quoted for sh, so the lines run as printed (JOBID: the shards' job).
+        println!("sbatch {}", line(&shard_sbatch));
+        println!("sbatch {}", line(&merge_sbatch("JOBID")));
         return Ok(ExitCode::SUCCESS);
     }
     let run = |args: Vec<String>| -> Result<String> {
@@ -158,7 +169,7 @@ fn submit_array(
         if !out.status.success() {
             bail!(
                 "sbatch {} failed: {}",
-                args.join(" "),
+                line(&args),
                 String::from_utf8_lossy(&out.stderr).trim()
             );
         }
@@ -166,17 +177,8 @@ fn submit_array(
         let text = String::from_utf8_lossy(&out.stdout);
         Ok(text.trim().split(';').next().unwrap_or("").to_string())
     };
-    let mut shard_args = vec!["--parsable".to_string(), format!("--array={array}")];
-    shard_args.extend(extra.iter().cloned());
-    shard_args.push(shard_path.display().to_string());
-    let job = run(shard_args)?;
-    let mut merge = vec![
-        "--parsable".to_string(),
-        format!("--dependency=afterok:{job}"),
-    ];
-    merge.extend(extra.iter().cloned());
-    merge.push(merge_path.display().to_string());
-    let merge_job = run(merge)?;
+    let job = run(shard_sbatch)?;
+    let merge_job = run(merge_sbatch(&job))?;
     println!("{job} {merge_job}");
     eprintln!(
         "submitted shards {array} of {n} as job {job} and the merge as job {merge_job} (after all of them); logs in {}",

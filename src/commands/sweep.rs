@@ -3,11 +3,11 @@
 //! `gearscope merge` writes OUT from the shards as one set, the bytes one run writes.
 
 use super::common::run_rules;
-use super::shards::{parse_shard, write_atomic};
+use super::shards::{claim_lock, parse_shard, refuse_foreign, refuse_live_shards, write_atomic};
 use crate::cli::SweepArgs;
 use crate::EXIT_DIVERGED;
 use anyhow::{bail, Context, Result};
-use gearscope_core::files::WritePolicy;
+use gearscope_core::files::{canonical_path, LockGuard, WritePolicy};
 use gearscope_core::params::Params;
 use gearscope_core::sweep::run_sweep;
 use std::path::{Path, PathBuf};
@@ -24,13 +24,7 @@ pub(crate) fn sweep(a: SweepArgs) -> Result<ExitCode> {
     // The output set is opened (and locked) before the work, so a second sweep into the same
     // directory is refused at once.
     let set = gearscope_core::files::OutputSet::create(&a.out, a.output.policy(), "sweep.json")?;
-    let bar = indicatif::ProgressBar::new(spec.points as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} points ({eta} left)",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = super::progress::bar(spec.points as u64, "points");
     let start = std::time::Instant::now();
     let points = run_sweep(&p, &spec, None, &|| bar.inc(1))?;
     bar.finish_and_clear();
@@ -99,6 +93,49 @@ struct SweepPart {
     elapsed_s: f64,
 }
 
+/// A part on disk: the part's JSON as one string, with its FNV-1a 64 and the spec id, so that
+/// a part changed or damaged on disk is told from a sound one and never merged.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SweepPartFile {
+    id: String,
+    fnv1a64: String,
+    part: String,
+}
+
+fn part_file_bytes(part: &SweepPart) -> Result<Vec<u8>> {
+    let part_text = serde_json::to_string(part)?;
+    let file = SweepPartFile {
+        id: part.id.clone(),
+        fnv1a64: format!(
+            "{:016x}",
+            gearscope_core::files::Fnv1a64::of(part_text.as_bytes())
+        ),
+        part: part_text,
+    };
+    Ok(serde_json::to_vec(&file)?)
+}
+
+/// The part in a part file's bytes, or what is wrong with it.
+fn read_part(bytes: &[u8]) -> std::result::Result<SweepPart, String> {
+    let unreadable = |e: serde_json::Error| {
+        format!(
+            "not a part this version writes (at line {}, column {})",
+            e.line(),
+            e.column()
+        )
+    };
+    let file: SweepPartFile = serde_json::from_slice(bytes).map_err(unreadable)?;
+    let sum = gearscope_core::files::Fnv1a64::of(file.part.as_bytes());
+    if format!("{sum:016x}") != file.fnv1a64 {
+        return Err("its checksum does not match: changed or damaged".into());
+    }
+    let part: SweepPart = serde_json::from_str(&file.part).map_err(unreadable)?;
+    if part.id != file.id {
+        return Err("its two spec ids differ: changed or damaged".into());
+    }
+    Ok(part)
+}
+
 fn sweep_id(spec: &gearscope_core::sweep::SweepSpec, p: &Params) -> String {
     let text = serde_json::json!({
         "spec": spec,
@@ -126,33 +163,37 @@ pub(crate) fn sweep_spec_of(
     })
 }
 
-/// Makes `dir` the shard directory of this sweep (as [`super::map::claim_dir`] for maps; unlike
-/// it, a spec file that cannot be read counts as none, one that does not parse as another
-/// sweep's, and `force` removes the whole directory).
+/// Makes `dir` the shard directory of this sweep, under its claim, which it returns (as
+/// [`super::map::claim_dir`] for maps; unlike it, a spec file that cannot be read counts as
+/// none, one that does not parse as another sweep's). `force` replaces another sweep's shards,
+/// never while one of them runs, removing only the files shards write; a directory with
+/// files but no spec file is refused.
 pub(crate) fn claim_sweep_dir(
     dir: &Path,
     out: &Path,
     spec: &gearscope_core::sweep::SweepSpec,
     p: &Params,
     force: bool,
-) -> Result<()> {
+) -> Result<LockGuard> {
     let id = sweep_id(spec, p);
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let claim = claim_lock(dir)?;
     let path = dir.join(SWEEP_SPEC_FILE);
     if let Ok(text) = std::fs::read_to_string(&path) {
         let old: Option<SweepSpecFile> = serde_json::from_str(&text).ok();
         match old {
-            Some(old) if old.id == id => return Ok(()),
+            Some(old) if old.id == id => return Ok(claim),
             _ if force => {
-                std::fs::remove_dir_all(dir)
-                    .with_context(|| format!("removing {}", dir.display()))?;
-                std::fs::create_dir_all(dir)?;
+                refuse_live_shards(dir, dir)?;
+                clear_sweep_shards(dir)?;
             }
             _ => bail!(
                 "{} holds the shards of another sweep: choose another --out, or pass --force to replace them",
                 dir.display()
             ),
         }
+    } else {
+        refuse_foreign(dir, SWEEP_SPEC_FILE, "sweep's shard directory")?;
     }
     let file = SweepSpecFile {
         spec: spec.clone(),
@@ -162,7 +203,28 @@ pub(crate) fn claim_sweep_dir(
         out: out.to_path_buf(),
         replace_out: force,
     };
-    write_atomic(&path, serde_json::to_string_pretty(&file)?.as_bytes())
+    write_atomic(&path, serde_json::to_string_pretty(&file)?.as_bytes())?;
+    Ok(claim)
+}
+
+/// Removes what the shards of a sweep write into their directory (for `--force` over another
+/// sweep's shards); a user's own files stay.
+fn clear_sweep_shards(dir: &Path) -> Result<()> {
+    for e in std::fs::read_dir(dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .flatten()
+    {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let shards = name == SWEEP_SPEC_FILE
+            || name == "merged.json"
+            || (name.starts_with("part-") && name.ends_with(".json"))
+            || name.starts_with(".lock-");
+        if shards {
+            std::fs::remove_file(e.path())
+                .with_context(|| format!("removing {}", e.path().display()))?;
+        }
+    }
+    Ok(())
 }
 
 /// `sweep --shard K/N`: computes shard K's points and writes its part.
@@ -176,7 +238,8 @@ pub(crate) fn sweep_shard(
     if spec.continue_state {
         bail!("a sweep with --continue-state is one chain of states and cannot be split into shards: leave out --shard, or map with --continuation");
     }
-    let out = std::path::absolute(&a.out).with_context(|| format!("{}", a.out.display()))?;
+    // One canonical place: `./s/../s` and `s` share one shard directory, `s.shards`.
+    let out = canonical_path(&a.out)?;
     if let Some(parent) = out.parent() {
         if !parent.is_dir() {
             bail!(
@@ -190,7 +253,11 @@ pub(crate) fn sweep_shard(
     // A shard never replaces the shards of another sweep (its siblings may be writing);
     // `slurm sweep --force` claims the directory before any shard starts.
     let claimed = dir.join(SWEEP_SPEC_FILE).exists();
-    claim_sweep_dir(&dir, &out, spec, p, a.output.force && !claimed)?;
+    let claim = claim_sweep_dir(&dir, &out, spec, p, a.output.force && !claimed)?;
+    // One process per shard, its lock taken under the claim: a replacement of the shards sees
+    // it once the claim is let go.
+    let lock = LockGuard::take(&dir.join(format!(".lock-{k}-of-{n}.pid")), &dir)?;
+    drop(claim);
     let cases = spec.point_cases(p)?;
     // Longest run first to the least loaded shard (ties: lower index), the same everywhere.
     let cost: Vec<f64> = cases.iter().map(|c| spec.case_steps(c)).collect();
@@ -208,9 +275,7 @@ pub(crate) fn sweep_shard(
         }
     }
     mine.sort_unstable();
-    let lock = dir.join(format!(".lock-{k}-of-{n}.pid"));
-    gearscope_core::files::take_lock(&lock, &dir)?;
-    let bar = indicatif::ProgressBar::new(mine.len() as u64);
+    let bar = super::progress::bar(mine.len() as u64, "points");
     let start = std::time::Instant::now();
     let my_cases: Vec<_> = mine.iter().map(|&i| cases[i].clone()).collect();
     let points: Result<Vec<_>, _> =
@@ -239,10 +304,9 @@ pub(crate) fn sweep_shard(
             diverged,
             elapsed_s: start.elapsed().as_secs_f64(),
         };
-        write_atomic(&sweep_part_path(&dir, k, n), &serde_json::to_vec(&part)?)
+        write_atomic(&sweep_part_path(&dir, k, n), &part_file_bytes(&part)?)
     });
-    let _ = std::fs::remove_file(&lock);
-    gearscope_core::files::forget_temporary(&lock);
+    drop(lock);
     result?;
     eprintln!(
         "shard {k}/{n}: {} points in {:.2} s -> {}; when every shard is done, run `gearscope merge {}`",
@@ -257,18 +321,30 @@ pub(crate) fn sweep_shard(
 /// Joins a sweep's shards (in `dir`) into its output set, the files one run writes; returns
 /// the diverged points.
 pub(crate) fn merge_sweep(dir: &Path) -> Result<usize> {
+    // Under the directory's claim, as a map's merge: a shard run with --force clearing the
+    // directory meanwhile would otherwise race the merge's own clean-up of damaged parts.
+    let _claim = claim_lock(dir)?;
     let path = dir.join(SWEEP_SPEC_FILE);
     let file: SweepSpecFile = serde_json::from_str(
         &std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?,
     )
     .with_context(|| format!("{} is not a sweep spec of this version", path.display()))?;
     let p = Params::from_toml_str(&file.params_toml)?;
-    if sweep_id(&file.spec, &p) != file.id || file.version != env!("CARGO_PKG_VERSION") {
+    // Say what differs: the version, or (same version) the id the file names.
+    if file.version != env!("CARGO_PKG_VERSION") {
         bail!(
             "{} was written by gearscope {}; this is {}: rerun the shards with this version",
             path.display(),
             file.version,
             env!("CARGO_PKG_VERSION")
+        );
+    }
+    let id = sweep_id(&file.spec, &p);
+    if id != file.id {
+        bail!(
+            "{}: its spec and parameters have the id {id}, not the {} it names (the file was changed): rerun the shards",
+            path.display(),
+            file.id
         );
     }
     let mut ns = std::collections::BTreeSet::new();
@@ -297,13 +373,27 @@ pub(crate) fn merge_sweep(dir: &Path) -> Result<usize> {
     let mut diverged: Vec<(usize, serde_json::Value)> = Vec::new();
     let mut spectra: Vec<Option<gearscope_core::output::PointSpectra>> = vec![None; points];
     let mut missing = Vec::new();
+    let mut damaged = Vec::new();
     for k in 0..n {
-        let Ok(text) = std::fs::read(sweep_part_path(dir, k, n)) else {
-            missing.push(k.to_string());
-            continue;
+        let path = sweep_part_path(dir, k, n);
+        let text = match std::fs::read(&path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                missing.push(k);
+                continue;
+            }
+            Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
         };
-        let part: SweepPart =
-            serde_json::from_slice(&text).with_context(|| format!("reading shard {k}/{n}"))?;
+        let part = match read_part(&text) {
+            Ok(part) => part,
+            Err(why) => {
+                // Dropped, so that a rerun of the shard (or `slurm sweep --missing-only`)
+                // computes it again.
+                let _ = std::fs::remove_file(&path);
+                damaged.push(format!("{k} ({}: {why}; removed)", path.display()));
+                continue;
+            }
+        };
         if part.id != file.id {
             bail!(
                 "shard {k}/{n} belongs to another sweep (spec id {}, this one {}): rerun it",
@@ -353,11 +443,14 @@ pub(crate) fn merge_sweep(dir: &Path) -> Result<usize> {
         }
         diverged.extend(part.diverged);
     }
-    if !missing.is_empty() {
+    if !missing.is_empty() || !damaged.is_empty() {
         bail!(
-            "the sweep in {} is not complete: shards missing: [{}] (of {n}); rerun them with --shard K/{n} (or `gearscope slurm sweep ... --missing-only`)",
+            "the sweep in {} is not complete: shards missing: [{}] ({} of {n}); damaged: [{}] ({} of {n}); rerun them with --shard K/{n} (or `gearscope slurm sweep ... --missing-only`)",
             dir.display(),
-            missing.join(", ")
+            gearscope_core::params::echo_indices(&missing),
+            missing.len(),
+            gearscope_core::params::echo_list(&damaged),
+            damaged.len()
         );
     }
     if let Some(i) = filled.iter().position(|f| !f) {
@@ -365,10 +458,29 @@ pub(crate) fn merge_sweep(dir: &Path) -> Result<usize> {
     }
     diverged.sort_by_key(|(i, _)| *i);
     let diverged: Vec<serde_json::Value> = diverged.into_iter().map(|(_, d)| d).collect();
-    // An output the shards' own earlier merge wrote is replaced; anything else only with the
+    // An output the shards' own earlier merge wrote (the checksum of its sweep.json is in the
+    // marker) is replaced; anything else, such as a sweep written there since, only with the
     // --force the shards were claimed with.
     let marker = dir.join("merged.json");
-    let earlier = std::fs::read_to_string(&marker).is_ok_and(|t| t.contains(&file.id));
+    let manifest_sum = |out: &Path| {
+        std::fs::read(out.join("sweep.json"))
+            .ok()
+            .map(|b| format!("{:016x}", gearscope_core::files::Fnv1a64::of(&b)))
+    };
+    let earlier = std::fs::read_to_string(&marker)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .is_some_and(|m| {
+            m["id"] == file.id.as_str()
+                && m["sweep_json_fnv1a64"].as_str().is_some()
+                && m["sweep_json_fnv1a64"].as_str().map(String::from) == manifest_sum(&file.out)
+        });
+    if !earlier && !file.replace_out && file.out.exists() {
+        bail!(
+            "{} exists and is not this sweep's earlier merge (it was written since, by another run): the merge does not replace it; move it away or remove it, then merge again",
+            file.out.display()
+        );
+    }
     let set = gearscope_core::files::OutputSet::create(
         &file.out,
         WritePolicy {
@@ -390,9 +502,13 @@ pub(crate) fn merge_sweep(dir: &Path) -> Result<usize> {
     )?;
     write_atomic(
         &marker,
-        serde_json::json!({ "id": file.id, "out": file.out })
-            .to_string()
-            .as_bytes(),
+        serde_json::json!({
+            "id": file.id,
+            "out": file.out,
+            "sweep_json_fnv1a64": manifest_sum(&file.out),
+        })
+        .to_string()
+        .as_bytes(),
     )?;
     eprintln!("{points} points from {n} shards -> {}", file.out.display());
     Ok(diverged.len())

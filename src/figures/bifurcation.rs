@@ -6,7 +6,7 @@ use gearscope_core::lyapunov::MotionClass;
 
 pub(super) fn bifurcation(fig: SweptFigure, d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     let axis = fig.axis;
-    let pts: Vec<SweepPoint> = d.sweep(axis)?.to_vec();
+    let pts: Vec<SweepPoint> = all_finished(axis, d.sweep(axis)?)?.to_vec();
     let (v0, v1) = paper_sweep(axis).range;
     let section = d.settings.section;
     // Every point of the section with the static equilibrium it is drawn about.

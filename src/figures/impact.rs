@@ -139,7 +139,9 @@ pub(super) fn impact(fig: SweptFigure, d: &mut FigureData<'_>) -> Result<Figure,
     let mut classes = Vec::new();
     let mut key: Vec<(String, Rgba)> = Vec::new();
     for (i, v) in paper_sweep(axis).impact_cases.into_iter().enumerate() {
-        let r = d.case(axis, v)?;
+        let r = finished(d.case(axis, v)?, || {
+            format!("the case at {}", format_value(axis, v))
+        })?;
         let tail = data::tail_revolutions(r, 2);
         for s in tail {
             csv.push_str(&format!("{v:e},{:e},{:e},{:e}\n", s.t, s.delta, r.b));

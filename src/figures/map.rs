@@ -320,8 +320,28 @@ pub fn preset(
         continuation: Continuation::None,
         run,
     };
-    let cells = gearscope_core::map::run_map(d.params, &spec, None, &|| {})
-        .map_err(|e| super::FigureError::Invalid(e.to_string()))?;
+    let cells =
+        gearscope_core::map::run_map(d.params, &spec, None, &|| {}).map_err(|e| match e {
+            // Kept whole, so the command can name its own flags in the advice.
+            gearscope_core::map::MapError::Sweep(e) => super::FigureError::Sweep(e),
+            e => super::FigureError::Invalid(e.to_string()),
+        })?;
+    // Drawn from finished runs only (`gearscope map` marks diverged cells instead).
+    let diverged: Vec<&MapCell> = cells.iter().filter(|c| c.diverged()).collect();
+    if let Some(c) = diverged.first() {
+        return Err(super::FigureError::Diverged {
+            what: format!(
+                "the map cell at {} = {}, {} = {} ({} of {} cells)",
+                OMEGA.symbol,
+                c.x,
+                axis.symbol,
+                c.y,
+                diverged.len(),
+                cells.len()
+            ),
+            why: "diverged (gearscope map writes each cell's outcome)".into(),
+        });
+    }
     let mut scenes = map_scenes(&spec, &cells);
     let take = |scenes: &mut Vec<(&str, Scene)>, name: &str| {
         scenes

@@ -3,6 +3,7 @@
 
 mod bifurcation;
 pub mod data;
+mod gears;
 mod impact;
 pub mod map;
 mod output;
@@ -10,6 +11,8 @@ mod waterfall;
 
 use bifurcation::bifurcation;
 pub use bifurcation::{lyapunov_strip, poincare_clouds};
+use gears::gears;
+pub use gears::{contact_color, contact_name, gear_pose};
 pub use gearscope_render::scene;
 use impact::impact;
 pub use impact::{delta_band_plot, DeltaPlotStyle};
@@ -42,8 +45,60 @@ pub enum FigureError {
     Render(#[from] RenderError),
     #[error(transparent)]
     File(#[from] gearscope_core::files::FileError),
+    /// A run the figure needs diverged: nothing is drawn from it (exit code 3).
+    #[error("{what} {why}: no figure is drawn from a diverged run")]
+    Diverged { what: String, why: String },
     #[error("{0}")]
     Invalid(String),
+}
+
+impl FigureError {
+    /// The error with the core's advice on a run too large (which names `simulate`'s and
+    /// `sweep`'s flags) replaced by `steps` (too many steps) or `memory` (too much memory),
+    /// in the flags of the command that drew the figure.
+    pub fn with_advice(self, steps: &'static str, memory: &'static str) -> FigureError {
+        let advise = |e: gearscope_core::sim::CaseError| e.with_advice(steps, memory);
+        match self {
+            FigureError::Case(e) => FigureError::Case(advise(e)),
+            FigureError::Sweep(SweepError::Case(e)) => {
+                FigureError::Sweep(SweepError::Case(advise(e)))
+            }
+            other => other,
+        }
+    }
+}
+
+/// `r` if it ran to its end, else the error that stops the figure (naming `what` and when it
+/// diverged).
+pub fn finished(r: &CaseResult, what: impl FnOnce() -> String) -> Result<&CaseResult, FigureError> {
+    match &r.diverged {
+        None => Ok(r),
+        Some(d) => Err(FigureError::Diverged {
+            what: what(),
+            why: d.to_string(),
+        }),
+    }
+}
+
+/// `pts` if no point of the sweep over `axis` diverged, else the error naming the first that
+/// did, when, and how many did.
+pub fn all_finished<'p>(
+    axis: &Quantity,
+    pts: &'p [SweepPoint],
+) -> Result<&'p [SweepPoint], FigureError> {
+    let diverged: Vec<&SweepPoint> = pts.iter().filter(|p| p.diverged.is_some()).collect();
+    match diverged.first() {
+        None => Ok(pts),
+        Some(p) => Err(FigureError::Diverged {
+            what: format!(
+                "the sweep point at {} ({} of {} points diverged)",
+                impact::format_value(axis, p.value),
+                diverged.len(),
+                pts.len()
+            ),
+            why: p.diverged.clone().unwrap_or_default(),
+        }),
+    }
 }
 
 /// The figure palette (sRGB), shared with the app's views.
@@ -223,7 +278,9 @@ impl SweptFigure {
 fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     let omega = d.settings.omega;
     let note = settings_note(d);
-    let r = d.case(&OMEGA, omega)?;
+    let r = finished(d.case(&OMEGA, omega)?, || {
+        format!("the case at ω = {omega} rad/s")
+    })?;
     let poincare = r.poincare();
     let mut csv = String::from("t,delta,delta_dot,y1,dy1,theta1,dtheta1,poincare\n");
     let per_rev = r.grid.samples_per_rev as usize;
@@ -422,6 +479,9 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     let omega = d.settings.omega;
     let note = settings_note(d);
     let runs = validation_runs(d)?;
+    for (r, name) in runs.iter().zip(["the 2-DOF reference", "the 4-DOF model"]) {
+        finished(r, || format!("{name} at ω = {omega} rad/s"))?;
+    }
     let f_m = runs[0].f_m();
     let f_max = 4.25 * f_m;
     let mut panels = Vec::new();
@@ -521,144 +581,4 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
         csv,
         facts: serde_json::json!({ "omega": omega }),
     })
-}
-
-// --- gears ----------------------------------------------------------------------------------
-
-fn gears(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
-    let omega = d.settings.omega;
-    let note = settings_note(d);
-    let p = d.params.clone();
-    let time = d.settings.time;
-    let exaggeration = d.settings.exaggeration;
-    let r = d.case(&OMEGA, omega)?;
-    // The sample nearest the requested time (0: the end of the run).
-    let s = if time > 0.0 {
-        r.steady
-            .iter()
-            .min_by(|a, b| (a.t - time).abs().total_cmp(&(b.t - time).abs()))
-            .copied()
-    } else {
-        r.steady.last().copied()
-    }
-    .ok_or_else(|| FigureError::Invalid("the run produced no samples".into()))?;
-    let stat = gearscope_core::linear::static_equilibrium(&p);
-    let pair = GearPair {
-        z1: p.gear.z1,
-        z2: p.gear.z2,
-        module_m: p.gear.module,
-        pressure_angle_rad: p.gear.pressure_angle,
-    };
-    let pose = gear_pose(&p, &pair, omega, &s, &stat.q, exaggeration);
-    let contact = gearscope_core::model::Contact::of(s.delta, p.mesh.b);
-    let style = GearStyle {
-        contact: contact_color(contact),
-        ..GearStyle::default()
-    };
-    let notes = vec![
-        format!(
-            "t = {}, δ = {}, F_m = {}",
-            gearscope_render::si_text(s.t, "s", 6),
-            gearscope_render::si_text(s.delta, "m", 4),
-            gearscope_render::si_text(s.mesh_force, "N", 4)
-        ),
-        format!("contact: {}", contact_name(contact)),
-        if exaggeration == 1.0 {
-            "true scale (no exaggeration)".to_string()
-        } else {
-            format!("dynamic displacements ×{exaggeration} about the static equilibrium")
-        },
-    ];
-    let a = pair.centre_distance_m();
-    let r1 = pair.gear1().tip_radius_m();
-    let r2 = pair.gear2().tip_radius_m();
-    let full = GearsView {
-        title: format!(
-            "(a) gear pair z1 = {}, z2 = {}, m = {} mm",
-            pair.z1,
-            pair.z2,
-            p.gear.module * 1e3
-        ),
-        pair,
-        pose,
-        style,
-        centre_m: [0.5 * (a + r2 - r1), 0.0],
-        width_m: 1.08 * (a + r1 + r2),
-        notes,
-    };
-    let zoom = GearsView {
-        title: "(b) mesh zone".into(),
-        centre_m: pair.pitch_point_m(),
-        width_m: 10.0 * p.gear.module,
-        // The state is written once, in (a).
-        notes: Vec::new(),
-        ..full.clone()
-    };
-    let csv = format!(
-        "t,y1,theta1,y2,theta2,delta,Fm,phi1,phi2,exaggeration\n{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}\n",
-        s.t, s.q[0], s.q[1], s.q[2], s.q[3], s.delta, s.mesh_force, pose.phi1_rad, pose.phi2_rad, exaggeration
-    );
-    Ok(Figure {
-        kind: FigureKind::Gears,
-        scene: Scene {
-            legend: Vec::new(),
-            title: format!(
-                "The gear pair at ω = {omega} rad/s ({})",
-                data::impact_title(r)
-            ),
-            note,
-            panels: vec![
-                Panel {
-                    area: [0.0, 0.0, 0.6, 1.0],
-                    kind: PanelKind::Gears(full),
-                },
-                Panel {
-                    area: [0.6, 0.0, 1.0, 1.0],
-                    kind: PanelKind::Gears(zoom),
-                },
-            ],
-        },
-        csv,
-        facts: serde_json::json!({ "t": s.t, "contact": contact_name(contact), "exaggeration": exaggeration }),
-    })
-}
-
-pub fn contact_color(c: gearscope_core::model::Contact) -> Rgba {
-    match c {
-        gearscope_core::model::Contact::Drive => RED,
-        gearscope_core::model::Contact::Separated => GREY,
-        gearscope_core::model::Contact::Back => PURPLE,
-    }
-}
-
-pub fn contact_name(c: gearscope_core::model::Contact) -> &'static str {
-    match c {
-        gearscope_core::model::Contact::Drive => "drive flank",
-        gearscope_core::model::Contact::Separated => "teeth apart (in the backlash gap)",
-        gearscope_core::model::Contact::Back => "back flank",
-    }
-}
-
-/// Pose of the drawn gears for a state: rigid rotation ω_i t plus θ_i, with the dynamic parts
-/// of θ_i and y_i (about the static equilibrium `q_static`) multiplied by `exaggeration`. The
-/// lateral coordinates are drawn perpendicular to the line of centres: the lumped model has no
-/// centre-distance change, which a shift along the inclined line of action would add.
-pub fn gear_pose(
-    p: &gearscope_core::params::Params,
-    pair: &GearPair,
-    omega1: f64,
-    s: &Sample,
-    q_static: &[f64; 4],
-    exaggeration: f64,
-) -> GearPose {
-    let omega2 = omega1 * p.gear.z1 as f64 / p.gear.z2 as f64;
-    let ex = |i: usize| q_static[i] + exaggeration * (s.q[i] - q_static[i]);
-    let _ = pair;
-    let wrap = |x: f64| x.rem_euclid(2.0 * std::f64::consts::PI);
-    GearPose {
-        phi1_rad: wrap(omega1 * s.t) + ex(1),
-        phi2_rad: wrap(omega2 * s.t) + ex(3),
-        offset1_m: [0.0, ex(0)],
-        offset2_m: [0.0, ex(2)],
-    }
 }

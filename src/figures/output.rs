@@ -171,7 +171,8 @@ impl PrintSize {
         }
         if !(dpi.is_finite() && (72.0..=1200.0).contains(&dpi)) {
             return Err(FigureError::Invalid(format!(
-                "--dpi = {dpi} is out of range: allowed 72 to 1200 pixels per inch"
+                "--dpi = {} is out of range: allowed 72 to 1200 pixels per inch",
+                gearscope_core::params::echo_f64(dpi)
             )));
         }
         let p = PrintSize {

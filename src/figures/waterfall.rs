@@ -61,7 +61,7 @@ pub fn waterfall_heights(rows: &[Vec<f64>], log: bool) -> Vec<f32> {
 
 pub(super) fn waterfall(fig: SweptFigure, d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     let axis = fig.axis;
-    let pts: Vec<SweepPoint> = d.sweep(axis)?.to_vec();
+    let pts: Vec<SweepPoint> = all_finished(axis, d.sweep(axis)?)?.to_vec();
     let ok: Vec<&SweepPoint> = pts.iter().filter(|p| p.diverged.is_none()).collect();
     if ok.is_empty() {
         return Err(FigureError::Invalid("every sweep point diverged".into()));

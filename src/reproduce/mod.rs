@@ -26,6 +26,8 @@ pub enum Verdict {
     Agree,
     Partly,
     Differ,
+    /// Not compared: a run the statement reads diverged (no number, no verdict).
+    Diverged,
 }
 
 impl Verdict {
@@ -34,8 +36,47 @@ impl Verdict {
             Verdict::Agree => "agree",
             Verdict::Partly => "partly",
             Verdict::Differ => "**differ**",
+            Verdict::Diverged => "not compared",
         }
     }
+}
+
+/// What replaces a finding whose run diverged: it says which run and when.
+fn diverged_row(row: Row, note: String) -> Row {
+    Row {
+        gearscope: note,
+        verdict: Verdict::Diverged,
+        why: "no statistic or verdict comes from a diverged run".into(),
+        ..row
+    }
+}
+
+/// The run a claim reads, if it diverged: which, and when.
+fn diverged_note(d: &mut FigureData<'_>, claim: &Claim) -> Result<Option<String>, FigureError> {
+    Ok(match *claim {
+        Claim::Impact { axis, value, .. } => {
+            let r = d.case(axis, value)?;
+            r.diverged
+                .as_ref()
+                .map(|e| format!("the case at {} {e}", value_text(axis, value)))
+        }
+        Claim::Peak { axis, .. }
+        | Claim::Jump { axis, .. }
+        | Claim::Dominant { axis, .. }
+        | Claim::Motion { axis, .. } => {
+            let pts = d.sweep(axis)?;
+            let bad: Vec<&SweepPoint> = pts.iter().filter(|p| p.diverged.is_some()).collect();
+            bad.first().map(|p| {
+                format!(
+                    "{} of {} sweep points diverged, the first at {}: {}",
+                    bad.len(),
+                    pts.len(),
+                    value_text(axis, p.value),
+                    p.diverged.as_deref().unwrap_or("")
+                )
+            })
+        }
+    })
 }
 
 /// One statement of the paper and gearscope's finding.
@@ -168,8 +209,16 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
     for (figure, title, claims) in claims() {
         let mut rows = Vec::new();
         for claim in claims {
-            rows.push(match claim {
-                Claim::Peak { axis, signal, order, at, within, text } => {
+            let diverged = diverged_note(&mut d, &claim)?;
+            let row = match claim {
+                Claim::Peak {
+                    axis,
+                    signal,
+                    order,
+                    at,
+                    within,
+                    text,
+                } => {
                     let pts = d.sweep(axis)?;
                     let series: Vec<(f64, f64)> = order_series(pts, signal, order)
                         .into_iter()
@@ -213,7 +262,14 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                         },
                     }
                 }
-                Claim::Jump { axis, signal, order, at, down, text } => {
+                Claim::Jump {
+                    axis,
+                    signal,
+                    order,
+                    at,
+                    down,
+                    text,
+                } => {
                     let pts = d.sweep(axis)?;
                     let series = order_series(pts, signal, order);
                     let sign = if down { -1.0 } else { 1.0 };
@@ -241,13 +297,22 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                         None => Row {
                             statement: text.into(),
                             paper: value_text(axis, at),
-                            gearscope: format!("no {word} of {} of ≥ {JUMP_DB:.0} dB between neighbouring points", order.name()),
+                            gearscope: format!(
+                                "no {word} of {} of ≥ {JUMP_DB:.0} dB between neighbouring points",
+                                order.name()
+                            ),
                             verdict: Verdict::Differ,
                             why: step_note(axis, pts.len()),
                         },
                     }
                 }
-                Claim::Dominant { axis, signal, lo, hi, text } => {
+                Claim::Dominant {
+                    axis,
+                    signal,
+                    lo,
+                    hi,
+                    text,
+                } => {
                     let pts = d.sweep(axis)?;
                     let inside = |series: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
                         series
@@ -267,7 +332,9 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                         .collect();
                     let (lo_db, hi_db) = ratio
                         .iter()
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                            (a.min(v), b.max(v))
+                        });
                     Row {
                         statement: text.into(),
                         paper: "f_r > f_m".into(),
@@ -291,7 +358,13 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                         ),
                     }
                 }
-                Claim::Motion { axis, lo, hi, classes, text } => {
+                Claim::Motion {
+                    axis,
+                    lo,
+                    hi,
+                    classes,
+                    text,
+                } => {
                     let pts = d.sweep(axis)?;
                     let series: Vec<(f64, String)> = pts
                         .iter()
@@ -366,6 +439,10 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
                         },
                     }
                 }
+            };
+            rows.push(match diverged {
+                Some(note) => diverged_row(row, note),
+                None => row,
             });
         }
         reports.push(FigureReport {
@@ -381,7 +458,8 @@ pub fn compare(params: &Params, quality: Quality) -> Result<Vec<FigureReport>, F
 /// validation figure's own runs.
 fn validation(d: &mut FigureData<'_>) -> Result<FigureReport, FigureError> {
     let omega = d.settings.omega;
-    let out: Vec<(f64, f64, f64, f64)> = crate::figures::validation_runs(d)?
+    let runs = crate::figures::validation_runs(d)?;
+    let out: Vec<(f64, f64, f64, f64)> = runs
         .iter()
         .map(|r| {
             let st = r.steady();
@@ -398,7 +476,15 @@ fn validation(d: &mut FigureData<'_>) -> Result<FigureReport, FigureError> {
         .collect();
     let (two, four) = (out[0], out[1]);
     let grows = four.0 > two.0;
-    Ok(FigureReport {
+    let diverged = runs
+        .iter()
+        .zip(["2-DOF reference", "4-DOF model"])
+        .find_map(|(r, name)| {
+            r.diverged
+                .as_ref()
+                .map(|e| format!("the {name} at ω = {omega} rad/s {e}"))
+        });
+    let mut report = FigureReport {
         figure: 2,
         title: "Model validation: Eq. 16 reference against the 4-DOF model",
         rows: vec![
@@ -431,7 +517,15 @@ fn validation(d: &mut FigureData<'_>) -> Result<FigureReport, FigureError> {
                 why: "visible: within 40 dB of f_m (the figure shows 6 decades)".into(),
             },
         ],
-    })
+    };
+    if let Some(note) = diverged {
+        report.rows = report
+            .rows
+            .into_iter()
+            .map(|row| diverged_row(row, note.clone()))
+            .collect();
+    }
+    Ok(report)
 }
 
 /// The report as Markdown: the reasons that apply throughout, then a table per figure.
@@ -468,11 +562,15 @@ pub fn markdown(
     );
     let _ = writeln!(
         s,
-        "**{} statements: {} agree, {} agree partly, {} differ.**\n",
+        "**{} statements: {} agree, {} agree partly, {} differ{}.**\n",
         reports.iter().map(|r| r.rows.len()).sum::<usize>(),
         count(Verdict::Agree),
         count(Verdict::Partly),
-        count(Verdict::Differ)
+        count(Verdict::Differ),
+        match count(Verdict::Diverged) {
+            0 => String::new(),
+            n => format!(", {n} not compared (a run they read diverged)"),
+        }
     );
     let _ = writeln!(
         s,

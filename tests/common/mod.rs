@@ -18,7 +18,8 @@ pub fn private_runtime_dir() {
         if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
             return;
         }
-        let dir = std::env::temp_dir().join(format!("gearscope-test-xdg-{}", std::process::id()));
+        let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("gearscope-test-xdg-{}", std::process::id()));
         if std::fs::create_dir_all(&dir).is_ok() {
             #[cfg(unix)]
             {
@@ -30,9 +31,11 @@ pub fn private_runtime_dir() {
     });
 }
 
-/// A fresh, empty directory of this test process under the system temp dir.
+/// A fresh, empty directory of this test process under the build's tmp dir (`target/tmp`, which
+/// `cargo clean` removes): tests leave nothing in the system's /tmp.
 pub fn temp_dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("gearscope-test-{}-{name}", std::process::id()));
+    let d = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("gearscope-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("creating a temporary directory");
     d
@@ -50,12 +53,19 @@ pub fn binary() -> std::path::PathBuf {
 pub fn gearscope(args: &[&str]) -> (i32, String, String) {
     let out = std::process::Command::new(binary())
         .args(args)
+        // The binary's own temporaries stay under the build's tmp dir too.
+        .env("TMPDIR", env!("CARGO_TARGET_TMPDIR"))
         .env(
             "XDG_CONFIG_HOME",
-            std::env::temp_dir().join("gearscope-test-config"),
+            std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("gearscope-test-config"),
         )
         .output()
         .expect("runs gearscope");
+    outcome(&out)
+}
+
+/// A finished process's (exit code, stdout, stderr). A signal counts as -1.
+pub fn outcome(out: &std::process::Output) -> (i32, String, String) {
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -88,6 +98,40 @@ pub fn gearscope_into(line: &str, dir: &Path, extra: &[&str]) -> (i32, String) {
     let mut args = argv(line, &["--out", &out]);
     args.extend_from_slice(extra);
     gearscope_stderr(&args)
+}
+
+/// [`gearscope_line`]`(line, rest)`, which must exit with `code`: its stderr.
+#[track_caller]
+pub fn line_exits(code: i32, line: &str, rest: &[&str]) -> String {
+    let (got, _, err) = gearscope_line(line, rest);
+    assert_eq!(got, code, "{err}");
+    err
+}
+
+/// [`gearscope_into`]`(line, dir, extra)`, which must exit with `code`: its stderr.
+#[track_caller]
+pub fn into_exits(code: i32, line: &str, dir: &Path, extra: &[&str]) -> String {
+    let (got, err) = gearscope_into(line, dir, extra);
+    assert_eq!(got, code, "{err}");
+    err
+}
+
+/// Runs `line` once into `single` and as `shards` shards into `sharded`: every run succeeds.
+#[track_caller]
+pub fn single_and_shards(line: &str, single: &Path, sharded: &Path, shards: usize) {
+    into_exits(0, line, single, &[]);
+    for k in 0..shards {
+        let (code, err) = gearscope_into(line, sharded, &["--shard", &format!("{k}/{shards}")]);
+        assert_eq!(code, 0, "shard {k}: {err}");
+    }
+}
+
+/// Asserts that `dir` holds no entry that `left_behind` picks (a temporary, a lock, an old
+/// set); the failure message starts with `context`.
+#[track_caller]
+pub fn assert_none_left(dir: &Path, context: &str, left_behind: impl Fn(&str) -> bool) {
+    let left = file_names_where(dir, left_behind);
+    assert!(left.is_empty(), "{context}left behind: {left:?}");
 }
 
 /// `path` as a str (test paths are UTF-8).
@@ -130,10 +174,30 @@ pub fn mkfifo(path: &std::path::Path) {
     assert!(ok, "mkfifo {}", path.display());
 }
 
+/// [`run_gui`] of 20 frames that sets `export.dir` to `export_dir` at frame 5 and exports the
+/// window at frame 10: (whether it succeeded, its stderr).
+pub fn gui_export(dir: &Path, export_dir: &Path) -> (bool, String) {
+    let set_dir = format!("frame=5:export.dir={}", s(export_dir));
+    let out = run_gui(
+        dir,
+        &[
+            "--no-state",
+            "--frames",
+            "20",
+            "--script",
+            &set_dir,
+            "--script",
+            "frame=10:export=window",
+        ],
+    );
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    (out.status.success(), err)
+}
+
 /// Runs `gearscope gui ARGS` under `xvfb-run -a` (or a display the caller already has), with
 /// its configuration and runtime directories in `dir`.
 pub fn run_gui(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
-    let bin = env!("CARGO_BIN_EXE_gearscope");
+    let bin = binary();
     let xvfb = std::env::var_os("PATH").and_then(|paths| {
         std::env::split_paths(&paths)
             .map(|d| d.join("xvfb-run"))
@@ -142,10 +206,10 @@ pub fn run_gui(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
     let mut cmd = match xvfb {
         Some(xvfb) => {
             let mut c = std::process::Command::new(xvfb);
-            c.args(["-a", "-s", "-screen 0 1400x900x24", bin]);
+            c.args(["-a", "-s", "-screen 0 1400x900x24"]).arg(&bin);
             c
         }
-        None if std::env::var_os("DISPLAY").is_some() => std::process::Command::new(bin),
+        None if std::env::var_os("DISPLAY").is_some() => std::process::Command::new(&bin),
         None => panic!(
             "no X server for the window test: install xvfb (apt-get install xvfb libxcursor1 \
              libxi6 libxkbcommon-x11-0) or run with DISPLAY set"

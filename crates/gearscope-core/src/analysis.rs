@@ -419,6 +419,70 @@ impl Motion {
     }
 }
 
+/// The motion the paper names: periodic with period n common periods Tc, quasi-periodic,
+/// chaotic, or not decided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MotionClass {
+    Periodic(u32),
+    QuasiPeriodic,
+    Chaotic,
+    Undetermined,
+}
+
+impl MotionClass {
+    /// The class of a name that [`MotionClass::name`] writes.
+    pub fn from_name(name: &str) -> Option<MotionClass> {
+        match name {
+            "quasi-periodic" => Some(MotionClass::QuasiPeriodic),
+            "chaotic" => Some(MotionClass::Chaotic),
+            "undetermined" => Some(MotionClass::Undetermined),
+            _ => {
+                let n: u32 = name.strip_prefix("period-")?.parse().ok()?;
+                Some(MotionClass::Periodic(n))
+            }
+        }
+    }
+
+    /// `period-N`, `quasi-periodic`, `chaotic` or `undetermined` (the names scripts read).
+    pub fn name(&self) -> String {
+        match self {
+            MotionClass::Periodic(n) => format!("period-{n}"),
+            MotionClass::QuasiPeriodic => "quasi-periodic".into(),
+            MotionClass::Chaotic => "chaotic".into(),
+            MotionClass::Undetermined => "undetermined".into(),
+        }
+    }
+    /// The period in common periods Tc, for periodic motion.
+    pub fn period(&self) -> Option<u32> {
+        match self {
+            MotionClass::Periodic(n) => Some(*n),
+            _ => None,
+        }
+    }
+}
+
+/// A section that repeats every `period_revs` revolutions, with `revs_per_tc` revolutions in a
+/// common period Tc, is periodic with lcm(period_revs, revs_per_tc) / revs_per_tc periods Tc.
+pub fn period_in_common_periods(period_revs: u32, revs_per_tc: u32) -> u32 {
+    let (p, r) = (period_revs.max(1), revs_per_tc.max(1));
+    p / crate::params::gcd(p, r)
+}
+
+impl Motion {
+    /// The verdict of the section alone: a closed section is periodic (its period in common
+    /// periods Tc), anything else undetermined, since a section cannot tell quasi-periodic
+    /// motion from chaos (the exponents can: [`crate::lyapunov::classify`]).
+    pub fn class(&self, revs_per_common_period: u64) -> MotionClass {
+        match *self {
+            Motion::Periodic(n) => MotionClass::Periodic(period_in_common_periods(
+                n,
+                revs_per_common_period.min(u32::MAX as u64) as u32,
+            )),
+            _ => MotionClass::Undetermined,
+        }
+    }
+}
+
 /// Smallest period p (in samples) such that the sequence repeats itself within a relative
 /// tolerance: point i and i + p agree for all i. Needs at least two full periods.
 /// `points` are vectors of equal length, `scale` the per-component scale for the tolerance.

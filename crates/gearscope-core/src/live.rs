@@ -6,7 +6,10 @@
 //! The window's simulation thread owns one; tests step it synchronously.
 
 use crate::analysis::{DeltaStats, Impact, Motion, Spectrum, SteadyAnalysis, TimeGrid};
-use crate::lyapunov::{classify, GearTangent, MotionClass, MotionEvidence, RunningLyapunov};
+use crate::lyapunov::{
+    classify, resolves, short_measurement_floor, GearTangent, MotionClass, MotionEvidence,
+    RunningLyapunov,
+};
 use crate::model::mesh_mode_estimate;
 use crate::model::{Forcing, LateralTorsionalModel};
 use crate::params::Params;
@@ -594,12 +597,21 @@ impl LiveRun {
     fn live_lyapunov(&self, section: Option<Motion>) -> Option<LiveLyapunov> {
         let e = self.lyapunov.as_ref()?.estimate()?;
         let tc = self.grid.common_period();
+        // As a finished case's: shorter than one Tc, no verdict and a wide uncertainty.
+        let resolved = resolves(e.measured_time, tc);
+        let widen = |u: f64| {
+            if resolved {
+                u
+            } else {
+                u.max(short_measurement_floor(e.measured_time))
+            }
+        };
         let evidence = MotionEvidence {
             lle_per_s: e.exponents[0],
-            lle_uncertainty_per_s: e.uncertainty[0],
+            lle_uncertainty_per_s: widen(e.uncertainty[0]),
             second_per_s: e.exponents.get(1).copied(),
-            second_uncertainty_per_s: e.uncertainty.get(1).copied(),
-            pair_uncertainty_per_s: e.pair_uncertainty,
+            second_uncertainty_per_s: e.uncertainty.get(1).copied().map(widen),
+            pair_uncertainty_per_s: e.pair_uncertainty.map(widen),
             resolution_per_s: 1.0 / e.measured_time,
             section_period_revs: match section {
                 Some(Motion::Periodic(n)) => Some(n),
@@ -611,11 +623,15 @@ impl LiveRun {
         };
         Some(LiveLyapunov {
             lle_per_s: e.exponents[0],
-            uncertainty_per_s: e.uncertainty[0],
+            uncertainty_per_s: evidence.lle_uncertainty_per_s,
             lle_per_tc: e.exponents[0] * tc,
             measured_s: e.measured_time,
             running: e.running_largest,
-            motion: classify(&evidence),
+            motion: if resolved {
+                classify(&evidence)
+            } else {
+                MotionClass::Undetermined
+            },
         })
     }
 

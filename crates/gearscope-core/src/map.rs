@@ -17,7 +17,7 @@
 
 use crate::analysis::{DeltaStats, Impact};
 use crate::lyapunov::MotionClass;
-use crate::params::Params;
+use crate::params::{echo_f64, Params};
 use crate::sim::Signal;
 use crate::sweep::{
     range_finite_fault, run_chain, run_independent, swept_key_fault, PointCase, SweepError,
@@ -72,8 +72,15 @@ impl MapAxis {
                 allowed: allowed.into(),
             })
         };
-        if let Some((value, allowed)) = swept_key_fault(&self.key) {
-            return bad("", value, allowed);
+        if let Some((key, allowed, unknown)) = swept_key_fault(&self.key) {
+            if unknown {
+                return Err(MapError::Sweep(SweepError::UnknownKey {
+                    name: which.into(),
+                    key,
+                    allowed,
+                }));
+            }
+            return bad("", key, allowed);
         }
         if self.n == 0 || self.n > 10_000 {
             return bad("-n", self.n.to_string(), "1 to 10000 values");
@@ -84,14 +91,14 @@ impl MapAxis {
         if self.from > self.to || (self.n > 1 && self.from == self.to) {
             return bad(
                 "-from/-to",
-                format!("{} .. {}", self.from, self.to),
+                format!("{} .. {}", echo_f64(self.from), echo_f64(self.to)),
                 "from < to (an empty or inverted range is refused; one value: n = 1)",
             );
         }
         if self.log && !(self.from > 0.0) {
             return bad(
                 "-from",
-                self.from.to_string(),
+                echo_f64(self.from),
                 "a value > 0 on a log axis (it cannot pass through zero)",
             );
         }
@@ -375,9 +382,21 @@ impl MapCell {
     pub fn of(spec: &MapSpec, c: usize, x: f64, y: f64, pt: &SweepPoint) -> MapCell {
         let (ix, iy) = spec.cell_xy(c);
         let finite = |x: f64| x.is_finite().then_some(x);
-        let result = pt.diverged.is_none().then(|| {
+        let s = &pt.stats;
+        // A statistic that is not finite is no result either (the journal refuses it).
+        let stats_finite = [
+            s.delta_max,
+            s.delta_min,
+            s.delta_mean,
+            s.delta_rms,
+            s.separated_fraction,
+            s.back_contact_fraction,
+        ]
+        .iter()
+        .all(|x| x.is_finite());
+        let result = (pt.diverged.is_none() && stats_finite).then(|| {
             let (lle, lle_u) = match &pt.lyapunov {
-                Some(Ok(l)) => (Some(l.exponents_per_s[0]), Some(l.uncertainty_per_s[0])),
+                Some(Ok(l)) => (finite(l.exponents_per_s[0]), finite(l.uncertainty_per_s[0])),
                 _ => (None, None),
             };
             CellResult {

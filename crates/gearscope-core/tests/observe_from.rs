@@ -31,6 +31,7 @@ fn run_pair(omega: f64, from: u64, bound: f64) -> [(Vec<Sample>, State, bool); 2
             bound,
             observe,
             final_state: State::rest(),
+            stats: Default::default(),
             on_end: &|| {},
             continuation: None,
         }

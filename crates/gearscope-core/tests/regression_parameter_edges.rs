@@ -71,7 +71,8 @@ fn huge_values_are_not_echoed_whole() {
 
 #[test]
 fn a_non_utf8_file_says_why_once() {
-    let dir = std::env::temp_dir().join(format!("gearscope-utf8-{}", std::process::id()));
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("gearscope-utf8-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("latin1.toml");
     std::fs::write(&path, b"[gear]\nz1 = 50 # \xe9\n").unwrap();

@@ -9,7 +9,8 @@ use gearscope_core::output::{self, SPECTRA_ARROW, WATERFALL_CSV};
 use gearscope_core::sweep::{run_sweep, SweepPoint, SweepSpec};
 
 fn temp_dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("gearscope-{name}-{}", std::process::id()));
+    let d = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("gearscope-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("temp dir");
     d

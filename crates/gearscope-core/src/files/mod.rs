@@ -8,7 +8,12 @@
 //! - a target that exists and is not a regular file (a FIFO, a character device, a socket) is
 //!   written in place, never replaced; a directory is refused;
 //! - a symbolic link is followed: the file it points to is written (atomically, beside it);
+//! - every output is first resolved to one canonical place ([`canonical_path`]): two
+//!   spellings of one file (`./d/../d`, a link above it) share one lock, temporary and old-set
+//!   name;
 //! - the outputs of one command must be distinct files ([`check_distinct`]);
+//! - while a file is written, `.NAME.lock` beside it holds the writer's pid: a second writer
+//!   is refused, so the files of one command move into place as one unit;
 //! - a set of files that belongs together (a sweep's directory) is an [`OutputSet`]: written
 //!   into a fresh temporary directory beside the target, a manifest with every file's size and
 //!   checksum written last, then renamed into place; a lock file with the owner's pid refuses a
@@ -24,7 +29,9 @@ use std::sync::Mutex;
 
 mod set;
 
-pub use set::{take_lock, Fnv1a64, ManifestEntry, OutputSet};
+pub use set::{
+    lock_holder, take_lock, take_lock_waiting, Fnv1a64, LockGuard, ManifestEntry, OutputSet,
+};
 
 /// What may happen to existing outputs.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -67,6 +74,13 @@ pub enum FileError {
         pid: String,
         lock: String,
     },
+    #[error(
+        "{lock}, the lock of {path}, is not a regular file: gearscope never opens it (a FIFO \
+         would hang the run); remove it"
+    )]
+    LockNotAFile { lock: String, path: String },
+    #[error("{path} ends in `/`, `.` or `..`, so it names a directory: give a file name")]
+    NotAFileName { path: String },
     #[error("{action} {path}: {reason}")]
     Io {
         action: &'static str,
@@ -160,18 +174,56 @@ enum Target {
     Special(PathBuf),
 }
 
-/// `path` with symbolic links followed to the file they name (which need not exist yet).
-fn follow_links(path: &Path) -> Result<PathBuf, FileError> {
-    let mut p = path.to_path_buf();
+/// `path` as one canonical place: absolute, every `.` and `..` resolved and every symbolic
+/// link above the final name followed (the final name itself is kept, link or not), so that
+/// `./set1/../set1`, `set1/` and a link to its parent all give one path. What does not exist
+/// yet is resolved by name (it will be created so).
+pub fn canonical_path(path: &Path) -> Result<PathBuf, FileError> {
+    let abs = std::path::absolute(path).map_err(|e| FileError::io("resolving", path, e))?;
+    let mut comps: Vec<Component> = abs.components().collect();
+    // A final `..` has no name: it names the directory it resolves to.
+    let name = match comps.last() {
+        Some(Component::Normal(n)) => Some(n.to_os_string()),
+        _ => None,
+    };
+    if name.is_some() {
+        comps.pop();
+    }
+    let mut out = PathBuf::new();
+    for c in comps {
+        match c {
+            Component::CurDir => {}
+            // `out` holds no link, so its parent is the physical `..`.
+            Component::ParentDir => {
+                out.pop();
+            }
+            Component::Normal(n) => {
+                out.push(n);
+                if std::fs::symlink_metadata(&out).is_ok_and(|m| m.file_type().is_symlink()) {
+                    out = std::fs::canonicalize(&out)
+                        .map_err(|e| FileError::io("following the link", &out, e))?;
+                }
+            }
+            other => out.push(other.as_os_str()),
+        }
+    }
+    Ok(match name {
+        Some(n) => out.join(n),
+        None => out,
+    })
+}
+
+/// `path` resolved ([`canonical_path`]) with symbolic links followed to the file they name
+/// (which need not exist yet): where a write lands, one path whatever the spelling.
+pub fn follow_links(path: &Path) -> Result<PathBuf, FileError> {
+    let mut p = canonical_path(path)?;
     for _ in 0..40 {
         match std::fs::symlink_metadata(&p) {
             Ok(m) if m.file_type().is_symlink() => {
                 let to =
                     std::fs::read_link(&p).map_err(|e| FileError::io("reading link", &p, e))?;
-                p = match p.parent() {
-                    Some(dir) if to.is_relative() => dir.join(to),
-                    _ => to,
-                };
+                // An absolute `to` replaces the parent in `join`.
+                p = canonical_path(&parent_of(&p).join(to))?;
             }
             _ => return Ok(p),
         }
@@ -190,7 +242,25 @@ fn parent_of(p: &Path) -> PathBuf {
     }
 }
 
+/// Refuses a file path that names a directory by its spelling (`x.csv/`, `d/.`, `..`): the
+/// final rename would fail only after the work.
+pub fn check_file_name(path: &Path) -> Result<(), FileError> {
+    let text = path.to_string_lossy();
+    let last = path.components().next_back();
+    if text.ends_with('/')
+        || text.ends_with("/.")
+        || text == "."
+        || !matches!(last, Some(Component::Normal(_)))
+    {
+        return Err(FileError::NotAFileName {
+            path: path.display().to_string(),
+        });
+    }
+    Ok(())
+}
+
 fn classify(path: &Path, policy: WritePolicy) -> Result<Target, FileError> {
+    check_file_name(path)?;
     // A pipe, device or socket (also behind a link, as /dev/stdout is) is written as named:
     // its link target may be no path at all (`pipe:[N]`).
     if let Ok(m) = std::fs::metadata(path) {
@@ -231,7 +301,22 @@ fn classify(path: &Path, policy: WritePolicy) -> Result<Target, FileError> {
 /// Checks, before any work, that `path` may be written under `policy` (the same checks as
 /// [`AtomicFile::create`], without creating anything).
 pub fn check_writable(path: &Path, policy: WritePolicy) -> Result<(), FileError> {
-    classify(path, policy).map(|_| ())
+    // A file another run is writing is refused now, not after this run's work.
+    if let Target::Regular(real) = classify(path, policy)? {
+        let name = real
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let lock = parent_of(&real).join(format!(".{name}.lock"));
+        if let Some(pid) = set::lock_holder(&lock, path)? {
+            return Err(FileError::Locked {
+                path: path.display().to_string(),
+                pid,
+                lock: lock.display().to_string(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// `path` made absolute and lexically normal (`.` and `..` resolved), links followed.
@@ -293,6 +378,10 @@ pub struct AtomicFile {
     /// Replace an existing target at commit (else a target that appeared meanwhile, e.g. from
     /// a concurrent run, is refused, not replaced).
     replace: bool,
+    /// `.NAME.lock` beside a regular target, from create to commit: a second run into the
+    /// same file is refused, so two runs never mix their files (dropped after the fields
+    /// above, so after the temporary is gone).
+    _lock: Option<LockGuard>,
 }
 
 impl AtomicFile {
@@ -308,6 +397,7 @@ impl AtomicFile {
                     tmp: None,
                     writer: Some(BufWriter::with_capacity(1 << 16, file)),
                     replace: true,
+                    _lock: None,
                 })
             }
             Target::Regular(real) => {
@@ -315,6 +405,7 @@ impl AtomicFile {
                     .file_name()
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_default();
+                let lock = LockGuard::take(&parent_of(&real).join(format!(".{name}.lock")), path)?;
                 remove_stale_temporaries(&parent_of(&real), &name);
                 let tmp = parent_of(&real).join(format!(".{name}.tmp-{}", std::process::id()));
                 let file = create_registered(&tmp, || {
@@ -330,6 +421,7 @@ impl AtomicFile {
                     tmp: Some(tmp),
                     writer: Some(BufWriter::with_capacity(1 << 16, file)),
                     replace: policy.force,
+                    _lock: Some(lock),
                 })
             }
         }
@@ -402,10 +494,21 @@ impl AtomicFile {
 }
 
 /// Commits several files as nearly one unit as files allow: every one is flushed and fsynced
-/// first, and only when all are complete are they moved into place.
+/// first, and only when all are complete are they moved into place. Each file holds its lock
+/// until all are moved, so a second run never moves one of its own between them.
 pub fn commit_all(mut files: Vec<AtomicFile>) -> Result<(), FileError> {
     for f in &mut files {
         f.finish_data()?;
+    }
+    // A target that may not be replaced and appeared meanwhile stops the commit before any
+    // file moves, not halfway.
+    if let Some(f) = files
+        .iter()
+        .find(|f| !f.replace && f.tmp.is_some() && f.target.exists())
+    {
+        return Err(FileError::Exists {
+            path: f.target.display().to_string(),
+        });
     }
     for f in &mut files {
         f.move_into_place()?;

@@ -2,6 +2,8 @@
 //! manifest and its lock.
 
 use super::*;
+use std::io::Read;
+use std::time::{Duration, Instant};
 
 /// FNV-1a, 64 bits: the manifest's checksum (tells a torn or mixed set from a complete one; not
 /// a cryptographic hash).
@@ -112,20 +114,13 @@ impl OutputSet {
         policy: WritePolicy,
         manifest_name: &str,
     ) -> Result<OutputSet, FileError> {
+        // One canonical place (`./set1/../set1` is `set1`): the lock, the temporary and the old
+        // set are named from it, and stay reachable while the target is moved aside.
         let target = follow_links(dir)?;
-        match std::fs::metadata(&target) {
-            Ok(m) if !m.is_dir() => {
-                return Err(FileError::NotADirectory {
-                    path: dir.display().to_string(),
-                })
-            }
-            Ok(_) if !policy.force => {
-                return Err(FileError::Exists {
-                    path: dir.display().to_string(),
-                })
-            }
-            Ok(_) => replaceable(&target, manifest_name)?,
-            _ => {}
+        if std::fs::metadata(&target).is_ok_and(|m| !m.is_dir()) {
+            return Err(FileError::NotADirectory {
+                path: dir.display().to_string(),
+            });
         }
         let name = target
             .file_name()
@@ -141,7 +136,18 @@ impl OutputSet {
         take_lock(&lock, dir)?;
         // From here on the lock is ours: remove it on every error path.
         let opened = (|| {
+            // What a killed run left is put back or removed first, so that the checks see
+            // what is really there (an old set put back is refused now, not after the work).
             remove_leftovers(&parent, &name);
+            match std::fs::metadata(&target) {
+                Ok(_) if !policy.force => {
+                    return Err(FileError::Exists {
+                        path: dir.display().to_string(),
+                    })
+                }
+                Ok(_) => replaceable(&target, manifest_name)?,
+                Err(_) => {}
+            }
             let tmp_dir = parent.join(format!(".{name}.tmp-{}", std::process::id()));
             create_registered(&tmp_dir, || std::fs::create_dir(&tmp_dir))
                 .map_err(|e| FileError::io("creating a temporary directory for", dir, e))?;
@@ -273,9 +279,73 @@ impl Drop for OutputSet {
     }
 }
 
-/// Creates `lock` holding this process's pid; a lock of a process that is gone is taken over.
-/// Takes the lock file `lock` of `dir` (created exclusively, holding this process's id; a dead
-/// owner's lock is taken over), or says who holds it. Removed with the temporaries.
+/// An empty lock older than this was left by a writer stopped between creating it and
+/// writing its pid (a writer writes its pid at once).
+const EMPTY_LOCK_STALE: Duration = Duration::from_secs(10);
+
+/// Who holds a lock file, read without ever blocking.
+enum Holder {
+    /// Nobody: there is no lock file.
+    Free,
+    /// A process that runs (its pid), or one that cannot be told ("?": an empty lock that may
+    /// be being written this instant, or one that cannot be read).
+    Live(String),
+    /// A process that is gone, and why it is known to be.
+    Gone(String),
+}
+
+fn holder(lock: &Path, dir: &Path) -> Result<Holder, FileError> {
+    let meta = match std::fs::symlink_metadata(lock) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Holder::Free),
+        Err(e) => return Err(FileError::io("looking at the lock", lock, e)),
+    };
+    // Opening a FIFO for reading waits for a writer: anything but a regular file is refused
+    // before it is opened.
+    if !meta.file_type().is_file() {
+        return Err(FileError::LockNotAFile {
+            lock: lock.display().to_string(),
+            path: dir.display().to_string(),
+        });
+    }
+    let mut bytes = Vec::new();
+    match File::open(lock).and_then(|f| f.take(64).read_to_end(&mut bytes)) {
+        Ok(_) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Holder::Free),
+        Err(_) => return Ok(Holder::Live("?".into())),
+    }
+    let pid = String::from_utf8_lossy(&bytes).trim().to_string();
+    if pid.is_empty() {
+        let age = meta.modified().ok().and_then(|t| t.elapsed().ok());
+        return Ok(match age {
+            Some(age) if age >= EMPTY_LOCK_STALE => Holder::Gone(format!(
+                "it is empty and {} s old: its writer stopped before it wrote its pid",
+                age.as_secs()
+            )),
+            _ => Holder::Live("?".into()),
+        });
+    }
+    Ok(if pid_alive(&pid) {
+        Holder::Live(pid)
+    } else {
+        Holder::Gone(format!("its process {pid} is gone"))
+    })
+}
+
+/// The pid of the live process that holds the lock file `lock` of `dir` ("?" when it cannot
+/// be told), or None when the lock is free or its owner is gone; a lock that is not a regular
+/// file is an error, never opened.
+pub fn lock_holder(lock: &Path, dir: &Path) -> Result<Option<String>, FileError> {
+    Ok(match holder(lock, dir)? {
+        Holder::Live(pid) => Some(pid),
+        Holder::Free | Holder::Gone(_) => None,
+    })
+}
+
+/// Takes the lock file `lock` of `dir` (created exclusively, holding this process's id), or
+/// says who holds it. A lock whose owner is gone (its pid no longer runs, or it is empty and
+/// stale) is taken over, saying so; a lock that is not a regular file is refused. Removed with
+/// the temporaries.
 pub fn take_lock(lock: &Path, dir: &Path) -> Result<(), FileError> {
     for _ in 0..2 {
         match create_registered(lock, || {
@@ -285,24 +355,36 @@ pub fn take_lock(lock: &Path, dir: &Path) -> Result<(), FileError> {
                 let _ = write!(f, "{}", std::process::id());
                 return Ok(());
             }
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                let pid = std::fs::read_to_string(lock).unwrap_or_default();
-                let pid = pid.trim().to_string();
-                // An empty lock may be one being written this instant: treat it as held.
-                if pid.is_empty() || pid_alive(&pid) {
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => match holder(lock, dir)? {
+                Holder::Live(pid) => {
                     return Err(FileError::Locked {
                         path: dir.display().to_string(),
-                        pid: if pid.is_empty() { "?".into() } else { pid },
+                        pid,
                         lock: lock.display().to_string(),
-                    });
+                    })
                 }
+                // Removed meanwhile: try again.
+                Holder::Free => {}
                 // A dead owner's lock is taken over by renaming it away: of two runs that
                 // found it, only one rename succeeds; the other finds the new lock.
-                let stale = lock.with_extension(format!("stale-{}", std::process::id()));
-                if std::fs::rename(lock, &stale).is_ok() {
-                    let _ = std::fs::remove_file(&stale);
+                Holder::Gone(why) => {
+                    let stale = lock.with_extension(format!("stale-{}", std::process::id()));
+                    if std::fs::rename(lock, &stale).is_ok() {
+                        // Another run may have taken the stale lock over between our look and
+                        // the rename: what moved is then its live lock, and it goes back.
+                        if let Ok(Holder::Live(pid)) = holder(&stale, dir) {
+                            let _ = std::fs::rename(&stale, lock);
+                            return Err(FileError::Locked {
+                                path: dir.display().to_string(),
+                                pid,
+                                lock: lock.display().to_string(),
+                            });
+                        }
+                        let _ = std::fs::remove_file(&stale);
+                        eprintln!("note: {} was stale ({why}): taken over", lock.display());
+                    }
                 }
-            }
+            },
             Err(e) => return Err(FileError::io("creating the lock", lock, e)),
         }
     }
@@ -311,4 +393,51 @@ pub fn take_lock(lock: &Path, dir: &Path) -> Result<(), FileError> {
         pid: "?".into(),
         lock: lock.display().to_string(),
     })
+}
+
+/// [`take_lock`], waiting up to `patience` while a live process holds it: for locks that are
+/// held only for a moment (a directory's claim), so that runs starting together all go on.
+pub fn take_lock_waiting(
+    lock: &Path,
+    dir: &Path,
+    patience: Duration,
+) -> Result<LockGuard, FileError> {
+    let start = Instant::now();
+    loop {
+        match LockGuard::take(lock, dir) {
+            Err(FileError::Locked { .. }) if start.elapsed() < patience => {
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            other => return other,
+        }
+    }
+}
+
+/// A lock file taken with [`take_lock`], removed when dropped.
+#[derive(Debug)]
+pub struct LockGuard {
+    path: PathBuf,
+}
+
+impl LockGuard {
+    pub fn take(lock: &Path, dir: &Path) -> Result<LockGuard, FileError> {
+        take_lock(lock, dir)?;
+        Ok(LockGuard {
+            path: lock.to_path_buf(),
+        })
+    }
+}
+
+impl Drop for LockGuard {
+    fn drop(&mut self) {
+        // Only our own lock: never one another run holds.
+        let regular = std::fs::symlink_metadata(&self.path).is_ok_and(|m| m.is_file());
+        let ours = regular
+            && std::fs::read_to_string(&self.path)
+                .is_ok_and(|pid| pid.trim() == std::process::id().to_string());
+        if ours {
+            let _ = std::fs::remove_file(&self.path);
+        }
+        unregister(&self.path);
+    }
 }

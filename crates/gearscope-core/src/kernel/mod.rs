@@ -922,6 +922,30 @@ mod tests {
     use crate::model::{LateralTorsionalModel, TorsionalModel};
     use crate::params::Params;
 
+    /// Solves S x = r by Gaussian elimination with partial pivoting (the reference).
+    fn gauss_solve(mut s: crate::model::Mat4, mut r: [f64; 4]) -> [f64; 4] {
+        for col in 0..4 {
+            let p = (col..4)
+                .max_by(|&i, &j| s[i][col].abs().total_cmp(&s[j][col].abs()))
+                .unwrap();
+            s.swap(col, p);
+            r.swap(col, p);
+            for i in col + 1..4 {
+                let f = s[i][col] / s[col][col];
+                for j in col..4 {
+                    s[i][j] -= f * s[col][j];
+                }
+                r[i] -= f * r[col];
+            }
+        }
+        let mut x = [0.0; 4];
+        for i in (0..4).rev() {
+            let tail: f64 = (i + 1..4).map(|j| s[i][j] * x[j]).sum();
+            x[i] = (r[i] - tail) / s[i][i];
+        }
+        x
+    }
+
     /// Near a contact boundary only the textbook rule (1) applies; NaN never gets the bound.
     #[test]
     fn acceptance_falls_back_near_the_boundary() {
@@ -957,8 +981,7 @@ mod tests {
                 let f = NewtonFactors::of(k, dt);
                 let full = NewtonFactors::matrices(k, dt);
                 for c in 0..2 {
-                    // The dense reference.
-                    let want = crate::linear::solve4(full[c], r);
+                    let want = gauss_solve(full[c], r);
                     let got = f.solve(c, r);
                     for i in 0..4 {
                         let scale = want.iter().fold(0.0f64, |m, x| m.max(x.abs()));

@@ -33,6 +33,12 @@ pub struct LyapunovSettings {
 
 impl LyapunovSettings {
     pub const DEFAULT_SETTLE_LIMIT: f64 = 8.0;
+
+    /// The fewest steps a measurement may take: each of its halves (whose estimates give the
+    /// uncertainty) holds a re-orthonormalisation.
+    pub fn min_measured_steps(&self) -> u64 {
+        2 * self.reorthonormalise_every.max(1)
+    }
     fn default_settle_limit() -> f64 {
         Self::DEFAULT_SETTLE_LIMIT
     }
@@ -88,7 +94,7 @@ impl CaseLyapunov {
             "motion": self.motion.name(),
             "period": self.motion.period(),
             "evidence": self.evidence,
-            "classification": "chaotic if λ1 > 3σ, periodic (period from the Poincaré section, in Tc) if λ1 < -3σ, quasi-periodic if |λ1| <= 3σ and the section does not close, else undetermined; σ = max(uncertainty of λ1, 1/measured time)",
+            "classification": "chaotic if λ1 > 3σ, periodic (period from the Poincaré section, in Tc) if λ1 < -3σ, quasi-periodic if |λ1| <= 3σ and the section does not close, else undetermined; σ = max(uncertainty of λ1, 1/measured time); a measurement shorter than one Tc is undetermined, its uncertainties at least 2/measured time",
         })
     }
 }
@@ -101,6 +107,10 @@ impl CaseLyapunov {
 /// window starts that much later, and the run is that much longer.
 pub fn settled_run_length(r: &crate::sim::CaseResult, l: &CaseLyapunov) -> Option<f64> {
     if l.motion != MotionClass::Undetermined || l.evidence.section_period_revs.is_some() {
+        return None;
+    }
+    // Too short a measurement is no decay rate: a longer run would not settle it.
+    if !resolves(l.measured_s, l.common_period_s) {
         return None;
     }
     let rate = -l.evidence.lle_per_s;
@@ -248,7 +258,7 @@ fn measured_steps(
     if !(measure_s.is_finite() && measure_s > 0.0) {
         return Err(LyapunovError::OutOfRange {
             name: "lyapunov-time",
-            value: measure_s.to_string(),
+            value: crate::params::echo_f64(measure_s),
             allowed: "a finite time > 0 s",
         });
     }
@@ -256,7 +266,7 @@ fn measured_steps(
     if steps > spec.limits.max_steps {
         return Err(LyapunovError::OutOfRange {
             name: "lyapunov-time",
-            value: measure_s.to_string(),
+            value: crate::params::echo_f64(measure_s),
             allowed: "at most --max-steps steps of the run's step",
         });
     }
@@ -464,12 +474,21 @@ pub(super) const DISCONTINUOUS_FIELD: &str =
 fn conclude(r: &crate::sim::CaseResult, method: LyapunovMethod, m: Measured) -> CaseLyapunov {
     let Measured {
         exponents,
-        uncertainty,
+        mut uncertainty,
         sum,
         divergence,
         measured_time,
-        pair_uncertainty,
+        mut pair_uncertainty,
     } = m;
+    // Too short to resolve an exponent: no verdict, and uncertainties that cover the truth
+    // (a long measurement keeps its own).
+    let resolved = resolves(measured_time, r.grid.common_period());
+    if !resolved {
+        let floor = short_measurement_floor(measured_time);
+        for u in uncertainty.iter_mut().chain(pair_uncertainty.as_mut()) {
+            *u = u.max(floor);
+        }
+    }
     let steady = r.steady();
     let evidence = MotionEvidence {
         lle_per_s: exponents[0],
@@ -497,7 +516,11 @@ fn conclude(r: &crate::sim::CaseResult, method: LyapunovMethod, m: Measured) -> 
         sum_per_s: sum,
         divergence_mean_per_s: divergence,
         measured_s: measured_time,
-        motion: classify(&evidence),
+        motion: if resolved {
+            classify(&evidence)
+        } else {
+            MotionClass::Undetermined
+        },
         evidence,
     }
 }

@@ -1,46 +1,6 @@
 //! The motion type from λ1, λ2 and the Poincaré section.
 
-/// The motion the paper names: periodic with period n common periods Tc, quasi-periodic,
-/// chaotic, or not decided.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum MotionClass {
-    Periodic(u32),
-    QuasiPeriodic,
-    Chaotic,
-    Undetermined,
-}
-
-impl MotionClass {
-    /// The class of a name that [`MotionClass::name`] writes.
-    pub fn from_name(name: &str) -> Option<MotionClass> {
-        match name {
-            "quasi-periodic" => Some(MotionClass::QuasiPeriodic),
-            "chaotic" => Some(MotionClass::Chaotic),
-            "undetermined" => Some(MotionClass::Undetermined),
-            _ => {
-                let n: u32 = name.strip_prefix("period-")?.parse().ok()?;
-                Some(MotionClass::Periodic(n))
-            }
-        }
-    }
-
-    /// `period-N`, `quasi-periodic`, `chaotic` or `undetermined` (the names scripts read).
-    pub fn name(&self) -> String {
-        match self {
-            MotionClass::Periodic(n) => format!("period-{n}"),
-            MotionClass::QuasiPeriodic => "quasi-periodic".into(),
-            MotionClass::Chaotic => "chaotic".into(),
-            MotionClass::Undetermined => "undetermined".into(),
-        }
-    }
-    /// The period in common periods Tc, for periodic motion.
-    pub fn period(&self) -> Option<u32> {
-        match self {
-            MotionClass::Periodic(n) => Some(*n),
-            _ => None,
-        }
-    }
-}
+pub use crate::analysis::{period_in_common_periods, MotionClass};
 
 /// What the classification rests on.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -70,6 +30,22 @@ pub struct MotionEvidence {
 
 /// How many uncertainties λ1 must lie from zero to count as positive or negative.
 pub const SIGNIFICANCE: f64 = 3.0;
+
+/// Whether a measurement of `measured_s` resolves an exponent: it must last one common period
+/// Tc. The tangent vectors' stretching varies within each Tc (impacts, the mesh and shaft
+/// forcing), so a shorter average is not the orbit's. A shorter one decides no motion.
+pub fn resolves(measured_s: f64, common_period_s: f64) -> bool {
+    // A window of whole Tc is a sum of steps: its last bits are rounding.
+    measured_s >= common_period_s * (1.0 - 1e-6)
+}
+
+/// The least uncertainty [1/s] of an exponent measured over `measured_s` too short to resolve
+/// it ([`resolves`]): 1/T of resolution, plus 1/T for the alignment transient. The aligned
+/// vectors' norm starts a measurement off its mean growth by about one e-fold, which moves
+/// the estimate by that over T (measured at 1000 rad/s for T from 1 µs to 10 ms: up to 1.3/T).
+pub fn short_measurement_floor(measured_s: f64) -> f64 {
+    2.0 / measured_s
+}
 
 /// Classifies from λ1 first, the Poincaré section second:
 /// - λ1 > 3σ: chaotic (σ: the larger of λ1's uncertainty and the resolution 1/T);
@@ -127,13 +103,6 @@ pub fn classify(e: &MotionEvidence) -> MotionClass {
         None if torus_attracts => MotionClass::QuasiPeriodic,
         _ => MotionClass::Undetermined,
     }
-}
-
-/// A section that repeats every `period_revs` revolutions, with `revs_per_tc` revolutions in a
-/// common period Tc, is periodic with lcm(period_revs, revs_per_tc) / revs_per_tc periods Tc.
-pub fn period_in_common_periods(period_revs: u32, revs_per_tc: u32) -> u32 {
-    let (p, r) = (period_revs.max(1), revs_per_tc.max(1));
-    p / crate::params::gcd(p, r)
 }
 
 /// Share of `amplitude`'s power (bin 0 excluded) away from every `harmonic_every`-th bin (the

@@ -126,24 +126,22 @@ fn step_both<const L: usize, const K: usize>(
 fn lane_step<const L: usize, const K: usize>() -> LaneStep<L, K> {
     #[cfg(target_arch = "x86_64")]
     {
-        #[target_feature(enable = "avx512f")]
-        unsafe fn avx512<const L: usize, const K: usize>(
-            n: &mut NewmarkLanes<L>,
-            t: &mut TangentLanes<L, K>,
-            m: &ModelLanes<L>,
-            s: &mut StateLanes<L>,
-        ) -> (StepReport<L>, [f64; L]) {
-            step_both(n, t, m, s)
+        // `step_both` as an `unsafe fn $name` compiled with the target feature `$feature`.
+        macro_rules! step_both_with {
+            ($name:ident, $feature:tt) => {
+                #[target_feature(enable = $feature)]
+                unsafe fn $name<const L: usize, const K: usize>(
+                    n: &mut NewmarkLanes<L>,
+                    t: &mut TangentLanes<L, K>,
+                    m: &ModelLanes<L>,
+                    s: &mut StateLanes<L>,
+                ) -> (StepReport<L>, [f64; L]) {
+                    step_both(n, t, m, s)
+                }
+            };
         }
-        #[target_feature(enable = "avx2")]
-        unsafe fn avx2<const L: usize, const K: usize>(
-            n: &mut NewmarkLanes<L>,
-            t: &mut TangentLanes<L, K>,
-            m: &ModelLanes<L>,
-            s: &mut StateLanes<L>,
-        ) -> (StepReport<L>, [f64; L]) {
-            step_both(n, t, m, s)
-        }
+        step_both_with!(avx512, "avx512f");
+        step_both_with!(avx2, "avx2");
         if L > 1 {
             if std::env::var_os("GEARSCOPE_NO_AVX512").is_none()
                 && std::arch::is_x86_feature_detected!("avx512f")
@@ -466,13 +464,6 @@ fn finish<const L: usize, const K: usize>(
     let t0 = c.t_measure0;
     let (ta, tb) = (c.t_half - t0, t_end - c.t_half);
     let total = t_end - t0;
-    let mut pairs: Vec<(f64, f64)> = (0..count.max(1))
-        .map(|i| {
-            let lambda = (logs[0][i][l] + logs[1][i][l]) / total;
-            let (a, b) = (logs[0][i][l] / ta, logs[1][i][l] / tb);
-            (lambda, 0.5 * (a - b).abs())
-        })
-        .collect();
     let firsts = |part: usize| (count >= 2).then(|| [logs[part][0][l], logs[part][1][l]]);
     let (a, b) = (firsts(0), firsts(1));
     let pair_uncertainty = super::pair_uncertainty(
@@ -481,14 +472,12 @@ fn finish<const L: usize, const K: usize>(
         ta,
         tb,
     );
-    pairs.sort_by(|x, y| y.0.total_cmp(&x.0));
-    LyapunovSpectrum {
+    super::spectrum_of_halves(
+        count.max(1),
+        |i| (logs[0][i][l], logs[1][i][l]),
+        (ta, tb, total),
+        div,
         pair_uncertainty,
-        sum: pairs.iter().map(|p| p.0).sum(),
-        exponents: pairs.iter().map(|p| p.0).collect(),
-        uncertainty: pairs.iter().map(|p| p.1).collect(),
-        divergence_mean: div / total,
-        measured_time: total,
-        running_largest: Vec::new(),
-    }
+        Vec::new(),
+    )
 }

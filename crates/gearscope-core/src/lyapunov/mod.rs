@@ -37,8 +37,8 @@ pub use case::{
     LyapunovMethod, LyapunovSettings, MeasuredRun,
 };
 pub use classify::{
-    broadband_fraction, classify, period_in_common_periods, MotionClass, MotionEvidence,
-    SIGNIFICANCE,
+    broadband_fraction, classify, period_in_common_periods, resolves, short_measurement_floor,
+    MotionClass, MotionEvidence, SIGNIFICANCE,
 };
 pub use gear::{largest_two_trajectories, GearTangent};
 pub use lanes::{run_tangent_queue, run_tangent_queue_carrying, TangentJob};
@@ -116,6 +116,37 @@ fn pair_uncertainty(a: Option<&[f64]>, b: Option<&[f64]>, ta: f64, tb: f64) -> O
     }
 }
 
+/// The spectrum of `count` exponents from their accumulated logs over the two halves of the
+/// measurement (`logs(i)` = exponent i's (first half, second half)), lasting `ta` and `tb` of
+/// `total`: exponents largest first, each with its uncertainty.
+fn spectrum_of_halves(
+    count: usize,
+    logs: impl Fn(usize) -> (f64, f64),
+    (ta, tb, total): (f64, f64, f64),
+    div: f64,
+    pair_uncertainty: Option<f64>,
+    running_largest: Vec<(f64, f64)>,
+) -> LyapunovSpectrum {
+    let mut pairs: Vec<(f64, f64)> = (0..count)
+        .map(|i| {
+            let (first, second) = logs(i);
+            let lambda = (first + second) / total;
+            let (a, b) = (first / ta, second / tb);
+            (lambda, 0.5 * (a - b).abs())
+        })
+        .collect();
+    pairs.sort_by(|x, y| y.0.total_cmp(&x.0));
+    LyapunovSpectrum {
+        pair_uncertainty,
+        sum: pairs.iter().map(|p| p.0).sum(),
+        exponents: pairs.iter().map(|p| p.0).collect(),
+        uncertainty: pairs.iter().map(|p| p.1).collect(),
+        divergence_mean: div / total,
+        measured_time: total,
+        running_largest,
+    }
+}
+
 /// Modified Gram–Schmidt on `v` in order; returns the norms before normalisation (R_ii).
 fn orthonormalise(v: &mut [Vec<f64>]) -> Vec<f64> {
     let mut r = Vec::with_capacity(v.len());
@@ -188,22 +219,13 @@ pub fn spectrum<S: TangentSystem>(
     let t_end = sys.time();
     let (ta, tb) = (t_half - t0, t_end - t_half);
     let total = t_end - t0;
-    let mut pairs: Vec<(f64, f64)> = (0..k)
-        .map(|i| {
-            let lambda = (logs[0][i] + logs[1][i]) / total;
-            let (a, b) = (logs[0][i] / ta, logs[1][i] / tb);
-            (lambda, 0.5 * (a - b).abs())
-        })
-        .collect();
-    let pair_uncertainty = pair_uncertainty(logs[0].get(..2), logs[1].get(..2), ta, tb);
-    pairs.sort_by(|x, y| y.0.total_cmp(&x.0));
-    Ok(LyapunovSpectrum {
-        pair_uncertainty,
-        sum: pairs.iter().map(|p| p.0).sum(),
-        exponents: pairs.iter().map(|p| p.0).collect(),
-        uncertainty: pairs.iter().map(|p| p.1).collect(),
-        divergence_mean: div / total,
-        measured_time: total,
-        running_largest: running,
-    })
+    let pair = pair_uncertainty(logs[0].get(..2), logs[1].get(..2), ta, tb);
+    Ok(spectrum_of_halves(
+        k,
+        |i| (logs[0][i], logs[1][i]),
+        (ta, tb, total),
+        div,
+        pair,
+        running,
+    ))
 }

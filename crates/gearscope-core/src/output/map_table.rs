@@ -1,6 +1,10 @@
 //! `map.csv` and the map journals: the one place a map's cells become text, and text from disk
 //! (a journal, a shard's part) becomes cells again. A row read back is the row written, byte
 //! for byte: numbers are written as the shortest text that round-trips.
+//!
+//! A journal row is the `map.csv` row, the spec id and a checksum of both: a row of another
+//! map, or one changed on disk, is told on reading, dropped and computed again
+//! ([`read_journal`]).
 
 use super::num;
 use crate::analysis::{DeltaStats, Impact};
@@ -91,7 +95,8 @@ pub fn parse_row(row: &str, fields: usize) -> Option<MapCell> {
     if f.len() != fields || fields != FIELDS {
         return None;
     }
-    let number = |s: &str| s.parse::<f64>().ok();
+    // The writer writes finite numbers only: `NaN` or `inf` is no value of a cell.
+    let number = |s: &str| s.parse::<f64>().ok().filter(|x| x.is_finite());
     let maybe = |s: &str| -> Option<Option<f64>> {
         if s.is_empty() {
             Some(None)
@@ -139,23 +144,126 @@ pub fn parse_row(row: &str, fields: usize) -> Option<MapCell> {
     })
 }
 
-/// The cells already in a journal's (or a finished `map.csv`'s) text: its whole rows after
-/// the header, of cells this grid has.
-pub fn read_cells(spec: &MapSpec, text: &str) -> Vec<MapCell> {
-    let header = header(spec);
-    let fields = header.split(',').count();
-    let mut lines = text.split_inclusive('\n');
-    if lines.next().map(|h| h.trim_end()) != Some(header.as_str()) {
-        return Vec::new();
+/// The header of a map journal (`parts/cells-K-of-N.csv`): `map.csv`'s, then the spec id and
+/// the checksum of each row.
+pub fn journal_header(spec: &MapSpec) -> String {
+    format!("{},spec_id,check", header(spec))
+}
+
+/// One cell's journal row (no newline): its `map.csv` row, the spec id `id`, and the FNV-1a 64
+/// of the two (16 hex digits).
+pub fn journal_row(cell: &MapCell, id: &str) -> String {
+    let body = format!("{},{id}", row(cell));
+    let check = crate::files::Fnv1a64::of(body.as_bytes());
+    format!("{body},{check:016x}")
+}
+
+/// A journal: its header, then one row a cell, in the order given.
+pub fn journal(spec: &MapSpec, id: &str, cells: &[MapCell]) -> String {
+    let mut out = String::with_capacity((cells.len() + 1) * 340);
+    out.push_str(&journal_header(spec));
+    out.push('\n');
+    for c in cells {
+        out.push_str(&journal_row(c, id));
+        out.push('\n');
     }
-    lines
-        // A torn last line (a kill mid-write) has no newline: it does not count.
-        .filter(|l| l.ends_with('\n'))
-        .map(|l| l.trim_end_matches('\n'))
-        .filter_map(|l| parse_row(l, fields))
-        // A row of a cell this grid does not have is not this map's.
-        .filter(|c| c.cell < spec.cells() && spec.cell_xy(c.cell) == (c.ix, c.iy))
-        .collect()
+    out
+}
+
+/// The rows of a journal that were not taken, by why.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Dropped {
+    /// Rows of another map: another spec id, under the header of another map or version, or
+    /// of a cell whose place or values are not this grid's.
+    pub foreign: usize,
+    /// Rows that are not what was written: changed (the checksum differs), not UTF-8, a
+    /// field of the wrong kind or a number that is not finite, or a cell given twice.
+    pub damaged: usize,
+}
+
+impl Dropped {
+    pub fn total(&self) -> usize {
+        self.foreign + self.damaged
+    }
+}
+
+impl std::fmt::Display for Dropped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} rows of another map (spec id, grid or version), {} damaged (changed, not UTF-8, \
+             not finite or repeated)",
+            self.foreign, self.damaged
+        )
+    }
+}
+
+/// What a journal holds: its cells that are sound and this map's, and what was dropped.
+#[derive(Debug, Clone, Default)]
+pub struct JournalRead {
+    pub cells: Vec<MapCell>,
+    pub dropped: Dropped,
+}
+
+/// The cells of a journal's bytes that belong to the map `spec` of id `id`: its whole rows
+/// after the header whose spec id is `id`, whose checksum matches, whose every field reads as
+/// [`row`] writes it, and whose cell, place and x/y values are this grid's (each cell once).
+/// A torn last line (a kill mid-write: no newline) is left out and not counted as dropped.
+pub fn read_journal(spec: &MapSpec, id: &str, bytes: &[u8]) -> JournalRead {
+    let mut read = JournalRead::default();
+    let mut lines = bytes.split_inclusive(|&b| b == b'\n');
+    let head = lines.next();
+    let rows: Vec<&[u8]> = lines.filter_map(|l| l.strip_suffix(b"\n")).collect();
+    let header = journal_header(spec);
+    if head.and_then(|h| h.strip_suffix(b"\n")) != Some(header.as_bytes()) {
+        read.dropped.foreign = rows.len();
+        return read;
+    }
+    let (xs, ys) = (spec.x.values(), spec.y.values());
+    let mut seen = vec![false; spec.cells()];
+    for line in rows {
+        let Ok(text) = std::str::from_utf8(line) else {
+            read.dropped.damaged += 1;
+            continue;
+        };
+        let Some((body, check)) = text.rsplit_once(',') else {
+            read.dropped.damaged += 1;
+            continue;
+        };
+        let Some((row_text, row_id)) = body.rsplit_once(',') else {
+            read.dropped.damaged += 1;
+            continue;
+        };
+        let sound = format!("{:016x}", crate::files::Fnv1a64::of(body.as_bytes())) == check;
+        if sound && row_id != id {
+            read.dropped.foreign += 1;
+            continue;
+        }
+        let parsed = if sound {
+            parse_row(row_text, FIELDS)
+        } else {
+            None
+        };
+        let Some(cell) = parsed else {
+            read.dropped.damaged += 1;
+            continue;
+        };
+        // The values to 1e-12: a log axis's powf may differ in its last bit on a shard's
+        // machine; another range differs by far more.
+        let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
+        let of_grid = cell.cell < spec.cells()
+            && spec.cell_xy(cell.cell) == (cell.ix, cell.iy)
+            && same(xs[cell.ix], cell.x)
+            && same(ys[cell.iy], cell.y);
+        if !of_grid {
+            read.dropped.foreign += 1;
+        } else if std::mem::replace(&mut seen[cell.cell], true) {
+            read.dropped.damaged += 1;
+        } else {
+            read.cells.push(cell);
+        }
+    }
+    read
 }
 
 #[cfg(test)]
@@ -203,6 +311,109 @@ mod tests {
             assert_eq!(parse_row(&text, 26), Some(c.clone()), "{text}");
             assert_eq!(row(&parse_row(&text, 26).unwrap()), text);
         }
+    }
+
+    fn spec(x_to: f64) -> MapSpec {
+        use crate::map::{Continuation, MapAxis};
+        let axis = |key: &str, from, to, n| MapAxis {
+            key: key.into(),
+            from,
+            to,
+            n,
+            log: false,
+        };
+        MapSpec {
+            x: axis("omega", 1000.0, x_to, 3),
+            y: axis("mesh.b", 1e-5, 4e-5, 3),
+            continuation: Continuation::None,
+            run: crate::sweep::SweepSpec::new(crate::sweep::OMEGA, 1.0, 1.0, 1),
+        }
+    }
+
+    /// Every cell of `spec`, with results.
+    fn cells_of(spec: &MapSpec) -> Vec<MapCell> {
+        (0..spec.cells())
+            .map(|c| {
+                let (ix, iy) = spec.cell_xy(c);
+                MapCell {
+                    cell: c,
+                    ix,
+                    iy,
+                    x: spec.x.values()[ix],
+                    y: spec.y.values()[iy],
+                    result: (c != 4).then(ran),
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_journal_reads_back_whole_and_its_torn_last_line_is_left_out() {
+        let spec = spec(3000.0);
+        let cells = cells_of(&spec);
+        let text = journal(&spec, "00000000000000aa", &cells);
+        let read = read_journal(&spec, "00000000000000aa", text.as_bytes());
+        assert_eq!(read.cells, cells);
+        assert_eq!(read.dropped, Dropped::default());
+        let torn = &text[..text.len() - 7];
+        let read = read_journal(&spec, "00000000000000aa", torn.as_bytes());
+        assert_eq!(read.cells, cells[..cells.len() - 1]);
+        assert_eq!(read.dropped.total(), 0);
+    }
+
+    #[test]
+    fn journal_rows_of_another_map_or_changed_on_disk_are_dropped() {
+        let (id, spec) = ("00000000000000aa", spec(3000.0));
+        let cells = cells_of(&spec);
+        // Another range, written under the same header: every row is another map's.
+        let other = spec_with_other_range();
+        let text = journal(&other, "00000000000000bb", &cells_of(&other));
+        let read = read_journal(&spec, id, text.as_bytes());
+        assert!(read.cells.is_empty());
+        assert_eq!(read.dropped.foreign, cells.len());
+        // The right id on rows of another grid (forged, or an old bug): the rows whose x is
+        // not this grid's (ix 1 and 2) are still another map's.
+        let text = journal(&spec, id, &cells_of(&other));
+        let read = read_journal(&spec, id, text.as_bytes());
+        assert_eq!(
+            (read.cells.len(), read.dropped.foreign),
+            (3, cells.len() - 3)
+        );
+        // NaN typed into a row, a line that is not UTF-8, a cell given twice.
+        let text = journal(&spec, id, &cells);
+        let mut lines: Vec<Vec<u8>> = text.lines().map(|l| l.as_bytes().to_vec()).collect();
+        lines[1] = String::from_utf8(lines[1].clone())
+            .unwrap()
+            .replacen(",1e-4,", ",NaN,", 1)
+            .into_bytes();
+        lines[2] = b"\xff\xfe,,,".to_vec();
+        let again = lines[3].clone();
+        lines.push(again);
+        let mut bytes = lines.join(&b'\n');
+        bytes.push(b'\n');
+        let read = read_journal(&spec, id, &bytes);
+        assert_eq!(
+            read.dropped,
+            Dropped {
+                foreign: 0,
+                damaged: 3
+            }
+        );
+        assert_eq!(read.cells.len(), cells.len() - 2);
+        // A row whose numbers are not finite is not read even with a matching checksum.
+        let mut nan = cells[0].clone();
+        if let Some(r) = nan.result.as_mut() {
+            r.stats.delta_max = f64::NAN;
+        }
+        let text = journal(&spec, id, &[nan]);
+        assert_eq!(read_journal(&spec, id, text.as_bytes()).dropped.damaged, 1);
+        // Another header (another version's journal, or map.csv itself): nothing is taken.
+        let read = read_journal(&spec, id, table(&spec, &cells).as_bytes());
+        assert_eq!((read.cells.len(), read.dropped.foreign), (0, cells.len()));
+    }
+
+    fn spec_with_other_range() -> MapSpec {
+        spec(5000.0)
     }
 
     #[test]

@@ -15,6 +15,22 @@ pub fn num(x: f64) -> String {
 /// Header of the trajectory CSV (`gearscope simulate --out`, the app's trajectory export).
 pub const TRAJECTORY_HEADER: &str = "t,y1,theta1,y2,theta2,dy1,dtheta1,dy2,dtheta2,delta,Fm";
 
+/// Rows a mesh period 2π/(z1·ω) of a trajectory written without `--every`: every mesh
+/// harmonic to the 16th is resolved, at a fraction of every step's size.
+pub const TRAJECTORY_ROWS_PER_MESH_PERIOD: f64 = 32.0;
+
+/// The default decimation of a fixed-step trajectory: every n-th step, so that a mesh period
+/// holds at least [`TRAJECTORY_ROWS_PER_MESH_PERIOD`] rows (1 when the step is that coarse).
+pub fn default_trajectory_every(z1: u32, omega_rad_s: f64, dt_s: f64) -> u64 {
+    let mesh_period_s = std::f64::consts::TAU / (f64::from(z1.max(1)) * omega_rad_s);
+    let n = (mesh_period_s / (dt_s * TRAJECTORY_ROWS_PER_MESH_PERIOD)).floor();
+    if n.is_finite() && n >= 1.0 {
+        n.min(1e9) as u64
+    } else {
+        1
+    }
+}
+
 /// A sample's values in the column order of [`TRAJECTORY_HEADER`].
 fn trajectory_columns(s: &crate::solver::Sample) -> [f64; 11] {
     [
@@ -32,6 +48,12 @@ fn trajectory_columns(s: &crate::solver::Sample) -> [f64; 11] {
     ]
 }
 
+/// Whether every value of a trajectory row is finite: a trajectory stops before the first
+/// row that is not (no `inf` or `NaN` is ever written as a result).
+pub fn trajectory_row_finite(s: &crate::solver::Sample) -> bool {
+    trajectory_columns(s).iter().all(|x| x.is_finite())
+}
+
 /// Writes one trajectory CSV row with its newline: the shortest decimal that round-trips, per
 /// column (ryu), and no allocation, so a trajectory of 10^8 rows streams at disk speed.
 pub fn write_trajectory_row(w: &mut dyn Write, s: &crate::solver::Sample) -> std::io::Result<()> {
@@ -44,8 +66,8 @@ pub fn write_trajectory_row(w: &mut dyn Write, s: &crate::solver::Sample) -> std
             line[n] = b',';
             n += 1;
         }
-        // Non-finite values never reach a trajectory (a diverged run stops before them);
-        // ryu writes them as NaN/inf all the same.
+        // Non-finite values never reach a trajectory: the writers stop before such a row
+        // ([`trajectory_row_finite`]); ryu would write them as NaN/inf.
         let text = buf.format(*x).as_bytes();
         line[n..n + text.len()].copy_from_slice(text);
         n += text.len();
@@ -103,7 +125,32 @@ pub struct PointSpectra {
     pub f_r: f64,
     /// Bin spacing [Hz].
     pub df: f64,
+    #[serde(with = "f32_exact")]
     pub amplitudes: Vec<Vec<f32>>,
+}
+
+/// f32 values through JSON (a sweep shard's part) as the f64 they equal: serde_json reads an
+/// f32 through an f64, and the shortest f32 text can round twice on that way; the f64 text of
+/// the same value reads back to it exactly.
+mod f32_exact {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[Vec<f32>], s: S) -> Result<S::Ok, S::Error> {
+        let wide: Vec<Vec<f64>> = v
+            .iter()
+            .map(|a| a.iter().map(|&x| f64::from(x)).collect())
+            .collect();
+        wide.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec<f32>>, D::Error> {
+        let wide = Vec::<Vec<f64>>::deserialize(d)?;
+        // Exact: each value is an f32 widened.
+        Ok(wide
+            .into_iter()
+            .map(|a| a.into_iter().map(|x| x as f32).collect())
+            .collect())
+    }
 }
 
 /// Every point's full spectra when the spec asks for them (`full_spectra`), else None.

@@ -15,6 +15,53 @@ pub(super) fn clip(text: &str) -> String {
     format!("{cut}… ({} characters)", text.chars().count())
 }
 
+/// A number for a message: Rust's shortest round-trip text (`{}`), or its `{:e}` form where
+/// that is long (`1e300`, not 301 digits; `1e-300`, not 302 characters).
+pub fn echo_f64(x: f64) -> String {
+    let plain = x.to_string();
+    if plain.len() <= 24 {
+        plain
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// Entries of a list echoed in a message: at most this many, then how many more.
+pub const MAX_ECHO_ENTRIES: usize = 12;
+
+/// Items for a message, joined by ", ": the first [`MAX_ECHO_ENTRIES`], then "… and N more".
+pub fn echo_list(items: &[String]) -> String {
+    let mut shown = items
+        .iter()
+        .take(MAX_ECHO_ENTRIES)
+        .cloned()
+        .collect::<Vec<_>>();
+    if items.len() > MAX_ECHO_ENTRIES {
+        shown.push(format!("… and {} more", items.len() - MAX_ECHO_ENTRIES));
+    }
+    shown.join(", ")
+}
+
+/// Ascending indices for a message: runs of three or more as ranges (`4-99999`), through
+/// [`echo_list`]; 100 000 missing shards stay one short line.
+pub fn echo_indices(ix: &[usize]) -> String {
+    let mut items = Vec::new();
+    let mut i = 0;
+    while i < ix.len() {
+        let mut j = i;
+        while j + 1 < ix.len() && ix[j + 1] == ix[j] + 1 {
+            j += 1;
+        }
+        if j - i >= 2 {
+            items.push(format!("{}-{}", ix[i], ix[j]));
+        } else {
+            items.extend(ix[i..=j].iter().map(|k| k.to_string()));
+        }
+        i = j + 1;
+    }
+    echo_list(&items)
+}
+
 /// Parses a number as written, refusing what an f64 cannot hold: a literal that overflows to
 /// ±inf, or one with a non-zero digit that underflows to 0 (`1e-400` is not 0 unless it is
 /// written 0).
@@ -93,5 +140,34 @@ fn check_literal(key: &str, value: &str) -> Result<(), ParamError> {
             allowed: format!("a number a 64-bit float can hold: this one is {why}"),
         }),
         _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_and_lists_are_echoed_short() {
+        assert_eq!(echo_f64(1e300), "1e300");
+        assert_eq!(echo_f64(-1e-300), "-1e-300");
+        assert_eq!(echo_f64(1.884955592153876e303), "1.884955592153876e303");
+        // What `{}` writes short stays as it is.
+        for x in [2.5e-5, 1416.6666666666665, 0.1, -3.0, 1e20] {
+            assert_eq!(echo_f64(x), x.to_string());
+        }
+        for x in [1e300, 1e-300, 123456789.123e200] {
+            assert_eq!(echo_f64(x).parse::<f64>(), Ok(x), "round-trips");
+        }
+        assert_eq!(echo_indices(&[1, 2]), "1, 2");
+        assert_eq!(echo_indices(&[0, 2, 3, 4, 9]), "0, 2-4, 9");
+        let all: Vec<usize> = (1..100_000).collect();
+        assert_eq!(echo_indices(&all), "1-99999");
+        let odd: Vec<usize> = (0..1000).map(|k| 2 * k + 1).collect();
+        let text = echo_indices(&odd);
+        assert!(
+            text.len() < 120 && text.ends_with("… and 988 more"),
+            "{text}"
+        );
     }
 }

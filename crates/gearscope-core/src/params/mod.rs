@@ -9,11 +9,12 @@ use std::fmt;
 mod literals;
 mod registry;
 
-pub use literals::parse_f64_exact;
 use literals::{check_float_literals, clip, clip_lines};
+pub use literals::{echo_f64, echo_indices, echo_list, parse_f64_exact};
 pub use registry::{
     common_period_s, field_spec, gcd, numeric_quantity, quantity, revolutions_per_common_period,
-    OperatingPoint, Quantity, Rule, Span, BACKLASH, ERROR_AMPLITUDE, FIELDS, OMEGA,
+    OperatingPoint, Quantity, Rule, Span, BACKLASH, DEFAULT_OMEGA_RAD_S, ERROR_AMPLITUDE, FIELDS,
+    OMEGA,
 };
 
 /// The default parameter set, embedded in the binary (`gearscope params` prints it).
@@ -194,7 +195,8 @@ impl fmt::Display for Value {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Value::Int(v) => write!(f, "{v}"),
-            Value::Float(v) => write!(f, "{v}"),
+            // As messages echo numbers: `1e300`, not 301 digits.
+            Value::Float(v) => f.write_str(&echo_f64(*v)),
             Value::Bool(v) => write!(f, "{v}"),
         }
     }
@@ -443,13 +445,13 @@ impl Params {
             Rule::Bool => {
                 return Err(ParamError::WrongType {
                     key: path.into(),
-                    value: x.to_string(),
+                    value: echo_f64(x),
                     expected: "a numeric key (booleans cannot be swept)".into(),
                 })
             }
             Rule::PositiveInt => {
                 if !Rule::PositiveInt.admits(x) {
-                    return Err(out_of_range(spec, &x.to_string()));
+                    return Err(out_of_range(spec, &echo_f64(x)));
                 }
                 Value::Int(x as u32)
             }
@@ -525,15 +527,15 @@ impl Params {
         if g.rho1 >= g.rb1 {
             return Err(ParamError::OutOfRange {
                 key: "gear.rho1".into(),
-                value: g.rho1.to_string(),
-                allowed: format!("0 <= rho1 < rb1 = {}", g.rb1),
+                value: echo_f64(g.rho1),
+                allowed: format!("0 <= rho1 < rb1 = {}", echo_f64(g.rb1)),
             });
         }
         if g.rho2 >= g.rb2 {
             return Err(ParamError::OutOfRange {
                 key: "gear.rho2".into(),
-                value: g.rho2.to_string(),
-                allowed: format!("0 <= rho2 < rb2 = {}", g.rb2),
+                value: echo_f64(g.rho2),
+                allowed: format!("0 <= rho2 < rb2 = {}", echo_f64(g.rb2)),
             });
         }
         Ok(())

@@ -147,7 +147,7 @@ impl Quantity {
         } else {
             Err(super::ParamError::OutOfRange {
                 key: self.key.into(),
-                value: x.to_string(),
+                value: super::echo_f64(x),
                 allowed: self.allowed(),
             })
         }
@@ -176,6 +176,10 @@ pub const OMEGA: Quantity = Quantity {
     span: Some(Span::linear(200.0, 6000.0)),
     ..q("omega", "ω", "rotational speed", "rad/s", Rule::Positive)
 };
+
+/// The speed [rad/s] a single case, a figure, `modes` and the window start at when none is
+/// given (the paper's validation case, Fig. 2).
+pub const DEFAULT_OMEGA_RAD_S: f64 = 2000.0;
 
 /// The half backlash b [m] (`mesh.b`), one of the three quantities with a slider.
 pub const BACKLASH: Quantity = Quantity {

@@ -99,7 +99,7 @@ fn run_newmark_queued(
         .iter()
         .map(|(_, (g, w))| Vec::with_capacity((w.steps() / g.stride + 1) as usize))
         .collect();
-    let (results, finals) = {
+    let (results, finals, ran) = {
         let mut observers: Vec<Box<dyn FnMut(&Sample) + '_>> = steady
             .iter_mut()
             .zip(queue.iter())
@@ -132,6 +132,7 @@ fn run_newmark_queued(
                     bound: crate::model::divergence_bound(p),
                     observe: obs.as_mut(),
                     final_state: initial,
+                    stats: RunStats::default(),
                     // A handed-over case ends in the second stage.
                     on_end: if at.is_some() { &quiet } else { progress },
                     continuation: None,
@@ -140,6 +141,7 @@ fn run_newmark_queued(
             .collect();
         let mut results = run_newmark_batch(&models, &dt, &mut jobs);
         let mut finals: Vec<State> = jobs.iter().map(|j| j.final_state).collect();
+        let ran: Vec<RunStats> = jobs.iter().map(|j| j.stats).collect();
         let continuations: Vec<_> = jobs.iter().map(|j| j.continuation).collect();
         drop(jobs);
         if let Some(h) = hand_over {
@@ -189,16 +191,22 @@ fn run_newmark_queued(
                 }
             }
         }
-        (results, finals)
+        (results, finals, ran)
     };
     results
         .into_iter()
         .zip(finals)
+        .zip(ran)
         .zip(steady)
         .zip(queue)
-        .map(|(((r, fs), buf), (i, (g, w)))| {
+        .map(|((((r, fs), ran), buf), (i, (g, w)))| {
             let (p, spec) = &cases[*i];
-            finish(p, spec, *g, *w, fs, r, buf)
+            let (stats, diverged) = match r {
+                Ok(s) => (s, None),
+                // What ran before it diverged (of a carried-on run: its first part).
+                Err(d) => (ran, Some(d)),
+            };
+            finish(p, spec, *g, *w, fs, stats, diverged, buf)
         })
         .collect()
 }

@@ -3,10 +3,10 @@
 use crate::analysis::{Impact, Peak, Spectrum, SteadyAnalysis, SteadyWindow, TimeGrid};
 use crate::kernel::NewmarkModel;
 use crate::model::{Forcing, LateralTorsionalModel, ModelKind, TorsionalModel};
-use crate::params::Params;
+use crate::params::{echo_f64, Params};
 use crate::solver::{
-    integrate, run_newmark_batch, Divergence, IntegratorSettings, Method, NewmarkJob, RunStats,
-    Sample, State,
+    integrate_counted, run_newmark_batch, Divergence, IntegratorSettings, Method, NewmarkJob,
+    RunStats, Sample, State,
 };
 use serde::{Deserialize, Serialize};
 
@@ -116,12 +116,37 @@ pub enum CaseError {
     },
 }
 
+impl CaseError {
+    /// The error with the advice of a run too large (which names `simulate`'s flags) replaced
+    /// by `steps` where it is the step limit's (the one that names --max-steps), else `memory`.
+    pub fn with_advice(self, steps: &'static str, memory: &'static str) -> CaseError {
+        match self {
+            CaseError::TooLarge {
+                what,
+                estimate,
+                limit,
+                hint,
+            } => CaseError::TooLarge {
+                what,
+                estimate,
+                limit,
+                hint: if hint.contains("--max-steps") {
+                    steps
+                } else {
+                    memory
+                },
+            },
+            other => other,
+        }
+    }
+}
+
 impl CaseSpec {
     pub fn validate(&self) -> Result<(), CaseError> {
         let bad = |name, value: f64, allowed: &str| {
             Err(CaseError::OutOfRange {
                 name,
-                value: value.to_string(),
+                value: echo_f64(value),
                 allowed: allowed.into(),
             })
         };
@@ -184,8 +209,8 @@ impl CaseSpec {
             what: format!(
                 "t_end = {} s at ω = {} rad/s with a step of at most {:e} s (whole steps per \
                  revolution of {:e} s)",
-                self.t_end,
-                self.omega,
+                echo_f64(self.t_end),
+                echo_f64(self.omega),
                 t_rev / steps_per_rev,
                 t_rev
             ),
@@ -222,11 +247,26 @@ impl CaseSpec {
                     "keeping the steady window ({} samples of the last {:.0} % of t_end = {} s)",
                     samples,
                     100.0 * (1.0 - self.transient_fraction),
-                    self.t_end
+                    echo_f64(self.t_end)
                 ),
                 estimate: format!("{:.2} GB of memory", memory / 1e9),
                 limit: format!("{:.2} GB", limits.max_memory_bytes / 1e9),
                 hint: "shorten --t-end, raise --transient, or raise --max-memory-gb",
+            });
+        }
+        // A step (or output interval) longer than the mesh period steps over the stiffness
+        // variation the model is about: refused, not run.
+        let mesh_period = std::f64::consts::TAU / (f64::from(p.gear.z1) * self.omega);
+        if self.integrator.dt > mesh_period {
+            return Err(CaseError::OutOfRange {
+                name: "dt",
+                value: echo_f64(self.integrator.dt),
+                allowed: format!(
+                    "a step of at most the mesh period 2π/(z1·ω) = {mesh_period:e} s \
+                     (z1 = {}, ω = {} rad/s)",
+                    p.gear.z1,
+                    echo_f64(self.omega)
+                ),
             });
         }
         Ok(CasePlan {
@@ -253,7 +293,7 @@ fn run_model<M: NewmarkModel>(
     grid: &TimeGrid,
     window: &SteadyWindow,
     extra: &mut dyn FnMut(u64, &Sample),
-) -> (State, Result<RunStats, Divergence>, Vec<Sample>) {
+) -> (State, RunStats, Option<Divergence>, Vec<Sample>) {
     let mut state = spec.initial;
     state.t = 0.0;
     let settings = IntegratorSettings {
@@ -264,14 +304,23 @@ fn run_model<M: NewmarkModel>(
     let mut steady = Vec::with_capacity((window.steps() / grid.stride + 1) as usize);
     let start_sample = window.start_step / grid.stride;
     let mut k: u64 = 0;
-    let result = integrate(model, &settings, &mut state, t_end, grid.stride, &mut |s| {
-        extra(k, s);
-        if k >= start_sample {
-            steady.push(*s);
-        }
-        k += 1;
-    });
-    (state, result, steady)
+    let mut stats = RunStats::default();
+    let result = integrate_counted(
+        model,
+        &settings,
+        &mut state,
+        t_end,
+        grid.stride,
+        &mut stats,
+        &mut |s| {
+            extra(k, s);
+            if k >= start_sample {
+                steady.push(*s);
+            }
+            k += 1;
+        },
+    );
+    (state, stats, result.err(), steady)
 }
 
 /// A finished case: the steady-window samples and everything derived from them.
@@ -300,7 +349,7 @@ pub fn run_case(
     extra: &mut dyn FnMut(u64, &Sample),
 ) -> Result<CaseResult, CaseError> {
     let (grid, window) = prepare(p, spec)?;
-    let (final_state, result, steady) = match spec.model {
+    let (final_state, stats, diverged, steady) = match spec.model {
         ModelKind::LateralTorsional => {
             let m = LateralTorsionalModel::new(p, spec.omega);
             run_model(&m, spec, &grid, &window, extra)
@@ -310,7 +359,16 @@ pub fn run_case(
             run_model(&m, spec, &grid, &window, extra)
         }
     };
-    Ok(finish(p, spec, grid, window, final_state, result, steady))
+    Ok(finish(
+        p,
+        spec,
+        grid,
+        window,
+        final_state,
+        stats,
+        diverged,
+        steady,
+    ))
 }
 
 fn prepare(p: &Params, spec: &CaseSpec) -> Result<(TimeGrid, SteadyWindow), CaseError> {
@@ -324,13 +382,11 @@ fn finish(
     grid: TimeGrid,
     window: SteadyWindow,
     final_state: State,
-    result: Result<RunStats, Divergence>,
+    // What ran: to the end, or to where the run diverged.
+    stats: RunStats,
+    diverged: Option<Divergence>,
     steady: Vec<Sample>,
 ) -> CaseResult {
-    let (stats, diverged) = match result {
-        Ok(s) => (s, None),
-        Err(d) => (RunStats::default(), Some(d)),
-    };
     CaseResult {
         spec: spec.clone(),
         grid,

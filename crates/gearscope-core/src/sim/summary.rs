@@ -156,7 +156,9 @@ impl CaseResult {
             impact: a.impact,
             impact_paper: a.impact_paper,
             impact_definition: crate::analysis::IMPACT_DEFINITION_NOTE.into(),
-            motion: a.motion.describe_with(self.grid.revs_per_common_period),
+            motion: a.motion.class(self.grid.revs_per_common_period).name(),
+            motion_basis: MOTION_BASIS_SECTION.into(),
+            section_motion: a.motion.describe_with(self.grid.revs_per_common_period),
             poincare_clusters: a.poincare_clusters,
             stats: self.stats,
             peaks,
@@ -164,9 +166,22 @@ impl CaseResult {
     }
 }
 
+/// What a verdict rests on ([`Summary::motion_basis`]).
+pub const MOTION_BASIS_SECTION: &str =
+    "Poincaré section alone (periodic when it closes; it cannot tell quasi-periodic from chaotic)";
+pub const MOTION_BASIS_LYAPUNOV: &str = "Lyapunov exponents λ1, λ2 with the Poincaré section";
+
 impl Summary {
+    /// Takes the verdict of the measured exponents as the run's one motion verdict.
+    pub fn set_measured_motion(&mut self, verdict: &str) {
+        self.motion = verdict.into();
+        self.motion_basis = MOTION_BASIS_LYAPUNOV.into();
+    }
+
     /// Keys that hold results of the steady window: null for a run that diverged.
-    pub const RESULT_KEYS: [&'static str; 12] = [
+    pub const RESULT_KEYS: [&'static str; 14] = [
+        "section_motion",
+        "motion_basis",
         "delta_max",
         "delta_min",
         "delta_mean",
@@ -230,7 +245,13 @@ pub struct Summary {
     pub impact: Impact,
     pub impact_paper: Impact,
     pub impact_definition: String,
+    /// The run's one motion verdict (`period-N`, `quasi-periodic`, `chaotic` or
+    /// `undetermined`): the exponents' when they were measured
+    /// ([`Summary::set_measured_motion`]), else the section's alone; `motion_basis` says which.
     pub motion: String,
+    pub motion_basis: String,
+    /// What the Poincaré section shows, in words (its period in revolutions or Tc).
+    pub section_motion: String,
     /// Distinct clusters among the once-per-revolution Poincaré points.
     pub poincare_clusters: usize,
     pub stats: RunStats,

@@ -143,7 +143,11 @@ pub struct RunStats {
 
 #[inline(always)]
 pub(crate) fn check(t: f64, s: &Sample, bound: f64) -> Result<(), Divergence> {
-    let finite = s.q.iter().chain(s.v.iter()).all(|x| x.is_finite()) && s.delta.is_finite();
+    // The mesh force too: a state can be finite while its force overflows (a huge mesh
+    // error or angle), and a sample with an infinite force is no result.
+    let finite = s.q.iter().chain(s.v.iter()).all(|x| x.is_finite())
+        && s.delta.is_finite()
+        && s.mesh_force.is_finite();
     if !finite {
         return Err(Divergence::NonFinite { t });
     }
@@ -182,6 +186,29 @@ pub fn integrate<M: NewmarkModel + ?Sized>(
     observe: &mut dyn FnMut(&Sample),
 ) -> Result<RunStats, Divergence> {
     let mut stats = RunStats::default();
+    integrate_counted(
+        model,
+        settings,
+        state,
+        t_end,
+        sample_every,
+        &mut stats,
+        observe,
+    )?;
+    Ok(stats)
+}
+
+/// [`integrate`], with the counters in `stats` whether the run ends or diverges (a diverged
+/// run's summary counts the steps that ran).
+pub fn integrate_counted<M: NewmarkModel + ?Sized>(
+    model: &M,
+    settings: &IntegratorSettings,
+    state: &mut State,
+    t_end: f64,
+    sample_every: u64,
+    stats: &mut RunStats,
+    observe: &mut dyn FnMut(&Sample),
+) -> Result<(), Divergence> {
     let scales = *model.scales();
     let bound = scales.divergence_bound_m;
     let sample_every = sample_every.max(1);
@@ -198,6 +225,7 @@ pub fn integrate<M: NewmarkModel + ?Sized>(
                 bound,
                 observe,
                 final_state: *state,
+                stats: RunStats::default(),
                 on_end: &|| {},
                 continuation: None,
             }];
@@ -206,14 +234,15 @@ pub fn integrate<M: NewmarkModel + ?Sized>(
                     n.step(m, s)
                 });
             *state = jobs[0].final_state;
-            return out.pop().unwrap_or(Ok(stats));
+            *stats = jobs[0].stats;
+            return out.pop().unwrap_or(Ok(*stats)).map(|_| ());
         }
         Method::Rk4 => {
             let first = model.evaluate_at(state.t, &state.q, &state.v, None);
             observe(&Sample::from_eval(state.t, state.q, state.v, &first));
             let mut rk4 = Rk4 { dt };
             for k in 1..=n_steps {
-                let e = rk4.step(model, state, &mut stats);
+                let e = rk4.step(model, state, stats);
                 // Exact time grid (no accumulated round-off in t).
                 state.t = t0 + k as f64 * dt;
                 let smp = Sample::from_eval(state.t, state.q, state.v, &e);
@@ -234,10 +263,8 @@ pub fn integrate<M: NewmarkModel + ?Sized>(
             let ds = dt * sample_every as f64;
             let mut times = (0..=n_steps / sample_every).map(move |k| t0 + k as f64 * ds);
             let t_final = t0 + n_steps as f64 * dt;
-            solver.integrate(
-                model, state, t_final, &mut times, bound, &mut stats, observe,
-            )?;
+            solver.integrate(model, state, t_final, &mut times, bound, stats, observe)?;
         }
     }
-    Ok(stats)
+    Ok(())
 }

@@ -20,6 +20,8 @@ pub struct NewmarkJob<'a> {
     pub observe: &'a mut dyn FnMut(&Sample),
     /// Set by the run: the state after the last step (or where the lane diverged).
     pub final_state: State,
+    /// Set by the run: its counters, to its end or to where it diverged.
+    pub stats: RunStats,
     /// Called once when the job ends (finished or diverged), e.g. to advance a progress bar.
     pub on_end: &'a (dyn Fn() + Sync),
     /// Set by the run when it finished (not diverged): what another batch needs to go on with
@@ -148,7 +150,8 @@ pub fn run_newmark_queue<const L: usize>(
                 if let Some(j) = lane_job[l] {
                     if results[j].is_none() {
                         // A job of zero steps ends at its start.
-                        results[j] = Some(Ok(clocks.stats(l, &RunStats::default())));
+                        jobs[j].stats = clocks.stats(l, &RunStats::default());
+                        results[j] = Some(Ok(jobs[j].stats));
                         jobs[j].continuation = Some(solver.continuation(l));
                         (jobs[j].on_end)();
                     }
@@ -202,7 +205,9 @@ pub fn run_newmark_queue<const L: usize>(
             if let Some((final_state, verdict)) = event {
                 job.final_state = final_state;
                 job.continuation = verdict.is_ok().then(|| solver.continuation(l));
-                results[j] = Some(verdict.map(|_| clocks.stats(l, &RunStats::default())));
+                job.stats = clocks.stats(l, &RunStats::default());
+                let ran = job.stats;
+                results[j] = Some(verdict.map(|_| ran));
                 (job.on_end)();
                 pending_finish[l] = true;
             }

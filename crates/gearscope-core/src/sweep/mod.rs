@@ -6,11 +6,10 @@
 
 use crate::analysis::{DeltaStats, Impact, Motion, Spectrum};
 use crate::lyapunov::{
-    period_in_common_periods, run_cases_measured, settled_run_length, CaseLyapunov,
-    LyapunovSettings, MotionClass,
+    run_cases_measured, settled_run_length, CaseLyapunov, LyapunovSettings, MotionClass,
 };
 use crate::model::ModelKind;
-use crate::params::{ParamError, Params};
+use crate::params::{echo_f64, ParamError, Params};
 use crate::sim::{run_cases_with_progress, CaseError, CaseLimits, CaseResult, CaseSpec, Signal};
 use crate::solver::BATCH_LANES;
 use crate::solver::{IntegratorSettings, Method, Sample, State};
@@ -26,20 +25,26 @@ pub use points::{run_chain, run_independent};
 /// the registry's [`crate::params::OMEGA`].
 pub const OMEGA: &str = crate::params::OMEGA.key;
 
-/// The rule for a swept key (a sweep's or a map axis's): the refused value and what is
-/// allowed, or None.
-pub(crate) fn swept_key_fault(key: &str) -> Option<(String, &'static str)> {
+/// The rule for a swept key (a sweep's or a map axis's): the refused key, what is allowed,
+/// and whether the key is unknown (rather than known but not a number), or None.
+pub(crate) fn swept_key_fault(key: &str) -> Option<(String, &'static str, bool)> {
     crate::params::numeric_quantity(key).is_none().then(|| {
         (
             key.to_string(),
             "`omega` or a numeric parameter key such as mesh.b, mesh.er (see `gearscope params`)",
+            crate::params::quantity(key).is_none(),
         )
     })
 }
 
 /// The rule for the ends of a swept range (a sweep's or a map axis's): both finite.
 pub(crate) fn range_finite_fault(from: f64, to: f64) -> Option<(String, &'static str)> {
-    (!(from.is_finite() && to.is_finite())).then(|| (format!("{from} .. {to}"), "finite values"))
+    (!(from.is_finite() && to.is_finite())).then(|| {
+        (
+            format!("{} .. {}", echo_f64(from), echo_f64(to)),
+            "finite values",
+        )
+    })
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -148,8 +153,15 @@ impl SweepSpec {
                 allowed: allowed.into(),
             })
         };
-        if let Some((value, allowed)) = swept_key_fault(&self.param) {
-            return bad("param", value, allowed);
+        if let Some((key, allowed, unknown)) = swept_key_fault(&self.param) {
+            if unknown {
+                return Err(SweepError::UnknownKey {
+                    name: "param".into(),
+                    key,
+                    allowed,
+                });
+            }
+            return bad("param", key, allowed);
         }
         if self.points == 0 || self.points > Self::MAX_POINTS {
             return bad("points", self.points.to_string(), "1 to 100000");
@@ -158,7 +170,7 @@ impl SweepSpec {
             if !(l.settle_limit.is_finite() && (1.0..=1000.0).contains(&l.settle_limit)) {
                 return bad(
                     "settle-limit",
-                    l.settle_limit.to_string(),
+                    echo_f64(l.settle_limit),
                     "1 to 1000 (times a point's run length; 1: never rerun)",
                 );
             }
@@ -171,7 +183,7 @@ impl SweepSpec {
         if self.from > self.to {
             return bad(
                 "from/to",
-                format!("{} .. {}", self.from, self.to),
+                format!("{} .. {}", echo_f64(self.from), echo_f64(self.to)),
                 "from <= to (the range is given low to high; --down runs it from `to` down to `from`)",
             );
         }
@@ -183,28 +195,28 @@ impl SweepSpec {
         {
             return bad(
                 "periods/t-min",
-                format!("{} / {}", self.periods, self.t_min),
+                format!("{} / {}", echo_f64(self.periods), echo_f64(self.t_min)),
                 "finite values >= 0 (not both zero)",
             );
         }
         if !(self.section_periods.is_finite() && (0.0..=10_000.0).contains(&self.section_periods)) {
             return bad(
                 "section-points",
-                self.section_periods.to_string(),
+                echo_f64(self.section_periods),
                 "0 to 10000 common periods",
             );
         }
         if !(0.0..1.0).contains(&self.transient_fraction) {
             return bad(
                 "transient",
-                self.transient_fraction.to_string(),
+                echo_f64(self.transient_fraction),
                 "a fraction in [0, 1)",
             );
         }
         if !(self.waterfall_max_mesh_order.is_finite() && self.waterfall_max_mesh_order > 0.0) {
             return bad(
                 "max-mesh-order",
-                self.waterfall_max_mesh_order.to_string(),
+                echo_f64(self.waterfall_max_mesh_order),
                 "a finite number of mesh orders > 0",
             );
         }
@@ -316,6 +328,12 @@ pub enum SweepError {
         name: &'static str,
         value: String,
         allowed: String,
+    },
+    #[error("`{name}` = {key} is not a parameter key: allowed {allowed}")]
+    UnknownKey {
+        name: String,
+        key: String,
+        allowed: &'static str,
     },
     #[error("sweep cancelled")]
     Cancelled,

@@ -205,14 +205,7 @@ impl PointRunner<'_> {
         let a = r.steady();
         let motion_class = match &lyapunov {
             Some(Ok(l)) => l.motion,
-            _ => match a.motion {
-                // Without λ1 a closed section is taken as periodic (as before).
-                Motion::Periodic(n) => MotionClass::Periodic(period_in_common_periods(
-                    n,
-                    r.grid.revs_per_common_period as u32,
-                )),
-                _ => MotionClass::Undetermined,
-            },
+            _ => a.motion.class(r.grid.revs_per_common_period),
         };
         let f_max = spec.waterfall_max_mesh_order * r.f_m();
         let spectra = spec
