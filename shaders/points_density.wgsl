@@ -3,7 +3,8 @@
 //    in, with fixed-point atomics (order independent). With up to 4 uniformly coloured
 //    clouds, each cloud has its own channel (one atomic per point); with per-point colours
 //    the channels are tau * r, tau * g, tau * b and tau (four atomics);
-// 2. `resolve`: a disc kernel of the point diameter spreads the sums, then
+// 2. `resolve`: a kernel of the point diameter spreads the sums (each cloud's channel in the
+//    shape of its marks, the sizes of `points2d.wgsl`; per-point colours as discs), then
 //    alpha = 1 - exp(-sum tau) reproduces "over" compositing of overlapping points and the
 //    colour is the tau-weighted mean; written to an rgba8 texture the size of the viewport;
 // 3. points_composite.wgsl copies that texture into the scene.
@@ -20,13 +21,52 @@ struct Density {
     per_point: u32,       // 1: colours per point (4 channels); 0: one channel per cloud
     _pad: vec2<u32>,
     colors: array<vec4<f32>, 4>, // cloud colours (sRGB, straight alpha) when per_point = 0
+    shapes: vec4<u32>,    // each cloud's mark shape (SHAPE_*) when per_point = 0
 };
 
 struct Point {
     pos: vec2<f32>,
     color: u32,           // per_point: rgba8 (sRGB, straight alpha); else the cloud index
     diameter_px: f32,
+    shape: u32,           // SHAPE_* (the resolve takes each cloud's from `shapes`)
+    _pad: u32,
 };
+
+// The shapes and their sizes relative to the disc radius r, as in `points2d.wgsl`.
+const SHAPE_CIRCLE: u32 = 0u;
+const SHAPE_SQUARE: u32 = 1u;
+const SHAPE_TRIANGLE_UP: u32 = 2u;
+const SHAPE_TRIANGLE_DOWN: u32 = 3u;
+const SHAPE_DIAMOND: u32 = 4u;
+const SQUARE_HALF: f32 = 0.88622693;
+const DIAMOND_HALF: f32 = 1.25331414;
+const TRIANGLE_INRADIUS: f32 = 0.77756015;
+const MARK_REACH: f32 = 1.5551203;
+
+// Signed distance [px] from `p` (y up, from the centre) to the outline of a mark of disc
+// radius `r`; negative inside (the same function as in `points2d.wgsl`).
+fn mark_distance(p: vec2<f32>, r: f32, shape: u32) -> f32 {
+    let a = abs(p);
+    switch shape {
+        case SHAPE_SQUARE: {
+            return max(a.x, a.y) - SQUARE_HALF * r;
+        }
+        case SHAPE_TRIANGLE_UP, SHAPE_TRIANGLE_DOWN: {
+            var q = p;
+            if (shape == SHAPE_TRIANGLE_DOWN) {
+                q.y = -q.y;
+            }
+            let side = 0.8660254 * abs(q.x) + 0.5 * q.y;
+            return max(side, -q.y) - TRIANGLE_INRADIUS * r;
+        }
+        case SHAPE_DIAMOND: {
+            return (a.x + a.y - DIAMOND_HALF * r) * 0.70710678;
+        }
+        default: {
+            return length(p) - r;
+        }
+    }
+}
 
 @group(0) @binding(0) var<uniform> u: Density;
 @group(0) @binding(1) var<storage, read> points: array<Point>;
@@ -78,18 +118,34 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let r = u.radius_px;
-    let reach = i32(ceil(r + 0.5 - 0.70710678)); // pixels whose weight can be > 0
+    // Pixels whose weight can be > 0: a disc's radius, or the farthest corner of a polygon.
+    var extent = r;
+    if (u.per_point == 0u) {
+        for (var ch = 0u; ch < u.n_channels; ch = ch + 1u) {
+            if (u.shapes[ch] != SHAPE_CIRCLE) {
+                extent = MARK_REACH * r;
+            }
+        }
+    }
+    let reach = i32(ceil(extent + 1.0));
     var sum = vec4<f32>(0.0);
     for (var dy = -reach; dy <= reach; dy = dy + 1) {
         for (var dx = -reach; dx <= reach; dx = dx + 1) {
             let x = i32(gid.x) + dx;
             let y = i32(gid.y) + dy;
-            let w = clamp(r + 0.5 - length(vec2<f32>(f32(dx), f32(dy))), 0.0, 1.0);
-            if (w <= 0.0 || x < 0 || y < 0 || x >= i32(u.size_px.x) || y >= i32(u.size_px.y)) {
+            if (x < 0 || y < 0 || x >= i32(u.size_px.x) || y >= i32(u.size_px.y)) {
                 continue;
             }
+            // This pixel lies at (-dx, -dy) from a mark at (x, y) in rows that count down:
+            // (-dx, dy) with y up, as the shapes are written.
+            let offset = vec2<f32>(f32(-dx), f32(dy));
             let base = (u32(y) * u.size_px.x + u32(x)) * u.n_channels;
             for (var ch = 0u; ch < u.n_channels; ch = ch + 1u) {
+                var shape = SHAPE_CIRCLE;
+                if (u.per_point == 0u) {
+                    shape = u.shapes[ch];
+                }
+                let w = clamp(0.5 - mark_distance(offset, r, shape), 0.0, 1.0);
                 sum[ch] = sum[ch] + w * f32(sums[base + ch]);
             }
         }

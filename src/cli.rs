@@ -199,6 +199,11 @@ pub(crate) struct FigureArgs {
     /// Print the run settings under a --size figure too.
     #[arg(long, requires = "size")]
     pub(crate) footer: bool,
+    /// No figure title, and no room kept for it (for journals that set the caption
+    /// themselves); the JSON sidecar keeps the title and says it was left out. A printed
+    /// figure's option: with --size, or a vector format (two-column by default).
+    #[arg(long)]
+    pub(crate) no_title: bool,
     #[arg(long, value_enum, default_value_t = gearscope::figures::Quality::Draft)]
     pub(crate) quality: gearscope::figures::Quality,
     /// Speed [rad/s] of the b and e_r sweeps and of the phase, gears and validation figures.
@@ -221,8 +226,9 @@ pub(crate) struct FigureArgs {
     /// The same as `--amplitude log` (kept for scripts).
     #[arg(long, conflicts_with = "amplitude")]
     pub(crate) log_amplitude: bool,
-    /// Waterfall camera: `paper` (front right, above) or `top` (a colour map, nothing hidden).
-    #[arg(long, value_enum, default_value_t = gearscope::figures::WaterfallView::Paper)]
+    /// Waterfall view: `auto` (the colour map in print, 3-D on screen), `paper` (3-D, front
+    /// right, above) or `top` (a colour map, nothing hidden).
+    #[arg(long, value_enum, default_value_t = gearscope::figures::WaterfallView::Auto)]
     pub(crate) view: gearscope::figures::WaterfallView,
     /// Highest waterfall frequency [Hz].
     #[arg(value_parser = exact_f64, long)]
@@ -235,6 +241,11 @@ pub(crate) struct FigureArgs {
     /// to hold them; 1 to 1000; default 30 at paper quality, 10 at draft).
     #[arg(long)]
     pub(crate) section_points: Option<usize>,
+    /// Cells of the regime maps (`map-omega-b`, `map-omega-er`), NXxNY: ω across, the other
+    /// parameter up; 2 to 256 each (default 16x8 at draft quality, 32x20 at paper; 64x48 for
+    /// a finer map takes about 4.8× as long).
+    #[arg(long, value_name = "NXxNY")]
+    pub(crate) map_cells: Option<String>,
     /// Measure λ1 at every sweep point (Newmark): the bifurcation figures gain a strip of λ1
     /// coloured by motion type (slower: see README "Lyapunov exponents").
     #[arg(long)]

@@ -10,15 +10,13 @@ mod common;
 mod vector;
 
 use gearscope::figures::{
-    build, render_figure, FigureData, FigureKind, FigureSettings, ImageFormat, PrintSize,
+    build, render_figure, FigureData, FigureKind, FigureSettings, ImageFormat,
 };
 use gearscope_core::files::WritePolicy;
-use gearscope_render::scene::text_layout_problems;
 use gearscope_render::scene::{
     Band, Cloud, GearsView, Line, Marker, Panel, PanelKind, Plot2d, Scene, SceneRenderer,
     Waterfall3d,
 };
-use gearscope_render::MIN_TEXT_PT;
 use gearscope_render::{
     GearPair, GearPose, GearStyle, GpuContext, OffscreenTarget, OrbitCamera, PassFormat,
 };
@@ -73,7 +71,6 @@ fn every_figure_renders_at_draft_quality() {
         .join(format!("gearscope-figures-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("tmp dir");
     let size = [480, 300];
-    let mut layout_problems = Vec::new();
     for kind in FigureKind::ALL {
         let fig = build(kind, &mut data).unwrap_or_else(|e| panic!("{}: {e}", kind.name()));
         let stem = dir.join(kind.name());
@@ -118,22 +115,9 @@ fn every_figure_renders_at_draft_quality() {
         .expect("json");
         assert!(meta["adapter"].as_str().is_some_and(|a| !a.is_empty()));
         assert_eq!(meta["figure"], kind.name());
-        // Printed in one column, no text is under 6 pt, off the canvas or over another.
-        let print_size = "one-column";
-        let print = PrintSize::parse(print_size, 300.0, false).expect("size");
-        let problems = text_layout_problems(
-            &fig.scene,
-            print.size_px(),
-            &print.typography(),
-            MIN_TEXT_PT,
-        );
-        layout_problems.extend(
-            problems
-                .into_iter()
-                .map(|p| format!("{}: {p}", kind.name())),
-        );
     }
-    assert!(layout_problems.is_empty(), "{}", layout_problems.join("\n"));
+    // Text at the printed sizes (under 6 pt, off the canvas, over other text or the data) is
+    // checked on every figure laid out for one and two columns in tests/referee.rs.
 }
 
 // --- reference images -----------------------------------------------------------------------
@@ -189,6 +173,7 @@ fn plot_scene() -> Scene {
                 points: dots,
                 color: [0.1, 0.3, 0.8, 1.0],
                 diameter_px: 6.0,
+                shape: gearscope_render::scene::MarkerShape::Circle,
             }],
             markers: vec![Marker {
                 x: 0.005,

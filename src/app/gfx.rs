@@ -93,6 +93,8 @@ impl Gfx {
         surface.configure(&gpu.device, &config);
         let egui_ctx = egui::Context::default();
         egui_ctx.set_visuals(egui::Visuals::light());
+        // The figures' typeface (DejaVu Sans), so that the window and print agree.
+        egui_ctx.set_fonts(gearscope_render::scene::fonts());
         let max_side = gpu.device.limits().max_texture_dimension_2d as usize;
         let egui_state = egui_winit::State::new(
             egui_ctx.clone(),

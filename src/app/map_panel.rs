@@ -39,18 +39,12 @@ pub(super) fn map_section(core: &mut Core, ui: &mut egui::Ui) {
 }
 
 fn cell_colour(c: &MapCell, by_motion: bool) -> egui::Color32 {
-    let rgba = |c: gearscope_render::Rgba| {
-        egui::Color32::from_rgb(
-            (c[0] * 255.0) as u8,
-            (c[1] * 255.0) as u8,
-            (c[2] * 255.0) as u8,
-        )
-    };
+    let rgba = gearscope_render::color32;
     let Some(r) = &c.result else {
-        return egui::Color32::from_gray(40);
+        return rgba(crate::figures::palette::DIVERGED);
     };
     if by_motion {
-        rgba(crate::figures::map::motion_color(&r.motion.name()))
+        rgba(crate::figures::map::motion_class_color(r.motion))
     } else {
         rgba(crate::figures::impact_color(r.impact))
     }

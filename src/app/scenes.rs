@@ -8,7 +8,7 @@ pub use crate::figures::padded_range;
 use crate::figures::palette::{BLUE, GREY, RED};
 use crate::figures::{
     contact_color, contact_name, delta_band_plot, gear_pose, spectrum_plot, waterfall_columns,
-    waterfall_heights, DeltaPlotStyle, WATERFALL_COLUMNS, WATERFALL_DECADES,
+    waterfall_heights, DeltaPlotStyle, TimeAxis, WATERFALL_COLUMNS, WATERFALL_DECADES,
 };
 use gearscope_core::model::Contact;
 use gearscope_core::solver::{IntegratorSettings, Method, Sample};
@@ -48,7 +48,7 @@ fn one_panel(title: String, note: String, kind: PanelKind) -> Scene {
 /// Short settings line for the foot of every view.
 fn settings_note(s: &Snapshot) -> String {
     format!(
-        "ω = {:.0} rad/s · b = {:.2e} m · e_r = {:.2e} m · {}",
+        "ω = {:.0} rad/s · b = {:.2e} m · eᵣ = {:.2e} m · {}",
         s.omega,
         s.params.mesh.b,
         s.params.mesh.er,
@@ -198,6 +198,9 @@ pub fn gears_scene(
 /// Mesh periods shown in the δ(t) view (a revolution holds z1 of them: too dense to read).
 pub use gearscope_core::live::DISPLAY_MESH_PERIODS as DELTA_MESH_PERIODS;
 
+/// The δ(t) view's time axis: mesh periods before the newest sample.
+const DELTA_TIME_LABEL: &str = "time (t − now)/Tₘ";
+
 pub fn delta_scene(s: &Snapshot) -> Scene {
     let b = s.params.mesh.b;
     let title = format!("δ(t) · {}", short_status(s));
@@ -205,7 +208,12 @@ pub fn delta_scene(s: &Snapshot) -> Scene {
         return one_panel(
             title,
             settings_note(s),
-            PanelKind::Plot(empty_plot("δ(t)".into(), "t [s]", "δ [m]", "starting…")),
+            PanelKind::Plot(empty_plot(
+                "δ(t)".into(),
+                DELTA_TIME_LABEL,
+                "δ [m]",
+                "starting…",
+            )),
         );
     }
     // The display trace (every step, or every few) once it spans as much as the analysis
@@ -226,20 +234,32 @@ pub fn delta_scene(s: &Snapshot) -> Scene {
     // The range of the whole trace (not just the tail), so the axis holds still, and of the
     // display trace, whose impacts may reach past the analysis samples.
     let y_range = padded_range(s.trace.iter().chain(fine).map(|x| x.delta).chain([b, -b]));
+    let (start, now) = (
+        tail.first().map_or(0.0, |x| x.t),
+        tail.last().map_or(0.0, |x| x.t),
+    );
     let plot = delta_band_plot(
         format!("last {DELTA_MESH_PERIODS} mesh periods, band ±b"),
-        "time since the change t [s]",
+        DELTA_TIME_LABEL,
         tail,
         b,
         y_range,
+        &TimeAxis {
+            origin_s: now,
+            unit_s: 1.0 / s.f_m.max(f64::MIN_POSITIVE),
+            window_s: [start, now],
+        },
         &DeltaPlotStyle {
             color: BLUE,
-            // Every sample (at most DISPLAY_TRACE_MAX): the line renderer keeps each pixel
-            // column's extremes, so no impact is thinned away.
-            max_points: usize::MAX,
+            // Every sample (at most DISPLAY_TRACE_MAX; the line renderer keeps each pixel
+            // column's extremes, so no impact is thinned away), filled in with the dense
+            // output where they are fewer than a wide view's pixel columns; the marks at the
+            // located crossings.
+            min_points: MAX_LINE_POINTS,
             contact_marks: true,
         },
-    );
+    )
+    .plot;
     one_panel(title, settings_note(s), PanelKind::Plot(plot))
 }
 
@@ -266,7 +286,7 @@ pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
         ("mesh deflection δ [m]", "dδ/dt [m/s]", |x| {
             (x.delta, x.delta_dot)
         }),
-        ("lateral y1 [m]", "dy1/dt [m/s]", |x| (x.q[0], x.v[0])),
+        ("lateral y₁ [m]", "dy₁/dt [m/s]", |x| (x.q[0], x.v[0])),
     ];
     let settled: Vec<Sample> = s
         .poincare
@@ -340,9 +360,10 @@ pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
                     points: cloud,
                     color: RED,
                     diameter_px: 6.0,
+                    shape: gearscope_render::scene::MarkerShape::Circle,
                 }],
                 markers,
-                legend: vec![(format!("{} Poincaré points", settled.len()), RED)],
+                legend: vec![(format!("● {} Poincaré points", settled.len()), RED)],
                 ..Plot2d::new(xl.split(" [").next().unwrap_or(xl), xl, yl)
             }),
         });
@@ -441,8 +462,8 @@ pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
     };
     let mut order_lines = Vec::new();
     for (m, label, color) in [
-        (1.0, "f_m", [0.85, 0.1, 0.1, 0.9]),
-        (0.0, "f_r", [0.1, 0.4, 0.85, 0.9]),
+        (1.0, "fₘ", [0.85, 0.1, 0.1, 0.9]),
+        (0.0, "fᵣ", [0.1, 0.4, 0.85, 0.9]),
     ] {
         let line: Vec<[f32; 3]> = rows
             .iter()
@@ -457,7 +478,7 @@ pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
         }
     }
     let last = rows.last().map_or(String::new(), |r| {
-        format!("drag: orbit · wheel: zoom · double-click: reset · newest ω = {:.0}, b = {:.2e}, e_r = {:.2e}", r.omega, r.b, r.er)
+        format!("drag: orbit · wheel: zoom · double-click: reset · newest ω = {:.0}, b = {:.2e}, eᵣ = {:.2e}", r.omega, r.b, r.er)
     });
     Scene {
         legend: Vec::new(),
@@ -535,7 +556,7 @@ pub fn bifurcation_scene(
             PanelKind::Plot(empty_plot(
                 "bifurcation".into(),
                 "parameter",
-                "y1 [m]",
+                "y₁ [m]",
                 &msg,
             )),
         );
@@ -566,7 +587,7 @@ pub fn bifurcation_scene(
     // With λ1 measured the diagrams take the upper two thirds, the strip the rest.
     let squeeze = if strip.is_some() { 0.64 } else { 1.0 };
     let mut panels = Vec::new();
-    for (i, (idx, label)) in [(0usize, "lateral y1 [m]"), (1usize, "torsional θ1 [rad]")]
+    for (i, (idx, label)) in [(0usize, "lateral y₁ [m]"), (1usize, "torsional θ₁ [rad]")]
         .into_iter()
         .enumerate()
     {
@@ -594,6 +615,7 @@ pub fn bifurcation_scene(
                     points,
                     color: PREVIOUS_SWEEP,
                     diameter_px: 3.5,
+                    shape: gearscope_render::scene::MarkerShape::Circle,
                 },
             );
             let dir = if p.spec.down { "down" } else { "up" };
@@ -620,8 +642,8 @@ pub fn bifurcation_scene(
         });
     }
     if let Some(mut strip) = strip {
-        strip.title = "λ1 per Tc".into();
-        strip.y_label = "λ1 Tc (signed log)".into();
+        strip.title = "λ₁ per Tc".into();
+        strip.y_label = "λ₁ Tc (signed log)".into();
         panels.push(Panel {
             area: [0.0, 0.68, 1.0, 1.0],
             kind: PanelKind::Plot(strip),

@@ -273,7 +273,12 @@ pub(super) fn readouts(core: &mut Core, ui: &mut egui::Ui) {
     };
     egui::Grid::new("readouts").num_columns(2).show(ui, |ui| {
         ui.label("impact");
-        ui.colored_label(color, egui::RichText::new(text).strong());
+        // A swatch in the class's colour (the figures' and the map's), the words in the
+        // panel's text colour, so they read on any theme.
+        ui.horizontal(|ui| {
+            ui.colored_label(color, "■");
+            ui.label(egui::RichText::new(text).strong());
+        });
         ui.end_row();
         ui.label("motion");
         match &s.lyapunov {
@@ -373,7 +378,10 @@ fn lyapunov_sparkline(ui: &mut egui::Ui, running: &[(f64, f64)]) {
     let points: Vec<egui::Pos2> = running.iter().map(|&(t, l)| to_screen(t, l)).collect();
     painter.add(egui::Shape::line(
         points,
-        egui::Stroke::new(1.5, egui::Color32::from_rgb(31, 97, 184)),
+        egui::Stroke::new(
+            1.5,
+            gearscope_render::color32(crate::figures::palette::BLUE),
+        ),
     ));
 }
 

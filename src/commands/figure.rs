@@ -69,7 +69,7 @@ pub(crate) fn figure(a: FigureArgs) -> Result<ExitCode> {
         (None, true) => formats.push(ImageFormat::Png),
         _ => {}
     }
-    let print = match &a.size {
+    let mut print = match &a.size {
         Some(text) => Some(gearscope::figures::PrintSize::parse(text, a.dpi, a.footer)?),
         // A vector figure has a physical size: the two-column one unless told (and then
         // every format of the run has it, so they share one layout).
@@ -87,6 +87,14 @@ pub(crate) fn figure(a: FigureArgs) -> Result<ExitCode> {
         }
         None => None,
     };
+    if a.no_title {
+        match print.as_mut() {
+            Some(p) => p.title = false,
+            None => bail!(
+                "--no-title sets a figure for a journal's page: give --size too (one-column, two-column or WIDTHxHEIGHTmm), or a vector --format"
+            ),
+        }
+    }
     if !(a.time.is_finite() && a.time >= 0.0) {
         bail!(
             "--time = {} is out of range: allowed a finite time >= 0 s",
@@ -104,6 +112,7 @@ pub(crate) fn figure(a: FigureArgs) -> Result<ExitCode> {
             bail!("--section-points = {n} is out of range: allowed 1 to 1000 points per parameter value");
         }
     }
+    let map_cells = a.map_cells.as_deref().map(parse_map_cells).transpose()?;
     if let Some(f) = a.f_max {
         if !(f.is_finite() && f > 0.0) {
             bail!(
@@ -219,7 +228,9 @@ pub(crate) fn figure(a: FigureArgs) -> Result<ExitCode> {
         f_max_hz: a.f_max,
         section: a.section,
         section_points: a.section_points,
+        map_cells,
         lyapunov: a.lyapunov,
+        print_width_mm: print.as_ref().map(|p| p.width_mm),
     };
     let mut data = FigureData::new(&p, settings);
     let start = std::time::Instant::now();
@@ -334,4 +345,17 @@ pub(crate) fn figure(a: FigureArgs) -> Result<ExitCode> {
         start.elapsed().as_secs_f64(),
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// `--map-cells NXxNY`: the regime maps' cells across (ω) and up.
+fn parse_map_cells(text: &str) -> anyhow::Result<[usize; 2]> {
+    let cells = text
+        .split_once(['x', 'X'])
+        .and_then(|(nx, ny)| Some([nx.trim().parse().ok()?, ny.trim().parse().ok()?]));
+    match cells {
+        Some([nx, ny]) if (2..=256).contains(&nx) && (2..=256).contains(&ny) => Ok([nx, ny]),
+        _ => bail!(
+            "--map-cells = {text} is out of range: allowed NXxNY with each 2 to 256 cells (e.g. 32x20)"
+        ),
+    }
 }

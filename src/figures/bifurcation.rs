@@ -1,5 +1,6 @@
-//! Bifurcation diagrams (Figs. 4, 7, 10): Poincaré points of a sweep, coloured by impact, and
-//! (with λ1 measured) a strip of λ1 under them, coloured by motion type.
+//! Bifurcation diagrams (Figs. 4, 7, 10): Poincaré points of a sweep, coloured and shaped by
+//! impact class, and (with λ1 measured) a strip of λ1 under them, marked by motion type in
+//! the motion colours (squares; no colour of the strip is an impact class's).
 
 use super::*;
 use gearscope_core::lyapunov::MotionClass;
@@ -97,7 +98,8 @@ pub(super) fn bifurcation(fig: SweptFigure, d: &mut FigureData<'_>) -> Result<Fi
 }
 
 /// Poincaré points of coordinate `idx` (0 = y1, 1 = θ1, …) against the swept value, one cloud
-/// per impact class in its colour; diverged points are left out.
+/// per impact class in its colour and shape ([`impact_color`], [`impact_shape`]); diverged
+/// points are left out.
 pub fn poincare_clouds(
     pts: &[SweepPoint],
     idx: usize,
@@ -120,21 +122,22 @@ pub fn poincare_clouds(
             (!points.is_empty()).then(|| Cloud {
                 points,
                 color: impact_color(class),
-                diameter_px: 2.5,
+                // Large enough that the triangles read as triangles in print.
+                diameter_px: 3.0,
+                shape: impact_shape(class),
             })
         })
         .collect()
 }
 
-/// The colour of a motion type in the λ1 strip.
+/// The colour of a motion type in the λ1 strip: the regime maps' (periodic as period-1), so
+/// that a class keeps its colour from figure to figure, and none of them an impact class's.
 fn motion_color(m: MotionClass) -> Rgba {
-    match m {
-        MotionClass::Periodic(_) => BLUE,
-        MotionClass::QuasiPeriodic => GREEN,
-        MotionClass::Chaotic => RED,
-        MotionClass::Undetermined => GREY,
-    }
+    super::map::strip_motion_color(m)
 }
+
+/// The strip's marks: squares, a shape no impact class has.
+const STRIP_SHAPE: scene::MarkerShape = scene::MarkerShape::Square;
 
 /// λ1·Tc on the signed log scale s(x) = sign(x)·log10(1 + |x|): the strip must show both a
 /// chaotic +100 per Tc and a periodic −0.4 per Tc, and above all their sign.
@@ -180,6 +183,7 @@ pub fn lyapunov_strip(pts: &[SweepPoint], x_label: &str, x_range: (f64, f64)) ->
                 points,
                 color: motion_color(*class),
                 diameter_px: 5.0,
+                shape: STRIP_SHAPE,
             })
         })
         .collect();
@@ -207,7 +211,7 @@ pub fn lyapunov_strip(pts: &[SweepPoint], x_label: &str, x_range: (f64, f64)) ->
         legend: classes
             .iter()
             .filter(|(c, _)| measured.iter().any(|(_, _, m)| same(*m, *c)))
-            .map(|(c, name)| (format!("o {name}"), motion_color(*c)))
+            .map(|(c, name)| (format!("{} {name}", STRIP_SHAPE.glyph()), motion_color(*c)))
             .collect(),
         ..Plot2d::new(
             "(c) largest Lyapunov exponent λ1 per forcing period Tc",

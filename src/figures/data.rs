@@ -6,8 +6,8 @@ use gearscope_core::params::{
     common_period_s, revolutions_per_common_period, OperatingPoint, Params, Quantity, BACKLASH,
     ERROR_AMPLITUDE, OMEGA,
 };
-use gearscope_core::sim::{run_case, CaseResult, CaseSpec, Signal};
-use gearscope_core::solver::{Method, Sample};
+use gearscope_core::sim::{build_model, run_case, CaseResult, CaseSpec, Signal};
+use gearscope_core::solver::{integrate, Divergence, IntegratorSettings, Method, Sample, State};
 use gearscope_core::sweep::{run_sweep, SweepError, SweepPoint, SweepSpec};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -106,6 +106,8 @@ pub enum AmplitudeScale {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum WaterfallView {
+    /// The colour map in print (`--size`), the 3-D view on screen.
+    Auto,
     /// From the front right and above, frequency across and the parameter into depth.
     Paper,
     /// From straight above: a colour map of frequency against the parameter, nothing hidden.
@@ -218,6 +220,14 @@ pub struct FigureSettings {
     /// coloured by motion type.
     #[serde(default)]
     pub lyapunov: bool,
+    /// Printed width [mm] the figure is laid out for (None: a screen figure). Below about
+    /// 120 mm (one column) a figure drops or stacks panels to stay readable.
+    #[serde(default)]
+    pub print_width_mm: Option<f64>,
+    /// Cells of the regime maps, [across (ω), up]; None: [`FigureSettings::DEFAULT_MAP_CELLS`]
+    /// at the quality.
+    #[serde(default)]
+    pub map_cells: Option<[usize; 2]>,
 }
 
 impl Default for FigureSettings {
@@ -235,11 +245,46 @@ impl Default for FigureSettings {
             section: default_section(),
             section_points: None,
             lyapunov: false,
+            print_width_mm: None,
+            map_cells: None,
         }
     }
 }
 
 impl FigureSettings {
+    /// Printed widths below this [mm] count as one column (85 mm journals, up to 120 mm).
+    pub const ONE_COLUMN_MAX_MM: f64 = 120.0;
+
+    /// The regime maps' cells at draft and paper quality. The paper draws no maps: 32 × 20
+    /// resolves its regions (181 rad/s by 4 µm cells) and keeps `figure all --quality paper`
+    /// near 90 s on 2 cores; `--map-cells 64x48` for a finer map.
+    pub const DEFAULT_MAP_CELLS: [[usize; 2]; 2] = [[16, 8], [32, 20]];
+
+    /// The regime maps' cells in force, [across, up].
+    pub fn map_cells(&self) -> [usize; 2] {
+        self.map_cells.unwrap_or(match self.quality {
+            Quality::Draft => Self::DEFAULT_MAP_CELLS[0],
+            Quality::Paper => Self::DEFAULT_MAP_CELLS[1],
+        })
+    }
+
+    /// Whether the figure is laid out for one printed column.
+    pub fn one_column(&self) -> bool {
+        self.print_width_mm
+            .is_some_and(|w| w < Self::ONE_COLUMN_MAX_MM)
+    }
+
+    /// Points a line across `width_fraction` of the figure's width needs for one a pixel
+    /// column of the sharpest output it can be written at: [`MAX_LINE_DPI`] at the printed
+    /// width, or [`MAX_SCREEN_WIDTH_PX`] for a screen figure.
+    pub fn line_points(&self, width_fraction: f64) -> usize {
+        let width_px = match self.print_width_mm {
+            Some(mm) if mm.is_finite() && mm > 0.0 => mm / 25.4 * MAX_LINE_DPI,
+            _ => MAX_SCREEN_WIDTH_PX,
+        };
+        (width_fraction.clamp(0.0, 1.0) * width_px).ceil() as usize
+    }
+
     /// Run length of sweep points: max(t_min, periods · Tc).
     fn sweep_lengths(&self) -> (f64, f64) {
         match self.quality {
@@ -257,14 +302,19 @@ impl FigureSettings {
     }
 }
 
+/// The highest `--dpi` a printed figure takes: its lines get a point a pixel column at it.
+pub const MAX_LINE_DPI: f64 = 1200.0;
+/// The widest screen figure a line gets a point a pixel column for [px].
+pub const MAX_SCREEN_WIDTH_PX: f64 = 8192.0;
+
 /// Lazily computed runs shared by the figures of one invocation.
 pub struct FigureData<'a> {
     pub params: &'a Params,
     pub settings: FigureSettings,
     /// By the swept quantity's key.
     sweeps: HashMap<&'static str, Vec<SweepPoint>>,
-    /// By the quantity's key and the value's bits.
-    cases: HashMap<(&'static str, u64), CaseResult>,
+    /// By the quantity's key and the value's bits: the case's parameters and its run.
+    cases: HashMap<(&'static str, u64), (Params, CaseResult)>,
 }
 
 impl<'a> FigureData<'a> {
@@ -319,6 +369,16 @@ impl<'a> FigureData<'a> {
 
     /// One case at `value` of `axis` (the other parameters at their set values).
     pub fn case(&mut self, axis: &'static Quantity, value: f64) -> Result<&CaseResult, SweepError> {
+        Ok(self.case_with_params(axis, value)?.1)
+    }
+
+    /// [`Self::case`] with the parameters it ran with (to re-integrate part of it, see
+    /// [`integration_steps`]).
+    pub fn case_with_params(
+        &mut self,
+        axis: &'static Quantity,
+        value: f64,
+    ) -> Result<(&Params, &CaseResult), SweepError> {
         let key = (axis.key, value.to_bits());
         if !self.cases.contains_key(&key) {
             let mut op = OperatingPoint {
@@ -331,10 +391,75 @@ impl<'a> FigureData<'a> {
             let mut spec = CaseSpec::new(omega, t_end, self.settings.method, self.settings.dt);
             spec.sample_every_step = false;
             let r = run_case(&p, &spec, &mut |_, _| {})?;
-            self.cases.insert(key, r);
+            self.cases.insert(key, (p, r));
         }
-        Ok(&self.cases[&key])
+        let (p, r) = &self.cases[&key];
+        Ok((p, r))
     }
+}
+
+/// A stretch of a case at every integration step (the analysis keeps every `grid.stride`-th).
+#[derive(Debug, Clone)]
+pub struct IntegrationSteps {
+    /// Every step, from the recorded steady sample at or before the asked start to the one at
+    /// or after its end.
+    pub samples: Vec<Sample>,
+    /// The largest |δ| difference [m] between these steps and the recorded samples at the
+    /// same times: how closely the re-integration retraces the analysed run.
+    pub max_deviation_m: f64,
+}
+
+/// Every integration step of `r` (run with parameters `p`) over `from_s`..`to_s` [s]: the case
+/// re-integrated from its recorded steady sample at or before `from_s`, with its model, method
+/// and step, to the recorded sample at or after `to_s`. The run itself keeps only the analysis
+/// samples (`sample_every_step` would change its spectra); restarted from a recorded state the
+/// integrator retraces it to within its Newton tolerance (reported as `max_deviation_m`).
+pub fn integration_steps(
+    p: &Params,
+    r: &CaseResult,
+    from_s: f64,
+    to_s: f64,
+) -> Result<IntegrationSteps, Divergence> {
+    let steady = &r.steady;
+    let Some(last) = steady.len().checked_sub(1) else {
+        return Ok(IntegrationSteps {
+            samples: Vec::new(),
+            max_deviation_m: 0.0,
+        });
+    };
+    let i0 = steady.partition_point(|s| s.t <= from_s).saturating_sub(1);
+    let i1 = steady.partition_point(|s| s.t < to_s).min(last).max(i0);
+    let start = &steady[i0];
+    let mut state = State {
+        t: start.t,
+        q: start.q,
+        v: start.v,
+    };
+    let settings = IntegratorSettings {
+        dt: r.grid.dt,
+        ..r.spec.integrator
+    };
+    let model = build_model(r.spec.model, p, r.spec.omega);
+    let steps = (i1 - i0) * r.grid.stride.max(1) as usize;
+    let mut samples = Vec::with_capacity(steps + 1);
+    integrate(&*model, &settings, &mut state, steady[i1].t, 1, &mut |s| {
+        samples.push(*s)
+    })?;
+    // Compared by time, not index: a method may or may not hand its start on.
+    let max_deviation_m = steady[i0..=i1]
+        .iter()
+        .filter_map(|rec| {
+            let k = samples.partition_point(|s| s.t < rec.t - 0.5 * r.grid.dt);
+            samples
+                .get(k)
+                .filter(|s| (s.t - rec.t).abs() <= 0.5 * r.grid.dt)
+                .map(|s| (s.delta - rec.delta).abs())
+        })
+        .fold(0.0, f64::max);
+    Ok(IntegrationSteps {
+        samples,
+        max_deviation_m,
+    })
 }
 
 /// The last `revolutions` driving-gear revolutions of a steady window.
@@ -391,5 +516,39 @@ fn default_section() -> gearscope_core::sweep::Section {
 }
 
 fn default_view() -> WaterfallView {
-    WaterfallView::Paper
+    WaterfallView::Auto
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Re-integrated from a recorded state, a stretch holds every step from the recorded
+    /// sample at or before its start to the one at or after its end, and retraces the
+    /// analysed run at every recorded sample (a restart at the wrong time or state would be
+    /// off by a sizeable part of b).
+    #[test]
+    fn re_integrated_steps_retrace_the_recorded_samples() {
+        let p = Params::default_set();
+        let spec = CaseSpec::new(2000.0, 0.01, Method::Newmark, 2.5e-7);
+        let r = run_case(&p, &spec, &mut |_, _| {}).expect("the case runs");
+        assert!(r.grid.stride > 1, "the analysis keeps every step");
+        let s = &r.steady;
+        let dt = r.grid.dt;
+        let steps = integration_steps(&p, &r, s[10].t + 0.3 * dt, s[40].t - 0.3 * dt)
+            .expect("the stretch runs");
+        assert_eq!(steps.samples.len() as u64, 30 * r.grid.stride + 1);
+        let (first, last) = (&steps.samples[0], &steps.samples[steps.samples.len() - 1]);
+        assert!((first.t - s[10].t).abs() < 1e-3 * dt && (last.t - s[40].t).abs() < 1e-3 * dt);
+        assert!(steps
+            .samples
+            .windows(2)
+            .all(|w| ((w[1].t - w[0].t) - dt).abs() < 1e-6 * dt));
+        assert!(
+            steps.max_deviation_m < 1e-3 * r.b,
+            "{:e} m off the recorded samples (b = {:e} m)",
+            steps.max_deviation_m,
+            r.b
+        );
+    }
 }

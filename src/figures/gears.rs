@@ -9,6 +9,7 @@ pub(super) fn gears(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     let p = d.params.clone();
     let time = d.settings.time;
     let exaggeration = d.settings.exaggeration;
+    let one_column = d.settings.one_column();
     let r = finished(d.case(&OMEGA, omega)?, || {
         format!("the case at ω = {omega} rad/s")
     })?;
@@ -35,26 +36,31 @@ pub(super) fn gears(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
         contact: contact_color(contact),
         ..GearStyle::default()
     };
+    // Short lines (the view draws the first half at its top, the rest at its bottom, clear
+    // of the gears): the state, the contact, the time and the scale.
     let notes = vec![
         format!(
-            "t = {}, δ = {}, F_m = {}",
-            gearscope_render::si_text(s.t, "s", 6),
+            "δ = {}, Fₘ = {}",
             gearscope_render::si_text(s.delta, "m", 4),
             gearscope_render::si_text(s.mesh_force, "N", 4)
         ),
         format!("contact: {}", contact_name(contact)),
-        if exaggeration == 1.0 {
-            "true scale (no exaggeration)".to_string()
-        } else {
-            format!("dynamic displacements ×{exaggeration} about the static equilibrium")
-        },
+        format!(
+            "t = {}, {}",
+            gearscope_render::si_text(s.t, "s", 5),
+            if exaggeration == 1.0 {
+                "true scale".to_string()
+            } else {
+                format!("displacements ×{exaggeration}")
+            }
+        ),
     ];
     let a = pair.centre_distance_m();
     let r1 = pair.gear1().tip_radius_m();
     let r2 = pair.gear2().tip_radius_m();
     let full = GearsView {
         title: format!(
-            "(a) gear pair z1 = {}, z2 = {}, m = {} mm",
+            "(a) gear pair z₁ = {}, z₂ = {}, mₙ = {} mm",
             pair.z1,
             pair.z2,
             p.gear.module * 1e3
@@ -66,8 +72,23 @@ pub(super) fn gears(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
         width_m: 1.08 * (a + r1 + r2),
         notes,
     };
+    // At one column the pair fills the panel's width, leaving no room above or below it for
+    // the notes: the state goes into (b)'s title instead (the CSV has it all).
+    let zoom_title = if one_column {
+        format!(
+            "(b) mesh zone: {}, δ = {}",
+            contact_name(contact),
+            gearscope_render::si_text(s.delta, "m", 3)
+        )
+    } else {
+        "(b) mesh zone".to_string()
+    };
+    let mut full = full;
+    if one_column {
+        full.notes.clear();
+    }
     let zoom = GearsView {
-        title: "(b) mesh zone".into(),
+        title: zoom_title,
         centre_m: pair.pitch_point_m(),
         width_m: 10.0 * p.gear.module,
         // The state is written once, in (a).

@@ -2,14 +2,20 @@
 //! cell, drawn as filled cells over the two parameters (the same scene renderer as every
 //! other figure).
 
-use super::impact_color;
+use super::palette::{self, DIVERGED};
+use super::{impact_color, impact_swatches};
+use gearscope_core::analysis::MotionClass;
 use gearscope_core::map::{MapCell, MapSpec};
 use gearscope_core::params::{quantity, Quantity, OMEGA};
-use gearscope_render::scene::{CellGrid, Panel, PanelKind, Plot2d, Scene};
+use gearscope_render::scene::{CellGrid, MarkerShape, Panel, PanelKind, Plot2d, Scene};
 use gearscope_render::Rgba;
 
 const EMPTY: Rgba = [0.0, 0.0, 0.0, 0.0];
-const DIVERGED: Rgba = [0.15, 0.15, 0.15, 1.0];
+
+/// A map key's entry: a swatch (■, in the cells' colour) and the name in ink.
+fn swatch(name: &str, color: Rgba) -> (String, Rgba) {
+    (format!("{} {name}", MarkerShape::Square.glyph()), color)
+}
 
 /// Cell edges of an axis: midpoints between values (geometric on a log axis), the ends half a
 /// step out. Returns the edges in plot coordinates (log10 of the value on a log axis).
@@ -32,20 +38,30 @@ fn edges(values: &[f64], log: bool) -> Vec<f64> {
     e
 }
 
-/// A parameter's axis title with its unit (the registry's): "ω [rad/s]", "mesh.b [m]".
-fn axis_title(key: &str, log: bool) -> String {
-    let unit = quantity(key).map_or("", |q| q.unit);
-    // ω by its symbol, a file key by its key (a map spans any numeric key).
-    let name = if key == OMEGA.key { OMEGA.symbol } else { key };
-    let base = if unit.is_empty() {
-        name.to_string()
-    } else {
-        format!("{name} [{unit}]")
+/// A parameter's axis title from the registry, by name, symbol and unit as every other
+/// figure names it ("rotational speed ω [rad/s]", "half backlash b [m]"); on a log axis the
+/// plotted number "log₁₀(b / m)" (no unit in brackets: its ticks are exponents, not lengths).
+/// A key the registry does not know is named by itself.
+pub fn axis_title(key: &str, log: bool) -> String {
+    let Some(q) = quantity(key) else {
+        return if log {
+            format!("log₁₀ {key}")
+        } else {
+            key.to_string()
+        };
     };
-    if log {
-        format!("log10 {base}")
+    if !log {
+        return q.axis_label();
+    }
+    let symbol = if q.symbol.is_empty() {
+        q.name
     } else {
-        base
+        q.symbol
+    };
+    if q.unit.is_empty() {
+        format!("log₁₀ {symbol}")
+    } else {
+        format!("log₁₀({symbol} / {})", q.unit)
     }
 }
 
@@ -82,19 +98,45 @@ fn sequential(t: f64) -> Rgba {
     ]
 }
 
-/// The colour of a motion type (`period-N`, `quasi-periodic`, `chaotic`, `undetermined`).
-pub fn motion_color(m: &str) -> Rgba {
+/// The colour of a motion class (see [`palette::PERIOD`]): period-1 … period-4 each their
+/// own, period-5 and longer one, then quasi-periodic, chaotic, undetermined.
+pub fn motion_class_color(m: MotionClass) -> Rgba {
     match m {
-        "chaotic" => [0.84, 0.15, 0.16, 1.0],
-        "quasi-periodic" => [0.58, 0.40, 0.74, 1.0],
-        "undetermined" => [0.75, 0.75, 0.75, 1.0],
-        m if m.starts_with("period-") => {
-            let n: f64 = m["period-".len()..].parse().unwrap_or(1.0);
-            // Period 1 light blue, longer periods darker.
-            let t = ((n.log2()) / 4.0).clamp(0.0, 1.0) as f32;
-            [0.55 - 0.45 * t, 0.75 - 0.45 * t, 0.95 - 0.35 * t, 1.0]
+        MotionClass::Periodic(n) => {
+            let i = (n.max(1) as usize - 1).min(palette::PERIOD.len() - 1);
+            palette::PERIOD[i]
         }
-        _ => EMPTY,
+        MotionClass::QuasiPeriodic => palette::QUASI_PERIODIC,
+        MotionClass::Chaotic => palette::CHAOTIC,
+        MotionClass::Undetermined => palette::UNDETERMINED,
+    }
+}
+
+/// The colour of a motion class in the λ1 strip under a bifurcation diagram, which lumps the
+/// periods together: periodic motion of any period in period-1's colour, the rest as in the
+/// maps. None of them is an impact class's colour (the diagrams above the strip are coloured
+/// by impact class), and each reads on white as a mark (3:1).
+pub fn strip_motion_color(m: MotionClass) -> Rgba {
+    match m {
+        MotionClass::Periodic(_) => motion_class_color(MotionClass::Periodic(1)),
+        m => motion_class_color(m),
+    }
+}
+
+/// The colour of a motion type by its name (`period-N`, `quasi-periodic`, `chaotic`,
+/// `undetermined`; see [`motion_class_color`]); an empty cell for any other name.
+pub fn motion_color(m: &str) -> Rgba {
+    MotionClass::from_name(m).map_or(EMPTY, motion_class_color)
+}
+
+/// The name a motion class has in a map's key: its own, but "period ≥ 5" for the longer
+/// periods, which share a colour (so that no colour of the key names two things).
+fn motion_key_name(m: MotionClass) -> String {
+    match m {
+        MotionClass::Periodic(n) if n as usize >= palette::PERIOD.len() => {
+            format!("period ≥ {}", palette::PERIOD.len())
+        }
+        m => m.name(),
     }
 }
 
@@ -145,7 +187,7 @@ pub fn map_scenes(spec: &MapSpec, cells: &[MapCell]) -> Vec<(&'static str, Scene
     };
     let with_diverged = |mut legend: Vec<(String, Rgba)>| {
         if diverged.iter().any(|d| *d) {
-            legend.push(("diverged".into(), DIVERGED));
+            legend.push(swatch("diverged", DIVERGED));
         }
         legend
     };
@@ -164,36 +206,37 @@ pub fn map_scenes(spec: &MapSpec, cells: &[MapCell]) -> Vec<(&'static str, Scene
         panel(
             "Impact type".into(),
             impact,
-            with_diverged(super::impact_legend()),
+            with_diverged(impact_swatches()),
         ),
     ));
     // Motion type.
-    let motions: Vec<String> = cells
+    let motions: Vec<Option<MotionClass>> = cells
         .iter()
-        .map(|c| c.result.as_ref().map_or(String::new(), |r| r.motion.name()))
+        .zip(&diverged)
+        .map(|(c, d)| c.result.as_ref().filter(|_| !*d).map(|r| r.motion))
         .collect();
     let motion: Vec<Rgba> = motions
         .iter()
         .zip(&diverged)
-        .map(|(m, d)| if *d { DIVERGED } else { motion_color(m) })
+        .map(|(m, d)| match (*d, m) {
+            (true, _) => DIVERGED,
+            (_, Some(m)) => motion_class_color(*m),
+            _ => EMPTY,
+        })
         .collect();
-    let mut kinds: Vec<&str> = motions
-        .iter()
-        .zip(&diverged)
-        .filter(|(m, d)| !**d && !m.is_empty())
-        .map(|(m, _)| m.as_str())
-        .collect();
-    kinds.sort_by_key(|m| {
-        (
-            !m.starts_with("period-"),
-            m.trim_start_matches("period-").parse::<u32>().unwrap_or(0),
-            m.to_string(),
-        )
-    });
-    kinds.dedup();
+    // The key: one swatch per colour shown, in the palette's order (periods first).
+    let order = |m: &MotionClass| match m {
+        MotionClass::Periodic(n) => (0, (*n).min(palette::PERIOD.len() as u32)),
+        MotionClass::QuasiPeriodic => (1, 0),
+        MotionClass::Chaotic => (2, 0),
+        MotionClass::Undetermined => (3, 0),
+    };
+    let mut kinds: Vec<MotionClass> = motions.iter().flatten().copied().collect();
+    kinds.sort_by_key(order);
+    kinds.dedup_by_key(|m| order(&*m));
     let legend = kinds
         .iter()
-        .map(|m| (m.to_string(), motion_color(m)))
+        .map(|m| swatch(&motion_key_name(*m), motion_class_color(*m)))
         .collect();
     out.push((
         "map-motion",
@@ -212,8 +255,8 @@ pub fn map_scenes(spec: &MapSpec, cells: &[MapCell]) -> Vec<(&'static str, Scene
         let legend = (0..5)
             .map(|k| {
                 let u = -m + 2.0 * m * k as f64 / 4.0;
-                (
-                    format!("λ1 = {:.3e} 1/s", 100.0 * u.sinh()),
+                swatch(
+                    &format!("λ1 = {:.3e} 1/s", 100.0 * u.sinh()),
                     diverging(0.5 + 0.5 * u / m),
                 )
             })
@@ -248,8 +291,8 @@ pub fn map_scenes(spec: &MapSpec, cells: &[MapCell]) -> Vec<(&'static str, Scene
         .filter(|_| lo.is_finite())
         .map(|k| {
             let v = lo + span * k as f64 / 4.0;
-            (
-                format!("RMS δ = {:.3} µm", v * 1e6),
+            swatch(
+                &format!("RMS δ = {:.3} µm", v * 1e6),
                 sequential(k as f64 / 4.0),
             )
         })
@@ -277,7 +320,7 @@ fn lle_colors(s: &[Option<f64>], diverged: &[bool], m: f64) -> Vec<Rgba> {
 }
 
 /// `figure map-omega-b` / `map-omega-er`: impact type and motion type over ω × `axis` (draft:
-/// 16 × 8 cells; paper: 64 × 48), the cells run as `gearscope map` runs them.
+/// 16 × 8 cells; paper: 32 × 20; `--map-cells`), the cells run as `gearscope map` runs them.
 pub fn preset(
     kind: super::FigureKind,
     axis: &'static Quantity,
@@ -285,10 +328,7 @@ pub fn preset(
 ) -> Result<super::Figure, super::FigureError> {
     use gearscope_core::map::{Continuation, MapAxis};
     use gearscope_core::sweep::SweepSpec;
-    let (nx, ny) = match d.settings.quality {
-        super::data::Quality::Draft => (16, 8),
-        super::data::Quality::Paper => (64, 48),
-    };
+    let [nx, ny] = d.settings.map_cells();
     let (y_from, y_to) = super::data::paper_sweep(axis).range;
     let (x_from, x_to) = super::data::paper_sweep(&OMEGA).range;
     let mut run = SweepSpec::new(OMEGA.key, 1.0, 1.0, 1);

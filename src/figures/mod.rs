@@ -7,6 +7,7 @@ mod gears;
 mod impact;
 pub mod map;
 mod output;
+mod phase;
 mod waterfall;
 
 use bifurcation::bifurcation;
@@ -15,8 +16,12 @@ use gears::gears;
 pub use gears::{contact_color, contact_name, gear_pose};
 pub use gearscope_render::scene;
 use impact::impact;
-pub use impact::{delta_band_plot, DeltaPlotStyle};
+pub use impact::{
+    delta_band_plot, event_label, event_mark, DeltaBandPlot, DeltaPlotStyle, TimeAxis,
+    MESH_PERIOD_TIME_LABEL,
+};
 pub use output::{render_figure, FigureFiles, ImageFormat, PrintSize, COMMIT};
+use phase::phase;
 use waterfall::waterfall;
 pub use waterfall::{waterfall_columns, waterfall_heights, WATERFALL_COLUMNS, WATERFALL_DECADES};
 
@@ -25,7 +30,6 @@ pub use data::{
     WaterfallView, DRAFT_SWEEP_POINTS, PAPER_SWEEPS, SECTION_POINTS_DRAFT, SECTION_POINTS_PAPER,
 };
 use gearscope_core::analysis::{Impact, IMPACT_DEFINITION_NOTE};
-use gearscope_core::model::Contact;
 use gearscope_core::params::{Quantity, BACKLASH, ERROR_AMPLITUDE, OMEGA};
 use gearscope_core::sim::{run_case, CaseResult, CaseSpec, Signal};
 use gearscope_core::solver::Sample;
@@ -102,32 +106,125 @@ pub fn all_finished<'p>(
 }
 
 /// The figure palette (sRGB), shared with the app's views.
+///
+/// Every categorical colour is one of Paul Tol's ("Colour schemes and templates", SRON,
+/// <https://personal.sron.nl/~pault/>; scheme named at each constant) or the Okabe–Ito set
+/// (M. Okabe and K. Ito, "Color Universal Design", 2008), picked so that the classes one
+/// figure shows stay apart for normal vision, under deuteranopia and in greyscale, and so
+/// that a mark has at least 3:1 contrast with the white page (WCAG 2.1 non-text contrast);
+/// `tests/referee/palette.rs` measures all three. No colour stands for two things in one
+/// figure: the impact classes, the motion classes and the impact events each have their own.
 pub mod palette {
     use gearscope_render::Rgba;
-    pub const BLUE: Rgba = [0.12, 0.38, 0.72, 1.0];
-    pub const ORANGE: Rgba = [0.90, 0.50, 0.10, 1.0];
-    pub const RED: Rgba = [0.80, 0.12, 0.12, 1.0];
-    pub const GREEN: Rgba = [0.15, 0.55, 0.25, 1.0];
-    pub const GREY: Rgba = [0.45, 0.45, 0.50, 1.0];
-    pub const PURPLE: Rgba = [0.50, 0.20, 0.65, 1.0];
+
+    /// An opaque sRGB colour from its hex code (0xRRGGBB).
+    pub const fn hex(rgb: u32) -> Rgba {
+        [
+            ((rgb >> 16) & 0xff) as f32 / 255.0,
+            ((rgb >> 8) & 0xff) as f32 / 255.0,
+            (rgb & 0xff) as f32 / 255.0,
+            1.0,
+        ]
+    }
+
+    // Hues for data lines and reference marks, by name.
+    /// Tol vibrant blue: the data line of a plot.
+    pub const BLUE: Rgba = hex(0x0077BB);
+    /// Okabe–Ito vermillion (the orange that keeps 3:1 on white).
+    pub const ORANGE: Rgba = hex(0xD55E00);
+    /// Tol vibrant red.
+    pub const RED: Rgba = hex(0xCC3311);
+    /// Tol bright green.
+    pub const GREEN: Rgba = hex(0x228833);
+    /// A neutral grey for reference lines (±b, zero).
+    pub const GREY: Rgba = hex(0x777777);
+    /// Tol bright purple.
+    pub const PURPLE: Rgba = hex(0xAA3377);
     /// The backlash band ±b.
     pub const GAP: Rgba = [0.85, 0.87, 0.92, 1.0];
+
+    // Impact classes, light to dark in grey (L* 62, 46, 22), apart under deuteranopia by
+    // their blue–yellow contrast; their marks differ in shape too (see `impact_shape`).
+    /// No impact: Tol medium-contrast light blue.
+    pub const IMPACT_NONE: Rgba = hex(0x6699CC);
+    /// Single-sided impact: Tol vibrant red.
+    pub const IMPACT_SINGLE: Rgba = RED;
+    /// Double-sided impact: Tol muted indigo.
+    pub const IMPACT_DOUBLE: Rgba = hex(0x332288);
+
+    // The events an impact figure marks on δ(t), apart from every impact class (whose
+    // colour a trace may carry) and from each other: Okabe–Ito bluish green and black.
+    /// Where the teeth separate (δ falls through +b).
+    pub const CONTACT_LOST: Rgba = hex(0x009E73);
+    /// Where the back flanks hit (δ falls through −b).
+    pub const BACK_FLANK_HIT: Rgba = hex(0x000000);
+
+    // Motion classes (regime maps, the λ1 strip), from Paul Tol's schemes: distinct hues
+    // for period-1 … period-4, then one for longer periods; quasi-periodic and chaotic the
+    // darkest, so the complex regions stand out in grey.
+    /// period-1 (Tol vibrant blue), period-2 (Tol light cyan), period-3 (Tol light pink),
+    /// period-4 (Tol high-contrast yellow), period-5 and longer (Tol muted green).
+    pub const PERIOD: [Rgba; 5] = [
+        BLUE,
+        hex(0x99DDFF),
+        hex(0xFFAABB),
+        hex(0xDDAA33),
+        hex(0x117733),
+    ];
+    /// Quasi-periodic: Tol muted wine.
+    pub const QUASI_PERIODIC: Rgba = hex(0x882255);
+    /// Chaotic: black.
+    pub const CHAOTIC: Rgba = hex(0x000000);
+    /// Undetermined: a mid grey (3.5:1 on white, so it still marks a point).
+    pub const UNDETERMINED: Rgba = hex(0x888888);
+    /// A diverged cell of a regime map: a dark grey.
+    pub const DIVERGED: Rgba = hex(0x444444);
 }
 use palette::*;
 
-/// Colour of an impact class: none blue, single-sided orange, double-sided red.
+/// Colour of an impact class: none light blue, single-sided red, double-sided indigo (see
+/// [`palette`]).
 pub fn impact_color(i: Impact) -> Rgba {
     match i {
-        Impact::None => BLUE,
-        Impact::Single => ORANGE,
-        Impact::Double => RED,
+        Impact::None => IMPACT_NONE,
+        Impact::Single => IMPACT_SINGLE,
+        Impact::Double => IMPACT_DOUBLE,
     }
 }
 
-/// Legend of the impact-class colours (see [`impact_color`]).
+/// The mark of an impact class, the second cue beside its colour, as the impact figures mark
+/// the events that define the classes: single-sided ● (the teeth part: "contact lost" ●),
+/// double-sided ▼ (the back flanks hit: "back-flank hit" ▼), none ◆.
+pub fn impact_shape(i: Impact) -> scene::MarkerShape {
+    match i {
+        Impact::None => scene::MarkerShape::Diamond,
+        Impact::Single => scene::MarkerShape::Circle,
+        Impact::Double => scene::MarkerShape::TriangleDown,
+    }
+}
+
+/// Key of the impact classes as marks (see [`impact_color`], [`impact_shape`]): "◆ no
+/// impact", "● single-sided", "▼ double-sided".
 pub fn impact_legend() -> Vec<(String, Rgba)> {
     [Impact::None, Impact::Single, Impact::Double]
-        .map(|i| (i.short_name().to_string(), impact_color(i)))
+        .map(|i| {
+            (
+                format!("{} {}", impact_shape(i).glyph(), i.short_name()),
+                impact_color(i),
+            )
+        })
+        .to_vec()
+}
+
+/// Key of the impact classes as swatches, for filled cells (regime maps): "■ no impact", ….
+pub fn impact_swatches() -> Vec<(String, Rgba)> {
+    [Impact::None, Impact::Single, Impact::Double]
+        .map(|i| {
+            (
+                format!("{} {}", scene::MarkerShape::Square.glyph(), i.short_name()),
+                impact_color(i),
+            )
+        })
         .to_vec()
 }
 
@@ -179,6 +276,43 @@ fn settings_note(d: &FigureData<'_>) -> String {
 
 /// Builds `kind` from (possibly cached) runs.
 pub fn build(kind: FigureKind, d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
+    let mut fig = build_laid_out(kind, d)?;
+    if d.settings.one_column() {
+        stack_panels(&mut fig.scene.panels);
+    }
+    Ok(fig)
+}
+
+/// Panels side by side put one under another, in reading order, each keeping its share of
+/// the height: at one column (85 mm) two plots abreast are each too narrow for their tick
+/// labels. The printed height then follows the rows (`PrintSize::fitted_to`).
+pub fn stack_panels(panels: &mut [Panel]) {
+    let abreast = panels.iter().enumerate().any(|(i, a)| {
+        panels[i + 1..].iter().any(|b| {
+            let overlap_y = a.area[1] < b.area[3] - 1e-4 && b.area[1] < a.area[3] - 1e-4;
+            let overlap_x = a.area[0] < b.area[2] - 1e-4 && b.area[0] < a.area[2] - 1e-4;
+            overlap_y && !overlap_x
+        })
+    });
+    if !abreast {
+        return;
+    }
+    let mut order: Vec<usize> = (0..panels.len()).collect();
+    order.sort_by(|&i, &j| {
+        let (a, b) = (panels[i].area, panels[j].area);
+        a[1].total_cmp(&b[1]).then(a[0].total_cmp(&b[0]))
+    });
+    let total: f32 = panels.iter().map(|p| p.area[3] - p.area[1]).sum();
+    let mut top = 0.0f32;
+    for i in order {
+        let h = (panels[i].area[3] - panels[i].area[1]) / total.max(1e-6);
+        panels[i].area = [0.0, top, 1.0, top + h];
+        top += h;
+    }
+}
+
+/// The figure at its own layout (two columns and screen).
+fn build_laid_out(kind: FigureKind, d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     match kind {
         FigureKind::WaterfallOmega | FigureKind::WaterfallB | FigureKind::WaterfallEr => {
             waterfall(SweptFigure::new(kind, d), d)
@@ -273,115 +407,6 @@ impl SweptFigure {
     }
 }
 
-// --- phase ----------------------------------------------------------------------------------
-
-fn phase(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
-    let omega = d.settings.omega;
-    let note = settings_note(d);
-    let r = finished(d.case(&OMEGA, omega)?, || {
-        format!("the case at ω = {omega} rad/s")
-    })?;
-    let poincare = r.poincare();
-    let mut csv = String::from("t,delta,delta_dot,y1,dy1,theta1,dtheta1,poincare\n");
-    let per_rev = r.grid.samples_per_rev as usize;
-    for (i, s) in r.steady.iter().enumerate() {
-        csv.push_str(&format!(
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}\n",
-            s.t,
-            s.delta,
-            s.delta_dot,
-            s.q[0],
-            s.v[0],
-            s.q[1],
-            s.v[1],
-            (i % per_rev.max(1) == 0) as u8
-        ));
-    }
-    let mut panels = Vec::new();
-    let specs: [(Signal, &str, &str); 3] = [
-        (Signal::Delta, "mesh deflection δ [m]", "dδ/dt [m/s]"),
-        (Signal::Y1, "lateral y1 [m]", "dy1/dt [m/s]"),
-        (Signal::Theta1, "torsional θ1 [rad]", "dθ1/dt [rad/s]"),
-    ];
-    // The trajectory of the last two revolutions (all of it is in the CSV) and the Poincaré
-    // points of the whole steady window.
-    let tail = data::tail_revolutions(r, 2);
-    for (i, (sig, xl, yl)) in specs.into_iter().enumerate() {
-        // The states in the phase plane of `sig`.
-        let portrait = |states: &[Sample]| -> Vec<[f32; 2]> {
-            states
-                .iter()
-                .map(|s| [sig.of(s) as f32, sig.rate_of(s) as f32])
-                .collect()
-        };
-        let line = Line {
-            points: portrait(tail),
-            color: BLUE,
-            width_px: 1.0,
-        };
-        let cloud = Cloud {
-            points: portrait(&poincare),
-            color: RED,
-            diameter_px: 6.0,
-        };
-        let x_range = padded_range(r.steady.iter().map(|s| sig.of(s)));
-        let y_range = padded_range(r.steady.iter().map(|s| sig.rate_of(s)));
-        let markers = if sig == Signal::Delta {
-            vec![
-                Marker {
-                    x: r.b,
-                    label: "+b".into(),
-                    color: GREY,
-                },
-                Marker {
-                    x: -r.b,
-                    label: "−b".into(),
-                    color: GREY,
-                },
-            ]
-        } else {
-            vec![]
-        };
-        panels.push(Panel {
-            area: [i as f32 / 3.0, 0.0, (i + 1) as f32 / 3.0, 1.0],
-            kind: PanelKind::Plot(Plot2d {
-                x_range,
-                y_range,
-                lines: vec![line],
-                clouds: vec![cloud],
-                markers,
-                ..Plot2d::new(
-                    format!(
-                        "({}) {}",
-                        ["a", "b", "c"][i],
-                        xl.split(" [").next().unwrap_or(xl)
-                    ),
-                    xl,
-                    yl,
-                )
-            }),
-        });
-    }
-    let steady = r.steady();
-    let motion = steady.motion.describe_with(r.grid.revs_per_common_period);
-    let title = format!(
-        "Phase portraits at ω = {omega} rad/s: {} · {motion} ({} Poincaré clusters)",
-        data::impact_title(r),
-        steady.poincare_clusters
-    );
-    Ok(Figure {
-        kind: FigureKind::Phase,
-        scene: Scene {
-            legend: vec![("• Poincaré points (once per revolution)".into(), RED)],
-            title,
-            note,
-            panels,
-        },
-        csv,
-        facts: serde_json::json!({ "omega": omega, "impact": steady.impact, "motion": motion }),
-    })
-}
-
 // --- validation -----------------------------------------------------------------------------
 
 /// A spectrum as (frequency [Hz], log10 amplitude) points up to `f_max`, amplitudes floored at
@@ -420,20 +445,22 @@ pub fn spectrum_plot(
     f_m: f64,
     harmonics: u32,
 ) -> Plot2d {
+    // Light, under the data: a marker names a frequency without covering the peak at it.
+    let light = |[r, g, b, _]: Rgba| [r, g, b, 0.4];
     let mut markers = vec![Marker {
         x: f_r,
-        label: "f_r".into(),
-        color: PURPLE,
+        label: "fᵣ".into(),
+        color: light(PURPLE),
     }];
     for n in 1..=harmonics {
         markers.push(Marker {
             x: n as f64 * f_m,
             label: if n == 1 {
-                "f_m".into()
+                "fₘ".into()
             } else {
-                format!("{n}f_m")
+                format!("{n}fₘ")
             },
-            color: RED,
+            color: light(RED),
         });
     }
     Plot2d {
@@ -486,22 +513,36 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     let f_max = 4.25 * f_m;
     let mut panels = Vec::new();
     // One tidy table: a row a point of a panel. `panel` says what x and y are: `time`
-    // (x = t [s], y = δ [m]) or `spectrum` (x = frequency [Hz], y = amplitude of δ [m]).
+    // (x = t [s], y = δ [m], every integration step of the revolution drawn) or `spectrum`
+    // (x = frequency [Hz], y = amplitude of δ [m]).
     let mut csv = String::from("panel,model,x,y\n");
-    let names = [
-        "2-DOF torsional reference (Eq. 16)",
-        "4-DOF lateral-torsional model",
-    ];
-    // One δ range for both models, so the panels compare at a glance.
-    let common_delta_range = padded_range(runs.iter().flat_map(|r| {
-        data::tail_revolutions(r, 1)
-            .iter()
-            .map(|s| s.delta)
-            .chain([r.b, -r.b])
-    }));
-    for (i, r) in runs.iter().enumerate() {
+    let names = ["2-DOF reference (Eq. 16)", "4-DOF model"];
+    // The last revolution of each at every integration step (the runs keep the analysis
+    // samples only), drawn against (t − t₀)/Tₘ from its start t₀.
+    let mut revolutions = Vec::new();
+    for r in &runs {
         let tail = data::tail_revolutions(r, 1);
-        for s in tail {
+        let window = [
+            tail.first().map_or(0.0, |s| s.t),
+            tail.last().map_or(0.0, |s| s.t),
+        ];
+        let steps = data::integration_steps(d.params, r, window[0], window[1]).map_err(|e| {
+            FigureError::Diverged {
+                what: format!("the last revolution at ω = {omega} rad/s, re-integrated"),
+                why: e.to_string(),
+            }
+        })?;
+        revolutions.push((window, steps));
+    }
+    // One δ range for both models, so the panels compare at a glance.
+    let common_delta_range = padded_range(
+        runs.iter()
+            .zip(&revolutions)
+            .flat_map(|(r, rev)| rev.1.samples.iter().map(|s| s.delta).chain([r.b, -r.b])),
+    );
+    let min_points = d.settings.line_points(0.5);
+    for (i, (r, (window, steps))) in runs.iter().zip(&revolutions).enumerate() {
+        for s in impact::covering(&steps.samples, *window) {
             csv.push_str(&format!(
                 "time,{},{:e},{:e}\n",
                 ["2dof", "4dof"][i],
@@ -516,16 +557,22 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
                 names[i],
                 data::impact_title(r)
             ),
-            "time t [s]",
-            tail,
+            MESH_PERIOD_TIME_LABEL,
+            &steps.samples,
             r.b,
             common_delta_range,
+            &TimeAxis {
+                origin_s: window[0],
+                unit_s: 1.0 / r.f_m(),
+                window_s: *window,
+            },
             &DeltaPlotStyle {
                 color: [GREEN, BLUE][i],
-                max_points: usize::MAX,
+                min_points,
                 contact_marks: false,
             },
-        );
+        )
+        .plot;
         plot.legend.clear();
         panels.push(Panel {
             area: [0.5 * i as f32, 0.0, 0.5 * (i + 1) as f32, 0.5],
@@ -573,12 +620,23 @@ fn validation(d: &mut FigureData<'_>) -> Result<Figure, FigureError> {
     Ok(Figure {
         kind: FigureKind::Validation,
         scene: Scene {
-            legend: vec![("±b: backlash gap (teeth apart)".into(), GREY)],
+            legend: vec![(impact::BACKLASH_LABEL.into(), GREY)],
             title: format!("Model validation at ω = {omega} rad/s: Eq. 16 reference vs 4-DOF model (paper Fig. 2)"),
             note,
             panels,
         },
         csv,
-        facts: serde_json::json!({ "omega": omega }),
+        facts: serde_json::json!({
+            "omega": omega,
+            "time_axis": "x = (t − t0)/Tm: mesh periods from the start t0 of the revolution drawn",
+            "t0_s": revolutions.iter().map(|(w, _)| w[0]).collect::<Vec<_>>(),
+            "mesh_period_s": 1.0 / f_m,
+            "integration_step_s": runs.iter().map(|r| r.grid.dt).collect::<Vec<_>>(),
+            "reintegration_max_deviation_m": revolutions
+                .iter()
+                .map(|(_, s)| s.max_deviation_m)
+                .collect::<Vec<_>>(),
+            "models": ["2dof", "4dof"],
+        }),
     })
 }

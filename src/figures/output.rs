@@ -131,6 +131,12 @@ pub struct PrintSize {
     pub dpi: f64,
     /// The run settings under the plot as well as in the sidecar.
     pub footer: bool,
+    /// The figure title at the top (false: none and no room for it, `figure --no-title`;
+    /// the sidecar keeps its text).
+    pub title: bool,
+    /// The height follows the figure's rows (`one-column`: the column's width is fixed, the
+    /// height is the figure's to choose), see [`PrintSize::fitted_to`].
+    pub height_from_figure: bool,
 }
 
 impl PrintSize {
@@ -180,6 +186,8 @@ impl PrintSize {
             height_mm,
             dpi,
             footer,
+            title: true,
+            height_from_figure: text == "one-column",
         };
         let [w, h] = p.size_px();
         if w > 8192 || h > 8192 {
@@ -190,13 +198,63 @@ impl PrintSize {
         Ok(p)
     }
 
+    /// Printed height [mm] of the tallest row of panels at one column: a plot keeps about
+    /// 30 mm of data height under its title and tick labels.
+    pub const ONE_COLUMN_ROW_MM: f64 = 42.0;
+    /// Room for the figure title and key above the rows [mm].
+    pub const ONE_COLUMN_HEADER_MM: f64 = 16.0;
+    /// The tallest figure a journal page holds [mm].
+    pub const MAX_FIGURE_HEIGHT_MM: f64 = 230.0;
+
+    /// This size for `scene`: with `height_from_figure`, as tall as its rows of panels need
+    /// (each row [`Self::ONE_COLUMN_ROW_MM`] for the tallest, the others in proportion),
+    /// never below the preset height nor above a page; otherwise unchanged.
+    pub fn fitted_to(&self, scene: &scene::Scene) -> PrintSize {
+        if !self.height_from_figure {
+            return *self;
+        }
+        // Rows: the distinct vertical extents of the panels.
+        let mut rows: Vec<[f32; 2]> = Vec::new();
+        for p in &scene.panels {
+            let [_, y0, _, y1] = p.area;
+            if !rows
+                .iter()
+                .any(|r| (r[0] - y0).abs() < 1e-4 && (r[1] - y1).abs() < 1e-4)
+            {
+                rows.push([y0, y1]);
+            }
+        }
+        let tallest = rows.iter().map(|r| r[1] - r[0]).fold(0.0f32, f32::max);
+        if tallest <= 0.0 {
+            return *self;
+        }
+        let rows_mm: f64 = rows
+            .iter()
+            .map(|r| Self::ONE_COLUMN_ROW_MM * f64::from((r[1] - r[0]) / tallest))
+            .sum();
+        let header = if self.title {
+            Self::ONE_COLUMN_HEADER_MM
+        } else {
+            0.5 * Self::ONE_COLUMN_HEADER_MM
+        };
+        // The PNG stays within the 8192 px a side that `parse` allows.
+        let max_mm = Self::MAX_FIGURE_HEIGHT_MM.min(8192.0 / self.dpi * 25.4);
+        PrintSize {
+            height_mm: (rows_mm + header).min(max_mm).max(self.height_mm),
+            ..*self
+        }
+    }
+
     /// The PNG's size [px].
     pub fn size_px(&self) -> [u32; 2] {
         [self.width_mm, self.height_mm].map(|mm| (mm / 25.4 * self.dpi).round().max(1.0) as u32)
     }
 
     pub fn typography(&self) -> scene::Typography {
-        scene::Typography::print(self.dpi as f32, self.footer)
+        scene::Typography {
+            show_title: self.title,
+            ..scene::Typography::print(self.dpi as f32, self.footer)
+        }
     }
 }
 
@@ -215,10 +273,13 @@ pub fn render_figure(
     formats: &[ImageFormat],
 ) -> Result<FigureFiles, FigureError> {
     let t0 = std::time::Instant::now();
+    let print = print.map(|p| p.fitted_to(&fig.scene));
     let (size, typo) = match &print {
         Some(p) => (p.size_px(), p.typography()),
         None => (size, scene::Typography::screen(size)),
     };
+    // One SI prefix per quantity across the figure's panels, in every format.
+    let typo = typo.for_scene(&fig.scene);
     let mut images = Vec::with_capacity(formats.len());
     let mut adapter = None;
     let mut drawing: Option<vector::Drawing> = None;
@@ -264,6 +325,10 @@ pub fn render_figure(
         "formats": formats,
         "size_px": size,
         "print": print,
+        // The title's text, and whether the image shows it (not with `--no-title`: the
+        // caption then carries it).
+        "title": fig.scene.title,
+        "title_drawn": print.as_ref().is_none_or(|p| p.title),
         "settings_note": fig.scene.note,
         "settings": d.settings,
         "params": d.params,

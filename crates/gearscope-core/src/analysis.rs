@@ -1,5 +1,5 @@
-//! Post-processing of a run: steady window, amplitude spectra, tooth-impact class, Poincaré
-//! points and period detection.
+//! Post-processing of a run: steady window, amplitude spectra, tooth-impact class, located
+//! contact events, Poincaré points and period detection.
 
 use crate::solver::Sample;
 use serde::{Deserialize, Serialize};
@@ -382,6 +382,149 @@ impl DeltaStats {
     }
 }
 
+/// Which contact boundary a located event crosses (the zones of [`crate::model::Contact`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactEventKind {
+    /// δ falls through +b: the drive flanks part (drive contact is lost).
+    Separation,
+    /// δ falls through −b: the back flanks meet.
+    BackFlankHit,
+}
+
+impl ContactEventKind {
+    /// The name tables and sidecars use: `separation`, `back-flank-hit`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ContactEventKind::Separation => "separation",
+            ContactEventKind::BackFlankHit => "back-flank-hit",
+        }
+    }
+
+    /// The deflection [m] the event crosses: +b or −b for the half backlash `b_m`.
+    pub fn boundary_m(self, b_m: f64) -> f64 {
+        match self {
+            ContactEventKind::Separation => b_m,
+            ContactEventKind::BackFlankHit => -b_m,
+        }
+    }
+}
+
+/// A contact event located between two samples: when δ crosses ±b, and δ there (exactly the
+/// boundary).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ContactEvent {
+    pub kind: ContactEventKind,
+    /// Time of the crossing [s].
+    pub t_s: f64,
+    /// δ at the crossing [m]: +b for a separation, −b for a back-flank hit.
+    pub delta_m: f64,
+}
+
+/// δ and dδ/dt [m, m/s] at `t_s` on the cubic Hermite interpolant between samples `a` and `b`
+/// (their δ and dδ/dt at both ends): the dense output the figures draw and locate events on.
+/// Exact for a cubic δ(t); `t_s` outside [a.t, b.t] extrapolates.
+pub fn delta_hermite(a: &Sample, b: &Sample, t_s: f64) -> (f64, f64) {
+    let h = b.t - a.t;
+    if !(h > 0.0) {
+        return (a.delta, a.delta_dot);
+    }
+    let s = (t_s - a.t) / h;
+    let (s2, s3) = (s * s, s * s * s);
+    let value = (2.0 * s3 - 3.0 * s2 + 1.0) * a.delta
+        + (s3 - 2.0 * s2 + s) * h * a.delta_dot
+        + (3.0 * s2 - 2.0 * s3) * b.delta
+        + (s3 - s2) * h * b.delta_dot;
+    let rate = ((6.0 * s2 - 6.0 * s) * a.delta
+        + (3.0 * s2 - 4.0 * s + 1.0) * h * a.delta_dot
+        + (6.0 * s - 6.0 * s2) * b.delta
+        + (3.0 * s2 - 2.0 * s) * h * b.delta_dot)
+        / h;
+    (value, rate)
+}
+
+/// Where the Hermite interpolant of δ between `a` and `b` crosses `level` [m] between
+/// `from_s` and `b.t`, given a sign change there (δ − level ≥ 0 at `from_s`, ≤ 0 at `b.t`,
+/// one of them nonzero): Newton steps kept inside a shrinking bracket, bisection where a step would
+/// leave it, so it always converges; to about 1e-15 of the step.
+fn falling_crossing(a: &Sample, b: &Sample, from_s: f64, level: f64) -> f64 {
+    let g = |t: f64| delta_hermite(a, b, t).0 - level;
+    let (mut lo, mut hi) = (from_s, b.t);
+    let (g_lo, g_hi) = (g(lo), g(hi));
+    if g_lo == 0.0 {
+        return lo;
+    }
+    if g_hi == 0.0 {
+        return hi;
+    }
+    // Start at the chord's crossing (what linear interpolation would give).
+    let mut t = lo + (hi - lo) * g_lo / (g_lo - g_hi);
+    // 1e-15 of the step, or a few units in the last place of t where those are coarser.
+    let resolution = (1e-15 * (b.t - a.t))
+        .max(4.0 * f64::EPSILON * a.t.abs().max(b.t.abs()))
+        .max(f64::MIN_POSITIVE);
+    for _ in 0..100 {
+        let (value, rate) = delta_hermite(a, b, t);
+        let gt = value - level;
+        if gt == 0.0 {
+            return t;
+        }
+        if gt > 0.0 {
+            lo = t;
+        } else {
+            hi = t;
+        }
+        let newton = t - gt / rate;
+        let next = if rate != 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - t).abs() <= resolution || hi - lo <= resolution {
+            return next.clamp(from_s, b.t);
+        }
+        t = next;
+    }
+    t.clamp(from_s, b.t)
+}
+
+/// The contact events of `samples` (in time order) with half backlash `b_m` [m]: every
+/// separation (δ falls through +b, leaving drive contact) and every back-flank hit (δ falls
+/// through −b, entering back contact), with the zones of [`crate::model::Contact::of`]. Each is
+/// located inside its step on the cubic Hermite interpolant of δ from δ and dδ/dt at both
+/// ends, not placed on a sample; its `delta_m` is exactly ±b. A step from drive to back
+/// contact holds both, the separation first.
+pub fn contact_events(samples: &[Sample], b_m: f64) -> Vec<ContactEvent> {
+    use crate::model::Contact;
+    let mut events = Vec::new();
+    for w in samples.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        if !(b.t > a.t) {
+            continue;
+        }
+        let (c0, c1) = (Contact::of(a.delta, b_m), Contact::of(b.delta, b_m));
+        // The back-flank crossing is sought after the separation's: δ is +b there, above −b.
+        let mut from_s = a.t;
+        if c0 == Contact::Drive && c1 != Contact::Drive {
+            let t_s = falling_crossing(a, b, a.t, b_m);
+            events.push(ContactEvent {
+                kind: ContactEventKind::Separation,
+                t_s,
+                delta_m: b_m,
+            });
+            from_s = t_s;
+        }
+        if c0 != Contact::Back && c1 == Contact::Back {
+            events.push(ContactEvent {
+                kind: ContactEventKind::BackFlankHit,
+                t_s: falling_crossing(a, b, from_s, -b_m),
+                delta_m: -b_m,
+            });
+        }
+    }
+    events
+}
+
 /// Motion type from the Poincaré points (once per driving-gear revolution).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase", tag = "kind", content = "period")]
@@ -637,5 +780,105 @@ impl SteadyAnalysis {
             motion,
             poincare_clusters,
         }
+    }
+}
+
+#[cfg(test)]
+mod contact_event_tests {
+    use super::*;
+
+    fn sample(t: f64, delta: f64, delta_dot: f64) -> Sample {
+        Sample {
+            t,
+            q: [0.0; 4],
+            v: [0.0; 4],
+            delta,
+            delta_dot,
+            mesh_force: 0.0,
+        }
+    }
+
+    /// δ = 2b cos ωt sampled 11 times a period: it falls through +b at ωt = π/3 and through
+    /// −b at ωt = 2π/3 (mod 2π). The located times are within 1/1000 of the sample spacing
+    /// of those (a placement on the next sample is 0.47 to 0.63 spacings off here).
+    #[test]
+    fn located_crossings_of_a_cosine_are_its_exact_crossings() {
+        let (b, omega) = (3e-5, 2.0 * std::f64::consts::PI * 800.0);
+        let period = std::f64::consts::TAU / omega;
+        let h = period / 11.0;
+        let samples: Vec<Sample> = (0..=44)
+            .map(|k| {
+                let t = 0.3 * h + k as f64 * h;
+                let phase = omega * t;
+                sample(t, 2.0 * b * phase.cos(), -2.0 * b * omega * phase.sin())
+            })
+            .collect();
+        let events = contact_events(&samples, b);
+        assert_eq!(events.len(), 8, "four periods: four of each, {events:?}");
+        for (i, e) in events.iter().enumerate() {
+            let (kind, base) = if i % 2 == 0 {
+                (ContactEventKind::Separation, std::f64::consts::FRAC_PI_3)
+            } else {
+                (
+                    ContactEventKind::BackFlankHit,
+                    2.0 * std::f64::consts::FRAC_PI_3,
+                )
+            };
+            assert_eq!(e.kind, kind, "event {i}");
+            assert_eq!(e.delta_m, kind.boundary_m(b), "δ is exactly the boundary");
+            let k = ((omega * e.t_s - base) / std::f64::consts::TAU).round();
+            let exact = (base + k * std::f64::consts::TAU) / omega;
+            assert!(
+                (e.t_s - exact).abs() < 1e-3 * h,
+                "event {i} at {:e} s, exact {exact:e} s: {:.2e} spacings off",
+                e.t_s,
+                (e.t_s - exact).abs() / h
+            );
+        }
+    }
+
+    /// The interpolant is exact for a cubic, so a cubic's crossing is found to round-off.
+    #[test]
+    fn a_cubic_crossing_is_located_to_round_off() {
+        let (b, t_root) = (5e-5, 0.0137);
+        let delta = |t: f64| {
+            let x = t - t_root;
+            (b - 4e3 * x * x * x - 2e-2 * x, -1.2e4 * x * x - 2e-2)
+        };
+        let (t0, t1) = (0.0130, 0.0150);
+        let (d0, r0) = delta(t0);
+        let (d1, r1) = delta(t1);
+        let events = contact_events(&[sample(t0, d0, r0), sample(t1, d1, r1)], b);
+        assert_eq!(events.len(), 1);
+        assert!(
+            (events[0].t_s - t_root).abs() < 1e-12,
+            "at {:e}, root {t_root:e}",
+            events[0].t_s
+        );
+    }
+
+    /// One step from drive to back contact holds both events, the separation first, and both
+    /// inside the step; rising through the boundaries is no event.
+    #[test]
+    fn a_step_through_the_whole_gap_holds_both_events_in_order() {
+        let b = 2e-5;
+        let down = [
+            sample(1.0, 2.0 * b, -4.0 * b),
+            sample(2.0, -2.0 * b, -4.0 * b),
+        ];
+        let events = contact_events(&down, b);
+        let kinds: Vec<_> = events.iter().map(|e| e.kind).collect();
+        assert_eq!(
+            kinds,
+            [ContactEventKind::Separation, ContactEventKind::BackFlankHit]
+        );
+        assert!(1.0 < events[0].t_s && events[0].t_s < events[1].t_s && events[1].t_s < 2.0);
+        // A straight line through ±b (the slopes agree with the chord): at 1.25 and 1.75.
+        assert!((events[0].t_s - 1.25).abs() < 1e-12 && (events[1].t_s - 1.75).abs() < 1e-12);
+        let up = [
+            sample(1.0, -2.0 * b, 4.0 * b),
+            sample(2.0, 2.0 * b, 4.0 * b),
+        ];
+        assert!(contact_events(&up, b).is_empty());
     }
 }

@@ -1,18 +1,24 @@
-//! Round anti-aliased 2-D point clouds.
+//! Anti-aliased 2-D point clouds of discs, squares, triangles or diamonds ([`MarkerShape`]).
 //!
 //! Two paths, chosen by the number of points:
 //! - up to [`PointRenderer::DENSITY_THRESHOLD`] points: instanced quads with an analytic
-//!   disc edge (exact per-point drawing order);
+//!   edge of the mark's shape (exact per-point drawing order);
 //! - above it: order-independent density splatting (see `shaders/points_density.wgsl`),
 //!   done in `prepare`/`set_view`, so a frame only copies one texture. All clouds then
-//!   share the largest diameter. On a software rasteriser (lavapipe) a point quad costs
+//!   share the largest diameter; uniformly coloured clouds keep their shapes, per-point
+//!   colours are drawn as discs. On a software rasteriser (lavapipe) a point quad costs
 //!   about a microsecond, so 10^6 quads take seconds; the splat takes milliseconds. On a
 //!   GPU it runs as a compute shader, on a CPU adapter in plain Rust (same arithmetic).
+//!
+//! Every shape has the area of the disc of the cloud's diameter (so no class looks heavier
+//! than another), with the sizes of [`crate::vector::marker_polygon`], which the vector
+//! output draws.
 
 use super::gpu_buffer::GrowBuffer;
 use super::instanced::PlotLayer;
 use super::pipeline::{self, PipelineSpec};
 use super::{pack_rgba, pack_rgba8, PassFormat, PlotView, RenderError, Rgba, Viewport};
+use crate::scene::MarkerShape;
 
 /// Colour of a cloud: one for all points, or one per point (sRGB bytes, straight alpha).
 #[derive(Clone, Copy, Debug)]
@@ -30,16 +36,33 @@ pub struct PointCloud<'a> {
     pub diameter_px: f32,
 }
 
+/// One mark as the shaders read it (`PointIn` in `points2d.wgsl`, `Point` in
+/// `points_density.wgsl`: 24 bytes, the same layout in both).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 struct PointInstance {
     pos: [f32; 2],
     color: u32,
     diameter_px: f32,
+    /// [`shape_code`] of the mark.
+    shape: u32,
+    _pad: u32,
 }
 
-const POINT_ATTRS: [wgpu::VertexAttribute; 3] =
-    wgpu::vertex_attr_array![0 => Float32x2, 1 => Unorm8x4, 2 => Float32];
+const POINT_ATTRS: [wgpu::VertexAttribute; 4] =
+    wgpu::vertex_attr_array![0 => Float32x2, 1 => Unorm8x4, 2 => Float32, 3 => Uint32];
+
+/// The number a shader knows a shape by (the `SHAPE_*` constants of `points2d.wgsl` and
+/// `points_density.wgsl`).
+fn shape_code(shape: MarkerShape) -> u32 {
+    match shape {
+        MarkerShape::Circle => 0,
+        MarkerShape::Square => 1,
+        MarkerShape::TriangleUp => 2,
+        MarkerShape::TriangleDown => 3,
+        MarkerShape::Diamond => 4,
+    }
+}
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
@@ -53,6 +76,8 @@ struct DensityUniform {
     per_point: u32,
     _pad: [u32; 2],
     colors: [[f32; 4]; MAX_CLOUD_CHANNELS],
+    /// [`shape_code`] of each cloud's marks (per-point colours: discs).
+    shapes: [u32; MAX_CLOUD_CHANNELS],
 }
 
 #[repr(C)]
@@ -74,6 +99,7 @@ enum DensityColors {
     /// One channel per cloud; the instance colour field holds the cloud index.
     Clouds {
         colors: [Rgba; MAX_CLOUD_CHANNELS],
+        shapes: [u32; MAX_CLOUD_CHANNELS],
         n: usize,
     },
     PerPoint,
@@ -278,11 +304,16 @@ impl DensityPath {
         let vp = view.viewport;
         let size = [vp.width_px.max(1), vp.height_px.max(1)];
         let (scale, origin) = view.ndc_transform();
-        let (n_channels, per_point, colors) = match self.colors {
-            DensityColors::Clouds { colors, n } => {
-                (n.clamp(1, MAX_CLOUD_CHANNELS) as u32, 0, colors)
+        let (n_channels, per_point, colors, shapes) = match self.colors {
+            DensityColors::Clouds { colors, shapes, n } => {
+                (n.clamp(1, MAX_CLOUD_CHANNELS) as u32, 0, colors, shapes)
             }
-            DensityColors::PerPoint => (4, 1, [[0.0; 4]; MAX_CLOUD_CHANNELS]),
+            DensityColors::PerPoint => (
+                4,
+                1,
+                [[0.0; 4]; MAX_CLOUD_CHANNELS],
+                [0; MAX_CLOUD_CHANNELS],
+            ),
         };
         let u = DensityUniform {
             scale,
@@ -294,6 +325,7 @@ impl DensityPath {
             per_point,
             _pad: [0; 2],
             colors,
+            shapes,
         };
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
         let c = CompositeUniform {
@@ -518,8 +550,7 @@ impl PointRenderer {
         self.density.active
     }
 
-    /// Uploads the clouds (drawn in order, later clouds on top, on the instanced path) and
-    /// the view. A copy of the points is kept for [`Self::set_view`] (16 bytes per point).
+    /// Uploads the clouds as discs (see [`Self::prepare_shaped`]).
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
@@ -527,6 +558,21 @@ impl PointRenderer {
         view: &PlotView,
         clouds: &[PointCloud<'_>],
     ) -> Result<(), RenderError> {
+        self.prepare_shaped(device, queue, view, clouds, &[])
+    }
+
+    /// Uploads the clouds (drawn in order, later clouds on top, on the instanced path) and
+    /// the view; cloud `i` is drawn in `shapes[i]` (discs where `shapes` ends). A copy of
+    /// the points is kept for [`Self::set_view`] (24 bytes per point).
+    pub fn prepare_shaped(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        view: &PlotView,
+        clouds: &[PointCloud<'_>],
+        shapes: &[MarkerShape],
+    ) -> Result<(), RenderError> {
+        let shape_of = |i: usize| shape_code(shapes.get(i).copied().unwrap_or_default());
         self.scratch.clear();
         self.max_diameter_px = 1.0;
         let total: usize = clouds.iter().map(|c| c.points.len()).sum();
@@ -543,8 +589,13 @@ impl PointRenderer {
             Some(cs) if self.density.active && !cs.is_empty() && cs.len() <= MAX_CLOUD_CHANNELS => {
                 let mut colors = [[0.0; 4]; MAX_CLOUD_CHANNELS];
                 colors[..cs.len()].copy_from_slice(cs);
+                let mut cloud_shapes = [0; MAX_CLOUD_CHANNELS];
+                for (i, s) in cloud_shapes.iter_mut().enumerate().take(cs.len()) {
+                    *s = shape_of(i);
+                }
                 self.density.colors = DensityColors::Clouds {
                     colors,
+                    shapes: cloud_shapes,
                     n: cs.len(),
                 };
                 true
@@ -556,6 +607,7 @@ impl PointRenderer {
         };
         for (index, cloud) in clouds.iter().enumerate() {
             let diameter_px = cloud.diameter_px.max(0.0);
+            let shape = shape_of(index);
             self.max_diameter_px = self.max_diameter_px.max(diameter_px);
             let finite = |p: &[f32; 2]| p[0].is_finite() && p[1].is_finite();
             match cloud.colors {
@@ -571,6 +623,8 @@ impl PointRenderer {
                                 pos,
                                 color,
                                 diameter_px,
+                                shape,
+                                _pad: 0,
                             }
                         }));
                 }
@@ -592,6 +646,8 @@ impl PointRenderer {
                                 pos,
                                 color: pack_rgba8(c),
                                 diameter_px,
+                                shape,
+                                _pad: 0,
                             }),
                     );
                 }
@@ -600,7 +656,7 @@ impl PointRenderer {
         self.n_points = u32::try_from(self.scratch.len()).map_err(|_| {
             RenderError::InvalidInput(format!("{} points is too many", self.scratch.len()))
         })?;
-        // The CPU splat reads `scratch` directly: no need to upload 16 bytes per point.
+        // The CPU splat reads `scratch` directly: no need to upload 24 bytes per point.
         self.instances_uploaded = false;
         if !(self.density.active && self.density.cpu_splat) {
             self.upload_instances(device, queue)?;

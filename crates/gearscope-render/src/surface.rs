@@ -41,6 +41,51 @@ pub fn unit_box_edges() -> Vec<[[f32; 3]; 2]> {
     edges
 }
 
+/// The sides of the unit box away from an eye at `eye` (box coordinates, above the floor):
+/// x = `near.0` and z = `near.1` are the planes towards the eye (0 or 1 each).
+pub(crate) fn near_sides(eye: Vec3) -> (f32, f32) {
+    (
+        if eye.x >= 0.5 { 1.0 } else { 0.0 },
+        if eye.z >= 0.5 { 1.0 } else { 0.0 },
+    )
+}
+
+/// The edges of the unit box that frame its far walls (the floor, the back wall and the far
+/// side wall) as seen from `eye` (box coordinates): the three edges at the near top corner
+/// are left out, because they would cross the surface in front of the ridges behind them.
+pub fn far_box_edges(eye: Vec3) -> Vec<[[f32; 3]; 2]> {
+    let (x_near, z_near) = near_sides(eye);
+    unit_box_edges()
+        .into_iter()
+        .filter(|[a, b]| {
+            let along = |k: usize| a[k] != b[k];
+            let at = |k: usize, v: f32| a[k] == v && b[k] == v;
+            let near_top_x = along(0) && at(1, 1.0) && at(2, z_near);
+            let near_top_z = along(2) && at(1, 1.0) && at(0, x_near);
+            let near_upright = along(1) && at(0, x_near) && at(2, z_near);
+            !(near_top_x || near_top_z || near_upright)
+        })
+        .collect()
+}
+
+/// Horizontal lines on the far walls (the back wall and the far side wall) at heights
+/// `heights` (0..1 of the box), as seen from `eye` (box coordinates): a grid to read the
+/// amplitude against, behind the surface.
+pub fn far_wall_grid(eye: Vec3, heights: &[f32]) -> Vec<[[f32; 3]; 2]> {
+    let (x_near, z_near) = near_sides(eye);
+    let (x_far, z_far) = (1.0 - x_near, 1.0 - z_near);
+    heights
+        .iter()
+        .filter(|h| (0.0..=1.0).contains(*h))
+        .flat_map(|&h| {
+            [
+                [[0.0, h, z_far], [1.0, h, z_far]],
+                [[x_far, h, 0.0], [x_far, h, 1.0]],
+            ]
+        })
+        .collect()
+}
+
 /// The surface's colour map (`shaders/surface.wgsl`'s polynomial fit of viridis, sRGB), unlit:
 /// for colour bars that match it.
 pub fn viridis(t: f32) -> [f32; 4] {
@@ -65,6 +110,11 @@ pub fn viridis(t: f32) -> [f32; 4] {
 
 /// Orbit camera around `target`: yaw about +y (0 = looking from +z towards −z, positive
 /// turns the eye towards +x), pitch above the x–z plane, distance in box units.
+///
+/// The data live in the unit box; the box is drawn stretched by `box_scale` (a figure makes
+/// the amplitude axis taller or flatter to fill its panel). `target`, `distance` and
+/// [`Self::eye`] are in the stretched ("display") space; [`Self::eye_in_box`] is the eye in
+/// the box's own coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OrbitCamera {
     pub target: Vec3,
@@ -72,6 +122,8 @@ pub struct OrbitCamera {
     pub pitch_rad: f32,
     pub distance: f32,
     pub fov_y_rad: f32,
+    /// Drawn size of the unit box along x, y and z (1, 1, 1: a cube).
+    pub box_scale: Vec3,
 }
 
 impl Default for OrbitCamera {
@@ -84,36 +136,70 @@ impl Default for OrbitCamera {
             pitch_rad: 30.0f32.to_radians(),
             distance: 2.75,
             fov_y_rad: 35.0f32.to_radians(),
+            box_scale: Vec3::ONE,
         }
     }
 }
 
 impl OrbitCamera {
+    /// The eye in display space (see the type's note).
     pub fn eye(&self) -> Vec3 {
         let (sy, cy) = self.yaw_rad.sin_cos();
         let (sp, cp) = self.pitch_rad.clamp(-1.55, 1.55).sin_cos();
         self.target + self.distance.max(1e-3) * Vec3::new(cp * sy, sp, cp * cy)
     }
 
-    /// Projection × view for a viewport of the given aspect (width / height); depth 0..1.
-    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+    /// The eye in the unit box's coordinates (for shading and for which sides are near).
+    pub fn eye_in_box(&self) -> Vec3 {
+        self.eye() / self.scale()
+    }
+
+    /// A point of the unit box in display space.
+    pub fn display_point(&self, p: Vec3) -> Vec3 {
+        p * self.scale()
+    }
+
+    fn scale(&self) -> Vec3 {
+        self.box_scale.max(Vec3::splat(1e-3))
+    }
+
+    /// Projection × view of display space, for a viewport of the given aspect; depth 0..1.
+    fn display_view_proj(&self, aspect: f32) -> Mat4 {
         let d = self.distance.max(1e-3);
         let proj = Mat4::perspective_rh(self.fov_y_rad, aspect, 0.02 * d, 10.0 * d);
         proj * Mat4::look_at_rh(self.eye(), self.target, Vec3::Y)
+    }
+
+    /// Projection × view × the box's stretch: unit-box coordinates to clip space, for a
+    /// viewport of the given aspect (width / height); depth 0..1.
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        self.display_view_proj(aspect) * Mat4::from_scale(self.scale())
     }
 
     /// The same view from the distance at which the unit box (heights 0..1) fills `fill` of
     /// the viewport's half-width or half-height in normalised coordinates, whichever binds
     /// first, and centred on it: a figure's box then uses its canvas at any aspect.
     pub fn fitted(&self, viewport: &Viewport, fill: f32) -> OrbitCamera {
+        self.fitted_into(viewport, [-fill, -fill, fill, fill])
+    }
+
+    /// The same view (yaw, pitch, stretch) from the distance and target at which the box's
+    /// projection just fits the rectangle `ndc` = [x0, y0, x1, y1] of normalised device
+    /// coordinates (y up), binding on its width or height, and is centred in it.
+    pub fn fitted_into(&self, viewport: &Viewport, ndc: [f32; 4]) -> OrbitCamera {
         let corners: Vec<Vec3> = (0..8)
             .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32))
             .collect();
         let mut cam = OrbitCamera {
-            target: Vec3::splat(0.5),
+            target: self.display_point(Vec3::splat(0.5)),
             ..*self
         };
         let aspect = viewport.aspect();
+        let (w, h) = (
+            (ndc[2] - ndc[0]).abs().max(1e-3),
+            (ndc[3] - ndc[1]).abs().max(1e-3),
+        );
+        let centre = (0.5 * (ndc[0] + ndc[2]), 0.5 * (ndc[1] + ndc[3]));
         let extent = |c: &OrbitCamera| {
             let m = c.view_proj(aspect);
             corners.iter().fold(
@@ -138,30 +224,38 @@ impl OrbitCamera {
                 },
             )
         };
-        // The box's projected size falls with distance: bisect for the one that fills.
-        let (mut near, mut far) = (0.8f32, 20.0f32);
-        for _ in 0..40 {
-            cam.distance = 0.5 * (near + far);
-            let (x0, x1, y0, y1) = extent(&cam);
-            let size = (0.5 * (x1 - x0)).max(0.5 * (y1 - y0));
-            if size > fill {
-                near = cam.distance;
-            } else {
-                far = cam.distance;
+        let size = self.scale().max_element();
+        // Distance and target depend on each other a little off the view's centre (the
+        // perspective): alternate until both settle.
+        for _ in 0..4 {
+            // The box's projected size falls with distance: bisect for the one that fills.
+            let (mut near, mut far) = (0.5 * size, 40.0 * size);
+            for _ in 0..36 {
+                cam.distance = 0.5 * (near + far);
+                let (x0, x1, y0, y1) = extent(&cam);
+                if ((x1 - x0) / w).max((y1 - y0) / h) > 1.0 {
+                    near = cam.distance;
+                } else {
+                    far = cam.distance;
+                }
             }
-        }
-        cam.distance = far;
-        // Centre the projected box: move the target by the offset of its centre (two passes
-        // are enough for the small perspective change).
-        for _ in 0..2 {
-            let (x0, x1, y0, y1) = extent(&cam);
-            let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-            let inv = cam.view_proj(aspect).inverse();
-            let centre_clip = cam.view_proj(aspect) * cam.target.extend(1.0);
-            let depth = centre_clip.z / centre_clip.w;
-            let shifted = inv * glam::Vec4::new(cx, cy, depth, 1.0);
-            let shifted = shifted.truncate() / shifted.w;
-            cam.target += shifted - cam.target;
+            cam.distance = far;
+            // Move the projected box's centre onto the rectangle's: shift the target (and
+            // the eye with it) by the display-space offset between the points seen there
+            // (two passes are enough for the small perspective change).
+            for _ in 0..2 {
+                let (x0, x1, y0, y1) = extent(&cam);
+                let m = cam.display_view_proj(aspect);
+                let inv = m.inverse();
+                let c = m * cam.target.extend(1.0);
+                let depth = c.z / c.w;
+                let seen_at = |x: f32, y: f32| {
+                    let p = inv * glam::Vec4::new(x, y, depth, 1.0);
+                    p.truncate() / p.w
+                };
+                cam.target +=
+                    seen_at(0.5 * (x0 + x1), 0.5 * (y0 + y1)) - seen_at(centre.0, centre.1);
+            }
         }
         cam
     }
@@ -531,7 +625,8 @@ impl SurfaceRenderer {
         let light = LIGHT_DIR.normalize();
         let u = CameraUniform {
             view_proj: camera.view_proj(viewport.aspect()).to_cols_array_2d(),
-            eye: camera.eye().extend(1.0).to_array(),
+            // Shading works in the box's coordinates (the surface's positions).
+            eye: camera.eye_in_box().extend(1.0).to_array(),
             light_dir: light.extend(0.0).to_array(),
             viewport_px: [
                 viewport.width_px.max(1) as f32,

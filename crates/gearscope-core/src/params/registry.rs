@@ -50,8 +50,10 @@ impl Rule {
 }
 
 /// One quantity: `key` (`section.key` in the file, or `omega`), the symbol a figure writes
-/// (`b`, `e_r`, `ω`), the SI unit (empty for counts and switches), its rule (kind and valid
-/// range), a short name, and the range a slider or a default sweep spans, where it has one.
+/// (`b`, `eᵣ`, `ω`: Greek and Unicode subscripts, as printed; `r_b1`, `T_dm` and `φ_d` keep
+/// the underscore, Unicode having no subscript b or d), the SI unit (empty for counts and
+/// switches), its rule (kind and valid range), a short name, and the range a slider or a
+/// default sweep spans, where it has one.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Quantity {
     pub key: &'static str,
@@ -187,12 +189,12 @@ pub const BACKLASH: Quantity = Quantity {
     ..q("mesh.b", "b", "half backlash", "m", Rule::NonNegative)
 };
 
-/// The transmission-error amplitude e_r [m] (`mesh.er`), one of the three with a slider.
+/// The transmission-error amplitude eᵣ [m] (`mesh.er`), one of the three with a slider.
 pub const ERROR_AMPLITUDE: Quantity = Quantity {
     span: Some(Span::linear(0.0, 6e-5)),
     ..q(
         "mesh.er",
-        "e_r",
+        "eᵣ",
         "transmission error amplitude",
         "m",
         Rule::NonNegative,
@@ -202,39 +204,39 @@ pub const ERROR_AMPLITUDE: Quantity = Quantity {
 /// Every key of the parameter file, in file order.
 #[rustfmt::skip]
 pub const FIELDS: &[Quantity] = &[
-    q("gear.z1", "z_1", "teeth of the driving gear", "", Rule::PositiveInt),
-    q("gear.z2", "z_2", "teeth of the driven gear", "", Rule::PositiveInt),
-    q("gear.module", "m_n", "module", "m", Rule::Positive),
+    q("gear.z1", "z₁", "teeth of the driving gear", "", Rule::PositiveInt),
+    q("gear.z2", "z₂", "teeth of the driven gear", "", Rule::PositiveInt),
+    q("gear.module", "mₙ", "module", "m", Rule::Positive),
     q("gear.pressure_angle", "α", "pressure angle", "rad", Rule::OpenInterval(0.0, std::f64::consts::FRAC_PI_2)),
     q("gear.face_width", "w", "face width", "m", Rule::Positive),
     q("gear.rb1", "r_b1", "base-circle radius of the driving gear", "m", Rule::Positive),
     q("gear.rb2", "r_b2", "base-circle radius of the driven gear", "m", Rule::Positive),
-    q("gear.m1", "m_1", "mass of the driving gear", "kg", Rule::Positive),
-    q("gear.m2", "m_2", "mass of the driven gear", "kg", Rule::Positive),
-    q("gear.J1", "J_1", "moment of inertia of the driving gear", "kg m^2", Rule::Positive),
-    q("gear.J2", "J_2", "moment of inertia of the driven gear", "kg m^2", Rule::Positive),
-    q("gear.rho1", "ρ_1", "eccentricity of the driving gear", "m", Rule::NonNegative),
-    q("gear.rho2", "ρ_2", "eccentricity of the driven gear", "m", Rule::NonNegative),
-    q("mesh.km", "k_m", "mesh stiffness", "N/m", Rule::Positive),
-    q("mesh.cm", "c_m", "mesh damping", "N s/m", Rule::NonNegative),
+    q("gear.m1", "m₁", "mass of the driving gear", "kg", Rule::Positive),
+    q("gear.m2", "m₂", "mass of the driven gear", "kg", Rule::Positive),
+    q("gear.J1", "J₁", "moment of inertia of the driving gear", "kg m^2", Rule::Positive),
+    q("gear.J2", "J₂", "moment of inertia of the driven gear", "kg m^2", Rule::Positive),
+    q("gear.rho1", "ρ₁", "eccentricity of the driving gear", "m", Rule::NonNegative),
+    q("gear.rho2", "ρ₂", "eccentricity of the driven gear", "m", Rule::NonNegative),
+    q("mesh.km", "kₘ", "mesh stiffness", "N/m", Rule::Positive),
+    q("mesh.cm", "cₘ", "mesh damping", "N s/m", Rule::NonNegative),
     BACKLASH,
-    q("mesh.e0", "e_0", "mean static transmission error", "m", Rule::Finite),
+    q("mesh.e0", "e₀", "mean static transmission error", "m", Rule::Finite),
     ERROR_AMPLITUDE,
-    q("mesh.phie", "φ_e", "transmission error phase", "rad", Rule::Finite),
-    q("support.ks1", "k_s1", "lateral stiffness, driving gear", "N/m", Rule::Positive),
-    q("support.ks2", "k_s2", "lateral stiffness, driven gear", "N/m", Rule::Positive),
-    q("support.kt1", "k_t1", "torsional stiffness, driving gear", "N m/rad", Rule::NonNegative),
-    q("support.kt2", "k_t2", "torsional stiffness, driven gear", "N m/rad", Rule::NonNegative),
-    q("support.cs1", "c_s1", "lateral damping, driving gear", "N s/m", Rule::NonNegative),
-    q("support.cs2", "c_s2", "lateral damping, driven gear", "N s/m", Rule::NonNegative),
-    q("support.ct1", "c_t1", "torsional damping, driving gear", "N m s/rad", Rule::NonNegative),
-    q("support.ct2", "c_t2", "torsional damping, driven gear", "N m s/rad", Rule::NonNegative),
+    q("mesh.phie", "φₑ", "transmission error phase", "rad", Rule::Finite),
+    q("support.ks1", "kₛ₁", "lateral stiffness, driving gear", "N/m", Rule::Positive),
+    q("support.ks2", "kₛ₂", "lateral stiffness, driven gear", "N/m", Rule::Positive),
+    q("support.kt1", "kₜ₁", "torsional stiffness, driving gear", "N m/rad", Rule::NonNegative),
+    q("support.kt2", "kₜ₂", "torsional stiffness, driven gear", "N m/rad", Rule::NonNegative),
+    q("support.cs1", "cₛ₁", "lateral damping, driving gear", "N s/m", Rule::NonNegative),
+    q("support.cs2", "cₛ₂", "lateral damping, driven gear", "N s/m", Rule::NonNegative),
+    q("support.ct1", "cₜ₁", "torsional damping, driving gear", "N m s/rad", Rule::NonNegative),
+    q("support.ct2", "cₜ₂", "torsional damping, driven gear", "N m s/rad", Rule::NonNegative),
     q("load.Tdm", "T_dm", "mean driving torque", "N m", Rule::Finite),
     q("load.Tdr", "T_dr", "driving torque fluctuation", "N m", Rule::NonNegative),
     q("load.phid", "φ_d", "driving torque phase", "rad", Rule::Finite),
-    q("load.Tlm", "T_lm", "mean load torque", "N m", Rule::Finite),
-    q("load.Tlr", "T_lr", "load torque fluctuation", "N m", Rule::NonNegative),
-    q("load.phil", "φ_l", "load torque phase", "rad", Rule::Finite),
+    q("load.Tlm", "Tₗₘ", "mean load torque", "N m", Rule::Finite),
+    q("load.Tlr", "Tₗᵣ", "load torque fluctuation", "N m", Rule::NonNegative),
+    q("load.phil", "φₗ", "load torque phase", "rad", Rule::Finite),
     q("load.g", "g", "gravitational acceleration", "m/s^2", Rule::NonNegative),
     q("options.gravity_at_mass_center", "", "gravity acts at the mass centre", "", Rule::Bool),
     q("options.mesh_damping_in_backlash", "", "mesh damping also inside the gap", "", Rule::Bool),

@@ -12,7 +12,9 @@
 //! For one-shot images use the painter (`ui.painter()`), which draws on the first frame; an
 //! `egui::Window` is invisible on its first frame (sizing pass) and needs a second one.
 //!
-//! The tick maths (positions, labels, SI prefixes) is plain arithmetic, in `overlay/ticks.rs`.
+//! The tick maths (positions, labels, SI prefixes) and the typesetting of text (subscripts,
+//! the minus sign) are plain arithmetic, in `overlay/ticks.rs`. Text is set in the figures'
+//! typeface (DejaVu Sans, [`crate::scene::fonts`]); a title's panel letter "(a)" in bold.
 
 use std::f32::consts::FRAC_PI_2;
 use std::time::Instant;
@@ -23,7 +25,10 @@ use super::{PassFormat, PixelRect, PlotView, RenderError};
 
 mod ticks;
 use ticks::thin_x_ticks;
-pub use ticks::{format_tick, labelled_axis_ticks, nice_ticks, si_text, AxisScale};
+pub use ticks::{
+    fitted_axis_ticks, format_tick, label_width_em, labelled_axis_ticks, nice_ticks, si_prefix,
+    si_text, typeset, AxisScale, PrefixPlan, TickRoom, MAX_TICKS, MIN_TICKS,
+};
 
 /// An egui frame ready to paint.
 struct PreparedFrame {
@@ -58,8 +63,11 @@ impl Overlay {
                 predictable_texture_filtering: false,
             },
         );
+        let ctx = egui::Context::default();
+        // The figures' typeface (set before the first frame, so that it lays out every text).
+        ctx.set_fonts(crate::scene::fonts());
         Self {
-            ctx: egui::Context::default(),
+            ctx,
             renderer,
             format,
             frame: None,
@@ -188,6 +196,9 @@ pub struct AxesStyle {
     pub title_size_pt: f32,
     /// Width of the frame, ticks and grid [pt].
     pub line_pt: f32,
+    /// The largest magnitude of each quantity across the figure, so that every axis of one
+    /// quantity gets one SI prefix (empty: each axis chooses its own).
+    pub prefixes: PrefixPlan,
 }
 
 impl AxesStyle {
@@ -217,6 +228,7 @@ impl AxesStyle {
             label_size_pt: 13.5,
             title_size_pt: 16.0,
             line_pt: 1.0,
+            prefixes: PrefixPlan::default(),
         }
     }
 
@@ -250,8 +262,52 @@ pub struct AxesSpec<'a> {
 /// The smallest text size a figure uses [pt] (what a journal prints legibly).
 pub const MIN_TEXT_PT: f32 = 6.0;
 
-/// The proportional font of `size_pt` that fits `text` into `max_width_pt`, shrunk to no less
-/// than `min_size_pt`.
+/// The bold font of `size_pt` when the painter's context has the figures' fonts
+/// ([`crate::scene::fonts`]; a context with egui's defaults has no bold face).
+fn bold_font(painter: &egui::Painter, size_pt: f32) -> Option<FontId> {
+    let family = crate::scene::bold_family();
+    painter
+        .ctx()
+        .fonts(|f| f.definitions().families.contains_key(&family))
+        .then(|| FontId::new(size_pt, family))
+}
+
+/// Length [bytes] of the panel letter that begins `text`: "(a)", "(b2)" (then a space or the
+/// end of the text).
+pub(crate) fn panel_letter_len(text: &str) -> Option<usize> {
+    let rest = text.strip_prefix('(')?;
+    let close = rest.find(')')?;
+    let letter = &rest[..close];
+    let after = &rest[close + 1..];
+    ((1..=3).contains(&letter.len())
+        && letter.chars().all(|c| c.is_ascii_alphanumeric())
+        && (after.is_empty() || after.starts_with(' ')))
+    .then_some(close + 2)
+}
+
+/// One line of `text` as a figure sets it: typeset ([`typeset`]: subscripts, minus signs)
+/// at `size_pt`, a leading panel letter "(a)" in bold.
+pub(crate) fn rich_job(
+    painter: &egui::Painter,
+    text: &str,
+    size_pt: f32,
+    color: Color32,
+) -> egui::text::LayoutJob {
+    let text = typeset(text);
+    let regular = egui::TextFormat::simple(FontId::proportional(size_pt), color);
+    let mut job = egui::text::LayoutJob::default();
+    match (panel_letter_len(&text), bold_font(painter, size_pt)) {
+        (Some(n), Some(bold)) => {
+            job.append(&text[..n], 0.0, egui::TextFormat::simple(bold, color));
+            job.append(&text[n..], 0.0, regular);
+        }
+        _ => job.append(&text, 0.0, regular),
+    }
+    job
+}
+
+/// The proportional font of `size_pt` that fits `text` (as [`rich_job`] sets it) into
+/// `max_width_pt`, shrunk to no less than `min_size_pt`.
 pub(crate) fn fitted_font(
     painter: &egui::Painter,
     text: &str,
@@ -260,11 +316,7 @@ pub(crate) fn fitted_font(
     max_width_pt: f32,
 ) -> FontId {
     let width = painter
-        .layout_no_wrap(
-            text.to_owned(),
-            FontId::proportional(size_pt),
-            Color32::BLACK,
-        )
+        .layout_job(rich_job(painter, text, size_pt, Color32::BLACK))
         .size()
         .x;
     if width <= max_width_pt || width <= 0.0 {
@@ -284,9 +336,10 @@ pub(crate) fn px_to_pt(ppp: f32, p: [f32; 2]) -> Pos2 {
     Pos2::new(p[0] / ppp, p[1] / ppp)
 }
 
-/// `text` at `size_pt` made to fit `width_pt`: set smaller, down to [`MIN_TEXT_PT`], then
-/// wrapped at that width with its lines centred (x = 0 is then the centre of the galley;
-/// a text that fits is laid out as one left-aligned line, as `layout_no_wrap` does).
+/// `text` at `size_pt` made to fit `width_pt` (typeset, a panel letter in bold: see
+/// [`rich_job`]): set smaller, down to [`MIN_TEXT_PT`], then wrapped at that width with its
+/// lines centred (x = 0 is then the centre of the galley; a text that fits is laid out as
+/// one left-aligned line, as `layout_no_wrap` does).
 pub(crate) fn fitted_galley(
     painter: &egui::Painter,
     text: &str,
@@ -296,13 +349,25 @@ pub(crate) fn fitted_galley(
 ) -> std::sync::Arc<egui::Galley> {
     let min = MIN_TEXT_PT.min(size_pt);
     let font = fitted_font(painter, text, size_pt, min, width_pt);
-    let one_line = painter.layout_no_wrap(text.to_string(), font.clone(), color);
+    let one_line = painter.layout_job(rich_job(painter, text, font.size, color));
     if one_line.size().x <= width_pt + 0.01 || !text.contains(' ') {
         return one_line;
     }
-    let mut job = egui::text::LayoutJob::simple(text.to_string(), font, color, width_pt.max(10.0));
+    let mut job = rich_job(painter, text, font.size, color);
+    job.wrap.max_width = width_pt.max(10.0);
     job.halign = egui::Align::Center;
     painter.layout_job(job)
+}
+
+/// A title's galley at `font` (its panel letter in bold, typeset): for titles placed by
+/// their own rules (the 3-D view's).
+pub fn title_galley(
+    painter: &egui::Painter,
+    text: &str,
+    font: &FontId,
+    color: Color32,
+) -> std::sync::Arc<egui::Galley> {
+    painter.layout_job(rich_job(painter, text, font.size, color))
 }
 
 /// Text rotated 90° counter-clockwise (reading upwards), centred on `centre` (a wrapped
@@ -354,28 +419,45 @@ fn place_centred(
 const TICK_LEN_PT: f32 = 5.0;
 
 /// Tick positions of a 2-D axes box, in egui points, with their labels.
-struct AxesLayout {
-    rect: Rect,
-    x_ticks: Vec<(f32, String)>,
-    y_ticks: Vec<(f32, String)>,
+pub(crate) struct AxesLayout {
+    pub(crate) rect: Rect,
+    /// (x [pt], label) of each x tick.
+    pub(crate) x_ticks: Vec<(f32, String)>,
+    /// (y [pt], label) of each y tick.
+    pub(crate) y_ticks: Vec<(f32, String)>,
     /// The axis labels with the SI prefix their ticks use.
-    x_label: String,
-    y_label: String,
+    pub(crate) x_label: String,
+    pub(crate) y_label: String,
 }
 
-fn layout_axes(view: &PlotView, spec: &AxesSpec<'_>, ppp: f32) -> AxesLayout {
+/// Where the ticks of a 2-D axes box go: 4 to 6 an axis where their labels fit
+/// ([`fitted_axis_ticks`]), prefixes as the style's plan says.
+pub(crate) fn layout_axes(view: &PlotView, spec: &AxesSpec<'_>, ppp: f32) -> AxesLayout {
     let r = view.viewport.rect();
     let rect = Rect::from_min_max(
         px_to_pt(ppp, [r.x_px, r.y_px]),
         px_to_pt(ppp, [r.right_px(), r.bottom_px()]),
     );
-    let em = spec.style.em();
-    let x_target = ((rect.width() / (90.0 * em)).round() as usize).clamp(2, 12);
-    let y_target = ((rect.height() / (60.0 * em)).round() as usize).clamp(2, 10);
-    let (x_ticks, x_label) =
-        labelled_axis_ticks(view.x_range, spec.x_scale, x_target, spec.x_label);
-    let (y_ticks, y_label) =
-        labelled_axis_ticks(view.y_range, spec.y_scale, y_target, spec.y_label);
+    let st = &spec.style;
+    let room = |length_pt: f32, side_by_side: bool| TickRoom {
+        length_pt,
+        font_pt: st.font_size_pt,
+        side_by_side,
+    };
+    let (x_ticks, x_label) = fitted_axis_ticks(
+        view.x_range,
+        spec.x_scale,
+        spec.x_label,
+        room(rect.width(), true),
+        &st.prefixes,
+    );
+    let (y_ticks, y_label) = fitted_axis_ticks(
+        view.y_range,
+        spec.y_scale,
+        spec.y_label,
+        room(rect.height(), false),
+        &st.prefixes,
+    );
     let x_ticks = x_ticks
         .into_iter()
         .map(|(v, label)| (px_to_pt(ppp, view.data_to_px(v, view.y_range[0])).x, label))

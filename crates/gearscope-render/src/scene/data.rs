@@ -19,6 +19,32 @@ pub struct Cloud {
     pub points: Vec<[f32; 2]>,
     pub color: Rgba,
     pub diameter_px: f32,
+    /// The mark's shape: a second cue beside its colour (print is often grey).
+    pub shape: MarkerShape,
+}
+
+/// The shape of a cloud's marks. [`MarkerShape::glyph`] is the character a key shows for it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MarkerShape {
+    #[default]
+    Circle,
+    Square,
+    TriangleUp,
+    TriangleDown,
+    Diamond,
+}
+
+impl MarkerShape {
+    /// The character that stands for the shape in a key (DejaVu Sans has them all).
+    pub fn glyph(self) -> char {
+        match self {
+            MarkerShape::Circle => '●',
+            MarkerShape::Square => '■',
+            MarkerShape::TriangleUp => '▲',
+            MarkerShape::TriangleDown => '▼',
+            MarkerShape::Diamond => '◆',
+        }
+    }
 }
 
 /// A horizontal band y0..y1 across the plot (e.g. the backlash gap ±b).
@@ -155,11 +181,14 @@ pub struct Waterfall3d {
     pub heights: Vec<f32>,
     pub n_params: usize,
     pub n_freqs: usize,
-    /// Extra 3-D lines in the unit box (order lines), with a label at their far end.
+    /// Extra 3-D lines in the unit box (order lines), each named at its last point; a
+    /// non-finite point breaks a line (so that a leader to the name can stand apart from it).
     pub order_lines: Vec<(Vec<[f32; 3]>, String, Rgba)>,
     pub camera: OrbitCamera,
-    /// Move the camera so that the box fills the panel (figures); false keeps it as given
-    /// (the window's orbit).
+    /// Fit the camera to the panel (figures): from the given view direction, the distance,
+    /// target and the box's stretch (`OrbitCamera::box_scale`) at which the box, its axes'
+    /// text and the order lines' names fill the panel below its title; false keeps the
+    /// camera as given (the window's orbit).
     pub fit_camera: bool,
     /// A colour bar of the heights, at the right of the box.
     pub colour_bar: Option<ColourBar>,

@@ -109,6 +109,8 @@ impl SceneRenderer {
                 self.panels.len()
             )));
         }
+        // One SI prefix per quantity across the figure (idempotent).
+        let typo = &typo.for_scene(scene);
         let ppp = typo.pixels_per_point;
         let mut prepared = Vec::with_capacity(scene.panels.len());
         let rects = panel_rects(scene, size, typo);
@@ -159,8 +161,12 @@ impl SceneRenderer {
     }
 }
 
-/// A cell grid as horizontal 1-px lines, one per pixel row and run of equal colour (the line
-/// renderer has round caps, so wide lines would bulge past their cells).
+/// A cell grid as horizontal lines exactly 1 px wide through the centres of the pixel rows
+/// of each run of equal colour (the line renderer has round caps, so wide lines would bulge
+/// past their cells). The runs' edges are whole pixels (`cell_runs`), so each pixel of a
+/// cell is covered once and fully: no row of a cell differs from the next, and neighbouring
+/// cells meet without a seam (lines wider than a pixel would blend their anti-aliased edges
+/// into faint bands).
 fn cell_lines(
     view: &PlotView,
     vr: PixelRect,
@@ -171,9 +177,7 @@ fn cell_lines(
         let (a, b) = (r.x_px + 0.5, r.right_px() - 0.5);
         let mut y = r.y_px + 0.5;
         while y < r.bottom_px() {
-            // 1.6 px: neighbouring rows overlap, so anti-aliasing never shows the
-            // background through a cell.
-            out.push((vec![[a, y], [b.max(a), y]], c, 1.6));
+            out.push((vec![[a, y], [b.max(a), y]], c, 1.0));
             y += 1.0;
         }
     }
@@ -255,7 +259,8 @@ fn prepare_panel(
                     diameter_px: c.diameter_px * mark,
                 })
                 .collect();
-            g.clouds.prepare(dev, q, &view, &clouds)?;
+            let shapes: Vec<MarkerShape> = p.clouds.iter().map(|c| c.shape).collect();
+            g.clouds.prepare_shaped(dev, q, &view, &clouds, &shapes)?;
             Ok(geometry)
         }
         (
@@ -264,6 +269,7 @@ fn prepare_panel(
                 viewport,
                 camera,
                 bar,
+                panel,
                 ..
             },
         ) => {
@@ -291,24 +297,26 @@ fn prepare_panel(
             )?;
             let step = slice_step(wf.n_params, &viewport, typo);
             let rows = g.surface.row_lines(step);
-            let edges = crate::unit_box_edges();
-            let mut lines: Vec<Line3d<'_>> = rows
+            // The far walls' edges and the amplitude grid on them (nothing in front of the
+            // surface), the slices on it, the order lines.
+            let frame = waterfall_frame_lines(wf, &viewport, &camera, *bar, *panel, typo);
+            let mut lines: Vec<Line3d<'_>> = frame
                 .iter()
-                .map(|s| Line3d {
-                    points: s,
-                    color: [1.0, 1.0, 1.0, 0.55],
-                    width_px: 1.0 * mark,
+                .map(|l| Line3d {
+                    points: &l.ends,
+                    color: l.color,
+                    width_px: l.width_pt * mark,
                 })
                 .collect();
-            lines.extend(edges.iter().map(|e| Line3d {
-                points: e,
-                color: [0.45, 0.45, 0.5, 0.9],
+            lines.extend(rows.iter().map(|s| Line3d {
+                points: s,
+                color: SLICE_COLOR,
                 width_px: 1.0 * mark,
             }));
             lines.extend(wf.order_lines.iter().map(|(pts, _, c)| Line3d {
                 points: pts,
                 color: *c,
-                width_px: 1.6 * mark,
+                width_px: ORDER_LINE_PT * mark,
             }));
             g.surface.set_lines(dev, q, &lines)?;
             g.surface.prepare(q, &viewport, &camera);

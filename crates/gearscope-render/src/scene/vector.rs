@@ -17,6 +17,8 @@ use crate::vector::{push_egui_shapes, Drawing, Item, Stroke};
 
 /// The vector drawing of `scene` laid out at `size` [px] with `typo`, in points.
 pub fn scene_drawing(scene: &Scene, size: [u32; 2], typo: &Typography) -> Drawing {
+    // One SI prefix per quantity across the figure (idempotent).
+    let typo = &typo.for_scene(scene);
     let ppp = typo.pixels_per_point;
     let mut d = Drawing {
         title: scene.title.clone(),
@@ -47,9 +49,10 @@ pub fn scene_drawing(scene: &Scene, size: [u32; 2], typo: &Typography) -> Drawin
                     viewport,
                     camera,
                     bar,
+                    panel,
                     ..
                 },
-            ) => waterfall(&mut out, wf, viewport, camera, *bar, typo),
+            ) => waterfall(&mut out, wf, viewport, camera, *bar, *panel, typo),
             (PanelKind::Gears(gv), Prepared::Gears { view, .. }) => {
                 gears(&mut out, gv, view, rect, typo)
             }
@@ -189,6 +192,7 @@ fn plot(
                 centres,
                 diameter_pt: c.diameter_px * mark / ppp,
                 color: c.color,
+                shape: c.shape,
             });
         }
     }
@@ -228,6 +232,7 @@ fn waterfall(
     viewport: &Viewport,
     camera: &OrbitCamera,
     bar: Option<PixelRect>,
+    panel: PixelRect,
     typo: &Typography,
 ) {
     let mark = typo.pixels_per_point * typo.mark_scale;
@@ -242,7 +247,10 @@ fn waterfall(
     let Ok(mesh) = SurfaceMesh::build(&grid, VECTOR_SURFACE_COLUMNS, VECTOR_SURFACE_ROWS) else {
         return;
     };
-    let eye = camera.eye();
+    // Depth order in display space (the box as drawn, stretched); shading in the box's own
+    // coordinates, as the shader shades.
+    let (eye, eye_in_box) = (camera.eye(), camera.eye_in_box());
+    let depth_of = |p: Vec3| camera.display_point(p).distance(eye);
     let view_proj = camera.view_proj(viewport.aspect());
     let r = viewport.rect();
     let project = |p: Vec3| -> Option<[f32; 2]> {
@@ -257,7 +265,8 @@ fn waterfall(
     };
     let (np, nc) = (mesh.n_params, mesh.n_cols);
     let pos = |i: usize, j: usize| Vec3::from(mesh.positions[i * nc + j]);
-    let colour = |i: usize, j: usize| shade(pos(i, j), Vec3::from(mesh.normals[i * nc + j]), eye);
+    let colour =
+        |i: usize, j: usize| shade(pos(i, j), Vec3::from(mesh.normals[i * nc + j]), eye_in_box);
     let mut pieces: Vec<(f32, Piece)> = Vec::with_capacity(np * nc * 2);
     for i in 0..np.saturating_sub(1) {
         for j in 0..nc.saturating_sub(1) {
@@ -278,7 +287,7 @@ fn waterfall(
             let mean = |k: usize| cs.iter().map(|c| c[k]).sum::<f32>() / 4.0;
             let centre = corners.iter().copied().sum::<Vec3>() / 4.0;
             pieces.push((
-                centre.distance(eye),
+                depth_of(centre),
                 Piece::Quad(
                     [px[0], px[1], px[2], px[3]],
                     [mean(0), mean(1), mean(2), 1.0],
@@ -286,13 +295,15 @@ fn waterfall(
             ));
         }
     }
-    // The 3-D lines as the GPU draws them (slices, box, order lines), cut into pieces of at
-    // most 1/100 of the box across and pulled a little towards the eye, as the GPU's depth bias
-    // does, so those lying on the surface are painted after it. Each piece is opaque, its
-    // colour blended over what lies under it (the surface under a slice, else white): a PDF
-    // holds one graphics state per translucent path, which would swell the file.
+    // The 3-D lines as the GPU draws them (frame, slices, order lines), cut into pieces of at
+    // most 1/100 of the box across. Those on the surface or the floor are pulled a little
+    // towards the eye, as the GPU's depth bias does, so that they are painted after the
+    // surface they lie on; those on the walls are pushed away from it, so that the spectra in
+    // front always cover them. Each piece is opaque, its colour blended over what lies under
+    // it (the surface under a slice, else white): a PDF holds one graphics state per
+    // translucent path, which would swell the file.
     const BIAS: f32 = 0.006;
-    let mut segment = |a: Vec3, b: Vec3, color: Rgba, width: f32| {
+    let mut segment = |a: Vec3, b: Vec3, color: Rgba, width: f32, bias: f32| {
         if !(a.is_finite() && b.is_finite()) {
             return;
         }
@@ -304,7 +315,7 @@ fn waterfall(
             let p0 = a.lerp(b, k as f32 / n as f32);
             let p1 = a.lerp(b, (k + 1) as f32 / n as f32);
             if let (Some(q0), Some(q1)) = (project(p0), project(p1)) {
-                let depth = (0.5 * (p0 + p1)).distance(eye) - BIAS;
+                let depth = depth_of(0.5 * (p0 + p1)) + bias;
                 pieces.push((depth, Piece::Segment([q0, q1], color, width)));
             }
         }
@@ -313,6 +324,16 @@ fn waterfall(
         let mix = |k: usize| c[k] * c[3] + under[k] * (1.0 - c[3]);
         [mix(0), mix(1), mix(2), 1.0]
     };
+    for l in waterfall_frame_lines(wf, viewport, camera, bar, panel, typo) {
+        let bias = if l.on_floor { -BIAS } else { BIAS };
+        segment(
+            l.ends[0].into(),
+            l.ends[1].into(),
+            over(l.color, WHITE),
+            l.width_pt * mark,
+            bias,
+        );
+    }
     let step = slice_step(np, viewport, typo);
     for i in (0..np).filter(|i| i % step == 0 || i + 1 == np) {
         for j in 0..nc.saturating_sub(1) {
@@ -320,22 +341,24 @@ fn waterfall(
             segment(
                 pos(i, j),
                 pos(i, j + 1),
-                over([1.0, 1.0, 1.0, 0.55], under),
+                over(SLICE_COLOR, under),
                 mark,
+                -BIAS,
             );
         }
     }
-    for e in crate::unit_box_edges() {
-        segment(
-            e[0].into(),
-            e[1].into(),
-            over([0.45, 0.45, 0.5, 0.9], WHITE),
-            mark,
-        );
-    }
     for (pts, _, c) in &wf.order_lines {
         for w in pts.windows(2) {
-            segment(w[0].into(), w[1].into(), over(*c, WHITE), 1.6 * mark);
+            // On the floor like the frame's floor edges; elsewhere (a leader above the box)
+            // behind whatever it meets.
+            let on_floor = w[0][1].abs() < 1e-4 && w[1][1].abs() < 1e-4;
+            segment(
+                w[0].into(),
+                w[1].into(),
+                over(*c, WHITE),
+                ORDER_LINE_PT * mark,
+                if on_floor { -BIAS } else { BIAS },
+            );
         }
     }
     pieces.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -415,6 +438,7 @@ fn gears(out: &mut Out<'_>, gv: &GearsView, view: &PlotView, panel: PixelRect, t
                 centres,
                 diameter_pt: diameter_px / ppp,
                 color: c,
+                shape: MarkerShape::Circle,
             });
         }
     }

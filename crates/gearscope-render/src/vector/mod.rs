@@ -13,6 +13,7 @@ mod svg;
 pub use pdf::svg_to_pdf;
 pub use svg::to_svg;
 
+use crate::scene::MarkerShape;
 use crate::Rgba;
 
 /// A stroke: colour and width [pt].
@@ -35,6 +36,8 @@ pub struct TextRun {
     pub width_pt: f32,
     /// Rotation about a point [pt], radians clockwise on the page (egui's sense).
     pub rotation: Option<([f32; 2], f32)>,
+    /// Set in the bold face (a panel letter), else the regular one.
+    pub bold: bool,
 }
 
 /// A drawing item. Coordinates in points, origin top-left, y down.
@@ -57,11 +60,13 @@ pub enum Item {
         rect_pt: [f32; 4],
         fill: Rgba,
     },
-    /// Discs of one diameter and colour (a point cloud).
+    /// Marks of one shape, size and colour (a point cloud): discs of `diameter_pt`, or the
+    /// polygons of the same area ([`marker_polygon`]).
     Dots {
         centres: Vec<[f32; 2]>,
         diameter_pt: f32,
         color: Rgba,
+        shape: MarkerShape,
     },
     Text(TextRun),
     /// Items up to the matching [`Item::EndClip`] are clipped to this rectangle.
@@ -86,6 +91,42 @@ impl Drawing {
             Item::Text(t) => Some(t),
             _ => None,
         })
+    }
+}
+
+/// Sizes of the polygon marks relative to the radius r of the disc of equal area (the GPU's
+/// marks, `shaders/points2d.wgsl`, use the same): the square's half side sqrt(π)/2, the
+/// diamond's half diagonal sqrt(π/2), the equilateral triangle's inradius sqrt(π/(3√3))
+/// (its apex twice that from the centre).
+const SQUARE_HALF: f32 = 0.886_226_9;
+const DIAMOND_HALF: f32 = 1.253_314_1;
+const TRIANGLE_INRADIUS: f32 = 0.777_560_2;
+
+/// The outline of a mark of `shape` centred at `centre` [pt, y down] with the area of a disc
+/// of `diameter`: its corners in order, or None for a disc.
+pub fn marker_polygon(
+    shape: MarkerShape,
+    centre: [f32; 2],
+    diameter: f32,
+) -> Option<Vec<[f32; 2]>> {
+    let r = 0.5 * diameter;
+    let [x, y] = centre;
+    let corners = |offsets: &[[f32; 2]]| {
+        offsets
+            .iter()
+            .map(|[dx, dy]| [x + dx * r, y + dy * r])
+            .collect::<Vec<_>>()
+    };
+    let (h, d, i) = (SQUARE_HALF, DIAMOND_HALF, TRIANGLE_INRADIUS);
+    // The triangle's half side: inradius · √3.
+    let t = i * 3f32.sqrt();
+    match shape {
+        MarkerShape::Circle => None,
+        MarkerShape::Square => Some(corners(&[[-h, -h], [h, -h], [h, h], [-h, h]])),
+        // y down: "up" is towards smaller y.
+        MarkerShape::TriangleUp => Some(corners(&[[0.0, -2.0 * i], [t, i], [-t, i]])),
+        MarkerShape::TriangleDown => Some(corners(&[[0.0, 2.0 * i], [-t, -i], [t, -i]])),
+        MarkerShape::Diamond => Some(corners(&[[0.0, -d], [d, 0.0], [0.0, d], [-d, 0.0]])),
     }
 }
 
@@ -157,29 +198,36 @@ fn push_shape(shape: &egui::Shape, items: &mut Vec<Item>) {
             centres: vec![[c.center.x, c.center.y]],
             diameter_pt: 2.0 * c.radius,
             color: rgba_of(c.fill),
+            shape: MarkerShape::Circle,
         }),
         Shape::Text(t) => push_text(t, items),
         _ => {}
     }
 }
 
-/// A galley as runs: per row, consecutive glyphs of one colour and size.
+/// A galley as runs: per row, consecutive glyphs of one colour, size and weight.
 fn push_text(t: &egui::epaint::TextShape, items: &mut Vec<Item>) {
     let galley = &t.galley;
-    // Glyph → font size through the layout job's sections (in character order, newlines
-    // having no glyph); one size for all when the counts disagree.
+    // Glyph → font size and weight through the layout job's sections (in character order,
+    // newlines having no glyph); one size, regular, for all when the counts disagree.
     let job = &galley.job;
-    let mut sizes: Vec<f32> = Vec::new();
+    let bold_family = crate::scene::bold_family();
+    let mut sizes: Vec<(f32, bool)> = Vec::new();
     for (i, ch) in job.text.char_indices() {
         if ch == '\n' {
             continue;
         }
-        let size = job
+        let style = job
             .sections
             .iter()
             .find(|s| (s.byte_range.start.0..s.byte_range.end.0).contains(&i))
-            .map_or(0.0, |s| s.format.font_id.size);
-        sizes.push(size);
+            .map_or((0.0, false), |s| {
+                (
+                    s.format.font_id.size,
+                    s.format.font_id.family == bold_family,
+                )
+            });
+        sizes.push(style);
     }
     let n_glyphs: usize = galley.rows.iter().map(|r| r.row.glyphs.len()).sum();
     let uniform = job
@@ -188,7 +236,7 @@ fn push_text(t: &egui::epaint::TextShape, items: &mut Vec<Item>) {
         .map(|s| s.format.font_id.size)
         .fold(0.0, f32::max);
     if sizes.len() != n_glyphs {
-        sizes = vec![uniform; n_glyphs];
+        sizes = vec![(uniform, false); n_glyphs];
     }
     let rotation = (t.angle != 0.0).then_some(([t.pos.x, t.pos.y], t.angle));
     let origin = if rotation.is_some() {
@@ -210,7 +258,7 @@ fn push_text(t: &egui::epaint::TextShape, items: &mut Vec<Item>) {
             }
         };
         for g in &row.glyphs {
-            let size = sizes.get(k).copied().unwrap_or(uniform);
+            let (size, bold) = sizes.get(k).copied().unwrap_or((uniform, false));
             k += 1;
             let color = t.override_text_color.map(rgba_of).unwrap_or_else(|| {
                 let c = row
@@ -230,7 +278,9 @@ fn push_text(t: &egui::epaint::TextShape, items: &mut Vec<Item>) {
             let whitespace = g.chr.is_whitespace();
             match run.as_mut() {
                 // Spaces join the run they are in (their colour is not painted).
-                Some(r) if r.size_pt == size && (whitespace || r.color == color) => {
+                Some(r)
+                    if r.size_pt == size && r.bold == bold && (whitespace || r.color == color) =>
+                {
                     r.text.push(g.chr);
                     if !whitespace {
                         r.width_pt = x + g.advance_width - r.x_pt;
@@ -249,6 +299,7 @@ fn push_text(t: &egui::epaint::TextShape, items: &mut Vec<Item>) {
                         color,
                         width_pt: g.advance_width,
                         rotation,
+                        bold,
                     });
                 }
             }
@@ -260,6 +311,56 @@ fn push_text(t: &egui::epaint::TextShape, items: &mut Vec<Item>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Shoelace area of a polygon.
+    fn area(p: &[[f32; 2]]) -> f32 {
+        let n = p.len();
+        0.5 * (0..n)
+            .map(|k| {
+                let (a, b) = (p[k], p[(k + 1) % n]);
+                a[0] * b[1] - b[0] * a[1]
+            })
+            .sum::<f32>()
+            .abs()
+    }
+
+    /// Every polygon mark has the disc's area (no class looks heavier) and its centroid at
+    /// the centre; the triangles point the way they are named (y down).
+    #[test]
+    fn marks_have_the_area_of_their_disc_and_point_their_way() {
+        let (centre, diameter) = ([10.0, 20.0], 4.0);
+        let disc = std::f32::consts::PI * 4.0;
+        for shape in [
+            MarkerShape::Square,
+            MarkerShape::TriangleUp,
+            MarkerShape::TriangleDown,
+            MarkerShape::Diamond,
+        ] {
+            let p = marker_polygon(shape, centre, diameter).expect("a polygon");
+            assert!(
+                (area(&p) - disc).abs() < 1e-3 * disc,
+                "{shape:?}: {}",
+                area(&p)
+            );
+            let n = p.len() as f32;
+            let cx = p.iter().map(|q| q[0]).sum::<f32>() / n;
+            let cy = p.iter().map(|q| q[1]).sum::<f32>() / n;
+            assert!(
+                (cx - 10.0).abs() < 1e-4 && (cy - 20.0).abs() < 1e-4,
+                "{shape:?}"
+            );
+        }
+        let top = |s| {
+            marker_polygon(s, centre, diameter)
+                .expect("a polygon")
+                .iter()
+                .map(|q| q[1])
+                .fold(f32::INFINITY, f32::min)
+        };
+        // The up triangle's apex is above (smaller y) the down triangle's top edge.
+        assert!(top(MarkerShape::TriangleUp) < top(MarkerShape::TriangleDown));
+        assert!(marker_polygon(MarkerShape::Circle, centre, diameter).is_none());
+    }
 
     #[test]
     fn trailing_spaces_do_not_widen_a_run() {

@@ -4,12 +4,15 @@
 use std::fmt::Write;
 
 use super::{Drawing, Item, Stroke, TextRun};
+use crate::scene::MarkerShape;
 use crate::Rgba;
 
-/// The font the layout was measured with (egui's proportional font, Ubuntu Light), then
-/// look-alikes: `textLength` keeps each run's measured width in any of them.
-pub const FONT_FAMILY: &str = "Ubuntu, 'Ubuntu Light', 'DejaVu Sans', Arial, sans-serif";
-pub const FONT_WEIGHT: u16 = 300;
+/// The font the layout was measured with (DejaVu Sans, [`crate::scene::fonts`]; the PDF
+/// embeds it), then its look-alikes (DejaVu descends from Bitstream Vera; Verdana is as
+/// wide): `textLength` keeps each run's measured width in any of them.
+pub const FONT_FAMILY: &str = "'DejaVu Sans', 'Bitstream Vera Sans', Verdana, sans-serif";
+/// The regular weight; a bold run (a panel letter) says `font-weight="bold"` (700).
+pub const FONT_WEIGHT: u16 = 400;
 
 const MM_PER_PT: f32 = 25.4 / 72.0;
 
@@ -91,18 +94,13 @@ pub fn to_svg(d: &Drawing, text_length: bool) -> String {
                 centres,
                 diameter_pt,
                 color,
+                shape,
             } => {
                 s.push_str("<g");
                 paint(&mut s, "fill", *color);
                 s.push_str(">\n");
-                let r = num(0.5 * diameter_pt);
                 for c in centres {
-                    let _ = writeln!(
-                        s,
-                        "<circle cx=\"{}\" cy=\"{}\" r=\"{r}\"/>",
-                        coarse(c[0]),
-                        coarse(c[1])
-                    );
+                    mark(&mut s, *shape, *c, *diameter_pt);
                 }
                 s.push_str("</g>\n");
             }
@@ -153,6 +151,9 @@ fn text(s: &mut String, t: &TextRun, text_length: bool) {
         num(t.y_pt),
         num(t.size_pt)
     );
+    if t.bold {
+        s.push_str(" font-weight=\"bold\"");
+    }
     paint(s, "fill", t.color);
     if text_length && t.width_pt > 0.0 {
         let _ = write!(
@@ -164,6 +165,46 @@ fn text(s: &mut String, t: &TextRun, text_length: bool) {
     s.push_str(" xml:space=\"preserve\">");
     escape_into(s, &t.text);
     s.push_str("</text>\n");
+}
+
+/// One mark of a point cloud: a `<circle>`, a `<rect>` (square) or a `<polygon>` (triangles,
+/// diamond) of the disc's area, as [`super::marker_polygon`] draws it.
+fn mark(s: &mut String, shape: MarkerShape, c: [f32; 2], diameter_pt: f32) {
+    match shape {
+        MarkerShape::Circle => {
+            let _ = writeln!(
+                s,
+                "<circle cx=\"{}\" cy=\"{}\" r=\"{}\"/>",
+                coarse(c[0]),
+                coarse(c[1]),
+                num(0.5 * diameter_pt)
+            );
+        }
+        MarkerShape::Square => {
+            let corners = super::marker_polygon(shape, c, diameter_pt).unwrap_or_default();
+            let (l, t) = corners.first().map_or((c[0], c[1]), |p| (p[0], p[1]));
+            let side = 2.0 * (c[0] - l).abs();
+            let _ = writeln!(
+                s,
+                "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/>",
+                num(l),
+                num(t),
+                num(side),
+                num(side)
+            );
+        }
+        _ => {
+            let corners = super::marker_polygon(shape, c, diameter_pt).unwrap_or_default();
+            s.push_str("<polygon points=\"");
+            for (i, p) in corners.iter().enumerate() {
+                if i > 0 {
+                    s.push(' ');
+                }
+                let _ = write!(s, "{},{}", num(p[0]), num(p[1]));
+            }
+            s.push_str("\"/>\n");
+        }
+    }
 }
 
 /// Path data to 0.1 pt (35 µm on paper, below what print resolves): paths are most of a
