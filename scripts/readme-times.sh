@@ -73,6 +73,8 @@ row() { # command shown, command run...
 if [ "$tests_only" = 0 ]; then
 row "gearscope figure all --quality paper --out figs --force" \
   "$bin" figure all --quality paper --out "$work/figs-paper" --force
+row "gearscope figure all --quality paper --size two-column --format png,svg,pdf --out figs --force" \
+  "$bin" figure all --quality paper --size two-column --format png,svg,pdf --out "$work/figs-print" --force
 row "gearscope figure all --out figs --force" \
   "$bin" figure all --out "$work/figs-draft" --force
 row "gearscope sweep --param omega --from 200 --to 6000 --points 200 --out sweep --force" \

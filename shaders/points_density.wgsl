@@ -4,12 +4,13 @@
 //    clouds, each cloud has its own channel (one atomic per point); with per-point colours
 //    the channels are tau * r, tau * g, tau * b and tau (four atomics);
 // 2. `resolve`: a kernel of the point diameter spreads the sums (each cloud's channel in the
-//    shape of its marks, the sizes of `points2d.wgsl`; per-point colours as discs), then
+//    shape of its marks, the sizes of `marker_shape.wgsl`; per-point colours as discs), then
 //    alpha = 1 - exp(-sum tau) reproduces "over" compositing of overlapping points and the
 //    colour is the tau-weighted mean; written to an rgba8 texture the size of the viewport;
 // 3. points_composite.wgsl copies that texture into the scene.
 // One atomic per point instead of two triangles per point is what makes 10^6 points
-// interactive on a software rasteriser.
+// interactive on a software rasteriser. Loaded after `marker_shape.wgsl` (the shapes,
+// `mark_distance`).
 
 struct Density {
     scale: vec2<f32>,     // data -> NDC: (p - origin) * scale
@@ -31,42 +32,6 @@ struct Point {
     shape: u32,           // SHAPE_* (the resolve takes each cloud's from `shapes`)
     _pad: u32,
 };
-
-// The shapes and their sizes relative to the disc radius r, as in `points2d.wgsl`.
-const SHAPE_CIRCLE: u32 = 0u;
-const SHAPE_SQUARE: u32 = 1u;
-const SHAPE_TRIANGLE_UP: u32 = 2u;
-const SHAPE_TRIANGLE_DOWN: u32 = 3u;
-const SHAPE_DIAMOND: u32 = 4u;
-const SQUARE_HALF: f32 = 0.88622693;
-const DIAMOND_HALF: f32 = 1.25331414;
-const TRIANGLE_INRADIUS: f32 = 0.77756015;
-const MARK_REACH: f32 = 1.5551203;
-
-// Signed distance [px] from `p` (y up, from the centre) to the outline of a mark of disc
-// radius `r`; negative inside (the same function as in `points2d.wgsl`).
-fn mark_distance(p: vec2<f32>, r: f32, shape: u32) -> f32 {
-    let a = abs(p);
-    switch shape {
-        case SHAPE_SQUARE: {
-            return max(a.x, a.y) - SQUARE_HALF * r;
-        }
-        case SHAPE_TRIANGLE_UP, SHAPE_TRIANGLE_DOWN: {
-            var q = p;
-            if (shape == SHAPE_TRIANGLE_DOWN) {
-                q.y = -q.y;
-            }
-            let side = 0.8660254 * abs(q.x) + 0.5 * q.y;
-            return max(side, -q.y) - TRIANGLE_INRADIUS * r;
-        }
-        case SHAPE_DIAMOND: {
-            return (a.x + a.y - DIAMOND_HALF * r) * 0.70710678;
-        }
-        default: {
-            return length(p) - r;
-        }
-    }
-}
 
 @group(0) @binding(0) var<uniform> u: Density;
 @group(0) @binding(1) var<storage, read> points: array<Point>;

@@ -242,8 +242,8 @@ pub(crate) struct FigureArgs {
     #[arg(long)]
     pub(crate) section_points: Option<usize>,
     /// Cells of the regime maps (`map-omega-b`, `map-omega-er`), NXxNY: ω across, the other
-    /// parameter up; 2 to 256 each (default 16x8 at draft quality, 32x20 at paper; 64x48 for
-    /// a finer map takes about 4.8× as long).
+    /// parameter up; 2 to 256 each (default 16x8 at draft quality, 30x18 at paper; 64x48 for
+    /// a finer map takes about 5.7× as long).
     #[arg(long, value_name = "NXxNY")]
     pub(crate) map_cells: Option<String>,
     /// Measure λ1 at every sweep point (Newmark): the bifurcation figures gain a strip of λ1

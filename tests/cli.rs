@@ -86,6 +86,11 @@ fn bad_input_gives_one_clear_message_and_no_panic() {
             "mesh.nothing",
         ),
         ("simulate --omega 1000 --t-end 0.01 --initial y9=1", "y9"),
+        // Refused before any run or file (the regime maps' grid, issue #22's speed option).
+        (
+            "figure map-omega-b --map-cells 1x300 --out never-written.png",
+            "--map-cells = 1x300 is out of range: allowed NXxNY with each 2 to 256",
+        ),
     ] {
         let args = argv(line, &[]);
         let (code, _, err) = gearscope(&args);

@@ -355,7 +355,7 @@ fn parse_map_cells(text: &str) -> anyhow::Result<[usize; 2]> {
     match cells {
         Some([nx, ny]) if (2..=256).contains(&nx) && (2..=256).contains(&ny) => Ok([nx, ny]),
         _ => bail!(
-            "--map-cells = {text} is out of range: allowed NXxNY with each 2 to 256 cells (e.g. 32x20)"
+            "--map-cells = {text} is out of range: allowed NXxNY with each 2 to 256 cells (e.g. 30x18)"
         ),
     }
 }

@@ -255,10 +255,10 @@ impl FigureSettings {
     /// Printed widths below this [mm] count as one column (85 mm journals, up to 120 mm).
     pub const ONE_COLUMN_MAX_MM: f64 = 120.0;
 
-    /// The regime maps' cells at draft and paper quality. The paper draws no maps: 32 × 20
-    /// resolves its regions (181 rad/s by 4 µm cells) and keeps `figure all --quality paper`
-    /// near 90 s on 2 cores; `--map-cells 64x48` for a finer map.
-    pub const DEFAULT_MAP_CELLS: [[usize; 2]; 2] = [[16, 8], [32, 20]];
+    /// The regime maps' cells at draft and paper quality. The paper draws no maps: 30 × 18
+    /// resolves its regions (200 rad/s by 4.7 µm cells) and keeps `figure all --quality paper`
+    /// under 90 s on 2 cores; `--map-cells 64x48` for a finer map.
+    pub const DEFAULT_MAP_CELLS: [[usize; 2]; 2] = [[16, 8], [30, 18]];
 
     /// The regime maps' cells in force, [across, up].
     pub fn map_cells(&self) -> [usize; 2] {

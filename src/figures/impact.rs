@@ -425,17 +425,6 @@ pub(super) fn covering(samples: &[Sample], window: [f64; 2]) -> &[Sample] {
 mod tests {
     use super::*;
 
-    fn sample(t: f64, delta: f64, delta_dot: f64) -> Sample {
-        Sample {
-            t,
-            q: [0.0; 4],
-            v: [0.0; 4],
-            delta,
-            delta_dot,
-            mesh_force: 0.0,
-        }
-    }
-
     /// In contact (δ = 1.7b) until t = 41.3 ms, then δ = b/2 + a cos(2π f_m (t − 41.3 ms)):
     /// a = 1.2b (through +b only, every mesh period), except a = 2b (through −b too) in the
     /// one mesh period from six periods later.
@@ -451,10 +440,10 @@ mod tests {
                     1.2 * b
                 };
                 if t < onset {
-                    sample(t, 1.7 * b, 0.0)
+                    Sample::of_delta(t, 1.7 * b, 0.0)
                 } else {
                     let phase = w * (t - onset);
-                    sample(t, 0.5 * b + a * phase.cos(), -a * w * phase.sin())
+                    Sample::of_delta(t, 0.5 * b + a * phase.cos(), -a * w * phase.sin())
                 }
             })
             .collect()
@@ -509,7 +498,7 @@ mod tests {
             .map(|k| {
                 let t = k as f64 * 1e-5;
                 let dip = (-((t - 0.0123) / 2e-4).powi(2)).exp();
-                sample(t, 2.0 * b - 0.5 * b * dip, 0.0)
+                Sample::of_delta(t, 2.0 * b - 0.5 * b * dip, 0.0)
             })
             .collect();
         let [t0, t1] = impact_window(&calm, b, 1.0 / f_m, Impact::None, 4.0);
@@ -525,7 +514,7 @@ mod tests {
             .map(|k| {
                 let t = k as f64 * 0.3;
                 let (d, r) = cubic(t);
-                sample(t, d, r)
+                Sample::of_delta(t, d, r)
             })
             .collect();
         let window = [0.45, 2.75];

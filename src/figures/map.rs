@@ -320,7 +320,7 @@ fn lle_colors(s: &[Option<f64>], diverged: &[bool], m: f64) -> Vec<Rgba> {
 }
 
 /// `figure map-omega-b` / `map-omega-er`: impact type and motion type over ω × `axis` (draft:
-/// 16 × 8 cells; paper: 32 × 20; `--map-cells`), the cells run as `gearscope map` runs them.
+/// 16 × 8 cells; paper: 30 × 18; `--map-cells`), the cells run as `gearscope map` runs them.
 pub fn preset(
     kind: super::FigureKind,
     axis: &'static Quantity,

@@ -283,7 +283,7 @@ pub fn build(kind: FigureKind, d: &mut FigureData<'_>) -> Result<Figure, FigureE
     Ok(fig)
 }
 
-/// Panels side by side put one under another, in reading order, each keeping its share of
+/// Panels side by side put one under another, in letter or reading order, each keeping its share of
 /// the height: at one column (85 mm) two plots abreast are each too narrow for their tick
 /// labels. The printed height then follows the rows (`PrintSize::fitted_to`).
 pub fn stack_panels(panels: &mut [Panel]) {
@@ -297,11 +297,28 @@ pub fn stack_panels(panels: &mut [Panel]) {
     if !abreast {
         return;
     }
+    // By panel letter where every panel has one (Fig. 2 letters its columns), else by place.
+    let letter = |p: &Panel| {
+        let title = match &p.kind {
+            PanelKind::Plot(plot) => &plot.title,
+            PanelKind::Waterfall(wf) => &wf.title,
+            PanelKind::Gears(g) => &g.title,
+        };
+        let mut c = title.chars();
+        match (c.next(), c.next(), c.next()) {
+            (Some('('), Some(l), Some(')')) if l.is_ascii_lowercase() => Some(l),
+            _ => None,
+        }
+    };
     let mut order: Vec<usize> = (0..panels.len()).collect();
-    order.sort_by(|&i, &j| {
-        let (a, b) = (panels[i].area, panels[j].area);
-        a[1].total_cmp(&b[1]).then(a[0].total_cmp(&b[0]))
-    });
+    if panels.iter().all(|p| letter(p).is_some()) {
+        order.sort_by_key(|&i| letter(&panels[i]));
+    } else {
+        order.sort_by(|&i, &j| {
+            let (a, b) = (panels[i].area, panels[j].area);
+            a[1].total_cmp(&b[1]).then(a[0].total_cmp(&b[0]))
+        });
+    }
     let total: f32 = panels.iter().map(|p| p.area[3] - p.area[1]).sum();
     let mut top = 0.0f32;
     for i in order {

@@ -330,6 +330,17 @@ fn apart(
     }
 }
 
+/// [`apart`] against the impact classes, which stand in the same figure.
+fn apart_from_impacts(
+    what: &str,
+    entries: &[(String, Rgba)],
+    min_de: f64,
+    problems: &mut Vec<String>,
+) {
+    let impacts = impact_classes();
+    apart(what, entries, Some(impacts.as_slice()), min_de, problems);
+}
+
 /// Every pair of `entries` at least `min_step` apart in greyscale [L*].
 fn grey_steps(what: &str, entries: &[(String, Rgba)], min_step: f64, problems: &mut Vec<String>) {
     for (i, (na, a)) in entries.iter().enumerate() {
@@ -399,11 +410,9 @@ fn motion_classes_have_hues_of_their_own_apart_from_the_impact_classes() {
         &mut problems,
     );
     // The impact and the motion maps stand side by side in one figure.
-    let impacts = impact_classes();
-    apart(
+    apart_from_impacts(
         "motion against impact classes",
         &motions,
-        Some(impacts.as_slice()),
         ONE_FIGURE_MIN_DE,
         &mut problems,
     );
@@ -417,11 +426,9 @@ fn lyapunov_strip_marks_keep_apart_from_the_impact_classes_above_them() {
     apart("λ1 strip marks", &strip, None, STRIP_MIN_DE, &mut problems);
     grey_steps("λ1 strip marks", &strip, STRIP_MIN_GREY_STEP, &mut problems);
     marks_on_white("λ1 strip marks", &strip, &mut problems);
-    let impacts = impact_classes();
-    apart(
+    apart_from_impacts(
         "λ1 strip marks against impact classes",
         &strip,
-        Some(impacts.as_slice()),
         ONE_FIGURE_MIN_DE,
         &mut problems,
     );
@@ -434,11 +441,9 @@ fn contact_event_marks_differ_from_each_other_and_from_every_impact_class() {
     let mut problems = Vec::new();
     apart("contact events", &events, None, EVENT_MIN_DE, &mut problems);
     marks_on_white("contact events", &events, &mut problems);
-    let impacts = impact_classes();
-    apart(
+    apart_from_impacts(
         "contact events against impact classes",
         &events,
-        Some(impacts.as_slice()),
         EVENT_FROM_CLASS_MIN_DE,
         &mut problems,
     );

@@ -787,17 +787,6 @@ impl SteadyAnalysis {
 mod contact_event_tests {
     use super::*;
 
-    fn sample(t: f64, delta: f64, delta_dot: f64) -> Sample {
-        Sample {
-            t,
-            q: [0.0; 4],
-            v: [0.0; 4],
-            delta,
-            delta_dot,
-            mesh_force: 0.0,
-        }
-    }
-
     /// δ = 2b cos ωt sampled 11 times a period: it falls through +b at ωt = π/3 and through
     /// −b at ωt = 2π/3 (mod 2π). The located times are within 1/1000 of the sample spacing
     /// of those (a placement on the next sample is 0.47 to 0.63 spacings off here).
@@ -810,7 +799,7 @@ mod contact_event_tests {
             .map(|k| {
                 let t = 0.3 * h + k as f64 * h;
                 let phase = omega * t;
-                sample(t, 2.0 * b * phase.cos(), -2.0 * b * omega * phase.sin())
+                Sample::of_delta(t, 2.0 * b * phase.cos(), -2.0 * b * omega * phase.sin())
             })
             .collect();
         let events = contact_events(&samples, b);
@@ -848,7 +837,10 @@ mod contact_event_tests {
         let (t0, t1) = (0.0130, 0.0150);
         let (d0, r0) = delta(t0);
         let (d1, r1) = delta(t1);
-        let events = contact_events(&[sample(t0, d0, r0), sample(t1, d1, r1)], b);
+        let events = contact_events(
+            &[Sample::of_delta(t0, d0, r0), Sample::of_delta(t1, d1, r1)],
+            b,
+        );
         assert_eq!(events.len(), 1);
         assert!(
             (events[0].t_s - t_root).abs() < 1e-12,
@@ -863,8 +855,8 @@ mod contact_event_tests {
     fn a_step_through_the_whole_gap_holds_both_events_in_order() {
         let b = 2e-5;
         let down = [
-            sample(1.0, 2.0 * b, -4.0 * b),
-            sample(2.0, -2.0 * b, -4.0 * b),
+            Sample::of_delta(1.0, 2.0 * b, -4.0 * b),
+            Sample::of_delta(2.0, -2.0 * b, -4.0 * b),
         ];
         let events = contact_events(&down, b);
         let kinds: Vec<_> = events.iter().map(|e| e.kind).collect();
@@ -876,8 +868,8 @@ mod contact_event_tests {
         // A straight line through ±b (the slopes agree with the chord): at 1.25 and 1.75.
         assert!((events[0].t_s - 1.25).abs() < 1e-12 && (events[1].t_s - 1.75).abs() < 1e-12);
         let up = [
-            sample(1.0, -2.0 * b, 4.0 * b),
-            sample(2.0, 2.0 * b, 4.0 * b),
+            Sample::of_delta(1.0, -2.0 * b, 4.0 * b),
+            Sample::of_delta(2.0, 2.0 * b, 4.0 * b),
         ];
         assert!(contact_events(&up, b).is_empty());
     }

@@ -52,8 +52,8 @@ struct PointInstance {
 const POINT_ATTRS: [wgpu::VertexAttribute; 4] =
     wgpu::vertex_attr_array![0 => Float32x2, 1 => Unorm8x4, 2 => Float32, 3 => Uint32];
 
-/// The number a shader knows a shape by (the `SHAPE_*` constants of `points2d.wgsl` and
-/// `points_density.wgsl`).
+/// The number a shader knows a shape by (the `SHAPE_*` constants of `marker_shape.wgsl`,
+/// which `points2d.wgsl` and `points_density.wgsl` are loaded after).
 fn shape_code(shape: MarkerShape) -> u32 {
     match shape {
         MarkerShape::Circle => 0,
@@ -172,7 +172,10 @@ impl DensityPath {
         let shader = pipeline::shader(
             device,
             "points_density.wgsl",
-            include_str!("../../../shaders/points_density.wgsl"),
+            concat!(
+                include_str!("../../../shaders/marker_shape.wgsl"),
+                include_str!("../../../shaders/points_density.wgsl"),
+            ),
         );
         let storage_texture = wgpu::BindGroupLayoutEntry {
             binding: 3,
@@ -518,6 +521,7 @@ impl PointRenderer {
                 "points2d",
                 concat!(
                     include_str!("../../../shaders/plot2d.wgsl"),
+                    include_str!("../../../shaders/marker_shape.wgsl"),
                     include_str!("../../../shaders/points2d.wgsl"),
                 ),
                 &POINT_ATTRS,

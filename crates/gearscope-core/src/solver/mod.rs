@@ -66,6 +66,19 @@ impl Sample {
             mesh_force: e.mesh_force,
         }
     }
+
+    /// A sample of the mesh gap alone: δ and its rate at `t`, the coordinates, velocities
+    /// and mesh force zero (all that the contact analysis reads).
+    pub fn of_delta(t: f64, delta: f64, delta_dot: f64) -> Sample {
+        Sample {
+            t,
+            q: [0.0; 4],
+            v: [0.0; 4],
+            delta,
+            delta_dot,
+            mesh_force: 0.0,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

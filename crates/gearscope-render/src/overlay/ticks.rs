@@ -724,6 +724,25 @@ mod tests {
         ticks.iter().map(|(_, t)| t.as_str()).collect()
     }
 
+    /// Room for 7-pt tick labels along `length_pt`.
+    fn room_7pt(length_pt: f32, side_by_side: bool) -> TickRoom {
+        TickRoom {
+            length_pt,
+            font_pt: 7.0,
+            side_by_side,
+        }
+    }
+
+    /// The ticks and label of an axis fitted on its own (no prefix plan).
+    fn fitted(
+        range: [f64; 2],
+        scale: AxisScale,
+        label: &str,
+        room: TickRoom,
+    ) -> (Vec<(f64, String)>, String) {
+        fitted_axis_ticks(range, scale, label, room, &PrefixPlan::default())
+    }
+
     #[test]
     fn si_prefixes_follow_the_range_and_name_the_unit() {
         let (ticks, label) = labelled_axis_ticks([-9e-5, 9e-5], AxisScale::Linear, 6, "δ [m]");
@@ -747,19 +766,9 @@ mod tests {
         plan.include("time t [s]", [0.0, 0.5]);
         plan.include("time t [s]", [0.0, 0.05]);
         plan.include("δ [m]", [-1e-4, 1e-4]);
-        let room = TickRoom {
-            length_pt: 180.0,
-            font_pt: 7.0,
-            side_by_side: true,
-        };
+        let room = room_7pt(180.0, true);
         // Alone, 0..0.05 s would be written in ms; with the plan, in s as the other panel.
-        let (_, alone) = fitted_axis_ticks(
-            [0.0, 0.05],
-            AxisScale::Linear,
-            "time t [s]",
-            room,
-            &PrefixPlan::default(),
-        );
+        let (_, alone) = fitted([0.0, 0.05], AxisScale::Linear, "time t [s]", room);
         assert_eq!(alone, "time t [ms]");
         let (ticks, label) =
             fitted_axis_ticks([0.0, 0.05], AxisScale::Linear, "time t [s]", room, &plan);
@@ -771,16 +780,8 @@ mod tests {
 
     #[test]
     fn fitted_axes_get_four_to_six_ticks_of_one_format() {
-        let wide = TickRoom {
-            length_pt: 180.0,
-            font_pt: 7.0,
-            side_by_side: true,
-        };
-        let tall = TickRoom {
-            length_pt: 90.0,
-            font_pt: 7.0,
-            side_by_side: false,
-        };
+        let wide = room_7pt(180.0, true);
+        let tall = room_7pt(90.0, false);
         for (lo, hi) in [
             (0.0, 1.0),
             (20e-6, 100e-6),
@@ -793,13 +794,7 @@ mod tests {
             (-1.0e-3, 2.5e-3),
         ] {
             for room in [wide, tall] {
-                let (ticks, label) = fitted_axis_ticks(
-                    [lo, hi],
-                    AxisScale::Linear,
-                    "x [m]",
-                    room,
-                    &PrefixPlan::default(),
-                );
+                let (ticks, label) = fitted([lo, hi], AxisScale::Linear, "x [m]", room);
                 assert!(
                     (MIN_TICKS..=MAX_TICKS).contains(&ticks.len()),
                     "{lo}..{hi} {room:?}: {ticks:?} {label}"
@@ -822,18 +817,8 @@ mod tests {
 
     #[test]
     fn crowded_axes_get_fewer_ticks_rather_than_overlapping_labels() {
-        let narrow = TickRoom {
-            length_pt: 40.0,
-            font_pt: 7.0,
-            side_by_side: true,
-        };
-        let (ticks, _) = fitted_axis_ticks(
-            [0.05027, 0.05052],
-            AxisScale::Linear,
-            "t [s]",
-            narrow,
-            &PrefixPlan::default(),
-        );
+        let narrow = room_7pt(40.0, true);
+        let (ticks, _) = fitted([0.05027, 0.05052], AxisScale::Linear, "t [s]", narrow);
         assert!(!ticks.is_empty() && ticks.len() < MIN_TICKS, "{ticks:?}");
         let pts: Vec<f32> = ticks
             .iter()
@@ -847,18 +832,8 @@ mod tests {
 
     #[test]
     fn log_axes_are_written_in_powers_of_ten() {
-        let tall = TickRoom {
-            length_pt: 60.0,
-            font_pt: 7.0,
-            side_by_side: false,
-        };
-        let (ticks, label) = fitted_axis_ticks(
-            [-10.0, -3.0],
-            AxisScale::Log10,
-            "amplitude [m]",
-            tall,
-            &PrefixPlan::default(),
-        );
+        let tall = room_7pt(60.0, false);
+        let (ticks, label) = fitted([-10.0, -3.0], AxisScale::Log10, "amplitude [m]", tall);
         assert_eq!(label, "amplitude [m]");
         assert!((MIN_TICKS..=MAX_TICKS).contains(&ticks.len()), "{ticks:?}");
         assert!(
@@ -867,13 +842,7 @@ mod tests {
                 .all(|(_, t)| t.starts_with("10") && t.contains('⁻')),
             "{ticks:?}"
         );
-        let (ticks, _) = fitted_axis_ticks(
-            [0.0, 3.0],
-            AxisScale::Log10,
-            "",
-            tall,
-            &PrefixPlan::default(),
-        );
+        let (ticks, _) = fitted([0.0, 3.0], AxisScale::Log10, "", tall);
         assert_eq!(texts(&ticks), ["1", "10", "100", "1000"]);
     }
 

@@ -237,17 +237,21 @@ enum Prepared {
         /// keep one height).
         key_room_pt: f32,
     },
-    Waterfall {
-        viewport: Viewport,
-        camera: OrbitCamera,
-        /// The colour bar's rectangle [px], when shown.
-        bar: Option<PixelRect>,
-        panel: PixelRect,
-    },
+    Waterfall(WaterfallPanel),
     Gears {
         view: PlotView,
         panel: PixelRect,
     },
+}
+
+/// A waterfall panel as laid out: the box's viewport and camera, its colour bar and the
+/// whole panel [px].
+struct WaterfallPanel {
+    viewport: Viewport,
+    camera: OrbitCamera,
+    /// The colour bar's rectangle [px], when shown.
+    bar: Option<PixelRect>,
+    panel: PixelRect,
 }
 
 fn axes_spec<'a>(
@@ -477,12 +481,12 @@ fn panel_geometry(
             } else {
                 wf.camera
             };
-            Prepared::Waterfall {
+            Prepared::Waterfall(WaterfallPanel {
                 viewport,
                 camera,
                 bar,
                 panel: rect,
-            }
+            })
         }
         PanelKind::Gears(gv) => {
             let viewport = Viewport::new(plot_area(rect, typo, 0.0), size);
@@ -552,15 +556,12 @@ impl WaterfallNames {
 /// The axes text of a laid-out waterfall panel (estimated extents).
 fn waterfall_layout(
     wf: &Waterfall3d,
-    viewport: &Viewport,
-    camera: &OrbitCamera,
-    bar: Option<PixelRect>,
-    panel: PixelRect,
+    w: &WaterfallPanel,
     typo: &Typography,
 ) -> crate::axes3d::Layout3d {
     let names = WaterfallNames::of(wf);
-    let spec = names.spec(wf, typo, waterfall_bounds(panel, bar, typo));
-    crate::axes3d::layout_axes_3d(camera, viewport, &spec, typo.pixels_per_point)
+    let spec = names.spec(wf, typo, waterfall_bounds(w.panel, w.bar, typo));
+    crate::axes3d::layout_axes_3d(&w.camera, &w.viewport, &spec, typo.pixels_per_point)
 }
 
 /// Where the text pass puts the order lines' names [pt], with their veils (estimated
@@ -627,13 +628,10 @@ struct FrameLine {
 /// two walls at the amplitude axis's ticks to read heights against.
 fn waterfall_frame_lines(
     wf: &Waterfall3d,
-    viewport: &Viewport,
-    camera: &OrbitCamera,
-    bar: Option<PixelRect>,
-    panel: PixelRect,
+    w: &WaterfallPanel,
     typo: &Typography,
 ) -> Vec<FrameLine> {
-    let eye = camera.eye_in_box();
+    let eye = w.camera.eye_in_box();
     let mut out: Vec<FrameLine> = crate::surface::far_box_edges(eye)
         .into_iter()
         .map(|ends| FrameLine {
@@ -643,7 +641,7 @@ fn waterfall_frame_lines(
             width_pt: 1.0,
         })
         .collect();
-    let layout = waterfall_layout(wf, viewport, camera, bar, panel, typo);
+    let layout = waterfall_layout(wf, w, typo);
     let heights: Vec<f32> = layout
         .axes
         .iter()
@@ -830,20 +828,12 @@ pub fn panel_layouts(scene: &Scene, size: [u32; 2], typo: &Typography) -> Vec<Pa
                     out.data_pt = pt(view.viewport.rect());
                     out.colour_bar_pt = bar.map(pt);
                 }
-                (
-                    PanelKind::Waterfall(wf),
-                    Prepared::Waterfall {
-                        viewport,
-                        camera,
-                        bar,
-                        panel,
-                    },
-                ) => {
-                    let layout = waterfall_layout(wf, &viewport, &camera, bar, panel, typo);
+                (PanelKind::Waterfall(wf), Prepared::Waterfall(w)) => {
+                    let layout = waterfall_layout(wf, &w, typo);
                     if let Some(r) = layout.box_rect() {
                         out.data_pt = [r.left(), r.top(), r.right(), r.bottom()];
                     }
-                    out.colour_bar_pt = bar.map(pt);
+                    out.colour_bar_pt = w.bar.map(pt);
                     out.box_corners_pt = layout.corners.iter().map(|p| [p.x, p.y]).collect();
                     out.axes_3d = layout
                         .axes

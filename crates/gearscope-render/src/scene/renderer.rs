@@ -145,9 +145,9 @@ impl SceneRenderer {
                     g.clouds.paint(pass);
                     g.frame.paint(pass);
                 }
-                Prepared::Waterfall { bar, .. } => {
+                Prepared::Waterfall(w) => {
                     g.surface.paint(pass);
-                    if bar.is_some() {
+                    if w.bar.is_some() {
                         g.bands.paint(pass);
                     }
                 }
@@ -263,20 +263,11 @@ fn prepare_panel(
             g.clouds.prepare_shaped(dev, q, &view, &clouds, &shapes)?;
             Ok(geometry)
         }
-        (
-            PanelKind::Waterfall(wf),
-            Prepared::Waterfall {
-                viewport,
-                camera,
-                bar,
-                panel,
-                ..
-            },
-        ) => {
-            let (viewport, camera) = (*viewport, *camera);
+        (PanelKind::Waterfall(wf), Prepared::Waterfall(w)) => {
+            let (viewport, camera) = (w.viewport, w.camera);
             // The colour bar as 1-px rows of its colours.
             let mut bar_lines: Vec<(Vec<[f32; 2]>, Rgba, f32)> = Vec::new();
-            if let (Some(b), Some(cb)) = (bar, &wf.colour_bar) {
+            if let (Some(b), Some(cb)) = (&w.bar, &wf.colour_bar) {
                 colour_bar_lines(b, cb, &mut bar_lines);
             }
             g.bands.prepare(
@@ -299,7 +290,7 @@ fn prepare_panel(
             let rows = g.surface.row_lines(step);
             // The far walls' edges and the amplitude grid on them (nothing in front of the
             // surface), the slices on it, the order lines.
-            let frame = waterfall_frame_lines(wf, &viewport, &camera, *bar, *panel, typo);
+            let frame = waterfall_frame_lines(wf, w, typo);
             let mut lines: Vec<Line3d<'_>> = frame
                 .iter()
                 .map(|l| Line3d {

@@ -345,52 +345,15 @@ fn panel_text(ui: &mut egui::Ui, panel: &Panel, prep: &Prepared, typo: &Typograp
                 );
             }
         }
-        (
-            PanelKind::Waterfall(wf),
-            Prepared::Waterfall {
-                viewport,
-                camera,
-                bar,
-                panel,
-                ..
-            },
-        ) => {
+        (PanelKind::Waterfall(wf), Prepared::Waterfall(w)) => {
+            let (viewport, camera) = (&w.viewport, &w.camera);
             // The text stays in the panel, left of a colour bar, which names the amplitude
             // (the vertical axis keeps its ticks).
-            let right = bar.map_or(panel.right_px(), |b| b.x_px - 4.0 * em * ppp);
-            let bounds = egui::Rect::from_min_max(
-                Pos2::new(panel.x_px / ppp, panel.y_px / ppp),
-                Pos2::new(right / ppp, panel.bottom_px() / ppp),
-            );
-            let (title, x_label, y_label, z_label) = (
-                typeset(&wf.title),
-                typeset(&wf.x_label),
-                typeset(&wf.y_label),
-                typeset(&wf.z_label),
-            );
-            let spec = Axes3dSpec {
-                title: &title,
-                x_label: &x_label,
-                y_label: if wf.colour_bar.is_some() {
-                    ""
-                } else {
-                    &y_label
-                },
-                z_label: &z_label,
-                x_range: wf.x_range,
-                y_range: wf.y_range,
-                z_range: wf.z_range,
-                y_scale: if wf.y_log {
-                    AxisScale::Log10
-                } else {
-                    AxisScale::Linear
-                },
-                style: typo.axes_style(),
-                bounds_pt: Some(bounds),
-            };
+            let names = WaterfallNames::of(wf);
+            let spec = names.spec(wf, typo, waterfall_bounds(w.panel, w.bar, typo));
             draw_axes_3d(ui, camera, viewport, &spec);
             let painter = ui.painter();
-            if let (Some(b), Some(cb)) = (bar, &wf.colour_bar) {
+            if let (Some(b), Some(cb)) = (&w.bar, &wf.colour_bar) {
                 colour_bar_text(painter, b, cb, &spec.style, typo);
             }
             // Order-line names at the lines' far ends.
@@ -658,8 +621,8 @@ pub fn axes_ticks(scene: &Scene, size: [u32; 2], typo: &Typography) -> Vec<AxisT
                 let spec = gears_spec(gv, typo, rect);
                 out.extend(plot_axes_ticks(i, &spec, view, true, typo));
             }
-            (PanelKind::Waterfall(wf), Prepared::Waterfall { bar, .. }) => {
-                if let (Some(b), Some(cb)) = (bar, &wf.colour_bar) {
+            (PanelKind::Waterfall(wf), Prepared::Waterfall(w)) => {
+                if let (Some(b), Some(cb)) = (&w.bar, &wf.colour_bar) {
                     out.push(colour_bar_axis_ticks(i, b, cb, typo));
                 }
             }
@@ -831,6 +794,37 @@ fn intersection(a: [f32; 4], b: [f32; 4]) -> Option<[f32; 4]> {
     (r[0] <= r[2] && r[1] <= r[3]).then_some(r)
 }
 
+/// A path that paints something: its points, whether it is closed and fills its inside, and
+/// its stroke's half width [pt] (0 without one).
+struct PaintedPath<'a> {
+    points: &'a Vec<[f32; 2]>,
+    closed: bool,
+    filled: bool,
+    half_stroke_pt: f32,
+}
+
+impl<'a> PaintedPath<'a> {
+    /// None for other items and for paths with neither a visible fill nor a stroke.
+    fn of(item: &'a Item) -> Option<PaintedPath<'a>> {
+        let Item::Path {
+            points,
+            closed,
+            fill,
+            stroke,
+        } = item
+        else {
+            return None;
+        };
+        let filled = *closed && fill.is_some_and(|c| c[3] > 0.0);
+        (filled || stroke.is_some()).then(|| PaintedPath {
+            points,
+            closed: *closed,
+            filled,
+            half_stroke_pt: stroke.map_or(0.0, |s| 0.5 * s.width_pt),
+        })
+    }
+}
+
 /// The bounding box of what a data item paints (its stroke's half width included); None
 /// for items that are no data (rectangles: bands and cells; text).
 fn data_bounds(item: &Item) -> Option<[f32; 4]> {
@@ -851,19 +845,10 @@ fn data_bounds(item: &Item) -> Option<[f32; 4]> {
         }
         (b[0] <= b[2]).then_some([b[0] - by, b[1] - by, b[2] + by, b[3] + by])
     }
+    if let Some(path) = PaintedPath::of(item) {
+        return grown(path.points.iter(), path.half_stroke_pt);
+    }
     match item {
-        Item::Path {
-            points,
-            closed,
-            fill,
-            stroke,
-        } => {
-            let filled = *closed && fill.is_some_and(|c| c[3] > 0.0);
-            if !filled && stroke.is_none() {
-                return None;
-            }
-            grown(points.iter(), stroke.map_or(0.0, |s| 0.5 * s.width_pt))
-        }
         Item::Region { rings, .. } => grown(rings.iter().flatten(), 0.0),
         Item::Dots {
             centres,
@@ -878,18 +863,12 @@ fn data_bounds(item: &Item) -> Option<[f32; 4]> {
 fn covers(item: &Item, r: [f32; 4]) -> bool {
     let grown = |by: f32| [r[0] - by, r[1] - by, r[2] + by, r[3] + by];
     let centre = [0.5 * (r[0] + r[2]), 0.5 * (r[1] + r[3])];
+    if let Some(path) = PaintedPath::of(item) {
+        let edge = grown(path.half_stroke_pt);
+        return ring_edges(path.points, path.closed).any(|(a, b)| segment_meets(a, b, edge))
+            || (path.filled && inside_rings(centre, std::slice::from_ref(path.points)));
+    }
     match item {
-        Item::Path {
-            points,
-            closed,
-            fill,
-            stroke,
-        } => {
-            let filled = *closed && fill.is_some_and(|c| c[3] > 0.0);
-            let half = stroke.map_or(0.0, |s| 0.5 * s.width_pt);
-            ring_edges(points, *closed).any(|(a, b)| segment_meets(a, b, grown(half)))
-                || (filled && inside_rings(centre, std::slice::from_ref(points)))
-        }
         Item::Region { rings, .. } => {
             rings
                 .iter()

@@ -43,16 +43,7 @@ pub fn scene_drawing(scene: &Scene, size: [u32; 2], typo: &Typography) -> Drawin
                     ..
                 },
             ) => plot(&mut out, p, view, *bar, rect, typo, *key_room_pt),
-            (
-                PanelKind::Waterfall(wf),
-                Prepared::Waterfall {
-                    viewport,
-                    camera,
-                    bar,
-                    panel,
-                    ..
-                },
-            ) => waterfall(&mut out, wf, viewport, camera, *bar, *panel, typo),
+            (PanelKind::Waterfall(wf), Prepared::Waterfall(w)) => waterfall(&mut out, wf, w, typo),
             (PanelKind::Gears(gv), Prepared::Gears { view, .. }) => {
                 gears(&mut out, gv, view, rect, typo)
             }
@@ -226,17 +217,10 @@ enum Piece {
     Segment([[f32; 2]; 2], Rgba, f32),
 }
 
-fn waterfall(
-    out: &mut Out<'_>,
-    wf: &Waterfall3d,
-    viewport: &Viewport,
-    camera: &OrbitCamera,
-    bar: Option<PixelRect>,
-    panel: PixelRect,
-    typo: &Typography,
-) {
+fn waterfall(out: &mut Out<'_>, wf: &Waterfall3d, w: &WaterfallPanel, typo: &Typography) {
+    let (viewport, camera) = (&w.viewport, &w.camera);
     let mark = typo.pixels_per_point * typo.mark_scale;
-    if let (Some(b), Some(cb)) = (bar, &wf.colour_bar) {
+    if let (Some(b), Some(cb)) = (w.bar, &wf.colour_bar) {
         colour_bar(out, &b, cb);
     }
     let grid = SurfaceGrid {
@@ -324,7 +308,7 @@ fn waterfall(
         let mix = |k: usize| c[k] * c[3] + under[k] * (1.0 - c[3]);
         [mix(0), mix(1), mix(2), 1.0]
     };
-    for l in waterfall_frame_lines(wf, viewport, camera, bar, panel, typo) {
+    for l in waterfall_frame_lines(wf, w, typo) {
         let bias = if l.on_floor { -BIAS } else { BIAS };
         segment(
             l.ends[0].into(),

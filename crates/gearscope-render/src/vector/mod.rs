@@ -95,7 +95,7 @@ impl Drawing {
 }
 
 /// Sizes of the polygon marks relative to the radius r of the disc of equal area (the GPU's
-/// marks, `shaders/points2d.wgsl`, use the same): the square's half side sqrt(π)/2, the
+/// marks, `shaders/marker_shape.wgsl`, use the same): the square's half side sqrt(π)/2, the
 /// diamond's half diagonal sqrt(π/2), the equilateral triangle's inradius sqrt(π/(3√3))
 /// (its apex twice that from the centre).
 const SQUARE_HALF: f32 = 0.886_226_9;
