@@ -55,7 +55,8 @@ pub(super) fn bifurcation(fig: SweptFigure, d: &mut FigureData<'_>) -> Result<Fi
                 clouds,
                 ..Plot2d::new(
                     format!(
-                        "({}) {name} about its static equilibrium, {}",
+                        // "About its static equilibrium" is the y label's (y₁ − y₁,static).
+                        "({}) {name}, {}",
                         ["a", "b"][i],
                         match section {
                             gearscope_core::sweep::Section::Tc => "once per Tc",
