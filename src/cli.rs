@@ -42,8 +42,12 @@ pub(crate) struct Cli {
 #[derive(Args, Clone, Default)]
 pub(crate) struct ParamArgs {
     /// Parameter file (TOML, the sections and keys of `gearscope params`); default: built-in set.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "preset")]
     pub(crate) params: Option<PathBuf>,
+    /// A built-in set instead of a file: default, ks1990 (Kahraman and Singh's single-DOF
+    /// pair, `--model sdof`), sdof-tvms (the same with k(t)), duffing (`--model duffing`).
+    #[arg(long)]
+    pub(crate) preset: Option<String>,
     /// Override one key, e.g. --set mesh.b=3e-5 (repeatable, applied in order).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     pub(crate) set: Vec<String>,
@@ -51,9 +55,10 @@ pub(crate) struct ParamArgs {
 
 impl ParamArgs {
     pub(crate) fn load(&self) -> Result<Params> {
-        let mut p = match &self.params {
-            Some(path) => Params::from_file(path)?,
-            None => Params::default_set(),
+        let mut p = match (&self.params, &self.preset) {
+            (Some(path), _) => Params::from_file(path)?,
+            (None, Some(name)) => Params::preset(name)?,
+            (None, None) => Params::default_set(),
         };
         p.apply_overrides(&self.set)?;
         Ok(p)
@@ -61,7 +66,7 @@ impl ParamArgs {
 
     /// The built-in set, unchanged.
     pub(crate) fn is_default(&self) -> bool {
-        self.params.is_none() && self.set.is_empty()
+        self.params.is_none() && self.preset.is_none() && self.set.is_empty()
     }
 }
 
@@ -122,6 +127,10 @@ pub(crate) enum Command {
     Params(ParamArgs),
     /// Derived quantities: speeds, frequencies, common period, static mesh force, linear modes.
     Modes(ModesArgs),
+    /// The mesh stiffness over one mesh cycle: mean, min, max, harmonics and their source.
+    Stiffness(StiffnessArgs),
+    /// The gear geometry: radii, contact ratio and the ISO 6336-1 mean mesh stiffness.
+    Geometry(GeometryArgs),
     /// Benchmark the integrators and the 200-point ω sweep.
     Bench(crate::commands::bench::BenchArgs),
     /// Render one of the paper's figures (or `all`) headlessly to PNG, with CSV and JSON beside it.
@@ -282,9 +291,10 @@ pub(crate) struct SimulateArgs {
     #[arg(value_parser = exact_f64, long)]
     pub(crate) t_end: f64,
     /// Step [s] (Newmark, RK4), or output sampling interval (adaptive). Shortened slightly so
-    /// that a revolution is a whole number of steps.
-    #[arg(value_parser = exact_f64, long, default_value_t = 2.5e-7)]
-    pub(crate) dt: f64,
+    /// that a revolution is a whole number of steps. Default 2.5e-7 s; for sdof and duffing
+    /// 0.02 (in 1/ω_n), at least 64 steps a forcing period.
+    #[arg(value_parser = exact_f64, long)]
+    pub(crate) dt: Option<f64>,
     #[arg(long, value_enum, default_value_t = Method::Newmark)]
     pub(crate) method: Method,
     /// Relative tolerance of the adaptive method.
@@ -373,23 +383,26 @@ pub(crate) struct SweepArgs {
 /// How each point of a sweep (or cell of a map) is run.
 #[derive(Args)]
 pub(crate) struct RunRuleArgs {
-    /// Speed [rad/s] when ω is not swept.
-    #[arg(value_parser = omega_value, long, default_value_t = SweepSpec::DEFAULT_OMEGA)]
-    pub(crate) omega: f64,
+    /// Speed [rad/s] when ω is not swept (default 1000; Ω = 1 for sdof and duffing).
+    #[arg(value_parser = omega_value, long)]
+    pub(crate) omega: Option<f64>,
     #[arg(long, value_enum, default_value_t = Method::Newmark)]
     pub(crate) method: Method,
-    #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_DT_S)]
-    pub(crate) dt: f64,
+    /// Step [s] (default 2.5e-7; for sdof and duffing 0.02 in 1/ω_n, at least 64 steps a
+    /// forcing period).
+    #[arg(value_parser = exact_f64, long)]
+    pub(crate) dt: Option<f64>,
     #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_RTOL)]
     pub(crate) rtol: f64,
     #[arg(long, value_enum, default_value_t = ModelKind::LateralTorsional)]
     pub(crate) model: ModelKind,
-    /// Minimum run length per point [s].
-    #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_T_MIN_S)]
-    pub(crate) t_min: f64,
-    /// Minimum run length per point in common periods Tc.
-    #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_PERIODS)]
-    pub(crate) periods: f64,
+    /// Minimum run length per point [s] (default 0.1; none for sdof and duffing).
+    #[arg(value_parser = exact_f64, long)]
+    pub(crate) t_min: Option<f64>,
+    /// Minimum run length per point in common periods Tc (default 10; 60 for sdof and
+    /// duffing).
+    #[arg(value_parser = exact_f64, long)]
+    pub(crate) periods: Option<f64>,
     #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_TRANSIENT)]
     pub(crate) transient: f64,
     /// Measure λ1 and λ2 at every point and classify its motion (periodic, quasi-periodic,
@@ -517,6 +530,27 @@ pub(crate) struct SlurmMapArgs {
     pub(crate) map: MapArgs,
     #[command(flatten)]
     pub(crate) slurm: SlurmArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct StiffnessArgs {
+    #[command(flatten)]
+    pub(crate) params: ParamArgs,
+    /// Harmonics to list (1 to 64).
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub(crate) harmonics: u32,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+#[derive(Args)]
+pub(crate) struct GeometryArgs {
+    #[command(flatten)]
+    pub(crate) params: ParamArgs,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub(crate) json: bool,
 }
 
 #[derive(Args)]

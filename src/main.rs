@@ -93,6 +93,8 @@ fn main() -> ExitCode {
         Command::Sweep(a) => commands::sweep::sweep(a),
         Command::Params(a) => commands::params::print_params(a),
         Command::Modes(a) => commands::modes::modes(a),
+        Command::Stiffness(a) => commands::mesh::stiffness(a),
+        Command::Geometry(a) => commands::mesh::geometry(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Figure(a) => commands::figure::figure(a),
         Command::Reproduce(a) => commands::reproduce::reproduce(a),

@@ -16,16 +16,23 @@ pub(crate) fn run_rules(
     p: &Params,
     template: SweepSpec,
 ) -> Result<SweepSpec> {
+    let omega = a.omega.unwrap_or(a.model.default_omega());
+    // The step fits the fastest forcing of the run (the swept range's top where ω is swept).
+    let fastest = if template.param == "omega" {
+        template.to.max(omega)
+    } else {
+        omega
+    };
     let spec = SweepSpec {
-        omega: a.omega,
+        omega,
         model: a.model,
         integrator: IntegratorSettings {
             method: a.method,
-            dt: a.dt,
+            dt: a.dt.unwrap_or(a.model.default_dt(fastest)),
             rtol: a.rtol,
         },
-        t_min: a.t_min,
-        periods: a.periods,
+        t_min: a.t_min.unwrap_or(a.model.default_t_min()),
+        periods: a.periods.unwrap_or(a.model.default_periods()),
         transient_fraction: a.transient,
         limits: a.limits.limits()?,
         ..template

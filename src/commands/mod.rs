@@ -7,6 +7,7 @@ pub(crate) mod figure;
 pub(crate) mod gui;
 pub(crate) mod map;
 pub(crate) mod merge;
+pub(crate) mod mesh;
 pub(crate) mod modes;
 pub(crate) mod params;
 pub(crate) mod progress;

@@ -65,6 +65,7 @@ fn parse_initial(text: &str, model: ModelKind) -> Result<State> {
 
 pub(crate) fn simulate(a: SimulateArgs) -> Result<ExitCode> {
     let p = a.params.load()?;
+    let dt = a.dt.unwrap_or(a.model.default_dt(a.omega));
     if a.every == Some(0) {
         bail!("--every = 0 is out of range: allowed an integer >= 1");
     }
@@ -74,7 +75,7 @@ pub(crate) fn simulate(a: SimulateArgs) -> Result<ExitCode> {
         t_end: a.t_end,
         integrator: IntegratorSettings {
             method: a.method,
-            dt: a.dt,
+            dt,
             rtol: a.rtol,
         },
         transient_fraction: a.transient,
@@ -137,10 +138,10 @@ pub(crate) fn simulate(a: SimulateArgs) -> Result<ExitCode> {
     let every = match a.every {
         Some(n) => n,
         None if a.method == gearscope_core::solver::Method::Adaptive => 1,
-        None => default_trajectory_every(p.gear.z1, a.omega, a.dt),
+        None => default_trajectory_every(p.gear.z1, a.omega, dt),
     };
     if let (Some(out), None, true) = (&a.out, a.every, every > 1) {
-        let rows = (spec.t_end / (a.dt * every as f64)).ceil();
+        let rows = (spec.t_end / (dt * every as f64)).ceil();
         eprintln!(
             "{}: every {every}th step ({} rows a mesh period, about {rows:.0} rows); --every 1 writes every step",
             out.display(),

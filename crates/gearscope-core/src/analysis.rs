@@ -134,6 +134,22 @@ pub struct Spectrum {
 }
 
 impl Spectrum {
+    /// The amplitude at `f` [Hz] when f is one of the bins (to 1e-6 of a bin), else NaN.
+    pub fn amplitude_at(&self, f: f64) -> f64 {
+        if !(self.df > 0.0) {
+            return f64::NAN;
+        }
+        let k = f / self.df;
+        let bin = k.round();
+        if (k - bin).abs() > 1e-6 || bin < 1.0 {
+            return f64::NAN;
+        }
+        self.amplitude
+            .get(bin as usize)
+            .copied()
+            .unwrap_or(f64::NAN)
+    }
+
     pub fn of(signal: &[f64], sample_interval: f64) -> Spectrum {
         let n = signal.len();
         if n == 0 {

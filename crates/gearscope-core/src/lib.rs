@@ -4,8 +4,10 @@
 //! list, never one below it (`tests/module_order.rs` reads this list and the sources, and fails
 //! on a use that points the wrong way):
 //!
-//! layers: params, files, model, kernel, solver, linear, analysis, landmarks, sim, lyapunov, sweep, map, live, output
+//! layers: mesh, geometry, params, files, model, kernel, solver, linear, analysis, landmarks, sim, lyapunov, sweep, map, live, output
 //!
+//! - [`mesh`]: the mesh stiffness k_m(ψ) over a mesh cycle and the transmission error's harmonics;
+//! - [`geometry`]: spur-gear geometry: base radii, contact ratio, ISO 6336-1 mesh stiffness;
 //! - [`params`]: the parameter file (TOML), the registry of every quantity a user can set, validation;
 //! - [`files`]: how every output is written (atomic files, sets of files, the --force policy);
 //! - [`model`]: the equations of motion (4-DOF and the paper's 2-DOF reference) and the scales
@@ -26,12 +28,14 @@
 
 pub mod analysis;
 pub mod files;
+pub mod geometry;
 pub mod kernel;
 pub mod landmarks;
 pub mod linear;
 pub mod live;
 pub mod lyapunov;
 pub mod map;
+pub mod mesh;
 pub mod model;
 pub mod output;
 pub mod params;

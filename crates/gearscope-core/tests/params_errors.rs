@@ -29,7 +29,9 @@ fn default_file_parses_and_round_trips() {
     let p = Params::from_toml_str(DEFAULT_PARAMS_TOML).expect("default set");
     let again = Params::from_toml_str(&p.to_toml_string()).expect("written set");
     assert_eq!(p, again);
-    assert_eq!(FIELDS.len(), 36);
+    // 36 keys of the paper's pair, 4 of the tooth geometry, 2 of the rectangular mesh
+    // stiffness and 7 of the reduced models.
+    assert_eq!(FIELDS.len(), 49);
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! The model knows nothing of the kernel; the kernel reads the model's fields here.
 
 use super::{ModelLanes, NewmarkModel};
-use crate::model::{LateralTorsionalModel, TorsionalModel};
+use crate::model::{LateralTorsionalModel, OscillatorModel, TorsionalModel};
 
 impl NewmarkModel for LateralTorsionalModel {
     fn kernel_constants(&self) -> ModelLanes<1> {
@@ -55,6 +55,14 @@ impl NewmarkModel for LateralTorsionalModel {
             phil: [f.phil],
             phase1: [f.phase1],
             phase2: [f.phase2],
+            mesh_phase0: [f.mesh_phase0],
+            mesh_varies: [if f.mesh_varies() { 1.0 } else { 0.0 }],
+            // ψ = (ω_e t + φ_e) − (φ_e − ψ₀): the mesh phase from the mesh rotor's angle.
+            mesh_rotation_sin: [(f.phie - f.mesh_phase0).sin()],
+            mesh_rotation_cos: [(f.phie - f.mesh_phase0).cos()],
+            k_cubic: [self.k_cubic],
+            stiffness: [f.stiffness],
+            error_harmonics: [f.error_harmonics],
         }
     }
 }
@@ -63,6 +71,20 @@ impl NewmarkModel for TorsionalModel {
     fn kernel_constants(&self) -> ModelLanes<1> {
         // Eq. 16 is the 4-DOF kernel with the lateral coordinates frozen (their masses unit,
         // their inertia coupling off); ρ, the shaft springs and gravity are already 0.
+        ModelLanes {
+            inv_m1: [1.0],
+            inv_m2: [1.0],
+            m1: [0.0],
+            m2: [0.0],
+            lateral: [0.0],
+            ..self.body.kernel_constants()
+        }
+    }
+}
+
+impl NewmarkModel for OscillatorModel {
+    fn kernel_constants(&self) -> ModelLanes<1> {
+        // The torsional kernel with gear 2 held (its inverse inertia 0, from the body).
         ModelLanes {
             inv_m1: [1.0],
             inv_m2: [1.0],

@@ -43,27 +43,35 @@ pub fn contraction_bound(rho1_over_rb1: f64, rho2_over_rb2: f64) -> f64 {
 }
 
 macro_rules! lanes_struct {
-    ($(#[$meta:meta])* $name:ident { $($(#[$fmeta:meta])* $f:ident),* $(,)? }) => {
+    ($(#[$meta:meta])* $name:ident {
+        $($(#[$fmeta:meta])* $f:ident),* $(,)?
+        ; $($(#[$xmeta:meta])* $x:ident : $xt:ty),* $(,)?
+    }) => {
         $(#[$meta])*
         #[derive(Debug, Clone, Copy)]
         // Aligned so that every [f64; 8] field starts a cache line (no split vector loads).
         #[repr(C, align(64))]
         pub struct $name<const L: usize> {
             $($(#[$fmeta])* pub $f: [f64; L],)*
+            $($(#[$xmeta])* pub $x: [$xt; L],)*
         }
         impl<const L: usize> $name<L> {
             /// Lane l of the result is lane 0 of `src[l]`.
             pub fn gather(src: &[$name<1>]) -> Self {
                 assert_eq!(src.len(), L, "one source per lane");
-                $name { $($f: std::array::from_fn(|l| src[l].$f[0]),)* }
+                $name {
+                    $($f: std::array::from_fn(|l| src[l].$f[0]),)*
+                    $($x: std::array::from_fn(|l| src[l].$x[0]),)*
+                }
             }
             /// Overwrites lane l with lane 0 of `src`.
             pub fn set_lane(&mut self, l: usize, src: &$name<1>) {
                 $(self.$f[l] = src.$f[0];)*
+                $(self.$x[l] = src.$x[0];)*
             }
             /// Lane l of `self` as a one-lane value.
             pub fn lane(&self, l: usize) -> $name<1> {
-                $name { $($f: [self.$f[l]],)* }
+                $name { $($f: [self.$f[l]],)* $($x: [self.$x[l]],)* }
             }
         }
     };
@@ -82,8 +90,63 @@ lanes_struct!(
         /// 1 for the 4-DOF model, 0 for the torsional model (lateral coordinates frozen at 0).
         lateral,
         e0, er, omega_mesh, phie, tdm, tdr, omega1, phid, tlm, tlr, omega2, phil, phase1, phase2,
+        /// Mesh phase at t = 0, ψ₀ [rad] (ψ = ω_e t + ψ₀).
+        mesh_phase0,
+        /// 1 where the stiffness or the transmission error has more than the paper's terms.
+        mesh_varies,
+        /// sin and cos of φ_e − ψ₀: ψ is the mesh rotor's angle turned back by it.
+        mesh_rotation_sin, mesh_rotation_cos,
+        /// Cubic mesh spring k₃ [N/m³] (the Duffing oscillator; 0 for gears).
+        k_cubic;
+        /// k_m(ψ)/k̄.
+        stiffness: crate::mesh::StiffnessShape,
+        /// Harmonics 2, 3, … of the transmission error.
+        error_harmonics: crate::mesh::ErrorHarmonics,
     }
 );
+
+impl<const L: usize> ModelLanes<L> {
+    /// Whether any lane's mesh stiffness or transmission error varies beyond the paper's terms.
+    #[inline(always)]
+    fn any_mesh_varies(&self) -> bool {
+        self.mesh_varies.iter().any(|&x| x != 0.0)
+    }
+
+    /// Whether any lane has a cubic mesh spring.
+    #[inline(always)]
+    fn any_cubic(&self) -> bool {
+        self.k_cubic.iter().any(|&x| x != 0.0)
+    }
+}
+
+/// k_m(t) [N/m] and the transmission error's harmonics 2, 3, … (added to e, ė) of the lanes
+/// whose mesh varies, from the mesh rotor's sine and cosine at t (no trigonometric call: ψ is
+/// the rotor's angle turned back by φ_e − ψ₀, and the phase in cycles comes from t exactly).
+#[inline(always)]
+fn mesh_terms<const L: usize>(
+    k: &ModelLanes<L>,
+    t: &[f64; L],
+    rotor_sin: &[f64; L],
+    rotor_cos: &[f64; L],
+    km: &mut [f64; L],
+    e: &mut [f64; L],
+    e_dot: &mut [f64; L],
+) {
+    for l in 0..L {
+        if k.mesh_varies[l] == 0.0 {
+            continue;
+        }
+        let (rs, rc) = (k.mesh_rotation_sin[l], k.mesh_rotation_cos[l]);
+        let sin_psi = rotor_sin[l] * rc - rotor_cos[l] * rs;
+        let cos_psi = rotor_cos[l] * rc + rotor_sin[l] * rs;
+        let cycles =
+            (k.omega_mesh[l] * t[l] + k.mesh_phase0[l]) * (0.5 * std::f64::consts::FRAC_1_PI);
+        km[l] = k.km[l] * k.stiffness[l].relative_trig(cycles, sin_psi, cos_psi);
+        let (de, de_dpsi) = k.error_harmonics[l].value_and_slope(sin_psi, cos_psi);
+        e[l] += de;
+        e_dot[l] += k.omega_mesh[l] * de_dpsi;
+    }
+}
 
 /// A model that the lockstep kernel can step: its constants in the kernel's layout. The
 /// kernel keeps its own form of the equations for speed; `tests/equations_agree.rs` holds the
@@ -419,6 +482,7 @@ fn acceptance<const L: usize>(delta: V<L>, b: V<L>, margin: V<L>, accept_far: V<
 #[inline(always)]
 fn evaluate<const L: usize>(
     k: &ModelLanes<L>,
+    km: &[f64; L],
     e: &[f64; L],
     e_dot: &[f64; L],
     torque_drive: &[f64; L],
@@ -449,7 +513,10 @@ fn evaluate<const L: usize>(
     let contact = V::select(delta.gt(b), V::splat(1.0), (-b).gt(delta));
     let f = (delta - b).max0() + (delta + b).min0();
     let cm = V::select(contact, c(&k.cm), c(&k.cm_gap));
-    let fm = cm * delta_dot + c(&k.km) * f;
+    let mut fm = cm * delta_dot + c(km) * f;
+    if k.any_cubic() {
+        fm = fm + c(&k.k_cubic) * delta * delta * delta;
+    }
     let (m1, m2, g) = (c(&k.m1), c(&k.m2), c(&k.g));
     let p1 = -c(&k.cs1) * v0 - c(&k.ks1) * q0 - fm - m1 * g;
     let p2 = -c(&k.cs2) * v2 - c(&k.ks2) * q2 + fm - m2 * g;
@@ -484,6 +551,8 @@ pub struct ExactEvaluation<const L: usize> {
     pub delta: [f64; L],
     pub delta_dot: [f64; L],
     pub mesh_force: [f64; L],
+    /// k_m(t) [N/m].
+    pub mesh_stiffness: [f64; L],
     angles: ([f64; L], [f64; L], [f64; L], [f64; L]),
 }
 
@@ -499,9 +568,11 @@ pub fn evaluate_exact<const L: usize>(
     let mut c1 = [0.0; L];
     let mut s2 = [0.0; L];
     let mut c2 = [0.0; L];
+    let (mut rotor_sin, mut rotor_cos) = ([0.0; L], [0.0; L]);
     for l in 0..L {
         let t = state.t[l];
         let (se, ce) = (k.omega_mesh[l] * t + k.phie[l]).sin_cos();
+        (rotor_sin[l], rotor_cos[l]) = (se, ce);
         e[l] = k.e0[l] + k.er[l] * se;
         e_dot[l] = k.er[l] * k.omega_mesh[l] * ce;
         td[l] = k.tdm[l] + k.tdr[l] * (k.omega1[l] * t + k.phid[l]).sin();
@@ -509,10 +580,16 @@ pub fn evaluate_exact<const L: usize>(
         (s1[l], c1[l]) = (k.omega1[l] * t + k.phase1[l] + state.q[1][l]).sin_cos();
         (s2[l], c2[l]) = (k.omega2[l] * t + k.phase2[l] + state.q[3][l]).sin_cos();
     }
+    let mut km = k.km;
+    if k.any_mesh_varies() {
+        mesh_terms(
+            k, &state.t, &rotor_sin, &rotor_cos, &mut km, &mut e, &mut e_dot,
+        );
+    }
     let mut accel = [[0.0; L]; 4];
     let (mut d, mut dd, mut fm, mut ic) = ([0.0; L], [0.0; L], [0.0; L], [0.0f64; L]);
     evaluate(
-        k, &e, &e_dot, &td, &tl, &s1, &c1, &s2, &c2, &state.q, &state.v, &mut accel, &mut d,
+        k, &km, &e, &e_dot, &td, &tl, &s1, &c1, &s2, &c2, &state.q, &state.v, &mut accel, &mut d,
         &mut dd, &mut fm, &mut ic,
     );
     ExactEvaluation {
@@ -520,6 +597,7 @@ pub fn evaluate_exact<const L: usize>(
         delta: d,
         delta_dot: dd,
         mesh_force: fm,
+        mesh_stiffness: km,
         angles: (s1, c1, s2, c2),
     }
 }
@@ -534,6 +612,14 @@ pub struct NewmarkLanes<const L: usize> {
     d_inv: [[f64; L]; 4],
     w: [[f64; L]; 4],
     h: [[[f64; L]; 4]; 2],
+    /// D⁻¹ M⁻¹ w and wᵀ D⁻¹ M⁻¹ w: with them the in-contact h of a varying stiffness is
+    /// κ·mesh_dir / (1 + κ·mesh_gain), κ = β dt² k_m(t) + γ dt c_m, one division a step.
+    mesh_dir: [[f64; L]; 4],
+    mesh_gain: [f64; L],
+    /// k_m at the last step [N/m] (the tangent kernel's Jacobian reads it).
+    pub(crate) mesh_stiffness: [f64; L],
+    /// δ at the last step [m] (a cubic spring's Newton slope).
+    last_delta: [f64; L],
     /// β dt² / tolerance per coordinate: |Δa_i| times this is the correction in units of TOL.
     inv_tol: [[f64; L]; 4],
     /// 1 / contraction bound: the largest correction (in units of TOL) whose remaining error is
@@ -568,6 +654,8 @@ pub struct LaneContinuation {
     phi: [(f64, f64); 2],
     /// Steps since the lane was loaded (its re-synchronisation clock).
     steps: u64,
+    /// δ of the last step.
+    last_delta: f64,
 }
 
 impl<const L: usize> NewmarkLanes<L> {
@@ -578,6 +666,10 @@ impl<const L: usize> NewmarkLanes<L> {
             d_inv: [[0.0; L]; 4],
             w: [[0.0; L]; 4],
             h: [[[0.0; L]; 4]; 2],
+            mesh_dir: [[0.0; L]; 4],
+            mesh_gain: [0.0; L],
+            mesh_stiffness: models.km,
+            last_delta: [0.0; L],
             inv_tol: [[0.0; L]; 4],
             accept_far: [1.0; L],
             boundary_margin: [0.0; L],
@@ -603,12 +695,17 @@ impl<const L: usize> NewmarkLanes<L> {
     fn set_newton_lane(&mut self, models: &ModelLanes<L>, l: usize) {
         let dt = self.dt[l];
         let f = NewtonFactors::of(&models.lane(l), dt);
+        let JacobianParts { minv, .. } = JacobianParts::of(&models.lane(l));
+        let mut gain = 0.0;
         for i in 0..4 {
             self.d_inv[i][l] = f.d_inv[i];
             self.w[i][l] = f.w[i];
             self.h[0][i][l] = f.h[0][i];
             self.h[1][i][l] = f.h[1][i];
+            self.mesh_dir[i][l] = f.d_inv[i] * minv[i] * f.w[i];
+            gain += f.w[i] * self.mesh_dir[i][l];
         }
+        self.mesh_gain[l] = gain;
         // TOL on displacements, θ via the base radius: far below any physical scale.
         let bdt2 = BETA * dt * dt;
         self.inv_tol[0][l] = bdt2 / TOL;
@@ -619,9 +716,14 @@ impl<const L: usize> NewmarkLanes<L> {
             models.rho1[l] / models.rb1[l],
             models.rho2[l] / models.rb2[l],
         );
-        let bound = self
-            .contraction_override
-            .unwrap_or_else(|| contraction_bound(r1, r2));
+        // A cubic spring makes the Newton matrix approximate: only the textbook rule is safe.
+        let bound = self.contraction_override.unwrap_or_else(|| {
+            if models.k_cubic[l] != 0.0 {
+                1.0
+            } else {
+                contraction_bound(r1, r2)
+            }
+        });
         self.accept_far[l] = 1.0 / bound;
         // |Δδ| ≤ Σ |∂δ/∂q_i| β dt² |Δa_i| ≤ (4 + ρ1/rb1 + ρ2/rb2) · TOL / bound.
         self.boundary_margin[l] = (4.0 + r1.abs() + r2.abs()) * TOL / bound;
@@ -678,6 +780,7 @@ impl<const L: usize> NewmarkLanes<L> {
                 (self.phi2.0[l], self.phi2.1[l]),
             ],
             steps: self.steps[l],
+            last_delta: self.last_delta[l],
         }
     }
 
@@ -707,6 +810,7 @@ impl<const L: usize> NewmarkLanes<L> {
         (self.phi1.0[l], self.phi1.1[l]) = c.phi[0];
         (self.phi2.0[l], self.phi2.1[l]) = c.phi[1];
         self.steps[l] = c.steps;
+        self.last_delta[l] = c.last_delta;
     }
 
     /// Re-initialises the lanes in `which` from `state` (acceleration from the equations of
@@ -727,6 +831,7 @@ impl<const L: usize> NewmarkLanes<L> {
                     self.accel_prev[i][l] = a[i][l];
                     self.accel_prev2[i][l] = a[i][l];
                 }
+                self.last_delta[l] = exact.delta[l];
                 self.phi1.0[l] = s1[l];
                 self.phi1.1[l] = c1[l];
                 self.phi2.0[l] = s2[l];
@@ -777,8 +882,40 @@ impl<const L: usize> NewmarkLanes<L> {
             .advance(&k.omega1, &k.phid, &t_new.0, resync_lanes);
         self.load
             .advance(&k.omega2, &k.phil, &t_new.0, resync_lanes);
-        let e = c(&k.e0) + c(&k.er) * c(&self.mesh.sin);
-        let e_dot = c(&k.er) * c(&k.omega_mesh) * c(&self.mesh.cos);
+        let mut e = (c(&k.e0) + c(&k.er) * c(&self.mesh.sin)).0;
+        let mut e_dot = (c(&k.er) * c(&k.omega_mesh) * c(&self.mesh.cos)).0;
+        let mut km = k.km;
+        let mesh_varies = k.any_mesh_varies();
+        if mesh_varies {
+            mesh_terms(
+                k,
+                &t_new.0,
+                &self.mesh.sin,
+                &self.mesh.cos,
+                &mut km,
+                &mut e,
+                &mut e_dot,
+            );
+        }
+        self.mesh_stiffness = km;
+        let cubic = k.any_cubic();
+        // The in-contact Newton factor of this step's stiffness (the stored one where it is
+        // constant, so those lanes compute what they always did); a cubic spring's slope
+        // 3 k₃ δ² is taken at the last step's δ.
+        let h_contact: [V<L>; 4] = if mesh_varies || cubic {
+            let d_last = c(&self.last_delta);
+            let slope = c(&km) + V::splat(3.0) * c(&k.k_cubic) * d_last * d_last;
+            let kappa = V::splat(BETA) * c(&self.dt) * c(&self.dt) * slope
+                + V::splat(GAMMA) * c(&self.dt) * c(&k.cm);
+            let scale = kappa / (V::splat(1.0) + kappa * c(&self.mesh_gain));
+            let varies = c(&k.mesh_varies) + c(&k.k_cubic).abs();
+            std::array::from_fn(|i| {
+                V::select(varies, scale * c(&self.mesh_dir[i]), c(&self.h[1][i]))
+            })
+        } else {
+            std::array::from_fn(|i| c(&self.h[1][i]))
+        };
+        let (e, e_dot) = (V(e), V(e_dot));
         let td = c(&k.tdm) + c(&k.tdr) * c(&self.drive.sin);
         let tl = c(&k.tlm) + c(&k.tlr) * c(&self.load.sin);
         let bdt2 = V::splat(BETA) * dt * dt;
@@ -840,8 +977,8 @@ impl<const L: usize> NewmarkLanes<L> {
             let qa = [q[0].0, q[1].0, q[2].0, q[3].0];
             let va = [v[0].0, v[1].0, v[2].0, v[3].0];
             evaluate(
-                k, &e.0, &e_dot.0, &td.0, &tl.0, &s1.0, &c1.0, &s2.0, &c2.0, &qa, &va, &mut ev,
-                &mut d, &mut dd, &mut fm, &mut ic,
+                k, &km, &e.0, &e_dot.0, &td.0, &tl.0, &s1.0, &c1.0, &s2.0, &c2.0, &qa, &va,
+                &mut ev, &mut d, &mut dd, &mut fm, &mut ic,
             );
             iterations += 1;
             let r = [
@@ -869,7 +1006,7 @@ impl<const L: usize> NewmarkLanes<L> {
             let mut converged = V::splat(1.0);
             let mut da = [V::splat(0.0); 4];
             for i in 0..4 {
-                let h = V::select(contact, c(&self.h[1][i]), c(&self.h[0][i]));
+                let h = V::select(contact, h_contact[i], c(&self.h[0][i]));
                 da[i] = g[i] - h * wg;
                 converged = converged * accept.ge((c(&self.inv_tol[i]) * da[i]).abs());
             }
@@ -906,6 +1043,7 @@ impl<const L: usize> NewmarkLanes<L> {
         self.accel_prev2 = self.accel_prev;
         self.accel_prev = self.accel;
         self.accel = [a[0].0, a[1].0, a[2].0, a[3].0];
+        self.last_delta = rep_delta.0;
         StepReport {
             delta: rep_delta.0,
             delta_dot: rep_delta_dot.0,

@@ -71,6 +71,10 @@ struct PointLanes<'a, const L: usize> {
     q: &'a [[f64; L]; 4],
     accel: &'a [[f64; L]; 4],
     contact: V<L>,
+    /// k_m at the point [N/m].
+    mesh_stiffness: V<L>,
+    /// δ at the point [m].
+    delta: V<L>,
 }
 
 impl<'a, const L: usize> PointLanes<'a, L> {
@@ -82,6 +86,7 @@ impl<'a, const L: usize> PointLanes<'a, L> {
         delta: &[f64; L],
         angles: (V<L>, V<L>, V<L>, V<L>),
         mesh_force: &[f64; L],
+        mesh_stiffness: &[f64; L],
         accel: &'a [[f64; L]; 4],
     ) -> Self {
         let (d, b) = (V::of(delta), V::of(&k.b));
@@ -92,6 +97,8 @@ impl<'a, const L: usize> PointLanes<'a, L> {
             mesh_force: V::of(mesh_force),
             accel,
             contact: V::select(d.gt(b), V::splat(1.0), (-b).gt(d)),
+            mesh_stiffness: V::of(mesh_stiffness),
+            delta: d,
         }
     }
 }
@@ -111,7 +118,8 @@ fn jacobian_lanes<const L: usize>(k: &ModelLanes<L>, p: &PointLanes<'_, L>) -> J
     let ddot_dq = [z, rho1 * pd1 * s1, z, -(rho2 * pd2 * s2)];
     // F_m = c δ' + k_m f(δ), f' = 1 in contact.
     let cm = V::select(p.contact, c(&k.cm), c(&k.cm_gap));
-    let kc = c(&k.km) * p.contact;
+    let delta = p.delta;
+    let kc = p.mesh_stiffness * p.contact + V::splat(3.0) * c(&k.k_cubic) * delta * delta;
     let mut fq = [z; 4];
     let mut fv = [z; 4];
     for j in 0..4 {
@@ -349,7 +357,15 @@ impl<const L: usize, const K: usize> TangentLanes<L, K> {
         let (s1, c1, s2, c2) = ex.angles;
         let c = V::of;
         let angles = (c(&s1), c(&c1), c(&s2), c(&c2));
-        let point = PointLanes::at(k, state, &ex.delta, angles, &ex.mesh_force, &ex.accel);
+        let point = PointLanes::at(
+            k,
+            state,
+            &ex.delta,
+            angles,
+            &ex.mesh_force,
+            &ex.mesh_stiffness,
+            &ex.accel,
+        );
         let j = jacobian_lanes(k, &point);
         for kk in 0..K {
             let x = self.dq[kk].map(V);
@@ -380,7 +396,15 @@ impl<const L: usize, const K: usize> TangentLanes<L, K> {
             c(&solver.phi2.0),
             c(&solver.phi2.1),
         );
-        let point = PointLanes::at(k, state, &rep.delta, angles, &rep.mesh_force, &solver.accel);
+        let point = PointLanes::at(
+            k,
+            state,
+            &rep.delta,
+            angles,
+            &rep.mesh_force,
+            &solver.mesh_stiffness,
+            &solver.accel,
+        );
         let j = jacobian_lanes(k, &point);
         let dt = c(&solver.dt);
         let bdt2 = V::splat(BETA) * dt * dt;

@@ -206,6 +206,7 @@ struct Plan {
 enum PlanModel {
     LateralTorsional(crate::model::LateralTorsionalModel),
     Torsional(crate::model::TorsionalModel),
+    Oscillator(crate::model::OscillatorModel),
 }
 
 impl Plan {
@@ -213,6 +214,7 @@ impl Plan {
         match &self.model {
             PlanModel::LateralTorsional(m) => TangentJob::new(m, self.dt, &self.start, self.opts),
             PlanModel::Torsional(m) => TangentJob::new(m, self.dt, &self.start, self.opts),
+            PlanModel::Oscillator(m) => TangentJob::new(m, self.dt, &self.start, self.opts),
         }
     }
 
@@ -222,6 +224,9 @@ impl Plan {
                 largest_two_trajectories(m, self.dt, &self.start, &self.opts, 1e-6)
             }
             PlanModel::Torsional(m) => {
+                largest_two_trajectories(m, self.dt, &self.start, &self.opts, 1e-6)
+            }
+            PlanModel::Oscillator(m) => {
                 largest_two_trajectories(m, self.dt, &self.start, &self.opts, 1e-6)
             }
         }?;
@@ -287,12 +292,15 @@ fn spectrum_options(
 }
 
 fn plan_model(p: &crate::params::Params, spec: &crate::sim::CaseSpec) -> PlanModel {
-    use crate::model::{LateralTorsionalModel, ModelKind, TorsionalModel};
+    use crate::model::{LateralTorsionalModel, ModelKind, OscillatorModel, TorsionalModel};
     match spec.model {
         ModelKind::LateralTorsional => {
             PlanModel::LateralTorsional(LateralTorsionalModel::new(p, spec.omega))
         }
         ModelKind::Torsional => PlanModel::Torsional(TorsionalModel::new(p, spec.omega)),
+        ModelKind::Sdof | ModelKind::Duffing => {
+            PlanModel::Oscillator(OscillatorModel::new(p, spec.omega))
+        }
     }
 }
 

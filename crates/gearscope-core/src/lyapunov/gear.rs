@@ -32,11 +32,7 @@ pub(super) fn tangent_coordinates<M: GearDynamics + ?Sized>(
     } = *model.scales();
     let q_scale = [length_m, length_m / rb_m[0], length_m, length_m / rb_m[1]];
     let v_scale = q_scale.map(|s| s * mesh_mode_rad_s);
-    let live = if model.has_lateral() {
-        [true; 4]
-    } else {
-        [false, true, false, true]
-    };
+    let live = model.live_coordinates();
     (q_scale, v_scale, live)
 }
 

@@ -53,7 +53,8 @@ impl LateralTorsionalModel {
         ddot_dq[3] = -self.rho2 * pd2 * s2;
         let ddot_dv = d_dq;
         // F_m = c δ' + k_m f(δ).
-        let fq = add(ddot_dq, d_dq, cm, self.km * slope);
+        let stiffness = self.km * ex.stiffness_rel * slope + 3.0 * self.k_cubic * e.delta * e.delta;
+        let fq = add(ddot_dq, d_dq, cm, stiffness);
         let fv = add(ddot_dv, [0.0; 4], cm, 0.0);
         let fm = e.mesh_force;
         // p1, p2: bearing-side forces.

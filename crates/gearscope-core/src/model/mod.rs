@@ -6,6 +6,7 @@
 
 mod jacobian;
 mod scales;
+use crate::mesh::{ErrorHarmonics, StiffnessShape};
 use crate::params::{Params, Support};
 pub use scales::{divergence_bound, length_scale, mesh_mode_estimate};
 
@@ -47,7 +48,7 @@ impl Contact {
 }
 
 /// Time-dependent excitation, evaluated once per instant.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub struct Excitation {
     /// Static transmission error e(t) [m] and its rate ė(t) [m/s].
     pub e: f64,
@@ -55,9 +56,12 @@ pub struct Excitation {
     /// Driving torque T_d(t) and load torque T_l(t) [N m].
     pub torque_drive: f64,
     pub torque_load: f64,
+    /// Mesh stiffness relative to its mean, k_m(t)/k̄ [-] (1 for a constant stiffness).
+    pub stiffness_rel: f64,
 }
 
-/// Harmonic forcing: transmission error at ω_e = z1 ω1, torque fluctuations at ω1 and ω2.
+/// Harmonic forcing: transmission error at ω_e = z1 ω1 and its harmonics, torque fluctuations at
+/// ω1 and ω2, and the mesh stiffness over the mesh cycle.
 #[derive(Debug, Clone, Copy)]
 pub struct Forcing {
     pub e0: f64,
@@ -76,6 +80,11 @@ pub struct Forcing {
     /// continues from another speed, see [`Forcing::continued_at`]).
     pub phase1: f64,
     pub phase2: f64,
+    /// Mesh phase at t = 0 [rad]: ψ = ω_e t + ψ₀ (one cycle per tooth passing). The stiffness and
+    /// the transmission error's harmonics 2, 3, … are functions of ψ; harmonic 1 keeps `phie`.
+    pub mesh_phase0: f64,
+    pub stiffness: StiffnessShape,
+    pub error_harmonics: ErrorHarmonics,
 }
 
 impl Forcing {
@@ -96,7 +105,16 @@ impl Forcing {
             phil: p.load.phil,
             phase1: 0.0,
             phase2: 0.0,
+            mesh_phase0: 0.0,
+            stiffness: p.stiffness_shape(),
+            error_harmonics: p.error_harmonics(),
         }
+    }
+
+    /// Whether the mesh stiffness or the transmission error has more than the paper's terms.
+    #[inline]
+    pub fn mesh_varies(&self) -> bool {
+        !self.stiffness.is_constant() || !self.error_harmonics.is_empty()
     }
 
     /// The forcing of `next` (new speed or parameters) re-phased so that, with the time origin
@@ -110,6 +128,7 @@ impl Forcing {
             phil: wrap(self.omega2 * t_switch + self.phil) + (next.phil - self.phil),
             phase1: wrap(self.omega1 * t_switch + self.phase1),
             phase2: wrap(self.omega2 * t_switch + self.phase2),
+            mesh_phase0: wrap(self.omega_mesh * t_switch + self.mesh_phase0),
             ..*next
         }
     }
@@ -119,7 +138,17 @@ impl Forcing {
         let (se, ce) = (self.omega_mesh * t + self.phie).sin_cos();
         let sd = (self.omega1 * t + self.phid).sin();
         let sl = (self.omega2 * t + self.phil).sin();
-        self.from_trig(se, ce, sd, sl)
+        let mut ex = self.from_trig(se, ce, sd, sl);
+        if self.mesh_varies() {
+            let psi = self.omega_mesh * t + self.mesh_phase0;
+            let (sp, cp) = psi.sin_cos();
+            let cycles = psi * (0.5 * std::f64::consts::FRAC_1_PI);
+            ex.stiffness_rel = self.stiffness.relative_trig(cycles, sp, cp);
+            let (e, de_dpsi) = self.error_harmonics.value_and_slope(sp, cp);
+            ex.e += e;
+            ex.e_dot += self.omega_mesh * de_dpsi;
+        }
+        ex
     }
 
     /// Excitation from the sines/cosines of the three forcing phases (for fast recurrences).
@@ -136,6 +165,7 @@ impl Forcing {
             e_dot: self.er * self.omega_mesh * cos_mesh,
             torque_drive: self.tdm + self.tdr * sin_drive,
             torque_load: self.tlm + self.tlr * sin_load,
+            stiffness_rel: 1.0,
         }
     }
 }
@@ -271,6 +301,12 @@ pub trait GearDynamics: Send + Sync {
     }
     /// True for the 4-DOF model (lateral coordinates are live).
     fn has_lateral(&self) -> bool;
+    /// The coordinates that move: all four (4-DOF), θ1 and θ2 (2-DOF), θ1 alone (the reduced
+    /// oscillators, whose gear 2 is held). Tangent spaces and exponents count these.
+    fn live_coordinates(&self) -> [bool; 4] {
+        let lat = self.has_lateral();
+        [lat, true, lat, true]
+    }
 
     fn omega1(&self) -> f64 {
         self.forcing().omega1
@@ -327,6 +363,8 @@ pub struct LateralTorsionalModel {
     pub(crate) g: f64,
     pub(crate) gravity_at_mass_center: bool,
     pub(crate) mesh_damping_in_backlash: bool,
+    /// Cubic mesh spring [N/m³]: F_m gains k₃ δ³ (0 for gears; the Duffing oscillator's γ).
+    pub(crate) k_cubic: f64,
 }
 
 impl LateralTorsionalModel {
@@ -364,6 +402,7 @@ impl LateralTorsionalModel {
             g: p.load.g,
             gravity_at_mass_center: p.options.gravity_at_mass_center,
             mesh_damping_in_backlash: p.options.mesh_damping_in_backlash,
+            k_cubic: 0.0,
         }
     }
 }
@@ -379,10 +418,12 @@ fn lateral_or_frozen<const LATERAL: bool>(x: &[f64; 4]) -> [f64; 4] {
     }
 }
 
-/// Mesh force from δ, δ' and the branch; shared by both models.
+/// Mesh force from δ, δ' and the branch; shared by all models.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn mesh_force(
     km: f64,
+    k_cubic: f64,
     cm: f64,
     b: f64,
     damping_in_gap: bool,
@@ -397,10 +438,11 @@ fn mesh_force(
     } else {
         0.0
     };
-    (
-        c * delta_dot + km * piece.stiffness_deflection(delta, b),
-        contact,
-    )
+    let mut force = c * delta_dot + km * piece.stiffness_deflection(delta, b);
+    if k_cubic != 0.0 {
+        force += k_cubic * delta * delta * delta;
+    }
+    (force, contact)
 }
 
 impl LateralTorsionalModel {
@@ -448,7 +490,8 @@ impl LateralTorsionalModel {
             - (v[2] + self.rb2 * v[3] - self.rho2 * phi_dot2 * ang.cos2)
             - ex.e_dot;
         let (fm, contact) = mesh_force(
-            self.km,
+            self.km * ex.stiffness_rel,
+            self.k_cubic,
             self.cm,
             self.b,
             self.mesh_damping_in_backlash,
@@ -495,8 +538,11 @@ impl LateralTorsionalModel {
 /// The `GearDynamics` of a model that is the shared body of equations (`self`, or its field
 /// `body`) with the lateral coordinates live or frozen: one delegation for both models.
 macro_rules! gear_dynamics_of_body {
-    ($model:ty, lateral = $lateral:tt $(, body = $body:ident)?) => {
+    ($model:ty, lateral = $lateral:tt $(, body = $body:ident)? $(, live = $live:expr)?) => {
         impl GearDynamics for $model {
+            $(fn live_coordinates(&self) -> [bool; 4] {
+                $live
+            })?
             fn forcing(&self) -> &Forcing {
                 &self$(.$body)?.forcing
             }
@@ -572,6 +618,44 @@ impl TorsionalModel {
 
 gear_dynamics_of_body!(TorsionalModel, lateral = false, body = body);
 
+/// A reduced model of `docs/MODEL.md` §8 (Kahraman and Singh's single-DOF gear pair, or the
+/// Duffing oscillator), as the gear-pair equations with gear 2 held at its nominal rotation:
+/// δ = θ1 − e is the oscillator's x (unit base radius, inertia, mean stiffness).
+#[derive(Debug, Clone)]
+pub struct OscillatorModel {
+    pub(crate) body: LateralTorsionalModel,
+}
+
+impl OscillatorModel {
+    /// The oscillator of a reduced parameter set (`p.reduced`; a gear pair's set gives the
+    /// pinion-against-held-gear form of its own torsional equations).
+    pub fn new(p: &Params, omega: f64) -> Self {
+        let body = LateralTorsionalModel {
+            rho1: 0.0,
+            rho2: 0.0,
+            g: 0.0,
+            gravity_at_mass_center: false,
+            inv_j2: 0.0,
+            k_cubic: p.reduced.map_or(0.0, |r| r.cubic_stiffness()),
+            ..LateralTorsionalModel::supported_by(p, omega, &Support::ZERO)
+        };
+        OscillatorModel { body }
+    }
+
+    pub fn with_forcing(self, forcing: Forcing) -> Self {
+        OscillatorModel {
+            body: self.body.with_forcing(forcing),
+        }
+    }
+}
+
+gear_dynamics_of_body!(
+    OscillatorModel,
+    lateral = false,
+    body = body,
+    live = [false, true, false, false]
+);
+
 /// Which model to simulate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
@@ -584,6 +668,100 @@ pub enum ModelKind {
     #[cfg_attr(feature = "clap", value(name = "2dof"))]
     #[serde(rename = "2dof")]
     Torsional,
+    /// Kahraman and Singh's non-dimensional single-DOF gear pair (an `[sdof]` set).
+    #[cfg_attr(feature = "clap", value(name = "sdof"))]
+    #[serde(rename = "sdof")]
+    Sdof,
+    /// The Duffing oscillator (a `[duffing]` set), for checking the tool on a known system.
+    #[cfg_attr(feature = "clap", value(name = "duffing"))]
+    #[serde(rename = "duffing")]
+    Duffing,
+}
+
+impl ModelKind {
+    /// The command-line name: `4dof`, `2dof`, `sdof`, `duffing`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::LateralTorsional => "4dof",
+            ModelKind::Torsional => "2dof",
+            ModelKind::Sdof => "sdof",
+            ModelKind::Duffing => "duffing",
+        }
+    }
+
+    /// True for the non-dimensional oscillators (time in 1/ω_n, `omega` is Ω).
+    pub fn is_reduced(self) -> bool {
+        matches!(self, ModelKind::Sdof | ModelKind::Duffing)
+    }
+
+    /// The step a run takes when none is given, up to speed `omega`: the paper's 2.5e-7 s for
+    /// the gear pairs; for the oscillators 0.02 (in 1/ω_n), at least 64 steps a forcing period.
+    pub fn default_dt(self, omega: f64) -> f64 {
+        if self.is_reduced() {
+            let per_period = std::f64::consts::TAU / (64.0 * omega);
+            if per_period.is_finite() && per_period > 0.0 {
+                per_period.min(0.02)
+            } else {
+                0.02
+            }
+        } else {
+            2.5e-7
+        }
+    }
+
+    /// The speed a run takes when none is given: 1000 rad/s (gears), Ω = 1 (oscillators).
+    pub fn default_omega(self) -> f64 {
+        if self.is_reduced() {
+            1.0
+        } else {
+            1000.0
+        }
+    }
+
+    /// A sweep point's least run length when none is given: 0.1 s (gears); none for the
+    /// oscillators, whose run is counted in forcing periods.
+    pub fn default_t_min(self) -> f64 {
+        if self.is_reduced() {
+            0.0
+        } else {
+            0.1
+        }
+    }
+
+    /// A sweep point's least run length in forcing (common) periods when none is given.
+    pub fn default_periods(self) -> f64 {
+        if self.is_reduced() {
+            60.0
+        } else {
+            10.0
+        }
+    }
+
+    /// The model a parameter set is: a reduced set runs only as its own model, and a gear
+    /// pair's set only as the 4-DOF or the 2-DOF model.
+    pub fn check_params(self, p: &Params) -> Result<(), crate::params::ParamError> {
+        use crate::params::{ParamError, ReducedModel};
+        let set = match p.reduced {
+            None => None,
+            Some(ReducedModel::Sdof(_)) => Some(ModelKind::Sdof),
+            Some(ReducedModel::Duffing(_)) => Some(ModelKind::Duffing),
+        };
+        match (self, set) {
+            (ModelKind::LateralTorsional | ModelKind::Torsional, None) => Ok(()),
+            (kind, Some(set)) if kind == set => Ok(()),
+            (kind, Some(set)) => Err(ParamError::Inconsistent(format!(
+                "the parameter set is the {0} model ([{0}]); run it with `--model {0}`, not `--model {1}`",
+                set.name(),
+                kind.name()
+            ))),
+            (kind, None) => Err(ParamError::Inconsistent(format!(
+                "`--model {0}` needs a [{0}] parameter set (`--preset {1}` or a file with [{0}]); \
+                 `gearscope sdof-of` gives the single-DOF equivalent of a gear pair",
+                kind.name(),
+                if kind == ModelKind::Sdof { "ks1990" } else { "duffing" }
+            ))),
+        }
+    }
 }
 
 /// Total mechanical energy of the 4-DOF model for the conservative case (MODEL.md §3):
@@ -608,7 +786,7 @@ pub fn mechanical_energy(p: &Params, omega1: f64, t: f64, q: &[f64; 4], v: &[f64
     let model = LateralTorsionalModel::new(p, omega1);
     let delta = model.mesh_deflection(&f.at(t), &ang, q);
     let fd = Contact::of(delta, p.mesh.b).stiffness_deflection(delta, p.mesh.b);
-    let mesh = 0.5 * p.mesh.km * fd * fd;
+    let mesh = 0.5 * p.mesh.km * f.at(t).stiffness_rel * fd * fd;
     let torques = -p.load.tdm * q[1] + p.load.tlm * q[3];
     let gravity = p.load.g * (g.m1 * q[0] + g.m2 * q[2]);
     kinetic + springs + mesh + torques + gravity

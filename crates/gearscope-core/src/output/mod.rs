@@ -327,8 +327,14 @@ pub fn sweep_tables(spec: &SweepSpec, points: &[SweepPoint]) -> std::io::Result<
             .collect::<std::io::Result<Vec<String>>>()
     };
     let mut tables = Vec::new();
+    // The oscillators' coordinate is x = δ/b (b = 1 in their units), named as the field does.
+    let x = if spec.model.is_reduced() {
+        "x"
+    } else {
+        "delta"
+    };
     let header = format!(
-        "{name}{},f_r,f_m,b,dt,delta_max,delta_min,delta_mean,delta_rms,separated_fraction,back_contact_fraction,impact,impact_paper,section_motion,poincare_clusters,lle,lle_uncertainty,motion,period,diverged",
+        "{name}{},f_r,f_m,b,dt,{x}_max,{x}_min,{x}_mean,{x}_rms,{x}_a1,separated_fraction,back_contact_fraction,impact,impact_paper,section_motion,poincare_clusters,lle,lle_uncertainty,motion,period,diverged",
         if omega_column { ",omega" } else { "" }
     );
     let blocks = blocks_of(&|w, pt| points_row(w, pt, omega_column))?;
@@ -396,7 +402,7 @@ fn points_row(w: &mut dyn Write, pt: &SweepPoint, omega_column: bool) -> std::io
     )?;
     if pt.diverged.is_some() {
         // No numbers for a run that blew up: the statistics are empty, not 0 or ±inf.
-        return writeln!(w, ",,,,,,,,,,,,,,,true");
+        return writeln!(w, ",,,,,,,,,,,,,,,,true");
     }
     let s = &pt.stats;
     let (lle, lle_u) = match &pt.lyapunov {
@@ -405,11 +411,12 @@ fn points_row(w: &mut dyn Write, pt: &SweepPoint, omega_column: bool) -> std::io
     };
     writeln!(
         w,
-        ",{},{},{},{},{},{},{},{},{},{},{lle},{lle_u},{},{},false",
+        ",{},{},{},{},{},{},{},{},{},{},{},{lle},{lle_u},{},{},false",
         num(s.delta_max),
         num(s.delta_min),
         num(s.delta_mean),
         num(s.delta_rms),
+        num(pt.delta_amplitude_fm),
         s.separated_fraction,
         s.back_contact_fraction,
         pt.impact.as_str(),

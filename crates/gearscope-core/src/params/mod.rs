@@ -7,18 +7,41 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 
 mod literals;
+mod mesh_tables;
+mod reduced;
 mod registry;
 
+use crate::geometry::GearGeometry;
+use crate::mesh::{MeshStiffnessSpec, TransmissionErrorSpec};
 use literals::{check_float_literals, clip, clip_lines};
 pub use literals::{echo_f64, echo_indices, echo_list, parse_f64_exact};
+pub use mesh_tables::LIST_KEYS;
+pub use reduced::{DuffingSpec, ReducedModel, SdofForcing, SdofSpec, HELD_GEAR_INERTIA_KG_M2};
 pub use registry::{
     common_period_s, field_spec, gcd, numeric_quantity, quantity, revolutions_per_common_period,
     OperatingPoint, Quantity, Rule, Span, BACKLASH, DEFAULT_OMEGA_RAD_S, ERROR_AMPLITUDE, FIELDS,
-    OMEGA,
+    GEOMETRY_KEYS, GEOMETRY_SWITCH_KEYS, OMEGA, OPTIONAL_KEYS,
 };
 
 /// The default parameter set, embedded in the binary (`gearscope params` prints it).
 pub const DEFAULT_PARAMS_TOML: &str = include_str!("../../../../assets/default-params.toml");
+
+/// The built-in parameter sets a run can start from (`--preset NAME`), besides the default.
+pub const PRESETS: &[(&str, &str)] = &[
+    ("default", DEFAULT_PARAMS_TOML),
+    (
+        "ks1990",
+        include_str!("../../../../assets/presets/ks1990.toml"),
+    ),
+    (
+        "sdof-tvms",
+        include_str!("../../../../assets/presets/sdof-tvms.toml"),
+    ),
+    (
+        "duffing",
+        include_str!("../../../../assets/presets/duffing.toml"),
+    ),
+];
 
 /// Relative tolerance on the base-circle consistency rb1·z2 = rb2·z1.
 pub const BASE_RADIUS_REL_TOL: f64 = 1e-9;
@@ -29,12 +52,22 @@ pub const MAX_FILE_BYTES: u64 = 1_000_000;
 pub struct Gear {
     pub z1: u32,
     pub z2: u32,
-    /// Module [m] (informational).
+    /// Module [m].
     pub module: f64,
-    /// Pressure angle [rad] (informational, used for drawing the involutes).
+    /// Pressure angle [rad].
     pub pressure_angle: f64,
-    /// Face width [m] (informational).
+    /// Face width [m].
     pub face_width: f64,
+    /// Addendum and dedendum coefficients of the basic rack, h_a* and h_f* [-].
+    #[serde(default = "default_addendum")]
+    pub addendum_coef: f64,
+    #[serde(default = "default_dedendum")]
+    pub dedendum_coef: f64,
+    /// Profile shift coefficients x1, x2 [-].
+    #[serde(default)]
+    pub shift1: f64,
+    #[serde(default)]
+    pub shift2: f64,
     /// Base-circle radii [m].
     pub rb1: f64,
     pub rb2: f64,
@@ -127,6 +160,25 @@ pub struct Options {
     pub mesh_damping_in_backlash: bool,
 }
 
+fn default_addendum() -> f64 {
+    GearGeometry::DEFAULT_ADDENDUM
+}
+fn default_dedendum() -> f64 {
+    GearGeometry::DEFAULT_DEDENDUM
+}
+
+/// Which values follow from the gear geometry (`docs/MODEL.md`, "Gear geometry"). The geometry
+/// is given when a file names one of [`GEOMETRY_SWITCH_KEYS`] or leaves out the base radii.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct FromGeometry {
+    /// The geometry is given: rb1, rb2 follow from it.
+    pub given: bool,
+    /// `mesh.km` is the geometry's mean mesh stiffness (ISO 6336-1 c_γα times the face width).
+    pub km: bool,
+    /// `mesh_stiffness.contact_ratio` is the geometry's transverse contact ratio.
+    pub contact_ratio: bool,
+}
+
 /// The whole parameter set, SI units throughout.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Params {
@@ -135,6 +187,18 @@ pub struct Params {
     pub support: Support,
     pub load: Load,
     pub options: Options,
+    /// k_m(t) over the mesh cycle; constant unless the file has a `[mesh_stiffness]` table.
+    #[serde(default)]
+    pub mesh_stiffness: MeshStiffnessSpec,
+    /// Harmonics 2, 3, … of the static transmission error.
+    #[serde(default)]
+    pub transmission_error: TransmissionErrorSpec,
+    #[serde(default)]
+    pub from_geometry: FromGeometry,
+    /// Set for the reduced models (`[sdof]`, `[duffing]`): the other fields are then their
+    /// equivalent gear pair (see [`ReducedModel::equivalent`]).
+    #[serde(default)]
+    pub reduced: Option<ReducedModel>,
 }
 
 /// What went wrong with a parameter set. Every message names the key, the value and what is allowed.
@@ -145,7 +209,7 @@ pub enum ParamError {
     #[error("parameter file is not valid TOML: {0}")]
     Toml(String),
     #[error(
-        "unknown section [{section}]; allowed sections: [gear] [mesh] [support] [load] [options]"
+        "unknown section [{section}]; allowed sections: [gear] [mesh] [support] [load] [options] [mesh_stiffness] [transmission_error], or [sdof] / [duffing] for a reduced model"
     )]
     UnknownSection { section: String },
     #[error("unknown key `{key}`; keys allowed in [{section}]: {allowed}")]
@@ -172,9 +236,26 @@ pub enum ParamError {
     Inconsistent(String),
     #[error("bad override `{text}`: {reason}")]
     BadOverride { text: String, reason: String },
+    #[error("{0}")]
+    Mesh(#[from] crate::mesh::MeshError),
+    #[error("{0}")]
+    Geometry(#[from] crate::geometry::GeometryError),
 }
 
-const SECTIONS: &[&str] = &["gear", "mesh", "support", "load", "options"];
+const SECTIONS: &[&str] = &[
+    "gear",
+    "mesh",
+    "support",
+    "load",
+    "options",
+    "mesh_stiffness",
+    "transmission_error",
+    "sdof",
+    "duffing",
+];
+
+/// The sections of the 4-DOF gear pair (a reduced model's file has none of them).
+const GEAR_SECTIONS: &[&str] = &["gear", "mesh", "support", "load", "options"];
 
 /// A mutable view of one field.
 enum Slot<'a> {
@@ -219,6 +300,24 @@ impl Params {
         Params::from_toml_str(DEFAULT_PARAMS_TOML).expect("embedded default parameters are valid")
     }
 
+    /// A built-in set by name ([`PRESETS`]).
+    pub fn preset(name: &str) -> Result<Params, ParamError> {
+        let (_, text) =
+            PRESETS
+                .iter()
+                .find(|(n, _)| *n == name)
+                .ok_or_else(|| ParamError::OutOfRange {
+                    key: "--preset".into(),
+                    value: clip(name),
+                    allowed: PRESETS
+                        .iter()
+                        .map(|(n, _)| *n)
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                })?;
+        Params::from_toml_str(text)
+    }
+
     /// Reads a parameter file of at most [`MAX_FILE_BYTES`] (whatever it is: a FIFO or a
     /// device is read only that far).
     pub fn from_file(path: &std::path::Path) -> Result<Params, ParamError> {
@@ -247,17 +346,51 @@ impl Params {
                 e.utf8_error().valid_up_to()
             ))
         })?;
-        Params::from_toml_str(&text)
+        Params::from_toml_str_in(&text, path.parent())
     }
 
     /// Parses a complete parameter file: every key of [`FIELDS`] once, nothing else.
     pub fn from_toml_str(text: &str) -> Result<Params, ParamError> {
+        Params::from_toml_str_in(text, None)
+    }
+
+    /// [`Params::from_toml_str`], reading a stiffness table file relative to `base_dir`.
+    pub fn from_toml_str_in(
+        text: &str,
+        base_dir: Option<&std::path::Path>,
+    ) -> Result<Params, ParamError> {
         let table: toml::Table = text
             .parse()
             .map_err(|e: toml::de::Error| ParamError::Toml(clip_lines(&e.to_string())))?;
         check_float_literals(text)?;
+        let reduced: Vec<&str> = ["sdof", "duffing"]
+            .into_iter()
+            .filter(|s| table.contains_key(*s))
+            .collect();
+        if reduced.len() > 1 {
+            return Err(ParamError::Inconsistent(
+                "a parameter set is one model: [sdof] or [duffing], not both".into(),
+            ));
+        }
+        if let Some(&model) = reduced.first() {
+            if let Some(section) = GEAR_SECTIONS.iter().find(|s| table.contains_key(**s)) {
+                let key = table[*section]
+                    .as_table()
+                    .and_then(|t| t.keys().next().cloned())
+                    .map(|k| format!("{section}.{k}"))
+                    .unwrap_or_else(|| format!("[{section}]"));
+                return Err(ParamError::Inconsistent(format!(
+                    "`{key}` is a key of the 4-DOF gear pair, but this file is the {model} model \
+                     ([{model}]), which takes only [{model}], [mesh_stiffness] and \
+                     [transmission_error]"
+                )));
+            }
+        }
         // Start from a placeholder and fill every field; missing ones are reported below.
         let mut p = Params::zeroed();
+        if let Some(&model) = reduced.first() {
+            p.reduced = Some(reduced_placeholder(model));
+        }
         let mut seen = vec![false; FIELDS.len()];
         for (section, body) in &table {
             if !SECTIONS.contains(&section.as_str()) {
@@ -272,37 +405,172 @@ impl Params {
             })?;
             for (key, value) in body {
                 let path = format!("{section}.{key}");
+                if mesh_tables::is_list_key(&path) {
+                    mesh_tables::set_from_toml(&mut p, &path, value, base_dir)?;
+                    continue;
+                }
                 let Some(idx) = FIELDS.iter().position(|s| s.key == path) else {
-                    let allowed: Vec<&str> = FIELDS
-                        .iter()
-                        .filter_map(|s| s.key.strip_prefix(&format!("{section}.")))
-                        .collect();
-                    return Err(ParamError::UnknownKey {
-                        key: clip(&path),
-                        section: section.clone(),
-                        allowed: allowed.join(", "),
-                    });
+                    return Err(unknown_key(&clip(&path)));
                 };
                 let v = toml_value(&FIELDS[idx], value)?;
                 p.set_value(&path, v)?;
                 seen[idx] = true;
             }
         }
-        if let Some(idx) = seen.iter().position(|s| !s) {
+        let present = |key: &str| {
+            FIELDS
+                .iter()
+                .position(|s| s.key == key)
+                .is_some_and(|i| seen[i])
+        };
+        if let Some(model) = p.reduced {
+            let section = model.section();
+            let prefix = format!("{section}.");
+            if let Some(spec) = FIELDS
+                .iter()
+                .find(|s| s.key.starts_with(&prefix) && !present(s.key))
+            {
+                return Err(ParamError::Missing {
+                    key: spec.key.into(),
+                    doc: spec.doc(),
+                });
+            }
+            let p = model_of(&p).equivalent(&p);
+            p.validate()?;
+            return Ok(p);
+        }
+        let given = GEOMETRY_SWITCH_KEYS.iter().any(|k| present(k))
+            || (!present("gear.rb1") && !present("gear.rb2"));
+        p.from_geometry = FromGeometry {
+            given,
+            km: given && !present("mesh.km"),
+            contact_ratio: given && !present("mesh_stiffness.contact_ratio"),
+        };
+        let optional = |key: &str| {
+            OPTIONAL_KEYS.iter().any(|(k, _)| *k == key)
+                || (given && GEOMETRY_KEYS.contains(&key))
+                || is_reduced_key(key)
+        };
+        if let Some(idx) = (0..FIELDS.len()).find(|&i| !seen[i] && !optional(FIELDS[i].key)) {
             return Err(ParamError::Missing {
                 key: FIELDS[idx].key.into(),
                 doc: FIELDS[idx].doc(),
             });
         }
+        // Values a file gives beside the geometry must be the geometry's.
+        let explicit: Vec<(&str, f64)> = [
+            "gear.rb1",
+            "gear.rb2",
+            "mesh.km",
+            "mesh_stiffness.contact_ratio",
+        ]
+        .into_iter()
+        .filter(|k| given && present(k) && *k != "mesh.km")
+        .filter_map(|k| Some((k, p.get(k)?.as_f64())))
+        .collect();
+        p.derive_from_geometry()?;
+        for (key, value) in explicit {
+            p.check_agrees_with_geometry(key, value)?;
+        }
         p.validate()?;
         Ok(p)
     }
 
+    /// The gear geometry of the `[gear]` table.
+    pub fn geometry(&self) -> GearGeometry {
+        let g = &self.gear;
+        GearGeometry {
+            z1: g.z1,
+            z2: g.z2,
+            module_m: g.module,
+            pressure_angle_rad: g.pressure_angle,
+            face_width_m: g.face_width,
+            addendum_coef: g.addendum_coef,
+            dedendum_coef: g.dedendum_coef,
+            shift1: g.shift1,
+            shift2: g.shift2,
+        }
+    }
+
+    /// Sets what follows from the geometry (base radii, and the mean mesh stiffness and the
+    /// contact ratio where the file left them out) from the `[gear]` table; a reduced model's
+    /// equivalent gear pair from its table.
+    fn derive_from_geometry(&mut self) -> Result<(), ParamError> {
+        if let Some(model) = self.reduced {
+            *self = model.equivalent(self);
+            return Ok(());
+        }
+        let from = self.from_geometry;
+        if !from.given {
+            return Ok(());
+        }
+        let report = self.geometry().derived()?;
+        self.gear.rb1 = report.base_radius_m[0];
+        self.gear.rb2 = report.base_radius_m[1];
+        if from.km {
+            self.mesh.km = report.mesh_stiffness_n_per_m;
+        }
+        if from.contact_ratio {
+            self.mesh_stiffness.contact_ratio = report.contact_ratio;
+        }
+        Ok(())
+    }
+
+    /// A value a file gave explicitly beside the geometry, held against the geometry's. The
+    /// mean mesh stiffness may be the user's own (it overrides the ISO estimate).
+    fn check_agrees_with_geometry(&self, key: &str, given: f64) -> Result<(), ParamError> {
+        let report = self.geometry().derived()?;
+        let (derived, rel) = match key {
+            "gear.rb1" => (report.base_radius_m[0], 1e-6),
+            "gear.rb2" => (report.base_radius_m[1], 1e-6),
+            "mesh_stiffness.contact_ratio"
+                if self.mesh_stiffness.kind == crate::mesh::StiffnessKind::Rectangular =>
+            {
+                (report.contact_ratio, 1e-3)
+            }
+            _ => return Ok(()),
+        };
+        if ((given - derived) / derived).abs() <= rel {
+            Ok(())
+        } else {
+            Err(ParamError::Inconsistent(format!(
+                "`{key}` = {} but the gear geometry ([gear] z1, z2, module, pressure_angle, \
+                 addendum_coef, dedendum_coef, shift1, shift2) gives {} (`gearscope geometry`); \
+                 leave `{key}` out or make the geometry agree",
+                echo_f64(given),
+                echo_f64(derived)
+            )))
+        }
+    }
+
     /// Writes the set back in the file format (sections and keys of `FIELDS`).
     pub fn to_toml_string(&self) -> String {
+        if let Some(model) = self.reduced {
+            return reduced_toml(self, model);
+        }
         let mut out = String::new();
         let mut current = "";
-        for spec in FIELDS {
+        let from = self.from_geometry;
+        let written = |key: &str| {
+            if key.starts_with("mesh_stiffness.") || is_reduced_key(key) {
+                return false; // with the table's other keys, below; a gear pair has no others
+            }
+            if (key == "gear.rb1" || key == "gear.rb2") && from.given {
+                return false;
+            }
+            if key == "mesh.km" && from.km {
+                return false;
+            }
+            let default = OPTIONAL_KEYS
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, d)| *d);
+            match default {
+                Some(d) => from.given || self.get(key).map(|v| v.as_f64()) != Some(d),
+                None => true,
+            }
+        };
+        for spec in FIELDS.iter().filter(|s| written(s.key)) {
             let (section, key) = spec.key.split_once('.').unwrap_or(("", spec.key));
             if section != current {
                 if !current.is_empty() {
@@ -318,6 +586,7 @@ impl Params {
             };
             out.push_str(&format!("{key} = {value:<24} # {}\n", spec.doc()));
         }
+        out.push_str(&mesh_tables::to_toml(self));
         out
     }
 
@@ -329,6 +598,10 @@ impl Params {
                 module: 0.0,
                 pressure_angle: 0.0,
                 face_width: 0.0,
+                addendum_coef: GearGeometry::DEFAULT_ADDENDUM,
+                dedendum_coef: GearGeometry::DEFAULT_DEDENDUM,
+                shift1: 0.0,
+                shift2: 0.0,
                 rb1: 0.0,
                 rb2: 0.0,
                 m1: 0.0,
@@ -360,6 +633,13 @@ impl Params {
                 gravity_at_mass_center: false,
                 mesh_damping_in_backlash: true,
             },
+            mesh_stiffness: MeshStiffnessSpec {
+                contact_ratio: 1.6,
+                ..MeshStiffnessSpec::default()
+            },
+            transmission_error: TransmissionErrorSpec::default(),
+            from_geometry: FromGeometry::default(),
+            reduced: None,
         }
     }
 
@@ -371,6 +651,10 @@ impl Params {
             "gear.module" => Float(&mut self.gear.module),
             "gear.pressure_angle" => Float(&mut self.gear.pressure_angle),
             "gear.face_width" => Float(&mut self.gear.face_width),
+            "gear.addendum_coef" => Float(&mut self.gear.addendum_coef),
+            "gear.dedendum_coef" => Float(&mut self.gear.dedendum_coef),
+            "gear.shift1" => Float(&mut self.gear.shift1),
+            "gear.shift2" => Float(&mut self.gear.shift2),
             "gear.rb1" => Float(&mut self.gear.rb1),
             "gear.rb2" => Float(&mut self.gear.rb2),
             "gear.m1" => Float(&mut self.gear.m1),
@@ -402,6 +686,23 @@ impl Params {
             "load.g" => Float(&mut self.load.g),
             "options.gravity_at_mass_center" => Bool(&mut self.options.gravity_at_mass_center),
             "options.mesh_damping_in_backlash" => Bool(&mut self.options.mesh_damping_in_backlash),
+            "mesh_stiffness.contact_ratio" => Float(&mut self.mesh_stiffness.contact_ratio),
+            "mesh_stiffness.phase" => Float(&mut self.mesh_stiffness.phase),
+            _ => return self.reduced_slot(path),
+        })
+    }
+
+    /// The slot of a reduced model's key, where the set is that model.
+    fn reduced_slot(&mut self, path: &str) -> Option<Slot<'_>> {
+        use Slot::*;
+        Some(match (path, self.reduced.as_mut()?) {
+            ("sdof.zeta", ReducedModel::Sdof(s)) => Float(&mut s.zeta),
+            ("sdof.f_mean", ReducedModel::Sdof(s)) => Float(&mut s.f_mean),
+            ("sdof.f_alt", ReducedModel::Sdof(s)) => Float(&mut s.f_alt),
+            ("duffing.zeta", ReducedModel::Duffing(d)) => Float(&mut d.zeta),
+            ("duffing.alpha", ReducedModel::Duffing(d)) => Float(&mut d.alpha),
+            ("duffing.gamma", ReducedModel::Duffing(d)) => Float(&mut d.gamma),
+            ("duffing.force", ReducedModel::Duffing(d)) => Float(&mut d.force),
             _ => return None,
         })
     }
@@ -421,6 +722,7 @@ impl Params {
     pub fn set_value(&mut self, path: &str, value: Value) -> Result<(), ParamError> {
         let spec = field_spec(path).ok_or_else(|| unknown_key(path))?;
         check_rule(spec, value)?;
+        self.check_settable(path)?;
         match (self.slot(path).ok_or_else(|| unknown_key(path))?, value) {
             (Slot::Int(s), Value::Int(v)) => *s = v,
             (Slot::Int(s), Value::Float(v)) => *s = v as u32, // admitted by PositiveInt
@@ -434,6 +736,49 @@ impl Params {
                     expected: spec.rule.describe(),
                 })
             }
+        }
+        Ok(())
+    }
+
+    /// A value that follows from the geometry cannot be set on its own, nor a gear-pair key of
+    /// a reduced model, nor a reduced model's key of a gear pair.
+    fn check_settable(&self, path: &str) -> Result<(), ParamError> {
+        let section = path.split_once('.').map(|(s, _)| s).unwrap_or("");
+        match self.reduced {
+            Some(model) if GEAR_SECTIONS.contains(&section) => {
+                return Err(ParamError::Inconsistent(format!(
+                    "`{path}` is a key of the 4-DOF gear pair; this parameter set is the {0} \
+                     model: set its [{0}] keys",
+                    model.section()
+                )));
+            }
+            Some(model) if is_reduced_key(path) && section != model.section() => {
+                return Err(ParamError::Inconsistent(format!(
+                    "`{path}` is a key of the {section} model; this parameter set is the {}",
+                    model.section()
+                )));
+            }
+            None if is_reduced_key(path) => {
+                return Err(ParamError::Inconsistent(format!(
+                    "`{path}` is a key of the {section} model (`--model {section}`, e.g. \
+                     `--preset ks1990`); this parameter set is the 4-DOF gear pair"
+                )));
+            }
+            _ => {}
+        }
+        let from = self.from_geometry;
+        let derived = match path {
+            "gear.rb1" | "gear.rb2" => from.given,
+            "mesh.km" => from.km,
+            "mesh_stiffness.contact_ratio" => from.contact_ratio,
+            _ => false,
+        };
+        if derived {
+            return Err(ParamError::Inconsistent(format!(
+                "`{path}` follows from the gear geometry of this set ([gear] z1, z2, module, \
+                 pressure_angle, addendum_coef, dedendum_coef, shift1, shift2): change those, \
+                 or give `{path}` in a file without them"
+            )));
         }
         Ok(())
     }
@@ -458,7 +803,26 @@ impl Params {
             _ => Value::Float(x),
         };
         self.set_value(path, v)?;
+        self.give_geometry_if_named(path)?;
+        self.derive_from_geometry()?;
         self.validate()
+    }
+
+    /// Naming a tooth-geometry key (`--set gear.shift1=…`) gives the geometry, as it does in
+    /// a file: from then on the base radii follow from it, which they must already agree with.
+    fn give_geometry_if_named(&mut self, path: &str) -> Result<(), ParamError> {
+        if !GEOMETRY_SWITCH_KEYS.contains(&path)
+            || self.from_geometry.given
+            || self.reduced.is_some()
+        {
+            return Ok(());
+        }
+        let (rb1, rb2) = (self.gear.rb1, self.gear.rb2);
+        self.from_geometry.given = true;
+        self.check_agrees_with_geometry("gear.rb1", rb1)?;
+        self.check_agrees_with_geometry("gear.rb2", rb2)?;
+        let eps = self.mesh_stiffness.contact_ratio;
+        self.check_agrees_with_geometry("mesh_stiffness.contact_ratio", eps)
     }
 
     /// Applies `section.key=value` overrides in order, then validates the whole set.
@@ -473,6 +837,10 @@ impl Params {
                 })?;
             let path = path.trim();
             let raw = raw.trim();
+            if mesh_tables::is_list_key(path) {
+                mesh_tables::set_from_text(self, path, raw)?;
+                continue;
+            }
             let spec = field_spec(path).ok_or_else(|| unknown_key(path))?;
             let value = match spec.rule {
                 Rule::Bool => match raw {
@@ -501,7 +869,9 @@ impl Params {
                 }
             };
             self.set_value(path, value)?;
+            self.give_geometry_if_named(path)?;
         }
+        self.derive_from_geometry()?;
         self.validate()
     }
 
@@ -538,8 +908,79 @@ impl Params {
                 allowed: format!("0 <= rho2 < rb2 = {}", echo_f64(g.rb2)),
             });
         }
+        crate::mesh::StiffnessShape::of(&self.mesh_stiffness)?;
+        crate::mesh::ErrorHarmonics::of(&self.transmission_error)?;
         Ok(())
     }
+
+    /// The relative mesh stiffness k_m(ψ)/k̄ in the form the equations evaluate (the set is
+    /// valid, so this cannot fail; a set built around `validate` gets the constant one).
+    pub fn stiffness_shape(&self) -> crate::mesh::StiffnessShape {
+        crate::mesh::StiffnessShape::of(&self.mesh_stiffness)
+            .unwrap_or(crate::mesh::StiffnessShape::Constant)
+    }
+
+    /// Harmonics 2, 3, … of the transmission error in the form the equations evaluate.
+    pub fn error_harmonics(&self) -> crate::mesh::ErrorHarmonics {
+        crate::mesh::ErrorHarmonics::of(&self.transmission_error)
+            .unwrap_or(crate::mesh::ErrorHarmonics::NONE)
+    }
+}
+
+/// A key of a reduced model's table (`sdof.zeta`, `duffing.alpha`, …).
+fn is_reduced_key(key: &str) -> bool {
+    key.starts_with("sdof.") || key.starts_with("duffing.")
+}
+
+/// A reduced model whose keys the file is about to set (NaN until it does).
+fn reduced_placeholder(section: &str) -> ReducedModel {
+    if section == "sdof" {
+        ReducedModel::Sdof(SdofSpec {
+            zeta: f64::NAN,
+            f_mean: f64::NAN,
+            f_alt: f64::NAN,
+            forcing: SdofForcing::Te,
+        })
+    } else {
+        ReducedModel::Duffing(DuffingSpec {
+            zeta: f64::NAN,
+            alpha: f64::NAN,
+            gamma: f64::NAN,
+            force: f64::NAN,
+        })
+    }
+}
+
+fn model_of(p: &Params) -> ReducedModel {
+    p.reduced.unwrap_or_else(|| reduced_placeholder("sdof"))
+}
+
+/// A reduced model's file: its table, then the mesh tables.
+fn reduced_toml(p: &Params, model: ReducedModel) -> String {
+    let section = model.section();
+    let mut out = format!("[{section}]\n");
+    for spec in FIELDS
+        .iter()
+        .filter(|s| s.key.starts_with(&format!("{section}.")))
+    {
+        if let Some(Value::Float(x)) = p.get(spec.key) {
+            let key = &spec.key[section.len() + 1..];
+            out.push_str(&format!(
+                "{key} = {:<24} # {}\n",
+                format!("{x:?}"),
+                spec.doc()
+            ));
+        }
+    }
+    if let ReducedModel::Sdof(s) = model {
+        let forcing = match s.forcing {
+            SdofForcing::Te => "te",
+            SdofForcing::Force => "force",
+        };
+        out.push_str(&format!("forcing = \"{forcing}\"\n"));
+    }
+    out.push_str(&mesh_tables::to_toml(p));
+    out
 }
 
 fn unknown_key(path: &str) -> ParamError {
@@ -553,7 +994,9 @@ fn unknown_key(path: &str) -> ParamError {
     }
     let allowed: Vec<&str> = FIELDS
         .iter()
-        .filter_map(|s| s.key.strip_prefix(&format!("{section}.")))
+        .map(|s| s.key)
+        .chain(LIST_KEYS.iter().map(|(k, _)| *k))
+        .filter_map(|k| k.strip_prefix(&format!("{section}.")))
         .collect();
     ParamError::UnknownKey {
         key: path.into(),

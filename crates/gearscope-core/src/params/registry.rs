@@ -19,6 +19,10 @@ pub enum Rule {
     Finite,
     /// Finite, in the open interval (lo, hi).
     OpenInterval(f64, f64),
+    /// Finite, in the half-open interval (lo, hi].
+    LeftOpenInterval(f64, f64),
+    /// Finite, in the closed interval [lo, hi].
+    ClosedInterval(f64, f64),
     /// true or false.
     Bool,
 }
@@ -33,6 +37,8 @@ impl Rule {
             Rule::OpenInterval(lo, hi) => {
                 format!("a finite number in the open interval ({lo}, {hi})")
             }
+            Rule::LeftOpenInterval(lo, hi) => format!("a finite number in ({lo}, {hi}]"),
+            Rule::ClosedInterval(lo, hi) => format!("a finite number in [{lo}, {hi}]"),
             Rule::Bool => "true or false".into(),
         }
     }
@@ -44,6 +50,8 @@ impl Rule {
             Rule::NonNegative => x.is_finite() && x >= 0.0,
             Rule::Finite => x.is_finite(),
             Rule::OpenInterval(lo, hi) => x.is_finite() && x > lo && x < hi,
+            Rule::LeftOpenInterval(lo, hi) => x.is_finite() && x > lo && x <= hi,
+            Rule::ClosedInterval(lo, hi) => x.is_finite() && x >= lo && x <= hi,
             Rule::Bool => true,
         }
     }
@@ -209,6 +217,10 @@ pub const FIELDS: &[Quantity] = &[
     q("gear.module", "mₙ", "module", "m", Rule::Positive),
     q("gear.pressure_angle", "α", "pressure angle", "rad", Rule::OpenInterval(0.0, std::f64::consts::FRAC_PI_2)),
     q("gear.face_width", "w", "face width", "m", Rule::Positive),
+    q("gear.addendum_coef", "hₐ*", "addendum coefficient of the basic rack", "", Rule::LeftOpenInterval(0.0, 2.0)),
+    q("gear.dedendum_coef", "h_f*", "dedendum coefficient of the basic rack", "", Rule::LeftOpenInterval(0.0, 2.5)),
+    q("gear.shift1", "x₁", "profile shift coefficient, driving gear", "", Rule::ClosedInterval(-1.0, 1.0)),
+    q("gear.shift2", "x₂", "profile shift coefficient, driven gear", "", Rule::ClosedInterval(-1.0, 1.0)),
     q("gear.rb1", "r_b1", "base-circle radius of the driving gear", "m", Rule::Positive),
     q("gear.rb2", "r_b2", "base-circle radius of the driven gear", "m", Rule::Positive),
     q("gear.m1", "m₁", "mass of the driving gear", "kg", Rule::Positive),
@@ -240,6 +252,39 @@ pub const FIELDS: &[Quantity] = &[
     q("load.g", "g", "gravitational acceleration", "m/s^2", Rule::NonNegative),
     q("options.gravity_at_mass_center", "", "gravity acts at the mass centre", "", Rule::Bool),
     q("options.mesh_damping_in_backlash", "", "mesh damping also inside the gap", "", Rule::Bool),
+    q("mesh_stiffness.contact_ratio", "ε", "contact ratio", "", Rule::LeftOpenInterval(1.0, 2.5)),
+    q("mesh_stiffness.phase", "ψₖ", "centre of the double-pair zone", "cycles", Rule::Finite),
+    q("sdof.zeta", "ζ", "damping ratio", "", Rule::NonNegative),
+    q("sdof.f_mean", "Fₘ", "mean force over k b", "", Rule::Finite),
+    q("sdof.f_alt", "Fₐ", "alternating force over k b", "", Rule::NonNegative),
+    q("duffing.zeta", "ζ", "damping ratio", "", Rule::NonNegative),
+    q("duffing.alpha", "α", "linear stiffness", "", Rule::Positive),
+    q("duffing.gamma", "γ", "cubic stiffness", "", Rule::Finite),
+    q("duffing.force", "F", "forcing amplitude", "", Rule::NonNegative),
+];
+
+/// Keys a file may leave out, with the value they then take. The geometry keys default to the
+/// standard basic rack without profile shift; `mesh_stiffness.contact_ratio` to the
+/// geometry's (or 1.6 where the geometry is not given, used only by `kind = "rectangular"`).
+pub const OPTIONAL_KEYS: &[(&str, f64)] = &[
+    ("gear.addendum_coef", 1.0),
+    ("gear.dedendum_coef", 1.25),
+    ("gear.shift1", 0.0),
+    ("gear.shift2", 0.0),
+    ("mesh_stiffness.contact_ratio", 1.6),
+    ("mesh_stiffness.phase", 0.0),
+];
+
+/// Keys that follow from the geometry when it is given (see `docs/MODEL.md`, "Gear geometry"):
+/// a file that gives the geometry may leave them out, and one that gives them must agree.
+pub const GEOMETRY_KEYS: &[&str] = &["gear.rb1", "gear.rb2", "mesh.km"];
+
+/// The keys whose presence in a file means "the geometry is given".
+pub const GEOMETRY_SWITCH_KEYS: &[&str] = &[
+    "gear.addendum_coef",
+    "gear.dedendum_coef",
+    "gear.shift1",
+    "gear.shift2",
 ];
 
 /// The quantity of a file key (`mesh.b`), or None.

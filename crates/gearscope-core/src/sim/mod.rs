@@ -2,7 +2,7 @@
 
 use crate::analysis::{Impact, Peak, Spectrum, SteadyAnalysis, SteadyWindow, TimeGrid};
 use crate::kernel::NewmarkModel;
-use crate::model::{Forcing, LateralTorsionalModel, ModelKind, TorsionalModel};
+use crate::model::{Forcing, LateralTorsionalModel, ModelKind, OscillatorModel, TorsionalModel};
 use crate::params::{echo_f64, Params};
 use crate::solver::{
     integrate_counted, run_newmark_batch, Divergence, IntegratorSettings, Method, NewmarkJob,
@@ -114,6 +114,8 @@ pub enum CaseError {
         limit: String,
         hint: &'static str,
     },
+    #[error(transparent)]
+    Params(#[from] crate::params::ParamError),
 }
 
 impl CaseError {
@@ -199,6 +201,7 @@ impl CaseSpec {
     /// fit.
     pub fn plan(&self, p: &Params) -> Result<CasePlan, CaseError> {
         self.validate()?;
+        self.model.check_params(p)?;
         let limits = self.limits;
         let t_rev = std::f64::consts::TAU / self.omega;
         // At least this many steps per revolution (the grid may take a few more).
@@ -283,6 +286,7 @@ pub fn build_model(kind: ModelKind, p: &Params, omega: f64) -> Box<dyn NewmarkMo
     match kind {
         ModelKind::LateralTorsional => Box::new(LateralTorsionalModel::new(p, omega)),
         ModelKind::Torsional => Box::new(TorsionalModel::new(p, omega)),
+        ModelKind::Sdof | ModelKind::Duffing => Box::new(OscillatorModel::new(p, omega)),
     }
 }
 
@@ -356,6 +360,10 @@ pub fn run_case(
         }
         ModelKind::Torsional => {
             let m = TorsionalModel::new(p, spec.omega);
+            run_model(&m, spec, &grid, &window, extra)
+        }
+        ModelKind::Sdof | ModelKind::Duffing => {
+            let m = OscillatorModel::new(p, spec.omega);
             run_model(&m, spec, &grid, &window, extra)
         }
     };

@@ -152,6 +152,14 @@ impl CaseResult {
             diverged: self.diverged.as_ref().map(|d| d.to_string()),
             diverged_at_s: self.diverged.as_ref().map(|d| d.t()),
             delta: st,
+            delta_a1: a.delta_spectrum.amplitude_at(f_m),
+            oscillator: self.spec.model.is_reduced().then(|| OscillatorStats {
+                // x = δ/b with b = 1 (sdof) or δ itself (duffing, b = 0).
+                x_min: st.delta_min,
+                x_max: st.delta_max,
+                x_mean: st.delta_mean,
+                x_a1: a.delta_spectrum.amplitude_at(f_m),
+            }),
             b: self.b,
             impact: a.impact,
             impact_paper: a.impact_paper,
@@ -179,7 +187,12 @@ impl Summary {
     }
 
     /// Keys that hold results of the steady window: null for a run that diverged.
-    pub const RESULT_KEYS: [&'static str; 14] = [
+    pub const RESULT_KEYS: [&'static str; 19] = [
+        "delta_a1",
+        "x_min",
+        "x_max",
+        "x_mean",
+        "x_a1",
         "section_motion",
         "motion_basis",
         "delta_max",
@@ -202,7 +215,9 @@ impl Summary {
         let mut v = serde_json::to_value(self).unwrap_or_default();
         if let (Some(reason), Some(obj)) = (&self.diverged, v.as_object_mut()) {
             for k in Self::RESULT_KEYS {
-                obj.insert(k.into(), serde_json::Value::Null);
+                if obj.contains_key(k) {
+                    obj.insert(k.into(), serde_json::Value::Null);
+                }
             }
             obj.insert(
                 "diverged".into(),
@@ -212,6 +227,16 @@ impl Summary {
         }
         v
     }
+}
+
+/// x over the steady window of a reduced model (x = δ/b, b = 1; the Duffing's x = δ).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct OscillatorStats {
+    pub x_min: f64,
+    pub x_max: f64,
+    pub x_mean: f64,
+    /// Amplitude of x at the forcing frequency Ω (its first harmonic).
+    pub x_a1: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -241,6 +266,12 @@ pub struct Summary {
     /// δ over the steady window (its keys stand at the top level of the JSON).
     #[serde(flatten)]
     pub delta: crate::analysis::DeltaStats,
+    /// Amplitude of δ at the mesh frequency f_m, its first harmonic [m] (NaN if f_m is not a
+    /// bin of the window's spectrum).
+    pub delta_a1: f64,
+    /// The oscillators' coordinate x (sdof, duffing), at the top level of the JSON.
+    #[serde(flatten)]
+    pub oscillator: Option<OscillatorStats>,
     pub b: f64,
     pub impact: Impact,
     pub impact_paper: Impact,

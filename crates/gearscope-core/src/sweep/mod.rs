@@ -146,6 +146,7 @@ impl SweepSpec {
     /// the integrator, and each point's parameters against `base` (so a point that would be
     /// invalid is refused now, not half-way through).
     pub fn validate(&self, base: &Params) -> Result<(), SweepError> {
+        self.model.check_params(base)?;
         let bad = |name: &'static str, value: String, allowed: &str| {
             Err(SweepError::OutOfRange {
                 name,

@@ -246,8 +246,8 @@ impl PointRunner<'_> {
             static_q: crate::linear::static_equilibrium(p).q,
             spectra,
             rms,
-            delta_amplitude_fm: amplitude_at(&a.delta_spectrum, r.f_m()),
-            delta_amplitude_fr: amplitude_at(&a.delta_spectrum, r.f_r()),
+            delta_amplitude_fm: a.delta_spectrum.amplitude_at(r.f_m()),
+            delta_amplitude_fr: a.delta_spectrum.amplitude_at(r.f_r()),
             final_state: r.final_state,
             dt: r.grid.dt,
         }
@@ -259,17 +259,4 @@ fn rms_about_mean(x: &[f64]) -> f64 {
     let n = x.len() as f64;
     let mean = x.iter().sum::<f64>() / n;
     (x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n).sqrt()
-}
-
-/// The amplitude of `sp` at `f` [Hz] when f is one of its bins (to 1e-6 of a bin), else NaN.
-fn amplitude_at(sp: &Spectrum, f: f64) -> f64 {
-    if !(sp.df > 0.0) {
-        return f64::NAN;
-    }
-    let k = f / sp.df;
-    let bin = k.round();
-    if (k - bin).abs() > 1e-6 || bin < 1.0 {
-        return f64::NAN;
-    }
-    sp.amplitude.get(bin as usize).copied().unwrap_or(f64::NAN)
 }
