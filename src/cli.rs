@@ -131,6 +131,8 @@ pub(crate) enum Command {
     Stiffness(StiffnessArgs),
     /// The gear geometry: radii, contact ratio and the ISO 6336-1 mean mesh stiffness.
     Geometry(GeometryArgs),
+    /// The single-DOF (Kahraman–Singh) equivalent of a gear pair: m_e, k, b, ζ, F_m, F_a, Ω.
+    SdofOf(SdofOfArgs),
     /// Benchmark the integrators and the 200-point ω sweep.
     Bench(crate::commands::bench::BenchArgs),
     /// Render one of the paper's figures (or `all`) headlessly to PNG, with CSV and JSON beside it.
@@ -179,7 +181,8 @@ pub(crate) struct GuiArgs {
 #[derive(Args)]
 pub(crate) struct FigureArgs {
     /// validation, waterfall-omega, bifurcation-omega, impact-omega, waterfall-b, bifurcation-b,
-    /// impact-b, waterfall-er, bifurcation-er, impact-er, phase, gears, or all.
+    /// impact-b, waterfall-er, bifurcation-er, impact-er, phase, gears, map-omega-b,
+    /// map-omega-er, stiffness, ks-frc, or all.
     pub(crate) name: String,
     #[command(flatten)]
     pub(crate) params: ParamArgs,
@@ -542,6 +545,21 @@ pub(crate) struct StiffnessArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub(crate) json: bool,
+}
+
+#[derive(Args)]
+pub(crate) struct SdofOfArgs {
+    #[command(flatten)]
+    pub(crate) params: ParamArgs,
+    /// Driving-gear speed [rad/s] (gives Ω).
+    #[arg(value_parser = omega_value, long, default_value_t = DEFAULT_OMEGA_RAD_S)]
+    pub(crate) omega: f64,
+    /// Print JSON instead of text.
+    #[arg(long, conflicts_with = "toml")]
+    pub(crate) json: bool,
+    /// Print the equivalent as an `[sdof]` parameter file (for `--model sdof --params`).
+    #[arg(long)]
+    pub(crate) toml: bool,
 }
 
 #[derive(Args)]

@@ -95,6 +95,7 @@ fn main() -> ExitCode {
         Command::Modes(a) => commands::modes::modes(a),
         Command::Stiffness(a) => commands::mesh::stiffness(a),
         Command::Geometry(a) => commands::mesh::geometry(a),
+        Command::SdofOf(a) => commands::mesh::sdof_of(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Figure(a) => commands::figure::figure(a),
         Command::Reproduce(a) => commands::reproduce::reproduce(a),

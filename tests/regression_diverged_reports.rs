@@ -84,5 +84,21 @@ fn figure_all_of_diverged_runs_writes_no_set() {
     let (code, _, err) = gearscope(&args);
     assert_eq!(code, 3, "{err}");
     assert!(err.contains("not drawn"), "{err}");
-    assert!(!out.exists(), "a set of diverged figures was written");
+    // stiffness and ks-frc take neither --method nor --dt: they are drawn, and the set holds
+    // them alone.
+    let manifest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("figures.json")).expect("figures.json"),
+    )
+    .expect("json");
+    assert_eq!(
+        manifest["figures"],
+        serde_json::json!(["stiffness", "ks-frc"]),
+        "{manifest}"
+    );
+    assert_eq!(
+        manifest["diverged"].as_array().map(Vec::len),
+        Some(14),
+        "{manifest}"
+    );
+    assert!(!out.join("validation.svg").exists());
 }

@@ -133,8 +133,10 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
             evals as f64 / steps.max(1) as f64,
             n as f64 * a.t_sim / wall
         );
+        super::bench_mesh::kernel_rows(omega, a.t_sim, a.repeat.max(3), limits)?;
     }
     if !a.no_sweep {
+        super::bench_mesh::sdof_sweep_row(a.repeat)?;
         let mut spec = SweepSpec::omega_default(200.0, 6000.0, a.points);
         spec.limits = limits;
         if a.every > 1 && a.points > 1 {

@@ -132,8 +132,11 @@ pub(crate) fn figure(a: FigureArgs) -> Result<ExitCode> {
     let omega_top = gearscope::figures::paper_sweep(&gearscope_core::params::OMEGA)
         .range
         .1;
+    // Only the figures that run the gear pair take --dt (the stiffness figure runs nothing,
+    // the Kahraman–Singh one its oscillator at that model's own step).
     let fastest = kinds
         .iter()
+        .filter(|k| k.runs_gear_pair())
         .map(|k| {
             let sweeps_omega = k
                 .axis()

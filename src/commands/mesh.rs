@@ -2,35 +2,12 @@
 
 use crate::cli::{GeometryArgs, StiffnessArgs};
 use anyhow::Result;
-use gearscope_core::mesh::{self, StiffnessKind};
+use gearscope_core::mesh;
 use std::process::ExitCode;
 
 pub(crate) fn stiffness(a: StiffnessArgs) -> Result<ExitCode> {
     let p = a.params.load()?;
-    let spec = &p.mesh_stiffness;
-    let source = match spec.kind {
-        StiffnessKind::Constant => "constant: mesh.km".to_string(),
-        StiffnessKind::Fourier => format!(
-            "fourier: {} harmonics relative to the mean mesh.km",
-            spec.cos.len().max(spec.sin.len())
-        ),
-        StiffnessKind::Rectangular => format!(
-            "rectangular: contact ratio {}{}, double-pair zone centred at {} cycles; mean = contact ratio x single-pair stiffness",
-            spec.contact_ratio,
-            if p.from_geometry.contact_ratio { " (from the geometry)" } else { "" },
-            spec.phase
-        ),
-        StiffnessKind::Table => format!(
-            "table: {} points{}, periodic monotone cubic Hermite (Fritsch-Carlson), scaled to the mean mesh.km",
-            spec.table_phase.len(),
-            spec.file.as_deref().map(|f| format!(" from {f}")).unwrap_or_default()
-        ),
-    };
-    let source = if p.from_geometry.km {
-        format!("{source}; mean from the geometry (ISO 6336-1 c_gamma_alpha x face width)")
-    } else {
-        source
-    };
+    let source = p.stiffness_source();
     let report = mesh::report(
         &p.stiffness_shape(),
         p.mesh.km,
@@ -129,5 +106,57 @@ pub(crate) fn geometry(a: GeometryArgs) -> Result<ExitCode> {
             p.gear.rb1, p.gear.rb2, p.mesh.km
         );
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub(crate) fn sdof_of(a: crate::cli::SdofOfArgs) -> Result<ExitCode> {
+    let p = a.params.load()?;
+    if p.reduced.is_some() {
+        anyhow::bail!(
+            "the parameter set is already a reduced model; `gearscope sdof-of` takes a gear pair's"
+        );
+    }
+    let eq = gearscope_core::params::SdofEquivalent::of(&p, a.omega);
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&eq)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    if a.toml {
+        println!(
+            "# The single-DOF equivalent of a gear pair at omega1 = {} rad/s (gearscope sdof-of):\n\
+             # m_e = {:e} kg, k = {:e} N/m, b = {:e} m, omega_n = {:e} rad/s; run with --omega {}",
+            a.omega,
+            eq.mass_kg,
+            eq.mesh_stiffness_n_per_m,
+            eq.backlash_m,
+            eq.natural_frequency_rad_s,
+            eq.omega
+        );
+        print!("{}", eq.params(&p).to_toml_string());
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "equivalent mass m_e = 1/(rb1^2/J1 + rb2^2/J2) = {:.6e} kg",
+        eq.mass_kg
+    );
+    println!(
+        "mean mesh stiffness k = {:.6e} N/m",
+        eq.mesh_stiffness_n_per_m
+    );
+    println!("half backlash b = {:.6e} m", eq.backlash_m);
+    println!(
+        "natural frequency omega_n = sqrt(k/m_e) = {:.6e} rad/s",
+        eq.natural_frequency_rad_s
+    );
+    println!("zeta = cm / (2 sqrt(k m_e)) = {:.6}", eq.zeta);
+    println!("F_m = static mesh force / (k b) = {:.6}", eq.f_mean);
+    println!("F_a = er / b = {:.6} (forcing \"te\")", eq.f_alt);
+    println!(
+        "Omega = z1 omega1 / omega_n = {:.6} at omega1 = {} rad/s",
+        eq.omega, a.omega
+    );
+    println!(
+        "left out: shafts and bearings, lateral motion, eccentricity, torque fluctuations (the SDOF is the torsional pair's relative coordinate)"
+    );
     Ok(ExitCode::SUCCESS)
 }

@@ -2,6 +2,7 @@
 //! [`progress`] their progress bars, and [`common`] the helpers of several commands.
 
 pub(crate) mod bench;
+pub(crate) mod bench_mesh;
 pub(crate) mod common;
 pub(crate) mod figure;
 pub(crate) mod gui;

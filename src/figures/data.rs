@@ -39,10 +39,16 @@ pub enum FigureKind {
     /// Regime maps over ω × b and ω × e_r: impact type and motion type per cell.
     MapOmegaB,
     MapOmegaEr,
+    /// The mesh stiffness k_m over two mesh cycles and its harmonics (the set's own shape,
+    /// or the rectangular one of its gear geometry where its own is constant).
+    Stiffness,
+    /// Kahraman and Singh's single-DOF gear pair: the first-harmonic frequency response
+    /// swept up and down, impact regimes shaded.
+    KsFrc,
 }
 
 impl FigureKind {
-    pub const ALL: [FigureKind; 14] = [
+    pub const ALL: [FigureKind; 16] = [
         FigureKind::Validation,
         FigureKind::WaterfallOmega,
         FigureKind::BifurcationOmega,
@@ -57,6 +63,8 @@ impl FigureKind {
         FigureKind::Gears,
         FigureKind::MapOmegaB,
         FigureKind::MapOmegaEr,
+        FigureKind::Stiffness,
+        FigureKind::KsFrc,
     ];
 
     pub fn name(&self) -> &'static str {
@@ -75,7 +83,21 @@ impl FigureKind {
             FigureKind::Gears => "gears",
             FigureKind::MapOmegaB => "map-omega-b",
             FigureKind::MapOmegaEr => "map-omega-er",
+            FigureKind::Stiffness => "stiffness",
+            FigureKind::KsFrc => "ks-frc",
         }
+    }
+
+    /// The figure of a name ([`FigureKind::name`]), if there is one.
+    pub fn from_name(name: &str) -> Option<FigureKind> {
+        FigureKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// Whether the figure runs the parameter set's gear pair (at `--omega` or over the paper's
+    /// sweeps, with `--method` and `--dt`): the stiffness figure runs nothing, and the
+    /// Kahraman–Singh one runs its single-DOF oscillator with that model's own step.
+    pub fn runs_gear_pair(&self) -> bool {
+        !matches!(self, FigureKind::Stiffness | FigureKind::KsFrc)
     }
 
     /// The swept quantity of sweep-based figures.
@@ -522,6 +544,25 @@ fn default_view() -> WaterfallView {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `figure NAME` finds every kind by its name, and no two kinds share one; the kinds that
+    /// run no gear pair are exactly the two of issue #23 (they take no `--dt`).
+    #[test]
+    fn every_kind_is_found_by_its_own_name() {
+        let names: std::collections::HashSet<&str> =
+            FigureKind::ALL.iter().map(|k| k.name()).collect();
+        assert_eq!(names.len(), FigureKind::ALL.len());
+        for kind in FigureKind::ALL {
+            assert_eq!(FigureKind::from_name(kind.name()), Some(kind));
+        }
+        assert_eq!(FigureKind::from_name("ks-frc"), Some(FigureKind::KsFrc));
+        assert_eq!(FigureKind::from_name("all"), None);
+        let no_gear_pair: Vec<FigureKind> = FigureKind::ALL
+            .into_iter()
+            .filter(|k| !k.runs_gear_pair())
+            .collect();
+        assert_eq!(no_gear_pair, [FigureKind::Stiffness, FigureKind::KsFrc]);
+    }
 
     /// Re-integrated from a recorded state, a stretch holds every step from the recorded
     /// sample at or before its start to the one at or after its end, and retraces the

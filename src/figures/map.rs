@@ -42,8 +42,8 @@ fn edges(values: &[f64], log: bool) -> Vec<f64> {
 /// figure names it ("rotational speed ω [rad/s]", "half backlash b [m]"); on a log axis the
 /// plotted number "log₁₀(b / m)" (no unit in brackets: its ticks are exponents, not lengths).
 /// A key the registry does not know is named by itself.
-pub fn axis_title(key: &str, log: bool) -> String {
-    let Some(q) = quantity(key) else {
+pub fn axis_title(key: &str, log: bool, reduced: bool) -> String {
+    let Some(q) = gearscope_core::params::quantity_of_run(key, reduced) else {
         return if log {
             format!("log₁₀ {key}")
         } else {
@@ -178,8 +178,8 @@ pub fn map_scenes(spec: &MapSpec, cells: &[MapCell]) -> Vec<(&'static str, Scene
                 // No title: the figure's names the map.
                 ..Plot2d::new(
                     "",
-                    axis_title(&spec.x.key, spec.x.log),
-                    axis_title(&spec.y.key, spec.y.log),
+                    axis_title(&spec.x.key, spec.x.log, spec.run.model.is_reduced()),
+                    axis_title(&spec.y.key, spec.y.log, spec.run.model.is_reduced()),
                 )
             }),
         }],

@@ -6,6 +6,7 @@ pub mod data;
 mod gears;
 mod impact;
 pub mod map;
+mod mesh_figures;
 mod output;
 mod phase;
 mod waterfall;
@@ -179,6 +180,15 @@ pub mod palette {
     pub const UNDETERMINED: Rgba = hex(0x888888);
     /// A diverged cell of a regime map: a dark grey.
     pub const DIVERGED: Rgba = hex(0x444444);
+
+    // The two directions of a swept frequency response (`figure ks-frc`), drawn over the
+    // impact shades (`super::impact_shade`): ΔE00 ≥ 22 from each other and ≥ 37 from every
+    // shade, in normal vision and under deuteranopia, and ≥ 3.8:1 against every shade; their
+    // marks differ in shape too (▲ up, ▼ down).
+    /// Swept up: Tol high-contrast blue.
+    pub const SWEEP_UP: Rgba = hex(0x004488);
+    /// Swept down: Tol muted wine.
+    pub const SWEEP_DOWN: Rgba = hex(0x882255);
 }
 use palette::*;
 
@@ -190,6 +200,22 @@ pub fn impact_color(i: Impact) -> Rgba {
         Impact::Single => IMPACT_SINGLE,
         Impact::Double => IMPACT_DOUBLE,
     }
+}
+
+/// The light shade of an impact class for a region under data (`figure ks-frc`): its colour
+/// mixed with the white page, opaque (so that a key's swatch is measured as it is seen) and
+/// the lighter the lighter the class (none 20 %, single-sided 30 %, double-sided 40 % of the
+/// colour): the three stay ΔE00 ≥ 17 apart in normal vision and under deuteranopia, in
+/// order in grey (L* 92, 82, 70).
+pub fn impact_shade(i: Impact) -> Rgba {
+    let share = match i {
+        Impact::None => 0.2,
+        Impact::Single => 0.3,
+        Impact::Double => 0.4,
+    };
+    let [r, g, b, _] = impact_color(i);
+    let on_white = |c: f32| c * share + (1.0 - share);
+    [on_white(r), on_white(g), on_white(b), 1.0]
 }
 
 /// The mark of an impact class, the second cue beside its colour, as the impact figures mark
@@ -345,6 +371,8 @@ fn build_laid_out(kind: FigureKind, d: &mut FigureData<'_>) -> Result<Figure, Fi
         FigureKind::Gears => gears(d),
         FigureKind::MapOmegaB => map::preset(kind, &BACKLASH, d),
         FigureKind::MapOmegaEr => map::preset(kind, &ERROR_AMPLITUDE, d),
+        FigureKind::Stiffness => mesh_figures::stiffness(d),
+        FigureKind::KsFrc => mesh_figures::ks_frc(d),
     }
 }
 
@@ -368,9 +396,12 @@ fn fig_no(kind: FigureKind) -> &'static str {
         FigureKind::WaterfallEr => "9",
         FigureKind::BifurcationEr => "10",
         FigureKind::ImpactEr => "11",
-        FigureKind::Phase | FigureKind::Gears | FigureKind::MapOmegaB | FigureKind::MapOmegaEr => {
-            "-"
-        }
+        FigureKind::Phase
+        | FigureKind::Gears
+        | FigureKind::MapOmegaB
+        | FigureKind::MapOmegaEr
+        | FigureKind::Stiffness
+        | FigureKind::KsFrc => "-",
     }
 }
 

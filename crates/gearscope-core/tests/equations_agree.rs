@@ -254,3 +254,63 @@ fn jacobians_match_differences_of_the_equations() {
         );
     }
 }
+
+/// The mesh terms of issue #23 in both forms: a Fourier stiffness of three harmonics (cosine
+/// and sine parts), a rectangular one (ε = 1.6, the double-pair zone off the phase origin),
+/// the transmission error's harmonics 2–4, and a stiffness and error harmonics together, for
+/// the 4-DOF model at three speeds and the 2-DOF model. The parameter sets are built from the
+/// public fields and validated; both forms must agree to the same 1e-13 as without them (k_m(t)
+/// and e(t) enter δ, F_m and every acceleration, so a term written differently shows).
+#[test]
+fn models_and_kernel_agree_with_a_varying_mesh() {
+    use gearscope_core::mesh::{MeshStiffnessSpec, StiffnessKind, TransmissionErrorSpec};
+    let fourier = MeshStiffnessSpec {
+        kind: StiffnessKind::Fourier,
+        cos: vec![0.12, -0.04, 0.015],
+        sin: vec![0.05, 0.02, -0.01],
+        ..Default::default()
+    };
+    let rectangular = MeshStiffnessSpec {
+        kind: StiffnessKind::Rectangular,
+        contact_ratio: 1.6,
+        phase: 0.25,
+        ..Default::default()
+    };
+    // Harmonics 2, 3, 4 of the transmission error [m] and their phases [rad] (harmonic 1 is
+    // mesh.er = 25 µm): large enough to move δ by a visible fraction of the backlash.
+    let error = TransmissionErrorSpec {
+        amplitude: vec![6e-6, 2e-6, 1e-6],
+        phase: vec![0.4, -1.1, 2.0],
+    };
+    let none = TransmissionErrorSpec::default();
+    let cases = [
+        ("Fourier k", fourier.clone(), none.clone()),
+        ("rectangular k", rectangular.clone(), none),
+        (
+            "error harmonics",
+            MeshStiffnessSpec::default(),
+            error.clone(),
+        ),
+        ("Fourier k + error harmonics", fourier, error.clone()),
+        ("rectangular k + error harmonics", rectangular, error),
+    ];
+    for (i, (name, stiffness, transmission_error)) in cases.into_iter().enumerate() {
+        let mut p = Params::default_set();
+        p.mesh_stiffness = stiffness;
+        p.transmission_error = transmission_error;
+        p.validate().expect("a valid varying mesh");
+        let seed = 0x2545_f491 + 31 * i as u64;
+        for omega in [800.0, 3850.0, 6000.0] {
+            let m = LateralTorsionalModel::new(&p, omega);
+            assert!(m.forcing.mesh_varies(), "{name}: the mesh must vary");
+            check(
+                &format!("4-DOF {name} ω={omega}"),
+                &m,
+                &p,
+                seed + omega as u64,
+            );
+        }
+        let m = TorsionalModel::new(&p, 2000.0);
+        check(&format!("2-DOF {name}"), &m, &p, seed ^ 0x51ed);
+    }
+}

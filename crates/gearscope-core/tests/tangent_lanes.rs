@@ -138,3 +138,52 @@ fn a_case_measures_the_same_alone_and_among_others() {
         }
     }
 }
+
+/// k(t) in the tangent kernel (issue #23): the lane's Jacobian reads the step's own mesh
+/// stiffness, the reference tangent map the model's Jacobian at the same instant. The 4-DOF
+/// model with a rectangular stiffness (ε = 1.6: jumps of k twice a mesh period), and the
+/// single-DOF oscillator with the Fourier k(t) of `--preset sdof-tvms` at Ω = 0.8 (single-sided
+/// impacts, so both branches of the dead zone), by a lane and by the reference: they agree
+/// (`assert_close`).
+#[test]
+fn lane_tangent_map_matches_the_reference_with_varying_stiffness() {
+    let mut p = Params::default_set();
+    p.apply_overrides(&[
+        "mesh_stiffness.kind=rectangular",
+        "mesh_stiffness.contact_ratio=1.6",
+        "mesh_stiffness.phase=0.25",
+    ])
+    .expect("a valid rectangular stiffness");
+    let omega = 6000.0;
+    lanes_match_reference(
+        "4-DOF, rectangular k, 6000 rad/s",
+        LateralTorsionalModel::new(&p, omega),
+        omega,
+        8,
+    );
+
+    // The oscillator is non-dimensional (time in 1/ω_n): its own step, 400 a forcing period,
+    // 50 periods from rest to settle, then 10 to align and 40 measured.
+    let p = Params::preset("sdof-tvms").expect("the sdof-tvms preset is valid");
+    let omega = 0.8;
+    let per_period = 400u64;
+    let dt = std::f64::consts::TAU / omega / per_period as f64;
+    let m = gearscope_core::model::OscillatorModel::new(&p, omega);
+    let mut n = Newmark::new(&m, dt, &State::rest());
+    let mut stats = RunStats::default();
+    for _ in 0..50 * per_period {
+        n.step(&mut stats);
+    }
+    let s = n.state();
+    let o = SpectrumOptions {
+        transient_steps: 10 * per_period,
+        steps: 40 * per_period,
+        reorthonormalise_every: 20,
+        count: 2,
+    };
+    let lanes = run_tangent_queue::<1, 2>(&[TangentJob::new(&m, dt, &s, o)])
+        .pop()
+        .unwrap()
+        .unwrap();
+    assert_close("sdof-tvms at Ω = 0.8", &lanes, &reference(m, dt, &s, &o));
+}

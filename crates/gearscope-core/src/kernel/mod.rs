@@ -16,6 +16,7 @@
 //! (README "Speed"), and splitting them would hide which code the hot loop inlines.
 
 mod constants;
+mod mesh_lanes;
 mod tangent;
 pub use tangent::{TangentFrame, TangentLanes};
 
@@ -109,14 +110,25 @@ impl<const L: usize> ModelLanes<L> {
     /// Whether any lane's mesh stiffness or transmission error varies beyond the paper's terms.
     #[inline(always)]
     fn any_mesh_varies(&self) -> bool {
-        self.mesh_varies.iter().any(|&x| x != 0.0)
+        any_nonzero(&self.mesh_varies)
     }
 
     /// Whether any lane has a cubic mesh spring.
     #[inline(always)]
     fn any_cubic(&self) -> bool {
-        self.k_cubic.iter().any(|&x| x != 0.0)
+        any_nonzero(&self.k_cubic)
     }
+}
+
+/// Whether any lane is nonzero: a non-short-circuit reduction the step inlines (an iterator's
+/// `any` is left as calls inside the target-feature step, several a step).
+#[inline(always)]
+fn any_nonzero<const L: usize>(x: &[f64; L]) -> bool {
+    let mut any = false;
+    for &v in x {
+        any |= v != 0.0;
+    }
+    any
 }
 
 /// k_m(t) [N/m] and the transmission error's harmonics 2, 3, … (added to e, ė) of the lanes
@@ -616,10 +628,14 @@ pub struct NewmarkLanes<const L: usize> {
     /// κ·mesh_dir / (1 + κ·mesh_gain), κ = β dt² k_m(t) + γ dt c_m, one division a step.
     mesh_dir: [[f64; L]; 4],
     mesh_gain: [f64; L],
+    /// The in-contact h of a rectangular wave's low and high stiffness.
+    h_rect: [[[f64; L]; 4]; 2],
     /// k_m at the last step [N/m] (the tangent kernel's Jacobian reads it).
     pub(crate) mesh_stiffness: [f64; L],
     /// δ at the last step [m] (a cubic spring's Newton slope).
     last_delta: [f64; L],
+    /// The lanes' time-varying mesh terms in vector form.
+    mesh_lanes: mesh_lanes::MeshLanes<L>,
     /// β dt² / tolerance per coordinate: |Δa_i| times this is the correction in units of TOL.
     inv_tol: [[f64; L]; 4],
     /// 1 / contraction bound: the largest correction (in units of TOL) whose remaining error is
@@ -667,9 +683,11 @@ impl<const L: usize> NewmarkLanes<L> {
             w: [[0.0; L]; 4],
             h: [[[0.0; L]; 4]; 2],
             mesh_dir: [[0.0; L]; 4],
+            h_rect: [[[0.0; L]; 4]; 2],
             mesh_gain: [0.0; L],
             mesh_stiffness: models.km,
             last_delta: [0.0; L],
+            mesh_lanes: mesh_lanes::MeshLanes::new(),
             inv_tol: [[0.0; L]; 4],
             accept_far: [1.0; L],
             boundary_margin: [0.0; L],
@@ -706,6 +724,17 @@ impl<const L: usize> NewmarkLanes<L> {
             gain += f.w[i] * self.mesh_dir[i][l];
         }
         self.mesh_gain[l] = gain;
+        self.mesh_lanes.load_lane(l, models);
+        let (low, high) = self.mesh_lanes.rect_levels(l);
+        let (bdt2, gdt) = (BETA * dt * dt, GAMMA * dt);
+        for (level, rel) in [low, high].into_iter().enumerate() {
+            // The same arithmetic as the step's factor of a varying stiffness.
+            let kappa = bdt2 * (models.km[l] * rel) + gdt * models.cm[l];
+            let scale = kappa / (1.0 + kappa * gain);
+            for i in 0..4 {
+                self.h_rect[level][i][l] = scale * self.mesh_dir[i][l];
+            }
+        }
         // TOL on displacements, θ via the base radius: far below any physical scale.
         let bdt2 = BETA * dt * dt;
         self.inv_tol[0][l] = bdt2 / TOL;
@@ -885,13 +914,19 @@ impl<const L: usize> NewmarkLanes<L> {
         let mut e = (c(&k.e0) + c(&k.er) * c(&self.mesh.sin)).0;
         let mut e_dot = (c(&k.er) * c(&k.omega_mesh) * c(&self.mesh.cos)).0;
         let mut km = k.km;
-        let mesh_varies = k.any_mesh_varies();
+        let mut zone = V::splat(0.0);
+        let mesh_varies = self.mesh_lanes.any();
         if mesh_varies {
-            mesh_terms(
-                k,
-                &t_new.0,
-                &self.mesh.sin,
-                &self.mesh.cos,
+            // ψ from the mesh rotor turned back by φ_e − ψ₀; its cycles from t exactly.
+            let (rs, rc) = (c(&k.mesh_rotation_sin), c(&k.mesh_rotation_cos));
+            let (ms, mc) = (c(&self.mesh.sin), c(&self.mesh.cos));
+            let cycles = (c(&k.omega_mesh) * t_new + c(&k.mesh_phase0))
+                * V::splat(0.5 * std::f64::consts::FRAC_1_PI);
+            zone = self.mesh_lanes.evaluate(
+                &k.km,
+                &k.omega_mesh,
+                cycles,
+                || (ms * rc - mc * rs, mc * rc + ms * rs),
                 &mut km,
                 &mut e,
                 &mut e_dot,
@@ -902,18 +937,30 @@ impl<const L: usize> NewmarkLanes<L> {
         // The in-contact Newton factor of this step's stiffness (the stored one where it is
         // constant, so those lanes compute what they always did); a cubic spring's slope
         // 3 k₃ δ² is taken at the last step's δ.
-        let h_contact: [V<L>; 4] = if mesh_varies || cubic {
+        // (Arrays written out, not `array::from_fn`: its closures stay calls in this step.)
+        let h_contact: [V<L>; 4] = if mesh_varies && !cubic && self.mesh_lanes.rectangular_only() {
+            // Two stiffness levels a lane: their two factors, chosen by the zone.
+            let varies = c(&k.mesh_varies);
+            let h = |i: usize| {
+                V::select(
+                    zone,
+                    c(&self.h_rect[1][i]),
+                    V::select(varies, c(&self.h_rect[0][i]), c(&self.h[1][i])),
+                )
+            };
+            [h(0), h(1), h(2), h(3)]
+        } else if mesh_varies || cubic {
             let d_last = c(&self.last_delta);
             let slope = c(&km) + V::splat(3.0) * c(&k.k_cubic) * d_last * d_last;
             let kappa = V::splat(BETA) * c(&self.dt) * c(&self.dt) * slope
                 + V::splat(GAMMA) * c(&self.dt) * c(&k.cm);
             let scale = kappa / (V::splat(1.0) + kappa * c(&self.mesh_gain));
             let varies = c(&k.mesh_varies) + c(&k.k_cubic).abs();
-            std::array::from_fn(|i| {
-                V::select(varies, scale * c(&self.mesh_dir[i]), c(&self.h[1][i]))
-            })
+            let h = |i: usize| V::select(varies, scale * c(&self.mesh_dir[i]), c(&self.h[1][i]));
+            [h(0), h(1), h(2), h(3)]
         } else {
-            std::array::from_fn(|i| c(&self.h[1][i]))
+            let h = |i: usize| c(&self.h[1][i]);
+            [h(0), h(1), h(2), h(3)]
         };
         let (e, e_dot) = (V(e), V(e_dot));
         let td = c(&k.tdm) + c(&k.tdr) * c(&self.drive.sin);

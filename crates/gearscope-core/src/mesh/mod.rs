@@ -17,7 +17,7 @@
 
 mod shape;
 mod table;
-pub use shape::Extremes;
+pub use shape::{Extremes, RectangularZone};
 pub use table::PeriodicTable;
 
 use serde::{Deserialize, Serialize};
@@ -48,7 +48,7 @@ pub enum StiffnessKind {
 }
 
 /// The `[mesh_stiffness]` table as the file gives it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MeshStiffnessSpec {
     pub kind: StiffnessKind,
     /// Fourier: cosine and sine amplitudes relative to the mean, harmonics 1, 2, …
@@ -63,6 +63,23 @@ pub struct MeshStiffnessSpec {
     /// Table: mesh phase [cycles, 0 ≤ x < 1, increasing] and k [N/m] (as read).
     pub table_phase: Vec<f64>,
     pub table_k: Vec<f64>,
+}
+
+impl Default for MeshStiffnessSpec {
+    /// A constant stiffness; the rectangular wave's keys at their file defaults (ε = 1.6,
+    /// centred at phase 0), so the spec is valid as it is.
+    fn default() -> Self {
+        MeshStiffnessSpec {
+            kind: StiffnessKind::Constant,
+            cos: Vec::new(),
+            sin: Vec::new(),
+            contact_ratio: 1.6,
+            phase: 0.0,
+            file: None,
+            table_phase: Vec::new(),
+            table_k: Vec::new(),
+        }
+    }
 }
 
 /// The `[transmission_error]` table: harmonics 2, 3, … of the static transmission error

@@ -71,12 +71,42 @@ fn pairs_outside_zone(contact_ratio: f64) -> f64 {
 /// The rectangular wave at phase `s` [cycles]: (pairs in contact)/ε.
 #[inline]
 fn rectangular(contact_ratio: f64, centre: f64, s: f64) -> f64 {
-    let pairs = pairs_outside_zone(contact_ratio);
-    let zone = contact_ratio - pairs;
-    let shifted = s - centre + 0.5 * zone;
+    let z = RectangularZone::of(contact_ratio, centre);
+    let shifted = s - centre + z.half_zone;
     // In [0, 1] (1 only by rounding, just before the zone: outside it, as it should be).
     let from_zone_start = shifted - shifted.floor();
-    (pairs + if from_zone_start < zone { 1.0 } else { 0.0 }) / contact_ratio
+    if from_zone_start < z.zone {
+        z.high
+    } else {
+        z.low
+    }
+}
+
+/// The rectangular wave's constants, as the wave and the lockstep kernel both evaluate it:
+/// s(ψ) = `high` where (s − centre + half_zone) mod 1 < `zone`, else `low`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RectangularZone {
+    pub centre: f64,
+    /// Length of the zone with one pair more [cycles], and half of it.
+    pub zone: f64,
+    pub half_zone: f64,
+    /// Relative stiffness outside and inside the zone: pairs/ε and (pairs + 1)/ε.
+    pub low: f64,
+    pub high: f64,
+}
+
+impl RectangularZone {
+    pub fn of(contact_ratio: f64, centre: f64) -> RectangularZone {
+        let pairs = pairs_outside_zone(contact_ratio);
+        let zone = contact_ratio - pairs;
+        RectangularZone {
+            centre,
+            zone,
+            half_zone: 0.5 * zone,
+            low: pairs / contact_ratio,
+            high: (pairs + 1.0) / contact_ratio,
+        }
+    }
 }
 
 /// A phase in [0, 1) cycles (rem_euclid of a tiny negative number rounds up to 1).
@@ -196,11 +226,16 @@ fn fourier_of(cos: &[f64], sin: &[f64]) -> Result<StiffnessShape, MeshError> {
     }
     let extremes = fourier_extremes(&pairs);
     if !(extremes.min > 0.0) {
-        return Err(not_positive(
-            "mesh_stiffness.cos",
-            format!("{cos:?}"),
-            &extremes,
-        ));
+        // Name the list that holds the harmonics, or both where both do.
+        let (key, value) = match (cos.is_empty(), sin.is_empty()) {
+            (false, true) => ("mesh_stiffness.cos", format!("{cos:?}")),
+            (true, false) => ("mesh_stiffness.sin", format!("{sin:?}")),
+            _ => (
+                "mesh_stiffness.cos, mesh_stiffness.sin",
+                format!("{cos:?}, {sin:?}"),
+            ),
+        };
+        return Err(not_positive(key, value, &extremes));
     }
     Ok(StiffnessShape::Fourier(intern_pairs(pairs)))
 }

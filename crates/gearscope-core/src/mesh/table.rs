@@ -41,6 +41,10 @@ pub struct PeriodicTable {
     raw_mean: f64,
     /// Knots equally spaced (to 1e-12 cycles): the piece is found by one multiplication.
     uniform: bool,
+    /// Each piece's cubic in its local coordinate u ∈ [0, 1], [y0, m0, c2, c3] (Horner), and
+    /// 1/width: evaluation without a division.
+    cubics: Vec<[f64; 4]>,
+    inv_width: Vec<f64>,
 }
 
 fn table_error(value: String, why: String) -> MeshError {
@@ -170,12 +174,28 @@ impl PeriodicTable {
         let uniform = (0..n).all(|i| (phases[i] - phases[0] - i as f64 / n as f64).abs() <= 1e-12);
         values.iter_mut().for_each(|v| *v /= raw_mean);
         slopes.iter_mut().for_each(|d| *d /= raw_mean);
+        let cubics = (0..n)
+            .map(|i| {
+                let h = phases[i + 1] - phases[i];
+                let (y0, y1) = (values[i], values[i + 1]);
+                let (m0, m1) = (slopes[i] * h, slopes[i + 1] * h);
+                [
+                    y0,
+                    m0,
+                    3.0 * (y1 - y0) - 2.0 * m0 - m1,
+                    2.0 * (y0 - y1) + m0 + m1,
+                ]
+            })
+            .collect();
+        let inv_width = (0..n).map(|i| 1.0 / (phases[i + 1] - phases[i])).collect();
         PeriodicTable {
             phases,
             values,
             slopes,
             raw_mean,
             uniform,
+            cubics,
+            inv_width,
         }
     }
 
@@ -208,12 +228,31 @@ impl PeriodicTable {
     }
 
     /// The relative stiffness k/k̄ at mesh phase `s_cycles` (any real; wrapped into one period).
-    #[inline]
+    /// The hot loop's: no call and no division (a uniform table's piece by one multiplication).
+    #[inline(always)]
     pub fn relative(&self, s_cycles: f64) -> f64 {
+        // ⌊s⌋ without libm: truncation, one down for negatives (|s| ≪ 2^63).
+        let truncated = s_cycles as i64 as f64;
+        let floor = if truncated > s_cycles {
+            truncated - 1.0
+        } else {
+            truncated
+        };
+        let (t, cubic, knot, inv_width) = self.piece_of(s_cycles - floor);
+        let [y0, m0, c2, c3] = cubic;
+        let u = (t - knot) * inv_width;
+        y0 + u * (m0 + u * (c2 + u * c3))
+    }
+
+    /// For a phase `fraction` in [0, 1] (s − ⌊s⌋): the phase moved into the knots' period, its
+    /// piece's cubic [y0, m0, c2, c3], the piece's first knot and 1/width. The lockstep kernel
+    /// evaluates the cubic in lane arithmetic, in the order [`Self::relative`] does.
+    #[inline(always)]
+    pub fn piece_of(&self, fraction: f64) -> (f64, [f64; 4], f64, f64) {
         let n = self.points();
         let start = self.phases[0];
         // In [0, 1] (1 only by rounding: the end of the last piece).
-        let mut t = s_cycles - s_cycles.floor();
+        let mut t = fraction;
         if t < start {
             t += 1.0;
         }
@@ -225,20 +264,13 @@ impl PeriodicTable {
                 .partition_point(|&x| x <= t)
                 .saturating_sub(1)
         };
-        self.piece(
-            i,
-            (t - self.phases[i]) / (self.phases[i + 1] - self.phases[i]),
-        )
+        (t, self.cubics[i], self.phases[i], self.inv_width[i])
     }
 
     /// Piece `i` of the interpolant at local coordinate u ∈ [0, 1] (Hermite form, Horner).
-    #[inline]
+    #[inline(always)]
     fn piece(&self, i: usize, u: f64) -> f64 {
-        let h = self.phases[i + 1] - self.phases[i];
-        let (y0, y1) = (self.values[i], self.values[i + 1]);
-        let (m0, m1) = (self.slopes[i] * h, self.slopes[i + 1] * h);
-        let c2 = 3.0 * (y1 - y0) - 2.0 * m0 - m1;
-        let c3 = 2.0 * (y0 - y1) + m0 + m1;
+        let [y0, m0, c2, c3] = self.cubics[i];
         y0 + u * (m0 + u * (c2 + u * c3))
     }
 

@@ -121,9 +121,12 @@ pub fn set_from_toml(
                 Some(dir) => dir.join(name),
                 None => Path::new(name).to_path_buf(),
             };
-            let text = read_table_file(&full).map_err(|reason| ParamError::Io {
-                path: full.display().to_string(),
-                reason,
+            let text = read_table_file(&full).map_err(|reason| {
+                ParamError::Mesh(crate::mesh::MeshError {
+                    key: path.into(),
+                    value: clip(&full.display().to_string()),
+                    why: format!("cannot read the stiffness table: {reason}"),
+                })
             })?;
             let (phase, k) = PeriodicTable::read_csv(&text)?;
             spec.file = Some(name.to_string());
@@ -148,10 +151,16 @@ pub fn set_from_toml(
                     .to_string(),
             );
         }
-        "sdof.forcing" => {
-            let text = value.as_str().unwrap_or("");
-            set_forcing(p, path, text)?;
-        }
+        "sdof.forcing" => match value.as_str() {
+            Some(text) => set_forcing(p, path, text)?,
+            None => {
+                return Err(ParamError::WrongType {
+                    key: path.into(),
+                    value: clip(&value.to_string()),
+                    expected: "\"te\" or \"force\"".into(),
+                })
+            }
+        },
         _ => unreachable!("set_from_toml is called for LIST_KEYS only"),
     }
     Ok(())
@@ -284,4 +293,41 @@ pub fn to_toml(p: &Params) -> String {
         ));
     }
     out
+}
+
+impl Params {
+    /// Where the mesh stiffness comes from, in words (`gearscope stiffness`, the figure).
+    pub fn stiffness_source(&self) -> String {
+        let spec = &self.mesh_stiffness;
+        let source = match spec.kind {
+            StiffnessKind::Constant => "constant: mesh.km".to_string(),
+            StiffnessKind::Fourier => format!(
+                "fourier: {} harmonics relative to the mean mesh.km",
+                spec.cos.len().max(spec.sin.len())
+            ),
+            StiffnessKind::Rectangular => format!(
+                "rectangular: contact ratio {}{}, double-pair zone centred at {} cycles; mean = contact ratio × single-pair stiffness",
+                spec.contact_ratio,
+                if self.from_geometry.contact_ratio {
+                    " (from the geometry)"
+                } else {
+                    ""
+                },
+                spec.phase
+            ),
+            StiffnessKind::Table => format!(
+                "table: {} points{}, periodic monotone cubic Hermite (Fritsch–Carlson), scaled to the mean mesh.km",
+                spec.table_phase.len(),
+                spec.file
+                    .as_deref()
+                    .map(|f| format!(" from {f}"))
+                    .unwrap_or_default()
+            ),
+        };
+        if self.from_geometry.km {
+            format!("{source}; mean from the geometry (ISO 6336-1 c_γα × face width)")
+        } else {
+            source
+        }
+    }
 }

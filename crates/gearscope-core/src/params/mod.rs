@@ -16,11 +16,14 @@ use crate::mesh::{MeshStiffnessSpec, TransmissionErrorSpec};
 use literals::{check_float_literals, clip, clip_lines};
 pub use literals::{echo_f64, echo_indices, echo_list, parse_f64_exact};
 pub use mesh_tables::LIST_KEYS;
-pub use reduced::{DuffingSpec, ReducedModel, SdofForcing, SdofSpec, HELD_GEAR_INERTIA_KG_M2};
+pub use reduced::{
+    DuffingSpec, ReducedModel, SdofEquivalent, SdofForcing, SdofSpec, HELD_GEAR_INERTIA_KG_M2,
+};
 pub use registry::{
-    common_period_s, field_spec, gcd, numeric_quantity, quantity, revolutions_per_common_period,
-    OperatingPoint, Quantity, Rule, Span, BACKLASH, DEFAULT_OMEGA_RAD_S, ERROR_AMPLITUDE, FIELDS,
-    GEOMETRY_KEYS, GEOMETRY_SWITCH_KEYS, OMEGA, OPTIONAL_KEYS,
+    common_period_s, field_spec, gcd, numeric_quantity, quantity, quantity_of_run,
+    revolutions_per_common_period, OperatingPoint, Quantity, Rule, Span, BACKLASH,
+    DEFAULT_OMEGA_RAD_S, DUFFING_FORCE, DUFFING_GAMMA, ERROR_AMPLITUDE, FIELDS, GEOMETRY_KEYS,
+    GEOMETRY_SWITCH_KEYS, OMEGA, OMEGA_REDUCED, OPTIONAL_KEYS, SDOF_F_ALT, SDOF_ZETA,
 };
 
 /// The default parameter set, embedded in the binary (`gearscope params` prints it).
@@ -236,9 +239,9 @@ pub enum ParamError {
     Inconsistent(String),
     #[error("bad override `{text}`: {reason}")]
     BadOverride { text: String, reason: String },
-    #[error("{0}")]
+    #[error(transparent)]
     Mesh(#[from] crate::mesh::MeshError),
-    #[error("{0}")]
+    #[error(transparent)]
     Geometry(#[from] crate::geometry::GeometryError),
 }
 
@@ -633,10 +636,7 @@ impl Params {
                 gravity_at_mass_center: false,
                 mesh_damping_in_backlash: true,
             },
-            mesh_stiffness: MeshStiffnessSpec {
-                contact_ratio: 1.6,
-                ..MeshStiffnessSpec::default()
-            },
+            mesh_stiffness: MeshStiffnessSpec::default(),
             transmission_error: TransmissionErrorSpec::default(),
             from_geometry: FromGeometry::default(),
             reduced: None,

@@ -149,3 +149,69 @@ impl ReducedModel {
         }
     }
 }
+
+/// The single-DOF equivalent of a gear pair (`gearscope sdof-of`): the 2-DOF torsional model's
+/// relative coordinate δ = r_b1 θ1 − r_b2 θ2 − e, whose equation is m_e δ̈ + c_m δ̇ + k(t) f(δ) =
+/// m_e (r_b1 T_d/J1 + r_b2 T_l/J2) − m_e ë, made non-dimensional by b and ω_n = √(k̄/m_e). It
+/// leaves out what the torsional model has no part of (shafts, bearings, lateral motion,
+/// eccentricity) and the torque fluctuations.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SdofEquivalent {
+    /// Equivalent mass m_e = 1/(r_b1²/J1 + r_b2²/J2) [kg].
+    pub mass_kg: f64,
+    /// Mean mesh stiffness k̄ [N/m].
+    pub mesh_stiffness_n_per_m: f64,
+    /// Half backlash b [m].
+    pub backlash_m: f64,
+    /// ω_n = √(k̄/m_e) [rad/s].
+    pub natural_frequency_rad_s: f64,
+    /// ζ = c_m / (2√(k̄ m_e)).
+    pub zeta: f64,
+    /// F_m: the static mesh force over k̄ b.
+    pub f_mean: f64,
+    /// F_a: the transmission error's first harmonic over b (`forcing = "te"`).
+    pub f_alt: f64,
+    /// Ω = z1 ω1 / ω_n at the speed given.
+    pub omega: f64,
+}
+
+impl SdofEquivalent {
+    /// The equivalent of `p` at driving-gear speed `omega1` [rad/s].
+    pub fn of(p: &Params, omega1: f64) -> SdofEquivalent {
+        let g = &p.gear;
+        let mass = 1.0 / (g.rb1 * g.rb1 / g.j1 + g.rb2 * g.rb2 / g.j2);
+        let k = p.mesh.km;
+        let b = p.mesh.b;
+        let natural = (k / mass).sqrt();
+        let static_force = mass * (g.rb1 * p.load.tdm / g.j1 + g.rb2 * p.load.tlm / g.j2);
+        SdofEquivalent {
+            mass_kg: mass,
+            mesh_stiffness_n_per_m: k,
+            backlash_m: b,
+            natural_frequency_rad_s: natural,
+            zeta: p.mesh.cm / (2.0 * (k * mass).sqrt()),
+            f_mean: static_force / (k * b),
+            f_alt: p.mesh.er / b,
+            omega: g.z1 as f64 * omega1 / natural,
+        }
+    }
+
+    /// The `[sdof]` set of this equivalent, with `p`'s mesh stiffness shape and transmission
+    /// error harmonics (theirs in units of b).
+    pub fn params(&self, p: &Params) -> Params {
+        let mut base = p.clone();
+        base.transmission_error.amplitude = p
+            .transmission_error
+            .amplitude
+            .iter()
+            .map(|a| a / self.backlash_m)
+            .collect();
+        ReducedModel::Sdof(SdofSpec {
+            zeta: self.zeta,
+            f_mean: self.f_mean,
+            f_alt: self.f_alt,
+            forcing: SdofForcing::Te,
+        })
+        .equivalent(&base)
+    }
+}

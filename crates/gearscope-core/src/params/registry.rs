@@ -187,6 +187,49 @@ pub const OMEGA: Quantity = Quantity {
     ..q("omega", "ω", "rotational speed", "rad/s", Rule::Positive)
 };
 
+/// The reduced models' forcing frequency Ω = ω_m/ω_n (non-dimensional): the same key `omega`,
+/// with its own symbol and slider range.
+pub const OMEGA_REDUCED: Quantity = Quantity {
+    span: Some(Span::linear(0.2, 3.0)),
+    ..q(
+        "omega",
+        "Ω",
+        "forcing frequency over ω_n",
+        "",
+        Rule::Positive,
+    )
+};
+
+/// The sliders' quantities of the reduced models (besides Ω): their forcing and damping.
+pub const SDOF_F_ALT: Quantity = Quantity {
+    span: Some(Span::linear(0.0, 0.5)),
+    ..q(
+        "sdof.f_alt",
+        "Fₐ",
+        "alternating force over k b",
+        "",
+        Rule::NonNegative,
+    )
+};
+pub const SDOF_ZETA: Quantity = Quantity {
+    span: Some(Span::log(0.005, 0.3)),
+    ..q("sdof.zeta", "ζ", "damping ratio", "", Rule::NonNegative)
+};
+pub const DUFFING_FORCE: Quantity = Quantity {
+    span: Some(Span::linear(0.0, 1.0)),
+    ..q(
+        "duffing.force",
+        "F",
+        "forcing amplitude",
+        "",
+        Rule::NonNegative,
+    )
+};
+pub const DUFFING_GAMMA: Quantity = Quantity {
+    span: Some(Span::linear(-0.05, 0.5)),
+    ..q("duffing.gamma", "γ", "cubic stiffness", "", Rule::Finite)
+};
+
 /// The speed [rad/s] a single case, a figure, `modes` and the window start at when none is
 /// given (the paper's validation case, Fig. 2).
 pub const DEFAULT_OMEGA_RAD_S: f64 = 2000.0;
@@ -254,13 +297,13 @@ pub const FIELDS: &[Quantity] = &[
     q("options.mesh_damping_in_backlash", "", "mesh damping also inside the gap", "", Rule::Bool),
     q("mesh_stiffness.contact_ratio", "ε", "contact ratio", "", Rule::LeftOpenInterval(1.0, 2.5)),
     q("mesh_stiffness.phase", "ψₖ", "centre of the double-pair zone", "cycles", Rule::Finite),
-    q("sdof.zeta", "ζ", "damping ratio", "", Rule::NonNegative),
+    SDOF_ZETA,
     q("sdof.f_mean", "Fₘ", "mean force over k b", "", Rule::Finite),
-    q("sdof.f_alt", "Fₐ", "alternating force over k b", "", Rule::NonNegative),
+    SDOF_F_ALT,
     q("duffing.zeta", "ζ", "damping ratio", "", Rule::NonNegative),
     q("duffing.alpha", "α", "linear stiffness", "", Rule::Positive),
-    q("duffing.gamma", "γ", "cubic stiffness", "", Rule::Finite),
-    q("duffing.force", "F", "forcing amplitude", "", Rule::NonNegative),
+    DUFFING_GAMMA,
+    DUFFING_FORCE,
 ];
 
 /// Keys a file may leave out, with the value they then take. The geometry keys default to the
@@ -355,6 +398,16 @@ impl OperatingPoint {
         } else {
             self.params.get(key).map(|v| v.as_f64())
         }
+    }
+}
+
+/// The quantity `key` names for a run of the reduced models (`reduced`): `omega` is then Ω,
+/// non-dimensional; every other key is itself.
+pub fn quantity_of_run(key: &str, reduced: bool) -> Option<&'static Quantity> {
+    if reduced && key == OMEGA.key {
+        Some(&OMEGA_REDUCED)
+    } else {
+        quantity(key)
     }
 }
 
