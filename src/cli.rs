@@ -155,7 +155,8 @@ pub(crate) enum Command {
 pub(crate) struct GuiArgs {
     #[command(flatten)]
     pub(crate) params: ParamArgs,
-    /// Driving-gear speed ω [rad/s] to start at (default: the remembered one, else 2000).
+    /// Driving-gear speed ω [rad/s] to start at (default: the remembered one, else 2000); for
+    /// a reduced set (--preset ks1990, duffing) Ω, default 1.
     #[arg(value_parser = omega_value, long)]
     pub(crate) omega: Option<f64>,
     /// Run this many frames, then exit (automation).
@@ -295,7 +296,7 @@ pub(crate) struct SimulateArgs {
     pub(crate) t_end: f64,
     /// Step [s] (Newmark, RK4), or output sampling interval (adaptive). Shortened slightly so
     /// that a revolution is a whole number of steps. Default 2.5e-7 s; for sdof and duffing
-    /// 0.02 (in 1/ω_n), at least 64 steps a forcing period.
+    /// (in 1/ω_n) 128 steps a period of the faster of Ω and 1.
     #[arg(value_parser = exact_f64, long)]
     pub(crate) dt: Option<f64>,
     #[arg(long, value_enum, default_value_t = Method::Newmark)]
@@ -391,8 +392,8 @@ pub(crate) struct RunRuleArgs {
     pub(crate) omega: Option<f64>,
     #[arg(long, value_enum, default_value_t = Method::Newmark)]
     pub(crate) method: Method,
-    /// Step [s] (default 2.5e-7; for sdof and duffing 0.02 in 1/ω_n, at least 64 steps a
-    /// forcing period).
+    /// Step [s] (default 2.5e-7; for sdof and duffing, in 1/ω_n, each point's own: 128 steps
+    /// a period of the faster of its Ω and 1).
     #[arg(value_parser = exact_f64, long)]
     pub(crate) dt: Option<f64>,
     #[arg(value_parser = exact_f64, long, default_value_t = SweepSpec::DEFAULT_RTOL)]

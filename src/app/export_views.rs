@@ -164,19 +164,7 @@ pub(super) fn export_one(gfx: &mut Gfx, core: &mut Core, r: ExportRequest) -> Re
                 }
             }
             let (title, note) = match snap.as_deref() {
-                Some(s) => (
-                    format!(
-                        "gearscope · ω = {:.0} rad/s · {}",
-                        s.omega,
-                        scenes::status_line(s)
-                    ),
-                    format!(
-                        "b = {:.3e} m · e_r = {:.3e} m · {}",
-                        s.params.mesh.b,
-                        s.params.mesh.er,
-                        scenes::integrator_note(&s.integrator)
-                    ),
-                ),
+                Some(s) => (scenes::window_title(s), scenes::window_note(s)),
                 None => ("gearscope".into(), String::new()),
             };
             let scene = scenes::compose(title, note, &parts);

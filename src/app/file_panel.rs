@@ -63,9 +63,8 @@ pub(super) fn file_panel(core: &mut Core, ui: &mut egui::Ui) {
         if ui.button("open").clicked() {
             match Params::from_file(&path) {
                 Ok(p) => {
-                    core.state.params = p;
                     core.state.last_params_file = Some(path.clone());
-                    core.apply_params();
+                    core.use_params(p);
                     core.push_message(format!("opened {}", path.display()));
                 }
                 Err(e) => core.push_message(format!("open failed: {e}")),
@@ -81,6 +80,21 @@ pub(super) fn file_panel(core: &mut Core, ui: &mut egui::Ui) {
                     core.param_file.confirm_overwrite = Some(path.clone());
                 }
                 Err(e) => core.push_message(format!("save failed: {e}")),
+            }
+        }
+    });
+    // The built-in sets (`--preset`): the paper's gear pair and the reduced models.
+    ui.horizontal_wrapped(|ui| {
+        ui.label("built-in");
+        for (name, _) in gearscope_core::params::PRESETS {
+            if ui.button(*name).clicked() {
+                match Params::preset(name) {
+                    Ok(p) => {
+                        core.use_params(p);
+                        core.push_message(format!("built-in set {name}"));
+                    }
+                    Err(e) => core.push_message(format!("{name}: {e}")),
+                }
             }
         }
     });

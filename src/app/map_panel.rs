@@ -1,18 +1,24 @@
 //! The regime map in the window: its side-panel section (axis, start, cancel, progress) and
 //! the map itself, a floating window that fills in as the background job refines it. Hovering a
 //! cell shows its values; a click moves the sliders there, so the live views show that motion;
-//! a cross marks where the sliders are.
+//! a cross marks where the sliders are. A reduced model's map is Ω × Fₐ or ζ (Ω × F or γ),
+//! non-dimensional.
 
 use super::map_worker::MapLevel;
-use super::session::{Core, MAP_Y};
+use super::session::{map_y, Core};
+use super::state::speed_quantity;
 use super::widgets::{job_status, start_cancel};
 use gearscope_core::map::MapCell;
-use gearscope_core::params::{quantity, OMEGA};
+use gearscope_core::params::quantity;
 
 pub(super) fn map_section(core: &mut Core, ui: &mut egui::Ui) {
+    // The y axis is one of this set's sliders (a set of the other kind may have been opened).
+    core.map.settings.y = core.map.settings.y_for(&core.state.params);
+    let speed = speed_quantity(&core.state.params);
+    let choices = map_y(&core.state.params);
     ui.horizontal(|ui| {
-        ui.label("ω ×");
-        for q in MAP_Y {
+        ui.label(format!("{} ×", speed.symbol));
+        for q in choices {
             ui.selectable_value(&mut core.map.settings.y, q, q.symbol);
         }
         ui.label("levels");
@@ -59,9 +65,13 @@ pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
     };
     let mut open = core.map.settings.open;
     let mut clicked: Option<(f64, f64)> = None;
+    let speed = speed_quantity(&core.state.params);
+    let y_key = core.map.settings.y_for(&core.state.params);
+    // Ω and the other non-dimensional values need decimals where ω [rad/s] needs none.
+    let reduced = core.state.params.reduced.is_some();
     let marker = (
-        core.state.slider_value(&OMEGA),
-        core.state.slider_value(core.map.settings.y),
+        core.state.slider_value(speed),
+        core.state.slider_value(y_key),
     );
     egui::Window::new("regime map")
         .open(&mut open)
@@ -98,7 +108,11 @@ pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
                 ticks.text(
                     egui::pos2(rect.left() + f as f32 * rect.width(), rect.bottom() + 2.0),
                     align,
-                    format!("{x:.0}"),
+                    if reduced {
+                        format!("{x:.2}")
+                    } else {
+                        format!("{x:.0}")
+                    },
                     font.clone(),
                     ink,
                 );
@@ -177,9 +191,23 @@ pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
                 };
                 let found = at(&shown).or_else(|| base.as_deref().and_then(at));
                 if let Some(cell) = &found {
+                    let (speed_text, per_time, rms) = if reduced {
+                        (
+                            format!("Ω = {:.3}", cell.x),
+                            "1/τ",
+                            cell.rms_delta_m()
+                                .map_or("—".into(), |r| format!("x {r:.4}")),
+                        )
+                    } else {
+                        (
+                            format!("ω = {:.0} rad/s", cell.x),
+                            "1/s",
+                            cell.rms_delta_m()
+                                .map_or("—".into(), |r| format!("δ {:.3} µm", r * 1e6)),
+                        )
+                    };
                     resp.clone().on_hover_text(format!(
-                        "ω = {:.0} rad/s, {} = {:.3e}\nimpact: {}\nmotion: {}\nλ1 = {}\nRMS δ = {}",
-                        cell.x,
+                        "{speed_text}, {} = {:.3e}\nimpact: {}\nmotion: {}\nλ1 = {}\nRMS {rms}",
                         spec.y.key,
                         cell.y,
                         cell.result
@@ -191,9 +219,7 @@ pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
                         cell.result
                             .as_ref()
                             .and_then(|r| r.lle_per_s)
-                            .map_or("—".into(), |l| format!("{l:.4e} 1/s")),
-                        cell.rms_delta_m()
-                            .map_or("—".into(), |r| format!("{:.3} µm", r * 1e6)),
+                            .map_or("—".into(), |l| format!("{l:.4e} {per_time}")),
                     ));
                     if resp.clicked() {
                         clicked = Some((cell.x, cell.y));
@@ -212,10 +238,9 @@ pub(super) fn map_window(core: &mut Core, ctx: &egui::Context) {
         });
     core.map.settings.open = open;
     if let Some((x, y)) = clicked {
-        let y_key = core.map.settings.y;
         let set = core
             .state
-            .set_slider(&OMEGA, x)
+            .set_slider(speed, x)
             .and_then(|_| core.state.set_slider(y_key, y));
         match set {
             Ok(()) => core.apply_params(),

@@ -7,7 +7,8 @@
 //! - [`background`]: a background job (thread, pool, cancel, progress), which
 //!   [`sweep_worker`] (sweeps) and [`map_worker`] (regime maps) are;
 //! - [`priority`]: background threads run below the window's priority;
-//! - [`scenes`]: the views as figure scenes built from a snapshot; [`export`]: CSV text;
+//! - [`scenes`]: the views as figure scenes built from a snapshot (a reduced model's in its
+//!   own units, `scenes_reduced`); [`export`]: CSV text;
 //! - [`script`]: `gui --script` steps as typed commands, checked before the window opens;
 //! - [`window`]: the winit application; below it, one way down: `gfx` (the surface, adapter
 //!   and egui), `views` (redraws of the views within the frame's budget), `export_views`,
@@ -26,12 +27,14 @@ pub mod map_worker;
 mod presets;
 pub mod priority;
 pub mod scenes;
+mod scenes_reduced;
 pub mod script;
 mod session;
 mod side_panel;
 mod sliders;
 pub mod state;
 mod state_files;
+mod state_kinds;
 mod sweep_panel;
 pub mod sweep_worker;
 mod ui_bench;

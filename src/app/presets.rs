@@ -73,9 +73,14 @@ pub fn presets() -> Vec<Preset> {
 }
 
 impl AppState {
-    /// Applies a preset (validated; nothing changes on error).
+    /// Applies a preset (validated; nothing changes on error). The paper's settings are the
+    /// gear pair's: from a reduced set, the gear pair kept aside (or the default) comes back.
     pub fn apply_preset(&mut self, p: &Preset) -> Result<(), StateError> {
         let mut next = self.clone();
+        if next.params.reduced.is_some() {
+            let gear = next.gear_settings().params;
+            next.use_params(gear);
+        }
         next.set_slider(&OMEGA, p.omega)?;
         next.set_slider(&BACKLASH, p.b)?;
         next.set_slider(&ERROR_AMPLITUDE, p.er)?;

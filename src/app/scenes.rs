@@ -1,7 +1,9 @@
 //! The app's views as [`Scene`]s built from the latest [`Snapshot`] (and the last sweep): the
 //! same plain-data figures the headless renderer draws, so a view's PNG export is the view.
+//! A reduced model's snapshot gets its own units and labels ([`super::scenes_reduced`]).
 
 use super::live::{Snapshot, WaterfallRow};
+use super::scenes_reduced::{self as reduced, SweepY};
 use super::state::ViewKind;
 use super::sweep_worker::SweepOutcome;
 pub use crate::figures::padded_range;
@@ -47,6 +49,9 @@ fn one_panel(title: String, note: String, kind: PanelKind) -> Scene {
 
 /// Short settings line for the foot of every view.
 fn settings_note(s: &Snapshot) -> String {
+    if let Some(model) = s.params.reduced {
+        return reduced::settings_note(s, model);
+    }
     format!(
         "ω = {:.0} rad/s · b = {:.2e} m · eᵣ = {:.2e} m · {}",
         s.omega,
@@ -77,10 +82,32 @@ pub fn status_line(s: &Snapshot) -> String {
                 .as_ref()
                 .map_or(s.motion_text.clone(), |l| l.motion.name())
         ),
+        None if s.params.reduced.is_some() => reduced::settling_text(s),
         None => format!(
             "settling ({:.0} of {:.0} ms)",
             s.t_since_change_s * 1e3,
             s.settle_s * 1e3
+        ),
+    }
+}
+
+/// The whole-window export's title: the speed and the state of the motion.
+pub fn window_title(s: &Snapshot) -> String {
+    match s.params.reduced {
+        Some(_) => format!("gearscope · Ω = {} · {}", s.omega, status_line(s)),
+        None => format!("gearscope · ω = {:.0} rad/s · {}", s.omega, status_line(s)),
+    }
+}
+
+/// The whole-window export's note: the other settings and the integrator.
+pub fn window_note(s: &Snapshot) -> String {
+    match s.params.reduced {
+        Some(model) => reduced::settings_note(s, model),
+        None => format!(
+            "b = {:.3e} m · e_r = {:.3e} m · {}",
+            s.params.mesh.b,
+            s.params.mesh.er,
+            integrator_note(&s.integrator)
         ),
     }
 }
@@ -147,6 +174,19 @@ pub fn gears_scene(
     dilation: f64,
 ) -> Scene {
     let p = &s.params;
+    // A reduced model has no gears (the window hides the view; an export gets this).
+    if let Some(model) = p.reduced {
+        return one_panel(
+            "gears".into(),
+            settings_note(s),
+            PanelKind::Plot(empty_plot(
+                "no gear pair".into(),
+                "",
+                "",
+                &reduced::no_gears_message(model),
+            )),
+        );
+    }
     let pair = GearPair {
         z1: p.gear.z1,
         z2: p.gear.z2,
@@ -203,15 +243,20 @@ const DELTA_TIME_LABEL: &str = "time (t − now)/Tₘ";
 
 pub fn delta_scene(s: &Snapshot) -> Scene {
     let b = s.params.mesh.b;
-    let title = format!("δ(t) · {}", short_status(s));
+    let model = s.params.reduced;
+    let (name, time_label) = match model {
+        Some(_) => ("x(t)", reduced::TIME_LABEL),
+        None => ("δ(t)", DELTA_TIME_LABEL),
+    };
+    let title = format!("{name} · {}", short_status(s));
     if s.trace.len() < 2 {
         return one_panel(
             title,
             settings_note(s),
             PanelKind::Plot(empty_plot(
-                "δ(t)".into(),
-                DELTA_TIME_LABEL,
-                "δ [m]",
+                name.into(),
+                time_label,
+                model.map_or("δ [m]", reduced::x_label),
                 "starting…",
             )),
         );
@@ -238,15 +283,34 @@ pub fn delta_scene(s: &Snapshot) -> Scene {
         tail.first().map_or(0.0, |x| x.t),
         tail.last().map_or(0.0, |x| x.t),
     );
-    let plot = delta_band_plot(
-        format!("last {DELTA_MESH_PERIODS} mesh periods, band ±b"),
-        DELTA_TIME_LABEL,
+    // A reduced model's time in τ itself, its window in forcing periods (its band ±1, or
+    // none for the Duffing oscillator, which has no gap).
+    let (plot_title, unit_s) = match model {
+        Some(gearscope_core::params::ReducedModel::Duffing(_)) => {
+            (format!("last {DELTA_MESH_PERIODS} forcing periods"), 1.0)
+        }
+        Some(_) => (
+            format!("last {DELTA_MESH_PERIODS} forcing periods, band ±1"),
+            1.0,
+        ),
+        None => (
+            format!("last {DELTA_MESH_PERIODS} mesh periods, band ±b"),
+            1.0 / s.f_m.max(f64::MIN_POSITIVE),
+        ),
+    };
+    let contact_marks = !matches!(
+        model,
+        Some(gearscope_core::params::ReducedModel::Duffing(_))
+    );
+    let mut plot = delta_band_plot(
+        plot_title,
+        time_label,
         tail,
         b,
         y_range,
         &TimeAxis {
             origin_s: now,
-            unit_s: 1.0 / s.f_m.max(f64::MIN_POSITIVE),
+            unit_s,
             window_s: [start, now],
         },
         &DeltaPlotStyle {
@@ -256,10 +320,13 @@ pub fn delta_scene(s: &Snapshot) -> Scene {
             // output where they are fewer than a wide view's pixel columns; the marks at the
             // located crossings.
             min_points: MAX_LINE_POINTS,
-            contact_marks: true,
+            contact_marks,
         },
     )
     .plot;
+    if let Some(model) = model {
+        reduced::relabel_x_plot(&mut plot, model);
+    }
     one_panel(title, settings_note(s), PanelKind::Plot(plot))
 }
 
@@ -278,24 +345,39 @@ fn half_area(i: usize, aspect: f32) -> [f32; 4] {
     }
 }
 
-/// The two phase portraits of δ and y1, placed by [`half_area`] (`aspect` = width / height).
+/// The two phase portraits of δ and y1, placed by [`half_area`] (`aspect` = width / height);
+/// a reduced model's one phase plane (x, dx/dτ), whose y1 is held.
 pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
     let title = format!("phase · {}", short_status(s));
     let mut panels = Vec::new();
-    let specs: [(&str, &str, fn(&Sample) -> (f64, f64)); 2] = [
+    type Portrait = (&'static str, &'static str, fn(&Sample) -> (f64, f64));
+    let gear: [Portrait; 2] = [
         ("mesh deflection δ [m]", "dδ/dt [m/s]", |x| {
             (x.delta, x.delta_dot)
         }),
         ("lateral y₁ [m]", "dy₁/dt [m/s]", |x| (x.q[0], x.v[0])),
     ];
+    let x_name = s.params.reduced.map_or("x", reduced::x_label);
+    let x_and_rate: fn(&Sample) -> (f64, f64) = |x| (x.delta, x.delta_dot);
+    let oscillator: [Portrait; 1] = [(x_name, reduced::VELOCITY_LABEL, x_and_rate)];
+    let specs: &[Portrait] = if s.params.reduced.is_some() {
+        &oscillator
+    } else {
+        &gear
+    };
+    let whole = specs.len() == 1;
     let settled: Vec<Sample> = s
         .poincare
         .iter()
         .filter(|p| p.t >= s.settle_s)
         .copied()
         .collect();
-    for (i, (xl, yl, f)) in specs.into_iter().enumerate() {
-        let area = half_area(i, aspect);
+    for (i, &(xl, yl, f)) in specs.iter().enumerate() {
+        let area = if whole {
+            [0.0, 0.0, 1.0, 1.0]
+        } else {
+            half_area(i, aspect)
+        };
         if s.trace.len() < 2 {
             panels.push(Panel {
                 area,
@@ -329,8 +411,26 @@ pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
                 .map(|x| f(x).1)
                 .chain(settled.iter().map(|x| f(x).1)),
         );
-        let markers = if i == 0 {
-            let b = s.params.mesh.b;
+        let b = s.params.mesh.b;
+        // The band's edges: ±b, ±1 for the single-DOF pair, none for the Duffing oscillator.
+        let markers = if i == 0 && s.params.reduced.is_some() {
+            if b > 0.0 {
+                vec![
+                    Marker {
+                        x: b,
+                        label: "+1".into(),
+                        color: GREY,
+                    },
+                    Marker {
+                        x: -b,
+                        label: "−1".into(),
+                        color: GREY,
+                    },
+                ]
+            } else {
+                vec![]
+            }
+        } else if i == 0 {
             vec![
                 Marker {
                     x: b,
@@ -380,16 +480,26 @@ pub fn phase_scene(s: &Snapshot, aspect: f32) -> Scene {
 const AMPLITUDE_FLOOR_M: f64 = 1e-13;
 
 pub fn spectrum_scene(s: &Snapshot) -> Scene {
-    let title = format!("spectrum of δ · {} Tc window", s.window_common_periods);
+    let is_reduced = s.params.reduced.is_some();
+    let title = if is_reduced {
+        format!("spectrum of x · {} period window", s.window_common_periods)
+    } else {
+        format!("spectrum of δ · {} Tc window", s.window_common_periods)
+    };
     let f_max = 4.25 * s.f_m;
     let Some(sp) = &s.spectrum else {
+        let (x_label, y_label) = if is_reduced {
+            (reduced::FREQUENCY_LABEL, reduced::AMPLITUDE_LABEL)
+        } else {
+            ("frequency [Hz]", "amplitude [m]")
+        };
         return one_panel(
             title,
             settings_note(s),
             PanelKind::Plot(empty_plot(
                 "amplitude spectrum".into(),
-                "frequency [Hz]",
-                "amplitude [m]",
+                x_label,
+                y_label,
                 &status_line(s),
             )),
         );
@@ -401,24 +511,34 @@ pub fn spectrum_scene(s: &Snapshot) -> Scene {
         color: BLUE,
         width_px: 1.2,
     };
-    one_panel(
-        title,
-        settings_note(s),
-        PanelKind::Plot(spectrum_plot(
-            short_status(s),
-            "amplitude of δ [m]",
-            line,
-            f_max,
-            top,
-            s.f_r,
-            s.f_m,
-            4,
-        )),
-    )
+    let mut plot = spectrum_plot(
+        short_status(s),
+        if is_reduced {
+            reduced::AMPLITUDE_LABEL
+        } else {
+            "amplitude of δ [m]"
+        },
+        line,
+        f_max,
+        top,
+        s.f_r,
+        s.f_m,
+        4,
+    );
+    if is_reduced {
+        reduced::relabel_spectrum_plot(&mut plot);
+    }
+    one_panel(title, settings_note(s), PanelKind::Plot(plot))
 }
 
 pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
-    let title = "live waterfall of δ spectra".to_string();
+    // A reduced model's rows: x in cycles per τ, and f_r = f_m (one tooth).
+    let model = rows.last().and_then(|r| r.reduced);
+    let title = if model.is_some() {
+        "live waterfall of x spectra".to_string()
+    } else {
+        "live waterfall of δ spectra".to_string()
+    };
     if rows.is_empty() {
         return one_panel(
             title,
@@ -431,11 +551,13 @@ pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
             )),
         );
     }
+    // At least 1 Hz for the gear pair; a reduced model's Ω/2π is a fraction of 1/τ.
+    let f_floor = if model.is_some() { 1e-6 } else { 1.0 };
     let f_max = rows
         .iter()
         .map(|r| 4.0 * r.f_m)
         .fold(0.0, f64::max)
-        .max(1.0);
+        .max(f_floor);
     let mut grid: Vec<Vec<f64>> = rows
         .iter()
         .map(|r| waterfall_columns(r.df, &r.amplitude, f_max))
@@ -465,6 +587,10 @@ pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
         (1.0, "fₘ", [0.85, 0.1, 0.1, 0.9]),
         (0.0, "fᵣ", [0.1, 0.4, 0.85, 0.9]),
     ] {
+        // f_r = f_m for a reduced model (one tooth): its line alone.
+        if model.is_some() && m <= 0.0 {
+            continue;
+        }
         let line: Vec<[f32; 3]> = rows
             .iter()
             .enumerate()
@@ -477,9 +603,18 @@ pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
             order_lines.push((line, label.to_string(), color));
         }
     }
-    let last = rows.last().map_or(String::new(), |r| {
-        format!("drag: orbit · wheel: zoom · double-click: reset · newest ω = {:.0}, b = {:.2e}, eᵣ = {:.2e}", r.omega, r.b, r.er)
+    let last = rows.last().map_or(String::new(), |r| match r.reduced {
+        Some(m) => format!(
+            "drag: orbit · wheel: zoom · double-click: reset · newest {}",
+            reduced::values_note(r.omega, m)
+        ),
+        None => format!("drag: orbit · wheel: zoom · double-click: reset · newest ω = {:.0}, b = {:.2e}, eᵣ = {:.2e}", r.omega, r.b, r.er),
     });
+    let (x_label, y_label) = if model.is_some() {
+        (reduced::FREQUENCY_LABEL, reduced::AMPLITUDE_LABEL)
+    } else {
+        ("frequency [Hz]", "amplitude of δ [m]")
+    };
     Scene {
         legend: Vec::new(),
         title,
@@ -488,8 +623,8 @@ pub fn waterfall_scene(rows: &[WaterfallRow], camera: OrbitCamera) -> Scene {
             area: [0.0, 0.0, 1.0, 1.0],
             kind: PanelKind::Waterfall(Waterfall3d {
                 title: format!("{} spectra", rows.len()),
-                x_label: "frequency [Hz]".into(),
-                y_label: "amplitude of δ [m]".into(),
+                x_label: x_label.into(),
+                y_label: y_label.into(),
                 z_label: "spectrum no.".into(),
                 x_range: [0.0, f_max],
                 y_range: [floor, top],
@@ -562,8 +697,9 @@ pub fn bifurcation_scene(
         );
     };
     let key = o.spec.param.as_str();
+    let is_reduced = o.params.reduced.is_some();
     // Short names from the registry: the view holds two panels.
-    let (x_label, symbol) = match gearscope_core::params::quantity(key) {
+    let (x_label, symbol) = match gearscope_core::params::quantity_of_run(key, is_reduced) {
         Some(q) if !q.symbol.is_empty() => (q.short_label(), q.symbol.to_string()),
         _ => (key.to_string(), key.to_string()),
     };
@@ -587,25 +723,34 @@ pub fn bifurcation_scene(
     // With λ1 measured the diagrams take the upper two thirds, the strip the rest.
     let squeeze = if strip.is_some() { 0.64 } else { 1.0 };
     let mut panels = Vec::new();
-    for (i, (idx, label)) in [(0usize, "lateral y₁ [m]"), (1usize, "torsional θ₁ [rad]")]
-        .into_iter()
-        .enumerate()
-    {
+    // The gear pair's y₁ and θ₁ at the section; a reduced model's x there and its x_a1.
+    let diagrams = if is_reduced {
+        reduced::REDUCED_DIAGRAMS
+    } else {
+        [
+            (SweepY::Coordinate(0), "lateral y₁ [m]"),
+            (SweepY::Coordinate(1), "torsional θ₁ [rad]"),
+        ]
+    };
+    for (i, (which, label)) in diagrams.into_iter().enumerate() {
         // The window's sweeps are short: every revolution, as the states are.
-        let mut clouds = crate::figures::poincare_clouds(
-            &o.points,
-            idx,
-            gearscope_core::sweep::Section::Revolution,
-            false,
-        );
+        let mut clouds = match which {
+            SweepY::Coordinate(idx) => crate::figures::poincare_clouds(
+                &o.points,
+                idx,
+                gearscope_core::sweep::Section::Revolution,
+                false,
+            ),
+            _ => reduced::impact_clouds(&o.points, which),
+        };
         let mut legend = crate::figures::impact_legend();
         if let Some(p) = previous {
             let points: Vec<[f32; 2]> = earlier
                 .iter()
                 .flat_map(|pt| {
-                    pt.poincare
-                        .iter()
-                        .map(move |s| [pt.value as f32, s.q[idx] as f32])
+                    reduced::sweep_values(pt, which)
+                        .into_iter()
+                        .map(move |v| [pt.value as f32, v as f32])
                 })
                 .collect();
             // First, so the current sweep is drawn over it.
@@ -629,7 +774,7 @@ pub fn bifurcation_scene(
                 y_range: padded_range(
                     ok.iter()
                         .chain(&earlier)
-                        .flat_map(|p| p.poincare.iter().map(move |s| s.q[idx])),
+                        .flat_map(|p| reduced::sweep_values(p, which)),
                 ),
                 clouds,
                 legend,
@@ -668,12 +813,17 @@ pub fn bifurcation_scene(
         },
         // (The legend names the colours.)
         note: format!(
-            "{}{}Poincaré points once per revolution · {:.1} s",
+            "{}{}Poincaré points once per {} · {:.1} s",
             if o.spec.down { "downward · " } else { "" },
             if o.spec.continue_state {
                 "state continued · "
             } else {
                 ""
+            },
+            if is_reduced {
+                "forcing period"
+            } else {
+                "revolution"
             },
             o.elapsed_s
         ),

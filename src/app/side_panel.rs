@@ -1,18 +1,19 @@
 //! The side panel: sliders with typed fields, every parameter, the integrator, play/pause
-//! and the read-outs.
+//! and the read-outs. The parameter set decides the sliders and the units: the gear pair's
+//! ω, b, eᵣ in SI units, or a reduced model's Ω, Fₐ, ζ (Ω, F, γ) with time in τ = ω_n t.
 
 use super::file_panel::{export_panel, file_panel};
 use super::live::Command;
 use super::session::Core;
 use super::state::{
-    is_bool_key, param_groups, param_text, parse_number, presets, to_position, AppState,
-    ExportRequest, ViewKind, DILATION_RANGE, EXAGGERATION_RANGE, SLIDERS,
+    is_bool_key, param_groups_for, param_text, parse_number, presets, sliders, to_position,
+    AppState, ExportRequest, ViewKind, DILATION_RANGE, EXAGGERATION_RANGE,
 };
 use super::sweep_panel::sweep_panel;
 use super::views_area::views_area;
 use super::widgets::{field_error, number_field, value_field};
 use anyhow::Result;
-use gearscope_core::params::{Quantity, OMEGA};
+use gearscope_core::params::{Quantity, OMEGA, OMEGA_REDUCED};
 use gearscope_core::solver::Method;
 
 // --- the UI -----------------------------------------------------------------------------------
@@ -71,7 +72,7 @@ pub(super) fn shortcuts(core: &mut Core, ui: &mut egui::Ui) {
 }
 
 pub(super) fn slider_row(core: &mut Core, ui: &mut egui::Ui, key: &'static Quantity) {
-    // Every quantity of [`SLIDERS`] has a span; anything else gets no row.
+    // Every slider quantity ([`sliders`]) has a span; anything else gets no row.
     let Some(span) = key.span else { return };
     let id = format!("slider-{}", key.key);
     ui.horizontal(|ui| {
@@ -89,8 +90,10 @@ pub(super) fn slider_row(core: &mut Core, ui: &mut egui::Ui, key: &'static Quant
                 }
             }
         }
-        let current = if key.key == OMEGA.key {
+        let current = if *key == OMEGA {
             format!("{:.1}", core.state.slider_value(key))
+        } else if *key == OMEGA_REDUCED {
+            format!("{:.4}", core.state.slider_value(key))
         } else {
             format!("{:.3e}", core.state.slider_value(key))
         };
@@ -141,7 +144,8 @@ pub(super) fn side_panel(core: &mut Core, ui: &mut egui::Ui) {
     ui.heading("gearscope");
     readouts(core, ui);
     ui.separator();
-    for key in SLIDERS {
+    let reduced = core.state.params.reduced.is_some();
+    for key in sliders(&core.state.params) {
         slider_row(core, ui, key);
     }
     ui.horizontal(|ui| {
@@ -149,11 +153,12 @@ pub(super) fn side_panel(core: &mut Core, ui: &mut egui::Ui) {
         if ui.button(play).on_hover_text("Space").clicked() {
             core.toggle_pause();
         }
-        if ui
-            .button("step")
-            .on_hover_text("one driving-gear revolution")
-            .clicked()
-        {
+        let step_hover = if reduced {
+            "one forcing period"
+        } else {
+            "one driving-gear revolution"
+        };
+        if ui.button("step").on_hover_text(step_hover).clicked() {
             core.sim.paused = true;
             core.sim.live.send(Command::Step);
         }
@@ -161,30 +166,40 @@ pub(super) fn side_panel(core: &mut Core, ui: &mut egui::Ui) {
             core.restart();
         }
     });
-    log_factor_row(
-        core,
-        ui,
-        "time dilation",
-        "dilation",
-        core.state.time_dilation,
-        DILATION_RANGE,
-        AppState::set_time_dilation,
-    );
-    log_factor_row(
-        core,
-        ui,
-        "exaggeration",
-        "exaggeration",
-        core.state.exaggeration,
-        EXAGGERATION_RANGE,
-        AppState::set_exaggeration,
-    );
+    // The gear drawing's settings (a reduced model has no gears to draw).
+    if !reduced {
+        log_factor_row(
+            core,
+            ui,
+            "time dilation",
+            "dilation",
+            core.state.time_dilation,
+            DILATION_RANGE,
+            AppState::set_time_dilation,
+        );
+        log_factor_row(
+            core,
+            ui,
+            "exaggeration",
+            "exaggeration",
+            core.state.exaggeration,
+            EXAGGERATION_RANGE,
+            AppState::set_exaggeration,
+        );
+    }
     integrator_rows(core, ui);
 
     egui::CollapsingHeader::new("presets (paper's figures)").show(ui, |ui| {
+        if reduced {
+            ui.label(
+                egui::RichText::new("the paper's gear pair: a preset switches back to it").small(),
+            );
+        }
         for p in presets() {
             if ui.button(p.name).clicked() {
                 match core.state.apply_preset(&p) {
+                    // Back from a reduced set: its step too.
+                    Ok(()) if reduced => core.apply_set_and_step(),
                     Ok(()) => core.apply_params(),
                     Err(e) => core.push_message(format!("preset: {e}")),
                 }
@@ -193,7 +208,12 @@ pub(super) fn side_panel(core: &mut Core, ui: &mut egui::Ui) {
     });
     egui::CollapsingHeader::new("views").show(ui, |ui| {
         for v in ViewKind::ALL {
-            ui.checkbox(&mut core.state.views[v.index()], v.title());
+            // A reduced model has no gear pair to draw.
+            let shown = !reduced || v != ViewKind::Gears;
+            ui.add_enabled(
+                shown,
+                egui::Checkbox::new(&mut core.state.views[v.index()], v.title()),
+            );
         }
     });
     egui::CollapsingHeader::new("sweep (background)").show(ui, |ui| sweep_panel(core, ui));
@@ -201,7 +221,7 @@ pub(super) fn side_panel(core: &mut Core, ui: &mut egui::Ui) {
         .show(ui, |ui| super::map_panel::map_section(core, ui));
     egui::CollapsingHeader::new("export").show(ui, |ui| export_panel(core, ui));
     egui::CollapsingHeader::new("parameter file").show(ui, |ui| file_panel(core, ui));
-    for (section, fields) in param_groups() {
+    for (section, fields) in param_groups_for(&core.state.params) {
         egui::CollapsingHeader::new(format!("[{section}]")).show(ui, |ui| {
             egui::Grid::new(format!("grid-{section}"))
                 .num_columns(2)
@@ -264,6 +284,9 @@ pub(super) fn readouts(core: &mut Core, ui: &mut egui::Ui) {
             core.restart();
         }
     }
+    let reduced = s.params.reduced.is_some();
+    // Time, rates and lengths: seconds and metres, or τ = ω_n t and x = δ/b.
+    let per_time = if reduced { "1/τ" } else { "1/s" };
     let (text, color) = match s.impact {
         Some(i) => {
             let c = crate::figures::impact_color(i);
@@ -291,14 +314,16 @@ pub(super) fn readouts(core: &mut Core, ui: &mut egui::Ui) {
         if let Some(l) = &s.lyapunov {
             ui.label("λ1");
             ui.label(format!(
-                "{:.3e} ± {:.1e} 1/s · {}",
+                "{:.3e} ± {:.1e} {per_time} · {}",
                 l.lle_per_s,
                 l.uncertainty_per_s,
                 l.motion.name()
             ))
             .on_hover_text(format!(
-                "{:.3} per T_c, measured over {:.3} s",
-                l.lle_per_tc, l.measured_s
+                "{:.3} per T_c, measured over {:.3} {}",
+                l.lle_per_tc,
+                l.measured_s,
+                if reduced { "τ" } else { "s" }
             ));
             ui.end_row();
             ui.label("");
@@ -309,27 +334,39 @@ pub(super) fn readouts(core: &mut Core, ui: &mut egui::Ui) {
             ui.label(note);
             ui.end_row();
         }
-        ui.label("f_r, f_m");
-        ui.label(format!("{:.2} Hz, {:.1} Hz", s.f_r, s.f_m));
-        ui.end_row();
-        ui.label("T_c");
-        ui.label(format!(
-            "{:.3} ms ({} rev)",
-            s.common_period_s * 1e3,
-            s.revs_per_common_period
-        ));
-        ui.end_row();
+        if reduced {
+            ui.label("Ω/2π, T");
+            ui.label(format!("{:.4} per τ, {:.3} τ", s.f_m, s.common_period_s));
+            ui.end_row();
+        } else {
+            ui.label("f_r, f_m");
+            ui.label(format!("{:.2} Hz, {:.1} Hz", s.f_r, s.f_m));
+            ui.end_row();
+            ui.label("T_c");
+            ui.label(format!(
+                "{:.3} ms ({} rev)",
+                s.common_period_s * 1e3,
+                s.revs_per_common_period
+            ));
+            ui.end_row();
+        }
         if let Some(st) = &s.stats {
-            ui.label("δ min…max");
-            ui.label(format!("{:.2e} … {:.2e} m", st.delta_min, st.delta_max));
+            if reduced {
+                ui.label("x min…max");
+                ui.label(format!("{:.4} … {:.4}", st.delta_min, st.delta_max));
+            } else {
+                ui.label("δ min…max");
+                ui.label(format!("{:.2e} … {:.2e} m", st.delta_min, st.delta_max));
+            }
             ui.end_row();
         }
         ui.label("simulation");
-        ui.label(format!(
-            "{:.2}× real time{}",
-            s.realtime_ratio,
-            if s.paused { " (paused)" } else { "" }
-        ));
+        let paused = if s.paused { " (paused)" } else { "" };
+        if reduced {
+            ui.label(format!("{:.0} τ per second{paused}", s.realtime_ratio));
+        } else {
+            ui.label(format!("{:.2}× real time{paused}", s.realtime_ratio));
+        }
         ui.end_row();
         let ft = &core.diag.frame_times_ms;
         if !ft.is_empty() {
@@ -414,7 +451,11 @@ pub(super) fn integrator_rows(core: &mut Core, ui: &mut egui::Ui) {
         ui.label(step_label);
         let dt_text = format!("{:.3e}", core.state.dt_s);
         changed |= number_field(core, ui, "dt", dt_text, AppState::set_dt);
-        ui.label("s (whole steps per rev.)");
+        ui.label(if core.state.params.reduced.is_some() {
+            "τ (whole steps per period)"
+        } else {
+            "s (whole steps per rev.)"
+        });
     });
     field_error(core, ui, "dt");
     if core.state.method == Method::Adaptive {

@@ -1,10 +1,15 @@
 //! Sliders and typed values as plain data: the quantities with a slider, slider position ↔
 //! value, the checks a dragged or typed value passes, the parameter file's fields by section,
 //! and [`StateError`], why the window refused a value. Re-exported by [`super::state`].
+//!
+//! The parameter set decides the sliders ([`sliders`]): ω, b and eᵣ for the gear pair
+//! ([`SLIDERS`]); Ω, Fₐ and ζ for Kahraman and Singh's single-DOF pair (`[sdof]`); Ω, F and γ
+//! for the Duffing oscillator (`[duffing]`).
 
 use gearscope_core::params::{
-    field_spec, ParamError, Params, Quantity, Rule, Span, Value, BACKLASH, ERROR_AMPLITUDE, FIELDS,
-    OMEGA,
+    field_spec, ParamError, Params, Quantity, ReducedModel, Rule, Span, Value, BACKLASH,
+    DUFFING_FORCE, DUFFING_GAMMA, ERROR_AMPLITUDE, FIELDS, OMEGA, OMEGA_REDUCED, SDOF_F_ALT,
+    SDOF_ZETA,
 };
 use gearscope_core::sweep::SweepError;
 
@@ -28,8 +33,47 @@ pub enum StateError {
 }
 
 /// The three quantities with a slider of their own, in the side panel's order. Each has its
-/// range ([`Span`]) in the registry (`gearscope_core::params`).
+/// range ([`Span`]) in the registry (`gearscope_core::params`). The gear pair's; a reduced
+/// model has its own ([`sliders`]).
 pub const SLIDERS: [&Quantity; 3] = [&OMEGA, &BACKLASH, &ERROR_AMPLITUDE];
+
+/// The sliders of the parameter set `p`, in the side panel's order: [`SLIDERS`] for the gear
+/// pair; Ω, Fₐ, ζ for the single-DOF pair; Ω, F, γ for the Duffing oscillator. The first is
+/// always the speed (`omega`: ω [rad/s], or Ω).
+pub fn sliders(p: &Params) -> [&'static Quantity; 3] {
+    match p.reduced {
+        None => SLIDERS,
+        Some(ReducedModel::Sdof(_)) => [&OMEGA_REDUCED, &SDOF_F_ALT, &SDOF_ZETA],
+        Some(ReducedModel::Duffing(_)) => [&OMEGA_REDUCED, &DUFFING_FORCE, &DUFFING_GAMMA],
+    }
+}
+
+/// The speed quantity of `p` (key `omega`): ω [rad/s] for the gear pair, Ω for a reduced set.
+pub fn speed_quantity(p: &Params) -> &'static Quantity {
+    sliders(p)[0]
+}
+
+/// The slider quantity of `p` that a `--script`/`--set` style name means: its key, or a short
+/// name (`b`, `er`, `e_r` for the gear pair; `f_alt`, `zeta` for sdof; `force`, `gamma` for
+/// duffing). None for anything else.
+pub fn slider_for(p: &Params, name: &str) -> Option<&'static Quantity> {
+    let key = match (p.reduced, name) {
+        (None, "b") => BACKLASH.key,
+        (None, "er" | "e_r") => ERROR_AMPLITUDE.key,
+        (Some(ReducedModel::Sdof(_)), "f_alt") => SDOF_F_ALT.key,
+        (Some(ReducedModel::Sdof(_)), "zeta") => SDOF_ZETA.key,
+        (Some(ReducedModel::Duffing(_)), "force") => DUFFING_FORCE.key,
+        (Some(ReducedModel::Duffing(_)), "gamma") => DUFFING_GAMMA.key,
+        (_, other) => other,
+    };
+    sliders(p).into_iter().find(|q| q.key == key)
+}
+
+/// The keys the window can sweep for `p` (its sliders') in words: "omega, sdof.f_alt or
+/// sdof.zeta".
+pub fn sweepable_keys_for(p: &Params) -> String {
+    keys_in_words(&sliders(p))
+}
 
 /// The quantities the window's background sweep can sweep: the sliders'.
 pub const SWEEPABLE: [&Quantity; 3] = SLIDERS;
@@ -47,7 +91,11 @@ pub fn slider_by_name(name: &str) -> Option<&'static Quantity> {
 
 /// The keys of [`SWEEPABLE`] in words: "omega, mesh.b or mesh.er".
 pub fn sweepable_keys() -> String {
-    let keys: Vec<&str> = SWEEPABLE.iter().map(|q| q.key).collect();
+    keys_in_words(&SWEEPABLE)
+}
+
+fn keys_in_words(quantities: &[&Quantity]) -> String {
+    let keys: Vec<&str> = quantities.iter().map(|q| q.key).collect();
     match keys.split_last() {
         Some((last, [])) => last.to_string(),
         Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
@@ -114,6 +162,19 @@ pub fn parse_number(text: &str) -> Result<f64, StateError> {
         .ok()
         .filter(|x| x.is_finite())
         .ok_or_else(|| StateError::NotANumber { text: text.into() })
+}
+
+/// The editable keys of `p` by section: the gear pair's sections, or a reduced model's own
+/// table and `[mesh_stiffness]` (a set takes no key of the other kind).
+pub fn param_groups_for(p: &Params) -> Vec<(&'static str, Vec<&'static Quantity>)> {
+    let own = |section: &str| match p.reduced {
+        None => section != "sdof" && section != "duffing",
+        Some(model) => section == model.section() || section == "mesh_stiffness",
+    };
+    param_groups()
+        .into_iter()
+        .filter(|(section, _)| own(section))
+        .collect()
 }
 
 /// The editable keys of the parameter file by section, for the collapsible groups.

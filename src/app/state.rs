@@ -2,8 +2,14 @@
 //! remembered window state, with validation and the export-path rules. The slider ↔ parameter
 //! mapping and the checks of typed values are in `sliders.rs`, re-exported here with the
 //! presets and the state's files, so `state::…` names all of it. Nothing here touches a
-//! window, so all of it is unit-tested (`tests/gui_state.rs`).
+//! window, so all of it is unit-tested (`tests/gui_state.rs`, `tests/gui_reduced_models.rs`).
+//!
+//! The parameter set decides what the speed, the step and the sliders are: the gear pair's ω
+//! [rad/s] and dt [s], or a reduced model's Ω and dt in τ = ω_n t ([`AppState::use_params`]).
+//! Only the gear pair's settings are remembered: while a reduced set runs they are kept aside
+//! and saved in its place ([`AppState::remembered`]).
 
+use gearscope_core::live::model_kind;
 use gearscope_core::params::{
     OperatingPoint, ParamError, Params, Quantity, BACKLASH, ERROR_AMPLITUDE, OMEGA,
 };
@@ -285,12 +291,12 @@ impl ExportSettings {
 #[serde(default)]
 pub struct AppState {
     pub params: Params,
-    /// Driving-gear speed ω1 [rad/s].
+    /// Driving-gear speed ω1 [rad/s]; for a reduced set Ω (non-dimensional).
     pub omega: f64,
     /// Integrator of the live simulation and of the background sweeps.
     pub method: Method,
     /// Integration step requested [s] (shortened so that a revolution is whole steps); the
-    /// adaptive method's output grid.
+    /// adaptive method's output grid. For a reduced set in τ = ω_n t.
     pub dt_s: f64,
     /// Relative tolerance of the adaptive method.
     pub rtol: f64,
@@ -305,6 +311,10 @@ pub struct AppState {
     pub sweep: SweepSettings,
     /// Measure λ1 live (Newmark; the simulation runs a few times slower).
     pub lyapunov: bool,
+    /// The gear pair's settings while a reduced set runs (never saved as such: see
+    /// [`AppState::remembered`]).
+    #[serde(skip)]
+    pub stashed_gear: Option<Box<GearSettings>>,
 }
 
 impl Default for AppState {
@@ -323,12 +333,16 @@ impl Default for AppState {
             export: ExportSettings::default(),
             sweep: SweepSettings::default(),
             lyapunov: false,
+            stashed_gear: None,
         }
     }
 }
 
 /// Range of the integration step [s] offered in the UI.
 pub const DT_RANGE_S: (f64, f64) = (2e-8, 2e-6);
+/// Range of a reduced model's step in τ = ω_n t (the window starts at the model's step for
+/// the top of the Ω slider, 2π/384 ≈ 0.016; 0.1 still gives 20 steps a period at Ω = 3).
+pub const REDUCED_DT_RANGE: (f64, f64) = (1e-4, 0.1);
 /// Range of the adaptive method's relative tolerance offered in the UI.
 pub const RTOL_RANGE: (f64, f64) = (1e-12, 1e-5);
 /// Range of the time dilation and of the exaggeration.
@@ -336,6 +350,19 @@ pub const DILATION_RANGE: (f64, f64) = (1.0, 100_000.0);
 pub const EXAGGERATION_RANGE: (f64, f64) = (1.0, 1000.0);
 
 impl AppState {
+    /// The step range of the set in use: [`DT_RANGE_S`] [s], or [`REDUCED_DT_RANGE`] [τ].
+    pub fn dt_range(&self) -> (f64, f64) {
+        self.dt_bounds().1
+    }
+
+    fn dt_bounds(&self) -> Bounds {
+        if self.params.reduced.is_some() {
+            REDUCED_DT_BOUNDS
+        } else {
+            DT_BOUNDS
+        }
+    }
+
     /// The parameters and the speed, as one point the registry's keys are set on.
     pub fn operating_point(&self) -> OperatingPoint {
         OperatingPoint {
@@ -376,7 +403,8 @@ impl AppState {
         Ok(())
     }
 
-    /// Applies `key=value` (a parameter key, or `omega`), as `--set` and `--script` do.
+    /// Applies `key=value` (a parameter key, or `omega`), as `--set` and `--script` do; a
+    /// slider's short name ([`slider_for`]: `b`, `f_alt`, …) stands for its key.
     pub fn apply_assignment(&mut self, text: &str) -> Result<(), StateError> {
         let (key, value) = text
             .split_once('=')
@@ -385,8 +413,12 @@ impl AppState {
                 reason: "expected key=value, e.g. mesh.b=3e-5 or omega=3000".into(),
             })?;
         let key = key.trim();
+        let key = slider_for(&self.params, key).map_or(key, |q| q.key);
         match key {
-            k if k == OMEGA.key => self.set_slider(&OMEGA, parse_number(value)?),
+            k if k == OMEGA.key => {
+                let speed = speed_quantity(&self.params);
+                self.set_slider(speed, parse_number(value)?)
+            }
             "sweep.param" | "sweep.from" | "sweep.to" | "sweep.points" | "sweep.t_min"
             | "sweep.down" | "sweep.continue" | "sweep.lyapunov" => {
                 self.set_sweep_text(key, value.trim())
@@ -479,13 +511,13 @@ impl AppState {
         let sw = &mut self.sweep;
         match key {
             "sweep.param" => {
-                sw.param = SWEEPABLE
+                sw.param = sliders(&self.params)
                     .into_iter()
                     .find(|q| q.key == value)
                     .ok_or_else(|| StateError::OutOfRange {
                         name: key.into(),
                         value: value.into(),
-                        allowed: sweepable_keys(),
+                        allowed: sweepable_keys_for(&self.params),
                     })?
             }
             "sweep.from" => sw.from = parse_number(value)?,
@@ -510,7 +542,16 @@ impl AppState {
     /// with [`SweepSpec::validate`]).
     pub fn sweep_spec(&self) -> SweepSpec {
         let s = &self.sweep;
+        let model = model_kind(&self.params);
+        let base = SweepSpec::new(s.param.key, s.from, s.to, s.points);
         SweepSpec {
+            model,
+            // A reduced model's points run whole forcing periods (its own default).
+            periods: if model.is_reduced() {
+                model.default_periods()
+            } else {
+                base.periods
+            },
             omega: self.omega,
             t_min: s.t_min_s,
             down: s.down,
@@ -523,7 +564,7 @@ impl AppState {
                     ..Default::default()
                 }
             }),
-            ..SweepSpec::new(s.param.key, s.from, s.to, s.points)
+            ..base
         }
     }
 
@@ -547,8 +588,10 @@ impl AppState {
         set_in_range(&mut self.rtol, rtol, RTOL_BOUNDS)
     }
 
+    /// The step, in [`AppState::dt_range`] (seconds, or τ for a reduced set).
     pub fn set_dt(&mut self, dt_s: f64) -> Result<(), StateError> {
-        set_in_range(&mut self.dt_s, dt_s, DT_BOUNDS)
+        let bounds = self.dt_bounds();
+        set_in_range(&mut self.dt_s, dt_s, bounds)
     }
 
     pub fn set_time_dilation(&mut self, factor: f64) -> Result<(), StateError> {
@@ -559,10 +602,13 @@ impl AppState {
         set_in_range(&mut self.exaggeration, factor, EXAGGERATION_BOUNDS)
     }
 
+    /// The views shown: those switched on, without the gear pair's drawing for a reduced
+    /// model (it has no gears to draw).
     pub fn visible_views(&self) -> Vec<ViewKind> {
+        let reduced = self.params.reduced.is_some();
         ViewKind::ALL
             .into_iter()
-            .filter(|v| self.views[v.index()])
+            .filter(|v| self.views[v.index()] && (!reduced || *v != ViewKind::Gears))
             .collect()
     }
 
@@ -571,6 +617,13 @@ impl AppState {
     pub fn sanitize(&mut self) -> Vec<String> {
         let d = AppState::default();
         let mut fixed = Vec::new();
+        // Only the gear pair's settings are remembered (a hand-edited file may say otherwise).
+        if self.params.reduced.is_some() {
+            fixed.push(
+                "a reduced model's set is not remembered: parameters reset to the defaults".into(),
+            );
+            self.params = d.params.clone();
+        }
         if let Err(e) = self.params.validate() {
             fixed.push(format!("parameters reset to the defaults ({e})"));
             self.params = d.params.clone();
@@ -632,6 +685,7 @@ fn check_range(name: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(
 /// A range-checked setting's name (as errors say it), range and unit.
 type Bounds = (&'static str, (f64, f64), &'static str);
 const DT_BOUNDS: Bounds = ("dt", DT_RANGE_S, "s");
+const REDUCED_DT_BOUNDS: Bounds = ("dt", REDUCED_DT_RANGE, "(units of 1/ω_n)");
 const RTOL_BOUNDS: Bounds = ("rtol", RTOL_RANGE, "");
 const DILATION_BOUNDS: Bounds = ("time dilation", DILATION_RANGE, "×");
 const EXAGGERATION_BOUNDS: Bounds = ("exaggeration", EXAGGERATION_RANGE, "×");
@@ -645,10 +699,12 @@ fn set_in_range(field: &mut f64, v: f64, (name, range, unit): Bounds) -> Result<
 
 pub use super::presets::{presets, Preset};
 pub use super::sliders::{
-    check_slider, from_position, is_bool_key, param_groups, param_text, parse_number,
-    slider_by_name, slider_span, sweepable_keys, to_position, StateError, SLIDERS, SWEEPABLE,
+    check_slider, from_position, is_bool_key, param_groups, param_groups_for, param_text,
+    parse_number, slider_by_name, slider_for, slider_span, sliders, speed_quantity, sweepable_keys,
+    sweepable_keys_for, to_position, StateError, SLIDERS, SWEEPABLE,
 };
 pub use super::state_files::{
     fresh_export_set, fresh_path, load_state, save_params, save_state, state_file_path,
     state_file_path_from,
 };
+pub use super::state_kinds::GearSettings;

@@ -1,17 +1,19 @@
-//! The sweep panel: parameter, range, direction and continuation of the background sweep.
+//! The sweep panel: parameter, range, direction and continuation of the background sweep
+//! (of one of the sliders' quantities, which the parameter set decides).
 
 use super::session::Core;
-use super::state::{parse_number, SWEEPABLE};
+use super::state::{parse_number, sliders};
 use super::widgets::{job_status, start_cancel, value_field, whole_field};
 use gearscope_core::params::BACKLASH;
 
 pub(super) fn sweep_panel(core: &mut Core, ui: &mut egui::Ui) {
+    let choices = sliders(&core.state.params);
     ui.horizontal(|ui| {
         ui.label("parameter");
         egui::ComboBox::from_id_salt("sweep-param")
             .selected_text(core.state.sweep.param.short_label())
             .show_ui(ui, |ui| {
-                for p in SWEEPABLE {
+                for p in choices {
                     let before = core.state.sweep.param;
                     ui.selectable_value(&mut core.state.sweep.param, p, p.short_label());
                     if core.state.sweep.param.key != before.key {

@@ -3,9 +3,9 @@
 //! in the session's diagnostics).
 
 use super::session::{BenchPhase, Core};
+use super::state::speed_quantity;
 use super::state::ViewKind;
 use super::views::FRAME_TARGET_MS;
-use gearscope_core::params::OMEGA;
 use std::time::{Duration, Instant};
 
 // --- bench ------------------------------------------------------------------------------------
@@ -45,14 +45,17 @@ pub(super) fn bench_before_frame(core: &mut Core) {
                     .map(|(v, n0)| (v.kind, (v.redraws - n0) as f64 / s))
                     .collect();
             }
-            // The scripted slider change: ω from its value to 1.5× (within the range).
+            // The scripted slider change: the speed (ω, or a reduced model's Ω) from its value
+            // to 1.5× (within the range).
+            let speed = speed_quantity(&core.state.params);
+            let top = speed.span.map_or(f64::INFINITY, |s| s.max);
             let from = core.state.omega;
-            let to = if from * 1.5 <= 6000.0 {
+            let to = if from * 1.5 <= top {
                 from * 1.5
             } else {
                 from / 1.5
             };
-            if core.state.set_slider(&OMEGA, to).is_ok() {
+            if core.state.set_slider(speed, to).is_ok() {
                 core.apply_params();
             }
             core.diag.bench.change_at = Some(Instant::now());
@@ -65,12 +68,10 @@ pub(super) fn bench_before_frame(core: &mut Core) {
             if (b.steady_visible_ms.is_some() && b.first_visible_ms.is_some()) || timed_out {
                 b.phase = BenchPhase::Sweep;
                 b.phase_frames = 0;
+                // The speed over its slider range (ω: 200 to 6000 rad/s).
                 core.state.sweep = super::state::SweepSettings {
-                    param: &OMEGA,
-                    from: 200.0,
-                    to: 6000.0,
                     points: 40,
-                    ..Default::default()
+                    ..super::state::SweepSettings::for_params(&core.state.params)
                 };
                 core.sweep.start(&core.state);
                 core.diag.bench.sweep_started = Some(Instant::now());

@@ -137,10 +137,9 @@ pub(crate) fn sdof_sweep_row(repeat: u64) -> Result<()> {
     times.sort_by(f64::total_cmp);
     let spec = sdof_sweep(false);
     println!(
-        "sdof sweep (ks1990, Omega {}..{}, 500 points up and 500 down, continued states, dt = {}, {} periods a point, no λ): {:.2} s wall (median of {}; {} points)",
+        "sdof sweep (ks1990, Omega {}..{}, 500 points up and 500 down, continued states, 128 steps a period of max(Omega, 1), {} periods a point, no λ): {:.2} s wall (median of {}; {} points)",
         spec.from,
         spec.to,
-        spec.integrator.dt,
         spec.periods,
         times[times.len() / 2],
         times.len(),
@@ -155,6 +154,7 @@ fn sdof_sweep(down: bool) -> SweepSpec {
     spec.continue_state = true;
     spec.down = down;
     spec.integrator.dt = ModelKind::Sdof.default_dt(1.6);
+    spec.dt_per_point = true;
     spec.t_min = ModelKind::Sdof.default_t_min();
     spec.periods = ModelKind::Sdof.default_periods();
     spec.lyapunov = None;

@@ -31,6 +31,8 @@ pub(crate) fn run_rules(
             dt: a.dt.unwrap_or(a.model.default_dt(fastest)),
             rtol: a.rtol,
         },
+        // Without --dt the oscillators take their own step at each point's Ω.
+        dt_per_point: a.dt.is_none() && a.model.is_reduced(),
         t_min: a.t_min.unwrap_or(a.model.default_t_min()),
         periods: a.periods.unwrap_or(a.model.default_periods()),
         transient_fraction: a.transient,

@@ -36,15 +36,18 @@ pub(crate) fn gui(a: GuiArgs) -> Result<ExitCode> {
         _ => (Default::default(), None),
     };
     messages.extend(msg);
-    if a.params.params.is_some() || !a.params.set.is_empty() {
-        state.params = a.params.load()?;
+    if a.params.params.is_some() || a.params.preset.is_some() || !a.params.set.is_empty() {
+        // A reduced set (`--preset ks1990`) brings its own Ω, step and sweep; the remembered
+        // gear pair's are kept aside, not applied to it.
+        state.use_params(a.params.load()?);
         if let Some(p) = &a.params.params {
             state.last_params_file = Some(p.clone());
         }
     }
     if let Some(w) = a.omega {
+        let speed = gearscope::app::state::speed_quantity(&state.params);
         state
-            .set_slider(&gearscope_core::params::OMEGA, w)
+            .set_slider(speed, w)
             .map_err(|e| anyhow::anyhow!("--omega: {e}"))?;
     }
     if a.bench_ui {

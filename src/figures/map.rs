@@ -6,7 +6,7 @@ use super::palette::{self, DIVERGED};
 use super::{impact_color, impact_swatches};
 use gearscope_core::analysis::MotionClass;
 use gearscope_core::map::{MapCell, MapSpec};
-use gearscope_core::params::{quantity, Quantity, OMEGA};
+use gearscope_core::params::{Quantity, OMEGA};
 use gearscope_render::scene::{CellGrid, MarkerShape, Panel, PanelKind, Plot2d, Scene};
 use gearscope_render::Rgba;
 

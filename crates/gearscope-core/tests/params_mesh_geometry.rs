@@ -239,8 +239,8 @@ fn contact_ratio(z1: u32, z2: u32, module: f64, alpha: f64, x1: f64) -> f64 {
     path / (PI * module * alpha.cos())
 }
 
-/// ISO 6336-1:2006 method B mean mesh stiffness of a spur pair [N/m]: q′ = C1 + C2/z1 + C3/z2
-/// + C4 x1 + C5 x1/z1 + C6 x2 + C7 x2/z2 + C8 x1² + C9 x2² [mm µm/N] with the standard's
+/// ISO 6336-1:2006 method B mean mesh stiffness of a spur pair [N/m]: q′ = C1 + C2/z1 + C3/z2 +
+/// C4 x1 + C5 x1/z1 + C6 x2 + C7 x2/z2 + C8 x1² + C9 x2² [mm µm/N] with the standard's
 /// C1..C9 = 0.04723, 0.15551, 0.25791, −0.00635, −0.11654, −0.00193, −0.24188, 0.00529,
 /// 0.00182; c′ = C_M C_R C_B / q′ with C_M = 0.8, C_R = 1 and C_B = (1 + 0.5 (1.2 − h_f*))
 /// (1 − 0.02 (20° − α)); c_γα = c′ (0.75 ε + 0.25) [N/(mm µm)]; k = c_γα · b [mm] [N/µm].

@@ -2,20 +2,24 @@
 //! the refining level, and what the map section says.
 
 use crate::app::map_worker::{MapJob, MapLevel};
-use crate::app::state::AppState;
+use crate::app::state::{sliders, speed_quantity, AppState};
 use crate::app::sweep_worker::sweep_threads;
 use gearscope_core::map::{Continuation, MapAxis, MapSpec};
-use gearscope_core::params::{Quantity, BACKLASH, ERROR_AMPLITUDE, OMEGA};
+use gearscope_core::params::{Params, Quantity, BACKLASH, OMEGA};
 use gearscope_core::sweep::SweepSpec;
 use std::sync::Arc;
 
-/// The quantities the map's y axis can span (x is ω).
-pub(crate) const MAP_Y: [&Quantity; 2] = [&BACKLASH, &ERROR_AMPLITUDE];
+/// The quantities the map's y axis can span for the set `p` (x is the speed): the other two
+/// sliders, b and eᵣ for the gear pair, Fₐ and ζ (F and γ) for a reduced model.
+pub(crate) fn map_y(p: &Params) -> [&'static Quantity; 2] {
+    let [_, a, b] = sliders(p);
+    [a, b]
+}
 
 /// The window's map settings (not saved with the app state).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct MapSettings {
-    /// The y axis: b or e_r, one of [`MAP_Y`] (x is ω).
+    /// The y axis: b or e_r, one of [`map_y`] (x is ω); see [`MapSettings::y_for`].
     pub(crate) y: &'static Quantity,
     /// The finest grid is 2^(levels-1) times the coarse 8 × 6 one.
     pub(crate) levels: u32,
@@ -35,16 +39,29 @@ impl Default for MapSettings {
 }
 
 impl MapSettings {
-    /// The refinement levels: ω over its slider range × y over its slider range, 8 × 6 cells
-    /// doubling per level, each cell a full case with the sweep's run rules and λ1.
+    /// The y axis for the set `p`: the one chosen, or `p`'s first where that is none of its
+    /// (a set of the other kind was opened since).
+    pub(crate) fn y_for(&self, p: &Params) -> &'static Quantity {
+        let choices = map_y(p);
+        if choices.contains(&self.y) {
+            self.y
+        } else {
+            choices[0]
+        }
+    }
+
+    /// The refinement levels: the speed (ω, or Ω) over its slider range × y over its slider
+    /// range, 8 × 6 cells doubling per level, each cell a full case with the sweep's run
+    /// rules and λ1.
     pub(crate) fn levels(&self, state: &AppState) -> Vec<MapSpec> {
         let s = state.sweep_spec();
+        let y = self.y_for(&state.params);
         // Both axes are sliders, with a span in the registry.
-        let (Some(ws), Some(ys)) = (OMEGA.span, self.y.span) else {
+        let (Some(ws), Some(ys)) = (speed_quantity(&state.params).span, y.span) else {
             return Vec::new();
         };
-        let key = self.y.key;
-        let y_from = if self.y.key == BACKLASH.key {
+        let key = y.key;
+        let y_from = if y.key == BACKLASH.key {
             ys.min.max(1e-6)
         } else {
             ys.min

@@ -12,7 +12,7 @@ mod sweep;
 mod views;
 
 pub(crate) use diagnostics::BenchPhase;
-pub(crate) use map::MAP_Y;
+pub(crate) use map::map_y;
 pub(crate) use views::{Shown, ViewKey, ViewSlot};
 
 use super::live::{Command, LiveSim};
@@ -115,6 +115,24 @@ impl Core {
         });
     }
 
+    /// Takes a new parameter set (a file opened, a built-in set, a preset's gear pair): the
+    /// state takes it ([`AppState::use_params`]) and the simulation continues with it, with
+    /// the step it now asks for (a set of the other kind starts from rest).
+    pub(super) fn use_params(&mut self, p: gearscope_core::params::Params) {
+        self.state.use_params(p);
+        self.apply_set_and_step();
+    }
+
+    /// Sends the parameters, then the integrator (whose step depends on the kind of set).
+    pub(super) fn apply_set_and_step(&mut self) {
+        self.apply_params();
+        self.sim.generation += 1;
+        self.sim.live.send(Command::SetIntegrator {
+            settings: self.state.integrator(),
+            generation: self.sim.generation,
+        });
+    }
+
     /// Restarts the simulation thread (from rest) if it has died on a bug, at most
     /// [`SIM_RESPAWNS`] times, and says so; the views would otherwise freeze on its last picture.
     pub(super) fn keep_sim_alive(&mut self) {
@@ -168,7 +186,8 @@ impl Core {
 
     pub(super) fn save_state(&mut self) {
         if let Some(path) = &self.state_file {
-            if let Err(e) = save_state(path, &self.state) {
+            // The gear pair's settings: a reduced set is never remembered.
+            if let Err(e) = save_state(path, &self.state.remembered()) {
                 eprintln!(
                     "gearscope: cannot save the window state to {}: {e}",
                     path.display()

@@ -50,6 +50,7 @@ fn ks_sweep_spec(quality: Quality, down: bool) -> SweepSpec {
     spec.continue_state = true;
     spec.down = down;
     spec.integrator.dt = ModelKind::Sdof.default_dt(to);
+    spec.dt_per_point = true;
     spec.t_min = ModelKind::Sdof.default_t_min();
     spec.periods = periods;
     spec.lyapunov = None;
@@ -293,9 +294,8 @@ pub(in crate::figures) fn ks_frc(d: &FigureData<'_>) -> Result<Figure, FigureErr
         number(sdof.f_alt)
     );
     let note = format!(
-        "{} · dt ≤ {} (in 1/ω_n) · {} forcing periods a point, first {:.0} % discarded · each point from the previous one's final state · x₁: amplitude at Ω of x (dynamic transmission error over the half backlash) · {}",
+        "{} · 128 steps a period of max(Ω, 1) · {} forcing periods a point, first {:.0} % discarded · each point from the previous one's final state · x₁: amplitude at Ω of x (dynamic transmission error over the half backlash) · {}",
         spec.integrator.method,
-        spec.integrator.dt,
         spec.periods,
         100.0 * spec.transient_fraction,
         IMPACT_DEFINITION_NOTE

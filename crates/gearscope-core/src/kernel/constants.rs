@@ -67,31 +67,29 @@ impl NewmarkModel for LateralTorsionalModel {
     }
 }
 
+/// The 4-DOF kernel's constants with the lateral coordinates frozen (their masses unit, their
+/// inertia coupling off): the torsional kernel, and the oscillators' (whose gear 2 is held by
+/// its inverse inertia 0, which the body carries).
+fn lateral_frozen(k: ModelLanes<1>) -> ModelLanes<1> {
+    ModelLanes {
+        inv_m1: [1.0],
+        inv_m2: [1.0],
+        m1: [0.0],
+        m2: [0.0],
+        lateral: [0.0],
+        ..k
+    }
+}
+
 impl NewmarkModel for TorsionalModel {
     fn kernel_constants(&self) -> ModelLanes<1> {
-        // Eq. 16 is the 4-DOF kernel with the lateral coordinates frozen (their masses unit,
-        // their inertia coupling off); ρ, the shaft springs and gravity are already 0.
-        ModelLanes {
-            inv_m1: [1.0],
-            inv_m2: [1.0],
-            m1: [0.0],
-            m2: [0.0],
-            lateral: [0.0],
-            ..self.body.kernel_constants()
-        }
+        // Eq. 16; ρ, the shaft springs and gravity are already 0.
+        lateral_frozen(self.body.kernel_constants())
     }
 }
 
 impl NewmarkModel for OscillatorModel {
     fn kernel_constants(&self) -> ModelLanes<1> {
-        // The torsional kernel with gear 2 held (its inverse inertia 0, from the body).
-        ModelLanes {
-            inv_m1: [1.0],
-            inv_m2: [1.0],
-            m1: [0.0],
-            m2: [0.0],
-            lateral: [0.0],
-            ..self.body.kernel_constants()
-        }
+        lateral_frozen(self.body.kernel_constants())
     }
 }

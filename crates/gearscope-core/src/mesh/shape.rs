@@ -164,7 +164,7 @@ fn fourier_extremes(coefficients: &[(f64, f64)]) -> Extremes {
             hi = (x, v);
         }
     }
-    let refined_lo = golden_minimum(&at, lo.0 - step, lo.0 + step);
+    let refined_lo = golden_minimum(at, lo.0 - step, lo.0 + step);
     let refined_hi = golden_minimum(|x| -at(x), hi.0 - step, hi.0 + step);
     // Keep the sample where the search did not improve on it.
     let (min_at, min) = if refined_lo.1 < lo.1 { refined_lo } else { lo };

@@ -694,16 +694,17 @@ impl ModelKind {
         matches!(self, ModelKind::Sdof | ModelKind::Duffing)
     }
 
-    /// The step a run takes when none is given, up to speed `omega`: the paper's 2.5e-7 s for
-    /// the gear pairs; for the oscillators 0.02 (in 1/ω_n), at least 64 steps a forcing period.
+    /// The step a run takes when none is given, at speed `omega`: the paper's 2.5e-7 s for the
+    /// gear pairs; for the oscillators (in 1/ω_n) 128 steps a period of the faster of the
+    /// forcing Ω and their own frequency 1 (Newmark's period error (2π/128)²/12 = 2e-4).
     pub fn default_dt(self, omega: f64) -> f64 {
         if self.is_reduced() {
-            let per_period = std::f64::consts::TAU / (64.0 * omega);
-            if per_period.is_finite() && per_period > 0.0 {
-                per_period.min(0.02)
+            let fastest = if omega.is_finite() {
+                omega.max(1.0)
             } else {
-                0.02
-            }
+                1.0
+            };
+            std::f64::consts::TAU / (128.0 * fastest)
         } else {
             2.5e-7
         }

@@ -88,6 +88,11 @@ pub struct SweepSpec {
     /// told from the Poincaré section alone (periodic or undetermined).
     #[serde(default)]
     pub lyapunov: Option<LyapunovSettings>,
+    /// Each point takes the model's own step for its speed ([`ModelKind::default_dt`]: the
+    /// oscillators' 128 steps a period of the faster of the forcing and their own) instead of
+    /// `integrator.dt`, which then only bounds what the checks assume.
+    #[serde(default)]
+    pub dt_per_point: bool,
 }
 
 impl SweepSpec {
@@ -131,6 +136,7 @@ impl SweepSpec {
             waterfall_max_mesh_order: Self::DEFAULT_MAX_MESH_ORDER,
             full_spectra: false,
             section_periods: 0.0,
+            dt_per_point: false,
             rms_signals: Vec::new(),
             limits: CaseLimits::default(),
             lyapunov: None,
@@ -258,7 +264,10 @@ impl SweepSpec {
             model: self.model,
             omega,
             t_end,
-            integrator: self.integrator,
+            integrator: IntegratorSettings {
+                dt: self.point_dt(omega),
+                ..self.integrator
+            },
             transient_fraction: if t_end > base {
                 transient / t_end
             } else {
@@ -267,6 +276,15 @@ impl SweepSpec {
             initial,
             sample_every_step: false,
             limits: self.limits,
+        }
+    }
+
+    /// The step of a point at speed `omega` [s].
+    pub fn point_dt(&self, omega: f64) -> f64 {
+        if self.dt_per_point {
+            self.model.default_dt(omega)
+        } else {
+            self.integrator.dt
         }
     }
 
@@ -296,7 +314,7 @@ impl SweepSpec {
     pub fn case_steps(&self, case: &PointCase) -> f64 {
         self.case_spec(&case.params, case.omega, State::rest())
             .t_end
-            / self.integrator.dt
+            / self.point_dt(case.omega)
     }
 
     /// Parameter values in run order.

@@ -4,6 +4,11 @@
 //! analyses them with the same [`SteadyAnalysis`] as a finished case, into a [`Snapshot`].
 //!
 //! The window's simulation thread owns one; tests step it synchronously.
+//!
+//! The parameter set decides the model ([`LiveModel`]): the 4-DOF gear pair, or, for a reduced
+//! set (`[sdof]`, `[duffing]`), its oscillator, whose time is τ = ω_n t and whose "speed" is
+//! Ω. For those the settling time and the analysis window are whole forcing periods instead of
+//! seconds (see [`live_timing`]); every other rule is the same.
 
 use crate::analysis::{DeltaStats, Impact, Motion, Spectrum, SteadyAnalysis, TimeGrid};
 use crate::lyapunov::{
@@ -11,9 +16,12 @@ use crate::lyapunov::{
     RunningLyapunov,
 };
 use crate::model::mesh_mode_estimate;
-use crate::model::{Forcing, LateralTorsionalModel};
-use crate::params::Params;
+use crate::model::{Forcing, ModelKind};
+
+mod model;
+use crate::params::{Params, ReducedModel};
 use crate::solver::{GridStepper, IntegratorSettings, RunStats, Sample, State};
+pub use model::LiveModel;
 use std::collections::VecDeque;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -24,6 +32,9 @@ pub struct WaterfallRow {
     pub omega: f64,
     pub b: f64,
     pub er: f64,
+    /// The reduced model's table at this row (None for the gear pair): its units are then
+    /// non-dimensional (frequencies per unit τ, amplitudes of x = δ/b).
+    pub reduced: Option<ReducedModel>,
     pub f_r: f64,
     pub f_m: f64,
     /// Bin spacing [Hz] and amplitudes [m] up to [`SPECTRUM_MAX_MESH_ORDER`] f_m.
@@ -33,10 +44,13 @@ pub struct WaterfallRow {
     pub t_s: f64,
 }
 
-/// The live λ1: its estimate so far and the motion it says.
+/// The live λ1: its estimate so far and the motion it says (rates per second, or per unit
+/// τ for the reduced models).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LiveLyapunov {
     pub lle_per_s: f64,
+    /// Every exponent measured (λ1 first): two of them.
+    pub exponents_per_s: Vec<f64>,
     pub uncertainty_per_s: f64,
     pub lle_per_tc: f64,
     /// Time measured since the settling time [s].
@@ -114,6 +128,14 @@ pub const SETTLE_MIN_S: f64 = 0.04;
 pub const SETTLE_COMMON_PERIODS: f64 = 4.0;
 /// The analysis window spans at least this long [s] and at least two common periods.
 pub const WINDOW_MIN_S: f64 = 0.03;
+/// A reduced model settles at least this many forcing periods (the whole-period counterpart
+/// of [`SETTLE_MIN_S`])...
+pub const REDUCED_SETTLE_PERIODS: f64 = 40.0;
+/// ... and at least this long in τ = ω_n t: the ζ = 0.05 transient decays as e^(−ζτ), by
+/// 5e-4 in it, as the gear pair's slowest mode does by ~1e-3 in [`SETTLE_MIN_S`].
+pub const REDUCED_SETTLE_MIN_TAU: f64 = 150.0;
+/// A reduced model's analysis window in forcing periods (spectral bins at Ω/8).
+pub const REDUCED_WINDOW_PERIODS: u64 = 8;
 /// While the sliders rest, a new waterfall row at most this often (wall time).
 pub const WATERFALL_REST_INTERVAL: Duration = Duration::from_millis(500);
 /// Poincaré points kept.
@@ -132,7 +154,7 @@ pub struct LiveRun {
     generation: u64,
     grid: TimeGrid,
     forcing: Forcing,
-    stepper: GridStepper<LateralTorsionalModel>,
+    stepper: GridStepper<LiveModel>,
     stats: RunStats,
     /// Phase (in steps, modulo a revolution) of the stepper's grid index 0: grid index k is
     /// at φ1 = 2πm when (k + phase_offset) is a multiple of the steps per revolution.
@@ -162,7 +184,7 @@ pub struct LiveRun {
     samples_total: u64,
     /// λ1 measured along the run (Newmark only), when switched on.
     lyapunov_on: bool,
-    lyapunov: Option<RunningLyapunov<GearTangent<LateralTorsionalModel>>>,
+    lyapunov: Option<RunningLyapunov<GearTangent<LiveModel>>>,
     lyapunov_note: Option<String>,
 }
 
@@ -186,7 +208,7 @@ impl LiveRun {
         let grid = grid_for(&params, omega, integrator.dt);
         let forcing = Forcing::new(&params, omega);
         let stepper = new_stepper(&params, omega, forcing, &integrator, &grid, &State::rest());
-        let q_static = crate::linear::static_equilibrium(&params).q;
+        let q_static = static_positions(&params);
         let mut run = LiveRun {
             params,
             omega,
@@ -226,11 +248,11 @@ impl LiveRun {
         run
     }
 
-    /// Common period [s], settling time [s] and analysis window in common periods.
+    /// Common period [s], settling time [s] and analysis window in common periods (τ for
+    /// the reduced models).
     fn timing(&self) -> (f64, f64, u64) {
         let tc = self.grid.common_period();
-        let settle = SETTLE_MIN_S.max(SETTLE_COMMON_PERIODS * tc);
-        let window_tc = ((WINDOW_MIN_S / tc).ceil() as u64).max(2);
+        let (settle, window_tc) = live_timing(self.params.reduced.is_some(), tc);
         (tc, settle, window_tc)
     }
 
@@ -281,7 +303,7 @@ impl LiveRun {
             return;
         }
         let (_, settle, _) = self.timing();
-        let model = LateralTorsionalModel::new(&self.params, self.omega).with_forcing(self.forcing);
+        let model = LiveModel::new(&self.params, self.omega, self.forcing);
         match GearTangent::new(
             model,
             self.grid.dt,
@@ -294,19 +316,30 @@ impl LiveRun {
     }
 
     /// Applies new parameters, continuing from the current (q, v) with the forcing re-phased
-    /// and the time origin moved to now.
+    /// and the time origin moved to now. A set of the other kind (a reduced model after the
+    /// gear pair, or back) starts from rest with that kind's default step
+    /// ([`ModelKind::default_dt`]): its state and its units mean something else.
     pub fn set_params(&mut self, params: Params, omega: f64, generation: u64) {
         let state = self.stepper.state();
+        let other_kind = params.reduced.is_some() != self.params.reduced.is_some();
+        if other_kind {
+            self.integrator.dt = model_kind(&params).default_dt(omega);
+        }
         let grid = grid_for(&params, omega, self.integrator.dt);
         let next = Forcing::new(&params, omega);
-        let forcing = self.forcing.continued_at(state.t, &next);
-        let start = if self.diverged.is_some() {
+        // The other kind starts afresh, its forcing too (as a restart does).
+        let forcing = if other_kind {
+            next
+        } else {
+            self.forcing.continued_at(state.t, &next)
+        };
+        let start = if self.diverged.is_some() || other_kind {
             State::rest()
         } else {
             State { t: 0.0, ..state }
         };
         self.stepper = new_stepper(&params, omega, forcing, &self.integrator, &grid, &start);
-        self.q_static = crate::linear::static_equilibrium(&params).q;
+        self.q_static = static_positions(&params);
         self.params = params;
         self.omega = omega;
         self.grid = grid;
@@ -519,6 +552,7 @@ impl LiveRun {
                     omega: self.omega,
                     b: self.params.mesh.b,
                     er: self.params.mesh.er,
+                    reduced: self.params.reduced,
                     f_r: self.omega / std::f64::consts::TAU,
                     f_m: self.omega / std::f64::consts::TAU * self.params.gear.z1 as f64,
                     df: a.spectrum.df,
@@ -623,6 +657,7 @@ impl LiveRun {
         };
         Some(LiveLyapunov {
             lle_per_s: e.exponents[0],
+            exponents_per_s: e.exponents.clone(),
             uncertainty_per_s: evidence.lle_uncertainty_per_s,
             lle_per_tc: e.exponents[0] * tc,
             measured_s: e.measured_time,
@@ -665,8 +700,8 @@ fn new_stepper(
     integrator: &IntegratorSettings,
     grid: &TimeGrid,
     start: &State,
-) -> GridStepper<LateralTorsionalModel> {
-    let model = LateralTorsionalModel::new(params, omega).with_forcing(forcing);
+) -> GridStepper<LiveModel> {
+    let model = LiveModel::new(params, omega, forcing);
     let settings = IntegratorSettings {
         dt: grid.dt,
         ..*integrator
@@ -684,4 +719,40 @@ pub fn grid_for(p: &Params, omega: f64, dt_s: f64) -> TimeGrid {
         mesh_mode_estimate(p),
         false,
     )
+}
+
+/// Settling time and analysis window (in common periods) of a live run whose common period
+/// is `tc`: the gear pair's in seconds ([`SETTLE_MIN_S`], [`WINDOW_MIN_S`]); a reduced
+/// model's in whole forcing periods ([`REDUCED_SETTLE_PERIODS`], at least
+/// [`REDUCED_SETTLE_MIN_TAU`]; [`REDUCED_WINDOW_PERIODS`]). Both settle at least
+/// [`SETTLE_COMMON_PERIODS`] common periods.
+pub fn live_timing(reduced: bool, tc: f64) -> (f64, u64) {
+    if reduced {
+        let settle = (REDUCED_SETTLE_PERIODS * tc)
+            .max(REDUCED_SETTLE_MIN_TAU)
+            .max(SETTLE_COMMON_PERIODS * tc);
+        (settle, REDUCED_WINDOW_PERIODS)
+    } else {
+        let settle = SETTLE_MIN_S.max(SETTLE_COMMON_PERIODS * tc);
+        (settle, ((WINDOW_MIN_S / tc).ceil() as u64).max(2))
+    }
+}
+
+/// The model a live run of `p` steps: the 4-DOF gear pair, or the reduced set's own model.
+pub fn model_kind(p: &Params) -> ModelKind {
+    match p.reduced {
+        None => ModelKind::LateralTorsional,
+        Some(ReducedModel::Sdof(_)) => ModelKind::Sdof,
+        Some(ReducedModel::Duffing(_)) => ModelKind::Duffing,
+    }
+}
+
+/// The static equilibrium positions the gear drawing is exaggerated about (none for a reduced
+/// model, which has no gear drawing and whose held gear makes the 4-DOF statics singular).
+fn static_positions(p: &Params) -> [f64; 4] {
+    if p.reduced.is_some() {
+        [0.0; 4]
+    } else {
+        crate::linear::static_equilibrium(p).q
+    }
 }
