@@ -153,11 +153,13 @@ fn linear_limit() {
             FORCE / ((ALPHA - omega * omega).powi(2) + (2.0 * ZETA * omega).powi(2)).sqrt();
         let lag = (2.0 * ZETA * omega).atan2(ALPHA - omega * omega);
         let start = start_at(amplitude * lag.cos(), omega * amplitude * lag.sin());
-        let dt = ModelKind::Duffing.default_dt(omega);
+        // A step of 0.02, finer than the default: Newmark's average acceleration errs by
+        // (Ω dt)²/12 ≲ 5e-5 in the inertia term, which the resonance amplifies by up to
+        // 1/(2ζ) = 10 near Ω = 1 (the default step's 2e-4 would make that 2e-3).
+        let dt = 0.02;
         let r = run(&p, &duffing_case(omega, 40.0, dt, start));
         let (x_a1, x_mean) = amplitude_and_mean(&r);
         eprintln!("Ω = {omega}: x_a1 {x_a1} vs {amplitude}");
-        // Newmark's average acceleration errs by (Ω dt)²/12 ≲ 5e-5 in the inertia term.
         assert!(
             rel(x_a1, amplitude) < 5e-4,
             "Ω = {omega}: {x_a1} vs {amplitude}"

@@ -192,7 +192,8 @@ pub struct StepReport<const L: usize> {
 
 /// sin/cos of L angles: Taylor polynomials for |x| ≤ 0.03 (the per-step rotation ω dt + Δθ is
 /// below 2e-3 at 6000 rad/s and dt = 2.5e-7 s, 0.012 at dt = 2e-6 s; truncation below 0.15 ulp),
-/// the library for larger (or non-finite) ones, decided lane by lane so a lane's result never
+/// longer ones for |x| ≤ 0.25 (the oscillators turn 2π/128 a step; truncation below 1e-21), the
+/// library for larger (or non-finite) ones, decided lane by lane so a lane's result never
 /// depends on its neighbours.
 #[inline(always)]
 fn sin_cos_lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
@@ -211,9 +212,43 @@ fn sin_cos_lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
     // One vector compare and a non-short-circuit reduction (NaN counts as out of range).
     let inside: [bool; L] = std::array::from_fn(|l| x[l].abs() <= 0.03);
     if !inside.iter().fold(true, |all, &i| all & i) {
-        sin_cos_fallback(x, &mut s, &mut c);
+        let (ls, lc) = sin_cos_longer(xv, x2);
+        let mut outside = false;
+        for l in 0..L {
+            let a = x[l].abs();
+            if !(a <= 0.03) && a <= MEDIUM_ANGLE {
+                (s[l], c[l]) = (ls.0[l], lc.0[l]);
+            }
+            outside |= !(a <= MEDIUM_ANGLE);
+        }
+        if outside {
+            sin_cos_fallback(x, &mut s, &mut c);
+        }
     }
     (s, c)
+}
+
+/// Largest angle [rad] of the longer polynomials.
+const MEDIUM_ANGLE: f64 = 0.25;
+
+/// sin and cos by their Taylor polynomials to x¹³ and x¹⁴ (|x| ≤ [`MEDIUM_ANGLE`]: the first
+/// terms left out are below 1e-21), given x and x².
+#[inline(always)]
+fn sin_cos_longer<const L: usize>(x: V<L>, x2: V<L>) -> (V<L>, V<L>) {
+    let sp = V::splat;
+    // Horner in x², written out (a loop over the coefficients may stay a call in the step).
+    let s = sp(-1.0 / 6.0)
+        + x2 * (sp(1.0 / 120.0)
+            + x2 * (sp(-1.0 / 5040.0)
+                + x2 * (sp(1.0 / 362_880.0)
+                    + x2 * (sp(-1.0 / 39_916_800.0) + x2 * sp(1.0 / 6_227_020_800.0)))));
+    let c = sp(-0.5)
+        + x2 * (sp(1.0 / 24.0)
+            + x2 * (sp(-1.0 / 720.0)
+                + x2 * (sp(1.0 / 40_320.0)
+                    + x2 * (sp(-1.0 / 3_628_800.0)
+                        + x2 * (sp(1.0 / 479_001_600.0) + x2 * sp(-1.0 / 87_178_291_200.0))))));
+    (x + x * x2 * s, sp(1.0) + x2 * c)
 }
 
 /// The library's sin/cos for the lanes of `x` outside the polynomial's range; kept out of line
@@ -222,7 +257,7 @@ fn sin_cos_lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
 #[inline(never)]
 fn sin_cos_fallback<const L: usize>(x: &[f64; L], s: &mut [f64; L], c: &mut [f64; L]) {
     for l in 0..L {
-        if !(x[l].abs() <= 0.03) {
+        if !(x[l].abs() <= MEDIUM_ANGLE) {
             (s[l], c[l]) = x[l].sin_cos();
         }
     }
@@ -1106,6 +1141,26 @@ mod tests {
     use super::*;
     use crate::model::{LateralTorsionalModel, TorsionalModel};
     use crate::params::Params;
+
+    /// The longer polynomials of the oscillators' larger steps against the library, to 2 ulp,
+    /// and the short ones unchanged below 0.03 (their lanes do not depend on their neighbours).
+    #[test]
+    fn sin_cos_lanes_match_the_library_up_to_the_medium_angle() {
+        let ulp = |a: f64, b: f64| (a - b).abs() / f64::EPSILON / b.abs().max(1e-300);
+        for i in 0..=1000 {
+            let x = -0.25 + 0.5 * i as f64 / 1000.0;
+            let (s, c) = sin_cos_lanes(&[x, 0.001, 0.3, x]);
+            let (ls, lc) = x.sin_cos();
+            assert!(
+                ulp(s[0], ls) <= 2.0 && ulp(c[0], lc) <= 2.0,
+                "{x}: {s:?} {c:?}"
+            );
+            assert_eq!((s[0], c[0]), (s[3], c[3]));
+            let (small_s, small_c) = sin_cos_lanes(&[0.001; 4]);
+            assert_eq!((s[1], c[1]), (small_s[0], small_c[0]));
+            assert_eq!((s[2], c[2]), 0.3f64.sin_cos());
+        }
+    }
 
     /// Solves S x = r by Gaussian elimination with partial pivoting (the reference).
     fn gauss_solve(mut s: crate::model::Mat4, mut r: [f64; 4]) -> [f64; 4] {

@@ -6,6 +6,8 @@
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
+mod derived;
+mod file;
 mod literals;
 mod mesh_tables;
 mod reduced;
@@ -16,6 +18,7 @@ use crate::mesh::{MeshStiffnessSpec, TransmissionErrorSpec};
 use literals::{check_float_literals, clip, clip_lines};
 pub use literals::{echo_f64, echo_indices, echo_list, parse_f64_exact};
 pub use mesh_tables::LIST_KEYS;
+use reduced::{is_reduced_key, model_of, reduced_placeholder, reduced_toml};
 pub use reduced::{
     DuffingSpec, ReducedModel, SdofEquivalent, SdofForcing, SdofSpec, HELD_GEAR_INERTIA_KG_M2,
 };
@@ -357,242 +360,6 @@ impl Params {
         Params::from_toml_str_in(text, None)
     }
 
-    /// [`Params::from_toml_str`], reading a stiffness table file relative to `base_dir`.
-    pub fn from_toml_str_in(
-        text: &str,
-        base_dir: Option<&std::path::Path>,
-    ) -> Result<Params, ParamError> {
-        let table: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| ParamError::Toml(clip_lines(&e.to_string())))?;
-        check_float_literals(text)?;
-        let reduced: Vec<&str> = ["sdof", "duffing"]
-            .into_iter()
-            .filter(|s| table.contains_key(*s))
-            .collect();
-        if reduced.len() > 1 {
-            return Err(ParamError::Inconsistent(
-                "a parameter set is one model: [sdof] or [duffing], not both".into(),
-            ));
-        }
-        if let Some(&model) = reduced.first() {
-            if let Some(section) = GEAR_SECTIONS.iter().find(|s| table.contains_key(**s)) {
-                let key = table[*section]
-                    .as_table()
-                    .and_then(|t| t.keys().next().cloned())
-                    .map(|k| format!("{section}.{k}"))
-                    .unwrap_or_else(|| format!("[{section}]"));
-                return Err(ParamError::Inconsistent(format!(
-                    "`{key}` is a key of the 4-DOF gear pair, but this file is the {model} model \
-                     ([{model}]), which takes only [{model}], [mesh_stiffness] and \
-                     [transmission_error]"
-                )));
-            }
-        }
-        // Start from a placeholder and fill every field; missing ones are reported below.
-        let mut p = Params::zeroed();
-        if let Some(&model) = reduced.first() {
-            p.reduced = Some(reduced_placeholder(model));
-        }
-        let mut seen = vec![false; FIELDS.len()];
-        for (section, body) in &table {
-            if !SECTIONS.contains(&section.as_str()) {
-                return Err(ParamError::UnknownSection {
-                    section: clip(section),
-                });
-            }
-            let body = body.as_table().ok_or_else(|| ParamError::WrongType {
-                key: clip(section),
-                value: clip(&body.to_string()),
-                expected: "a [section] table".into(),
-            })?;
-            for (key, value) in body {
-                let path = format!("{section}.{key}");
-                if mesh_tables::is_list_key(&path) {
-                    mesh_tables::set_from_toml(&mut p, &path, value, base_dir)?;
-                    continue;
-                }
-                let Some(idx) = FIELDS.iter().position(|s| s.key == path) else {
-                    return Err(unknown_key(&clip(&path)));
-                };
-                let v = toml_value(&FIELDS[idx], value)?;
-                p.set_value(&path, v)?;
-                seen[idx] = true;
-            }
-        }
-        let present = |key: &str| {
-            FIELDS
-                .iter()
-                .position(|s| s.key == key)
-                .is_some_and(|i| seen[i])
-        };
-        if let Some(model) = p.reduced {
-            let section = model.section();
-            let prefix = format!("{section}.");
-            if let Some(spec) = FIELDS
-                .iter()
-                .find(|s| s.key.starts_with(&prefix) && !present(s.key))
-            {
-                return Err(ParamError::Missing {
-                    key: spec.key.into(),
-                    doc: spec.doc(),
-                });
-            }
-            let p = model_of(&p).equivalent(&p);
-            p.validate()?;
-            return Ok(p);
-        }
-        let given = GEOMETRY_SWITCH_KEYS.iter().any(|k| present(k))
-            || (!present("gear.rb1") && !present("gear.rb2"));
-        p.from_geometry = FromGeometry {
-            given,
-            km: given && !present("mesh.km"),
-            contact_ratio: given && !present("mesh_stiffness.contact_ratio"),
-        };
-        let optional = |key: &str| {
-            OPTIONAL_KEYS.iter().any(|(k, _)| *k == key)
-                || (given && GEOMETRY_KEYS.contains(&key))
-                || is_reduced_key(key)
-        };
-        if let Some(idx) = (0..FIELDS.len()).find(|&i| !seen[i] && !optional(FIELDS[i].key)) {
-            return Err(ParamError::Missing {
-                key: FIELDS[idx].key.into(),
-                doc: FIELDS[idx].doc(),
-            });
-        }
-        // Values a file gives beside the geometry must be the geometry's.
-        let explicit: Vec<(&str, f64)> = [
-            "gear.rb1",
-            "gear.rb2",
-            "mesh.km",
-            "mesh_stiffness.contact_ratio",
-        ]
-        .into_iter()
-        .filter(|k| given && present(k) && *k != "mesh.km")
-        .filter_map(|k| Some((k, p.get(k)?.as_f64())))
-        .collect();
-        p.derive_from_geometry()?;
-        for (key, value) in explicit {
-            p.check_agrees_with_geometry(key, value)?;
-        }
-        p.validate()?;
-        Ok(p)
-    }
-
-    /// The gear geometry of the `[gear]` table.
-    pub fn geometry(&self) -> GearGeometry {
-        let g = &self.gear;
-        GearGeometry {
-            z1: g.z1,
-            z2: g.z2,
-            module_m: g.module,
-            pressure_angle_rad: g.pressure_angle,
-            face_width_m: g.face_width,
-            addendum_coef: g.addendum_coef,
-            dedendum_coef: g.dedendum_coef,
-            shift1: g.shift1,
-            shift2: g.shift2,
-        }
-    }
-
-    /// Sets what follows from the geometry (base radii, and the mean mesh stiffness and the
-    /// contact ratio where the file left them out) from the `[gear]` table; a reduced model's
-    /// equivalent gear pair from its table.
-    fn derive_from_geometry(&mut self) -> Result<(), ParamError> {
-        if let Some(model) = self.reduced {
-            *self = model.equivalent(self);
-            return Ok(());
-        }
-        let from = self.from_geometry;
-        if !from.given {
-            return Ok(());
-        }
-        let report = self.geometry().derived()?;
-        self.gear.rb1 = report.base_radius_m[0];
-        self.gear.rb2 = report.base_radius_m[1];
-        if from.km {
-            self.mesh.km = report.mesh_stiffness_n_per_m;
-        }
-        if from.contact_ratio {
-            self.mesh_stiffness.contact_ratio = report.contact_ratio;
-        }
-        Ok(())
-    }
-
-    /// A value a file gave explicitly beside the geometry, held against the geometry's. The
-    /// mean mesh stiffness may be the user's own (it overrides the ISO estimate).
-    fn check_agrees_with_geometry(&self, key: &str, given: f64) -> Result<(), ParamError> {
-        let report = self.geometry().derived()?;
-        let (derived, rel) = match key {
-            "gear.rb1" => (report.base_radius_m[0], 1e-6),
-            "gear.rb2" => (report.base_radius_m[1], 1e-6),
-            "mesh_stiffness.contact_ratio"
-                if self.mesh_stiffness.kind == crate::mesh::StiffnessKind::Rectangular =>
-            {
-                (report.contact_ratio, 1e-3)
-            }
-            _ => return Ok(()),
-        };
-        if ((given - derived) / derived).abs() <= rel {
-            Ok(())
-        } else {
-            Err(ParamError::Inconsistent(format!(
-                "`{key}` = {} but the gear geometry ([gear] z1, z2, module, pressure_angle, \
-                 addendum_coef, dedendum_coef, shift1, shift2) gives {} (`gearscope geometry`); \
-                 leave `{key}` out or make the geometry agree",
-                echo_f64(given),
-                echo_f64(derived)
-            )))
-        }
-    }
-
-    /// Writes the set back in the file format (sections and keys of `FIELDS`).
-    pub fn to_toml_string(&self) -> String {
-        if let Some(model) = self.reduced {
-            return reduced_toml(self, model);
-        }
-        let mut out = String::new();
-        let mut current = "";
-        let from = self.from_geometry;
-        let written = |key: &str| {
-            if key.starts_with("mesh_stiffness.") || is_reduced_key(key) {
-                return false; // with the table's other keys, below; a gear pair has no others
-            }
-            if (key == "gear.rb1" || key == "gear.rb2") && from.given {
-                return false;
-            }
-            if key == "mesh.km" && from.km {
-                return false;
-            }
-            let default = OPTIONAL_KEYS
-                .iter()
-                .find(|(k, _)| *k == key)
-                .map(|(_, d)| *d);
-            match default {
-                Some(d) => from.given || self.get(key).map(|v| v.as_f64()) != Some(d),
-                None => true,
-            }
-        };
-        for spec in FIELDS.iter().filter(|s| written(s.key)) {
-            let (section, key) = spec.key.split_once('.').unwrap_or(("", spec.key));
-            if section != current {
-                if !current.is_empty() {
-                    out.push('\n');
-                }
-                out.push_str(&format!("[{section}]\n"));
-                current = section;
-            }
-            let value = match self.get(spec.key) {
-                Some(Value::Float(x)) => format!("{x:?}"),
-                Some(v) => v.to_string(),
-                None => continue,
-            };
-            out.push_str(&format!("{key} = {value:<24} # {}\n", spec.doc()));
-        }
-        out.push_str(&mesh_tables::to_toml(self));
-        out
-    }
-
     fn zeroed() -> Params {
         Params {
             gear: Gear {
@@ -692,21 +459,6 @@ impl Params {
         })
     }
 
-    /// The slot of a reduced model's key, where the set is that model.
-    fn reduced_slot(&mut self, path: &str) -> Option<Slot<'_>> {
-        use Slot::*;
-        Some(match (path, self.reduced.as_mut()?) {
-            ("sdof.zeta", ReducedModel::Sdof(s)) => Float(&mut s.zeta),
-            ("sdof.f_mean", ReducedModel::Sdof(s)) => Float(&mut s.f_mean),
-            ("sdof.f_alt", ReducedModel::Sdof(s)) => Float(&mut s.f_alt),
-            ("duffing.zeta", ReducedModel::Duffing(d)) => Float(&mut d.zeta),
-            ("duffing.alpha", ReducedModel::Duffing(d)) => Float(&mut d.alpha),
-            ("duffing.gamma", ReducedModel::Duffing(d)) => Float(&mut d.gamma),
-            ("duffing.force", ReducedModel::Duffing(d)) => Float(&mut d.force),
-            _ => return None,
-        })
-    }
-
     /// The value of `section.key`, or None for an unknown key.
     pub fn get(&self, path: &str) -> Option<Value> {
         let mut copy = self.clone();
@@ -740,49 +492,6 @@ impl Params {
         Ok(())
     }
 
-    /// A value that follows from the geometry cannot be set on its own, nor a gear-pair key of
-    /// a reduced model, nor a reduced model's key of a gear pair.
-    fn check_settable(&self, path: &str) -> Result<(), ParamError> {
-        let section = path.split_once('.').map(|(s, _)| s).unwrap_or("");
-        match self.reduced {
-            Some(model) if GEAR_SECTIONS.contains(&section) => {
-                return Err(ParamError::Inconsistent(format!(
-                    "`{path}` is a key of the 4-DOF gear pair; this parameter set is the {0} \
-                     model: set its [{0}] keys",
-                    model.section()
-                )));
-            }
-            Some(model) if is_reduced_key(path) && section != model.section() => {
-                return Err(ParamError::Inconsistent(format!(
-                    "`{path}` is a key of the {section} model; this parameter set is the {}",
-                    model.section()
-                )));
-            }
-            None if is_reduced_key(path) => {
-                return Err(ParamError::Inconsistent(format!(
-                    "`{path}` is a key of the {section} model (`--model {section}`, e.g. \
-                     `--preset ks1990`); this parameter set is the 4-DOF gear pair"
-                )));
-            }
-            _ => {}
-        }
-        let from = self.from_geometry;
-        let derived = match path {
-            "gear.rb1" | "gear.rb2" => from.given,
-            "mesh.km" => from.km,
-            "mesh_stiffness.contact_ratio" => from.contact_ratio,
-            _ => false,
-        };
-        if derived {
-            return Err(ParamError::Inconsistent(format!(
-                "`{path}` follows from the gear geometry of this set ([gear] z1, z2, module, \
-                 pressure_angle, addendum_coef, dedendum_coef, shift1, shift2): change those, \
-                 or give `{path}` in a file without them"
-            )));
-        }
-        Ok(())
-    }
-
     /// Sets a numeric field from an f64 (used by sweeps), with the same checks.
     pub fn set_f64(&mut self, path: &str, x: f64) -> Result<(), ParamError> {
         let spec = field_spec(path).ok_or_else(|| unknown_key(path))?;
@@ -806,23 +515,6 @@ impl Params {
         self.give_geometry_if_named(path)?;
         self.derive_from_geometry()?;
         self.validate()
-    }
-
-    /// Naming a tooth-geometry key (`--set gear.shift1=…`) gives the geometry, as it does in
-    /// a file: from then on the base radii follow from it, which they must already agree with.
-    fn give_geometry_if_named(&mut self, path: &str) -> Result<(), ParamError> {
-        if !GEOMETRY_SWITCH_KEYS.contains(&path)
-            || self.from_geometry.given
-            || self.reduced.is_some()
-        {
-            return Ok(());
-        }
-        let (rb1, rb2) = (self.gear.rb1, self.gear.rb2);
-        self.from_geometry.given = true;
-        self.check_agrees_with_geometry("gear.rb1", rb1)?;
-        self.check_agrees_with_geometry("gear.rb2", rb2)?;
-        let eps = self.mesh_stiffness.contact_ratio;
-        self.check_agrees_with_geometry("mesh_stiffness.contact_ratio", eps)
     }
 
     /// Applies `section.key=value` overrides in order, then validates the whole set.
@@ -925,62 +617,6 @@ impl Params {
         crate::mesh::ErrorHarmonics::of(&self.transmission_error)
             .unwrap_or(crate::mesh::ErrorHarmonics::NONE)
     }
-}
-
-/// A key of a reduced model's table (`sdof.zeta`, `duffing.alpha`, …).
-fn is_reduced_key(key: &str) -> bool {
-    key.starts_with("sdof.") || key.starts_with("duffing.")
-}
-
-/// A reduced model whose keys the file is about to set (NaN until it does).
-fn reduced_placeholder(section: &str) -> ReducedModel {
-    if section == "sdof" {
-        ReducedModel::Sdof(SdofSpec {
-            zeta: f64::NAN,
-            f_mean: f64::NAN,
-            f_alt: f64::NAN,
-            forcing: SdofForcing::Te,
-        })
-    } else {
-        ReducedModel::Duffing(DuffingSpec {
-            zeta: f64::NAN,
-            alpha: f64::NAN,
-            gamma: f64::NAN,
-            force: f64::NAN,
-        })
-    }
-}
-
-fn model_of(p: &Params) -> ReducedModel {
-    p.reduced.unwrap_or_else(|| reduced_placeholder("sdof"))
-}
-
-/// A reduced model's file: its table, then the mesh tables.
-fn reduced_toml(p: &Params, model: ReducedModel) -> String {
-    let section = model.section();
-    let mut out = format!("[{section}]\n");
-    for spec in FIELDS
-        .iter()
-        .filter(|s| s.key.starts_with(&format!("{section}.")))
-    {
-        if let Some(Value::Float(x)) = p.get(spec.key) {
-            let key = &spec.key[section.len() + 1..];
-            out.push_str(&format!(
-                "{key} = {:<24} # {}\n",
-                format!("{x:?}"),
-                spec.doc()
-            ));
-        }
-    }
-    if let ReducedModel::Sdof(s) = model {
-        let forcing = match s.forcing {
-            SdofForcing::Te => "te",
-            SdofForcing::Force => "force",
-        };
-        out.push_str(&format!("forcing = \"{forcing}\"\n"));
-    }
-    out.push_str(&mesh_tables::to_toml(p));
-    out
 }
 
 fn unknown_key(path: &str) -> ParamError {

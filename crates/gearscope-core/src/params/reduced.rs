@@ -13,7 +13,7 @@
 //!
 //! `omega` is Ω, the non-dimensional forcing (mesh) frequency: the pinion has one tooth.
 
-use super::{Gear, Load, Mesh, Options, Params, Support};
+use super::{mesh_tables, Gear, Load, Mesh, Options, Params, Slot, Support, Value, FIELDS};
 use serde::{Deserialize, Serialize};
 
 /// How the single-DOF pair is forced.
@@ -214,4 +214,77 @@ impl SdofEquivalent {
         })
         .equivalent(&base)
     }
+}
+
+impl Params {
+    /// The slot of a reduced model's key, where the set is that model.
+    pub(super) fn reduced_slot(&mut self, path: &str) -> Option<Slot<'_>> {
+        use Slot::*;
+        Some(match (path, self.reduced.as_mut()?) {
+            ("sdof.zeta", ReducedModel::Sdof(s)) => Float(&mut s.zeta),
+            ("sdof.f_mean", ReducedModel::Sdof(s)) => Float(&mut s.f_mean),
+            ("sdof.f_alt", ReducedModel::Sdof(s)) => Float(&mut s.f_alt),
+            ("duffing.zeta", ReducedModel::Duffing(d)) => Float(&mut d.zeta),
+            ("duffing.alpha", ReducedModel::Duffing(d)) => Float(&mut d.alpha),
+            ("duffing.gamma", ReducedModel::Duffing(d)) => Float(&mut d.gamma),
+            ("duffing.force", ReducedModel::Duffing(d)) => Float(&mut d.force),
+            _ => return None,
+        })
+    }
+}
+
+/// A key of a reduced model's table (`sdof.zeta`, `duffing.alpha`, …).
+pub(super) fn is_reduced_key(key: &str) -> bool {
+    key.starts_with("sdof.") || key.starts_with("duffing.")
+}
+
+/// A reduced model whose keys the file is about to set (NaN until it does).
+pub(super) fn reduced_placeholder(section: &str) -> ReducedModel {
+    if section == "sdof" {
+        ReducedModel::Sdof(SdofSpec {
+            zeta: f64::NAN,
+            f_mean: f64::NAN,
+            f_alt: f64::NAN,
+            forcing: SdofForcing::Te,
+        })
+    } else {
+        ReducedModel::Duffing(DuffingSpec {
+            zeta: f64::NAN,
+            alpha: f64::NAN,
+            gamma: f64::NAN,
+            force: f64::NAN,
+        })
+    }
+}
+
+pub(super) fn model_of(p: &Params) -> ReducedModel {
+    p.reduced.unwrap_or_else(|| reduced_placeholder("sdof"))
+}
+
+/// A reduced model's file: its table, then the mesh tables.
+pub(super) fn reduced_toml(p: &Params, model: ReducedModel) -> String {
+    let section = model.section();
+    let mut out = format!("[{section}]\n");
+    for spec in FIELDS
+        .iter()
+        .filter(|s| s.key.starts_with(&format!("{section}.")))
+    {
+        if let Some(Value::Float(x)) = p.get(spec.key) {
+            let key = &spec.key[section.len() + 1..];
+            out.push_str(&format!(
+                "{key} = {:<24} # {}\n",
+                format!("{x:?}"),
+                spec.doc()
+            ));
+        }
+    }
+    if let ReducedModel::Sdof(s) = model {
+        let forcing = match s.forcing {
+            SdofForcing::Te => "te",
+            SdofForcing::Force => "force",
+        };
+        out.push_str(&format!("forcing = \"{forcing}\"\n"));
+    }
+    out.push_str(&mesh_tables::to_toml(p));
+    out
 }

@@ -227,6 +227,11 @@ pub fn run_newmark_batch(
     dt: &[f64],
     jobs: &mut [NewmarkJob<'_>],
 ) -> Vec<Result<RunStats, Divergence>> {
+    if jobs.len() == 1 {
+        // One case (a continued sweep's chain runs them one by one): one lane, not seven idle
+        // ones beside it. Lane 0 of a batch computes these very bits.
+        return run_newmark_queue::<1>(cases, dt, jobs, |n, m, s| n.step(m, s));
+    }
     run_newmark_queue::<BATCH_LANES>(cases, dt, jobs, step_batch())
 }
 
