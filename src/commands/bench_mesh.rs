@@ -36,6 +36,15 @@ fn variants(p: &Params) -> Vec<(&'static str, Params)> {
             }),
         ),
         (
+            // The table's own shape as a series: the same dynamics, another evaluation.
+            "fourier×1",
+            with(&|q| {
+                q.mesh_stiffness.kind = StiffnessKind::Fourier;
+                q.mesh_stiffness.cos = vec![0.3];
+                q.mesh_stiffness.sin = vec![0.0];
+            }),
+        ),
+        (
             "table×64",
             with(&|q| {
                 q.mesh_stiffness.kind = StiffnessKind::Table;

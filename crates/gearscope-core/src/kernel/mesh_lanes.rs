@@ -4,8 +4,10 @@
 //! The shapes of `crate::mesh` are turned, once per lane load, into lane arrays: a rectangular
 //! wave into its zone (start, length, low and high values: one floor and one select a step),
 //! Fourier series and error harmonics into harmonic-major coefficient lanes (a recurrence on
-//! the lanes' sin ψ, cos ψ, as wide as the batch's longest series). Only a user's table is
-//! evaluated lane by lane. Lanes whose mesh does not vary keep k̄ and e exactly.
+//! the lanes' sin ψ, cos ψ, as wide as the batch's longest series). A user's table keeps each
+//! lane's current piece (its cubic and the keys it holds): a step tests the key in lane
+//! arithmetic and searches the table again, lane by lane, only where the phase left its piece
+//! (a few steps in a hundred). Lanes whose mesh does not vary keep k̄ and e exactly.
 
 use super::V;
 use crate::mesh::{PeriodicTable, RectangularZone, StiffnessShape};
@@ -37,6 +39,12 @@ pub(super) struct MeshLanes<const L: usize> {
     error: [f64; L],
     error_coefficients: Vec<([f64; L], [f64; L])>,
     tables: [Option<&'static PeriodicTable>; L],
+    /// Table lanes (mask), their phase start and piece key, and each lane's current piece.
+    table: [f64; L],
+    table_start: [f64; L],
+    key_offset: [f64; L],
+    key_scale: [f64; L],
+    pieces: Pieces<L>,
     /// Batch-wide: any rectangular lane, any table lane.
     any_rect: bool,
     any_table: bool,
@@ -57,6 +65,11 @@ impl<const L: usize> MeshLanes<L> {
             error: [0.0; L],
             error_coefficients: Vec::new(),
             tables: [None; L],
+            table: [0.0; L],
+            table_start: [0.0; L],
+            key_offset: [0.0; L],
+            key_scale: [1.0; L],
+            pieces: Pieces::new(),
             any_rect: false,
             any_table: false,
         }
@@ -68,6 +81,9 @@ impl<const L: usize> MeshLanes<L> {
         self.rect[l] = 0.0;
         self.fourier[l] = 0.0;
         self.tables[l] = None;
+        (self.table[l], self.table_start[l]) = (0.0, 0.0);
+        (self.key_offset[l], self.key_scale[l]) = (0.0, 1.0);
+        (self.pieces.lo[l], self.pieces.hi[l]) = (f64::NEG_INFINITY, f64::INFINITY);
         for c in &mut self.fourier_coefficients {
             (c.0[l], c.1[l]) = (0.0, 0.0);
         }
@@ -89,7 +105,14 @@ impl<const L: usize> MeshLanes<L> {
                 self.fourier[l] = 1.0;
                 fill(&mut self.fourier_coefficients, l, coefficients);
             }
-            StiffnessShape::Table(table) => self.tables[l] = Some(table),
+            StiffnessShape::Table(table) => {
+                self.tables[l] = Some(table);
+                self.table[l] = 1.0;
+                self.table_start[l] = table.start();
+                (self.key_offset[l], self.key_scale[l]) = table.piece_key();
+                // No key is in [∞, −∞): the first step looks the piece up.
+                (self.pieces.lo[l], self.pieces.hi[l]) = (f64::INFINITY, f64::NEG_INFINITY);
+            }
         }
         for c in &mut self.error_coefficients {
             (c.0[l], c.1[l]) = (0.0, 0.0);
@@ -153,7 +176,7 @@ impl<const L: usize> MeshLanes<L> {
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub(super) fn evaluate(
-        &self,
+        &mut self,
         km_mean: &[f64; L],
         omega_mesh: &[f64; L],
         cycles: V<L>,
@@ -190,23 +213,13 @@ impl<const L: usize> MeshLanes<L> {
             rel = V::select(c(&self.fourier), sum, rel);
         }
         if self.any_table {
-            // The piece of each table lane found lane by lane; its cubic in lane arithmetic.
-            let fraction = cycles - floor_lanes(cycles);
-            let (mut t, mut knot, mut inv_width) = ([0.0; L], [0.0; L], [0.0; L]);
-            let mut cubic = [[0.0; L]; 4];
-            let mut is_table = [0.0; L];
-            for l in 0..L {
-                if let Some(table) = self.tables[l] {
-                    // (Written out: iterator adaptors stay calls inside the target-feature step.)
-                    let (tl, [y0, m0, c2, c3], kl, wl) = table.piece_of(fraction.0[l]);
-                    (t[l], knot[l], inv_width[l]) = (tl, kl, wl);
-                    (cubic[0][l], cubic[1][l], cubic[2][l], cubic[3][l]) = (y0, m0, c2, c3);
-                    is_table[l] = 1.0;
-                }
+            // Each lane keeps its piece; those whose phase left it look it up again.
+            let (t, key) = self.table_key(cycles);
+            let inside = self.pieces.holds(key);
+            if !all_nonzero(&inside.0) {
+                look_up_pieces(&self.tables, &mut self.pieces, &t.0, &key.0, &inside.0);
             }
-            let u = (c(&t) - c(&knot)) * c(&inv_width);
-            let value = c(&cubic[0]) + u * (c(&cubic[1]) + u * (c(&cubic[2]) + u * c(&cubic[3])));
-            rel = V::select(c(&is_table), value, rel);
+            rel = V::select(c(&self.table), self.pieces.value(t), rel);
         }
         *km = V::select(c(&self.varies), c(km_mean) * rel, c(km_mean)).0;
         if !self.error_coefficients.is_empty() {
@@ -230,6 +243,97 @@ impl<const L: usize> MeshLanes<L> {
         }
         zone
     }
+}
+
+impl<const L: usize> MeshLanes<L> {
+    /// The phase moved into the knots' period as `PeriodicTable::piece_of` moves it, and its
+    /// key.
+    #[inline(always)]
+    fn table_key(&self, cycles: V<L>) -> (V<L>, V<L>) {
+        let c = V::of;
+        let fraction = cycles - floor_lanes(cycles);
+        let t = fraction + c(&self.table_start).gt(fraction);
+        (t, (t - c(&self.key_offset)) * c(&self.key_scale))
+    }
+}
+
+/// Each lane's table piece: the key (t − offset)·scale is in [lo, hi) while the phase stays in
+/// it (other lanes: always, as lo = −∞, hi = ∞), and its cubic in u = (t − knot)/width.
+#[derive(Debug, Clone, Copy)]
+struct Pieces<const L: usize> {
+    lo: [f64; L],
+    hi: [f64; L],
+    knot: [f64; L],
+    inv_width: [f64; L],
+    cubic: [[f64; L]; 4],
+}
+
+impl<const L: usize> Pieces<L> {
+    fn new() -> Self {
+        Pieces {
+            lo: [f64::NEG_INFINITY; L],
+            hi: [f64::INFINITY; L],
+            knot: [0.0; L],
+            inv_width: [0.0; L],
+            cubic: [[0.0; L]; 4],
+        }
+    }
+
+    /// 1 where the lane's key is inside its piece.
+    #[inline(always)]
+    fn holds(&self, key: V<L>) -> V<L> {
+        key.ge(V::of(&self.lo)) * V::of(&self.hi).gt(key)
+    }
+
+    /// The pieces' cubics at phase t, in the order of `PeriodicTable::relative`.
+    #[inline(always)]
+    fn value(&self, t: V<L>) -> V<L> {
+        let c = V::of;
+        let u = (t - c(&self.knot)) * c(&self.inv_width);
+        let k = &self.cubic;
+        c(&k[0]) + u * (c(&k[1]) + u * (c(&k[2]) + u * c(&k[3])))
+    }
+}
+
+/// The pieces of the table lanes outside theirs (`inside` 0), at phases `t` in the knots'
+/// period. Out of line: with 8 lanes some lane changes piece most steps, but few lanes do.
+#[inline(never)]
+fn look_up_pieces<const L: usize>(
+    tables: &[Option<&'static PeriodicTable>; L],
+    pieces: &mut Pieces<L>,
+    t: &[f64; L],
+    key: &[f64; L],
+    inside: &[f64; L],
+) {
+    for l in 0..L {
+        let Some(table) = tables[l] else {
+            continue;
+        };
+        if inside[l] != 0.0 {
+            continue;
+        }
+        let (i, cubic, knot, inv_width) = table.piece_at(t[l]);
+        (pieces.lo[l], pieces.hi[l]) = table.piece_key_bounds(i);
+        debug_assert!(
+            key[l].is_nan() || (pieces.lo[l] <= key[l] && key[l] < pieces.hi[l]),
+            "lane {l}: key {} outside its piece {i}",
+            key[l]
+        );
+        (pieces.knot[l], pieces.inv_width[l]) = (knot, inv_width);
+        for (j, cj) in cubic.into_iter().enumerate() {
+            pieces.cubic[j][l] = cj;
+        }
+    }
+}
+
+/// Whether every lane is nonzero (written out: no iterator closure in the target-feature step).
+#[inline(always)]
+fn all_nonzero<const L: usize>(x: &[f64; L]) -> bool {
+    let mut all = true;
+    for &v in x {
+        all &= v != 0.0;
+    }
+    all
 }
 
 /// Writes `coefficients` into lane l of the harmonic-major `lanes`, growing them as needed.

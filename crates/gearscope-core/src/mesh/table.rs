@@ -249,22 +249,76 @@ impl PeriodicTable {
     /// evaluates the cubic in lane arithmetic, in the order [`Self::relative`] does.
     #[inline(always)]
     pub fn piece_of(&self, fraction: f64) -> (f64, [f64; 4], f64, f64) {
-        let n = self.points();
-        let start = self.phases[0];
         // In [0, 1] (1 only by rounding: the end of the last piece).
         let mut t = fraction;
-        if t < start {
+        if t < self.phases[0] {
             t += 1.0;
         }
+        let (_, cubic, knot, inv_width) = self.piece_at(t);
+        (t, cubic, knot, inv_width)
+    }
+
+    /// The piece search as a key: the piece of a phase t (in the knots' period, as
+    /// [`Self::piece_of`] moves it there) is fixed by key = (t − offset)·scale, and piece i holds
+    /// the keys in [`Self::piece_key_bounds`]`(i)`. Returns (offset, scale). The lockstep kernel
+    /// keeps each lane's piece and looks again only when the key leaves it.
+    #[inline(always)]
+    pub fn piece_key(&self) -> (f64, f64) {
+        if self.uniform {
+            (self.phases[0], self.points() as f64)
+        } else {
+            (0.0, 1.0)
+        }
+    }
+
+    /// The keys [lo, hi) whose piece is i, exactly as [`Self::piece_of`] chooses it (the first
+    /// and last pieces open to ±∞, where its search saturates).
+    pub fn piece_key_bounds(&self, i: usize) -> (f64, f64) {
+        let n = self.points();
+        let (lo, hi) = if self.uniform {
+            (i as f64, (i + 1) as f64)
+        } else {
+            (self.phases[i], self.phases[i + 1])
+        };
+        (
+            if i == 0 { f64::NEG_INFINITY } else { lo },
+            if i + 1 == n { f64::INFINITY } else { hi },
+        )
+    }
+
+    /// The piece of a phase t already in the knots' period, and its cubic, first knot and
+    /// 1/width: the search of [`Self::piece_of`].
+    #[inline(always)]
+    pub fn piece_at(&self, t: f64) -> (usize, [f64; 4], f64, f64) {
+        let n = self.points();
         let i = if self.uniform {
             // `as usize` saturates (NaN gives 0): never out of range after the `min`.
-            (((t - start) * n as f64) as usize).min(n - 1)
+            (((t - self.phases[0]) * n as f64) as usize).min(n - 1)
         } else {
             self.phases[..n]
                 .partition_point(|&x| x <= t)
                 .saturating_sub(1)
         };
-        (t, self.cubics[i], self.phases[i], self.inv_width[i])
+        (i, self.cubics[i], self.phases[i], self.inv_width[i])
+    }
+
+    /// Piece `i` (the last where i is past it, as `as usize` of a NaN key gives 0): its cubic,
+    /// first knot and 1/width. For a uniform table i = ⌊key⌋, the search of [`Self::piece_at`].
+    #[inline(always)]
+    pub fn piece_numbered(&self, i: usize) -> ([f64; 4], f64, f64) {
+        let i = i.min(self.points() - 1);
+        (self.cubics[i], self.phases[i], self.inv_width[i])
+    }
+
+    /// Whether the knots are equally spaced (the piece by one multiplication).
+    pub fn is_uniform(&self) -> bool {
+        self.uniform
+    }
+
+    /// The first knot's phase [cycles]: phases below it belong to the period's end.
+    #[inline(always)]
+    pub fn start(&self) -> f64 {
+        self.phases[0]
     }
 
     /// Piece `i` of the interpolant at local coordinate u ∈ [0, 1] (Hermite form, Horner).
