@@ -20,7 +20,7 @@ pub(crate) fn exact_f64(text: &str) -> Result<f64, String> {
 
 /// A speed ω [rad/s]: read exactly and checked against the registry's range, so every
 /// command's `--omega` is refused in one place with one message.
-fn omega_value(text: &str) -> Result<f64, String> {
+pub(crate) fn omega_value(text: &str) -> Result<f64, String> {
     let x = exact_f64(text)?;
     gearscope_core::params::OMEGA
         .check(x)
@@ -133,6 +133,14 @@ pub(crate) enum Command {
     Geometry(GeometryArgs),
     /// The single-DOF (Kahraman–Singh) equivalent of a gear pair: m_e, k, b, ζ, F_m, F_a, Ω.
     SdofOf(SdofOfArgs),
+    /// A periodic orbit by Newton shooting: its Floquet multipliers, stability, contact events.
+    Orbit(OrbitArgs),
+    /// Continue a branch of periodic orbits in ω or a key (pseudo-arclength, through folds):
+    /// branch.csv, special_points.csv (folds, period doublings, Neimark–Sacker, grazings).
+    Continue(ContinueArgs),
+    /// Basins of attraction over a grid of two state coordinates: attractors, fractions ± SE,
+    /// basins.csv/json, a figure.
+    Basins(crate::commands::basins::BasinsArgs),
     /// Benchmark the integrators and the 200-point ω sweep.
     Bench(crate::commands::bench::BenchArgs),
     /// Render one of the paper's figures (or `all`) headlessly to PNG, with CSV and JSON beside it.
@@ -149,6 +157,79 @@ pub(crate) enum Command {
     /// Run a map or a sweep on a Slurm cluster: a job array of shards and a dependent merge.
     #[command(subcommand)]
     Slurm(SlurmCommand),
+}
+
+/// What `orbit` and `continue` share.
+#[derive(Args)]
+pub(crate) struct OrbitCommon {
+    #[command(flatten)]
+    pub(crate) params: ParamArgs,
+    /// The model (default: the one the set is for: 4dof, or sdof/duffing for a reduced set).
+    #[arg(long, value_enum)]
+    pub(crate) model: Option<ModelKind>,
+    /// The orbit's period in forcing periods Tc (the common period of mesh and shafts; 2π/Ω
+    /// for the reduced models).
+    #[arg(long, default_value_t = 1)]
+    pub(crate) periods: usize,
+    /// Newton's start: `simulate` (a run from the static equilibrium, or rest) or an
+    /// orbit.json whose `state0` is taken.
+    #[arg(long, default_value = "simulate")]
+    pub(crate) guess: String,
+    /// Orbit periods the `simulate` guess runs first.
+    #[arg(long, default_value_t = 60)]
+    pub(crate) transient_periods: usize,
+    /// Multiple-shooting segments (default: from the growth of one period, ≤ 10³ a segment).
+    #[arg(long)]
+    pub(crate) segments: Option<usize>,
+    /// Largest step [s] (default: the model's, as `simulate`; whole steps a period).
+    #[arg(value_parser = exact_f64, long)]
+    pub(crate) dt: Option<f64>,
+    /// Newton converges when the largest residual entry (scaled units) is below this.
+    #[arg(value_parser = exact_f64, long, default_value_t = 1e-8)]
+    pub(crate) tolerance: f64,
+    #[command(flatten)]
+    pub(crate) output: OutputArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct OrbitArgs {
+    #[command(flatten)]
+    pub(crate) common: OrbitCommon,
+    /// Driving-gear speed ω [rad/s] (Ω for sdof and duffing); default 1000 (1).
+    #[arg(value_parser = omega_value, long)]
+    pub(crate) omega: Option<f64>,
+    /// Write the orbit (state0, period_s, residual, multipliers, stable, events, …) as JSON.
+    #[arg(long, value_name = "orbit.json")]
+    pub(crate) out: Option<PathBuf>,
+    /// Print that JSON instead of the table.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+#[derive(Args)]
+pub(crate) struct ContinueArgs {
+    #[command(flatten)]
+    pub(crate) common: OrbitCommon,
+    /// `omega` or a parameter key (mesh.b, mesh.er, …).
+    #[arg(long, default_value = OMEGA)]
+    pub(crate) param: String,
+    /// Where the branch starts (its first orbit is found there) …
+    #[arg(value_parser = exact_f64, long, allow_negative_numbers = true)]
+    pub(crate) from: f64,
+    /// … and the end it continues towards (through folds, wherever the branch turns).
+    #[arg(value_parser = exact_f64, long, allow_negative_numbers = true)]
+    pub(crate) to: f64,
+    /// Speed [rad/s] when the parameter is not ω.
+    #[arg(value_parser = omega_value, long)]
+    pub(crate) omega: Option<f64>,
+    /// Largest arclength step, in units of the range (default 0.01).
+    #[arg(value_parser = exact_f64, long)]
+    pub(crate) ds_max: Option<f64>,
+    #[arg(long, default_value_t = 5000)]
+    pub(crate) max_points: usize,
+    /// Output directory: branch.csv, special_points.csv, branch.json.
+    #[arg(long)]
+    pub(crate) out: PathBuf,
 }
 
 #[derive(Args, Default)]

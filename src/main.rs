@@ -84,6 +84,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => a.figures,
         Command::Map(a) => !a.no_figures,
         Command::Merge(a) => !a.no_figures,
+        Command::Basins(a) => !a.no_figures,
         _ => false,
     };
     let _runtime_dir = may_draw.then(commands::common::quiet_xdg_runtime_dir);
@@ -96,6 +97,9 @@ fn main() -> ExitCode {
         Command::Stiffness(a) => commands::mesh::stiffness(a),
         Command::Geometry(a) => commands::mesh::geometry(a),
         Command::SdofOf(a) => commands::mesh::sdof_of(a),
+        Command::Orbit(a) => commands::orbit::orbit(a),
+        Command::Basins(a) => commands::basins::basins(a),
+        Command::Continue(a) => commands::orbit::continue_branch(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Figure(a) => commands::figure::figure(a),
         Command::Reproduce(a) => commands::reproduce::reproduce(a),

@@ -4,7 +4,7 @@
 //! list, never one below it (`tests/module_order.rs` reads this list and the sources, and fails
 //! on a use that points the wrong way):
 //!
-//! layers: mesh, geometry, params, files, model, kernel, solver, linear, analysis, landmarks, sim, lyapunov, sweep, map, live, output
+//! layers: mesh, geometry, params, files, model, kernel, solver, linear, analysis, landmarks, sim, lyapunov, sweep, map, live, output, periodic
 //!
 //! - [`mesh`]: the mesh stiffness k_m(ψ) over a mesh cycle and the transmission error's harmonics;
 //! - [`geometry`]: spur-gear geometry: base radii, contact ratio, ISO 6336-1 mesh stiffness;
@@ -21,7 +21,9 @@
 //! - [`sweep`]: parameter sweeps;
 //! - [`map`]: regime maps over two quantities, cell by cell (typed [`map::MapCell`]s);
 //! - [`live`]: one case stepped without end, whose parameters change while it runs;
-//! - [`output`]: every table's text: trajectories, sweep files, `map.csv` and its journals.
+//! - [`output`]: every table's text: trajectories, sweep files, `map.csv` and its journals;
+//! - [`periodic`]: periodic orbits by shooting, their Floquet multipliers, continuation of
+//!   branches through folds and the bifurcations on them.
 //!
 //! No GPU, window or command-line crate is a dependency (`clap` only behind the `clap`
 //! feature, for the binary's argument types).
@@ -39,6 +41,7 @@ pub mod mesh;
 pub mod model;
 pub mod output;
 pub mod params;
+pub mod periodic;
 pub mod sim;
 pub mod solver;
 pub mod sweep;

@@ -62,37 +62,67 @@ pub fn solve_complex(a: [[C64; 4]; 4], b: [C64; 4]) -> [C64; 4] {
     x
 }
 
-/// Solves the real 4×4 system m x = r (Gaussian elimination with partial pivoting; a zero
-/// pivot leaves its unknown 0).
-pub(crate) fn solve4(mut m: Mat4, mut r: [f64; 4]) -> [f64; 4] {
-    for c in 0..4 {
-        let p = (c..4)
-            .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
-            .unwrap_or(c);
-        m.swap(c, p);
-        r.swap(c, p);
-        let d = m[c][c];
-        if d == 0.0 {
-            continue;
-        }
-        for i in c + 1..4 {
-            let f = m[i][c] / d;
-            for j in c..4 {
-                m[i][j] -= f * m[c][j];
+/// Gaussian elimination with partial pivoting of one matrix, kept for many right-hand sides
+/// (a zero pivot leaves its unknown 0).
+pub(crate) struct Lu4 {
+    /// The eliminated (upper triangular) matrix.
+    upper: Mat4,
+    /// Row swapped into place at each column, and the multipliers f of each row below it.
+    pivot: [usize; 4],
+    factor: [[f64; 4]; 4],
+}
+
+impl Lu4 {
+    pub(crate) fn new(mut m: Mat4) -> Lu4 {
+        let mut pivot = [0; 4];
+        let mut factor = [[0.0; 4]; 4];
+        for c in 0..4 {
+            let p = (c..4)
+                .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
+                .unwrap_or(c);
+            m.swap(c, p);
+            pivot[c] = p;
+            let d = m[c][c];
+            if d == 0.0 {
+                continue;
             }
-            r[i] -= f * r[c];
+            for i in c + 1..4 {
+                let f = m[i][c] / d;
+                factor[c][i] = f;
+                for j in c..4 {
+                    m[i][j] -= f * m[c][j];
+                }
+            }
+        }
+        Lu4 {
+            upper: m,
+            pivot,
+            factor,
         }
     }
-    let mut x = [0.0; 4];
-    for c in (0..4).rev() {
-        let s: f64 = (c + 1..4).map(|j| m[c][j] * x[j]).sum();
-        x[c] = if m[c][c] != 0.0 {
-            (r[c] - s) / m[c][c]
-        } else {
-            0.0
-        };
+
+    pub(crate) fn solve(&self, mut r: [f64; 4]) -> [f64; 4] {
+        let m = &self.upper;
+        for c in 0..4 {
+            r.swap(c, self.pivot[c]);
+            if m[c][c] == 0.0 {
+                continue;
+            }
+            for i in c + 1..4 {
+                r[i] -= self.factor[c][i] * r[c];
+            }
+        }
+        let mut x = [0.0; 4];
+        for c in (0..4).rev() {
+            let s: f64 = (c + 1..4).map(|j| m[c][j] * x[j]).sum();
+            x[c] = if m[c][c] != 0.0 {
+                (r[c] - s) / m[c][c]
+            } else {
+                0.0
+            };
+        }
+        x
     }
-    x
 }
 
 fn solve_real(a: Mat4, b: [f64; 4]) -> [f64; 4] {

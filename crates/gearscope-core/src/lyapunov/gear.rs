@@ -2,7 +2,7 @@
 //! two-trajectory estimate.
 
 use super::*;
-use crate::linear::solve4;
+use crate::linear::Lu4;
 
 const BETA: f64 = 0.25;
 const GAMMA: f64 = 0.5;
@@ -21,9 +21,7 @@ fn jacobian<M: GearDynamics + ?Sized>(
 
 /// The scale of each coordinate and velocity of the scaled tangent coordinates (see the
 /// module's design), and which coordinates move (the 2-DOF model's lateral ones are frozen).
-pub(super) fn tangent_coordinates<M: GearDynamics + ?Sized>(
-    model: &M,
-) -> ([f64; 4], [f64; 4], [bool; 4]) {
+pub fn tangent_coordinates<M: GearDynamics + ?Sized>(model: &M) -> ([f64; 4], [f64; 4], [bool; 4]) {
     let ModelScales {
         length_m,
         rb_m,
@@ -64,6 +62,8 @@ pub struct GearTangent<M: NewmarkModel> {
     /// Indices into (q, v) of the tangent space.
     index: Vec<usize>,
     bound: f64,
+    /// The last step's sample (δ, δ', F_m with the state).
+    sample: Option<crate::solver::Sample>,
 }
 
 impl<M: NewmarkModel> GearTangent<M> {
@@ -99,11 +99,22 @@ impl<M: NewmarkModel> GearTangent<M> {
             live,
             index,
             bound: divergence_bound_m,
+            sample: None,
         })
     }
 
     pub fn state(&self) -> State {
         self.state
+    }
+
+    /// The last step's sample (None before the first step).
+    pub fn sample(&self) -> Option<crate::solver::Sample> {
+        self.sample
+    }
+
+    /// Indices into (q, q̇) of the tangent space's coordinates, in order.
+    pub fn coordinates(&self) -> &[usize] {
+        &self.index
     }
 }
 
@@ -119,6 +130,7 @@ impl<M: NewmarkModel> TangentSystem for GearTangent<M> {
         if !(smp.delta.abs() <= self.bound) || !smp.q.iter().chain(&smp.v).all(|x| x.is_finite()) {
             return Err(LyapunovError::Diverged { t: smp.t });
         }
+        self.sample = Some(smp);
         let s1 = self.stepper.state();
         let (a0, b0) = self.jac;
         let (a1, b1) = jacobian(&self.model, s1.t, &s1.q, &s1.v);
@@ -130,6 +142,8 @@ impl<M: NewmarkModel> TangentSystem for GearTangent<M> {
                     f64::from(u8::from(i == j)) - BETA * dt * dt * a1[i][j] - GAMMA * dt * b1[i][j];
             }
         }
+        // One elimination for every tangent.
+        let lu = Lu4::new(m);
         for t in tangents.iter_mut() {
             // Scaled tangent → physical (dq, dv).
             let mut x = [0.0; 8];
@@ -149,7 +163,7 @@ impl<M: NewmarkModel> TangentSystem for GearTangent<M> {
                 std::array::from_fn(|i| dq0[i] + dt * dv0[i] + dt * dt * (0.5 - BETA) * da0[i]);
             let pv: [f64; 4] = std::array::from_fn(|i| dv0[i] + dt * (1.0 - GAMMA) * da0[i]);
             let (r1, r2) = (mat_vec(&a1, &pq), mat_vec(&b1, &pv));
-            let da1 = solve4(m, std::array::from_fn(|i| r1[i] + r2[i]));
+            let da1 = lu.solve(std::array::from_fn(|i| r1[i] + r2[i]));
             for i in 0..4 {
                 x[i] = pq[i] + BETA * dt * dt * da1[i];
                 x[4 + i] = pv[i] + GAMMA * dt * da1[i];

@@ -40,7 +40,7 @@ pub use classify::{
     broadband_fraction, classify, period_in_common_periods, resolves, short_measurement_floor,
     MotionClass, MotionEvidence, SIGNIFICANCE,
 };
-pub use gear::{largest_two_trajectories, GearTangent};
+pub use gear::{largest_two_trajectories, tangent_coordinates, GearTangent};
 pub use lanes::{run_tangent_queue, run_tangent_queue_carrying, TangentJob};
 pub use ode::OdeTangent;
 pub use running::{RunningEstimate, RunningLyapunov};
