@@ -14,7 +14,8 @@
 
 use super::dense::{null_vector, Dense, Lu};
 use super::shooting::{
-    column_norm_max, newton, segments_for_growth, Orbit, OrbitProblem, ShootingSettings,
+    column_norm_max, cyclic_jacobian, newton, segments_for_growth, Orbit, OrbitProblem,
+    ShootingSettings,
 };
 use super::PeriodicError;
 use crate::kernel::NewmarkModel;
@@ -205,20 +206,7 @@ fn extended_jacobian<M: NewmarkModel + Clone>(
     let h = 1e-7_f64.max(1e-7 * lambda.abs());
     let shifted = build(spec.param(lambda + h), Some(steps))?;
     let g_shift = shifted.residual(xs, &shifted.flows(xs, false)?);
-    let mut jac = Dense::zeros(n * m, n * m + 1);
-    for j in 0..m {
-        let phi = flows[j]
-            .jacobian
-            .as_ref()
-            .ok_or_else(|| PeriodicError::Unsupported("a segment's Jacobian is missing".into()))?;
-        let next = (j + 1) % m;
-        for r in 0..n {
-            for c in 0..n {
-                jac[(j * n + r, j * n + c)] += phi[(r, c)];
-            }
-            jac[(j * n + r, next * n + r)] -= 1.0;
-        }
-    }
+    let mut jac = cyclic_jacobian(&flows, n, 1)?;
     for (i, (a, b)) in g_shift.iter().zip(&g).enumerate() {
         jac[(i, n * m)] = (a - b) / h;
     }

@@ -296,7 +296,6 @@ pub fn newton<M: NewmarkModel + Clone>(
     settings: &ShootingSettings,
 ) -> Result<(Vec<Vec<f64>>, Vec<SegmentFlow>, f64, usize), PeriodicError> {
     let n = problem.coords.dim();
-    let m = xs.len();
     let mut flows = problem.flows(&xs, true)?;
     let mut f = problem.residual(&xs, &flows);
     let mut norm = max_abs(&f);
@@ -305,20 +304,7 @@ pub fn newton<M: NewmarkModel + Clone>(
         if norm <= settings.tolerance {
             return Ok((xs, flows, norm, iteration));
         }
-        let mut jac = Dense::zeros(n * m, n * m);
-        for j in 0..m {
-            let phi = flows[j].jacobian.as_ref().ok_or_else(|| {
-                PeriodicError::Unsupported("a segment's Jacobian is missing".into())
-            })?;
-            let next = (j + 1) % m;
-            for r in 0..n {
-                for c in 0..n {
-                    jac[(j * n + r, j * n + c)] += phi[(r, c)];
-                }
-                jac[(j * n + r, next * n + r)] -= 1.0;
-            }
-        }
-        let lu = Lu::new(&jac)?;
+        let lu = Lu::new(&cyclic_jacobian(&flows, n, 0)?)?;
         let step = lu.solve(&f.iter().map(|x| -x).collect::<Vec<_>>());
         last_step = max_abs(&step);
         let mut scale = 1.0;
@@ -372,6 +358,31 @@ pub fn newton<M: NewmarkModel + Clone>(
         iterations: settings.max_iterations,
         last_step,
     })
+}
+
+/// The multiple-shooting Jacobian ∂F/∂X of the segments' `flows` (n unknowns each): Φ_j on
+/// the diagonal blocks, −I on the cyclic super-diagonal, and `extra` zero columns after them.
+pub(super) fn cyclic_jacobian(
+    flows: &[SegmentFlow],
+    n: usize,
+    extra: usize,
+) -> Result<Dense, PeriodicError> {
+    let m = flows.len();
+    let mut jac = Dense::zeros(n * m, n * m + extra);
+    for (j, flow) in flows.iter().enumerate() {
+        let phi = flow
+            .jacobian
+            .as_ref()
+            .ok_or_else(|| PeriodicError::Unsupported("a segment's Jacobian is missing".into()))?;
+        let next = (j + 1) % m;
+        for r in 0..n {
+            for c in 0..n {
+                jac[(j * n + r, j * n + c)] += phi[(r, c)];
+            }
+            jac[(j * n + r, next * n + r)] -= 1.0;
+        }
+    }
+    Ok(jac)
 }
 
 fn max_abs(x: &[f64]) -> f64 {
